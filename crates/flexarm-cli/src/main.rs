@@ -1,0 +1,2 @@
+//! flexarm CLI
+fn main() {}

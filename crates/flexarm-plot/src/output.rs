@@ -1,0 +1,134 @@
+//! SVG/PNG output: font registration, backends, supersampling, PNG encoding.
+
+use std::sync::OnceLock;
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::draw::{be, Canvas};
+use crate::PlotError;
+
+/// Supersampling factor for PNG output (plotters' bitmap lines are not
+/// anti-aliased; rendering at 2× and box-filtering down smooths them).
+const SUPERSAMPLE: u32 = 2;
+
+/// Largest accepted output in pixels (width × height, after scaling).
+const MAX_PIXELS: u64 = 64_000_000;
+
+/// Something that can be drawn onto a canvas of a given size.
+pub(crate) trait Render {
+    /// Output size in pixels at pixel ratio 1.
+    fn size(&self) -> (u32, u32);
+    /// Draw everything onto `cv` (already filled white).
+    fn render<DB: DrawingBackend>(&self, cv: &Canvas<'_, DB>) -> Result<(), PlotError>;
+}
+
+/// Register the embedded DejaVu Sans (regular and bold) as `sans-serif`,
+/// once per process.
+pub(crate) fn ensure_fonts() -> Result<(), PlotError> {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    let ok = *DONE.get_or_init(|| {
+        let r = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+        let b = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
+        r.is_ok() && b.is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(PlotError::Font)
+    }
+}
+
+fn check_size((w, h): (u32, u32), ratio: u32) -> Result<(u32, u32), PlotError> {
+    let bad = PlotError::InvalidSize {
+        width: w,
+        height: h,
+    };
+    if w < 50 || h < 50 || ratio == 0 {
+        return Err(bad);
+    }
+    let (sw, sh) = (w as u64 * ratio as u64, h as u64 * ratio as u64);
+    if sw * sh > MAX_PIXELS {
+        return Err(bad);
+    }
+    Ok((sw as u32, sh as u32))
+}
+
+/// Render to an SVG document.
+pub(crate) fn svg<R: Render>(r: &R) -> Result<String, PlotError> {
+    ensure_fonts()?;
+    let (w, h) = check_size(r.size(), 1)?;
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(be)?;
+        let cv = Canvas::new(&root, 1.0, false);
+        r.render(&cv)?;
+        root.present().map_err(be)?;
+    }
+    Ok(out)
+}
+
+/// Render to PNG bytes at `ratio` × the nominal size.
+pub(crate) fn png<R: Render>(r: &R, ratio: u32) -> Result<Vec<u8>, PlotError> {
+    ensure_fonts()?;
+    let (w, h) = check_size(r.size(), ratio)?;
+    let (bw, bh) = (w * SUPERSAMPLE, h * SUPERSAMPLE);
+    let mut buf = vec![255u8; bw as usize * bh as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (bw, bh)).into_drawing_area();
+        root.fill(&WHITE).map_err(be)?;
+        let cv = Canvas::new(&root, (ratio * SUPERSAMPLE) as f64, true);
+        r.render(&cv)?;
+        root.present().map_err(be)?;
+    }
+    let small = downsample(&buf, bw as usize, bh as usize, SUPERSAMPLE as usize);
+    encode_png(&small, w, h)
+}
+
+/// Box-filter an RGB buffer down by an integer factor.
+fn downsample(buf: &[u8], w: usize, h: usize, k: usize) -> Vec<u8> {
+    let (ow, oh) = (w / k, h / k);
+    let mut out = vec![0u8; ow * oh * 3];
+    let n = (k * k) as u32;
+    for oy in 0..oh {
+        for ox in 0..ow {
+            let mut acc = [0u32; 3];
+            for dy in 0..k {
+                let row = (oy * k + dy) * w;
+                for dx in 0..k {
+                    let i = (row + ox * k + dx) * 3;
+                    acc[0] += buf[i] as u32;
+                    acc[1] += buf[i + 1] as u32;
+                    acc[2] += buf[i + 2] as u32;
+                }
+            }
+            let o = (oy * ow + ox) * 3;
+            for c in 0..3 {
+                out[o + c] = ((acc[c] + n / 2) / n) as u8;
+            }
+        }
+    }
+    out
+}
+
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, PlotError> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Default);
+        let mut wr = enc
+            .write_header()
+            .map_err(|e| PlotError::Encode(e.to_string()))?;
+        wr.write_image_data(rgb)
+            .map_err(|e| PlotError::Encode(e.to_string()))?;
+        wr.finish().map_err(|e| PlotError::Encode(e.to_string()))?;
+    }
+    Ok(out)
+}

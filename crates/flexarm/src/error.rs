@@ -1,0 +1,112 @@
+//! The one error type of the `flexarm` library.
+
+/// Everything that can go wrong in the library. Each variant names the parameter or object at
+/// fault so the message can be shown to a user as it is.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter has an invalid value.
+    #[error("invalid `{name}`: {reason}")]
+    InvalidParameter {
+        /// The parameter's name, with its unit suffix (e.g. `mass_kg`).
+        name: String,
+        /// Why the value is invalid.
+        reason: String,
+    },
+    /// A transfer function must be proper (deg num ≤ deg den) to be realised or simulated.
+    #[error("{what} is improper (numerator degree {num_degree} > denominator degree {den_degree}); it can be analysed but not realised as a state-space system")]
+    Improper {
+        /// Which transfer function.
+        what: String,
+        /// Numerator degree.
+        num_degree: usize,
+        /// Denominator degree.
+        den_degree: usize,
+    },
+    /// A polynomial or transfer function is degenerate (zero denominator, zero polynomial).
+    #[error("degenerate {what}: {reason}")]
+    Degenerate {
+        /// Which object.
+        what: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// Matrix or signal dimensions do not agree.
+    #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
+    Dimension {
+        /// Where.
+        what: String,
+        /// Expected size.
+        expected: usize,
+        /// Size given.
+        got: usize,
+    },
+    /// A parameter of the real-time crate was rejected.
+    #[error(transparent)]
+    Rt(#[from] flexarm_rt::Error),
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidParameter`].
+    pub fn invalid(name: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::InvalidParameter {
+            name: name.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Checks that `value` is finite and strictly positive.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `name`.
+pub fn require_positive(name: &str, value: f64) -> Result<f64, Error> {
+    if !value.is_finite() {
+        Err(Error::invalid(
+            name,
+            format!("must be a finite number (got {value})"),
+        ))
+    } else if value <= 0.0 {
+        Err(Error::invalid(
+            name,
+            format!("must be positive (got {value})"),
+        ))
+    } else {
+        Ok(value)
+    }
+}
+
+/// Checks that `value` is finite and not negative.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `name`.
+pub fn require_non_negative(name: &str, value: f64) -> Result<f64, Error> {
+    if !value.is_finite() {
+        Err(Error::invalid(
+            name,
+            format!("must be a finite number (got {value})"),
+        ))
+    } else if value < 0.0 {
+        Err(Error::invalid(
+            name,
+            format!("must not be negative (got {value})"),
+        ))
+    } else {
+        Ok(value)
+    }
+}
+
+/// Checks that `value` is finite.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `name`.
+pub fn require_finite(name: &str, value: f64) -> Result<f64, Error> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::invalid(
+            name,
+            format!("must be a finite number (got {value})"),
+        ))
+    }
+}

@@ -1,0 +1,21 @@
+#![doc = include_str!("../README.md")]
+#![forbid(unsafe_code)]
+
+pub mod command;
+pub mod error;
+pub mod feedback;
+pub mod feedforward;
+pub mod freq;
+pub mod lti;
+pub mod metrics;
+pub mod plant;
+pub mod samples;
+pub mod scenario;
+pub mod sim;
+
+pub use error::Error;
+
+/// Degrees per radian; the only place the conversion factor is written.
+pub const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
+/// Radians per degree.
+pub const RAD_PER_DEG: f64 = std::f64::consts::PI / 180.0;

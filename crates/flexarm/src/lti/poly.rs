@@ -1,0 +1,322 @@
+//! Real polynomials in ascending powers.
+
+use super::Complex;
+use crate::Error;
+use nalgebra::DMatrix;
+use std::fmt;
+use std::ops::{Add, Mul, Neg, Sub};
+
+/// A real polynomial `c[0] + c[1] s + … + c[n] sⁿ` (coefficients ascending).
+///
+/// Trailing (highest-power) exact zeros are dropped, so [`Poly::degree`] is the true degree.
+/// The zero polynomial has no coefficients and degree 0.
+///
+/// ```
+/// use flexarm::lti::Poly;
+/// let p = Poly::new(vec![2.0, -3.0, 1.0]); // (s − 1)(s − 2)
+/// assert_eq!(p.eval(3.0), 2.0);
+/// let mut r: Vec<f64> = p.roots().iter().map(|z| z.re).collect();
+/// r.sort_by(f64::total_cmp);
+/// assert!((r[0] - 1.0).abs() < 1e-12 && (r[1] - 2.0).abs() < 1e-12);
+/// ```
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Poly {
+    c: Vec<f64>,
+}
+
+impl Poly {
+    /// A polynomial from ascending coefficients.
+    pub fn new(mut coeffs: Vec<f64>) -> Self {
+        while coeffs.last() == Some(&0.0) {
+            coeffs.pop();
+        }
+        Self { c: coeffs }
+    }
+
+    /// The constant polynomial `k`.
+    pub fn constant(k: f64) -> Self {
+        Self::new(vec![k])
+    }
+
+    /// The monomial `s`.
+    pub fn s() -> Self {
+        Self::new(vec![0.0, 1.0])
+    }
+
+    /// The monic polynomial with the given roots; complex roots must come in conjugate pairs
+    /// (only the real part of the product is kept).
+    pub fn from_roots(roots: &[Complex]) -> Self {
+        let mut c = vec![Complex::new(1.0, 0.0)];
+        for &r in roots {
+            let mut next = vec![Complex::new(0.0, 0.0); c.len() + 1];
+            for (i, &ci) in c.iter().enumerate() {
+                next[i + 1] += ci;
+                next[i] -= ci * r;
+            }
+            c = next;
+        }
+        Self::new(c.into_iter().map(|z| z.re).collect())
+    }
+
+    /// Ascending coefficients (empty for the zero polynomial).
+    pub fn coeffs(&self) -> &[f64] {
+        &self.c
+    }
+
+    /// The coefficient of `sⁱ` (0 beyond the degree).
+    pub fn coeff(&self, i: usize) -> f64 {
+        self.c.get(i).copied().unwrap_or(0.0)
+    }
+
+    /// The degree (0 for constants and for the zero polynomial).
+    pub fn degree(&self) -> usize {
+        self.c.len().saturating_sub(1)
+    }
+
+    /// Whether every coefficient is zero.
+    pub fn is_zero(&self) -> bool {
+        self.c.is_empty()
+    }
+
+    /// The highest-power coefficient (0 for the zero polynomial).
+    pub fn leading(&self) -> f64 {
+        self.c.last().copied().unwrap_or(0.0)
+    }
+
+    /// Value at real `s` (Horner).
+    pub fn eval(&self, s: f64) -> f64 {
+        self.c.iter().rev().fold(0.0, |acc, &ci| acc * s + ci)
+    }
+
+    /// Value at complex `s` (Horner).
+    pub fn eval_complex(&self, s: Complex) -> Complex {
+        self.c
+            .iter()
+            .rev()
+            .fold(Complex::new(0.0, 0.0), |acc, &ci| acc * s + ci)
+    }
+
+    /// The derivative `dp/ds`.
+    pub fn derivative(&self) -> Self {
+        Self::new(
+            self.c
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(i, &ci)| i as f64 * ci)
+                .collect(),
+        )
+    }
+
+    /// `k · p`.
+    pub fn scale(&self, k: f64) -> Self {
+        Self::new(self.c.iter().map(|&ci| k * ci).collect())
+    }
+
+    /// `p(s)ⁿ`.
+    pub fn pow(&self, n: u32) -> Self {
+        (0..n).fold(Self::constant(1.0), |acc, _| &acc * self)
+    }
+
+    /// Whether all coefficients are finite.
+    pub fn is_finite(&self) -> bool {
+        self.c.iter().all(|c| c.is_finite())
+    }
+
+    /// The number of roots at s = 0 (the lowest non-zero coefficient's index).
+    pub fn zero_roots(&self) -> usize {
+        self.c.iter().take_while(|&&c| c == 0.0).count()
+    }
+
+    /// All complex roots, from the eigenvalues of the balanced companion matrix.
+    ///
+    /// Exact zero roots (vanishing low-order coefficients) are returned as exact zeros.
+    /// The order is unspecified. Constants (and the zero polynomial) have no roots.
+    pub fn roots(&self) -> Vec<Complex> {
+        let z = self.zero_roots();
+        let mut out = vec![Complex::new(0.0, 0.0); z.min(self.degree())];
+        let c = &self.c[z.min(self.c.len())..];
+        let n = c.len().saturating_sub(1);
+        if n == 0 {
+            return out;
+        }
+        let lead = c[n];
+        if n == 1 {
+            out.push(Complex::new(-c[0] / lead, 0.0));
+            return out;
+        }
+        // Companion matrix of the monic polynomial: last row −c[i]/c[n], ones on the superdiagonal.
+        let mut m = DMatrix::<f64>::zeros(n, n);
+        for i in 0..n - 1 {
+            m[(i, i + 1)] = 1.0;
+        }
+        for j in 0..n {
+            m[(n - 1, j)] = -c[j] / lead;
+        }
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
+        out.extend(m.complex_eigenvalues().iter().copied());
+        out
+    }
+
+    /// Polynomial division: `self = q · d + r` with `deg r < deg d`.
+    ///
+    /// # Errors
+    /// [`Error::Degenerate`] when `d` is the zero polynomial.
+    pub fn div_rem(&self, d: &Poly) -> Result<(Poly, Poly), Error> {
+        if d.is_zero() {
+            return Err(Error::Degenerate {
+                what: "polynomial division".into(),
+                reason: "division by the zero polynomial".into(),
+            });
+        }
+        if self.degree() < d.degree() || self.is_zero() {
+            return Ok((Poly::default(), self.clone()));
+        }
+        let mut r = self.c.clone();
+        let dn = d.degree();
+        let mut q = vec![0.0; self.degree() - dn + 1];
+        for k in (0..q.len()).rev() {
+            let f = r[k + dn] / d.leading();
+            q[k] = f;
+            for (j, &dj) in d.c.iter().enumerate() {
+                r[k + j] -= f * dj;
+            }
+            r[k + dn] = 0.0;
+        }
+        r.truncate(dn);
+        Ok((Poly::new(q), Poly::new(r)))
+    }
+}
+
+impl fmt::Display for Poly {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.c.is_empty() {
+            return write!(f, "0");
+        }
+        let mut first = true;
+        for (i, &ci) in self.c.iter().enumerate().rev() {
+            if ci == 0.0 {
+                continue;
+            }
+            let sign = if ci < 0.0 { "-" } else { "+" };
+            if first {
+                if ci < 0.0 {
+                    write!(f, "-")?;
+                }
+            } else {
+                write!(f, " {sign} ")?;
+            }
+            first = false;
+            let a = ci.abs();
+            match i {
+                0 => write!(f, "{a}")?,
+                1 if a == 1.0 => write!(f, "s")?,
+                1 => write!(f, "{a} s")?,
+                _ if a == 1.0 => write!(f, "s^{i}")?,
+                _ => write!(f, "{a} s^{i}")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Add for &Poly {
+    type Output = Poly;
+    fn add(self, o: &Poly) -> Poly {
+        let n = self.c.len().max(o.c.len());
+        Poly::new((0..n).map(|i| self.coeff(i) + o.coeff(i)).collect())
+    }
+}
+
+impl Sub for &Poly {
+    type Output = Poly;
+    fn sub(self, o: &Poly) -> Poly {
+        let n = self.c.len().max(o.c.len());
+        Poly::new((0..n).map(|i| self.coeff(i) - o.coeff(i)).collect())
+    }
+}
+
+impl Mul for &Poly {
+    type Output = Poly;
+    fn mul(self, o: &Poly) -> Poly {
+        if self.is_zero() || o.is_zero() {
+            return Poly::default();
+        }
+        let mut c = vec![0.0; self.c.len() + o.c.len() - 1];
+        for (i, &a) in self.c.iter().enumerate() {
+            for (j, &b) in o.c.iter().enumerate() {
+                c[i + j] += a * b;
+            }
+        }
+        Poly::new(c)
+    }
+}
+
+impl Neg for &Poly {
+    type Output = Poly;
+    fn neg(self) -> Poly {
+        self.scale(-1.0)
+    }
+}
+
+macro_rules! forward_owned {
+    ($tr:ident, $m:ident) => {
+        impl $tr for Poly {
+            type Output = Poly;
+            fn $m(self, o: Poly) -> Poly {
+                (&self).$m(&o)
+            }
+        }
+    };
+}
+forward_owned!(Add, add);
+forward_owned!(Sub, sub);
+forward_owned!(Mul, mul);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arithmetic_and_trimming() {
+        let a = Poly::new(vec![1.0, 2.0, 0.0]);
+        assert_eq!(a.degree(), 1);
+        let b = Poly::new(vec![-1.0, 0.0, 3.0]);
+        assert_eq!((&a + &b).coeffs(), &[0.0, 2.0, 3.0]);
+        assert_eq!((&a - &a).coeffs(), &[] as &[f64]);
+        assert_eq!((&a * &b).coeffs(), &[-1.0, -2.0, 3.0, 6.0]);
+        assert_eq!(b.derivative().coeffs(), &[0.0, 6.0]);
+        assert_eq!(a.pow(2).coeffs(), &[1.0, 4.0, 4.0]);
+    }
+
+    #[test]
+    fn division() {
+        // (s³ + 2s + 5) = (s + 1)(s² − s + 3) + 2
+        let p = Poly::new(vec![5.0, 2.0, 0.0, 1.0]);
+        let (q, r) = p.div_rem(&Poly::new(vec![1.0, 1.0])).unwrap();
+        assert_eq!(q.coeffs(), &[3.0, -1.0, 1.0]);
+        assert_eq!(r.coeffs(), &[2.0]);
+        assert!(p.div_rem(&Poly::default()).is_err());
+    }
+
+    #[test]
+    fn roots_with_zero_roots_and_complex_pairs() {
+        // s² (s² + 2s + 5): roots 0, 0, −1 ± 2i
+        let p = Poly::new(vec![0.0, 0.0, 5.0, 2.0, 1.0]);
+        let mut r = p.roots();
+        assert_eq!(r.len(), 4);
+        r.sort_by(|a, b| a.im.total_cmp(&b.im));
+        assert_eq!(r[1], Complex::new(0.0, 0.0));
+        assert!((r[0] - Complex::new(-1.0, -2.0)).norm() < 1e-12);
+        assert!((r[3] - Complex::new(-1.0, 2.0)).norm() < 1e-12);
+        let back = Poly::from_roots(&p.roots());
+        for (x, y) in back.coeffs().iter().zip(p.coeffs()) {
+            assert!((x - y).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn display() {
+        assert_eq!(Poly::new(vec![1.0, -2.0, 1.0]).to_string(), "s^2 - 2 s + 1");
+    }
+}

@@ -1,0 +1,232 @@
+use crate::error::{require_non_negative, require_positive};
+use crate::lti::{Poly, Tf};
+use crate::Error;
+
+/// The arm's first mode as a base-excited mass–spring–dashpot (Eq. 9):
+/// `m ÿ + c ẏ + k y = c ẋ + k x`, with `c = 2 ζ_a √(k m)` (the paper's misprinted `ζ_a²` is
+/// corrected; only this value gives Eq. 10).
+///
+/// Transfer function (Eq. 10): `Y/X = F(s) = (1 + 2(ζ_a/ω_a) s) · ω_a²/(s² + 2ζ_aω_a s + ω_a²)`,
+/// `ω_a = √(k/m)`.
+///
+/// ```
+/// use flexarm::plant::Arm;
+/// let a = Arm::new(0.60, 33.0, 0.01).unwrap(); // the paper's Table
+/// assert!((a.omega_a_rad_s() - 7.416).abs() < 1e-3);
+/// assert!((a.damping_n_s_per_m() - 2.0 * 0.01 * (33.0f64 * 0.60).sqrt()).abs() < 1e-15);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arm {
+    mass_kg: f64,
+    stiffness_n_per_m: f64,
+    damping_ratio: f64,
+}
+
+impl Arm {
+    /// An arm from its modal mass m (kg), stiffness k (N/m) and damping ratio ζ_a.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a non-positive mass or stiffness, a negative damping ratio,
+    /// or non-finite values.
+    pub fn new(mass_kg: f64, stiffness_n_per_m: f64, damping_ratio: f64) -> Result<Self, Error> {
+        Ok(Self {
+            mass_kg: require_positive("mass_kg", mass_kg)?,
+            stiffness_n_per_m: require_positive("stiffness_n_per_m", stiffness_n_per_m)?,
+            damping_ratio: require_non_negative("damping_ratio", damping_ratio)?,
+        })
+    }
+
+    /// m (kg): reflected beam mass plus payload.
+    pub fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    /// k (N/m).
+    pub fn stiffness_n_per_m(&self) -> f64 {
+        self.stiffness_n_per_m
+    }
+
+    /// ζ_a.
+    pub fn damping_ratio(&self) -> f64 {
+        self.damping_ratio
+    }
+
+    /// c = 2 ζ_a √(k m) (N·s/m).
+    pub fn damping_n_s_per_m(&self) -> f64 {
+        2.0 * self.damping_ratio * (self.stiffness_n_per_m * self.mass_kg).sqrt()
+    }
+
+    /// ω_a = √(k/m) (rad/s).
+    pub fn omega_a_rad_s(&self) -> f64 {
+        (self.stiffness_n_per_m / self.mass_kg).sqrt()
+    }
+
+    /// m/k = 1/ω_a² (s²), the simple correction's coefficient (Eq. 13).
+    pub fn inertia_over_stiffness_s2(&self) -> f64 {
+        self.mass_kg / self.stiffness_n_per_m
+    }
+
+    /// The corner of the arm's lead term (d), ω_a/(2ζ_a) (rad/s); infinite without damping.
+    pub fn lead_corner_rad_s(&self) -> f64 {
+        self.omega_a_rad_s() / (2.0 * self.damping_ratio)
+    }
+
+    /// F(s) = Y/X (Eq. 10), as `(c s + k)/(m s² + c s + k)` normalised by m.
+    pub fn tf(&self) -> Tf {
+        let w = self.omega_a_rad_s();
+        let z = self.damping_ratio;
+        Tf::from_polys(
+            Poly::new(vec![w * w, 2.0 * z * w]),
+            Poly::new(vec![w * w, 2.0 * z * w, 1.0]),
+        )
+        .expect("positive parameters give a valid transfer function")
+    }
+
+    /// The resonance factor (c) of Eq. 17: `ω_a²/(s² + 2ζ_aω_a s + ω_a²)`.
+    pub fn resonance_tf(&self) -> Tf {
+        let w = self.omega_a_rad_s();
+        Tf::from_polys(
+            Poly::constant(w * w),
+            Poly::new(vec![w * w, 2.0 * self.damping_ratio * w, 1.0]),
+        )
+        .expect("positive parameters give a valid transfer function")
+    }
+
+    /// The lead factor (d) of Eq. 17: `1 + 2(ζ_a/ω_a) s` (improper).
+    pub fn lead_tf(&self) -> Tf {
+        Tf::polynomial(Poly::new(vec![
+            1.0,
+            2.0 * self.damping_ratio / self.omega_a_rad_s(),
+        ]))
+    }
+}
+
+/// A uniform cantilever beam with a tip payload, from which the SDOF arm follows (Eqs. 6–8).
+///
+/// `I = b h³/12`, `k = 3EI/L³`, `ω_1 = (λ_1L)² √(EI/(m̄ L⁴))` with `λ_1L = 1.8751` and
+/// `m̄ = ρ b h`, reflected mass `m_r = k/ω_1²`, and `m = m_r + M`.
+///
+/// ```
+/// use flexarm::plant::Beam;
+/// // The paper's beam: 25.4 × 3.175 mm 6061-T6, 743 mm, with a 0.56 kg payload.
+/// let b = Beam { length_m: 0.743, width_m: 0.0254, thickness_m: 0.003175,
+///                youngs_modulus_pa: 68.9e9, density_kg_per_m3: 2700.0, payload_kg: 0.56 };
+/// let arm = b.arm(0.01).unwrap();
+/// assert!((arm.stiffness_n_per_m() - 33.0).abs() / 33.0 < 0.05);
+/// assert!((arm.mass_kg() - 0.60).abs() < 0.01);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Beam {
+    /// Effective length L (m).
+    pub length_m: f64,
+    /// Width b (m).
+    pub width_m: f64,
+    /// Thickness h, in the bending direction (m).
+    pub thickness_m: f64,
+    /// Young's modulus E (Pa).
+    pub youngs_modulus_pa: f64,
+    /// Density ρ (kg/m³).
+    pub density_kg_per_m3: f64,
+    /// Payload M concentrated at the tip (kg).
+    pub payload_kg: f64,
+}
+
+/// `λ_1 L` for the first mode of a clamped-free beam.
+pub const LAMBDA1_L: f64 = 1.8751;
+
+impl Beam {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), Error> {
+        require_positive("length_m", self.length_m)?;
+        require_positive("width_m", self.width_m)?;
+        require_positive("thickness_m", self.thickness_m)?;
+        require_positive("youngs_modulus_pa", self.youngs_modulus_pa)?;
+        require_positive("density_kg_per_m3", self.density_kg_per_m3)?;
+        require_non_negative("payload_kg", self.payload_kg)?;
+        Ok(())
+    }
+
+    /// Second moment of area I = b h³/12 (m⁴).
+    pub fn second_moment_m4(&self) -> f64 {
+        self.width_m * self.thickness_m.powi(3) / 12.0
+    }
+
+    /// Mass per unit length m̄ = ρ b h (kg/m).
+    pub fn mass_per_length_kg_per_m(&self) -> f64 {
+        self.density_kg_per_m3 * self.width_m * self.thickness_m
+    }
+
+    /// Tip stiffness k = 3EI/L³ (N/m), Eq. 7.
+    pub fn stiffness_n_per_m(&self) -> f64 {
+        3.0 * self.youngs_modulus_pa * self.second_moment_m4() / self.length_m.powi(3)
+    }
+
+    /// The bare beam's first natural frequency ω_1 (rad/s), Eq. 6.
+    pub fn bare_omega_1_rad_s(&self) -> f64 {
+        LAMBDA1_L.powi(2)
+            * (self.youngs_modulus_pa * self.second_moment_m4()
+                / (self.mass_per_length_kg_per_m() * self.length_m.powi(4)))
+            .sqrt()
+    }
+
+    /// The beam mass reflected in the first mode, m_r = k/ω_1² (kg), Eq. 8.
+    pub fn reflected_mass_kg(&self) -> f64 {
+        self.stiffness_n_per_m() / self.bare_omega_1_rad_s().powi(2)
+    }
+
+    /// The SDOF arm: m = m_r + M, k = 3EI/L³, with damping ratio `damping_ratio`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a bad field or damping ratio.
+    pub fn arm(&self, damping_ratio: f64) -> Result<Arm, Error> {
+        self.validate()?;
+        Arm::new(
+            self.reflected_mass_kg() + self.payload_kg,
+            self.stiffness_n_per_m(),
+            damping_ratio,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arm_tf_is_eq10() {
+        let a = Arm::new(0.6, 33.0, 0.01).unwrap();
+        // F = (c s + k)/(m s² + c s + k) at any s.
+        let (m, c, k) = (a.mass_kg(), a.damping_n_s_per_m(), a.stiffness_n_per_m());
+        for w in [0.5, 7.4, 30.0] {
+            let s = crate::lti::Complex::new(0.0, w);
+            let direct = (s * c + k) / (s * s * m + s * c + k);
+            assert!((a.tf().eval(s) - direct).norm() < 1e-12 * direct.norm());
+            let product = a.resonance_tf().series(&a.lead_tf()).eval(s);
+            assert!((product - direct).norm() < 1e-12 * direct.norm());
+        }
+        assert!((a.lead_corner_rad_s() - 370.8).abs() < 0.1);
+    }
+
+    #[test]
+    fn beam_values_from_the_notes() {
+        let b = Beam {
+            length_m: 0.743,
+            width_m: 0.0254,
+            thickness_m: 0.003175,
+            youngs_modulus_pa: 68.9e9,
+            density_kg_per_m3: 2700.0,
+            payload_kg: 0.0,
+        };
+        // Notes: I ≈ 6.78e-11 m⁴, k ≈ 34 N/m, ω_1 ≈ 29.5 rad/s, m_r ≈ 0.039 kg.
+        assert!((b.second_moment_m4() - 6.78e-11).abs() < 0.01e-11);
+        assert!((b.stiffness_n_per_m() - 34.0).abs() < 0.5);
+        assert!((b.bare_omega_1_rad_s() - 29.5).abs() < 0.3);
+        assert!((b.reflected_mass_kg() - 0.039).abs() < 0.002);
+        let mut bad = b;
+        bad.thickness_m = -1.0;
+        assert!(bad.arm(0.01).is_err());
+    }
+}
