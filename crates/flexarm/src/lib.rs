@@ -9,6 +9,7 @@ pub mod freq;
 pub mod lti;
 pub mod metrics;
 pub mod plant;
+pub mod reproduce;
 pub mod samples;
 pub mod scenario;
 pub mod sim;
