@@ -88,7 +88,14 @@ pub(crate) struct Tick {
 
 /// Compute ticks for an axis spanning `[lo, hi]` (axis space) over `px`
 /// pixels, aiming at labels at least `spacing` pixels apart.
-pub(crate) fn ticks(scale: Scale, lo: f64, hi: f64, px: f64, spacing: f64, step: Option<f64>) -> Vec<Tick> {
+pub(crate) fn ticks(
+    scale: Scale,
+    lo: f64,
+    hi: f64,
+    px: f64,
+    spacing: f64,
+    step: Option<f64>,
+) -> Vec<Tick> {
     let target = (px / spacing).clamp(2.0, 12.0);
     match scale {
         Scale::Linear => linear_ticks(lo, hi, target, step),
@@ -160,7 +167,9 @@ fn log_ticks(lo: f64, hi: f64, px: f64, spacing: f64, target: f64) -> Vec<Tick> 
     let every = ((spacing / px_per_decade).ceil() as i32).max(1);
     let label_125 = decades < 1.8 && px_per_decade > 2.5 * spacing;
     let labelled_decades: Vec<i32> = (d0..=d1)
-        .filter(|d| d.rem_euclid(every) == 0 && (*d as f64) >= lo - 1e-9 && (*d as f64) <= hi + 1e-9)
+        .filter(|d| {
+            d.rem_euclid(every) == 0 && (*d as f64) >= lo - 1e-9 && (*d as f64) <= hi + 1e-9
+        })
         .collect();
     let plain = labelled_decades.iter().all(|d| (-3..=4).contains(d));
     let mut out = Vec::new();
@@ -183,7 +192,7 @@ fn log_ticks(lo: f64, hi: f64, px: f64, spacing: f64, target: f64) -> Vec<Tick> 
                     label,
                     major: true,
                 });
-            } else if px_per_decade > 30.0 || every == 1 {
+            } else if every == 1 && px_per_decade > 25.0 {
                 let label = (label_125 && (m == 2 || m == 5))
                     .then(|| format_plain(m as f64 * 10f64.powi(d)));
                 out.push(Tick {
@@ -217,10 +226,9 @@ fn log_ticks(lo: f64, hi: f64, px: f64, spacing: f64, target: f64) -> Vec<Tick> 
 
 /// Replace ASCII minus with the typographic minus sign.
 fn minus(s: String) -> String {
-    if s.starts_with('-') {
-        format!("\u{2212}{}", &s[1..])
-    } else {
-        s
+    match s.strip_prefix('-') {
+        Some(rest) => format!("\u{2212}{rest}"),
+        None => s,
     }
 }
 
@@ -322,7 +330,10 @@ mod tests {
         let t = ticks(Scale::Linear, 0.0, 50.0, 600.0, 80.0, None);
         assert_eq!(labels(&t), ["0", "10", "20", "30", "40", "50"]);
         let t = ticks(Scale::Linear, -1.0, 1.0, 400.0, 80.0, None);
-        assert_eq!(labels(&t), ["\u{2212}1.0", "\u{2212}0.5", "0.0", "0.5", "1.0"]);
+        assert_eq!(
+            labels(&t),
+            ["\u{2212}1.0", "\u{2212}0.5", "0.0", "0.5", "1.0"]
+        );
         let t = ticks(Scale::Linear, -200.0, 0.0, 400.0, 60.0, Some(45.0));
         assert_eq!(t.len(), 5);
     }

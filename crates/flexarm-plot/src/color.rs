@@ -100,7 +100,11 @@ impl ColorMap {
         let n = stops.len() - 1;
         let pos = t * n as f64;
         let i = (pos.floor() as usize).min(n - 1);
-        Color::lerp(Color::hex(stops[i]), Color::hex(stops[i + 1]), pos - i as f64)
+        Color::lerp(
+            Color::hex(stops[i]),
+            Color::hex(stops[i + 1]),
+            pos - i as f64,
+        )
     }
 
     /// A colour for NaN cells that stands out from every value of this map.

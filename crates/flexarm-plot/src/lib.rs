@@ -79,9 +79,7 @@ pub use color::{Color, ColorMap, PALETTE};
 pub use error::PlotError;
 pub use figure::Figure;
 pub use heatmap::Heatmap;
-pub use line::{
-    Band, LegendPosition, LinePlot, LineStyle, Marker, MarkerShape, RefLine, Series,
-};
+pub use line::{Band, LegendPosition, LinePlot, LineStyle, Marker, MarkerShape, RefLine, Series};
 pub use nyquist::{NyquistCurve, NyquistPlot};
 
 /// Default image width in pixels for single-panel plots.

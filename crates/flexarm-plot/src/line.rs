@@ -2,7 +2,7 @@
 
 use crate::axis::Scale;
 use crate::color::{palette, Color};
-use crate::draw::{self, Panel, PBand, PLine, PMarker, PRef};
+use crate::draw::{self, PBand, PLine, PMarker, PRef, Panel};
 use crate::output::{self, Render};
 use crate::PlotError;
 
@@ -412,12 +412,12 @@ impl LinePlot {
         output::svg(self)
     }
 
-    /// Render as PNG bytes of size [`LinePlot::size`].
+    /// Render as PNG bytes of size `self.size`.
     pub fn to_png(&self) -> Result<Vec<u8>, PlotError> {
         output::png(self, 1)
     }
 
-    /// Render as PNG bytes `pixel_ratio` times larger than [`LinePlot::size`]
+    /// Render as PNG bytes `pixel_ratio` times larger than `self.size`
     /// in each direction, with everything scaled up (for high-DPI use).
     pub fn to_png_scaled(&self, pixel_ratio: u32) -> Result<Vec<u8>, PlotError> {
         output::png(self, pixel_ratio)

@@ -12,6 +12,11 @@ use crate::PlotError;
 /// anti-aliased; rendering at 2× and box-filtering down smooths them).
 const SUPERSAMPLE: u32 = 2;
 
+/// SVG output is drawn at this multiple of the nominal size (plotters'
+/// SVG backend writes integer coordinates) and then declared at the nominal
+/// size, giving quarter-pixel precision.
+const SVG_OVERSCALE: u32 = 4;
+
 /// Largest accepted output in pixels (width × height, after scaling).
 const MAX_PIXELS: u64 = 64_000_000;
 
@@ -62,15 +67,19 @@ fn check_size((w, h): (u32, u32), ratio: u32) -> Result<(u32, u32), PlotError> {
 pub(crate) fn svg<R: Render>(r: &R) -> Result<String, PlotError> {
     ensure_fonts()?;
     let (w, h) = check_size(r.size(), 1)?;
+    let (bw, bh) = (w * SVG_OVERSCALE, h * SVG_OVERSCALE);
     let mut out = String::new();
     {
-        let root = SVGBackend::with_string(&mut out, (w, h)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut out, (bw, bh)).into_drawing_area();
         root.fill(&WHITE).map_err(be)?;
-        let cv = Canvas::new(&root, 1.0, false);
+        let cv = Canvas::new(&root, SVG_OVERSCALE as f64, false);
         r.render(&cv)?;
         root.present().map_err(be)?;
     }
-    Ok(out)
+    // Keep the oversized viewBox but declare the nominal size.
+    let from = format!("<svg width=\"{bw}\" height=\"{bh}\"");
+    let to = format!("<svg width=\"{w}\" height=\"{h}\"");
+    Ok(out.replacen(&from, &to, 1))
 }
 
 /// Render to PNG bytes at `ratio` × the nominal size.
