@@ -1,0 +1,432 @@
+//! Command generation tick by tick, with the paper's command conditioning computed online.
+//!
+//! The generator samples a [`Profile`] at `t_k = k T` and conditions it:
+//!
+//! * [`Correction::None`]: `y_cor = y_c`.
+//! * [`Correction::Simple`] (Eq. 13): `y_cor = y_c + (m/k) ÿ_c`.
+//! * [`Correction::Full`]: the command passed through the inverse of servo and arm,
+//!
+//!   ```text
+//!   y_cor = N(s) / (1 + s/p) · y_c,   N(s) = D_servo(s) D_arm(s) / (ω_d² ω_a²)
+//!         = (1 + s/G + (τ_d/G) s²) · (1 + (2ζ_a/ω_a) s + s²/ω_a²),   p = ω_a/(2ζ_a)
+//!   ```
+//!
+//!   (the servo's `ω_d²/D_servo` and the arm's `F(s) = (1 + s/p) ω_a²/D_arm`, Eq. 11, inverted;
+//!   the arm's lead term (d) becomes the one first-order filter at `p ≈ 371 rad/s`).
+//!
+//! # How the full correction is computed, and what is exact
+//! Split the lag off: with `M(s) = N(s)/(1 + s/p) = Σ mᵢ sⁱ` (its Taylor series,
+//! `m₀ = 1, mᵢ = nᵢ − mᵢ₋₁/p`), and `R = N(−p)` the residue of the pole at `−p`,
+//!
+//! ```text
+//! y_cor(t) = Σ_{i=0}^{7} mᵢ y_c⁽ⁱ⁾(t)  +  R · e(t),     ė = −p e  between breakpoints,
+//!                                                     e jumps by −Δ(Σ_j (−1/p)ʲ y_c⁽ʲ⁾) at each.
+//! ```
+//!
+//! This is the closed-form solution of `(1 + s/p) y_cor = N(s) y_c`: the first sum is the
+//! particular solution for a polynomial piece (every piece has degree ≤ 7, so the series ends),
+//! `R e(t)` the free response of the lag started by each jump of a derivative. The derivatives
+//! come from [`Profile::eval_all`] analytically, `e` is propagated with `e^{−pT}` (split at a
+//! breakpoint inside an interval), and the jumps are precomputed. So the samples `y_cor(t_k)` are
+//! **exact** (to rounding) for every profile whose position, velocity and acceleration are
+//! continuous — [`Quintic`](crate::ProfileKind::Quintic) and [`Septic`](crate::ProfileKind::Septic).
+//! For a step, ramp or spline the true `y_cor` also contains Dirac impulses (the `s³`, `s²`
+//! terms of N acting on a jump); no sampled command can carry those, they are dropped and the
+//! regular part is still exact. Nothing is differentiated or integrated numerically.
+//!
+//! At a breakpoint the sample is the right-hand limit `y_cor(t_k⁺)` (what the drive should
+//! receive for the interval that starts there).
+
+use crate::error::{finite, positive, Error};
+use crate::profile::{Derivatives, Profile};
+
+/// How the command is conditioned before it is sent to the drive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Correction {
+    /// `y_cor = y_c`.
+    None,
+    /// Eq. 13: `y_cor = y_c + (m/k) ÿ_c` (arm inertia, servo dynamics neglected).
+    Simple,
+    /// The inverse of servo and arm, `y_cor = D_servo D_arm / (ω_d² ω_a² (1 + s/p)) y_c`.
+    Full,
+}
+
+/// The physical parameters of the servo and arm (the paper's Table).
+///
+/// Servo: `τ_d ẍ + ẋ = u`, position loop gain `G`, so `X/X_c = G/(τ_d s² + s + G)`,
+/// `ω_d = √(G/τ_d)`, `ζ_d = 1/(2√(G τ_d))`. Arm: `m ÿ + c ẏ + k y = c ẋ + k x`,
+/// `ω_a = √(k/m)`, `c = 2 ζ_a √(k m)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoArm {
+    /// Servo time constant τ_d (s).
+    pub tau_d_s: f64,
+    /// Overall servo gain G (1/s).
+    pub gain_1_s: f64,
+    /// Reflected arm mass plus payload m (kg).
+    pub mass_kg: f64,
+    /// Arm spring constant k (N/m).
+    pub stiffness_n_m: f64,
+    /// Arm damping ratio ζ_a (−).
+    pub damping_ratio: f64,
+}
+
+impl ServoArm {
+    /// The paper's apparatus: τ_d = 0.005 s, G = 3.4 1/s, m = 0.60 kg, k = 33 N/m, ζ_a = 0.01.
+    ///
+    /// ```
+    /// let p = flexarm_rt::ServoArm::PAPER;
+    /// assert!((p.omega_a_rad_s() - 7.416).abs() < 1e-3);     // √(33/0.6)
+    /// assert!((p.omega_d_rad_s() - 26.077).abs() < 1e-3);    // √(3.4/0.005)
+    /// assert!((p.zeta_d() - 3.835).abs() < 1e-3);            // 1/(2√(3.4·0.005))
+    /// assert!((p.lead_corner_rad_s() - 370.8).abs() < 0.1);  // ω_a/(2ζ_a)
+    /// ```
+    pub const PAPER: ServoArm = ServoArm {
+        tau_d_s: 0.005,
+        gain_1_s: 3.4,
+        mass_kg: 0.60,
+        stiffness_n_m: 33.0,
+        damping_ratio: 0.01,
+    };
+
+    /// Checks every parameter.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`]/[`Error::NotPositive`] naming the field (`tau_d_s`, `gain_1_s`,
+    /// `mass_kg`, `stiffness_n_m`, `damping_ratio`).
+    pub fn validate(&self) -> Result<(), Error> {
+        positive("tau_d_s", self.tau_d_s)?;
+        positive("gain_1_s", self.gain_1_s)?;
+        positive("mass_kg", self.mass_kg)?;
+        positive("stiffness_n_m", self.stiffness_n_m)?;
+        positive("damping_ratio", self.damping_ratio)?;
+        Ok(())
+    }
+
+    /// `ω_a = √(k/m)` (rad/s).
+    pub fn omega_a_rad_s(&self) -> f64 {
+        libm::sqrt(self.stiffness_n_m / self.mass_kg)
+    }
+
+    /// `ω_d = √(G/τ_d)` (rad/s).
+    pub fn omega_d_rad_s(&self) -> f64 {
+        libm::sqrt(self.gain_1_s / self.tau_d_s)
+    }
+
+    /// `ζ_d = 1/(2√(G τ_d))`.
+    pub fn zeta_d(&self) -> f64 {
+        0.5 / libm::sqrt(self.gain_1_s * self.tau_d_s)
+    }
+
+    /// The corner of the arm's lead term, `p = ω_a/(2ζ_a)` (rad/s).
+    pub fn lead_corner_rad_s(&self) -> f64 {
+        self.omega_a_rad_s() / (2.0 * self.damping_ratio)
+    }
+
+    /// The simple correction's coefficient `m/k = 1/ω_a²` (s²).
+    pub fn simple_coefficient_s2(&self) -> f64 {
+        self.mass_kg / self.stiffness_n_m
+    }
+
+    /// The coefficients `[n0 … n4]` (ascending powers of s) of
+    /// `N(s) = (1 + s/G + (τ_d/G) s²)(1 + (2ζ_a/ω_a) s + s²/ω_a²)`.
+    pub fn inverse_numerator(&self) -> [f64; 5] {
+        let g = self.gain_1_s;
+        let s = [1.0, 1.0 / g, self.tau_d_s / g];
+        let wa = self.omega_a_rad_s();
+        let a = [1.0, 2.0 * self.damping_ratio / wa, 1.0 / (wa * wa)];
+        let mut n = [0.0; 5];
+        for i in 0..3 {
+            for j in 0..3 {
+                n[i + j] += s[i] * a[j];
+            }
+        }
+        n
+    }
+}
+
+/// One sample of the command.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Command {
+    /// Sample time `t_k = k T` (s).
+    pub t_s: f64,
+    /// The desired motion `y_c` and its derivatives at `t_k⁺` (start offset included in the
+    /// position).
+    pub reference: Derivatives,
+    /// The conditioned command `y_cor(t_k⁺)` (rad).
+    pub conditioned_rad: f64,
+    /// Its time derivative `ẏ_cor(t_k⁺)` (rad/s), analytic: `ẏ_c`, `ẏ_c + (m/k) y⃛_c`, or for the
+    /// full correction `p (N(s) y_c − y_cor)` from `(1 + s/p) y_cor = N(s) y_c`.
+    pub conditioned_rate_rad_s: f64,
+}
+
+/// Generates [`Command`]s at a fixed sample period, one per call of [`CommandGenerator::next`].
+///
+/// ```
+/// use flexarm_rt::{CommandGenerator, Correction, Profile, ServoArm};
+/// let deg = core::f64::consts::PI / 180.0;
+/// let p = Profile::quadratic_spline(45.0 * deg, 1.75, 120.0 * deg).unwrap();
+/// let mut g = CommandGenerator::try_new(p, 0.0, Correction::Simple, &ServoArm::PAPER, 1e-3).unwrap();
+/// let c = g.next(); // t = 0: ÿ_c(0⁺) = 120 deg/s², so y_cor = (m/k)·120 deg/s²
+/// assert!((c.conditioned_rad - 0.6 / 33.0 * 120.0 * deg).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandGenerator {
+    profile: Profile,
+    start_rad: f64,
+    correction: Correction,
+    sample_s: f64,
+    k: u64,
+    simple: f64,
+    /// Taylor coefficients of M(s) = N(s)/(1 + s/p).
+    m: [f64; 8],
+    /// N(s) coefficients, for the rate.
+    n: [f64; 5],
+    /// R = N(−p).
+    residue: f64,
+    p: f64,
+    phi: f64,
+    /// The breakpoints and the jump of the particular solution `Σ (−1/p)ʲ y⁽ʲ⁾` at each.
+    breaks: [f64; 4],
+    jumps: [f64; 4],
+    n_breaks: usize,
+    /// The lag's free response `e(t_k⁺)`.
+    e: f64,
+}
+
+impl CommandGenerator {
+    /// A generator for `profile` (moving from `start_rad`), conditioned by `correction` for the
+    /// plant `plant`, sampled every `sample_s` seconds.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for `start_rad`; [`Error::NotPositive`] for `sample_s`; the
+    /// plant's errors from [`ServoArm::validate`].
+    pub fn try_new(
+        profile: Profile,
+        start_rad: f64,
+        correction: Correction,
+        plant: &ServoArm,
+        sample_s: f64,
+    ) -> Result<Self, Error> {
+        finite("start_rad", start_rad)?;
+        positive("sample_s", sample_s)?;
+        plant.validate()?;
+        let p = plant.lead_corner_rad_s();
+        let n = plant.inverse_numerator();
+        let mut m = [0.0; 8];
+        m[0] = n[0];
+        for i in 1..8 {
+            let ni = if i < 5 { n[i] } else { 0.0 };
+            m[i] = ni - m[i - 1] / p;
+        }
+        // R = N(−p) by Horner.
+        let mut residue = 0.0;
+        for i in (0..5).rev() {
+            residue = residue * -p + n[i];
+        }
+        let (breaks, n_breaks) = profile.breakpoints();
+        let mut jumps = [0.0; 4];
+        for i in 0..n_breaks.min(4) {
+            let b = breaks[i];
+            jumps[i] =
+                particular(&profile.eval_all(b), p) - particular(&profile.eval_all_left(b), p);
+        }
+        let mut g = Self {
+            profile,
+            start_rad,
+            correction,
+            sample_s,
+            k: 0,
+            simple: plant.simple_coefficient_s2(),
+            m,
+            n,
+            residue,
+            p,
+            phi: libm::exp(-p * sample_s),
+            breaks,
+            jumps,
+            n_breaks: n_breaks.min(4),
+            e: 0.0,
+        };
+        g.reset();
+        Ok(g)
+    }
+
+    /// Restarts at `t = 0`.
+    pub fn reset(&mut self) {
+        self.k = 0;
+        // e(0⁻) = 0 (at rest); apply the jumps at breakpoints exactly at 0.
+        self.e = 0.0;
+        for i in 0..self.n_breaks {
+            if self.breaks[i] <= 0.0 {
+                self.e -= self.jumps[i];
+            }
+        }
+    }
+
+    /// The profile being generated.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// The correction applied.
+    pub fn correction(&self) -> Correction {
+        self.correction
+    }
+
+    /// The sample period (s).
+    pub fn sample_s(&self) -> f64 {
+        self.sample_s
+    }
+
+    /// The coefficients `mᵢ` of `N(s)/(1 + s/p)` and the residue `R = N(−p)`.
+    pub fn full_coefficients(&self) -> ([f64; 8], f64) {
+        (self.m, self.residue)
+    }
+
+    /// The sample at `t_k` (then advances to `k + 1`). Infallible, allocation-free.
+    #[allow(clippy::should_implement_trait)] // an endless generator, not an `Iterator` of items
+    pub fn next(&mut self) -> Command {
+        let t = self.k as f64 * self.sample_s;
+        let d = self.profile.eval_all(t);
+        let reference = Derivatives {
+            position: d[0] + self.start_rad,
+            velocity: d[1],
+            acceleration: d[2],
+            jerk: d[3],
+            snap: d[4],
+        };
+        let (y, rate) = match self.correction {
+            Correction::None => (d[0], d[1]),
+            Correction::Simple => (d[0] + self.simple * d[2], d[1] + self.simple * d[3]),
+            Correction::Full => {
+                let mut y = self.residue * self.e;
+                for i in 0..8 {
+                    y += self.m[i] * d[i];
+                }
+                let mut w = 0.0;
+                for i in 0..5 {
+                    w += self.n[i] * d[i];
+                }
+                (y, self.p * (w - y))
+            }
+        };
+        if self.correction == Correction::Full {
+            self.advance(t);
+        }
+        self.k = self.k.saturating_add(1);
+        Command {
+            t_s: t,
+            reference,
+            conditioned_rad: y + self.start_rad,
+            conditioned_rate_rad_s: rate,
+        }
+    }
+
+    /// Propagates `e` from `t_k⁺` to `t_{k+1}⁺`, splitting at breakpoints in `(t_k, t_{k+1}]`.
+    fn advance(&mut self, t0: f64) {
+        let t1 = (self.k.saturating_add(1)) as f64 * self.sample_s;
+        let mut inside = false;
+        for i in 0..self.n_breaks {
+            let b = self.breaks[i];
+            if b > t0 && b <= t1 {
+                inside = true;
+            }
+        }
+        if !inside {
+            self.e *= self.phi;
+            return;
+        }
+        let mut tp = t0;
+        for i in 0..self.n_breaks {
+            let b = self.breaks[i];
+            if b > t0 && b <= t1 {
+                self.e = self.e * libm::exp(-self.p * (b - tp)) - self.jumps[i];
+                tp = b;
+            }
+        }
+        self.e *= libm::exp(-self.p * (t1 - tp));
+    }
+}
+
+/// The particular solution of the lag for a polynomial piece: `Σ_j (−1/p)ʲ y⁽ʲ⁾`.
+fn particular(d: &[f64; 8], p: f64) -> f64 {
+    let mut acc = 0.0;
+    for j in (0..8).rev() {
+        acc = acc * (-1.0 / p) + d[j];
+    }
+    acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DEG: f64 = core::f64::consts::PI / 180.0;
+
+    #[test]
+    fn series_and_residue_reassemble_n() {
+        // M(s)(1 + s/p) = N(s) up to s⁴, and N(−p) = R.
+        let g = CommandGenerator::try_new(
+            Profile::quintic(1.0, 1.0).unwrap(),
+            0.0,
+            Correction::Full,
+            &ServoArm::PAPER,
+            1e-3,
+        )
+        .unwrap();
+        let (m, r) = g.full_coefficients();
+        let n = ServoArm::PAPER.inverse_numerator();
+        let p = ServoArm::PAPER.lead_corner_rad_s();
+        assert!((m[0] - 1.0).abs() < 1e-15);
+        for i in 1..5 {
+            assert!((m[i] + m[i - 1] / p - n[i]).abs() < 1e-15 * (1.0 + n[i].abs()));
+        }
+        let mut np = 0.0;
+        for i in 0..5 {
+            np += n[i] * (-p).powi(i as i32);
+        }
+        assert!((np - r).abs() < 1e-9 * r.abs());
+    }
+
+    #[test]
+    fn full_correction_of_quintic_at_start() {
+        // y_cor(0⁺) = Q₃ y⃛(0⁺) with Q₃ = p n₄ (only the jerk is non-zero at 0⁺), y⃛(0⁺) = 60 D/T³.
+        let (d, tc) = (45.0 * DEG, 1.75);
+        let plant = ServoArm::PAPER;
+        let mut g = CommandGenerator::try_new(
+            Profile::quintic(d, tc).unwrap(),
+            0.0,
+            Correction::Full,
+            &plant,
+            1e-3,
+        )
+        .unwrap();
+        let expect =
+            plant.lead_corner_rad_s() * plant.inverse_numerator()[4] * 60.0 * d / (tc * tc * tc);
+        let c = g.next();
+        assert!(
+            (c.conditioned_rad - expect).abs() < 1e-12,
+            "{} vs {expect}",
+            c.conditioned_rad
+        );
+    }
+
+    #[test]
+    fn settles_at_distance() {
+        for corr in [Correction::None, Correction::Simple, Correction::Full] {
+            let mut g = CommandGenerator::try_new(
+                Profile::septic(0.5, 1.0).unwrap(),
+                0.25,
+                corr,
+                &ServoArm::PAPER,
+                1e-3,
+            )
+            .unwrap();
+            let mut last = Command::default();
+            for _ in 0..1500 {
+                last = g.next();
+            }
+            assert!((last.conditioned_rad - 0.75).abs() < 1e-12, "{corr:?}");
+        }
+    }
+}

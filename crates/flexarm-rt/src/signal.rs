@@ -1,0 +1,366 @@
+//! Signal conditioning: A/D counts to physical units, the tip position, the tip velocity from
+//! the accelerometer with drift control, and saturating quantisation to D/A counts.
+//!
+//! ```text
+//!  potentiometer ─A/D─► hub x (rad) ──┐
+//!                                      (+)──► tip y = x + δ (rad)
+//!  strain gauge  ─A/D─► deflection δ ─┘
+//!  accelerometer ─A/D─► ÿ (rad/s²) ──► leaky integrator 1/(s + ω_c) ──► ẏ (rad/s)
+//!                                     (or the complementary blend (ÿ + ω_c s y)/(s + ω_c))
+//! ```
+
+use crate::error::{finite, positive, Error};
+
+/// The largest code of a 12-bit converter.
+pub const MAX_COUNTS: u16 = 4095;
+
+/// An A/D channel: `value = (counts − zero_counts) · units_per_count`.
+///
+/// ```
+/// use flexarm_rt::signal::AdcChannel;
+/// // ±π rad over 12 bits, zero at mid-scale 2048.
+/// let pot = AdcChannel::try_new(2.0 * core::f64::consts::PI / 4096.0, 2048.0).unwrap();
+/// assert_eq!(pot.to_physical(2048), 0.0);
+/// assert!((pot.to_physical(3072) - core::f64::consts::FRAC_PI_2).abs() < 1e-15);
+/// assert!(!pot.in_range(4096));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdcChannel {
+    pub(crate) units_per_count: f64,
+    pub(crate) zero_counts: f64,
+}
+
+impl AdcChannel {
+    /// A channel with scale `units_per_count` (physical units per count, may be negative for an
+    /// inverted sensor, not zero) and the code `zero_counts` that reads as 0.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for either; [`Error::OutOfRange`] for a zero scale or a zero code
+    /// outside `0 ..= 4095`.
+    pub fn try_new(units_per_count: f64, zero_counts: f64) -> Result<Self, Error> {
+        finite("units_per_count", units_per_count)?;
+        finite("zero_counts", zero_counts)?;
+        if units_per_count == 0.0 {
+            return Err(Error::OutOfRange {
+                name: "units_per_count",
+                expected: "non-zero",
+            });
+        }
+        if !(0.0..=MAX_COUNTS as f64).contains(&zero_counts) {
+            return Err(Error::OutOfRange {
+                name: "zero_counts",
+                expected: "in 0 ..= 4095",
+            });
+        }
+        Ok(Self {
+            units_per_count,
+            zero_counts,
+        })
+    }
+
+    /// The physical value of a code.
+    #[inline]
+    pub fn to_physical(&self, counts: u16) -> f64 {
+        (counts as f64 - self.zero_counts) * self.units_per_count
+    }
+
+    /// Whether a code is a valid 12-bit reading (`≤ 4095`).
+    #[inline]
+    pub fn in_range(&self, counts: u16) -> bool {
+        counts <= MAX_COUNTS
+    }
+}
+
+/// A 12-bit D/A converter spanning `[min, max]` in physical units: code `c` outputs
+/// `min + c (max − min)/4095`.
+///
+/// ```
+/// use flexarm_rt::signal::Dac;
+/// let dac = Dac::try_new(-1.0, 1.0).unwrap();
+/// assert_eq!(dac.quantise(5.0), (4095, true));   // saturates
+/// assert_eq!(dac.quantise(-1.0), (0, false));
+/// assert_eq!(dac.quantise(0.0), (2048, false));  // round(2047.5) = 2048 (half away from zero)
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dac {
+    min: f64,
+    max: f64,
+    counts_per_unit: f64,
+}
+
+impl Dac {
+    /// # Errors
+    /// [`Error::NonFinite`] for either bound; [`Error::OutOfRange`] unless `min < max`.
+    pub fn try_new(min: f64, max: f64) -> Result<Self, Error> {
+        finite("dac_min", min)?;
+        finite("dac_max", max)?;
+        if min >= max {
+            return Err(Error::OutOfRange {
+                name: "dac_max",
+                expected: "greater than dac_min",
+            });
+        }
+        Ok(Self {
+            min,
+            max,
+            counts_per_unit: MAX_COUNTS as f64 / (max - min),
+        })
+    }
+
+    /// The nearest code to `value` and whether it had to be clamped to `0` or `4095`
+    /// (NaN maps to the code nearest 0 in physical units, flagged as saturated).
+    #[inline]
+    pub fn quantise(&self, value: f64) -> (u16, bool) {
+        let (v, clamped) = if value.is_nan() {
+            (0.0_f64.clamp(self.min, self.max), true)
+        } else if value > self.max {
+            (self.max, true)
+        } else if value < self.min {
+            (self.min, true)
+        } else {
+            (value, false)
+        };
+        let c = libm::round((v - self.min) * self.counts_per_unit);
+        // `as` saturates; c is already within 0 ..= 4095.
+        ((c as u16).min(MAX_COUNTS), clamped)
+    }
+
+    /// The physical output of a code.
+    pub fn to_physical(&self, counts: u16) -> f64 {
+        self.min + counts.min(MAX_COUNTS) as f64 / self.counts_per_unit
+    }
+
+    /// One code's width (physical units): the quantisation step.
+    pub fn resolution(&self) -> f64 {
+        1.0 / self.counts_per_unit
+    }
+}
+
+/// The three sensor channels of the apparatus.
+///
+/// The tip position is the hub angle from the potentiometer plus the deflection from the root
+/// strain gauge, each scaled to radians (the strain gauge's scale converts strain to the tip
+/// deflection angle `δ/L`); the accelerometer's scale converts to angular acceleration of the
+/// tip (rad/s², i.e. the linear acceleration divided by `L`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorScaling {
+    /// Potentiometer: counts → hub angle (rad).
+    pub hub: AdcChannel,
+    /// Strain gauge: counts → tip deflection angle (rad).
+    pub strain: AdcChannel,
+    /// Accelerometer: counts → tip angular acceleration (rad/s²).
+    pub accel: AdcChannel,
+}
+
+/// The discretised leaky integrator `v̇ = −ω_c v + w`, i.e. `V/W = 1/(s + ω_c)`: an integrator
+/// above the corner `ω_c`, a gain `1/ω_c` below it, so a constant input bias `b` produces a
+/// bounded error `b/ω_c` instead of a ramp.
+///
+/// # Discretisation (exact for a piecewise-linear input)
+/// With `φ = e^{−ω_c T}` and the input linear between samples (first-order hold),
+///
+/// ```text
+/// v[k] = φ v[k−1] + β₀ w[k−1] + β₁ w[k],
+/// β₁ = ∫₀ᵀ e^{−ω_c(T−τ)} τ/T dτ = (1−φ)/ω_c − (1 − φ(1 + ω_c T))/(ω_c² T),   β₀ = (1−φ)/ω_c − β₁.
+/// ```
+///
+/// Both β are ≥ 0 and sum to `(1 − φ)/ω_c`, so `|v| ≤ max(|v₀|, B/ω_c)` whenever `|w| ≤ B`.
+///
+/// # Choosing the corner
+/// Phase error against `1/s` at ω is `atan(ω_c/ω)`, gain error `1/√(1 + ω_c²/ω²)`. The default
+/// `ω_c = 0.5 rad/s` gives 3.9° and 0.2 % at `ω_a = 7.42 rad/s`, 5.7° at the 5 rad/s corner of
+/// the paper's compensators, and turns a bias `b` into a velocity offset `2 b` (s).
+///
+/// ```
+/// use flexarm_rt::signal::LeakyIntegrator;
+/// let f = LeakyIntegrator::try_new(0.5, 1e-3).unwrap();
+/// let mut s = f.state();
+/// // A constant bias of 0.1 rad/s²: the output tends to 0.1/0.5 = 0.2 rad/s, never beyond.
+/// let mut v = 0.0;
+/// for _ in 0..40_000 {
+///     v = f.process(&mut s, 0.1);
+/// }
+/// assert!((v - 0.2).abs() < 1e-9 && v <= 0.2);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeakyIntegrator {
+    phi: f64,
+    beta0: f64,
+    beta1: f64,
+    corner_rad_s: f64,
+}
+
+/// The state of a [`LeakyIntegrator`]: the output and the previous input.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LeakyState {
+    /// The output `v[k]`.
+    pub value: f64,
+    /// The input `w[k]` (used as `w[k−1]` at the next sample).
+    pub last_input: f64,
+}
+
+impl LeakyIntegrator {
+    /// A leaky integrator with corner `corner_rad_s` (ω_c) sampled every `sample_s`.
+    ///
+    /// # Errors
+    /// [`Error::NotPositive`] for either.
+    pub fn try_new(corner_rad_s: f64, sample_s: f64) -> Result<Self, Error> {
+        positive("velocity_corner_rad_s", corner_rad_s)?;
+        positive("sample_s", sample_s)?;
+        let x = corner_rad_s * sample_s;
+        let one_minus_phi = -libm::expm1(-x);
+        let phi = 1.0 - one_minus_phi;
+        let g0 = one_minus_phi / corner_rad_s;
+        // 1 − φ(1 + x) = x²/2 − x³/3 + x⁴/8 − …; use the series for small x to avoid cancellation.
+        let r = if x < 1e-3 {
+            x * x * (0.5 - x * (1.0 / 3.0 - x * 0.125))
+        } else {
+            one_minus_phi - phi * x
+        };
+        let beta1 = g0 - r / (corner_rad_s * corner_rad_s * sample_s);
+        Ok(Self {
+            phi,
+            beta0: g0 - beta1,
+            beta1,
+            corner_rad_s,
+        })
+    }
+
+    /// A zero state.
+    pub fn state(&self) -> LeakyState {
+        LeakyState::default()
+    }
+
+    /// The corner ω_c (rad/s).
+    pub fn corner_rad_s(&self) -> f64 {
+        self.corner_rad_s
+    }
+
+    /// `(φ, β₀, β₁)`.
+    pub fn coefficients(&self) -> (f64, f64, f64) {
+        (self.phi, self.beta0, self.beta1)
+    }
+
+    /// One sample: takes `w[k]`, returns `v[k]`.
+    #[inline]
+    pub fn process(&self, s: &mut LeakyState, w: f64) -> f64 {
+        s.value = self.phi * s.value + self.beta0 * s.last_input + self.beta1 * w;
+        s.last_input = w;
+        s.value
+    }
+}
+
+/// How the tip velocity is obtained from the accelerometer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VelocityEstimate {
+    /// The paper's integrated acceleration, made leaky: `v̂ = ÿ/(s + ω_c)`. Loses the velocity
+    /// below ω_c (a long cruise at constant speed reads as a decaying velocity).
+    Leaky {
+        /// The corner ω_c (rad/s).
+        corner_rad_s: f64,
+    },
+    /// A complementary blend with the measured tip position:
+    /// `v̂ = (ÿ + ω_c s y)/(s + ω_c)`, realised without differentiating y as
+    /// `ẋ = −ω_c x + (ÿ − ω_c² y)`, `v̂ = x + ω_c y`. For consistent signals (`ÿ` the second
+    /// derivative of `y`) `v̂ = ẏ` at every frequency; a bias still gives `b/ω_c`.
+    Complementary {
+        /// The crossover ω_c (rad/s).
+        corner_rad_s: f64,
+    },
+}
+
+/// The tip velocity estimator chosen by [`VelocityEstimate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VelocityEstimator {
+    integrator: LeakyIntegrator,
+    complementary: bool,
+}
+
+/// State of a [`VelocityEstimator`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VelocityState {
+    /// The integrator state.
+    pub integrator: LeakyState,
+    /// Whether the first sample has been seen.
+    pub primed: bool,
+}
+
+impl VelocityEstimator {
+    /// # Errors
+    /// [`Error::NotPositive`] for the corner or the sample period.
+    pub fn try_new(kind: VelocityEstimate, sample_s: f64) -> Result<Self, Error> {
+        let (corner, complementary) = match kind {
+            VelocityEstimate::Leaky { corner_rad_s } => (corner_rad_s, false),
+            VelocityEstimate::Complementary { corner_rad_s } => (corner_rad_s, true),
+        };
+        Ok(Self {
+            integrator: LeakyIntegrator::try_new(corner, sample_s)?,
+            complementary,
+        })
+    }
+
+    /// One sample from the tip position `y` (rad) and acceleration `a` (rad/s²); returns `v̂`
+    /// (rad/s). The first sample starts the filter at rest (`v̂ = 0`).
+    #[inline]
+    pub fn process(&self, s: &mut VelocityState, y: f64, a: f64) -> f64 {
+        let wc = self.integrator.corner_rad_s;
+        if !self.complementary {
+            return self.integrator.process(&mut s.integrator, a);
+        }
+        let w = a - wc * wc * y;
+        if !s.primed {
+            // At rest: x = −ω_c y so that v̂ = 0, and the hold starts from this input.
+            s.integrator.value = -wc * y;
+            s.integrator.last_input = w;
+            s.primed = true;
+        }
+        self.integrator.process(&mut s.integrator, w) + wc * y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn foh_is_exact_for_a_ramp_input() {
+        // w(t) = t: v(t) = t/ω − (1 − e^{−ωt})/ω² from rest.
+        let (wc, t) = (2.0, 0.01);
+        let f = LeakyIntegrator::try_new(wc, t).unwrap();
+        let mut s = f.state();
+        let mut v = 0.0;
+        for k in 0..=300 {
+            v = f.process(&mut s, k as f64 * t);
+        }
+        let tt = 300.0 * t;
+        let exact = tt / wc - (1.0 - (-wc * tt).exp()) / (wc * wc);
+        assert!((v - exact).abs() < 1e-13, "{v} vs {exact}");
+    }
+
+    #[test]
+    fn small_corner_coefficients_agree_with_trapezoid() {
+        // As ω_c T → 0, β₀ = β₁ → T/2.
+        let f = LeakyIntegrator::try_new(1e-6, 1e-3).unwrap();
+        let (_, b0, b1) = f.coefficients();
+        assert!((b0 - 5e-4).abs() < 1e-12 && (b1 - 5e-4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn complementary_tracks_a_sinusoid_exactly_in_the_limit() {
+        // y = sin t, ÿ = −sin t: v̂ → cos t (the blend has unit transfer for consistent signals);
+        // the residual is the FOH error of the sampled inputs, O(T²).
+        let t = 1e-3;
+        let e =
+            VelocityEstimator::try_new(VelocityEstimate::Complementary { corner_rad_s: 0.5 }, t)
+                .unwrap();
+        let mut s = VelocityState::default();
+        // Start at y = 0 with true velocity 1: the estimate starts at 0 and converges at ω_c.
+        let mut v = 0.0;
+        let mut tt = 0.0;
+        for k in 0..40_000 {
+            tt = k as f64 * t;
+            v = e.process(&mut s, libm::sin(tt), -libm::sin(tt));
+        }
+        assert!((v - libm::cos(tt)).abs() < 1e-6, "{v} vs {}", libm::cos(tt));
+    }
+}
