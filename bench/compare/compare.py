@@ -47,7 +47,8 @@ def open_loop():
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--flexarm", required=True)
-    ap.add_argument("--ref-loop", required=True)
+    ap.add_argument("--ref-loop", required=True, help="C loop built with -O3 (baseline x86-64, as cargo builds)")
+    ap.add_argument("--ref-loop-native", required=True, help="C loop built with -O3 -march=native")
     args = ap.parse_args()
     fx = json.load(open(args.flexarm))
     A, B, C, D = servo_arm_ss()
@@ -75,7 +76,9 @@ def main():
     t = best_of(lambda: sig.freqs(num, den, worN=w4), 30); rows.append(("freq_1e4", "scipy freqs", t))
     t = best_of(lambda: control.frequency_response(L, w5), 10); rows.append(("freq_1e5", "python-control frequency_response", t))
     t = best_of(lambda: control.stability_margins(L01), 30); rows.append(("margins", "python-control stability_margins", t))
-    ref = json.loads(subprocess.run([args.ref_loop], input=" ".join(map(str, ref_matrices())), capture_output=True, text=True, check=True).stdout)
+    mats = " ".join(map(str, ref_matrices()))
+    ref = json.loads(subprocess.run([args.ref_loop], input=mats, capture_output=True, text=True, check=True).stdout)
+    refn = json.loads(subprocess.run([args.ref_loop_native], input=mats, capture_output=True, text=True, check=True).stdout)
 
     print(f"machine: {platform.processor() or platform.machine()}, {cpu_name()}; python {sys.version.split()[0]}, "
           f"numpy {np.__version__}, scipy {scipy.__version__}, control {control.__version__}")
@@ -84,14 +87,19 @@ def main():
         f = fx.get(task)
         ratio = f"{t / f:9.1f}x" if f else "      n/a"
         print(f"{task:<12} {tool:<36} {t * 1e6:10.1f}us {f * 1e6 if f else float('nan'):10.2f}us {ratio}")
-    print(f"hand-written C loop: {ref['scalar_ns_per_step']:.2f} ns/step scalar, "
-          f"{ref['lanes8_ns_per_step_per_sim']:.2f} ns/step/sim with 8 lanes")
+    for name, r in (("-O3", ref), ("-O3 -march=native", refn)):
+        print(f"hand-written C loop ({name}): {r['scalar_ns_per_step']:.2f} ns/step scalar; 8 lanes: "
+              f"{r['lanes8_ns_per_step_per_sim']:.2f} ns/step/sim shared matrices, "
+              f"{r['lanes8_own_matrices_ns_per_step_per_sim']:.2f} with each lane's own matrices")
     if "step_ns" in fx:
-        print(f"flexarm: {fx['step_ns']:.2f} ns/step scalar ({fx['step_ns'] / ref['scalar_ns_per_step']:.2f}x the C loop)")
+        print(f"flexarm scalar step: {fx['step_ns']:.2f} ns/step = {fx['step_ns'] / ref['scalar_ns_per_step']:.2f}x the C loop (-O3)")
     if "batch_step_ns_per_sim" in fx:
-        print(f"flexarm batched: {fx['batch_step_ns_per_sim']:.2f} ns/step/sim "
-              f"({fx['batch_step_ns_per_sim'] / ref['lanes8_ns_per_step_per_sim']:.2f}x the 8-lane C loop)")
-
+        print(f"flexarm batched (8 lanes, own matrices): {fx['batch_step_ns_per_sim']:.2f} ns/step/sim = "
+              f"{fx['batch_step_ns_per_sim'] / ref['lanes8_own_matrices_ns_per_step_per_sim']:.2f}x the C loop (-O3)")
+    for task, per in (("sweep_1e4", "combination"),):
+        if task in fx:
+            print(f"flexarm sweep of 10^4 paper scenarios with metrics: {fx[task]:.3f} s; python-control one at a time "
+                  f"(forced_response only): {rows[0][2] * 1e4:.1f} s")
 
 def ref_matrices():
     A, B, _, _ = servo_arm_ss()

@@ -1,7 +1,8 @@
 /* Hand-written exact ZOH/FOH stepping of a 4-state LTI system: the hardware reference for
  * flexarm's simulation loop (bench/compare, run by hand). Reads Phi (4x4, row-major), Gb, Ge
  * (4) from argv-free stdin text, runs N steps with a ramp input, prints ns/step for the scalar
- * loop and ns/step/simulation for an 8-lane structure-of-arrays loop. */
+ * loop and ns/step/simulation for 8-lane structure-of-arrays loops (shared matrices, and each
+ * lane with its own matrices as in a sweep). Every lane's result is read, so none is optimised away. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -57,10 +58,32 @@ int main(void) {
             for (int i = 0; i < 4; i++) for (int j = 0; j < LANES; j++) X[i][j] = NX[i][j];
         }
         double dt = now() - t0;
-        sink += X[2][0];
+        for (int i = 0; i < 4; i++) for (int j = 0; j < LANES; j++) sink += X[i][j];
         if (dt < best) best = dt;
     }
-    printf("\"lanes8_ns_per_step_per_sim\": %.4f, \"sink\": %g}\n", best / N / LANES * 1e9, sink);
+    printf("\"lanes8_ns_per_step_per_sim\": %.4f, ", best / N / LANES * 1e9);
+    /* 8 simulations side by side, each with its own matrices (what a parameter sweep needs). */
+    double PL[16][LANES], GBL[4][LANES], GEL[4][LANES];
+    for (int i = 0; i < 16; i++) for (int j = 0; j < LANES; j++) PL[i][j] = P[i] * (1.0 + 1e-6 * j);
+    for (int i = 0; i < 4; i++) for (int j = 0; j < LANES; j++) { GBL[i][j] = gb[i]; GEL[i][j] = ge[i]; }
+    best = 1e30;
+    for (int r = 0; r < REP / 4; r++) {
+        for (int i = 0; i < 4; i++) for (int j = 0; j < LANES; j++) X[i][j] = 0;
+        double t0 = now();
+        for (int k = 0; k < N; k++) {
+            double a = u[k], b = u[k + 1];
+            double x0[LANES], x1[LANES], x2[LANES], x3[LANES];
+            for (int j = 0; j < LANES; j++) { x0[j] = X[0][j]; x1[j] = X[1][j]; x2[j] = X[2][j]; x3[j] = X[3][j]; }
+            for (int i = 0; i < 4; i++)
+                for (int j = 0; j < LANES; j++)
+                    X[i][j] = PL[4 * i][j] * x0[j] + PL[4 * i + 1][j] * x1[j] + PL[4 * i + 2][j] * x2[j] +
+                              PL[4 * i + 3][j] * x3[j] + GBL[i][j] * a + GEL[i][j] * b;
+        }
+        double dt = now() - t0;
+        for (int i = 0; i < 4; i++) for (int j = 0; j < LANES; j++) sink += X[i][j];
+        if (dt < best) best = dt;
+    }
+    printf("\"lanes8_own_matrices_ns_per_step_per_sim\": %.4f, \"sink\": %g}\n", best / N / LANES * 1e9, sink);
     free(u); free(y);
     return 0;
 }

@@ -14,6 +14,7 @@ pub mod reproduce;
 pub mod samples;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 
 pub use error::Error;
 

@@ -1,5 +1,38 @@
 //! One experiment, validated: the apparatus, the design model, the command, the conditioning,
 //! the loop and the simulation settings. All quantities are SI and radians.
+//!
+//! A scenario is usually read from a TOML file ([`Scenario::from_toml_str`]; the schema, with
+//! every key, unit, default and constraint, is in `docs/scenario.md`). Units are in the key names
+//! (`duration_s`, `distance_deg`); degrees are converted to radians here. A missing section or
+//! key takes the paper's value. Every problem — TOML syntax, an unknown key, a value of the wrong
+//! type, a non-finite or out-of-range value, an inconsistent combination — is one
+//! [`ScenarioError`] naming the key, with its line and column and a rendered diagnostic.
+//!
+//! ```
+//! use flexarm::scenario::Scenario;
+//! let s = Scenario::from_toml_str(
+//!     "[arm]\nmass_kg = 0.30\n[command]\nprofile = \"quintic\"\n",
+//!     "light.toml",
+//! ).unwrap();
+//! assert_eq!(s.name, "light");
+//! assert!((s.plant.arm.omega_a_rad_s() - (33.0f64 / 0.30).sqrt()).abs() < 1e-12);
+//! // Unset keys take the paper's values: 45 deg in 1.75 s, τ_d = 5 ms.
+//! assert!((s.command.distance_rad().to_degrees() - 45.0).abs() < 1e-12);
+//! assert_eq!(s.plant.servo.time_constant_s(), 0.005);
+//!
+//! let err = Scenario::from_toml_str("[arm]\nmass_kg = -1.0\n", "bad.toml").unwrap_err();
+//! let flexarm::Error::Scenario(e) = err else { panic!("not a scenario error") };
+//! assert_eq!((e.key(), e.line(), e.column()), ("arm.mass_kg", 2, 11));
+//! ```
+
+mod diagnostic;
+pub(crate) mod reader;
+mod sections;
+#[cfg(test)]
+mod tests;
+
+pub use diagnostic::ScenarioError;
+pub use sections::MAX_INTERVALS;
 
 use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
@@ -68,6 +101,17 @@ impl Scenario {
                 settling_band_rad: 0.5 * deg,
             },
         }
+    }
+
+    /// Parses and validates a scenario from TOML text. `file_name` is used only in error messages
+    /// (and, without a `name` key, its stem becomes the scenario's name); the library reads no
+    /// files.
+    ///
+    /// # Errors
+    /// [`Error::Scenario`](crate::Error::Scenario) with the first problem found: its key path,
+    /// line and column, and a rendered diagnostic ([`ScenarioError::rendered`]).
+    pub fn from_toml_str(text: &str, file_name: &str) -> Result<Self, crate::Error> {
+        sections::parse_document(text, file_name).map_err(crate::Error::from)
     }
 
     /// The number of simulation intervals, `round(duration/step)`; the samples are
