@@ -11,7 +11,8 @@ use std::hint::black_box;
 
 fn full_state_servo_loop() -> StateSpace<Continuous> {
     let ss = samples::paper_apparatus().servo_loop_ss();
-    StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1)).unwrap()
+    StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1))
+        .unwrap()
 }
 
 fn step(c: &mut Criterion) {
@@ -54,9 +55,15 @@ fn step(c: &mut Criterion) {
 fn discretisation(c: &mut Criterion) {
     let sys = full_state_servo_loop();
     let mut g = c.benchmark_group("discretize");
-    g.bench_function("foh_4_states", |b| b.iter(|| black_box(&sys).discretize_foh(0.001).unwrap()));
+    g.bench_function("foh_4_states", |b| {
+        b.iter(|| black_box(&sys).discretize_foh(0.001).unwrap())
+    });
     g.bench_function("zoh_4_states", |b| {
-        b.iter(|| black_box(&sys).discretize(0.001, Discretization::Zoh).unwrap())
+        b.iter(|| {
+            black_box(&sys)
+                .discretize(0.001, Discretization::Zoh)
+                .unwrap()
+        })
     });
     g.finish();
 }
@@ -64,11 +71,15 @@ fn discretisation(c: &mut Criterion) {
 fn scenario(c: &mut Criterion) {
     let mut g = c.benchmark_group("scenario");
     let s = Scenario::paper_default();
-    g.bench_function("paper_spline_5s_1ms", |b| b.iter(|| flexarm::sim::simulate(black_box(&s)).unwrap()));
+    g.bench_function("paper_spline_5s_1ms", |b| {
+        b.iter(|| flexarm::sim::simulate(black_box(&s)).unwrap())
+    });
     let mut fine = s.clone();
     fine.simulation.step_s = 1e-5;
     g.sample_size(10);
-    g.bench_function("paper_spline_5s_10us", |b| b.iter(|| flexarm::sim::simulate(black_box(&fine)).unwrap()));
+    g.bench_function("paper_spline_5s_10us", |b| {
+        b.iter(|| flexarm::sim::simulate(black_box(&fine)).unwrap())
+    });
     g.finish();
 }
 

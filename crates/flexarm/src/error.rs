@@ -44,6 +44,45 @@ pub enum Error {
     /// A parameter of the real-time crate was rejected.
     #[error(transparent)]
     Rt(#[from] flexarm_rt::Error),
+    /// A scenario text is invalid: file, line, column, key path, message and a rendered
+    /// diagnostic (see [`crate::scenario::ScenarioError::rendered`]).
+    #[error(transparent)]
+    Scenario(crate::scenario::ScenarioError),
+    /// A feedforward correction would put impulses (Dirac deltas) into the command sent to the
+    /// servo, which no servo can follow; the message names the profiles that work.
+    #[error("the {correction} correction of a `{profile}` command would need impulses: {reason}; use {alternatives}")]
+    CorrectionNeedsImpulses {
+        /// The correction (`simple`, `full`).
+        correction: String,
+        /// The profile's scenario name (`quadratic_spline`, …).
+        profile: String,
+        /// Which derivative is impulsive and why.
+        reason: String,
+        /// The profiles that work.
+        alternatives: String,
+    },
+    /// A feature is not available (yet) in this build.
+    #[error("{what} is not supported: {reason}")]
+    Unsupported {
+        /// What was asked for.
+        what: String,
+        /// Why it is not available.
+        reason: String,
+    },
+    /// An arm-tip feedback loop is unstable at its gain: simulating it would diverge.
+    #[error("the arm-tip feedback loop (scheme `{scheme}`) is unstable at G = {gain_per_s} 1/s: closed-loop poles {poles} rad/s lie in the right half-plane; {stable_gains}{critical}", poles = crate::feedback::format_poles(.unstable_poles), critical = match .critical_gain_per_s { Some(k) => format!(" (critical gain G_L = {k:.4} 1/s)"), None => String::new() })]
+    UnstableLoop {
+        /// The scheme's scenario name.
+        scheme: String,
+        /// The loop gain G (1/s).
+        gain_per_s: f64,
+        /// The closed-loop poles in the right half-plane, `[re, im]` (1/s, rad/s).
+        unstable_poles: Vec<[f64; 2]>,
+        /// The critical gain at the limit of stability (1/s), if there is one.
+        critical_gain_per_s: Option<f64>,
+        /// The stable gain range in words.
+        stable_gains: String,
+    },
 }
 
 impl Error {

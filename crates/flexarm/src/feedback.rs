@@ -1,7 +1,55 @@
 //! Arm-tip feedback (the paper's "Feedback Control"): the motor as a velocity servo,
-//! `τ_d ẍ + ẋ = u`, `u = G·(compensated error)`.
+//! `τ_d ẍ + ẋ = u`, `u = G·(compensated error)`, the arm its first mode, and position feedback
+//! from the arm tip only.
+//!
+//! ```text
+//!  y_c ──► C(s) ──►(+)──► G ──► u ──► 1/(s(1 + τ_d s)) ──► x ──► F(s) ──┬──► y
+//!                   ▲ −                                                 │
+//!                   └──────────────── C(s)·H(s) ◄───────────────────────┘
+//!  u = G·C(s)·(y_c − H(s) y)
+//! ```
+//! | scheme | forward C(s) | feedback H(s) | `u` |
+//! |---|---|---|---|
+//! | `none` | 1 | 1 | `G (y_c − y)` |
+//! | `double_lead` (Eq. 18) | 1 | `(1 + a s)²` | `G (y_c − y − 2a ẏ − a² ÿ)` |
+//! | `pd_forward` (Eqs. 19–20) | `1 + a₁ s` | `1 + a₂ s²` | `G (1 + a₁ s)(y_c − y − a₂ ÿ)` |
+//! | `custom` | `C(s)` | `H(s)` | `G C(s)(y_c − H(s) y)` |
+//!
+//! The open loop is `L(s) = G C(s) H(s) P(s)` with the plant `P = Y/U` the product of
+//! Eq. 17's factors (a)–(d) divided by G; for `pd_forward` the forward P-D and the feedback
+//! P-D² multiply in the loop: `L = (a)(b)(c)(d)·(1 + a₁ s)(1 + a₂ s²)`.
+//!
+//! ## Exact realisation (no numerical differentiation)
+//! State `[x, ẋ, y, ẏ]` ([`Apparatus::velocity_plant_matrices`]), input `u`. The controller is
+//! `u = K_r(s) y_c − K_y(s) y` with `K_r = G C`, `K_y = G C H` over the common denominator
+//! `D_k = D_C D_H`. Dividing, `K = q(s) + (strictly proper remainder)`:
+//! - the remainders are realised in observable canonical form with `deg D_k` states of their own
+//!   (driven by `y_c` and `y`) — a custom compensator with dynamics adds states;
+//! - `q_y(s) y = Σ q_{y,i} y^{(i)}` is taken from the plant's own states: `y`, `ẏ` are states,
+//!   `ÿ = ω_a²(x − y) + 2ζ_aω_a(ẋ − ẏ)` is what the accelerometer measures (a state function),
+//!   and `y⃛ = r_acc·(A s + B u)` involves `u` itself: the algebraic loop
+//!   `u = … − q_{y,3}(r_acc A s + r_acc B u)` is solved exactly, `u = κ(…)`,
+//!   `κ = 1/(1 + q_{y,3} r_acc B)`, with `r_acc B = 2ζ_aω_a/τ_d`. (`deg q_y ≤ 3`: the plant has
+//!   relative degree 3; more would need `u̇`.)
+//! - `q_r(s) y_c = Σ q_{r,i} y_c^{(i)}` (the forward P-D acting on the command, `a₁ ẏ_c`) is
+//!   removed by a change of state: with `ṡ = A_cl s + Σ_{i=0}^{m} b_i y_c^{(i)}`, put
+//!   `s = z + Σ_{i=1}^{m} β_i y_c^{(i−1)}`, `β_m = b_m`, `β_i = b_i + A_cl β_{i+1}`; then
+//!   `ż = A_cl z + (b_0 + A_cl β_1) y_c`. This is the closed loop as a proper system of `y_c`
+//!   alone; the outputs `x`, `y` pick up the feedthrough `C β_1 y_c` (zero here, since β_1 only
+//!   drives ẋ) and, for `m ≥ 3`, analytic derivatives of the command.
+//!
+//! `z` is then simulated with the matrix exponential, the command linear between samples
+//! (first-order hold: exact for a ramp) and, for the full feedforward correction, its
+//! exponential transient exactly; intervals are split at the profile's breakpoints.
 
-use crate::lti::Tf;
+use crate::feedforward::{CorrectedCommand, Side};
+use crate::freq::{self, Analysis, LoopFactor, OpenLoop};
+use crate::lti::{Complex, Continuous, Poly, StateSpace, Tf};
+use crate::plant::Apparatus;
+use crate::scenario::Scenario;
+use crate::sim::SimResult;
+use crate::Error;
+use nalgebra::{DMatrix, DVector};
 
 /// The compensator arrangement (`[feedback] scheme = …`).
 #[derive(Clone, Debug, PartialEq)]
@@ -30,3 +78,659 @@ pub enum FeedbackScheme {
         feedback: Tf,
     },
 }
+
+impl FeedbackScheme {
+    /// The paper's double lead, `a = 0.2 s` (Eq. 18, Fig. 11).
+    pub const PAPER_DOUBLE_LEAD: FeedbackScheme = FeedbackScheme::DoubleLead { lead_s: 0.2 };
+    /// The paper's P-D forward + P-D² feedback, `a₁ = 0.2 s`, `a₂ = 0.04 s²` (Eqs. 19–20, Fig. 13).
+    pub const PAPER_PD_FORWARD: FeedbackScheme = FeedbackScheme::PdForward {
+        pd_s: 0.2,
+        pd2_s2: 0.04,
+    };
+
+    /// The scenario-file name: `none`, `double_lead`, `pd_forward`, `custom`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            FeedbackScheme::None => "none",
+            FeedbackScheme::DoubleLead { .. } => "double_lead",
+            FeedbackScheme::PdForward { .. } => "pd_forward",
+            FeedbackScheme::Custom { .. } => "custom",
+        }
+    }
+
+    /// Checks the coefficients.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite `lead_s`, `pd_s`, `pd2_s2`, or
+    /// a custom compensator with a zero numerator.
+    pub fn validate(&self) -> Result<(), Error> {
+        use crate::error::require_non_negative;
+        match self {
+            FeedbackScheme::None => {}
+            FeedbackScheme::DoubleLead { lead_s } => {
+                require_non_negative("lead_s", *lead_s)?;
+            }
+            FeedbackScheme::PdForward { pd_s, pd2_s2 } => {
+                require_non_negative("pd_s", *pd_s)?;
+                require_non_negative("pd2_s2", *pd2_s2)?;
+            }
+            FeedbackScheme::Custom { forward, feedback } => {
+                if forward.num().is_zero() {
+                    return Err(Error::invalid(
+                        "forward_num",
+                        "the forward compensator is zero: the loop would be open",
+                    ));
+                }
+                if feedback.num().is_zero() {
+                    return Err(Error::invalid(
+                        "feedback_num",
+                        "the feedback compensator is zero: there would be no feedback",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The forward compensator C(s) (acting on the error before G).
+    pub fn forward_tf(&self) -> Tf {
+        match self {
+            FeedbackScheme::PdForward { pd_s, .. } => Tf::polynomial(Poly::new(vec![1.0, *pd_s])),
+            FeedbackScheme::Custom { forward, .. } => forward.clone(),
+            _ => Tf::gain(1.0),
+        }
+    }
+
+    /// The feedback compensator H(s) (acting on the tip position y).
+    pub fn feedback_tf(&self) -> Tf {
+        match self {
+            FeedbackScheme::DoubleLead { lead_s } => {
+                Tf::polynomial(Poly::new(vec![1.0, *lead_s]).pow(2))
+            }
+            FeedbackScheme::PdForward { pd2_s2, .. } => {
+                Tf::polynomial(Poly::new(vec![1.0, 0.0, *pd2_s2]))
+            }
+            FeedbackScheme::Custom { feedback, .. } => feedback.clone(),
+            FeedbackScheme::None => Tf::gain(1.0),
+        }
+    }
+
+    /// The compensator's factors of the open loop, labelled for plots (empty for `none`).
+    pub fn loop_factors(&self) -> Vec<LoopFactor> {
+        match self {
+            FeedbackScheme::None => Vec::new(),
+            FeedbackScheme::DoubleLead { lead_s } => vec![LoopFactor {
+                label: format!("double lead (1 + {lead_s} s)²"),
+                tf: self.feedback_tf(),
+            }],
+            FeedbackScheme::PdForward { pd_s, pd2_s2 } => vec![
+                LoopFactor {
+                    label: format!("P-D 1 + {pd_s} s (forward)"),
+                    tf: self.forward_tf(),
+                },
+                LoopFactor {
+                    label: format!("P-D² 1 + {pd2_s2} s² (feedback)"),
+                    tf: self.feedback_tf(),
+                },
+            ],
+            FeedbackScheme::Custom { forward, feedback } => vec![
+                LoopFactor {
+                    label: format!("C(s) = {forward} (forward)"),
+                    tf: forward.clone(),
+                },
+                LoopFactor {
+                    label: format!("H(s) = {feedback} (feedback)"),
+                    tf: feedback.clone(),
+                },
+            ],
+        }
+    }
+}
+
+/// The arm-tip feedback loop: a plant and a compensator scheme. The loop gain is the plant's
+/// servo gain G (`[servo] gain_per_s`).
+///
+/// ```
+/// use flexarm::feedback::{FeedbackScheme, TipFeedback};
+/// let lp = TipFeedback::new(flexarm::samples::paper_apparatus(), FeedbackScheme::PAPER_DOUBLE_LEAD).unwrap();
+/// // Stable at G = 3.4 1/s; the closed loop's DC gain is 1 (type-1 loop, H(0) = 1).
+/// assert!(lp.closed_loop_poles().iter().all(|p| p.re < 0.0));
+/// assert!((lp.closed_loop_tf().dc_gain() - 1.0).abs() < 1e-12);
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct TipFeedback {
+    plant: Apparatus,
+    scheme: FeedbackScheme,
+}
+
+/// The realised closed loop `ż = A z + b y_c`, state `s = z + Σ β_i y_c^{(i−1)}` where
+/// `s = [x, ẋ, y, ẏ, w…]` (plant states, then the compensator's own states `w`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClosedLoop {
+    /// `A_cl` (n × n), n = 4 + compensator states.
+    pub a: DMatrix<f64>,
+    /// The input vector of the shifted state z (n).
+    pub b: DVector<f64>,
+    /// `β_1 … β_m`: `s = z + Σ_{i=1}^{m} β_i y_c^{(i−1)}`.
+    pub shifts: Vec<DVector<f64>>,
+}
+
+/// State index of the hub position x in [`ClosedLoop`].
+pub const STATE_X: usize = 0;
+/// State index of the tip position y in [`ClosedLoop`].
+pub const STATE_Y: usize = 2;
+
+impl ClosedLoop {
+    /// The closed-loop poles (eigenvalues of `A_cl`).
+    ///
+    /// # Errors
+    /// [`Error::Degenerate`] when the eigenvalue iteration does not converge.
+    pub fn poles(&self) -> Result<Vec<Complex>, Error> {
+        freq::jw::eigenvalues(&self.a).ok_or_else(|| Error::Degenerate {
+            what: "closed-loop state matrix".into(),
+            reason: "the eigenvalue iteration did not converge".into(),
+        })
+    }
+
+    /// As a state-space system of `y_c` with outputs `[x, y]` (rad), in the shifted state z:
+    /// `y_out = C z + C β_1 y_c` (the higher shifts, which need command derivatives, omitted).
+    pub fn system(&self) -> StateSpace<Continuous> {
+        let n = self.a.nrows();
+        let mut c = DMatrix::zeros(2, n);
+        c[(0, STATE_X)] = 1.0;
+        c[(1, STATE_Y)] = 1.0;
+        let mut d = DMatrix::zeros(2, 1);
+        if let Some(b1) = self.shifts.first() {
+            d[(0, 0)] = b1[STATE_X];
+            d[(1, 0)] = b1[STATE_Y];
+        }
+        StateSpace::<Continuous>::new(
+            self.a.clone(),
+            DMatrix::from_column_slice(n, 1, self.b.as_slice()),
+            c,
+            d,
+        )
+        .expect("the closed-loop matrices have consistent shapes")
+    }
+
+    /// The highest command derivative the outputs x, y need (0: only y_c itself).
+    pub fn output_derivative_order(&self) -> usize {
+        let mut order = 0;
+        for (i, beta) in self.shifts.iter().enumerate() {
+            if beta[STATE_X] != 0.0 || beta[STATE_Y] != 0.0 {
+                order = order.max(i);
+            }
+        }
+        order
+    }
+}
+
+impl TipFeedback {
+    /// A loop of `plant` with `scheme`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] from [`FeedbackScheme::validate`].
+    pub fn new(plant: Apparatus, scheme: FeedbackScheme) -> Result<Self, Error> {
+        scheme.validate()?;
+        Ok(Self { plant, scheme })
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Apparatus {
+        &self.plant
+    }
+
+    /// The scheme.
+    pub fn scheme(&self) -> &FeedbackScheme {
+        &self.scheme
+    }
+
+    /// The loop gain G (1/s).
+    pub fn gain_per_s(&self) -> f64 {
+        self.plant.servo.gain_per_s()
+    }
+
+    /// The open loop `L = (a)(b)(c)(d)·C·H` as labelled factors (Eq. 17 and the compensator).
+    pub fn open_loop(&self) -> OpenLoop {
+        let mut ol = OpenLoop::eq17(&self.plant);
+        ol.factors.extend(self.scheme.loop_factors());
+        ol
+    }
+
+    /// The plant `P(s) = Y/U = ω_a²(1 + 2ζ_a s/ω_a)/(s(1 + τ_d s)(s² + 2ζ_aω_a s + ω_a²))`.
+    pub fn plant_tf(&self) -> Tf {
+        let [_, b, c, d] = self.plant.open_loop_factors();
+        let tau = self.plant.servo.time_constant_s();
+        Tf::new(vec![1.0], vec![1.0, tau])
+            .expect("valid")
+            .series(&b)
+            .series(&c)
+            .series(&d)
+    }
+
+    /// The closed loop `Y/Y_c = G C P/(1 + G C H P)` (no cancellation).
+    pub fn closed_loop_tf(&self) -> Tf {
+        let g = self.gain_per_s();
+        let c = self.scheme.forward_tf();
+        let h = self.scheme.feedback_tf();
+        let p = self.plant_tf();
+        let num = &(&c.num().scale(g) * p.num()) * h.den();
+        Tf::from_polys(num, self.characteristic_polynomial())
+            .expect("the characteristic polynomial of a validated loop is not zero")
+    }
+
+    /// The characteristic polynomial `D_C D_H D_P + G N_C N_H N_P` (= `D_L + N_L`).
+    pub fn characteristic_polynomial(&self) -> Poly {
+        freq::stability::characteristic_polynomial(&self.open_loop().total())
+    }
+
+    /// The closed-loop poles, roots of the characteristic polynomial.
+    pub fn closed_loop_poles(&self) -> Vec<Complex> {
+        freq::closed_loop_poles(&self.open_loop().total())
+    }
+
+    /// The full frequency-domain analysis of the loop ([`freq::analyze`]).
+    ///
+    /// # Errors
+    /// As [`freq::analyze`].
+    pub fn analyze(&self) -> Result<Analysis, Error> {
+        freq::analyze(&self.open_loop())
+    }
+
+    /// Realises the closed loop exactly (module docs).
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] when `G C H` exceeds the plant's relative degree by more than 3
+    /// (its realisation would need `u̇`); [`Error::Degenerate`] when the algebraic loop is
+    /// singular (`1 + q_{y,3} r_acc B = 0`).
+    pub fn realize(&self) -> Result<ClosedLoop, Error> {
+        let g = self.gain_per_s();
+        let c = self.scheme.forward_tf();
+        let h = self.scheme.feedback_tf();
+        let dk = c.den() * h.den();
+        let lead = dk.leading();
+        let dk = dk.scale(1.0 / lead);
+        let nr = (c.num() * h.den()).scale(g / lead);
+        let ny = (c.num() * h.num()).scale(g / lead);
+        let (qr, rr) = nr.div_rem(&dk)?;
+        let (qy, ry) = ny.div_rem(&dk)?;
+        if !qy.is_zero() && qy.degree() > 3 {
+            return Err(Error::Unsupported {
+                what: format!(
+                    "a feedback compensator G·C·H of polynomial degree {}",
+                    qy.degree()
+                ),
+                reason: "the plant's relative degree is 3, so only y, ẏ, ÿ and y⃛ can be taken \
+                         from its states; a higher derivative of the tip position would need u̇"
+                    .into(),
+            });
+        }
+        let (ap, bp) = self.plant.velocity_plant_matrices();
+        let racc = self.plant.arm_acceleration_row();
+        let nk = dk.degree();
+        let n = 4 + nk;
+        let a4 = DMatrix::from_fn(4, 4, |i, j| ap[(i, j)]);
+        let b4 = DVector::from_fn(4, |i, _| bp[i]);
+        let racc_v = DVector::from_row_slice(&racc);
+        let racc_a = a4.transpose() * &racc_v; // (r_acc A)ᵀ
+        let racc_b = racc_v.dot(&b4);
+        let loop_gain = 1.0 + qy.coeff(3) * racc_b;
+        if loop_gain.abs() <= 1e-12 {
+            return Err(Error::Degenerate {
+                what: "arm-tip feedback loop".into(),
+                reason: "the algebraic loop through the derivative of the acceleration feedback \
+                         is singular (1 + q₃·2ζ_aω_a/τ_d = 0)"
+                    .into(),
+            });
+        }
+        let kappa = 1.0 / loop_gain;
+        // K_s: the row with q_y(s) y = K_s s + q_{y,3} r_acc B u.
+        let mut ks = DVector::<f64>::zeros(4);
+        ks[2] += qy.coeff(0);
+        ks[3] += qy.coeff(1);
+        ks += &racc_v * qy.coeff(2);
+        ks += &racc_a * qy.coeff(3);
+
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        let a_ss = &a4 - (&b4 * ks.transpose()) * kappa;
+        a.view_mut((0, 0), (4, 4)).copy_from(&a_ss);
+        if nk > 0 {
+            // Observable canonical form of [rr, −ry]/dk: A_o[i][nk−1] = −d_i, subdiagonal 1,
+            // C_o = e_{nk−1}ᵀ, B_o columns the numerator coefficients.
+            for i in 0..nk {
+                a[(4 + i, 4 + nk - 1)] = -dk.coeff(i);
+                if i > 0 {
+                    a[(4 + i, 4 + i - 1)] = 1.0;
+                }
+                // w driven by y = s[2] with −ry.
+                a[(4 + i, 2)] = -ry.coeff(i);
+            }
+            // u gets κ C_o w: column of the last compensator state.
+            for r in 0..4 {
+                a[(r, 4 + nk - 1)] += kappa * b4[r];
+            }
+        }
+        let m = if qr.is_zero() { 0 } else { qr.degree() };
+        let mut bs: Vec<DVector<f64>> = (0..=m)
+            .map(|i| {
+                let mut v = DVector::<f64>::zeros(n);
+                for r in 0..4 {
+                    v[r] = kappa * b4[r] * qr.coeff(i);
+                }
+                v
+            })
+            .collect();
+        for i in 0..nk {
+            bs[0][4 + i] = rr.coeff(i);
+        }
+        let mut shifts = vec![DVector::<f64>::zeros(n); m];
+        if m >= 1 {
+            shifts[m - 1] = bs[m].clone();
+            for i in (1..m).rev() {
+                shifts[i - 1] = &bs[i] + &a * &shifts[i];
+            }
+        }
+        let b = if m >= 1 {
+            &bs[0] + &a * &shifts[0]
+        } else {
+            bs[0].clone()
+        };
+        Ok(ClosedLoop { a, b, shifts })
+    }
+}
+
+/// Formats poles as `re ± im j` (rad/s), conjugate pairs once.
+pub fn format_poles(poles: &[[f64; 2]]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for p in poles {
+        if p[1] < 0.0 && poles.iter().any(|q| (q[0] - p[0]).abs() < 1e-9 * p[0].abs().max(1.0) && (q[1] + p[1]).abs() < 1e-9 * p[1].abs()) {
+            continue;
+        }
+        if p[1] == 0.0 {
+            parts.push(format!("{:.4}", p[0]));
+        } else {
+            parts.push(format!("{:.4} ± {:.4}j", p[0], p[1].abs()));
+        }
+    }
+    parts.join(", ")
+}
+
+/// Describes the stable gain range of a loop for a message, e.g. `0 < G < 0.149 1/s`.
+pub fn describe_stable_gains(gs: &freq::GainStability) -> String {
+    if gs.stable_intervals.is_empty() {
+        return "no positive gain stabilises it".into();
+    }
+    let parts: Vec<String> = gs
+        .stable_intervals
+        .iter()
+        .map(|iv| match iv.hi_per_s {
+            Some(h) => format!("{:.4} < G < {:.4} 1/s", iv.lo_per_s, h),
+            None => format!("G > {:.4} 1/s", iv.lo_per_s),
+        })
+        .collect();
+    format!("it is stable only for {}", parts.join(" or "))
+}
+
+/// Stability of a scenario's loop, as the sweep and the CLI need it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LoopStability {
+    /// Whether every closed-loop pole is strictly in the left half-plane.
+    pub stable: bool,
+    /// The critical gain (1/s) of [`freq::GainStability::critical_gain_per_s`].
+    pub critical_gain_per_s: Option<f64>,
+    /// The closed-loop poles, `[re, im]`.
+    pub closed_loop_poles: Vec<[f64; 2]>,
+}
+
+/// The stability of a scenario's arm-tip feedback loop from its closed-loop poles (the roots
+/// of the characteristic polynomial), with the critical gain. Cheap: no frequency grid.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] when the scenario has no `[feedback]` or the scheme is invalid.
+pub fn stability(scenario: &Scenario) -> Result<LoopStability, Error> {
+    let scheme = scenario.feedback.clone().ok_or_else(|| {
+        Error::invalid("feedback", "stability needs a scenario with a [feedback] section")
+    })?;
+    let lp = TipFeedback::new(scenario.plant, scheme)?;
+    let ol = lp.open_loop();
+    let poles = freq::closed_loop_poles(&ol.total());
+    let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
+    Ok(LoopStability {
+        stable: freq::stability::verdict(&poles) == freq::Verdict::Stable,
+        critical_gain_per_s: gs.critical_gain_per_s,
+        closed_loop_poles: poles.iter().map(|p| [p.re, p.im]).collect(),
+    })
+}
+
+/// Simulates a scenario with arm-tip feedback (`scenario.feedback` must be `Some`): the
+/// closed loop of [`TipFeedback::realize`] driven by the command after any `[feedforward]`
+/// correction, sampled at `t_k = k·step_s`. `servo_rad` is the hub x, `arm_rad` the tip y.
+///
+/// Exact: the matrix exponential over each interval with the command's polynomial part linear
+/// between samples (first-order hold) and the full correction's exponential transient
+/// integrated in closed form; intervals containing a breakpoint of the profile are split there.
+///
+/// # Errors
+/// - [`Error::UnstableLoop`] when the closed loop has poles in the right half-plane (the
+///   message names them and the critical gain); nothing is simulated.
+/// - [`Error::InvalidParameter`] when the scenario has no `[feedback]`, or from the
+///   correction; [`Error::Unsupported`] for compensators the realisation cannot take, or a
+///   forward compensator whose outputs would need derivatives of a corrected command.
+pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
+    let scheme = scenario.feedback.clone().ok_or_else(|| {
+        Error::invalid(
+            "feedback",
+            "simulate_loop needs a scenario with a [feedback] section",
+        )
+    })?;
+    let lp = TipFeedback::new(scenario.plant, scheme)?;
+    let cl = lp.realize()?;
+    let poles = cl.poles()?;
+    if freq::stability::rhp_count(&poles) > 0 {
+        let ol = lp.open_loop();
+        let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
+        let mut unstable: Vec<[f64; 2]> = poles
+            .iter()
+            .filter(|p| p.re > freq::stability::MARGINAL_TOL * p.norm().max(1.0))
+            .map(|p| [p.re, p.im])
+            .collect();
+        unstable.sort_by(|a, b| b[1].total_cmp(&a[1]));
+        return Err(Error::UnstableLoop {
+            scheme: lp.scheme().name().into(),
+            gain_per_s: lp.gain_per_s(),
+            unstable_poles: unstable,
+            critical_gain_per_s: gs.critical_gain_per_s,
+            stable_gains: describe_stable_gains(&gs),
+        });
+    }
+    let command = CorrectedCommand::new(scenario.command, scenario.correction, &scenario.design_model)?;
+    let order = cl.output_derivative_order();
+    if order > 0 && scenario.correction != crate::feedforward::Correction::None {
+        return Err(Error::Unsupported {
+            what: "this forward compensator together with a feedforward correction".into(),
+            reason: format!(
+                "the hub and tip outputs would need derivative {order} of the corrected command"
+            ),
+        });
+    }
+    let h = scenario.simulation.step_s;
+    let n = scenario.n_intervals();
+    let sim = Simulator::new(&cl, h, command.transient_rate_rad_s())?;
+    let profile = scenario.command;
+    let mut out = SimResult::default();
+    out.resize(n + 1);
+    let mut z = DVector::<f64>::zeros(cl.a.nrows());
+    let snap_tol = 1e-6 * h;
+    for k in 0..=n {
+        let t = command.snap(k as f64 * h, snap_tol);
+        let r = command.eval(t);
+        let mut x = z[STATE_X];
+        let mut y = z[STATE_Y];
+        for (i, beta) in cl.shifts.iter().enumerate() {
+            let v = if i == 0 {
+                r
+            } else {
+                profile.eval_all(t)[i.min(7)]
+            };
+            x += beta[STATE_X] * v;
+            y += beta[STATE_Y] * v;
+        }
+        out.t_s[k] = k as f64 * h;
+        out.command_rad[k] = profile.eval(t).position;
+        out.corrected_command_rad[k] = r;
+        out.servo_rad[k] = x;
+        out.arm_rad[k] = y;
+        if k == n {
+            break;
+        }
+        let t1 = command.snap((k + 1) as f64 * h, snap_tol);
+        z = sim.advance(&z, t, t1, &command)?;
+    }
+    if out
+        .servo_rad
+        .iter()
+        .chain(&out.arm_rad)
+        .any(|v| !v.is_finite())
+    {
+        return Err(Error::Degenerate {
+            what: "arm-tip feedback simulation".into(),
+            reason: "the response is not finite".into(),
+        });
+    }
+    Ok(out)
+}
+
+/// Interval maps of `ż = A z + b r`: `z⁺ = Φ z + Γ_b P_b + Γ_e P_e + Γ_p T_b` for a command
+/// `r = P + T` with P linear over the interval and `T = T_b e^{−p(t − t_b)}`.
+struct IntervalMap {
+    phi: DMatrix<f64>,
+    gb: DVector<f64>,
+    ge: DVector<f64>,
+    gp: DVector<f64>,
+}
+
+struct Simulator<'a> {
+    cl: &'a ClosedLoop,
+    h: f64,
+    rate: Option<f64>,
+    full: IntervalMap,
+}
+
+impl<'a> Simulator<'a> {
+    fn new(cl: &'a ClosedLoop, h: f64, rate: Option<f64>) -> Result<Self, Error> {
+        crate::error::require_positive("step_s", h)?;
+        let full = Self::map(cl, h, rate)?;
+        Ok(Self { cl, h, rate, full })
+    }
+
+    fn map(cl: &ClosedLoop, h: f64, rate: Option<f64>) -> Result<IntervalMap, Error> {
+        let ss = cl.system();
+        let foh = ss.discretize_foh(h)?;
+        let n = cl.a.nrows();
+        let gp = match rate {
+            Some(p) => {
+                // exp([[A h, b h], [0, −p h]]) has Γ_p = ∫₀ʰ e^{A(h−σ)} b e^{−pσ} dσ top right.
+                let mut m = DMatrix::<f64>::zeros(n + 1, n + 1);
+                m.view_mut((0, 0), (n, n)).copy_from(&(&cl.a * h));
+                m.view_mut((0, n), (n, 1)).copy_from(&(&cl.b * h));
+                m[(n, n)] = -p * h;
+                m.exp().view((0, n), (n, 1)).into_owned().column(0).into_owned()
+            }
+            None => DVector::zeros(n),
+        };
+        Ok(IntervalMap {
+            phi: foh.phi,
+            gb: foh.gamma_begin.column(0).into_owned(),
+            ge: foh.gamma_end.column(0).into_owned(),
+            gp,
+        })
+    }
+
+    fn step(m: &IntervalMap, z: &DVector<f64>, c: &CorrectedCommand, a: f64, b: f64) -> DVector<f64> {
+        let begin = c.parts(a, Side::Right);
+        let end = c.parts(b, Side::Left);
+        &m.phi * z + &m.gb * begin.polynomial_rad + &m.ge * end.polynomial_rad + &m.gp * begin.transient_rad
+    }
+
+    /// From `t0` to `t1`, split at breakpoints strictly inside.
+    fn advance(
+        &self,
+        z: &DVector<f64>,
+        t0: f64,
+        t1: f64,
+        c: &CorrectedCommand,
+    ) -> Result<DVector<f64>, Error> {
+        let (bps, nb) = c.breakpoints();
+        let inside: Vec<f64> = bps[..nb]
+            .iter()
+            .copied()
+            .filter(|&b| b > t0 && b < t1)
+            .collect();
+        if inside.is_empty() && ((t1 - t0) - self.h).abs() <= 1e-12 * self.h {
+            return Ok(Self::step(&self.full, z, c, t0, t1));
+        }
+        let mut z = z.clone();
+        let mut a = t0;
+        for b in inside.into_iter().chain(std::iter::once(t1)) {
+            if b > a {
+                let m = Self::map(self.cl, b - a, self.rate)?;
+                z = Self::step(&m, &z, c, a, b);
+            }
+            a = b;
+        }
+        Ok(z)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::samples;
+
+    fn lp(s: FeedbackScheme) -> TipFeedback {
+        TipFeedback::new(samples::paper_apparatus(), s).unwrap()
+    }
+
+    #[test]
+    fn realisation_poles_are_characteristic_roots() {
+        for s in [
+            FeedbackScheme::None,
+            FeedbackScheme::PAPER_DOUBLE_LEAD,
+            FeedbackScheme::PAPER_PD_FORWARD,
+            FeedbackScheme::Custom {
+                forward: Tf::new(vec![1.0, 0.1], vec![1.0, 0.02]).unwrap(),
+                feedback: Tf::new(vec![1.0, 0.3], vec![1.0, 0.05]).unwrap(),
+            },
+        ] {
+            let l = lp(s.clone());
+            let cl = l.realize().unwrap();
+            let chi = l.characteristic_polynomial();
+            for p in cl.poles().unwrap() {
+                let v = chi.eval_complex(p);
+                let scale: f64 = chi
+                    .coeffs()
+                    .iter()
+                    .enumerate()
+                    .map(|(k, c)| c.abs() * p.norm().powi(k as i32))
+                    .sum();
+                assert!(v.norm() < 1e-10 * scale, "{s:?}: χ({p}) = {v}");
+            }
+            assert_eq!(cl.a.nrows(), chi.degree(), "{s:?}");
+        }
+    }
+
+    #[test]
+    fn realisation_matches_closed_loop_tf() {
+        for s in [FeedbackScheme::PAPER_DOUBLE_LEAD, FeedbackScheme::PAPER_PD_FORWARD] {
+            let l = lp(s);
+            let sys = l.realize().unwrap().system();
+            let tf = l.closed_loop_tf();
+            for w in [0.0, 0.5, 5.0, 7.4, 30.0, 300.0] {
+                let a = sys.freq_response(w, 1, 0);
+                let b = tf.freq_response(w);
+                assert!((a - b).norm() < 1e-10 * (1.0 + b.norm()), "w={w}: {a} vs {b}");
+            }
+        }
+    }
+}
+

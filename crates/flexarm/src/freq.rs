@@ -1,1 +1,183 @@
-//! Frequency-domain analysis: responses, margins, crossovers, Nyquist.
+//! Frequency-domain analysis of a feedback loop: responses of the loop's factors and of the
+//! total, every gain and phase crossover with its margin, the least phase, the gain range for
+//! stability (critical gain), the closed-loop poles and the Nyquist criterion.
+//!
+//! The loop is `L(s) = Π factors` under negative unity feedback (for tip feedback, Eq. 17's
+//! factors (a)–(d) times the compensator; see [`crate::feedback`]). Numerics only: the
+//! results are plain [`serde::Serialize`] structs; the CLI renders them.
+//!
+//! ```
+//! use flexarm::freq::{analyze, OpenLoop};
+//! use flexarm::samples;
+//! // The paper's uncompensated tip-feedback loop (Figs. 9–10): unstable at G = 3.4 1/s.
+//! let ol = OpenLoop::eq17(&samples::paper_apparatus());
+//! let a = analyze(&ol).unwrap();
+//! assert!(!a.stable);
+//! let gl = a.gain_stability.critical_gain_per_s.unwrap();
+//! assert!((gl - 0.149).abs() < 0.001); // the paper: G_L = 0.15
+//! ```
+
+pub mod jw;
+pub mod margins;
+pub mod nyquist;
+pub mod response;
+pub mod stability;
+
+pub use margins::{margins, GainCrossover, Margins, PhaseCrossover};
+pub use nyquist::{nyquist, NyquistData};
+pub use response::{adaptive_grid, frequency_range, FrequencyResponse, Rooted};
+pub use stability::{
+    closed_loop_poles, gain_stability, BoundaryGain, GainInterval, GainStability, Pole, Verdict,
+};
+
+use crate::lti::Tf;
+use crate::plant::Apparatus;
+use crate::Error;
+
+/// One named factor of an open loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopFactor {
+    /// A label for plots and tables, e.g. `(a) servo G/(1 + τ_d s)`.
+    pub label: String,
+    /// The factor.
+    pub tf: Tf,
+}
+
+/// An open loop as a product of named factors, with the gain that scales it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OpenLoop {
+    /// The factors; their product is `L(s)`.
+    pub factors: Vec<LoopFactor>,
+    /// The loop gain K₀ inside the factors (1/s for the paper's G): `L = K₀ L₁`.
+    pub gain_per_s: f64,
+}
+
+impl OpenLoop {
+    /// The uncompensated tip-feedback loop of Eq. 17, `(a)(b)(c)(d)`, with the apparatus' gain.
+    pub fn eq17(apparatus: &Apparatus) -> Self {
+        let [a, b, c, d] = apparatus.open_loop_factors();
+        Self {
+            factors: vec![
+                LoopFactor {
+                    label: "(a) servo G/(1 + τ_d s)".into(),
+                    tf: a,
+                },
+                LoopFactor {
+                    label: "(b) integrator 1/s".into(),
+                    tf: b,
+                },
+                LoopFactor {
+                    label: "(c) arm ω_a²/(s² + 2ζ_aω_a s + ω_a²)".into(),
+                    tf: c,
+                },
+                LoopFactor {
+                    label: "(d) arm lead 1 + 2(ζ_a/ω_a)s".into(),
+                    tf: d,
+                },
+            ],
+            gain_per_s: apparatus.servo.gain_per_s(),
+        }
+    }
+
+    /// `L(s)`, the product of the factors (no cancellation).
+    pub fn total(&self) -> Tf {
+        self.factors
+            .iter()
+            .fold(Tf::gain(1.0), |acc, f| acc.series(&f.tf))
+    }
+
+    /// `L₁(s) = L(s)/K₀`, the loop per unit gain.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] when the gain is zero or not finite.
+    pub fn per_unit_gain(&self) -> Result<Tf, Error> {
+        let k = crate::error::require_finite("gain_per_s", self.gain_per_s)?;
+        if k == 0.0 {
+            return Err(Error::invalid("gain_per_s", "must not be zero"));
+        }
+        Ok(self.total().scale(1.0 / k))
+    }
+}
+
+/// Everything `flexarm analyze` reports about a loop.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Analysis {
+    /// The design loop gain K₀ (1/s).
+    pub gain_per_s: f64,
+    /// The response of every factor, on the common grid.
+    pub factors: Vec<FrequencyResponse>,
+    /// The response of the total `L`, on the same grid.
+    pub total: FrequencyResponse,
+    /// Crossovers, margins, least phase.
+    pub margins: Margins,
+    /// Stability against the loop gain; the critical gain.
+    pub gain_stability: GainStability,
+    /// The closed-loop poles (roots of `D + N`), sorted by real part.
+    pub closed_loop_poles: Vec<Pole>,
+    /// The verdict of the closed-loop poles.
+    pub verdict: Verdict,
+    /// `verdict == Stable`.
+    pub stable: bool,
+    /// The Nyquist criterion, computed independently of the poles.
+    pub nyquist: NyquistData,
+    /// Whether the Nyquist verdict equals the poles' verdict.
+    pub verdicts_agree: bool,
+}
+
+/// Analyses an open loop under negative unity feedback (module docs).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a zero or non-finite loop gain,
+/// [`Error::Degenerate`] when `L` has no factors or its characteristic polynomial vanishes.
+pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
+    if ol.factors.is_empty() {
+        return Err(Error::Degenerate {
+            what: "open loop".into(),
+            reason: "it has no factors".into(),
+        });
+    }
+    let l = ol.total();
+    let l1 = ol.per_unit_gain()?;
+    let chi = stability::characteristic_polynomial(&l);
+    if chi.is_zero() || chi.degree() == 0 {
+        return Err(Error::Degenerate {
+            what: "closed loop".into(),
+            reason: "the characteristic polynomial D + N is constant".into(),
+        });
+    }
+    let total = Rooted::new(&l);
+    let factors: Vec<Rooted> = ol.factors.iter().map(|f| Rooted::new(&f.tf)).collect();
+    let mut all = factors.clone();
+    all.push(total.clone());
+    let range = frequency_range(&all, &[]);
+    // First pass: crossovers and stationary points on a grid of the total, then the final
+    // grid includes them.
+    let grid0 = adaptive_grid(std::slice::from_ref(&total), &[], range);
+    let m = margins(&total, &grid0);
+    let gs = gain_stability(&l1, ol.gain_per_s);
+    let mut special: Vec<f64> = m.gain_crossovers.iter().map(|c| c.omega_rad_s).collect();
+    special.extend(m.phase_crossovers.iter().map(|c| c.omega_rad_s));
+    special.push(m.min_phase_rad_s);
+    special.extend(gs.critical_omega_rad_s);
+    let grid = adaptive_grid(&all, &special, range);
+    let poles = closed_loop_poles(&l);
+    let v = stability::verdict(&poles);
+    let ny = nyquist(&total, &grid, &poles);
+    Ok(Analysis {
+        gain_per_s: ol.gain_per_s,
+        factors: ol
+            .factors
+            .iter()
+            .zip(&factors)
+            .map(|(f, r)| FrequencyResponse::sample(f.label.clone(), r, &grid))
+            .collect(),
+        total: FrequencyResponse::sample("total L", &total, &grid),
+        margins: m,
+        gain_stability: gs,
+        closed_loop_poles: poles.iter().map(|&p| Pole::new(p)).collect(),
+        verdict: v,
+        stable: v == Verdict::Stable,
+        verdicts_agree: ny.verdict == v,
+        nyquist: ny,
+    })
+}

@@ -3,6 +3,7 @@
 
 pub mod batch;
 pub mod command;
+pub mod digital;
 pub mod error;
 pub mod feedback;
 pub mod feedforward;
@@ -12,6 +13,7 @@ pub mod metrics;
 pub mod plant;
 pub mod reproduce;
 pub mod samples;
+pub mod sampled;
 pub mod scenario;
 pub mod sim;
 pub mod sweep;

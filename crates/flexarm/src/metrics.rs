@@ -1,10 +1,47 @@
 //! Performance metrics of a simulated run (reported in degrees and seconds, as in
-//! `metrics.json`).
+//! `metrics.json`). The definitions are also in `docs/metrics.md`.
+//!
+//! All metrics are computed from the samples `t_k` of a [`SimResult`] (the simulation is exact
+//! at the samples). `D` is the command's distance (the target), `T` its duration, `sgn = sign(D)`
+//! (+1 for `D = 0`), so a move in the negative direction gets the same (positive) numbers as the
+//! mirrored move.
+//!
+//! - **velocity_lag_deg** — the servo's lag behind the desired command while it cruises at
+//!   constant speed: `max sgn·(y_c − x)` over the samples in the cruise interval, where the
+//!   command's acceleration is zero and its speed is not: `[t_a, T − t_a]` for a quadratic spline,
+//!   `[0, T]` for a ramp (both ends included). A profile without a cruise (quintic, septic, a
+//!   triangular spline) reports `sgn·(y_c − x)` at the instant of peak command speed, `t = T/2`,
+//!   linearly interpolated between samples. A step has no speed: 0. (For servo-position
+//!   feedback the steady value is `v/G`, the paper's `E_ss = 30/G = 8.8 deg`.)
+//! - **overshoot_deg** — the arm's largest excursion beyond the target over the whole run,
+//!   `max(0, max_k sgn·(y_k − D))`.
+//! - **settling_time_s** — from t = 0 until the arm stays within `±band` of the target
+//!   (`[metrics] settling_band_deg`, 0.5 deg by default): the last instant at which
+//!   `|y − D|` crosses `band` from above, linearly interpolated between the last sample outside
+//!   the band and the next; 0 if every sample is inside; `None` (JSON `null`) if the last sample
+//!   is outside (the arm has not settled within the run).
+//! - **reach_time_s** — the first instant the arm comes within `±band` of the target
+//!   (interpolated as above); `None` if it never does. "45 deg reached in 2.5 s" in the paper.
+//! - **residual_vibration_deg** — half the arm's peak-to-peak, `(max y − min y)/2`, over the
+//!   samples in the window `[w, t_N]`, `w = max(t_N − 1 s, T)`: the last second of the run, or
+//!   all of the run after the command ended if that is shorter. If the run ends before the
+//!   command does, the window is the last second of the run (`w = max(t_N − 1 s, 0)`), which
+//!   then also contains motion. The window start is reported as `residual_window_start_s`. A
+//!   slow drift towards the target counts too: it is the arm's spread in the window.
+//! - **peak_command_deg** — the corrected command's largest value in the direction of the move,
+//!   `sgn·max_k sgn·y_cor,k` (right-hand limits at jumps).
+//! - **max_tracking_error_deg** — `max_k |y_k − y_c,k|`, the arm against the desired motion.
 
-/// The metrics of one run.
+use crate::command::{Profile, ProfileKind};
+use crate::scenario::Scenario;
+use crate::sim::SimResult;
+use crate::{Error, DEG_PER_RAD};
+
+/// The metrics of one run (see the module docs for the precise definitions).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Metrics {
-    /// Largest command − servo while the command cruises at constant speed (deg).
+    /// Largest command − servo while the command cruises at constant speed; at peak speed for
+    /// profiles without a cruise (deg).
     pub velocity_lag_deg: f64,
     /// Largest arm excursion beyond the target (deg).
     pub overshoot_deg: f64,
@@ -17,4 +54,227 @@ pub struct Metrics {
     pub peak_command_deg: f64,
     /// Largest |arm − command| (deg).
     pub max_tracking_error_deg: f64,
+    /// The first instant the arm is within the settling band of the target (s); `None` if never.
+    pub reach_time_s: Option<f64>,
+    /// The start of the window of `residual_vibration_deg` (s); the window ends with the run.
+    pub residual_window_start_s: f64,
+}
+
+/// The cruise interval `[t_1, t_2]` (s) of a profile: where its acceleration is zero and its
+/// speed is not; `None` for profiles without one.
+///
+/// ```
+/// use flexarm::command::Profile;
+/// let deg = std::f64::consts::PI / 180.0;
+/// let p = Profile::quadratic_spline(45.0 * deg, 1.75, 120.0 * deg).unwrap();
+/// let (a, b) = flexarm::metrics::cruise_interval(&p).unwrap();
+/// assert!((a - 0.25).abs() < 1e-12 && (b - 1.5).abs() < 1e-12);
+/// assert!(flexarm::metrics::cruise_interval(&Profile::quintic(1.0, 2.0).unwrap()).is_none());
+/// ```
+pub fn cruise_interval(profile: &Profile) -> Option<(f64, f64)> {
+    let t = profile.duration_s();
+    match profile.kind() {
+        ProfileKind::Ramp => Some((0.0, t)),
+        ProfileKind::QuadraticSpline => {
+            let ta = profile.acceleration_time_s();
+            (t - 2.0 * ta > 0.0).then_some((ta, t - ta))
+        }
+        _ => None,
+    }
+}
+
+/// Linear interpolation of the crossing of `band` between `(t0, e0)` and `(t1, e1)`.
+fn crossing(t0: f64, t1: f64, e0: f64, e1: f64, band: f64) -> f64 {
+    if e0 == e1 {
+        t1
+    } else {
+        t0 + (t1 - t0) * (e0 - band) / (e0 - e1)
+    }
+}
+
+/// Computes the [`Metrics`] of `result`, a run of `scenario` (its command, target and settling
+/// band).
+///
+/// ```
+/// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4: spline, no correction
+/// let r = flexarm::sim::simulate(&s).unwrap();
+/// let m = flexarm::metrics::compute(&r, &s).unwrap();
+/// assert!((m.velocity_lag_deg - 8.745).abs() < 1e-3); // → 30/G = 8.82 deg after a long cruise
+/// assert!(m.settling_time_s.is_none()); // ζ_a = 0.01: still ringing after 5 s
+/// ```
+///
+/// # Errors
+/// [`Error::Dimension`] when the result's columns differ in length or are empty.
+pub fn compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error> {
+    let n = result.t_s.len();
+    for (name, len) in [
+        ("command_rad", result.command_rad.len()),
+        ("corrected_command_rad", result.corrected_command_rad.len()),
+        ("servo_rad", result.servo_rad.len()),
+        ("arm_rad", result.arm_rad.len()),
+    ] {
+        if len != n {
+            return Err(Error::Dimension {
+                what: format!("SimResult::{name}"),
+                expected: n,
+                got: len,
+            });
+        }
+    }
+    if n == 0 {
+        return Err(Error::Dimension {
+            what: "SimResult samples".into(),
+            expected: 1,
+            got: 0,
+        });
+    }
+    let p = &scenario.command;
+    let d = p.distance_rad();
+    let tc = p.duration_s();
+    let sg = if d < 0.0 { -1.0 } else { 1.0 };
+    let band = scenario.metrics.settling_band_rad;
+    let t = &result.t_s;
+    let y = &result.arm_rad;
+    let tol = 1e-6 * scenario.simulation.step_s;
+
+    let lag = |k: usize| sg * (result.command_rad[k] - result.servo_rad[k]);
+    let velocity_lag = if p.kind() == ProfileKind::Step {
+        0.0
+    } else if let Some((t1, t2)) = cruise_interval(p) {
+        (0..n)
+            .filter(|&k| t[k] >= t1 - tol && t[k] <= t2 + tol)
+            .map(lag)
+            .fold(f64::NEG_INFINITY, f64::max)
+    } else {
+        let ts = 0.5 * tc;
+        match (0..n).position(|k| t[k] >= ts) {
+            Some(0) => lag(0),
+            Some(k) => {
+                let w = (ts - t[k - 1]) / (t[k] - t[k - 1]);
+                lag(k - 1) + w * (lag(k) - lag(k - 1))
+            }
+            None => f64::NAN,
+        }
+    };
+
+    let overshoot = y.iter().map(|&v| sg * (v - d)).fold(0.0, f64::max);
+
+    let err: Vec<f64> = y.iter().map(|&v| (v - d).abs()).collect();
+    let inside = |k: usize| err[k] <= band;
+    let settling = if !inside(n - 1) {
+        None
+    } else {
+        match (0..n).rev().find(|&k| !inside(k)) {
+            None => Some(0.0),
+            Some(j) => Some(crossing(t[j], t[j + 1], err[j], err[j + 1], band)),
+        }
+    };
+    let reach = match (0..n).find(|&k| inside(k)) {
+        None => None,
+        Some(0) => Some(0.0),
+        Some(j) => Some(crossing(t[j - 1], t[j], err[j - 1], err[j], band)),
+    };
+
+    let t_end = t[n - 1];
+    let w0 = if tc < t_end {
+        (t_end - 1.0).max(tc)
+    } else {
+        (t_end - 1.0).max(0.0)
+    };
+    let (lo, hi) = (0..n)
+        .filter(|&k| t[k] >= w0 - tol)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
+            (lo.min(y[k]), hi.max(y[k]))
+        });
+    let residual = 0.5 * (hi - lo);
+
+    let peak = sg
+        * result
+            .corrected_command_rad
+            .iter()
+            .map(|&v| sg * v)
+            .fold(f64::NEG_INFINITY, f64::max);
+    let tracking = y
+        .iter()
+        .zip(&result.command_rad)
+        .map(|(a, c)| (a - c).abs())
+        .fold(0.0, f64::max);
+
+    Ok(Metrics {
+        velocity_lag_deg: velocity_lag * DEG_PER_RAD,
+        overshoot_deg: overshoot * DEG_PER_RAD,
+        settling_time_s: settling,
+        residual_vibration_deg: residual * DEG_PER_RAD,
+        peak_command_deg: peak * DEG_PER_RAD,
+        max_tracking_error_deg: tracking * DEG_PER_RAD,
+        reach_time_s: reach,
+        residual_window_start_s: w0,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn synthetic(arm: Vec<f64>, step: f64) -> SimResult {
+        let n = arm.len();
+        SimResult {
+            t_s: (0..n).map(|k| k as f64 * step).collect(),
+            command_rad: vec![1.0; n],
+            corrected_command_rad: vec![1.0; n],
+            servo_rad: vec![1.0; n],
+            arm_rad: arm,
+        }
+    }
+
+    fn scenario(step: f64, duration: f64) -> Scenario {
+        let mut s = Scenario::paper_default();
+        s.command = Profile::step(1.0).unwrap();
+        s.simulation.step_s = step;
+        s.simulation.duration_s = duration;
+        s.metrics.settling_band_rad = 0.1;
+        s
+    }
+
+    #[test]
+    fn settling_and_reach_are_interpolated() {
+        // Error |y − 1|: 1.0, 0.3, 0.05, 0.2, 0.05, 0.0 → reach between samples 1 and 2,
+        // settle between 3 and 4; band 0.1.
+        let r = synthetic(vec![0.0, 0.7, 0.95, 1.2, 1.05, 1.0], 1.0);
+        let m = compute(&r, &scenario(1.0, 5.0)).unwrap();
+        assert!((m.reach_time_s.unwrap() - (1.0 + 0.2 / 0.25)).abs() < 1e-12);
+        assert!((m.settling_time_s.unwrap() - (3.0 + 0.1 / 0.15)).abs() < 1e-12);
+        assert!((m.overshoot_deg - 0.2 * DEG_PER_RAD).abs() < 1e-12);
+        // Window [4, 5]: samples 1.05 and 1.0.
+        assert!((m.residual_window_start_s - 4.0).abs() < 1e-12);
+        assert!((m.residual_vibration_deg - 0.025 * DEG_PER_RAD).abs() < 1e-12);
+        assert_eq!(m.velocity_lag_deg, 0.0);
+    }
+
+    #[test]
+    fn unsettled_is_none_and_mismatch_is_an_error() {
+        let r = synthetic(vec![0.0, 0.5, 1.5], 1.0);
+        let m = compute(&r, &scenario(1.0, 2.0)).unwrap();
+        assert!(m.settling_time_s.is_none());
+        let mut bad = r.clone();
+        bad.arm_rad.pop();
+        assert!(compute(&bad, &scenario(1.0, 2.0)).is_err());
+        assert!(compute(&SimResult::default(), &scenario(1.0, 2.0)).is_err());
+    }
+
+    #[test]
+    fn negative_moves_mirror() {
+        let s = Scenario::paper_default();
+        let r = crate::sim::simulate(&s).unwrap();
+        let mut sn = s.clone();
+        sn.command =
+            Profile::quadratic_spline(-45.0 * crate::RAD_PER_DEG, 1.75, 120.0 * crate::RAD_PER_DEG)
+                .unwrap();
+        let rn = crate::sim::simulate(&sn).unwrap();
+        let (m, mn) = (compute(&r, &s).unwrap(), compute(&rn, &sn).unwrap());
+        assert!((m.velocity_lag_deg - mn.velocity_lag_deg).abs() < 1e-9);
+        assert!((m.overshoot_deg - mn.overshoot_deg).abs() < 1e-9);
+        assert!((m.peak_command_deg + mn.peak_command_deg).abs() < 1e-9);
+        assert!((m.residual_vibration_deg - mn.residual_vibration_deg).abs() < 1e-9);
+    }
 }

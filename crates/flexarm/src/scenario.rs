@@ -26,6 +26,7 @@
 //! ```
 
 mod diagnostic;
+mod hardware;
 pub(crate) mod reader;
 mod sections;
 #[cfg(test)]
@@ -57,6 +58,9 @@ pub struct Scenario {
     pub correction: Correction,
     /// Arm-tip feedback; `None` means servo-position feedback (the feedforward arrangement).
     pub feedback: Option<FeedbackScheme>,
+    /// `[hardware]`: simulate the digital controller on this board (sampled data); `None`
+    /// simulates the continuous design.
+    pub hardware: Option<crate::sampled::HardwareSettings>,
     /// Simulation length and step.
     pub simulation: SimulationSettings,
     /// Metric definitions.
@@ -93,6 +97,7 @@ impl Scenario {
                 .expect("the paper's spline is valid"),
             correction: Correction::None,
             feedback: None,
+            hardware: None,
             simulation: SimulationSettings {
                 duration_s: 5.0,
                 step_s: 0.001,

@@ -1,5 +1,20 @@
 //! Reproducing the paper: the data behind each figure and one row per quantitative claim.
 //! Numerics only; the CLI renders and writes.
+//!
+//! Each part of the paper has a submodule whose `run()` returns a [`Reproduction`]:
+//! [`feedforward::run`] (Figs. 4–8). [`run_all`] concatenates them in the paper's order.
+//!
+//! Extension point for the feedback part (Figs. 9–13): add `pub mod feedback;` here with a
+//! `feedback::run() -> Result<Reproduction, Error>`, call it in [`run_all`], and add a
+//! [`FigureData`] variant for any figure that is not a time response (e.g. Bode or Nyquist data);
+//! the CLI (`crates/flexarm-cli/src/reproduce.rs`) matches on [`FigureData`] to render it.
+
+pub mod feedforward;
+
+use crate::metrics::Metrics;
+use crate::scenario::Scenario;
+use crate::sim::SimResult;
+use crate::Error;
 
 /// Whether a simulated value agrees with the paper's.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -37,4 +52,67 @@ pub struct Claim {
     pub agreement: Agreement,
     /// Why they agree or not; whether the paper's value came from simulation or experiment.
     pub explanation: String,
+}
+
+/// A time-response figure: one simulated scenario (command, corrected command, servo and arm
+/// against time), like the paper's Figs. 4–8.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeFigure {
+    /// The file stem, e.g. `fig04` (the CLI writes `fig04.csv`, `.svg`, `.png`).
+    pub id: String,
+    /// The plot title, e.g. `Fig. 4 — Simulated response to quadratic spline`.
+    pub title: String,
+    /// What the paper's figure showed and whether it was simulation or experiment.
+    pub note: String,
+    /// The scenario simulated.
+    pub scenario: Scenario,
+    /// Its simulation.
+    pub result: SimResult,
+    /// Its metrics.
+    pub metrics: Metrics,
+}
+
+/// The data behind one reproduced figure.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum FigureData {
+    /// A time response (Figs. 4–8, 11, 13).
+    Time(TimeFigure),
+}
+
+impl FigureData {
+    /// The file stem (`fig04`, …).
+    pub fn id(&self) -> &str {
+        match self {
+            FigureData::Time(f) => &f.id,
+        }
+    }
+}
+
+/// Figures and claims of (a part of) the paper.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Reproduction {
+    /// The figures, in the paper's order.
+    pub figures: Vec<FigureData>,
+    /// One row per quantitative claim.
+    pub claims: Vec<Claim>,
+}
+
+impl Reproduction {
+    /// Appends another part's figures and claims.
+    pub fn extend(&mut self, other: Reproduction) {
+        self.figures.extend(other.figures);
+        self.claims.extend(other.claims);
+    }
+}
+
+/// Every part of the paper the project covers, in order.
+///
+/// # Errors
+/// Propagates simulation errors (none are expected for the built-in scenarios).
+pub fn run_all() -> Result<Reproduction, Error> {
+    #[allow(unused_mut)]
+    let mut all = feedforward::run()?;
+    // Extension point (helper-feedback): all.extend(feedback::run()?);
+    Ok(all)
 }

@@ -1,0 +1,133 @@
+//! `flexarm reproduce --out DIR`: every paper figure the project covers, and the claims table.
+//!
+//! Writes `DIR/figNN.csv` (columns as `response.csv`), `DIR/figNN.svg`, `DIR/figNN.png` per
+//! figure, and `DIR/claims.md` (printed too) and `DIR/claims.json`: one row per quantitative
+//! claim of the paper with the paper's value, the simulated value and the verdict.
+
+use crate::io::{self, Outputs};
+use crate::simulate::{response_csv, response_plot};
+use anyhow::{bail, Context};
+use flexarm::reproduce::{Agreement, Claim, FigureData, Reproduction};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `flexarm reproduce`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Output directory (created if needed; written only when everything succeeded).
+    #[arg(long, short)]
+    pub out: PathBuf,
+}
+
+/// Runs `flexarm reproduce`.
+///
+/// # Errors
+/// A failed simulation, plot or write; nothing is written unless everything was computed.
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let rep = flexarm::reproduce::run_all().context("reproducing the paper failed")?;
+    let mut out = Outputs::new();
+    for fig in &rep.figures {
+        match fig {
+            FigureData::Time(f) => {
+                let id = &f.id;
+                out.add(format!("{id}.csv"), response_csv(&f.result)?);
+                let mut titled = f.scenario.clone();
+                titled.name = f.title.clone();
+                let plot = response_plot(&titled, &f.result);
+                out.add(
+                    format!("{id}.svg"),
+                    plot.to_svg()
+                        .with_context(|| format!("cannot draw {id}.svg"))?,
+                );
+                out.add(
+                    format!("{id}.png"),
+                    plot.to_png()
+                        .with_context(|| format!("cannot draw {id}.png"))?,
+                );
+            }
+            other => bail!("internal: no renderer for figure `{}`", other.id()),
+        }
+    }
+    let md = claims_markdown(&rep);
+    out.add("claims.md", md.clone());
+    out.add("claims.json", io::json_pretty(&claims_json(&rep))?);
+    out.commit(&args.out)?;
+    print!("{md}");
+    println!(
+        "\nwrote {} files to {}",
+        out.names().len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// `claims.json`: the claims, and each figure's metrics.
+fn claims_json(rep: &Reproduction) -> serde_json::Value {
+    let figures: Vec<serde_json::Value> = rep
+        .figures
+        .iter()
+        .map(|f| match f {
+            FigureData::Time(t) => serde_json::json!({
+                "id": t.id, "title": t.title, "note": t.note, "metrics": t.metrics,
+            }),
+            other => serde_json::json!({ "id": other.id() }),
+        })
+        .collect();
+    serde_json::json!({ "claims": rep.claims, "figures": figures })
+}
+
+fn value(v: Option<f64>, unit: &str) -> String {
+    match v {
+        None => "—".into(),
+        Some(x) if x.is_nan() => "—".into(),
+        Some(x) if x != 0.0 && x.abs() < 1e-3 => format!("{x:.1e} {unit}"),
+        Some(x) => format!("{x:.3} {unit}"),
+    }
+    .trim_end()
+    .to_string()
+}
+
+fn verdict(c: &Claim) -> &'static str {
+    match c.agreement {
+        Agreement::Agrees => "agrees",
+        Agreement::Disagrees => "**disagrees**",
+        Agreement::Qualitative => "not testable",
+        _ => "?",
+    }
+}
+
+/// `claims.md`: a table, then one note per claim (source, criterion, why it differs).
+pub fn claims_markdown(rep: &Reproduction) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# The paper's claims against the simulation\n");
+    let _ = writeln!(
+        s,
+        "Model: the paper's Table (servo τ_d = 0.005 s, G = 3.4 1/s; arm m = 0.60 kg, k = 33 N/m, ζ_a = 0.01), \
+         one arm mode, linear, never tuned. Simulations: 5 s at 1 ms, exact (matrix exponential).\n"
+    );
+    let _ = writeln!(
+        s,
+        "| # | Figure | Claim | Paper | Simulated | Tolerance | Verdict |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    // A `|` inside a cell would end it.
+    let cell = |x: &str| x.replace('|', "\\|");
+    for (i, c) in rep.claims.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            i + 1,
+            cell(&c.figure),
+            cell(&c.quantity),
+            cell(&c.paper),
+            value(c.simulated_value, &c.unit),
+            c.tolerance.map_or("—".into(), |t| value(Some(t), &c.unit)),
+            verdict(c)
+        );
+    }
+    let _ = writeln!(s, "\n## Notes\n");
+    for (i, c) in rep.claims.iter().enumerate() {
+        let _ = writeln!(s, "{}. `{}` — {}", i + 1, c.id, c.explanation);
+    }
+    s
+}

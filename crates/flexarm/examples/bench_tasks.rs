@@ -1,0 +1,88 @@
+//! Times flexarm on the tasks of `bench/compare` and prints one JSON object (seconds per task,
+//! best of many runs). Run by `bench/compare/run`; by hand:
+//! `cargo run --release -p flexarm --example bench_tasks`.
+
+use flexarm::batch::{Lane, Lanes4};
+use flexarm::feedforward::Correction;
+use flexarm::lti::{Continuous, StateSpace};
+use flexarm::scenario::Scenario;
+use nalgebra::{DMatrix, Vector4};
+use std::hint::black_box;
+use std::time::Instant;
+
+fn best_of(reps: usize, mut f: impl FnMut()) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        f();
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    best
+}
+
+fn main() {
+    let mut out = serde_json::Map::new();
+    let mut put = |k: &str, v: f64| {
+        out.insert(k.to_string(), serde_json::json!(v));
+    };
+
+    // The paper scenario end to end: the spline with the simple correction, 5 s at 1 ms
+    // (discretisation, corrected command, simulation, metrics).
+    let mut s = Scenario::paper_default();
+    s.correction = Correction::Simple;
+    put(
+        "sim_paper",
+        best_of(200, || {
+            let r = flexarm::sim::simulate(black_box(&s)).unwrap();
+            black_box(flexarm::metrics::compute(&r, &s).unwrap());
+        }),
+    );
+
+    // One exact step of the 4-state loop, scalar.
+    let ss = flexarm::samples::paper_apparatus().servo_loop_ss();
+    let full = StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1)).unwrap();
+    let foh = full.discretize_foh(0.001).unwrap();
+    let phi = nalgebra::Matrix4::from_iterator(foh.phi.iter().copied());
+    let gb = Vector4::from_iterator(foh.gamma_begin.iter().copied());
+    let ge = Vector4::from_iterator(foh.gamma_end.iter().copied());
+    let u: Vec<f64> = (0..=5000).map(|k| k as f64 * 1e-3).collect();
+    let mut y = vec![0.0; 5001];
+    let t = best_of(2000, || {
+        let mut x = Vector4::zeros();
+        for k in 0..5000 {
+            x = phi * x + gb * u[k] + ge * u[k + 1];
+            y[k + 1] = x[2];
+        }
+        black_box(&y);
+    });
+    put("step_ns", t / 5000.0 * 1e9);
+
+    // Eight simulations side by side, each with its own matrices.
+    let systems: Vec<_> = (0..8)
+        .map(|l| {
+            let mut app = flexarm::samples::paper_apparatus();
+            app.arm = flexarm::plant::Arm::new(0.5 + 0.05 * l as f64, 33.0, 0.01).unwrap();
+            let ss = app.servo_loop_ss();
+            StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1))
+                .unwrap()
+                .discretize_foh(0.001)
+                .unwrap()
+        })
+        .collect();
+    let lanes = Lanes4::<2>::new(&systems).unwrap();
+    let t = best_of(500, || {
+        let x = lanes.run(
+            [[Lane::ZERO; 2]; 4],
+            5000,
+            |k, ub, ue| {
+                ub.fill(Lane::splat(u[k]));
+                ue.fill(Lane::splat(u[k + 1]));
+            },
+            |_, _| {},
+        );
+        black_box(x);
+    });
+    put("batch_step_ns_per_sim", t / 5000.0 / 8.0 * 1e9);
+
+    println!("{}", serde_json::Value::Object(out));
+}

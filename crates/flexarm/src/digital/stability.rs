@@ -1,0 +1,550 @@
+//! The stability limit of the sampled-data loop, computed exactly for the linear, ideal case.
+//!
+//! Between ticks the plant is linear and its input is held, so over one period T it is exactly
+//! `s[k+1] = Φ s[k] + Γ u[k]` (ZOH, `Φ = e^{AT}`, [`crate::sampled`]). The controller of
+//! flexarm-rt is linear too while nothing saturates: a state `c` (velocity estimator, jerk
+//! filter, forward compensator) with `u[k] = K_s s[k] + K_c c[k]`, `c[k+1] = M_s s[k] + M_c c[k]`
+//! (the sensors read `y = s₂` and `ÿ = ω_a²(x − y) + 2ζ_aω_a(ẋ − ẏ)` at the tick). With a
+//! computation delay of one tick the held input is the previous tick's command, one more state.
+//! The closed loop is then one matrix,
+//!
+//! ```text
+//!          ⎡s⎤        ⎡Φ + Γ K_s   Γ K_c⎤               ⎡Φ     0     Γ⎤
+//! z[k+1] = ⎢c⎥ [k+1] = ⎣M_s         M_c ⎦ z[k]   or    ⎢M_s   M_c   0⎥ z[k]   (delay),
+//!          ⎣d⎦                                          ⎣K_s   K_c   0⎦
+//! ```
+//!
+//! and the loop is asymptotically stable iff its spectral radius ρ < 1. [`LinearController`]
+//! is a transcription of the controller's equations (it is checked against
+//! [`flexarm_rt::Controller`] in the tests, tick by tick, to 1e-12); the matrix is assembled by
+//! applying one closed-loop tick to each unit vector, which is exact for a linear map.
+//!
+//! The equivalent continuous decay rate `σ = ln ρ / T` (1/s) is the largest real part of the
+//! s-plane poles `ln z / T`; it tends to the continuous loop's as `T → 0`
+//! ([`continuous_closed_loop`]).
+
+use super::{controller_config, rt_scheme, ControllerSpec, MAX_FORWARD_ORDER};
+use crate::feedback::FeedbackScheme;
+use crate::lti::{Continuous, StateSpace};
+use crate::plant::Apparatus;
+use crate::sampled::HardwareSettings;
+use crate::scenario::Scenario;
+use crate::Error;
+use flexarm_rt::discrete::{Biquad, Method as RtMethod};
+use flexarm_rt::signal::{LeakyIntegrator, VelocityEstimate};
+use flexarm_rt::Scheme;
+use nalgebra::{DMatrix, Matrix4, SMatrix, Vector4};
+
+/// The flexarm-rt controller's equations as a linear map (no saturation, no watchdog), with its
+/// state as a plain vector: `[v̂ integrator value, its last input]` (when the scheme uses the
+/// velocity), `[jerk filter s₀, s₁]` (P-D forward), the forward compensator's states (custom).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearController {
+    scheme: Scheme<MAX_FORWARD_ORDER>,
+    gain_per_s: f64,
+    leaky: LeakyIntegrator,
+    complementary: bool,
+    jerk: Biquad,
+    uses_velocity: bool,
+    /// Index of the first jerk state and of the first forward state.
+    jerk_at: usize,
+    forward_at: usize,
+    n: usize,
+    state: Vec<f64>,
+}
+
+impl LinearController {
+    /// The linear controller of `scheme` with gain `gain_per_s` (1/s), velocity estimate
+    /// `velocity` and sample period `sample_s` (s), at rest.
+    ///
+    /// # Errors
+    /// [`Error::Rt`] for an invalid corner, filter or sample period.
+    pub fn new(
+        scheme: Scheme<MAX_FORWARD_ORDER>,
+        gain_per_s: f64,
+        velocity: VelocityEstimate,
+        sample_s: f64,
+    ) -> Result<Self, Error> {
+        let (corner, complementary) = match velocity {
+            VelocityEstimate::Leaky { corner_rad_s } => (corner_rad_s, false),
+            VelocityEstimate::Complementary { corner_rad_s } => (corner_rad_s, true),
+        };
+        let leaky = LeakyIntegrator::try_new(corner, sample_s)?;
+        let mut jerk = Biquad::IDENTITY;
+        let uses_velocity = match scheme {
+            Scheme::ServoPosition | Scheme::TipNone => false,
+            Scheme::DoubleLead { .. } => true,
+            Scheme::PdForward {
+                derivative_filter_rad_s,
+                ..
+            } => {
+                jerk = Biquad::discretize(
+                    [0.0, 1.0, 0.0],
+                    [1.0, 1.0 / derivative_filter_rad_s, 0.0],
+                    sample_s,
+                    RtMethod::Tustin {
+                        prewarp_rad_s: None,
+                    },
+                )?;
+                true
+            }
+            Scheme::Custom { feedback, .. } => feedback[1] != 0.0,
+        };
+        let jerk_at = if uses_velocity { 2 } else { 0 };
+        let forward_at = jerk_at + if matches!(scheme, Scheme::PdForward { .. }) { 2 } else { 0 };
+        let n = forward_at
+            + if matches!(scheme, Scheme::Custom { .. }) {
+                MAX_FORWARD_ORDER
+            } else {
+                0
+            };
+        Ok(Self {
+            scheme,
+            gain_per_s,
+            leaky,
+            complementary,
+            jerk,
+            uses_velocity,
+            jerk_at,
+            forward_at,
+            n,
+            state: vec![0.0; n],
+        })
+    }
+
+    /// The number of controller states.
+    pub fn n_states(&self) -> usize {
+        self.n
+    }
+
+    /// The state vector.
+    pub fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    /// Sets the state (missing entries are zero, extra ones ignored).
+    pub fn set_state(&mut self, c: &[f64]) {
+        for (i, v) in self.state.iter_mut().enumerate() {
+            *v = c.get(i).copied().unwrap_or(0.0);
+        }
+    }
+
+    /// One tick: tip position `y` (rad) and acceleration `a` (rad/s²) measured, conditioned
+    /// command `r` (rad) and its rate `r_rate` (rad/s); returns the drive command `u` (rad/s;
+    /// for servo-position, the position `r`) and advances the state.
+    ///
+    /// The equations are flexarm-rt's: `v̂[k] = φ v[k−1] + β₀ w[k−1] + β₁ w[k] (+ ω_c y)` with
+    /// `w = ÿ − ω_c² y` (complementary) or `w = ÿ` (leaky); then the scheme's law (see
+    /// [`flexarm_rt::controller`]).
+    pub fn step(&mut self, y: f64, a: f64, r: f64, r_rate: f64) -> f64 {
+        let g = self.gain_per_s;
+        let v = if self.uses_velocity {
+            let (phi, b0, b1) = self.leaky.coefficients();
+            let wc = self.leaky.corner_rad_s();
+            let w = if self.complementary { a - wc * wc * y } else { a };
+            let value = phi * self.state[0] + b0 * self.state[1] + b1 * w;
+            self.state[0] = value;
+            self.state[1] = w;
+            if self.complementary {
+                value + wc * y
+            } else {
+                value
+            }
+        } else {
+            0.0
+        };
+        match self.scheme {
+            Scheme::ServoPosition => r,
+            Scheme::TipNone => g * (r - y),
+            Scheme::DoubleLead { a_s } => g * (r - y - 2.0 * a_s * v - a_s * a_s * a),
+            Scheme::PdForward { a1_s, a2_s2, .. } => {
+                let j = self.jerk_at;
+                let mut s = [self.state[j], self.state[j + 1]];
+                let jerk = self.jerk.process(&mut s, a);
+                self.state[j] = s[0];
+                self.state[j + 1] = s[1];
+                let erp = r - (y + a2_s2 * a);
+                let derp = r_rate - v - a2_s2 * jerk;
+                g * (erp + a1_s * derp)
+            }
+            Scheme::Custom {
+                forward, feedback, ..
+            } => {
+                let f = self.forward_at;
+                let mut x = [0.0; MAX_FORWARD_ORDER];
+                x.copy_from_slice(&self.state[f..f + MAX_FORWARD_ORDER]);
+                let e = r - (feedback[0] * y + feedback[1] * v + feedback[2] * a);
+                let out = g * forward.process(&mut x, &[e]);
+                self.state[f..f + MAX_FORWARD_ORDER].copy_from_slice(&x);
+                out
+            }
+        }
+    }
+}
+
+/// The exact ZOH map of `ẋ = A x + B u` over `dt_s`: `(Φ, Γ)` from `exp([[A, B], [0, 0]] dt)`.
+pub(crate) fn zoh4(a: &Matrix4<f64>, b: &Vector4<f64>, dt_s: f64) -> (Matrix4<f64>, Vector4<f64>) {
+    let mut m = SMatrix::<f64, 5, 5>::zeros();
+    m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * dt_s));
+    m.fixed_view_mut::<4, 1>(0, 4).copy_from(&(b * dt_s));
+    let e = m.exp();
+    (
+        e.fixed_view::<4, 4>(0, 0).into_owned(),
+        e.fixed_view::<4, 1>(0, 4).into_owned(),
+    )
+}
+
+/// The closed-loop matrix of the module docs: plant map `(Φ, Γ)`, accelerometer row `c_acc`
+/// (over `[x, ẋ, y, ẏ]`), the controller (its state is used as scratch and left at zero) and an
+/// optional one-tick computation delay. State order `[x, ẋ, y, ẏ, c…, (d)]`.
+pub fn closed_loop_matrix(
+    phi: &Matrix4<f64>,
+    gamma: &Vector4<f64>,
+    c_acc: [f64; 4],
+    ctrl: &mut LinearController,
+    delay: bool,
+) -> DMatrix<f64> {
+    let nc = ctrl.n_states();
+    let n = 4 + nc + usize::from(delay);
+    let mut m = DMatrix::zeros(n, n);
+    let mut c = vec![0.0; nc];
+    for i in 0..n {
+        let mut z = vec![0.0; n];
+        z[i] = 1.0;
+        let s = Vector4::new(z[0], z[1], z[2], z[3]);
+        c.copy_from_slice(&z[4..4 + nc]);
+        ctrl.set_state(&c);
+        let a = c_acc.iter().zip(s.iter()).map(|(k, v)| k * v).sum::<f64>();
+        let u = ctrl.step(s[2], a, 0.0, 0.0);
+        let held = if delay { z[n - 1] } else { u };
+        let s1 = phi * s + gamma * held;
+        for r in 0..4 {
+            m[(r, i)] = s1[r];
+        }
+        for r in 0..nc {
+            m[(4 + r, i)] = ctrl.state()[r];
+        }
+        if delay {
+            m[(n - 1, i)] = u;
+        }
+    }
+    ctrl.set_state(&[]);
+    m
+}
+
+/// The spectral radius `max |λᵢ|` of a square matrix (0 for an empty one).
+pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+    if m.nrows() == 0 {
+        return 0.0;
+    }
+    let mut a = m.clone();
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
+    a.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// A sampled-data loop: the plant, the arrangement and the hardware (sample rate, delay,
+/// velocity estimate, filters), with the controller gain G. Linear and ideal: quantisation,
+/// noise, saturation, backlash and friction are left out (they are what
+/// [`crate::sampled`] simulates).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopModel {
+    /// The simulated plant.
+    pub plant: Apparatus,
+    /// The arrangement (`None`: servo-position feedback).
+    pub feedback: Option<FeedbackScheme>,
+    /// Sample rate, delay, estimator and compensator discretisation.
+    pub hardware: HardwareSettings,
+    /// The controller's loop gain G (1/s).
+    pub gain_per_s: f64,
+}
+
+impl LoopModel {
+    /// The loop of a scenario on `hardware`, with the design model's gain.
+    pub fn of(s: &Scenario, hardware: &HardwareSettings) -> Self {
+        Self {
+            plant: s.plant,
+            feedback: s.feedback.clone(),
+            hardware: hardware.clone(),
+            gain_per_s: s.design_model.servo.gain_per_s(),
+        }
+    }
+
+    /// The same loop at another sample rate (Hz).
+    pub fn at_rate(&self, sample_rate_hz: f64) -> Self {
+        let mut m = self.clone();
+        m.hardware.sample_rate_hz = sample_rate_hz;
+        m
+    }
+
+    /// The same loop with another gain (1/s).
+    pub fn with_gain(&self, gain_per_s: f64) -> Self {
+        let mut m = self.clone();
+        m.gain_per_s = gain_per_s;
+        m
+    }
+
+    /// The controller's linear map.
+    ///
+    /// # Errors
+    /// Those of [`rt_scheme`] and [`LinearController::new`].
+    pub fn controller(&self) -> Result<LinearController, Error> {
+        crate::error::require_positive("gain_per_s", self.gain_per_s)?;
+        let scheme = rt_scheme(self.feedback.as_ref(), &self.hardware)?;
+        LinearController::new(
+            scheme,
+            self.gain_per_s,
+            self.hardware.velocity_estimate,
+            self.hardware.sample_s(),
+        )
+    }
+
+    /// The closed-loop matrix (module docs).
+    ///
+    /// # Errors
+    /// As [`LoopModel::controller`], and an invalid sample rate.
+    pub fn matrix(&self) -> Result<DMatrix<f64>, Error> {
+        self.hardware.validate()?;
+        let t = self.hardware.sample_s();
+        let (a, b) = match self.feedback {
+            None => self.plant.servo_loop_matrices(),
+            Some(_) => self.plant.velocity_plant_matrices(),
+        };
+        let (phi, gamma) = zoh4(&a, &b, t);
+        let mut ctrl = self.controller()?;
+        let c_acc = self.plant.arm_acceleration_row();
+        Ok(closed_loop_matrix(
+            &phi,
+            &gamma,
+            c_acc,
+            &mut ctrl,
+            self.hardware.computation_delay && self.feedback.is_some(),
+        ))
+    }
+
+    /// The spectral radius ρ of the closed loop: stable iff ρ < 1.
+    ///
+    /// # Errors
+    /// As [`LoopModel::matrix`].
+    pub fn spectral_radius(&self) -> Result<f64, Error> {
+        Ok(spectral_radius(&self.matrix()?))
+    }
+
+    /// The equivalent decay rate `σ = ln ρ / T` (1/s): negative iff stable.
+    ///
+    /// # Errors
+    /// As [`LoopModel::matrix`].
+    pub fn decay_rate_per_s(&self) -> Result<f64, Error> {
+        Ok(self.spectral_radius()?.ln() * self.hardware.sample_rate_hz)
+    }
+}
+
+/// The smallest gain G in `(0, max_gain]` at which the loop loses stability (ρ ≥ 1), to a
+/// relative accuracy of 1e-6: a scan over 200 log-spaced gains from `1e-4·max_gain`, refined by
+/// bisection. `None` if the loop is stable over the whole scan (or unstable already at the
+/// smallest gain: then `Some(gain)` of that first point).
+///
+/// # Errors
+/// As [`LoopModel::matrix`].
+pub fn critical_gain(model: &LoopModel, max_gain: f64) -> Result<Option<f64>, Error> {
+    crate::error::require_positive("max_gain", max_gain)?;
+    let lo_g = 1e-4 * max_gain;
+    let n = 200;
+    let unstable = |g: f64| -> Result<bool, Error> { Ok(model.with_gain(g).spectral_radius()? >= 1.0) };
+    let mut prev = lo_g;
+    if unstable(lo_g)? {
+        return Ok(Some(lo_g));
+    }
+    for i in 1..=n {
+        let g = lo_g * (max_gain / lo_g).powf(i as f64 / n as f64);
+        if unstable(g)? {
+            let (mut a, mut b) = (prev, g);
+            while (b - a) > 1e-6 * b {
+                let m = 0.5 * (a + b);
+                if unstable(m)? {
+                    b = m;
+                } else {
+                    a = m;
+                }
+            }
+            return Ok(Some(0.5 * (a + b)));
+        }
+        prev = g;
+    }
+    Ok(None)
+}
+
+/// The lowest sample rate in `[lo_hz, hi_hz]` above which the loop is stable on the whole scan
+/// (120 log-spaced rates, then bisection to 1e-4 relative): `Ok(None)` if it is unstable even at
+/// `hi_hz`; `lo_hz` if stable everywhere.
+///
+/// # Errors
+/// As [`LoopModel::matrix`].
+pub fn lowest_stable_sample_rate(model: &LoopModel, lo_hz: f64, hi_hz: f64) -> Result<Option<f64>, Error> {
+    crate::error::require_positive("lo_hz", lo_hz)?;
+    crate::error::require_positive("hi_hz", hi_hz)?;
+    let n = 120;
+    let stable = |f: f64| -> Result<bool, Error> { Ok(model.at_rate(f).spectral_radius()? < 1.0) };
+    let rate = |i: usize| lo_hz * (hi_hz / lo_hz).powf(i as f64 / n as f64);
+    if !stable(hi_hz)? {
+        return Ok(None);
+    }
+    // Walk down from the top until the first unstable rate.
+    let mut i = n;
+    while i > 0 {
+        if !stable(rate(i - 1))? {
+            let (mut a, mut b) = (rate(i - 1), rate(i));
+            while (b - a) > 1e-4 * b {
+                let m = (a * b).sqrt();
+                if stable(m)? {
+                    b = m;
+                } else {
+                    a = m;
+                }
+            }
+            return Ok(Some(b));
+        }
+        i -= 1;
+    }
+    Ok(Some(lo_hz))
+}
+
+/// The continuous design's closed loop, the limit of the sampled-data loop as `T → 0`: state
+/// `[x, ẋ, y, ẏ, (q), (ξ…)]`, inputs `[r, ṙ]` (conditioned command and its rate), outputs
+/// `[x, y]`. The controller's measurements are ideal (`ẏ` and `ÿ` from the state; the complementary
+/// estimator is exact in continuous time), the P-D forward jerk goes through the same filter
+/// `s/(1 + s/ω_f)` as the digital one (`q̇ = ω_f(ÿ − q)`, `y⃛ ≈ ω_f(ÿ − q)`), a custom forward
+/// `C(s)` is realised in controllable canonical form. Servo-position feedback is Eq. 11 with
+/// input `r`.
+///
+/// # Errors
+/// [`Error::Unsupported`]/[`Error::Improper`] for a custom loop the digital controller cannot
+/// realise either (see [`rt_scheme`]).
+pub fn continuous_closed_loop(
+    plant: &Apparatus,
+    feedback: Option<&FeedbackScheme>,
+    gain_per_s: f64,
+    derivative_filter_rad_s: f64,
+) -> Result<StateSpace<Continuous>, Error> {
+    let (ap, bp) = match feedback {
+        None => plant.servo_loop_matrices(),
+        Some(_) => plant.velocity_plant_matrices(),
+    };
+    let acc = plant.arm_acceleration_row();
+    let g = gain_per_s;
+    // u = k_s·s + k_x·extra + k_r r + k_d ṙ; extra states with their own dynamics.
+    let mut k_s = [0.0; 4];
+    let k_r;
+    let mut k_d = 0.0;
+    // Extra states: (A_e over [s, e], B_e over [r, ṙ], input weight of u), e = extra.
+    let mut n_e = 0;
+    let mut a_es = DMatrix::<f64>::zeros(0, 4);
+    let mut a_ee = DMatrix::<f64>::zeros(0, 0);
+    let mut b_er = DMatrix::<f64>::zeros(0, 2);
+    let mut k_e: Vec<f64> = Vec::new();
+    let y_row = [0.0, 0.0, 1.0, 0.0];
+    let v_row = [0.0, 0.0, 0.0, 1.0];
+    let add = |k: &mut [f64; 4], row: [f64; 4], w: f64| {
+        for i in 0..4 {
+            k[i] += w * row[i];
+        }
+    };
+    match feedback {
+        None => {
+            let sys = StateSpace::<Continuous>::new(
+                DMatrix::from_column_slice(4, 4, ap.as_slice()),
+                DMatrix::from_fn(4, 2, |i, j| if j == 0 { bp[i] } else { 0.0 }),
+                DMatrix::from_row_slice(2, 4, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]),
+                DMatrix::zeros(2, 2),
+            )?;
+            return Ok(sys);
+        }
+        Some(FeedbackScheme::None) => {
+            k_r = g;
+            add(&mut k_s, y_row, -g);
+        }
+        Some(FeedbackScheme::DoubleLead { lead_s }) => {
+            let a = *lead_s;
+            k_r = g;
+            add(&mut k_s, y_row, -g);
+            add(&mut k_s, v_row, -2.0 * a * g);
+            add(&mut k_s, acc, -a * a * g);
+        }
+        Some(FeedbackScheme::PdForward { pd_s, pd2_s2 }) => {
+            let (a1, a2, wf) = (*pd_s, *pd2_s2, derivative_filter_rad_s);
+            // u = G(r − y − a2 ÿ + a1 ṙ − a1 ẏ − a1 a2 ω_f (ÿ − q)).
+            k_r = g;
+            k_d = g * a1;
+            add(&mut k_s, y_row, -g);
+            add(&mut k_s, acc, -g * a2 - g * a1 * a2 * wf);
+            add(&mut k_s, v_row, -g * a1);
+            n_e = 1;
+            a_es = DMatrix::from_row_slice(1, 4, &acc.map(|c| wf * c));
+            a_ee = DMatrix::from_element(1, 1, -wf);
+            b_er = DMatrix::zeros(1, 2);
+            k_e = vec![g * a1 * a2 * wf];
+        }
+        Some(FeedbackScheme::Custom { forward, feedback }) => {
+            let h = feedback.normalized();
+            if h.den().degree() != 0 || h.num().degree() > 2 || !forward.is_proper() {
+                return Err(Error::Unsupported {
+                    what: "this custom loop in the continuous reference".into(),
+                    reason: "H(s) must be a polynomial of degree ≤ 2 and C(s) proper".into(),
+                });
+            }
+            let d0 = h.den().coeff(0);
+            let hc = [h.num().coeff(0) / d0, h.num().coeff(1) / d0, h.num().coeff(2) / d0];
+            let c = StateSpace::<Continuous>::from_tf(forward)?;
+            // e = r − (h0 y + h1 ẏ + h2 ÿ) = r + k_es·s
+            let mut k_es = [0.0; 4];
+            add(&mut k_es, y_row, -hc[0]);
+            add(&mut k_es, v_row, -hc[1]);
+            add(&mut k_es, acc, -hc[2]);
+            n_e = c.n_states();
+            let dc = c.d[(0, 0)];
+            k_r = g * dc;
+            add(&mut k_s, k_es, g * dc);
+            a_es = DMatrix::from_fn(n_e, 4, |i, j| c.b[(i, 0)] * k_es[j]);
+            a_ee = c.a.clone();
+            b_er = DMatrix::from_fn(n_e, 2, |i, j| if j == 0 { c.b[(i, 0)] } else { 0.0 });
+            k_e = (0..n_e).map(|j| g * c.c[(0, j)]).collect();
+        }
+    }
+    let n = 4 + n_e;
+    let mut a = DMatrix::zeros(n, n);
+    let mut b = DMatrix::zeros(n, 2);
+    for i in 0..4 {
+        for j in 0..4 {
+            a[(i, j)] = ap[(i, j)] + bp[i] * k_s[j];
+        }
+        for j in 0..n_e {
+            a[(i, 4 + j)] = bp[i] * k_e[j];
+        }
+        b[(i, 0)] = bp[i] * k_r;
+        b[(i, 1)] = bp[i] * k_d;
+    }
+    for i in 0..n_e {
+        for j in 0..4 {
+            a[(4 + i, j)] = a_es[(i, j)];
+        }
+        for j in 0..n_e {
+            a[(4 + i, 4 + j)] = a_ee[(i, j)];
+        }
+        b[(4 + i, 0)] = b_er[(i, 0)];
+        b[(4 + i, 1)] = b_er[(i, 1)];
+    }
+    let mut c = DMatrix::zeros(2, n);
+    c[(0, 0)] = 1.0;
+    c[(1, 2)] = 1.0;
+    StateSpace::<Continuous>::new(a, b, c, DMatrix::zeros(2, 2))
+}
+
+/// Convenience: the controller configuration of a scenario (see [`controller_config`]).
+///
+/// # Errors
+/// As [`controller_config`].
+pub fn scenario_config(s: &Scenario, hw: &HardwareSettings) -> Result<super::RtConfig, Error> {
+    controller_config(&ControllerSpec::of(s), hw)
+}

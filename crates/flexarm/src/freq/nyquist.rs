@@ -1,0 +1,232 @@
+//! The Nyquist criterion, evaluated by following `1 + L(s)` around the indented D-contour.
+//!
+//! The contour runs up the imaginary axis from `−jR` to `+jR`, bypassing every pole **and**
+//! zero of `L` on the axis (the integrator's pole at 0, the P-D² term's zeros at `±5j`, …) by
+//! a small semicircle `s = jb + ε e^{jθ}`, `θ: −90° → +90°`, into the right half-plane, and
+//! closes clockwise along `s = R e^{jθ}`, `θ: 90° → −90°`. Its interior is the right
+//! half-plane minus the indentations, so a pole on the axis is **not** counted in `P`.
+//!
+//! The argument of `F = 1 + L` is accumulated along the contour with adaptive steps: an
+//! interval is bisected until `|Δ arg F| ≤ 0.3 rad` and `|Δ ln|F|| ≤ 0.5` (so the principal
+//! value of `arg(F_{k+1}/F_k)` is the true increment). The counter-clockwise winding number is
+//! `W = ΣΔarg/2π`; the contour being clockwise, the clockwise encirclements of `−1` by `L` are
+//! `N = −W`, and the argument principle gives the closed-loop poles inside,
+//! `Z = N + P`, with `P` the open-loop poles in the open right half-plane. The loop is stable
+//! iff `Z = 0` — computed without looking at the closed-loop poles, so it cross-checks them.
+//!
+//! `ε` is a thousandth of the distance from `jb` to the nearest other root of `N`, `D` or
+//! `D + N`; `R` is a thousand times the largest root modulus. A closed-loop pole *on* the axis
+//! puts a zero of `F` on the contour: the count is undefined and the verdict is marginal.
+
+use super::response::Rooted;
+use super::stability::{rhp_count, verdict, Verdict, MARGINAL_TOL};
+use crate::lti::Complex;
+use std::f64::consts::PI;
+
+/// Largest argument step of `1 + L` between contour points (rad).
+pub const MAX_ARG_STEP_RAD: f64 = 0.3;
+
+/// The Nyquist criterion's ingredients and verdict.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct NyquistData {
+    /// P: open-loop poles in the open right half-plane.
+    pub open_loop_rhp_poles: usize,
+    /// Poles of L on the imaginary axis, bypassed by indentations (as `[re, im]`).
+    pub indented_poles: Vec<[f64; 2]>,
+    /// Zeros of L on the imaginary axis, bypassed likewise (as `[re, im]`).
+    pub indented_zeros: Vec<[f64; 2]>,
+    /// N: clockwise encirclements of −1 by L along the contour (`None` when a closed-loop pole
+    /// lies on the imaginary axis, so that the count is undefined).
+    pub encirclements_cw: Option<i64>,
+    /// Z = N + P, the closed-loop poles in the right half-plane by the argument principle.
+    pub closed_loop_rhp_poles: Option<i64>,
+    /// The verdict: stable iff Z = 0.
+    pub verdict: Verdict,
+    /// The radius R of the closing arc.
+    pub arc_radius: f64,
+    /// How many points the adaptive walk used.
+    pub contour_points: usize,
+    /// The winding number before rounding (a check: it is an integer to rounding error).
+    pub winding_unrounded: f64,
+}
+
+struct Walker<'a> {
+    l: &'a Rooted,
+    total: f64,
+    points: usize,
+}
+
+impl Walker<'_> {
+    fn f(&self, s: Complex) -> Complex {
+        Complex::new(1.0, 0.0) + self.l.tf.eval(s)
+    }
+
+    /// Accumulates Δarg F along `path(t)` through the parameter values `ts` (ascending),
+    /// bisecting in `t` with `mid(a, b)` where needed.
+    fn walk(&mut self, path: &dyn Fn(f64) -> Complex, mid: &dyn Fn(f64, f64) -> f64, ts: &[f64]) {
+        let mut prev_t = ts[0];
+        let mut prev_f = self.f(path(prev_t));
+        for &t in &ts[1..] {
+            let ft = self.f(path(t));
+            self.refine(path, mid, prev_t, prev_f, t, ft, 0);
+            prev_t = t;
+            prev_f = ft;
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn refine(
+        &mut self,
+        path: &dyn Fn(f64) -> Complex,
+        mid: &dyn Fn(f64, f64) -> f64,
+        ta: f64,
+        fa: Complex,
+        tb: f64,
+        fb: Complex,
+        depth: usize,
+    ) {
+        let ratio = fb / fa;
+        let darg = ratio.arg();
+        let dlog = ratio.norm().ln();
+        let m = mid(ta, tb);
+        if depth < 60 && (darg.abs() > MAX_ARG_STEP_RAD || dlog.abs() > 0.5) && m > ta && m < tb {
+            let fm = self.f(path(m));
+            self.refine(path, mid, ta, fa, m, fm, depth + 1);
+            self.refine(path, mid, m, fm, tb, fb, depth + 1);
+        } else {
+            self.total += darg;
+            self.points += 1;
+        }
+    }
+}
+
+fn axis_mid(a: f64, b: f64) -> f64 {
+    if a > 0.0 && b > 0.0 {
+        (a * b).sqrt()
+    } else if a < 0.0 && b < 0.0 {
+        -(a * b).sqrt()
+    } else {
+        0.5 * (a + b)
+    }
+}
+
+/// Applies the Nyquist criterion to `l` (module docs). `grid` (rad/s, positive, ascending)
+/// seeds the walk along the axis; `closed_loop_poles` is only used to detect the marginal
+/// case, where a closed-loop pole lies on the contour.
+pub fn nyquist(l: &Rooted, grid: &[f64], closed_loop_poles: &[Complex]) -> NyquistData {
+    let open_loop_rhp_poles = rhp_count(l.poles());
+    let on_axis = |z: &Complex| z.re.abs() <= super::response::AXIS_TOL * z.norm();
+    let mut axis_pts: Vec<f64> = Vec::new();
+    let mut indented_poles = Vec::new();
+    let mut indented_zeros = Vec::new();
+    for p in l.poles().iter().filter(|p| on_axis(p)) {
+        indented_poles.push([0.0, p.im]);
+        axis_pts.push(p.im);
+    }
+    for z in l.zeros().iter().filter(|z| on_axis(z)) {
+        indented_zeros.push([0.0, z.im]);
+        axis_pts.push(z.im);
+    }
+    axis_pts.sort_by(f64::total_cmp);
+    axis_pts.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1e-300));
+
+    let all_roots: Vec<Complex> = l
+        .poles()
+        .iter()
+        .chain(l.zeros())
+        .chain(closed_loop_poles)
+        .copied()
+        .collect();
+    let max_root = all_roots.iter().map(|z| z.norm()).fold(1.0f64, f64::max);
+    let arc_radius = 1e3 * max_root;
+
+    let marginal = closed_loop_poles
+        .iter()
+        .any(|p| p.re.abs() <= MARGINAL_TOL * p.norm().max(1.0));
+
+    let mut w = Walker {
+        l,
+        total: 0.0,
+        points: 0,
+    };
+    if !marginal {
+        // Along the axis, segment by segment, with indentations.
+        let line = |t: f64| Complex::new(0.0, t);
+        let mut seeds: Vec<f64> = grid
+            .iter()
+            .flat_map(|&g| [g, -g])
+            .filter(|g| g.abs() < arc_radius)
+            .collect();
+        seeds.sort_by(f64::total_cmp);
+        let mut start = -arc_radius;
+        for &b in &axis_pts {
+            let jb = Complex::new(0.0, b);
+            let d_min = all_roots
+                .iter()
+                .map(|z| (z - jb).norm())
+                .filter(|&d| d > 1e-9 * b.abs().max(1e-300) && d > 0.0)
+                .fold(f64::INFINITY, f64::min);
+            let d_min = if d_min.is_finite() { d_min } else { 1.0 };
+            let eps = 1e-3 * d_min;
+            let end = b - eps;
+            let mut ts = vec![start];
+            ts.extend(seeds.iter().copied().filter(|&g| g > start && g < end));
+            ts.push(end);
+            w.walk(&line, &axis_mid, &ts);
+            let semi = move |th: f64| jb + Complex::from_polar(eps, th);
+            let ths: Vec<f64> = (0..=32).map(|i| -PI / 2.0 + PI * i as f64 / 32.0).collect();
+            w.walk(&semi, &|a, b| 0.5 * (a + b), &ths);
+            start = b + eps;
+        }
+        let mut ts = vec![start];
+        ts.extend(
+            seeds
+                .iter()
+                .copied()
+                .filter(|&g| g > start && g < arc_radius),
+        );
+        ts.push(arc_radius);
+        w.walk(&line, &axis_mid, &ts);
+        // The closing arc, clockwise through +R.
+        let arc = move |th: f64| Complex::from_polar(arc_radius, th);
+        let ths: Vec<f64> = (0..=64)
+            .map(|i| PI / 2.0 - PI * i as f64 / 64.0)
+            .rev()
+            .collect();
+        // Walk θ ascending from −90° to 90° and negate: the contour runs 90° → −90°.
+        let before = w.total;
+        w.walk(&arc, &|a, b| 0.5 * (a + b), &ths);
+        let arc_part = w.total - before;
+        w.total = before - arc_part;
+    }
+    let winding = w.total / (2.0 * PI);
+    let (enc, z, v) = if marginal {
+        (None, None, Verdict::Marginal)
+    } else {
+        let n_cw = -winding.round() as i64;
+        let z = n_cw + open_loop_rhp_poles as i64;
+        let v = if z == 0 {
+            Verdict::Stable
+        } else {
+            Verdict::Unstable
+        };
+        (Some(n_cw), Some(z), v)
+    };
+    // The marginal verdict is the closed-loop poles' own; keep the functions consistent.
+    let v = if marginal {
+        verdict(closed_loop_poles)
+    } else {
+        v
+    };
+    NyquistData {
+        open_loop_rhp_poles,
+        indented_poles,
+        indented_zeros,
+        encirclements_cw: enc,
+        closed_loop_rhp_poles: z,
+        verdict: v,
+        arc_radius,
+        contour_points: w.points,
+        winding_unrounded: winding,
+    }
+}

@@ -1,0 +1,735 @@
+//! Sampled-data simulation: the continuous plant, simulated exactly between ticks, driven by
+//! the flexarm-rt controller — the code that would be flashed onto the board — at the sample
+//! rate, through modelled A/D and D/A converters, sensor noise, a drive with a velocity limit,
+//! backlash and friction.
+//!
+//! ```text
+//!            ┌──────────── tick k (t_k = k T) ───────────┐
+//!  plant ──► │ sensors + noise + bias ─► A/D (adc_bits) ─┼─► flexarm-rt Controller::step ─► D/A (dac_bits)
+//!   ▲        └───────────────────────────────────────────┘                                  │
+//!   │          held over [t_k, t_{k+1}) (ZOH), or over [t_{k+1}, t_{k+2}) with a computation delay
+//!   └────────────── drive: velocity limit, Coulomb/static friction, backlash ◄──────────────┘
+//! ```
+//!
+//! # The plant between ticks
+//! The state is `[x_m, ẋ_m, y, ẏ]` (motor position and velocity after the transmission, arm
+//! tip, rad) plus the hub output angle `x_b` (what the potentiometer and the arm's root see):
+//!
+//! ```text
+//! drive:   τ_d ẍ_m + ẋ_m = u − f σ               (u: velocity command; servo-position mode:
+//!                                                 u = sat(G (x_c − x_b)), the drive's analog loop)
+//! arm:     ÿ = ω_a² (x_b − y) + 2ζ_aω_a (ẋ_b − ẏ)   (Eq. 9, base x_b)
+//! ```
+//!
+//! * **Linear case** (no backlash, no friction, and in servo-position mode no velocity limit):
+//!   one exact ZOH step per tick, `s[k+1] = Φ s[k] + Γ u[k]` with `Φ = e^{AT}` — the plant is
+//!   simulated exactly (to rounding); the only approximation anywhere is none.
+//! * **Nonlinear case**: the tick is divided into `m = ⌈T / substep_s⌉` equal substeps. On each
+//!   substep the nonlinear elements are frozen in a *mode* (backlash in contact or in the gap;
+//!   motor moving with friction sign σ, or stuck; the drive's loop closed or saturated) and the
+//!   plant is linear and affine in that mode, `ṡ = A_mode s + w`, propagated exactly by
+//!   `s ← e^{A h} s + (∫₀ʰ e^{Aσ} dσ) w` (both blocks of one 8×8 matrix exponential, computed once
+//!   per mode). The mode is re-evaluated between substeps. The error comes only from the event
+//!   times (a mode change inside a substep is seen at its end): it is first order in the substep,
+//!   O(h) in the position of each event, and the tests show the convergence (halving the substep
+//!   halves the difference; at the default 10 µs the arm trajectory agrees with a 1 µs run to
+//!   better than 10⁻³ deg on the paper's motions).
+//!
+//! # Hardware models
+//! * **A/D** (`adc_bits`, per-channel full scale `±range`): mid-tread quantiser ([`Quantiser`]),
+//!   clipping at full scale; the sample is taken at the tick instant (no anti-aliasing filter).
+//!   Channels: potentiometer `x_b`, strain gauge `y − x_b` (the tip deflection angle),
+//!   accelerometer `ÿ` (+ `accel_bias`). Absent: ideal (no quantisation, no clipping).
+//! * **Noise**: independent Gaussian per channel, standard deviation in the channel's units, added
+//!   before the A/D; each channel has its own xoshiro256++ stream derived from `seed`
+//!   ([`GaussianNoise`]): the same seed gives the same run, bit for bit.
+//! * **D/A** (`dac_bits`, `±dac_*_range`): the same quantiser on the drive command (velocity for
+//!   tip feedback, position for servo-position feedback), held for the tick.
+//! * **Computation delay** (`computation_delay_ticks = 1`): the command computed from the samples
+//!   at `t_k` is applied at `t_{k+1}`.
+//! * **Velocity limit** (`velocity_limit_deg_s`, the armature current limit): `|u| ≤ u_max`. In
+//!   tip feedback the controller clamps its own command (with anti-windup); in servo-position
+//!   mode the drive's analog position loop saturates.
+//! * **Coulomb and static friction** (`coulomb_friction_deg_s`, `static_friction_deg_s`), as the
+//!   velocity command they cancel: a moving motor sees `u − f_c sign(ẋ_m)`; a motor at rest
+//!   sticks (`ẋ_m = 0`) until `|u| > f_s`. A velocity that changes sign within a substep is set
+//!   to zero and the motor sticks (Karnopp's model).
+//! * **Backlash** (`backlash_deg`, total play b): a play operator between motor and hub. The hub
+//!   follows the motor at `x_b = x_m ∓ b/2` while the motor pushes it; when the motor reverses
+//!   the hub stays where it is (held by its own friction; the arm's reaction torque does not move
+//!   it) until the motor has crossed the gap. The motor starts in the middle of the gap.
+//!
+//! Rows of the result are the ticks `t_k = k T`, `k = 0 ..= round(duration · f_s)`.
+
+mod converter;
+mod noise;
+
+pub use converter::{Quantiser, MAX_BITS};
+pub use noise::{GaussianNoise, Xoshiro256};
+
+use crate::digital::{controller_config, ControllerSpec, Method, RtConfig, RtController};
+use crate::plant::Apparatus;
+use crate::scenario::Scenario;
+use crate::sim::SimResult;
+use crate::Error;
+use flexarm_rt::signal::VelocityEstimate;
+use flexarm_rt::{Fault, Inputs, Scheme};
+use nalgebra::{Matrix4, SMatrix, Vector4};
+
+/// The `[hardware]` section: the board, the sensors and the drive (all SI and radians; the
+/// scenario keys are in degrees).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HardwareSettings {
+    /// Controller sample rate f_s (Hz); T = 1/f_s.
+    pub sample_rate_hz: f64,
+    /// Apply each command one tick late (the computation takes a whole period).
+    pub computation_delay: bool,
+    /// A/D resolution (bits), `None` = ideal.
+    pub adc_bits: Option<u32>,
+    /// D/A resolution (bits), `None` = ideal.
+    pub dac_bits: Option<u32>,
+    /// Potentiometer full scale ±range (rad).
+    pub hub_range_rad: f64,
+    /// Strain-gauge full scale ±range, as tip deflection angle (rad).
+    pub deflection_range_rad: f64,
+    /// Accelerometer full scale ±range, as tip angular acceleration (rad/s²).
+    pub accel_range_rad_s2: f64,
+    /// D/A full scale for the velocity command of tip feedback (rad/s).
+    pub dac_velocity_range_rad_s: f64,
+    /// D/A full scale for the position command of servo-position feedback (rad).
+    pub dac_position_range_rad: f64,
+    /// Potentiometer noise, standard deviation (rad).
+    pub hub_noise_rad: f64,
+    /// Strain-gauge noise, standard deviation (rad).
+    pub deflection_noise_rad: f64,
+    /// Accelerometer noise, standard deviation (rad/s²).
+    pub accel_noise_rad_s2: f64,
+    /// Accelerometer bias (rad/s²), added to every reading.
+    pub accel_bias_rad_s2: f64,
+    /// Seed of the noise streams.
+    pub seed: u64,
+    /// The drive's velocity-command limit (rad/s), `None` = unlimited.
+    pub velocity_limit_rad_s: Option<f64>,
+    /// Total backlash between motor and hub (rad).
+    pub backlash_rad: f64,
+    /// Coulomb (kinetic) friction as the velocity command it cancels (rad/s).
+    pub coulomb_friction_rad_s: f64,
+    /// Static (breakaway) friction, `≥` Coulomb (rad/s).
+    pub static_friction_rad_s: f64,
+    /// Upper bound of the substep used when a nonlinearity is active (s).
+    pub substep_s: f64,
+    /// How the controller estimates the tip velocity.
+    pub velocity_estimate: VelocityEstimate,
+    /// The corner of the P-D forward scheme's jerk differentiator (rad/s).
+    pub derivative_filter_rad_s: f64,
+    /// How a custom forward compensator is discretised.
+    pub discretization: Method,
+    /// The controlled stop's deceleration after a fault (rad/s²).
+    pub stop_rate_rad_s2: f64,
+}
+
+impl HardwareSettings {
+    /// Ideal hardware at `sample_rate_hz`: no quantisation, noise, bias, limit, backlash or
+    /// friction, no delay; complementary velocity estimate (ω_c = 0.5 rad/s), jerk filter
+    /// 100 rad/s, Tustin; ranges ±180 deg (hub), ±10 deg (deflection), ±3000 deg/s²
+    /// (accelerometer), D/A ±180 deg/s (velocity) and ±180 deg (position); stop at 10 rad/s².
+    pub fn ideal(sample_rate_hz: f64) -> Self {
+        let d = crate::RAD_PER_DEG;
+        Self {
+            sample_rate_hz,
+            computation_delay: false,
+            adc_bits: None,
+            dac_bits: None,
+            hub_range_rad: 180.0 * d,
+            deflection_range_rad: 10.0 * d,
+            accel_range_rad_s2: 3000.0 * d,
+            dac_velocity_range_rad_s: 180.0 * d,
+            dac_position_range_rad: 180.0 * d,
+            hub_noise_rad: 0.0,
+            deflection_noise_rad: 0.0,
+            accel_noise_rad_s2: 0.0,
+            accel_bias_rad_s2: 0.0,
+            seed: 0,
+            velocity_limit_rad_s: None,
+            backlash_rad: 0.0,
+            coulomb_friction_rad_s: 0.0,
+            static_friction_rad_s: 0.0,
+            substep_s: 1e-5,
+            velocity_estimate: VelocityEstimate::Complementary { corner_rad_s: 0.5 },
+            derivative_filter_rad_s: 100.0,
+            discretization: Method::Tustin {
+                prewarp_rad_s: None,
+            },
+            stop_rate_rad_s2: 10.0,
+        }
+    }
+
+    /// The paper's board: [`HardwareSettings::ideal`] with 12-bit A/D and D/A.
+    pub fn paper_board(sample_rate_hz: f64) -> Self {
+        Self {
+            adc_bits: Some(12),
+            dac_bits: Some(12),
+            ..Self::ideal(sample_rate_hz)
+        }
+    }
+
+    /// The sample period `T = 1/f_s` (s).
+    pub fn sample_s(&self) -> f64 {
+        1.0 / self.sample_rate_hz
+    }
+
+    /// Whether a nonlinear drive element (backlash, friction, or a velocity limit inside the
+    /// drive's own position loop) needs substeps.
+    pub fn drive_is_nonlinear(&self, servo_position: bool) -> bool {
+        self.backlash_rad > 0.0
+            || self.coulomb_friction_rad_s > 0.0
+            || self.static_friction_rad_s > 0.0
+            || (servo_position && self.velocity_limit_rad_s.is_some())
+    }
+
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the field: a non-positive or non-finite rate, range,
+    /// limit, substep, filter or stop rate; bits outside `1 ..= 32`; a negative or non-finite
+    /// noise, backlash or friction; a static friction below the Coulomb friction; a non-finite
+    /// bias.
+    pub fn validate(&self) -> Result<(), Error> {
+        use crate::error::{require_finite, require_non_negative, require_positive};
+        require_positive("sample_rate_hz", self.sample_rate_hz)?;
+        for (name, bits) in [("adc_bits", self.adc_bits), ("dac_bits", self.dac_bits)] {
+            if let Some(b) = bits {
+                if !(1..=MAX_BITS).contains(&b) {
+                    return Err(Error::invalid(
+                        name,
+                        format!("must be between 1 and {MAX_BITS} (got {b})"),
+                    ));
+                }
+            }
+        }
+        require_positive("hub_range_rad", self.hub_range_rad)?;
+        require_positive("deflection_range_rad", self.deflection_range_rad)?;
+        require_positive("accel_range_rad_s2", self.accel_range_rad_s2)?;
+        require_positive("dac_velocity_range_rad_s", self.dac_velocity_range_rad_s)?;
+        require_positive("dac_position_range_rad", self.dac_position_range_rad)?;
+        require_non_negative("hub_noise_rad", self.hub_noise_rad)?;
+        require_non_negative("deflection_noise_rad", self.deflection_noise_rad)?;
+        require_non_negative("accel_noise_rad_s2", self.accel_noise_rad_s2)?;
+        require_finite("accel_bias_rad_s2", self.accel_bias_rad_s2)?;
+        if let Some(v) = self.velocity_limit_rad_s {
+            require_positive("velocity_limit_rad_s", v)?;
+        }
+        require_non_negative("backlash_rad", self.backlash_rad)?;
+        require_non_negative("coulomb_friction_rad_s", self.coulomb_friction_rad_s)?;
+        require_non_negative("static_friction_rad_s", self.static_friction_rad_s)?;
+        if self.static_friction_rad_s < self.coulomb_friction_rad_s {
+            return Err(Error::invalid(
+                "static_friction_rad_s",
+                format!(
+                    "must be at least the Coulomb friction {} (got {})",
+                    self.coulomb_friction_rad_s, self.static_friction_rad_s
+                ),
+            ));
+        }
+        require_positive("substep_s", self.substep_s)?;
+        require_positive("derivative_filter_rad_s", self.derivative_filter_rad_s)?;
+        require_positive("stop_rate_rad_s2", self.stop_rate_rad_s2)?;
+        let corner = match self.velocity_estimate {
+            VelocityEstimate::Leaky { corner_rad_s } | VelocityEstimate::Complementary { corner_rad_s } => {
+                corner_rad_s
+            }
+        };
+        require_positive("velocity_corner_rad_s", corner)?;
+        Ok(())
+    }
+}
+
+/// What the D/A drives: a position (servo-position feedback, the drive closes its own loop) or
+/// a velocity (tip feedback).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriveMode {
+    /// The D/A sends a position command `x_c` (rad).
+    Position,
+    /// The D/A sends a velocity command `u` (rad/s).
+    Velocity,
+}
+
+/// One sampled-data run, a row per tick (angles in rad).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SampledResult {
+    /// Time, desired motion, conditioned command, hub output `x_b` (as `servo_rad`) and arm tip
+    /// (the true plant), at the ticks.
+    pub response: SimResult,
+    /// Motor position after the transmission `x_m` (rad); differs from the hub by the backlash.
+    pub motor_rad: Vec<f64>,
+    /// The tip position the controller read: potentiometer + strain gauge after the A/D (rad).
+    pub tip_measured_rad: Vec<f64>,
+    /// The accelerometer reading after the A/D (rad/s²).
+    pub accel_measured_rad_s2: Vec<f64>,
+    /// The controller's tip-velocity estimate (rad/s).
+    pub velocity_estimate_rad_s: Vec<f64>,
+    /// The drive command after the D/A: rad/s ([`DriveMode::Velocity`]) or rad
+    /// ([`DriveMode::Position`]).
+    pub drive_command: Vec<f64>,
+    /// Whether the command was clamped (velocity limit, hub range or a converter's full scale).
+    pub saturated: Vec<bool>,
+    /// The controller's latched fault at each tick.
+    pub fault: Vec<Option<Fault>>,
+    /// What the drive command is.
+    pub drive: Option<DriveMode>,
+}
+
+impl SampledResult {
+    /// Sets every column to `n` rows, reusing allocations.
+    pub fn resize(&mut self, n: usize) {
+        self.response.resize(n);
+        for v in [
+            &mut self.motor_rad,
+            &mut self.tip_measured_rad,
+            &mut self.accel_measured_rad_s2,
+            &mut self.velocity_estimate_rad_s,
+            &mut self.drive_command,
+        ] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+        self.saturated.clear();
+        self.saturated.resize(n, false);
+        self.fault.clear();
+        self.fault.resize(n, None);
+    }
+
+    /// The first fault, with its tick time (s).
+    pub fn first_fault(&self) -> Option<(f64, Fault)> {
+        self.fault
+            .iter()
+            .position(Option::is_some)
+            .and_then(|k| self.fault[k].map(|f| (self.response.t_s[k], f)))
+    }
+}
+
+/// A fault as a number for CSV columns: 0 none, 1 stale, 10 + channel non-finite, 20 + channel
+/// out of range (channel 1 hub, 2 deflection, 3 acceleration).
+pub fn fault_code(f: Option<Fault>) -> f64 {
+    use flexarm_rt::Channel;
+    let ch = |c: Channel| match c {
+        Channel::Hub => 1.0,
+        Channel::Deflection => 2.0,
+        Channel::Acceleration => 3.0,
+    };
+    match f {
+        None => 0.0,
+        Some(Fault::Stale { .. }) => 1.0,
+        Some(Fault::NonFinite { channel }) => 10.0 + ch(channel),
+        Some(Fault::OutOfRange { channel }) => 20.0 + ch(channel),
+    }
+}
+
+/// The exact maps of one mode over one substep: `Φ = e^{Ah}`, `Ψ = ∫₀ʰ e^{Aσ} dσ`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ModeMap {
+    phi: Matrix4<f64>,
+    psi: Matrix4<f64>,
+}
+
+/// The plant state between ticks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct DriveState {
+    /// `[x_m, ẋ_m, y, ẏ]`.
+    s: Vector4<f64>,
+    /// Hub output `x_b` (rad).
+    hub: f64,
+    /// Motor stuck by static friction.
+    stuck: bool,
+}
+
+/// The sampled-data simulator of one scenario on one set of hardware. Build once, run many times
+/// ([`SampledSimulator::run_into`] reuses the output's allocations and does not allocate per
+/// tick).
+///
+/// ```
+/// use flexarm::sampled::{HardwareSettings, SampledSimulator};
+/// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4, servo-position feedback
+/// let sim = SampledSimulator::new(&s, &HardwareSettings::paper_board(1000.0)).unwrap();
+/// let r = sim.run();
+/// assert_eq!(r.response.len(), 5001);
+/// // The 12-bit D/A over ±180 deg resolves 0.088 deg; the servo still lags by ≈ 8.8 deg.
+/// let lag = (r.response.command_rad[1500] - r.response.servo_rad[1500]).to_degrees();
+/// assert!((lag - 8.8).abs() < 0.3);
+/// ```
+#[derive(Clone, Debug)]
+pub struct SampledSimulator {
+    controller: RtController,
+    config: RtConfig,
+    hw: HardwareSettings,
+    plant: Apparatus,
+    mode: DriveMode,
+    n_ticks: usize,
+    substeps: usize,
+    /// `[closed][contact][stuck]`.
+    maps: [[[ModeMap; 2]; 2]; 2],
+    adc: [Option<Quantiser>; 3],
+    dac: Option<Quantiser>,
+    friction: bool,
+}
+
+impl SampledSimulator {
+    /// The simulator of scenario `s` on hardware `hw` (the scenario's own `[hardware]` is not
+    /// consulted: pass it explicitly, e.g. `s.hardware.as_ref()`).
+    ///
+    /// # Errors
+    /// Invalid hardware ([`HardwareSettings::validate`]), a controller flexarm-rt rejects
+    /// ([`controller_config`]), or more ticks than [`crate::scenario::MAX_INTERVALS`].
+    pub fn new(s: &Scenario, hw: &HardwareSettings) -> Result<Self, Error> {
+        let config = controller_config(&ControllerSpec::of(s), hw)?;
+        let controller = RtController::try_new(config)?;
+        let mode = if matches!(config.scheme, Scheme::ServoPosition) {
+            DriveMode::Position
+        } else {
+            DriveMode::Velocity
+        };
+        let t = hw.sample_s();
+        let n = (s.simulation.duration_s * hw.sample_rate_hz).round();
+        if !(n >= 1.0 && n <= crate::scenario::MAX_INTERVALS as f64) {
+            return Err(Error::invalid(
+                "sample_rate_hz",
+                format!(
+                    "{} s at {} Hz is {n:.0} ticks; between 1 and {} are allowed",
+                    s.simulation.duration_s,
+                    hw.sample_rate_hz,
+                    crate::scenario::MAX_INTERVALS
+                ),
+            ));
+        }
+        let substeps = if hw.drive_is_nonlinear(mode == DriveMode::Position) {
+            (t / hw.substep_s).ceil().max(1.0) as usize
+        } else {
+            1
+        };
+        let h = t / substeps as f64;
+        let plant = s.plant;
+        let mut maps = [[[ModeMap {
+            phi: Matrix4::identity(),
+            psi: Matrix4::zeros(),
+        }; 2]; 2]; 2];
+        for (closed, by_contact) in maps.iter_mut().enumerate() {
+            for (contact, by_stuck) in by_contact.iter_mut().enumerate() {
+                for (stuck, m) in by_stuck.iter_mut().enumerate() {
+                    let a = mode_matrix(&plant, closed == 1, contact == 1, stuck == 1);
+                    *m = mode_map(&a, h);
+                }
+            }
+        }
+        let q = |bits: Option<u32>, range: f64| bits.map(|b| Quantiser::try_new(b, range)).transpose();
+        let adc = [
+            q(hw.adc_bits, hw.hub_range_rad)?,
+            q(hw.adc_bits, hw.deflection_range_rad)?,
+            q(hw.adc_bits, hw.accel_range_rad_s2)?,
+        ];
+        let dac_range = match mode {
+            DriveMode::Position => hw.dac_position_range_rad,
+            DriveMode::Velocity => hw.dac_velocity_range_rad_s,
+        };
+        let dac = q(hw.dac_bits, dac_range)?;
+        Ok(Self {
+            controller,
+            config,
+            hw: hw.clone(),
+            plant,
+            mode,
+            n_ticks: n as usize,
+            substeps,
+            maps,
+            adc,
+            dac,
+            friction: hw.coulomb_friction_rad_s > 0.0 || hw.static_friction_rad_s > 0.0,
+        })
+    }
+
+    /// The controller configuration being run.
+    pub fn config(&self) -> &RtConfig {
+        &self.config
+    }
+
+    /// What the D/A drives.
+    pub fn drive_mode(&self) -> DriveMode {
+        self.mode
+    }
+
+    /// The number of ticks after t = 0 (the result has one more row).
+    pub fn n_ticks(&self) -> usize {
+        self.n_ticks
+    }
+
+    /// Substeps per tick (1 when the drive is linear).
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// Runs from rest into a new result.
+    pub fn run(&self) -> SampledResult {
+        let mut out = SampledResult::default();
+        self.run_into(&mut out);
+        out
+    }
+
+    /// Runs from rest, writing every tick into `out` (resized, allocations reused). The tick
+    /// loop does not allocate.
+    pub fn run_into(&self, out: &mut SampledResult) {
+        let n = self.n_ticks;
+        out.resize(n + 1);
+        out.drive = Some(self.mode);
+        let hw = &self.hw;
+        let mut ctrl = self.controller;
+        ctrl.reset();
+        let stream = |i: u64, sigma: f64| {
+            GaussianNoise::new(hw.seed.wrapping_add(i.wrapping_mul(0x9E37_79B9_7F4A_7C15)), sigma)
+        };
+        let mut noise = [
+            stream(1, hw.hub_noise_rad),
+            stream(2, hw.deflection_noise_rad),
+            stream(3, hw.accel_noise_rad_s2),
+        ];
+        let mut st = DriveState {
+            s: Vector4::zeros(),
+            hub: 0.0,
+            stuck: self.friction,
+        };
+        let rest = match self.mode {
+            DriveMode::Position => self.config.start_rad,
+            DriveMode::Velocity => 0.0,
+        };
+        let mut held = rest;
+        let t = hw.sample_s();
+        for k in 0..=n {
+            let (contact, delta) = self.contact(&st);
+            let hub = if contact { st.s[0] - delta } else { st.hub };
+            let acc = self.arm_acceleration(&st, contact, delta);
+            let convert = |i: usize, v: f64| match self.adc[i] {
+                Some(q) => q.quantise(v).0,
+                None => v,
+            };
+            let hub_m = convert(0, hub + noise[0].sample());
+            let defl_m = convert(1, st.s[2] - hub + noise[1].sample());
+            let acc_m = convert(2, acc + hw.accel_bias_rad_s2 + noise[2].sample());
+            let o = ctrl.step(&Inputs {
+                hub_rad: hub_m,
+                deflection_rad: defl_m,
+                accel_rad_s2: acc_m,
+                sequence: k as u32,
+            });
+            let (drive, dac_clipped) = match self.dac {
+                Some(q) => q.quantise(o.drive),
+                None => (o.drive, false),
+            };
+            let r = &mut out.response;
+            r.t_s[k] = k as f64 * t;
+            r.command_rad[k] = o.reference_rad;
+            r.corrected_command_rad[k] = o.conditioned_rad;
+            r.servo_rad[k] = hub;
+            r.arm_rad[k] = st.s[2];
+            out.motor_rad[k] = st.s[0];
+            out.tip_measured_rad[k] = hub_m + defl_m;
+            out.accel_measured_rad_s2[k] = acc_m;
+            out.velocity_estimate_rad_s[k] = o.tip_velocity_rad_s;
+            out.drive_command[k] = drive;
+            out.saturated[k] = o.saturated || dac_clipped;
+            out.fault[k] = o.status.fault();
+            if k == n {
+                break;
+            }
+            let applied = if hw.computation_delay {
+                std::mem::replace(&mut held, drive)
+            } else {
+                drive
+            };
+            for _ in 0..self.substeps {
+                self.substep(&mut st, applied);
+            }
+        }
+    }
+
+    /// The backlash state at the current instant: in contact (with the hub at `x_m − δ`) or in
+    /// the gap.
+    #[inline]
+    fn contact(&self, st: &DriveState) -> (bool, f64) {
+        let beta = 0.5 * self.hw.backlash_rad;
+        if beta == 0.0 {
+            return (true, 0.0);
+        }
+        let g = st.s[0] - st.hub;
+        let tol = 1e-9 * beta;
+        if g >= beta - tol && st.s[1] > 0.0 {
+            (true, beta)
+        } else if g <= -beta + tol && st.s[1] < 0.0 {
+            (true, -beta)
+        } else {
+            (false, 0.0)
+        }
+    }
+
+    /// `ÿ = ω_a²(x_b − y) + 2ζ_aω_a(ẋ_b − ẏ)` with the hub in contact or held.
+    #[inline]
+    fn arm_acceleration(&self, st: &DriveState, contact: bool, delta: f64) -> f64 {
+        let r = self.plant.arm_acceleration_row();
+        let s = &st.s;
+        if contact {
+            r[0] * (s[0] - delta) + r[1] * s[1] + r[2] * s[2] + r[3] * s[3]
+        } else {
+            r[0] * st.hub + r[2] * s[2] + r[3] * s[3]
+        }
+    }
+
+    /// One substep with the mode frozen (module docs).
+    #[inline]
+    fn substep(&self, st: &mut DriveState, cmd: f64) {
+        let tau = self.plant.servo.time_constant_s();
+        let g = self.plant.servo.gain_per_s();
+        let w2 = self.plant.arm_acceleration_row()[0];
+        let lim = self.hw.velocity_limit_rad_s.unwrap_or(f64::INFINITY);
+        let (contact, delta) = self.contact(st);
+        if contact {
+            st.hub = st.s[0] - delta;
+        }
+        // The drive's velocity command: its value now, and (closed loop) the affine part.
+        let (closed, u_const, u_now) = match self.mode {
+            DriveMode::Velocity => {
+                let u = cmd.clamp(-lim, lim);
+                (false, u, u)
+            }
+            DriveMode::Position => {
+                let u0 = g * (cmd - st.hub);
+                if u0.abs() > lim {
+                    let u = lim.copysign(u0);
+                    (false, u, u)
+                } else if contact {
+                    (true, g * (cmd + delta), u0)
+                } else {
+                    (false, u0, u0)
+                }
+            }
+        };
+        let mut sigma = 0.0;
+        if self.friction {
+            if st.stuck || st.s[1] == 0.0 {
+                if u_now.abs() > self.hw.static_friction_rad_s {
+                    st.stuck = false;
+                    sigma = u_now.signum();
+                } else {
+                    st.stuck = true;
+                }
+            } else {
+                sigma = st.s[1].signum();
+            }
+        }
+        let stuck = st.stuck;
+        if stuck {
+            st.s[1] = 0.0;
+        }
+        let m = &self.maps[usize::from(closed)][usize::from(contact)][usize::from(stuck)];
+        let w1 = if stuck {
+            0.0
+        } else {
+            (u_const - self.hw.coulomb_friction_rad_s * sigma) / tau
+        };
+        let w3 = if contact { -w2 * delta } else { w2 * st.hub };
+        st.s = m.phi * st.s + m.psi * Vector4::new(0.0, w1, 0.0, w3);
+        if self.friction && !stuck && st.s[1] * sigma <= 0.0 {
+            st.s[1] = 0.0;
+            st.stuck = true;
+        }
+        let beta = 0.5 * self.hw.backlash_rad;
+        if contact {
+            st.hub = st.s[0] - delta;
+        } else if beta > 0.0 {
+            let gap = st.s[0] - st.hub;
+            if gap > beta {
+                st.hub = st.s[0] - beta;
+            } else if gap < -beta {
+                st.hub = st.s[0] + beta;
+            }
+        }
+    }
+}
+
+/// The plant matrix of one mode over `[x_m, ẋ_m, y, ẏ]` (module docs): the drive's position
+/// loop closed or not, backlash in contact (the arm's base is the motor) or in the gap (the
+/// base is held), the motor moving or stuck.
+fn mode_matrix(plant: &Apparatus, closed: bool, contact: bool, stuck: bool) -> Matrix4<f64> {
+    let tau = plant.servo.time_constant_s();
+    let g = plant.servo.gain_per_s();
+    let r = plant.arm_acceleration_row();
+    let mut a = Matrix4::zeros();
+    a[(0, 1)] = 1.0;
+    if !stuck {
+        a[(1, 0)] = if closed { -g / tau } else { 0.0 };
+        a[(1, 1)] = -1.0 / tau;
+    }
+    a[(2, 3)] = 1.0;
+    if contact {
+        a[(3, 0)] = r[0];
+        a[(3, 1)] = r[1];
+    }
+    a[(3, 2)] = r[2];
+    a[(3, 3)] = r[3];
+    a
+}
+
+/// `exp([[A, I], [0, 0]] h) = [[e^{Ah}, ∫₀ʰ e^{Aσ}dσ], [0, I]]`.
+fn mode_map(a: &Matrix4<f64>, h: f64) -> ModeMap {
+    let mut m = SMatrix::<f64, 8, 8>::zeros();
+    m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * h));
+    m.fixed_view_mut::<4, 4>(0, 4)
+        .copy_from(&(Matrix4::<f64>::identity() * h));
+    let e = m.exp();
+    ModeMap {
+        phi: e.fixed_view::<4, 4>(0, 0).into_owned(),
+        psi: e.fixed_view::<4, 4>(0, 4).into_owned(),
+    }
+}
+
+/// Simulates a scenario with its `[hardware]` section.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] when the scenario has no `[hardware]`; those of
+/// [`SampledSimulator::new`].
+pub fn simulate_sampled(s: &Scenario) -> Result<SampledResult, Error> {
+    let hw = s.hardware.as_ref().ok_or_else(|| {
+        Error::invalid("hardware", "the scenario has no [hardware] section")
+    })?;
+    Ok(SampledSimulator::new(s, hw)?.run())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::samples;
+
+    /// In the linear case the substep engine is the ZOH of the apparatus: Φ of the closed,
+    /// in-contact, moving mode equals e^{AT} of `servo_loop_matrices`.
+    #[test]
+    fn linear_mode_is_the_servo_loop() {
+        let app = samples::paper_apparatus();
+        let (a, _) = app.servo_loop_matrices();
+        assert_eq!(mode_matrix(&app, true, true, false), a);
+        let (av, _) = app.velocity_plant_matrices();
+        assert_eq!(mode_matrix(&app, false, true, false), av);
+    }
+
+    /// Ψ is the integral of Φ: check against the closed form for a scalar-like block.
+    #[test]
+    fn psi_integrates_phi() {
+        let app = samples::paper_apparatus();
+        let a = mode_matrix(&app, false, true, false);
+        let h = 1e-3;
+        let m = mode_map(&a, h);
+        // Trapezoid of e^{Aσ} on 2000 panels.
+        let n = 2000;
+        let mut acc = Matrix4::zeros();
+        for i in 0..=n {
+            let w = if i == 0 || i == n { 0.5 } else { 1.0 };
+            acc += (a * (i as f64 * h / n as f64)).exp() * (w * h / n as f64);
+        }
+        assert!((m.psi - acc).norm() < 1e-9 * acc.norm());
+    }
+}

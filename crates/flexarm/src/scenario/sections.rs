@@ -1,0 +1,546 @@
+//! One parser per scenario section. Each takes its [`Section`] (and the values it defaults to),
+//! rejects unknown keys, validates every value at its position, converts degrees to radians,
+//! and returns the library type.
+//!
+//! To add a section (e.g. `[hardware]`): write `fn hardware(sec: &Section) -> Result<…>` here,
+//! add its name to [`TOP_LEVEL_KEYS`], read it in [`parse_document`] and store it in the
+//! `Scenario`.
+
+use super::diagnostic::ScenarioError;
+use super::reader::{list, Ctx, Section};
+use super::{MetricSettings, Scenario, SimulationSettings};
+use crate::feedback::FeedbackScheme;
+use crate::feedforward::{CorrectedCommand, Correction};
+use crate::lti::Tf;
+use crate::plant::{Apparatus, Arm, Beam, Servo, ServoInternals};
+use crate::{samples, RAD_PER_DEG};
+use flexarm_rt::Profile;
+use toml::de::DeTable;
+
+type Result<T> = std::result::Result<T, ScenarioError>;
+
+/// The keys allowed at the top level of a scenario file.
+pub(crate) const TOP_LEVEL_KEYS: &[&str] = &[
+    "name",
+    "servo",
+    "arm",
+    "design_model",
+    "command",
+    "feedforward",
+    "feedback",
+    "simulation",
+    "metrics",
+    "hardware",
+];
+
+/// The most simulation intervals a scenario may ask for (`round(duration_s/step_s)`): 2·10⁶,
+/// e.g. 2000 s at 1 ms, which keeps one run's memory to a few hundred MB.
+pub const MAX_INTERVALS: usize = 2_000_000;
+
+/// The paper's command: 45 deg in 1.75 s, with the spline's 120 deg/s².
+const DEFAULT_DISTANCE_DEG: f64 = 45.0;
+const DEFAULT_COMMAND_DURATION_S: f64 = 1.75;
+const DEFAULT_ACCELERATION_DEG_S2: f64 = 120.0;
+/// The paper's compensator constants (Eqs. 18–20).
+const DEFAULT_LEAD_S: f64 = 0.2;
+const DEFAULT_PD_S: f64 = 0.2;
+const DEFAULT_PD2_S2: f64 = 0.04;
+
+/// Parses a whole document into a validated [`Scenario`].
+pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
+    let ctx = Ctx { src: text, file };
+    let doc = DeTable::parse(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        ctx.error(
+            span,
+            "",
+            format!("invalid TOML: {}", e.message().trim_end()),
+            "here",
+            None,
+        )
+    })?;
+    let root = Section::root(ctx, &doc);
+    root.check_keys(TOP_LEVEL_KEYS)?;
+    let defaults = Scenario::paper_default();
+
+    let name = match root.string("name")? {
+        Some(n) => n.to_string(),
+        None => default_name(file).unwrap_or(defaults.name),
+    };
+    let servo_sec = root.table("servo")?;
+    let servo = servo(&servo_sec, defaults.plant.servo)?;
+    let arm_sec = root.table("arm")?;
+    let (arm, beam) = arm(&arm_sec, defaults.plant.arm, None)?;
+    let plant = Apparatus { servo, arm };
+
+    let dm = root.table("design_model")?;
+    dm.check_keys(&["servo", "arm"])?;
+    let design_model = Apparatus {
+        servo: self::servo(&dm.table("servo")?, plant.servo)?,
+        arm: self::arm(&dm.table("arm")?, plant.arm, beam)?.0,
+    };
+
+    let command = command(&root.table("command")?)?;
+    let ff = root.table("feedforward")?;
+    let correction = feedforward(&ff)?;
+    // A correction the profile cannot take (impulses in the command) is an error of the file,
+    // located at `correction`, rather than a failure later in the simulation.
+    if let Err(e) = CorrectedCommand::new(command, correction, &design_model) {
+        return Err(ff.error_at_value(
+            "correction",
+            format!("`{}`: {e}", ff.key_path("correction")),
+            "cannot be applied to this profile",
+            None,
+        ));
+    }
+    let feedback = feedback(&root.table("feedback")?)?;
+    let simulation = simulation(&root.table("simulation")?)?;
+    let metrics = metrics(&root.table("metrics")?)?;
+    let spec = crate::digital::ControllerSpec {
+        design_model: &design_model,
+        command,
+        correction,
+        feedback: feedback.as_ref(),
+    };
+    let hardware = super::hardware::hardware(&root.table("hardware")?, &simulation, &spec)?;
+    Ok(Scenario {
+        name,
+        plant,
+        beam,
+        design_model,
+        command,
+        correction,
+        feedback,
+        simulation,
+        metrics,
+        hardware,
+    })
+}
+
+/// The file's stem (`examples/fig04-spline-none.toml` → `fig04-spline-none`).
+fn default_name(file: &str) -> Option<String> {
+    let stem = std::path::Path::new(file).file_stem()?.to_str()?;
+    (!stem.is_empty()).then(|| stem.to_string())
+}
+
+fn value(n: Option<f64>, default: f64) -> f64 {
+    n.unwrap_or(default)
+}
+
+/// Turns a library validation error that slipped past the per-key checks into a located error.
+fn located(sec: &Section<'_, '_>, e: crate::Error) -> ScenarioError {
+    let key = match &e {
+        crate::Error::InvalidParameter { name, .. } => name.clone(),
+        _ => String::new(),
+    };
+    let span = if key.is_empty() {
+        sec.span()
+    } else {
+        sec.value_span(&key)
+    };
+    let path = if key.is_empty() {
+        String::new()
+    } else {
+        sec.key_path(&key)
+    };
+    sec.ctx().error(
+        span,
+        &path,
+        format!("in {}: {e}", sec.display_name()),
+        "here",
+        None,
+    )
+}
+
+const SERVO_DIRECT: [&str; 2] = ["time_constant_s", "gain_per_s"];
+const SERVO_INTERNALS: [&str; 6] = [
+    "motor_time_constant_s",
+    "amplifier_gain",
+    "motor_gain_rad_per_v_s",
+    "tacho_v_s_per_rad",
+    "position_gain_v_per_rad",
+    "transmission_ratio",
+];
+
+/// `[servo]`: `time_constant_s` and `gain_per_s` (each defaulting to `base`), or all six
+/// internal parameters of Eq. 1.
+pub(crate) fn servo(sec: &Section<'_, '_>, base: Servo) -> Result<Servo> {
+    let allowed: Vec<&str> = SERVO_DIRECT
+        .iter()
+        .chain(&SERVO_INTERNALS)
+        .copied()
+        .collect();
+    sec.check_keys(&allowed)?;
+    let internal_given: Vec<&str> = SERVO_INTERNALS
+        .iter()
+        .copied()
+        .filter(|k| sec.has(k))
+        .collect();
+    if internal_given.is_empty() {
+        let tau = value(sec.positive("time_constant_s")?, base.time_constant_s());
+        let g = value(sec.positive("gain_per_s")?, base.gain_per_s());
+        return Servo::new(tau, g).map_err(|e| located(sec, e));
+    }
+    if let Some(direct) = sec.keys().into_iter().find(|k| SERVO_DIRECT.contains(k)) {
+        return Err(sec.error_at_key(
+            direct,
+            format!(
+                "`{}` cannot be combined with the servo's internal parameters ({})",
+                sec.key_path(direct),
+                list(&internal_given)
+            ),
+            "conflicts with the internal parameters",
+            Some(
+                "give either `time_constant_s` and `gain_per_s`, or all six internal parameters"
+                    .into(),
+            ),
+        ));
+    }
+    let mut v = [0.0; 6];
+    for (slot, key) in v.iter_mut().zip(SERVO_INTERNALS) {
+        *slot = match sec.positive(key)? {
+            Some(n) => n,
+            None => {
+                return Err(sec.ctx().error(
+                    sec.span(),
+                    &sec.key_path(key),
+                    format!(
+                        "`{}` is missing: the internal parameters must be given together",
+                        sec.key_path(key)
+                    ),
+                    "in this table",
+                    Some(format!(
+                        "the internal parameters are {}",
+                        list(&SERVO_INTERNALS)
+                    )),
+                ))
+            }
+        };
+    }
+    Servo::from_internals(&ServoInternals {
+        motor_time_constant_s: v[0],
+        amplifier_gain: v[1],
+        motor_gain_rad_per_v_s: v[2],
+        tacho_v_s_per_rad: v[3],
+        position_gain_v_per_rad: v[4],
+        transmission_ratio: v[5],
+    })
+    .map_err(|e| located(sec, e))
+}
+
+const BEAM_KEYS: [&str; 6] = [
+    "length_m",
+    "width_m",
+    "thickness_m",
+    "youngs_modulus_pa",
+    "density_kg_per_m3",
+    "payload_kg",
+];
+
+/// `[arm]`: `mass_kg`, `stiffness_n_per_m`, `damping_ratio`, or `damping_ratio` with an
+/// `[arm.beam]` table. Missing values default to `base` (and the beam's to `base_beam`, or the
+/// paper's beam).
+pub(crate) fn arm(
+    sec: &Section<'_, '_>,
+    base: Arm,
+    base_beam: Option<Beam>,
+) -> Result<(Arm, Option<Beam>)> {
+    sec.check_keys(&["mass_kg", "stiffness_n_per_m", "damping_ratio", "beam"])?;
+    let zeta = value(sec.non_negative("damping_ratio")?, base.damping_ratio());
+    let beam_sec = sec.table("beam")?;
+    if !beam_sec.is_present() {
+        let m = value(sec.positive("mass_kg")?, base.mass_kg());
+        let k = value(sec.positive("stiffness_n_per_m")?, base.stiffness_n_per_m());
+        return Ok((Arm::new(m, k, zeta).map_err(|e| located(sec, e))?, None));
+    }
+    for key in ["mass_kg", "stiffness_n_per_m"] {
+        if sec.has(key) {
+            return Err(sec.error_at_key(
+                key,
+                format!(
+                    "`{}` cannot be combined with [{}], which determines the mass and stiffness",
+                    sec.key_path(key),
+                    sec.key_path("beam")
+                ),
+                "conflicts with the beam",
+                Some(format!(
+                    "remove `{key}`, or remove [{}] and give `mass_kg` and `stiffness_n_per_m`",
+                    sec.key_path("beam")
+                )),
+            ));
+        }
+    }
+    let b = beam(&beam_sec, base_beam.unwrap_or_else(samples::paper_beam))?;
+    let arm = b.arm(zeta).map_err(|e| located(&beam_sec, e))?;
+    Ok((arm, Some(b)))
+}
+
+/// `[arm.beam]`: the cantilever of Eqs. 6–8; missing values default to `base`.
+fn beam(sec: &Section<'_, '_>, base: Beam) -> Result<Beam> {
+    sec.check_keys(&BEAM_KEYS)?;
+    let b = Beam {
+        length_m: value(sec.positive("length_m")?, base.length_m),
+        width_m: value(sec.positive("width_m")?, base.width_m),
+        thickness_m: value(sec.positive("thickness_m")?, base.thickness_m),
+        youngs_modulus_pa: value(sec.positive("youngs_modulus_pa")?, base.youngs_modulus_pa),
+        density_kg_per_m3: value(sec.positive("density_kg_per_m3")?, base.density_kg_per_m3),
+        payload_kg: value(sec.non_negative("payload_kg")?, base.payload_kg),
+    };
+    b.validate().map_err(|e| located(sec, e))?;
+    Ok(b)
+}
+
+/// The profile names of `[command] profile`.
+pub(crate) const PROFILE_NAMES: &[&str] =
+    &["quadratic_spline", "quintic", "septic", "ramp", "step"];
+
+/// `[command]`: the desired motion, converted to radians.
+fn command(sec: &Section<'_, '_>) -> Result<Profile> {
+    sec.check_keys(&[
+        "profile",
+        "distance_deg",
+        "duration_s",
+        "acceleration_deg_s2",
+    ])?;
+    let kind = sec.choice("profile", PROFILE_NAMES)?.unwrap_or(0);
+    let name = PROFILE_NAMES[kind];
+    let spline = name == "quadratic_spline";
+    let step = name == "step";
+    // A key that does not belong to the chosen profile is an error at the key.
+    if !spline && sec.has("acceleration_deg_s2") {
+        return Err(sec.error_at_key(
+            "acceleration_deg_s2",
+            format!(
+                "`{}` applies only to profile = \"quadratic_spline\", not \"{name}\"",
+                sec.key_path("acceleration_deg_s2")
+            ),
+            "not used by this profile",
+            Some("remove it, or choose profile = \"quadratic_spline\"".into()),
+        ));
+    }
+    if step && sec.has("duration_s") {
+        return Err(sec.error_at_key(
+            "duration_s",
+            format!(
+                "`{}` does not apply to profile = \"step\" (a step has no duration)",
+                sec.key_path("duration_s")
+            ),
+            "not used by a step",
+            Some("remove it".into()),
+        ));
+    }
+    let distance_deg = value(sec.number("distance_deg")?, DEFAULT_DISTANCE_DEG);
+    let d = distance_deg * RAD_PER_DEG;
+    let duration_n = sec.positive("duration_s")?;
+    let t = value(duration_n, DEFAULT_COMMAND_DURATION_S);
+    let fail = |e: flexarm_rt::Error| located(sec, crate::Error::from(e));
+    match name {
+        "step" => Profile::step(d).map_err(fail),
+        "ramp" => Profile::ramp(d, t).map_err(fail),
+        "quintic" => Profile::quintic(d, t).map_err(fail),
+        "septic" => Profile::septic(d, t).map_err(fail),
+        _ => {
+            let acc_n = sec.positive("acceleration_deg_s2")?;
+            let a_deg = value(acc_n, DEFAULT_ACCELERATION_DEG_S2);
+            match Profile::quadratic_spline(d, t, a_deg * RAD_PER_DEG) {
+                Ok(p) => Ok(p),
+                Err(flexarm_rt::Error::SplineTooSlow { minimum_rad_s2, .. }) => {
+                    // Point at the acceleration if it was given, else at what was.
+                    let key = ["acceleration_deg_s2", "duration_s", "distance_deg"]
+                        .into_iter()
+                        .find(|k| sec.has(k))
+                        .unwrap_or("acceleration_deg_s2");
+                    let given = if acc_n.is_some() {
+                        ""
+                    } else {
+                        " (the default)"
+                    };
+                    Err(sec.error_at_value(
+                        key,
+                        format!(
+                            "the quadratic spline cannot cover `{}` = {distance_deg} deg in \
+                             `{}` = {t} s with `{}` = {a_deg} deg/s^2{given}: it needs at least \
+                             {:.6} deg/s^2 (4·|distance|/duration²)",
+                            sec.key_path("distance_deg"),
+                            sec.key_path("duration_s"),
+                            sec.key_path("acceleration_deg_s2"),
+                            minimum_rad_s2 / RAD_PER_DEG
+                        ),
+                        "spline too slow",
+                        Some(format!(
+                            "raise `acceleration_deg_s2` to at least {:.6}, lengthen `duration_s` \
+                             or shorten `distance_deg`",
+                            minimum_rad_s2 / RAD_PER_DEG
+                        )),
+                    ))
+                }
+                Err(e) => Err(fail(e)),
+            }
+        }
+    }
+}
+
+/// The names of `[feedforward] correction`.
+pub(crate) const CORRECTION_NAMES: &[&str] = &["none", "simple", "full"];
+
+/// `[feedforward]`: the conditioning of the command.
+fn feedforward(sec: &Section<'_, '_>) -> Result<Correction> {
+    sec.check_keys(&["correction"])?;
+    Ok(match sec.choice("correction", CORRECTION_NAMES)? {
+        None | Some(0) => Correction::None,
+        Some(1) => Correction::Simple,
+        Some(_) => Correction::Full,
+    })
+}
+
+/// The names of `[feedback] scheme`, and the keys each allows besides `scheme`.
+pub(crate) const SCHEMES: &[(&str, &[&str])] = &[
+    ("none", &[]),
+    ("double_lead", &["lead_s"]),
+    ("pd_forward", &["pd_s", "pd2_s2"]),
+    (
+        "custom",
+        &["forward_num", "forward_den", "feedback_num", "feedback_den"],
+    ),
+];
+
+/// `[feedback]`: arm-tip feedback; absent means servo-position feedback.
+fn feedback(sec: &Section<'_, '_>) -> Result<Option<FeedbackScheme>> {
+    if !sec.is_present() {
+        return Ok(None);
+    }
+    let mut allowed = vec!["scheme"];
+    for (_, keys) in SCHEMES {
+        allowed.extend_from_slice(keys);
+    }
+    sec.check_keys(&allowed)?;
+    let names: Vec<&str> = SCHEMES.iter().map(|(n, _)| *n).collect();
+    let Some(i) = sec.choice("scheme", &names)? else {
+        return Err(sec.ctx().error(
+            sec.span(),
+            &sec.key_path("scheme"),
+            format!("{} needs a `scheme`", sec.display_name()),
+            "no `scheme` in this table",
+            Some(format!(
+                "add scheme = one of {}",
+                names
+                    .iter()
+                    .map(|n| format!("\"{n}\""))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+        ));
+    };
+    let (scheme, own) = SCHEMES[i];
+    if let Some(stray) = sec
+        .keys()
+        .into_iter()
+        .find(|k| *k != "scheme" && !own.contains(k))
+    {
+        let owner = SCHEMES
+            .iter()
+            .find(|(_, keys)| keys.contains(&stray))
+            .map_or("", |(n, _)| *n);
+        let its = if own.is_empty() {
+            "it takes no other keys".to_string()
+        } else {
+            format!("its keys: {}", list(own))
+        };
+        return Err(sec.error_at_key(
+            stray,
+            format!(
+                "`{}` does not apply to scheme = \"{scheme}\" ({its})",
+                sec.key_path(stray)
+            ),
+            "not used by this scheme",
+            Some(format!("`{stray}` belongs to scheme = \"{owner}\"")),
+        ));
+    }
+    Ok(Some(match scheme {
+        "none" => FeedbackScheme::None,
+        "double_lead" => FeedbackScheme::DoubleLead {
+            lead_s: value(sec.non_negative("lead_s")?, DEFAULT_LEAD_S),
+        },
+        "pd_forward" => FeedbackScheme::PdForward {
+            pd_s: value(sec.non_negative("pd_s")?, DEFAULT_PD_S),
+            pd2_s2: value(sec.non_negative("pd2_s2")?, DEFAULT_PD2_S2),
+        },
+        _ => FeedbackScheme::Custom {
+            forward: transfer_function(sec, "forward_num", "forward_den")?,
+            feedback: transfer_function(sec, "feedback_num", "feedback_den")?,
+        },
+    }))
+}
+
+/// A transfer function from two coefficient lists (ascending powers of s), each defaulting to `[1]`.
+fn transfer_function(sec: &Section<'_, '_>, num_key: &str, den_key: &str) -> Result<Tf> {
+    let num = sec.number_list(num_key)?.unwrap_or_else(|| vec![1.0]);
+    let den = sec.number_list(den_key)?.unwrap_or_else(|| vec![1.0]);
+    if den.iter().all(|c| *c == 0.0) {
+        return Err(sec.error_at_value(
+            den_key,
+            format!(
+                "`{}` is zero: a denominator needs a non-zero coefficient",
+                sec.key_path(den_key)
+            ),
+            "zero denominator",
+            None,
+        ));
+    }
+    Tf::new(num, den).map_err(|e| {
+        sec.ctx().error(
+            sec.value_span(den_key),
+            &sec.key_path(den_key),
+            format!("invalid transfer function `{num_key}`/`{den_key}`: {e}"),
+            "here",
+            None,
+        )
+    })
+}
+
+/// `[simulation]`: run length and step.
+fn simulation(sec: &Section<'_, '_>) -> Result<SimulationSettings> {
+    sec.check_keys(&["duration_s", "step_s"])?;
+    let duration_s = value(sec.positive("duration_s")?, 5.0);
+    let step_s = value(sec.positive("step_s")?, 0.001);
+    let key = if sec.has("step_s") {
+        "step_s"
+    } else {
+        "duration_s"
+    };
+    if step_s > duration_s {
+        return Err(sec.error_at_value(
+            key,
+            format!(
+                "`{}` = {step_s} s is longer than `{}` = {duration_s} s",
+                sec.key_path("step_s"),
+                sec.key_path("duration_s")
+            ),
+            "step longer than the run",
+            Some("the step must not exceed the simulated duration".into()),
+        ));
+    }
+    let n = (duration_s / step_s).round();
+    if n > MAX_INTERVALS as f64 {
+        return Err(sec.error_at_value(
+            key,
+            format!(
+                "`{}` = {duration_s} s at `{}` = {step_s} s is {n:.0} steps; at most \
+                 {MAX_INTERVALS} are allowed",
+                sec.key_path("duration_s"),
+                sec.key_path("step_s"),
+            ),
+            "too many steps",
+            Some("lengthen `step_s` or shorten `duration_s`".into()),
+        ));
+    }
+    Ok(SimulationSettings { duration_s, step_s })
+}
+
+/// `[metrics]`: metric definitions (the settling band in degrees, converted to radians).
+fn metrics(sec: &Section<'_, '_>) -> Result<MetricSettings> {
+    sec.check_keys(&["settling_band_deg"])?;
+    Ok(MetricSettings {
+        settling_band_rad: value(sec.positive("settling_band_deg")?, 0.5) * RAD_PER_DEG,
+    })
+}

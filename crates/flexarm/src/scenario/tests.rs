@@ -1,0 +1,466 @@
+//! Unit tests of the scenario parser: every error class is located (key, line, column), and
+//! valid files give the values they say.
+
+use super::*;
+use crate::Error;
+use proptest::prelude::*;
+
+fn parse(text: &str) -> Result<Scenario, Error> {
+    Scenario::from_toml_str(text, "test.toml")
+}
+
+/// The scenario error of `text`, which must be invalid.
+fn err(text: &str) -> ScenarioError {
+    match parse(text) {
+        Err(Error::Scenario(e)) => e,
+        Err(other) => panic!("expected a scenario error, got {other:?}"),
+        Ok(_) => panic!("expected an error for:\n{text}"),
+    }
+}
+
+/// Asserts the error's key, line and column, that its message names the key's last part, and
+/// that the rendered diagnostic shows the location.
+#[track_caller]
+fn assert_at(e: &ScenarioError, key: &str, line: usize, column: usize) {
+    assert_eq!(
+        (e.key(), e.line(), e.column()),
+        (key, line, column),
+        "{}",
+        e.rendered()
+    );
+    let last = key.rsplit('.').next().unwrap_or(key);
+    assert!(
+        e.message().contains(last),
+        "message does not name `{last}`: {}",
+        e.message()
+    );
+    assert!(
+        e.rendered().contains(&format!("test.toml:{line}:{column}")),
+        "{}",
+        e.rendered()
+    );
+    assert!(e.rendered().contains('^'), "{}", e.rendered());
+}
+
+const DEG: f64 = crate::RAD_PER_DEG;
+
+#[test]
+fn empty_text_is_the_paper_default() {
+    let s = Scenario::from_toml_str("", "").unwrap();
+    assert_eq!(s, Scenario::paper_default());
+}
+
+#[test]
+fn the_issue_example_parses_to_the_paper_default() {
+    let text = r#"
+name = "Quadratic spline, no correction (Fig. 4)"
+[servo]
+time_constant_s = 0.005
+gain_per_s = 3.40
+[arm]
+mass_kg = 0.60
+stiffness_n_per_m = 33.0
+damping_ratio = 0.01
+[command]
+profile = "quadratic_spline"
+distance_deg = 45.0
+duration_s = 1.75
+acceleration_deg_s2 = 120.0
+[feedforward]
+correction = "none"
+[simulation]
+duration_s = 5.0
+step_s = 0.001
+[metrics]
+settling_band_deg = 0.5
+"#;
+    assert_eq!(parse(text).unwrap(), Scenario::paper_default());
+}
+
+#[test]
+fn degrees_are_converted_and_integers_accepted() {
+    let s = parse("[command]\nprofile = \"ramp\"\ndistance_deg = 90\nduration_s = 2\n[metrics]\nsettling_band_deg = 1").unwrap();
+    assert!((s.command.distance_rad() - 90.0 * DEG).abs() < 1e-15);
+    assert_eq!(s.command.duration_s(), 2.0);
+    assert_eq!(s.command.kind(), crate::command::ProfileKind::Ramp);
+    assert!((s.metrics.settling_band_rad - DEG).abs() < 1e-15);
+}
+
+#[test]
+fn every_profile_parses() {
+    for (name, kind) in [
+        (
+            "quadratic_spline",
+            crate::command::ProfileKind::QuadraticSpline,
+        ),
+        ("quintic", crate::command::ProfileKind::Quintic),
+        ("septic", crate::command::ProfileKind::Septic),
+        ("ramp", crate::command::ProfileKind::Ramp),
+        ("step", crate::command::ProfileKind::Step),
+    ] {
+        let s = parse(&format!("[command]\nprofile = \"{name}\"")).unwrap();
+        assert_eq!(s.command.kind(), kind);
+    }
+}
+
+#[test]
+fn name_defaults_to_the_file_stem() {
+    let s = Scenario::from_toml_str("[feedforward]\ncorrection = \"simple\"", "dir/my-run.toml")
+        .unwrap();
+    assert_eq!(s.name, "my-run");
+    assert_eq!(s.correction, crate::feedforward::Correction::Simple);
+}
+
+#[test]
+fn beam_form_gives_the_tables_arm() {
+    let text = "[arm]\ndamping_ratio = 0.02\n[arm.beam]\nlength_m = 0.743\nwidth_m = 0.0254\nthickness_m = 0.003175\nyoungs_modulus_pa = 68.9e9\ndensity_kg_per_m3 = 2700.0\npayload_kg = 0.56\n";
+    let s = parse(text).unwrap();
+    let b = s.beam.expect("beam kept");
+    assert_eq!(b, crate::samples::paper_beam());
+    let a = s.plant.arm;
+    assert!((a.stiffness_n_per_m() - 33.0).abs() / 33.0 < 0.05);
+    assert!((a.mass_kg() - 0.60).abs() < 0.01);
+    assert_eq!(a.damping_ratio(), 0.02);
+    // The design model defaults to the plant.
+    assert_eq!(s.design_model, s.plant);
+}
+
+#[test]
+fn servo_internals() {
+    let text = "[servo]\nmotor_time_constant_s = 0.05\namplifier_gain = 10\nmotor_gain_rad_per_v_s = 3\ntacho_v_s_per_rad = 0.3\nposition_gain_v_per_rad = 2\ntransmission_ratio = 0.01\n";
+    let s = parse(text).unwrap();
+    // 1 + K_a K_m H = 10: τ_d = 0.005 s, G = K_p K_d r = 2·3·0.01.
+    assert!((s.plant.servo.time_constant_s() - 0.005).abs() < 1e-15);
+    assert!((s.plant.servo.gain_per_s() - 0.06).abs() < 1e-15);
+}
+
+#[test]
+fn design_model_overrides_only_what_it_names() {
+    let s =
+        parse("[design_model.arm]\nmass_kg = 0.5\n[design_model.servo]\ngain_per_s = 2.0").unwrap();
+    assert_eq!(s.plant, crate::samples::paper_apparatus());
+    assert_eq!(s.design_model.arm.mass_kg(), 0.5);
+    assert_eq!(s.design_model.arm.stiffness_n_per_m(), 33.0);
+    assert_eq!(s.design_model.servo.gain_per_s(), 2.0);
+    assert_eq!(s.design_model.servo.time_constant_s(), 0.005);
+}
+
+#[test]
+fn feedback_schemes_and_defaults() {
+    assert_eq!(parse("").unwrap().feedback, None);
+    assert_eq!(
+        parse("[feedback]\nscheme = \"none\"").unwrap().feedback,
+        Some(FeedbackScheme::None)
+    );
+    assert_eq!(
+        parse("[feedback]\nscheme = \"double_lead\"")
+            .unwrap()
+            .feedback,
+        Some(FeedbackScheme::DoubleLead { lead_s: 0.2 })
+    );
+    assert_eq!(
+        parse("[feedback]\nscheme = \"pd_forward\"\npd2_s2 = 0.05")
+            .unwrap()
+            .feedback,
+        Some(FeedbackScheme::PdForward {
+            pd_s: 0.2,
+            pd2_s2: 0.05
+        })
+    );
+    let s = parse(
+        "[feedback]\nscheme = \"custom\"\nforward_num = [1, 0.2]\nfeedback_num = [1.0, 0.4, 0.04]",
+    )
+    .unwrap();
+    let Some(FeedbackScheme::Custom { forward, feedback }) = s.feedback else {
+        panic!("custom expected")
+    };
+    assert_eq!(forward.num().coeffs(), &[1.0, 0.2]);
+    assert_eq!(forward.den().coeffs(), &[1.0]);
+    assert_eq!(feedback.num().coeffs(), &[1.0, 0.4, 0.04]);
+}
+
+// ---- error classes -------------------------------------------------------------------------
+
+#[test]
+fn syntax_error_is_located() {
+    let e = err("[arm]\nmass_kg = \n");
+    assert_eq!((e.key(), e.line()), ("", 2), "{}", e.rendered());
+    assert!(e.message().contains("invalid TOML"), "{}", e.message());
+    let e = err("[arm]\nmass_kg = 1\nmass_kg = 2\n");
+    assert_eq!((e.line(), e.column()), (3, 1), "{}", e.rendered());
+    assert!(e.message().contains("duplicate key"));
+}
+
+#[test]
+fn non_positive_values() {
+    assert_at(&err("[arm]\nmass_kg = -0.6\n"), "arm.mass_kg", 2, 11);
+    assert_at(
+        &err("[arm]\nstiffness_n_per_m = 0\n"),
+        "arm.stiffness_n_per_m",
+        2,
+        21,
+    );
+    assert_at(
+        &err("[servo]\ntime_constant_s = -0.005\n"),
+        "servo.time_constant_s",
+        2,
+        19,
+    );
+    assert_at(
+        &err("[servo]\ngain_per_s = 0.0\n"),
+        "servo.gain_per_s",
+        2,
+        14,
+    );
+    assert_at(
+        &err("[command]\nduration_s = 0\n"),
+        "command.duration_s",
+        2,
+        14,
+    );
+    assert_at(
+        &err("[simulation]\nduration_s = -5\n"),
+        "simulation.duration_s",
+        2,
+        14,
+    );
+    assert_at(
+        &err("[simulation]\nstep_s = 0\n"),
+        "simulation.step_s",
+        2,
+        10,
+    );
+    assert_at(
+        &err("[metrics]\nsettling_band_deg = 0\n"),
+        "metrics.settling_band_deg",
+        2,
+        21,
+    );
+    assert_at(
+        &err("[arm.beam]\nlength_m = 0\n"),
+        "arm.beam.length_m",
+        2,
+        12,
+    );
+    assert_at(
+        &err("[design_model.arm]\nmass_kg = -1\n"),
+        "design_model.arm.mass_kg",
+        2,
+        11,
+    );
+    let e = err("[arm]\nmass_kg = -0.6\n");
+    assert!(e.message().contains("must be positive"), "{}", e.message());
+}
+
+#[test]
+fn negative_damping_ratio() {
+    let e = err("[arm]\nmass_kg = 0.6\ndamping_ratio = -0.01\n");
+    assert_at(&e, "arm.damping_ratio", 3, 17);
+    assert!(e.message().contains("must not be negative"));
+    // Zero damping is allowed.
+    assert_eq!(
+        parse("[arm]\ndamping_ratio = 0")
+            .unwrap()
+            .plant
+            .arm
+            .damping_ratio(),
+        0.0
+    );
+}
+
+#[test]
+fn nan_and_infinity() {
+    for lit in ["nan", "inf", "-inf", "+nan"] {
+        let e = err(&format!("[servo]\ngain_per_s = {lit}\n"));
+        assert_at(&e, "servo.gain_per_s", 2, 14);
+        assert!(e.message().contains("finite"), "{}", e.message());
+    }
+    assert_at(
+        &err("[command]\ndistance_deg = nan\n"),
+        "command.distance_deg",
+        2,
+        16,
+    );
+    assert_at(
+        &err("[arm]\n[arm.beam]\npayload_kg = inf\n"),
+        "arm.beam.payload_kg",
+        3,
+        14,
+    );
+}
+
+#[test]
+fn wrong_types() {
+    let e = err("[arm]\nmass_kg = \"0.6\"\n");
+    assert_at(&e, "arm.mass_kg", 2, 11);
+    assert!(e.message().contains("must be a number, found a string"));
+    assert!(e.help().unwrap().contains("without quotes"));
+    assert_at(&err("[arm]\nmass_kg = true\n"), "arm.mass_kg", 2, 11);
+    assert_at(&err("[arm]\nmass_kg = [1]\n"), "arm.mass_kg", 2, 11);
+    assert_at(&err("name = 4\n"), "name", 1, 8);
+    assert_at(&err("servo = 4\n"), "servo", 1, 9);
+    assert_at(&err("[command]\nprofile = 3\n"), "command.profile", 2, 11);
+    let e = err("[[servo]]\ngain_per_s = 1\n");
+    assert_eq!(e.key(), "servo", "{}", e.rendered());
+    let e = err("[feedback]\nscheme = \"custom\"\nforward_num = 1\n");
+    assert_at(&e, "feedback.forward_num", 3, 15);
+    let e = err("[feedback]\nscheme = \"custom\"\nforward_num = [1, \"x\"]\n");
+    assert_at(&e, "feedback.forward_num[1]", 3, 19);
+}
+
+#[test]
+fn unknown_keys_with_suggestions() {
+    let e = err("[arm]\nmas_kg = 0.6\n");
+    assert_at(&e, "arm.mas_kg", 2, 1);
+    assert_eq!(e.help(), Some("did you mean `mass_kg`?"));
+    let e = err("[simulation]\nduration = 5\n");
+    assert_eq!(e.help(), Some("did you mean `duration_s`?"));
+    let e = err("[servo]\ncolour = 1\n");
+    assert_at(&e, "servo.colour", 2, 1);
+    assert!(e.help().unwrap().contains("`gain_per_s`"), "{:?}", e.help());
+    let e = err("nmae = \"x\"\n");
+    assert_at(&e, "nmae", 1, 1);
+    assert_eq!(e.help(), Some("did you mean `name`?"));
+    let e = err("[servos]\ngain_per_s = 1\n");
+    assert_at(&e, "servos", 1, 2);
+    assert_eq!(e.help(), Some("did you mean `servo`?"));
+    let e = err("[arm.beam]\nlenght_m = 1\n");
+    assert_at(&e, "arm.beam.lenght_m", 2, 1);
+    assert_eq!(e.help(), Some("did you mean `length_m`?"));
+    let e = err("[design_model]\nservo = { gain = 1 }\n");
+    assert_at(&e, "design_model.servo.gain", 2, 11);
+    assert_eq!(e.help(), Some("did you mean `gain_per_s`?"));
+}
+
+#[test]
+fn spline_too_slow_names_the_minimum() {
+    let e = err("[command]\ndistance_deg = 45\nduration_s = 1.75\nacceleration_deg_s2 = 50\n");
+    assert_at(&e, "command.acceleration_deg_s2", 4, 23);
+    // 4·45/1.75² = 58.775510 deg/s².
+    assert!(e.message().contains("58.775510 deg/s^2"), "{}", e.message());
+    // Without an acceleration the default (120) is too slow for 180 deg: point at the distance
+    // only when the duration is not given.
+    let e = err("[command]\ndistance_deg = 180\n");
+    assert_at(&e, "command.distance_deg", 2, 16);
+    assert!(e.message().contains("(the default)"));
+    // The exact triangle profile is accepted.
+    let min = 4.0 * 45.0 / (1.75f64 * 1.75);
+    assert!(parse(&format!("[command]\nacceleration_deg_s2 = {min:?}")).is_ok());
+}
+
+#[test]
+fn step_longer_than_duration() {
+    let e = err("[simulation]\nduration_s = 1\nstep_s = 2\n");
+    assert_at(&e, "simulation.step_s", 3, 10);
+    let e = err("[simulation]\nduration_s = 1e9\nstep_s = 1e-6\n");
+    assert_at(&e, "simulation.step_s", 3, 10);
+    assert!(e.message().contains("at most"));
+}
+
+#[test]
+fn unknown_names_list_the_valid_ones() {
+    let e = err("[command]\nprofile = \"quintik\"\n");
+    assert_at(&e, "command.profile", 2, 11);
+    let help = e.help().unwrap();
+    assert!(help.contains("did you mean \"quintic\""), "{help}");
+    assert!(
+        help.contains("\"septic\"") && help.contains("\"step\""),
+        "{help}"
+    );
+    let e = err("[feedforward]\ncorrection = \"best\"\n");
+    assert_at(&e, "feedforward.correction", 2, 14);
+    assert!(e.help().unwrap().contains("\"none\", \"simple\", \"full\""));
+    let e = err("[feedback]\nscheme = \"lead\"\n");
+    assert_at(&e, "feedback.scheme", 2, 10);
+    assert!(e.help().unwrap().contains("\"double_lead\""));
+}
+
+#[test]
+fn keys_that_do_not_belong() {
+    let e = err("[command]\nprofile = \"quintic\"\nacceleration_deg_s2 = 120\n");
+    assert_at(&e, "command.acceleration_deg_s2", 3, 1);
+    let e = err("[command]\nprofile = \"step\"\nduration_s = 1\n");
+    assert_at(&e, "command.duration_s", 3, 1);
+    let e = err("[feedback]\nscheme = \"double_lead\"\npd_s = 0.2\n");
+    assert_at(&e, "feedback.pd_s", 3, 1);
+    assert!(e.help().unwrap().contains("pd_forward"));
+    let e = err("[feedback]\nlead_s = 0.2\n");
+    assert_at(&e, "feedback.scheme", 1, 1);
+    let e = err("[arm]\nmass_kg = 0.6\n[arm.beam]\nlength_m = 0.7\n");
+    assert_at(&e, "arm.mass_kg", 2, 1);
+    let e = err("[servo]\ngain_per_s = 3\namplifier_gain = 10\n");
+    assert_at(&e, "servo.gain_per_s", 2, 1);
+    let e = err("[servo]\namplifier_gain = 10\n");
+    assert_at(&e, "servo.motor_time_constant_s", 1, 1);
+    let e = err("[feedback]\nscheme = \"custom\"\nforward_den = [0, 0]\n");
+    assert_at(&e, "feedback.forward_den", 3, 15);
+}
+
+#[test]
+fn corrections_the_profile_cannot_take() {
+    let e = err("[command]\nprofile = \"ramp\"\n[feedforward]\ncorrection = \"simple\"\n");
+    assert_at(&e, "feedforward.correction", 4, 14);
+    assert!(e.message().contains("impulses"), "{}", e.message());
+    let e = err("[feedforward]\ncorrection = \"full\"\n");
+    assert_at(&e, "feedforward.correction", 2, 14);
+    assert!(
+        parse("[command]\nprofile = \"quintic\"\n[feedforward]\ncorrection = \"full\"").is_ok()
+    );
+}
+
+#[test]
+fn columns_count_characters() {
+    // A multi-byte character before the value on the same line.
+    let e = err("[arm]\n\"mäss\" = 1\n");
+    assert_eq!((e.line(), e.column()), (2, 1), "{}", e.rendered());
+    let e = err("name = \"ü\"; x\n");
+    assert_eq!(e.line(), 1);
+}
+
+#[test]
+fn exactly_one_error_even_with_many_problems() {
+    let e = err("[arm]\nmass_kg = -1\nstiffness_n_per_m = -1\n[servo]\ngain_per_s = \"x\"\n");
+    // One error, for one key; the rendered diagnostic has one caret line.
+    assert_eq!(e.rendered().matches("error").count(), 1, "{}", e.rendered());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// Arbitrary text never panics the parser, and any error is located inside the text.
+    #[test]
+    fn arbitrary_text_never_panics(text in "\\PC{0,200}") {
+        if let Err(e) = parse(&text) {
+            let Error::Scenario(e) = e else { panic!("not a scenario error: {e:?}") };
+            prop_assert!(e.line() >= 1 && e.line() <= text.lines().count().max(1) + 1);
+            prop_assert!(!e.rendered().is_empty());
+        }
+    }
+
+    /// Text built from scenario-like pieces (so that it often parses far enough to reach the
+    /// value checks) never panics either.
+    #[test]
+    fn scenario_like_text_never_panics(
+        lines in proptest::collection::vec(
+            prop_oneof![
+                Just("[servo]".to_string()), Just("[arm]".to_string()), Just("[arm.beam]".to_string()),
+                Just("[command]".to_string()), Just("[feedback]".to_string()), Just("[simulation]".to_string()),
+                Just("[design_model.arm]".to_string()), Just("[feedforward]".to_string()), Just("[metrics]".to_string()),
+                (prop::sample::select(vec![
+                    "mass_kg", "stiffness_n_per_m", "damping_ratio", "time_constant_s", "gain_per_s",
+                    "profile", "distance_deg", "duration_s", "acceleration_deg_s2", "step_s", "scheme",
+                    "lead_s", "forward_num", "forward_den", "length_m", "payload_kg", "correction",
+                    "amplifier_gain", "settling_band_deg", "name",
+                ]), prop::sample::select(vec![
+                    "0", "-1", "1e308", "1e-308", "nan", "-inf", "\"quintic\"", "\"custom\"", "\"step\"",
+                    "[0, 0]", "[1, 2.5]", "[]", "true", "0.001", "45", "1.75", "120", "9223372036854775807",
+                    "0x7fffffffffffffff", "\"ü\"", "{ a = 1 }",
+                ])).prop_map(|(k, v)| format!("{k} = {v}")),
+            ],
+            0..12,
+        )
+    ) {
+        let text = lines.join("\n");
+        let _ = parse(&text);
+    }
+}

@@ -1,0 +1,13 @@
+//! The one integration-test binary of `flexarm`: a module per topic in `integration/<topic>.rs`,
+//! each owned by whoever owns the topic. This file holds only `mod` lines.
+
+mod integration {
+    mod digital;
+    mod feedback;
+    mod feedforward;
+    mod metrics;
+    mod sampled;
+    mod scenario;
+    mod simulation;
+    mod sweep;
+}
