@@ -268,7 +268,18 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
             filled: false,
             stroke_width: ((width * self.s).round() as u32).max(1),
         };
-        let v: Vec<(i32, i32)> = pts.iter().map(|p| ip(*p)).collect();
+        // The backend joins thick segments with miters, which shoot far past a vertex where the
+        // line turns back sharply (a command that jumps down and then climbs on). Break the
+        // path at such vertices (interior angle under 60°) so each piece ends flat there.
+        let mut start = 0;
+        for i in 1..pts.len() - 1 {
+            if sharp_turn(pts[i - 1], pts[i], pts[i + 1]) {
+                let v: Vec<(i32, i32)> = pts[start..=i].iter().map(|p| ip(*p)).collect();
+                self.area.draw(&PathElement::new(v, style)).map_err(be)?;
+                start = i;
+            }
+        }
+        let v: Vec<(i32, i32)> = pts[start..].iter().map(|p| ip(*p)).collect();
         self.area.draw(&PathElement::new(v, style)).map_err(be)
     }
 
@@ -1682,5 +1693,28 @@ mod tests {
         let d = dash_polyline(&[(0.0, 0.0), (100.0, 0.0)], &[10.0, 5.0]);
         assert_eq!(d.len(), 7);
         assert_eq!(d[0], vec![(0.0, 0.0), (10.0, 0.0)]);
+    }
+}
+
+/// Whether the polyline `a → b → c` turns back at `b` by more than 120° (interior angle < 60°).
+fn sharp_turn(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> bool {
+    let (u, v) = ((b.0 - a.0, b.1 - a.1), (c.0 - b.0, c.1 - b.1));
+    let (nu, nv) = (u.0.hypot(u.1), v.0.hypot(v.1));
+    if nu == 0.0 || nv == 0.0 {
+        return false;
+    }
+    (u.0 * v.0 + u.1 * v.1) / (nu * nv) < -0.5
+}
+
+#[cfg(test)]
+mod sharp_turn_tests {
+    use super::sharp_turn;
+
+    #[test]
+    fn reversals_are_sharp_and_corners_are_not() {
+        assert!(sharp_turn((0.0, 0.0), (0.0, 10.0), (1.0, 0.5)));
+        assert!(!sharp_turn((0.0, 0.0), (0.0, 10.0), (1.0, 10.0)));
+        assert!(!sharp_turn((0.0, 0.0), (1.0, 0.0), (2.0, 0.1)));
+        assert!(!sharp_turn((0.0, 0.0), (0.0, 0.0), (2.0, 0.1)));
     }
 }
