@@ -1,7 +1,8 @@
 //! `flexarm hardware SCENARIO --out DIR`: what the digital hardware does to the paper's schemes —
 //! the sampled-data stability limit and the tracking metrics against sample rate and A/D
 //! resolution. Writes `stability.{csv,svg,png}`, `tracking.{csv,svg,png}`,
-//! `resolution.{csv,svg,png}` and `summary.json` (see docs/hardware.md).
+//! `resolution-<loop>.{csv,svg,png}` (double lead, P-D forward, a custom loop) and
+//! `summary.json` (see docs/hardware.md).
 
 use crate::io::{self, Outputs};
 use crate::load;
@@ -50,6 +51,18 @@ fn schemes(s: &Scenario) -> Vec<(String, Option<FeedbackScheme>)> {
     v
 }
 
+/// The largest gain the critical-gain scan looks at (1/s).
+const MAX_GAIN: f64 = 1e4;
+
+/// The shortest run of the tracking study (s): long enough for the paper's loops to settle, so
+/// that what remains at the end is the hardware's doing (quantisation limit cycles, noise).
+const MIN_STUDY_S: f64 = 20.0;
+
+/// One colour per scheme, the same in every panel.
+fn color(i: usize) -> flexarm_plot::Color {
+    flexarm_plot::PALETTE[i % flexarm_plot::PALETTE.len()]
+}
+
 /// Log-spaced values from `lo` to `hi`, `n` of them.
 fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..n)
@@ -64,6 +77,7 @@ fn with_scheme(s: &Scenario, fb: &Option<FeedbackScheme>) -> Scenario {
     let mut t = s.clone();
     t.feedback = fb.clone();
     t.hardware = None;
+    t.simulation.duration_s = t.simulation.duration_s.max(MIN_STUDY_S);
     t
 }
 
@@ -96,19 +110,25 @@ fn tracking(s: &Scenario, hw: &HardwareSettings) -> anyhow::Result<Tracking> {
     })
 }
 
+/// One scheme's row of `summary.json`.
 #[derive(Debug, serde::Serialize)]
 struct SchemeSummary {
     scheme: String,
-    /// The lowest sample rate at the scenario's gain (linear, ideal), without and with a
-    /// one-tick computation delay; null: stable at every rate scanned (servo-position) or at none.
+    /// The lowest sample rate (Hz) at the scenario's gain (linear, ideal converters) above which
+    /// the loop is stable, scanned over 1 Hz–10 kHz; null for servo-position (no loop is closed
+    /// through the controller) and for a loop unstable at every rate.
     lowest_stable_sample_rate_hz: Option<f64>,
+    /// The same with a one-tick computation delay.
     lowest_stable_sample_rate_with_delay_hz: Option<f64>,
-    /// Stable at 1 ms? at the board's rate?
+    /// The smallest destabilising gain (1/s) at the board's rate; null: stable up to 10⁴.
     critical_gain_at_board_rate_per_s: Option<f64>,
+    /// The same at 10 kHz.
     critical_gain_at_10khz_per_s: Option<f64>,
+    /// Whether the linear loop is stable at the board's rate and the scenario's gain.
     stable_at_board_rate: bool,
 }
 
+/// `summary.json`.
 #[derive(Debug, serde::Serialize)]
 struct Summary {
     scenario: String,
@@ -136,18 +156,18 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     // --- stability -------------------------------------------------------------------------
     let mut stab_rows: Vec<[f64; 4]> = Vec::new();
     let mut gain_plot = LinePlot::new(
-        format!("Sampled-data stability limit (G = {gain} 1/s, ideal converters)"),
+        format!("Critical gain of the sampled-data loop (linear, ideal converters; gap: stable to G = {MAX_GAIN})"),
         "sample rate [Hz]",
         "critical gain G_crit [1/s]",
     )
-    .with_scales(Scale::Log10, Scale::Log10)
+    .with_scales(Scale::Log, Scale::Log)
     .with_h_line(RefLine::new(gain).with_label(format!("G = {gain}")));
     let mut sigma_plot = LinePlot::new(
-        "Least-stable closed-loop pole, ln|z|max / T",
+        "Least-stable closed-loop pole ln|z|max / T (−0.5 1/s: the velocity estimator's own mode)",
         "sample rate [Hz]",
         "decay rate σ [1/s] (< 0: stable)",
     )
-    .with_scales(Scale::Log10, Scale::Linear)
+    .with_scales(Scale::Log, Scale::Linear)
     .with_y_range(-6.0, 6.0)
     .with_h_line(RefLine::new(0.0).with_label("stability limit"));
     let mut summaries = Vec::new();
@@ -160,7 +180,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 let m = model.at_rate(f);
                 let sigma = m.decay_rate_per_s()?;
                 let gc = if fb.is_some() {
-                    critical_gain(&m, 1000.0)?.unwrap_or(f64::NAN)
+                    critical_gain(&m, MAX_GAIN)?.unwrap_or(f64::NAN)
                 } else {
                     f64::NAN
                 };
@@ -175,7 +195,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             sig.push(sigma);
             gcs.push(gc);
         }
-        sigma_plot = sigma_plot.with_series(Series::new(name.clone(), rates.clone(), sig));
+        sigma_plot = sigma_plot
+            .with_series(Series::new(name.clone(), rates.clone(), sig).with_color(color(i)));
         let lowest = if fb.is_some() {
             lowest_stable_sample_rate(&model, 1.0, 10_000.0)?
         } else {
@@ -189,7 +210,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             None
         };
         if fb.is_some() {
-            gain_plot = gain_plot.with_series(Series::new(name.clone(), rates.clone(), gcs));
+            gain_plot = gain_plot
+                .with_series(Series::new(name.clone(), rates.clone(), gcs).with_color(color(i)));
             if let Some(f) = lowest {
                 gain_plot = gain_plot.with_marker(Marker::new(f, gain, format!("{f:.1} Hz")));
             }
@@ -199,12 +221,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             lowest_stable_sample_rate_hz: lowest,
             lowest_stable_sample_rate_with_delay_hz: lowest_delay,
             critical_gain_at_board_rate_per_s: if fb.is_some() {
-                critical_gain(&model, 1000.0)?
+                critical_gain(&model, MAX_GAIN)?
             } else {
                 None
             },
             critical_gain_at_10khz_per_s: if fb.is_some() {
-                critical_gain(&model.at_rate(10_000.0), 1000.0)?
+                critical_gain(&model.at_rate(10_000.0), MAX_GAIN)?
             } else {
                 None
             },
@@ -216,29 +238,36 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         .with_panel(sigma_plot)
         .with_columns(1)
         .with_size(1200, 1300);
-    let (cols, n) = (4, stab_rows.len());
+    let n = stab_rows.len();
     let col = |j: usize| (0..n).map(|i| stab_rows[i][j]).collect::<Vec<f64>>();
-    let _ = cols;
     let stability_csv = io::csv_columns(
-        &["scheme_index", "sample_rate_hz", "decay_rate_per_s", "critical_gain_per_s"],
+        &[
+            "scheme_index",
+            "sample_rate_hz",
+            "decay_rate_per_s",
+            "critical_gain_per_s",
+        ],
         &[&col(0), &col(1), &col(2), &col(3)],
     )?;
 
     // --- tracking against sample rate ---------------------------------------------------------
-    let t_rates = logspace(10.0, 2000.0, 25);
+    let t_rates = logspace(3.0, 2000.0, 29);
     let boards: [(&str, Option<u32>); 2] = [("ideal", None), ("12-bit", Some(12))];
     let mut err_plot = LinePlot::new(
         "Largest tracking error |y − y_c|",
         "sample rate [Hz]",
         "max tracking error [deg]",
     )
-    .with_scales(Scale::Log10, Scale::Log10);
+    .with_scales(Scale::Log, Scale::Log);
     let mut vib_plot = LinePlot::new(
-        "Residual vibration (last second)",
+        format!(
+            "Residual vibration (last second of a {:.0} s run)",
+            s.simulation.duration_s.max(MIN_STUDY_S)
+        ),
         "sample rate [Hz]",
         "residual vibration [deg]",
     )
-    .with_scales(Scale::Log10, Scale::Log10);
+    .with_scales(Scale::Log, Scale::Log);
     let mut track_rows: Vec<[f64; 6]> = Vec::new();
     for (i, (name, fb)) in schemes.iter().enumerate() {
         let sc = with_scheme(&s, fb);
@@ -278,9 +307,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 t_rates.clone(),
                 rows.iter().map(|r| r.residual_vibration_deg).collect(),
             );
-            let color = flexarm_plot::PALETTE[i % flexarm_plot::PALETTE.len()];
-            a = a.with_color(color);
-            b = b.with_color(color);
+            a = a.with_color(color(i));
+            b = b.with_color(color(i));
             if bits.is_some() {
                 a = a.dashed();
                 b = b.dashed();
@@ -289,10 +317,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             vib_plot = vib_plot.with_series(b);
         }
     }
-    let tracking_fig = Figure::new(format!(
-        "{} — tracking against sample rate (solid: ideal converters, dashed: 12-bit A/D and D/A)",
-        s.name
-    ))
+    let tracking_fig = Figure::new(
+        "Tracking against sample rate (solid: ideal converters, dashed: 12-bit A/D and D/A)",
+    )
     .with_panel(err_plot)
     .with_panel(vib_plot)
     .with_columns(1)
@@ -311,62 +338,21 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         &[&tc(0), &tc(1), &tc(2), &tc(3), &tc(4), &tc(5)],
     )?;
 
-    // --- resolution × sample rate, for the P-D forward loop (or the scenario's own loop) -----
-    let (h_name, h_fb) = match &s.feedback {
-        Some(fb) => (format!("scenario's loop ({})", fb.name()), Some(fb.clone())),
-        None => (
-            "P-D forward + P-D²".to_string(),
-            Some(FeedbackScheme::PdForward {
-                pd_s: 0.2,
-                pd2_s2: 0.04,
-            }),
-        ),
-    };
-    let h_sc = with_scheme(&s, &h_fb);
-    let h_rates = logspace(10.0, 2000.0, 18);
-    let h_bits: Vec<u32> = (6..=16).collect();
-    let mut z = vec![vec![f64::NAN; h_rates.len()]; h_bits.len()];
-    let cells: Vec<(usize, usize)> = (0..h_bits.len())
-        .flat_map(|i| (0..h_rates.len()).map(move |j| (i, j)))
-        .collect();
-    let vals: Vec<anyhow::Result<f64>> = cells
-        .par_iter()
-        .map(|&(i, j)| {
-            let mut hw = board.clone();
-            hw.sample_rate_hz = h_rates[j];
-            hw.adc_bits = Some(h_bits[i]);
-            hw.dac_bits = Some(h_bits[i]);
-            Ok(tracking(&h_sc, &hw)?.residual_vibration_deg)
-        })
-        .collect();
-    let mut res_rows: Vec<[f64; 3]> = Vec::new();
-    for (&(i, j), v) in cells.iter().zip(vals) {
-        let v = v?;
-        z[i][j] = v;
-        res_rows.push([f64::from(h_bits[i]), h_rates[j], v]);
+    // --- resolution × sample rate, for each compensated tip-feedback loop ---------------------
+    let mut maps = Vec::new();
+    for (name, fb) in &schemes {
+        let Some(fb) = fb else { continue };
+        if matches!(fb, FeedbackScheme::None) {
+            continue;
+        }
+        let slug = match fb {
+            FeedbackScheme::DoubleLead { .. } => "double-lead",
+            FeedbackScheme::PdForward { .. } => "pd-forward",
+            _ => "custom",
+        };
+        let (csv, heat) = resolution_map(&s, &board, name, fb)?;
+        maps.push((slug, csv, heat));
     }
-    let heat = Heatmap::new(
-        format!("{h_name}: residual vibration against sample rate and converter resolution"),
-        "sample rate [Hz]",
-        "A/D and D/A resolution [bits]",
-        h_rates.clone(),
-        h_bits.iter().map(|&b| f64::from(b)).collect(),
-        z,
-    )
-    .with_scales(Scale::Log10, Scale::Linear)
-    .with_colorbar_label("residual vibration [deg] (log)")
-    .with_nan_label("unstable or stopped");
-    let heat = Heatmap {
-        z_scale: Scale::Log10,
-        ..heat
-    };
-    let n = res_rows.len();
-    let rc = |j: usize| (0..n).map(|i| res_rows[i][j]).collect::<Vec<f64>>();
-    let resolution_csv = io::csv_columns(
-        &["converter_bits", "sample_rate_hz", "residual_vibration_deg"],
-        &[&rc(0), &rc(1), &rc(2)],
-    )?;
-
     let summary = Summary {
         scenario: s.name.clone(),
         gain_per_s: gain,
@@ -378,14 +364,37 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 
     let mut out = Outputs::new();
     out.add("stability.csv", stability_csv);
-    out.add("stability.svg", stability.to_svg().context("cannot draw stability.svg")?);
-    out.add("stability.png", stability.to_png().context("cannot draw stability.png")?);
+    out.add(
+        "stability.svg",
+        stability.to_svg().context("cannot draw stability.svg")?,
+    );
+    out.add(
+        "stability.png",
+        stability.to_png().context("cannot draw stability.png")?,
+    );
     out.add("tracking.csv", tracking_csv);
-    out.add("tracking.svg", tracking_fig.to_svg().context("cannot draw tracking.svg")?);
-    out.add("tracking.png", tracking_fig.to_png().context("cannot draw tracking.png")?);
-    out.add("resolution.csv", resolution_csv);
-    out.add("resolution.svg", heat.to_svg().context("cannot draw resolution.svg")?);
-    out.add("resolution.png", heat.to_png().context("cannot draw resolution.png")?);
+    out.add(
+        "tracking.svg",
+        tracking_fig.to_svg().context("cannot draw tracking.svg")?,
+    );
+    out.add(
+        "tracking.png",
+        tracking_fig.to_png().context("cannot draw tracking.png")?,
+    );
+    for (slug, csv, heat) in &maps {
+        let f = |ext: &str| format!("resolution-{slug}.{ext}");
+        out.add(f("csv"), csv.clone());
+        out.add(
+            f("svg"),
+            heat.to_svg()
+                .with_context(|| format!("cannot draw {}", f("svg")))?,
+        );
+        out.add(
+            f("png"),
+            heat.to_png()
+                .with_context(|| format!("cannot draw {}", f("png")))?,
+        );
+    }
     out.add("summary.json", io::json_pretty(&summary)?);
     out.commit(&args.out)?;
 
@@ -403,6 +412,61 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     println!("wrote {}", args.out.display());
     Ok(())
+}
+
+/// The residual vibration of one loop over sample rate × converter bits (6–16), as CSV and a
+/// heat map (log colour scale; NaN where the linear loop is unstable or the watchdog stopped it).
+fn resolution_map(
+    s: &Scenario,
+    board: &HardwareSettings,
+    name: &str,
+    fb: &FeedbackScheme,
+) -> anyhow::Result<(String, Heatmap)> {
+    let sc = with_scheme(s, &Some(fb.clone()));
+    let rates = logspace(3.0, 2000.0, 20);
+    let bits: Vec<u32> = (6..=16).collect();
+    let cells: Vec<(usize, usize)> = (0..bits.len())
+        .flat_map(|i| (0..rates.len()).map(move |j| (i, j)))
+        .collect();
+    let vals: Vec<anyhow::Result<f64>> = cells
+        .par_iter()
+        .map(|&(i, j)| {
+            let mut hw = board.clone();
+            hw.sample_rate_hz = rates[j];
+            hw.adc_bits = Some(bits[i]);
+            hw.dac_bits = Some(bits[i]);
+            Ok(tracking(&sc, &hw)?.residual_vibration_deg)
+        })
+        .collect();
+    let mut z = vec![vec![f64::NAN; rates.len()]; bits.len()];
+    let mut rows: Vec<[f64; 3]> = Vec::new();
+    for (&(i, j), v) in cells.iter().zip(vals) {
+        let v = v?;
+        z[i][j] = v;
+        rows.push([f64::from(bits[i]), rates[j], v]);
+    }
+    let mut heat = Heatmap::new(
+        format!(
+            "{name}: residual vibration (last second of {:.0} s) by sample rate and resolution",
+            sc.simulation.duration_s
+        ),
+        "sample rate [Hz]",
+        "A/D and D/A resolution [bits]",
+        rates,
+        bits.iter().map(|&b| f64::from(b)).collect(),
+        z,
+    )
+    .with_scales(Scale::Log, Scale::Linear)
+    .with_colorbar_label("residual vibration [deg] (log scale)")
+    .with_nan_label("unstable or stopped");
+    heat.z_scale = Scale::Log;
+    let n = rows.len();
+    let c = |j: usize| (0..n).map(|i| rows[i][j]).collect::<Vec<f64>>();
+    let csv = io::csv_columns(
+        &["converter_bits", "sample_rate_hz", "residual_vibration_deg"],
+        &[&c(0), &c(1), &c(2)],
+    )?;
+    Ok((csv, heat))
 }
 
 /// The header of `response.csv` for a sampled-data run: the continuous columns, then the
@@ -451,4 +515,26 @@ pub fn sampled_csv(r: &SampledResult) -> anyhow::Result<String> {
             &faults,
         ],
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampled_csv_has_the_quantised_columns() {
+        let mut s = Scenario::paper_default();
+        s.simulation.duration_s = 0.1;
+        let r = SampledSimulator::new(&s, &HardwareSettings::paper_board(100.0))
+            .unwrap()
+            .run();
+        let csv = sampled_csv(&r).unwrap();
+        let mut lines = csv.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "t_s,command_deg,corrected_command_deg,servo_deg,arm_deg,motor_deg,tip_measured_deg,\
+             accel_measured_deg_s2,velocity_estimate_deg_s,drive_command_deg,fault"
+        );
+        assert_eq!(lines.count(), 11);
+    }
 }

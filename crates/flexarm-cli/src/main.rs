@@ -5,9 +5,12 @@
 //! `Args` struct (clap derive) and `pub fn run(args: &Args) -> anyhow::Result<()>`, then add its
 //! `mod` line, its [`Command`] variant and its match arm below.
 
+mod analyze;
+mod bode;
 mod hardware;
 mod io;
 mod load;
+mod nyquist;
 mod params;
 mod reproduce;
 mod simulate;
@@ -38,6 +41,12 @@ enum Command {
     /// What the digital hardware does to the schemes: stability limit and tracking against
     /// sample rate and converter resolution; write stability/tracking/resolution plots.
     Hardware(hardware::Args),
+    /// Stability analysis of an arm-tip feedback loop: margins, critical gain, poles, Nyquist.
+    Analyze(analyze::Args),
+    /// Bode diagram of the open loop's factors and total; write bode.csv/svg/png.
+    Bode(bode::Args),
+    /// Nyquist diagram of the open loop (and a zoom near −1); write nyquist.csv/svg/png.
+    Nyquist(nyquist::Args),
 }
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
@@ -47,6 +56,9 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Hardware(a) => hardware::run(a),
+        Command::Analyze(a) => analyze::run(a),
+        Command::Bode(a) => bode::run(a),
+        Command::Nyquist(a) => nyquist::run(a),
     }
 }
 

@@ -45,6 +45,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                         .with_context(|| format!("cannot draw {id}.png"))?,
                 );
             }
+            FigureData::Frequency(f) => crate::bode::add_reproduced(&mut out, f)?,
             other => bail!("internal: no renderer for figure `{}`", other.id()),
         }
     }
@@ -69,6 +70,10 @@ fn claims_json(rep: &Reproduction) -> serde_json::Value {
         .map(|f| match f {
             FigureData::Time(t) => serde_json::json!({
                 "id": t.id, "title": t.title, "note": t.note, "metrics": t.metrics,
+            }),
+            FigureData::Frequency(f) => serde_json::json!({
+                "id": f.id, "title": f.title, "note": f.note,
+                "analysis": crate::analyze::json_value("none", &f.analysis),
             }),
             other => serde_json::json!({ "id": other.id() }),
         })

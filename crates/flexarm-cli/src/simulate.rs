@@ -37,9 +37,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     // With [hardware]: the sampled-data simulation of the digital controller (helper-hardware).
     let sampled = match &s.hardware {
-        Some(_) => Some(
-            flexarm::sampled::simulate_sampled(&s).context("sampled-data simulation failed")?,
-        ),
+        Some(_) => {
+            Some(flexarm::sampled::simulate_sampled(&s).context("sampled-data simulation failed")?)
+        }
         None => None,
     };
     let r = match &sampled {

@@ -4,7 +4,7 @@
 use crate::io;
 use anyhow::{bail, Context};
 use flexarm::sweep::{Sweep, SweepRow, SweepSpec, RESULT_COLUMNS};
-use flexarm_plot::{Heatmap, LinePlot, Series};
+use flexarm_plot::{Heatmap, LinePlot, Scale, Series};
 use rayon::prelude::*;
 use std::fs;
 use std::io::{BufWriter, Write};
@@ -232,12 +232,17 @@ fn render_plot(
         } else {
             format!("{} against {} and {}", p.metric, p.x, y)
         };
+        let scale = |log: bool| if log { Scale::Log } else { Scale::Linear };
         let h = Heatmap::new(title, p.x.clone(), y.clone(), xs, ys, z)
+            .with_scales(scale(xa.log_scale), scale(ya.log_scale))
             .with_colorbar_label(p.metric.clone())
             .with_nan_label("unstable / no value");
         return Ok((h.to_svg()?, h.to_png()?));
     }
     let mut plot = LinePlot::new(title, p.x.clone(), p.metric.clone());
+    if axis(&p.x).is_some_and(|a| a.log_scale) {
+        plot.x_scale = Scale::Log;
+    }
     let groups: Vec<(String, usize)> = match p.series.as_deref().and_then(axis) {
         Some(a) => a
             .values

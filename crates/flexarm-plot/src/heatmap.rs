@@ -314,6 +314,8 @@ impl Render for Heatmap {
         } else {
             (LABEL_FONT + 12.0) * s
         };
+        // One more digit than the probe's labels, in case the drawn ticks are denser.
+        let tick_w = tick_w + cv.text_width("0", TICK_FONT, false)?;
         let bar_block = (BAR_GAP + BAR_W + 10.0) * s + tick_w + label_w;
         let note_w = if has_nan {
             (BAR_GAP + 20.0) * s + cv.text_width(&self.nan_label, NOTE_FONT, false)?
@@ -375,7 +377,14 @@ impl Render for Heatmap {
             }
         }
         if !self.colorbar_label.is_empty() {
-            let lx = x1 + 8.0 * s + tick_w + 10.0 * s;
+            // The drawn ticks may be denser than the probe (longer labels): measure them.
+            let mut drawn_w = tick_w;
+            for t in &ticks {
+                if let Some(l) = &t.label {
+                    drawn_w = drawn_w.max(cv.text_width(l, TICK_FONT, false)?);
+                }
+            }
+            let lx = x1 + 8.0 * s + drawn_w + 10.0 * s;
             cv.text(
                 &self.colorbar_label,
                 lx,

@@ -38,9 +38,33 @@ fn main() {
         }),
     );
 
+    let r = flexarm::sim::simulate(&s).unwrap();
+    put(
+        "sim_paper_simulate_only",
+        best_of(200, || {
+            black_box(flexarm::sim::simulate(black_box(&s)).unwrap());
+        }),
+    );
+    let mut buf = flexarm::sim::SimResult::default();
+    put(
+        "sim_paper_simulate_into_reused",
+        best_of(200, || {
+            flexarm::sim::simulate_into(black_box(&s), &mut buf).unwrap();
+            black_box(&buf);
+        }),
+    );
+    put(
+        "sim_paper_metrics_only",
+        best_of(200, || {
+            black_box(flexarm::metrics::compute(black_box(&r), &s).unwrap());
+        }),
+    );
+
     // One exact step of the 4-state loop, scalar.
     let ss = flexarm::samples::paper_apparatus().servo_loop_ss();
-    let full = StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1)).unwrap();
+    let full =
+        StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1))
+            .unwrap();
     let foh = full.discretize_foh(0.001).unwrap();
     let phi = nalgebra::Matrix4::from_iterator(foh.phi.iter().copied());
     let gb = Vector4::from_iterator(foh.gamma_begin.iter().copied());

@@ -332,15 +332,22 @@ pub fn rt_scheme(
             let h = feedback.normalized();
             if h.den().degree() != 0 || h.num().degree() > 2 {
                 return Err(Error::Unsupported {
-                    what: format!("the custom feedback H(s) = {feedback} on the digital controller"),
-                    reason: "the controller realises H(s) = h0 + h1 s + h2 s^2 from the tip position, \
+                    what: format!(
+                        "the custom feedback H(s) = {feedback} on the digital controller"
+                    ),
+                    reason:
+                        "the controller realises H(s) = h0 + h1 s + h2 s^2 from the tip position, \
                              the velocity estimate and the accelerometer; give feedback_den = [c] \
                              and at most three feedback_num coefficients"
-                        .into(),
+                            .into(),
                 });
             }
             let d0 = h.den().coeff(0);
-            let hc = [h.num().coeff(0) / d0, h.num().coeff(1) / d0, h.num().coeff(2) / d0];
+            let hc = [
+                h.num().coeff(0) / d0,
+                h.num().coeff(1) / d0,
+                h.num().coeff(2) / d0,
+            ];
             if !forward.is_proper() {
                 return Err(Error::Unsupported {
                     what: format!("the improper custom forward compensator C(s) = {forward}"),
@@ -391,7 +398,8 @@ impl<'a> ControllerSpec<'a> {
 ///   `f64::MAX`).
 /// * The D/A range is `±dac_velocity_range` (tip feedback) or `±dac_position_range`
 ///   (servo-position), the watchdog's sensor ranges are the A/D channels' full-scale ranges
-///   (`hub_range`, `deflection_range`, `accel_range`), the 12-bit count scaling
+///   (`hub_range`, `deflection_range`, `accel_range`) — 1.5 LSB inside them with a quantising
+///   A/D, so that a clipped reading (an end code) is a fault — the 12-bit count scaling
 ///   ([`flexarm_rt::Controller::step_counts`]) spans the same ranges with zero at code 2048.
 ///
 /// ```
@@ -406,7 +414,10 @@ impl<'a> ControllerSpec<'a> {
 /// # Errors
 /// Those of [`rt_scheme`], and [`Error::Rt`] naming the parameter flexarm-rt rejects (e.g. a
 /// design model with `damping_ratio = 0`, which the full correction's lead filter cannot take).
-pub fn controller_config(spec: &ControllerSpec<'_>, hw: &HardwareSettings) -> Result<RtConfig, Error> {
+pub fn controller_config(
+    spec: &ControllerSpec<'_>,
+    hw: &HardwareSettings,
+) -> Result<RtConfig, Error> {
     hw.validate()?;
     let scheme = rt_scheme(spec.feedback, hw)?;
     let mut cfg = RtConfig::paper(scheme, spec.command, rt_correction(spec.correction));
@@ -420,11 +431,19 @@ pub fn controller_config(spec: &ControllerSpec<'_>, hw: &HardwareSettings) -> Re
     cfg.dac_min = -dac;
     cfg.dac_max = dac;
     cfg.velocity = hw.velocity_estimate;
+    // A reading on a converter's end code is a clipped (saturated) reading: the watchdog's
+    // limits sit 1.5 LSB inside full scale so that it faults on one. Ideal converters do not
+    // clip; a reading beyond full scale faults.
+    let watch = |range: f64| match hw.adc_bits {
+        Some(b) => (range - 1.5 * 2.0 * range / f64::from(b).exp2()).max(0.25 * range),
+        None => range,
+    };
+    let hub = watch(hw.hub_range_rad);
     cfg.limits = SensorLimits {
-        hub_min_rad: -hw.hub_range_rad,
-        hub_max_rad: hw.hub_range_rad,
-        deflection_max_rad: hw.deflection_range_rad,
-        acceleration_max_rad_s2: hw.accel_range_rad_s2,
+        hub_min_rad: -hub,
+        hub_max_rad: hub,
+        deflection_max_rad: watch(hw.deflection_range_rad),
+        acceleration_max_rad_s2: watch(hw.accel_range_rad_s2),
         max_stale_ticks: 2,
     };
     let ch = |full: f64| AdcChannel::try_new(2.0 * full / 4096.0, 2048.0);
@@ -457,8 +476,13 @@ mod tests {
     #[test]
     fn matched_maps_the_poles() {
         let t = 0.01;
-        let d = discretize_tf(&resonance(), t, Method::MatchedPoleZero { match_rad_s: 0.0 }).unwrap();
-        let mut got: Vec<f64> = d.poles().iter().map(|p| p.norm()).collect();
+        let d = discretize_tf(
+            &resonance(),
+            t,
+            Method::MatchedPoleZero { match_rad_s: 0.0 },
+        )
+        .unwrap();
+        let mut got: Vec<f64> = d.poles().unwrap().iter().map(|p| p.norm()).collect();
         got.sort_by(f64::total_cmp);
         let expect = (-0.01_f64 * 7.42 * t).exp();
         for r in got {
@@ -488,14 +512,24 @@ mod tests {
             let [_, a1, a2] = bq.denominator();
             let hb = (b0 + zi * b1 + zi * zi * b2) / (1.0 + zi * a1 + zi * zi * a2);
             let hs = discrete_freq_response(&ss, w);
-            assert!((hb - hs).norm() < 1e-12 * hs.norm().max(1.0), "w={w}: {hb} vs {hs}");
+            assert!(
+                (hb - hs).norm() < 1e-12 * hs.norm().max(1.0),
+                "w={w}: {hb} vs {hs}"
+            );
         }
     }
 
     #[test]
     fn padding_keeps_the_response() {
         let h = Tf::new(vec![1.0, 0.2], vec![1.0, 0.01]).unwrap();
-        let d = discretize_tf(&h, 1e-3, Method::Tustin { prewarp_rad_s: None }).unwrap();
+        let d = discretize_tf(
+            &h,
+            1e-3,
+            Method::Tustin {
+                prewarp_rad_s: None,
+            },
+        )
+        .unwrap();
         let rt: RtStateSpace<4, 1> = to_rt_state_space(&d).unwrap();
         // Impulse responses agree.
         let mut x = [0.0; 4];

@@ -443,7 +443,12 @@ impl TipFeedback {
 pub fn format_poles(poles: &[[f64; 2]]) -> String {
     let mut parts: Vec<String> = Vec::new();
     for p in poles {
-        if p[1] < 0.0 && poles.iter().any(|q| (q[0] - p[0]).abs() < 1e-9 * p[0].abs().max(1.0) && (q[1] + p[1]).abs() < 1e-9 * p[1].abs()) {
+        if p[1] < 0.0
+            && poles.iter().any(|q| {
+                (q[0] - p[0]).abs() < 1e-9 * p[0].abs().max(1.0)
+                    && (q[1] + p[1]).abs() < 1e-9 * p[1].abs()
+            })
+        {
             continue;
         }
         if p[1] == 0.0 {
@@ -463,9 +468,11 @@ pub fn describe_stable_gains(gs: &freq::GainStability) -> String {
     let parts: Vec<String> = gs
         .stable_intervals
         .iter()
-        .map(|iv| match iv.hi_per_s {
-            Some(h) => format!("{:.4} < G < {:.4} 1/s", iv.lo_per_s, h),
-            None => format!("G > {:.4} 1/s", iv.lo_per_s),
+        .map(|iv| match (iv.lo_per_s > 0.0, iv.hi_per_s) {
+            (false, Some(h)) => format!("G < {h:.4} 1/s"),
+            (true, Some(h)) => format!("{:.4} < G < {h:.4} 1/s", iv.lo_per_s),
+            (true, None) => format!("G > {:.4} 1/s", iv.lo_per_s),
+            (false, None) => "every G > 0".into(),
         })
         .collect();
     format!("it is stable only for {}", parts.join(" or "))
@@ -489,7 +496,10 @@ pub struct LoopStability {
 /// [`Error::InvalidParameter`] when the scenario has no `[feedback]` or the scheme is invalid.
 pub fn stability(scenario: &Scenario) -> Result<LoopStability, Error> {
     let scheme = scenario.feedback.clone().ok_or_else(|| {
-        Error::invalid("feedback", "stability needs a scenario with a [feedback] section")
+        Error::invalid(
+            "feedback",
+            "stability needs a scenario with a [feedback] section",
+        )
     })?;
     let lp = TipFeedback::new(scenario.plant, scheme)?;
     let ol = lp.open_loop();
@@ -543,7 +553,11 @@ pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
             stable_gains: describe_stable_gains(&gs),
         });
     }
-    let command = CorrectedCommand::new(scenario.command, scenario.correction, &scenario.design_model)?;
+    let command = CorrectedCommand::new(
+        scenario.command,
+        scenario.correction,
+        &scenario.design_model,
+    )?;
     let order = cl.output_derivative_order();
     if order > 0 && scenario.correction != crate::feedforward::Correction::None {
         return Err(Error::Unsupported {
@@ -634,7 +648,11 @@ impl<'a> Simulator<'a> {
                 m.view_mut((0, 0), (n, n)).copy_from(&(&cl.a * h));
                 m.view_mut((0, n), (n, 1)).copy_from(&(&cl.b * h));
                 m[(n, n)] = -p * h;
-                m.exp().view((0, n), (n, 1)).into_owned().column(0).into_owned()
+                m.exp()
+                    .view((0, n), (n, 1))
+                    .into_owned()
+                    .column(0)
+                    .into_owned()
             }
             None => DVector::zeros(n),
         };
@@ -646,10 +664,19 @@ impl<'a> Simulator<'a> {
         })
     }
 
-    fn step(m: &IntervalMap, z: &DVector<f64>, c: &CorrectedCommand, a: f64, b: f64) -> DVector<f64> {
+    fn step(
+        m: &IntervalMap,
+        z: &DVector<f64>,
+        c: &CorrectedCommand,
+        a: f64,
+        b: f64,
+    ) -> DVector<f64> {
         let begin = c.parts(a, Side::Right);
         let end = c.parts(b, Side::Left);
-        &m.phi * z + &m.gb * begin.polynomial_rad + &m.ge * end.polynomial_rad + &m.gp * begin.transient_rad
+        &m.phi * z
+            + &m.gb * begin.polynomial_rad
+            + &m.ge * end.polynomial_rad
+            + &m.gp * begin.transient_rad
     }
 
     /// From `t0` to `t1`, split at breakpoints strictly inside.
@@ -721,16 +748,21 @@ mod tests {
 
     #[test]
     fn realisation_matches_closed_loop_tf() {
-        for s in [FeedbackScheme::PAPER_DOUBLE_LEAD, FeedbackScheme::PAPER_PD_FORWARD] {
+        for s in [
+            FeedbackScheme::PAPER_DOUBLE_LEAD,
+            FeedbackScheme::PAPER_PD_FORWARD,
+        ] {
             let l = lp(s);
             let sys = l.realize().unwrap().system();
             let tf = l.closed_loop_tf();
             for w in [0.0, 0.5, 5.0, 7.4, 30.0, 300.0] {
                 let a = sys.freq_response(w, 1, 0);
                 let b = tf.freq_response(w);
-                assert!((a - b).norm() < 1e-10 * (1.0 + b.norm()), "w={w}: {a} vs {b}");
+                assert!(
+                    (a - b).norm() < 1e-10 * (1.0 + b.norm()),
+                    "w={w}: {a} vs {b}"
+                );
             }
         }
     }
 }
-

@@ -103,6 +103,66 @@ impl CommandParts {
     }
 }
 
+/// A [`CorrectedCommand`] as polynomial pieces: on piece `i`, `[starts[i], starts[i+1])`, the
+/// polynomial part is `Σ_k polynomial[i][k] (t − starts[i])^k`, the desired position
+/// `Σ_k position[i][k] (t − starts[i])^k`, and the transient
+/// `transient_gain · epsilon_after[i] · e^{−rate (t − starts[i])}`. Before `starts[0]` = 0 all
+/// three are 0. The coefficients are the Taylor coefficients of the analytic derivatives at the
+/// piece's start, so the pieces equal [`CorrectedCommand::parts_and_position`] up to rounding.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CommandPieces {
+    /// Piece start times (s), increasing; `count` of them are used.
+    pub starts: [f64; 5],
+    /// The number of pieces.
+    pub count: usize,
+    /// Ascending coefficients of the polynomial part on each piece (rad/sᵏ).
+    pub polynomial: [[f64; 8]; 5],
+    /// Ascending coefficients of the desired position on each piece (rad/sᵏ).
+    pub position: [[f64; 8]; 5],
+    /// The highest non-zero coefficient of either polynomial on each piece.
+    pub degree: [usize; 5],
+    /// The transient's decay rate p (rad/s); 0 without a transient.
+    pub transient_rate_rad_s: f64,
+    /// κ (s²).
+    pub transient_gain: f64,
+    /// ε at the start of each piece (right limit, rad/s²).
+    pub epsilon_after: [f64; 5],
+}
+
+impl CommandPieces {
+    /// The piece containing `t_s` from the right (`side = Right`) or the left; `None` before
+    /// the first piece.
+    #[inline]
+    pub fn piece(&self, t_s: f64, side: Side) -> Option<usize> {
+        let mut found = None;
+        for i in 0..self.count {
+            let passed = match side {
+                Side::Right => self.starts[i] <= t_s,
+                Side::Left => self.starts[i] < t_s,
+            };
+            if passed {
+                found = Some(i);
+            }
+        }
+        found
+    }
+
+    /// `(polynomial part, desired position)` on piece `i` at `t_s` (Horner).
+    #[inline]
+    pub fn eval(&self, i: usize, t_s: f64) -> (f64, f64) {
+        let tau = t_s - self.starts[i];
+        let (p, q) = (&self.polynomial[i], &self.position[i]);
+        let n = self.degree[i];
+        let mut a = p[n];
+        let mut b = q[n];
+        for k in (0..n).rev() {
+            a = a * tau + p[k];
+            b = b * tau + q[k];
+        }
+        (a, b)
+    }
+}
+
 /// The decaying transient of the lead filter, `κ ε(t)` (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct LeadTransient {
@@ -318,6 +378,12 @@ impl CorrectedCommand {
 
     /// The two parts of `y_cor` at `t_s` (s) on the chosen side of a jump (rad).
     pub fn parts(&self, t_s: f64, side: Side) -> CommandParts {
+        self.parts_and_position(t_s, side).0
+    }
+
+    /// [`CorrectedCommand::parts`] together with the desired position `y_c(t)` on the same side
+    /// (rad), from one evaluation of the profile.
+    pub fn parts_and_position(&self, t_s: f64, side: Side) -> (CommandParts, f64) {
         let d = match side {
             Side::Right => self.profile.eval_all(t_s),
             Side::Left => self.profile.eval_all_left(t_s),
@@ -330,9 +396,74 @@ impl CorrectedCommand {
             Some(l) => l.gain * l.epsilon(t_s, side),
             None => 0.0,
         };
-        CommandParts {
-            polynomial_rad,
-            transient_rad,
+        (
+            CommandParts {
+                polynomial_rad,
+                transient_rad,
+            },
+            d[0],
+        )
+    }
+
+    /// The command as polynomial pieces between its breakpoints (for fast sampled evaluation;
+    /// see [`CommandPieces`]).
+    pub fn pieces(&self) -> CommandPieces {
+        let (bps, n) = self.profile.breakpoints();
+        let mut starts = [0.0; 5];
+        let mut count = 0;
+        for &b in &bps[..n] {
+            if count == 0 || b > starts[count - 1] {
+                starts[count] = b;
+                count += 1;
+            }
+        }
+        let mut polynomial = [[0.0; 8]; 5];
+        let mut position = [[0.0; 8]; 5];
+        for i in 0..count {
+            // Taylor expansion about the piece's start (right limits): exact for polynomials of
+            // degree ≤ 7, which every profile is on each piece.
+            let d = self.profile.eval_all(starts[i]);
+            let mut fact = 1.0;
+            for k in 0..8 {
+                if k > 0 {
+                    fact *= k as f64;
+                }
+                position[i][k] = d[k] / fact;
+                let mut pk = 0.0;
+                for (m, c) in self.coefficients.iter().enumerate() {
+                    if m + k < 8 {
+                        pk += c * d[m + k];
+                    }
+                }
+                polynomial[i][k] = pk / fact;
+            }
+        }
+        let (rate, gain, after) = match &self.lead {
+            Some(l) => {
+                let mut after = [0.0; 5];
+                for i in 0..count {
+                    after[i] = l.epsilon(starts[i], Side::Right);
+                }
+                (l.rate_rad_s, l.gain, after)
+            }
+            None => (0.0, 0.0, [0.0; 5]),
+        };
+        let mut degree = [0; 5];
+        for i in 0..count {
+            degree[i] = (0..8)
+                .rev()
+                .find(|&k| polynomial[i][k] != 0.0 || position[i][k] != 0.0)
+                .unwrap_or(0);
+        }
+        CommandPieces {
+            starts,
+            count,
+            polynomial,
+            position,
+            degree,
+            transient_rate_rad_s: rate,
+            transient_gain: gain,
+            epsilon_after: after,
         }
     }
 

@@ -128,93 +128,338 @@ pub fn compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error
             got: 0,
         });
     }
-    let p = &scenario.command;
-    let d = p.distance_rad();
-    let tc = p.duration_s();
-    let sg = if d < 0.0 { -1.0 } else { 1.0 };
-    let band = scenario.metrics.settling_band_rad;
-    let t = &result.t_s;
-    let y = &result.arm_rad;
-    let tol = 1e-6 * scenario.simulation.step_s;
+    let mut acc = Accumulator::new(scenario, result.t_s[n - 1]);
+    for k in 0..n {
+        acc.push(
+            result.t_s[k],
+            result.command_rad[k],
+            result.corrected_command_rad[k],
+            result.servo_rad[k],
+            result.arm_rad[k],
+        );
+    }
+    Ok(acc.finish())
+}
 
-    let lag = |k: usize| sg * (result.command_rad[k] - result.servo_rad[k]);
-    let velocity_lag = if p.kind() == ProfileKind::Step {
-        0.0
-    } else if let Some((t1, t2)) = cruise_interval(p) {
-        (0..n)
-            .filter(|&k| t[k] >= t1 - tol && t[k] <= t2 + tol)
-            .map(lag)
-            .fold(f64::NEG_INFINITY, f64::max)
-    } else {
-        let ts = 0.5 * tc;
-        match (0..n).position(|k| t[k] >= ts) {
-            Some(0) => lag(0),
-            Some(k) => {
-                let w = (ts - t[k - 1]) / (t[k] - t[k - 1]);
-                lag(k - 1) + w * (lag(k) - lag(k - 1))
+/// The metrics computed in one pass over the samples, without storing them (the definitions of
+/// the module docs, sample by sample). [`compute`] is this over a [`SimResult`]; a sweep feeds
+/// it straight from the simulation loop.
+///
+/// ```
+/// use flexarm::metrics::{compute, Accumulator};
+/// let s = flexarm::scenario::Scenario::paper_default();
+/// let r = flexarm::sim::simulate(&s).unwrap();
+/// let mut acc = Accumulator::new(&s, *r.t_s.last().unwrap());
+/// for k in 0..r.len() {
+///     acc.push(r.t_s[k], r.command_rad[k], r.corrected_command_rad[k], r.servo_rad[k], r.arm_rad[k]);
+/// }
+/// assert_eq!(acc.finish(), compute(&r, &s).unwrap());
+/// ```
+#[derive(Clone, Debug)]
+pub struct Accumulator {
+    sg: f64,
+    target: f64,
+    band: f64,
+    tol: f64,
+    lag_mode: LagMode,
+    window_start: f64,
+    // running state
+    lag: f64,
+    prev: Option<(f64, f64)>,
+    lag_done: bool,
+    overshoot: f64,
+    last_outside: Option<(f64, f64)>,
+    after_outside: Option<(f64, f64)>,
+    prev_err: Option<(f64, f64)>,
+    reach: Option<f64>,
+    last_inside: bool,
+    lo: f64,
+    hi: f64,
+    peak: f64,
+    tracking: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum LagMode {
+    Zero,
+    Cruise(f64, f64),
+    PeakSpeed(f64),
+}
+
+impl Accumulator {
+    /// An empty accumulator for a run of `scenario` whose last sample is at `t_end_s`.
+    pub fn new(scenario: &Scenario, t_end_s: f64) -> Self {
+        let p = &scenario.command;
+        let d = p.distance_rad();
+        let tc = p.duration_s();
+        let lag_mode = if p.kind() == ProfileKind::Step {
+            LagMode::Zero
+        } else if let Some((t1, t2)) = cruise_interval(p) {
+            LagMode::Cruise(t1, t2)
+        } else {
+            LagMode::PeakSpeed(0.5 * tc)
+        };
+        let window_start = if tc < t_end_s {
+            (t_end_s - 1.0).max(tc)
+        } else {
+            (t_end_s - 1.0).max(0.0)
+        };
+        Self {
+            sg: if d < 0.0 { -1.0 } else { 1.0 },
+            target: d,
+            band: scenario.metrics.settling_band_rad,
+            tol: 1e-6 * scenario.simulation.step_s,
+            lag_mode,
+            window_start,
+            lag: match lag_mode {
+                LagMode::Zero => 0.0,
+                LagMode::Cruise(..) => f64::NEG_INFINITY,
+                LagMode::PeakSpeed(_) => f64::NAN,
+            },
+            prev: None,
+            lag_done: false,
+            overshoot: 0.0,
+            last_outside: None,
+            after_outside: None,
+            prev_err: None,
+            reach: None,
+            last_inside: false,
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+            peak: f64::NEG_INFINITY,
+            tracking: 0.0,
+        }
+    }
+
+    /// Adds the sample at `t_s`: desired command, corrected command, servo and arm (rad).
+    #[inline]
+    pub fn push(&mut self, t_s: f64, command: f64, corrected: f64, servo: f64, arm: f64) {
+        let sg = self.sg;
+        let lag = sg * (command - servo);
+        match self.lag_mode {
+            LagMode::Zero => {}
+            LagMode::Cruise(t1, t2) => {
+                if t_s >= t1 - self.tol && t_s <= t2 + self.tol {
+                    self.lag = self.lag.max(lag);
+                }
             }
-            None => f64::NAN,
+            LagMode::PeakSpeed(ts) => {
+                if !self.lag_done && t_s >= ts {
+                    self.lag = match self.prev {
+                        None => lag,
+                        Some((t0, l0)) => l0 + (ts - t0) / (t_s - t0) * (lag - l0),
+                    };
+                    self.lag_done = true;
+                }
+                self.prev = Some((t_s, lag));
+            }
         }
-    };
-
-    let overshoot = y.iter().map(|&v| sg * (v - d)).fold(0.0, f64::max);
-
-    let err: Vec<f64> = y.iter().map(|&v| (v - d).abs()).collect();
-    let inside = |k: usize| err[k] <= band;
-    let settling = if !inside(n - 1) {
-        None
-    } else {
-        match (0..n).rev().find(|&k| !inside(k)) {
-            None => Some(0.0),
-            Some(j) => Some(crossing(t[j], t[j + 1], err[j], err[j + 1], band)),
+        self.overshoot = self.overshoot.max(sg * (arm - self.target));
+        let err = (arm - self.target).abs();
+        let inside = err <= self.band;
+        if inside {
+            if self.reach.is_none() {
+                self.reach = Some(match self.prev_err {
+                    None => 0.0,
+                    Some((t0, e0)) => crossing(t0, t_s, e0, err, self.band),
+                });
+            }
+            if self.after_outside.is_none() && self.last_outside.is_some() {
+                self.after_outside = Some((t_s, err));
+            }
+        } else {
+            self.last_outside = Some((t_s, err));
+            self.after_outside = None;
         }
-    };
-    let reach = match (0..n).find(|&k| inside(k)) {
-        None => None,
-        Some(0) => Some(0.0),
-        Some(j) => Some(crossing(t[j - 1], t[j], err[j - 1], err[j], band)),
-    };
+        self.last_inside = inside;
+        self.prev_err = Some((t_s, err));
+        if t_s >= self.window_start - self.tol {
+            self.lo = self.lo.min(arm);
+            self.hi = self.hi.max(arm);
+        }
+        self.peak = self.peak.max(sg * corrected);
+        self.tracking = self.tracking.max((arm - command).abs());
+    }
 
-    let t_end = t[n - 1];
-    let w0 = if tc < t_end {
-        (t_end - 1.0).max(tc)
-    } else {
-        (t_end - 1.0).max(0.0)
-    };
-    let (lo, hi) = (0..n)
-        .filter(|&k| t[k] >= w0 - tol)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
-            (lo.min(y[k]), hi.max(y[k]))
-        });
-    let residual = 0.5 * (hi - lo);
-
-    let peak = sg
-        * result
-            .corrected_command_rad
-            .iter()
-            .map(|&v| sg * v)
-            .fold(f64::NEG_INFINITY, f64::max);
-    let tracking = y
-        .iter()
-        .zip(&result.command_rad)
-        .map(|(a, c)| (a - c).abs())
-        .fold(0.0, f64::max);
-
-    Ok(Metrics {
-        velocity_lag_deg: velocity_lag * DEG_PER_RAD,
-        overshoot_deg: overshoot * DEG_PER_RAD,
-        settling_time_s: settling,
-        residual_vibration_deg: residual * DEG_PER_RAD,
-        peak_command_deg: peak * DEG_PER_RAD,
-        max_tracking_error_deg: tracking * DEG_PER_RAD,
-        reach_time_s: reach,
-        residual_window_start_s: w0,
-    })
+    /// The metrics of the samples pushed so far.
+    pub fn finish(&self) -> Metrics {
+        let settling = if !self.last_inside {
+            None
+        } else {
+            match (self.last_outside, self.after_outside) {
+                (None, _) => Some(0.0),
+                (Some((t0, e0)), Some((t1, e1))) => Some(crossing(t0, t1, e0, e1, self.band)),
+                (Some(_), None) => None,
+            }
+        };
+        Metrics {
+            velocity_lag_deg: self.lag * DEG_PER_RAD,
+            overshoot_deg: self.overshoot * DEG_PER_RAD,
+            settling_time_s: settling,
+            residual_vibration_deg: 0.5 * (self.hi - self.lo) * DEG_PER_RAD,
+            peak_command_deg: self.sg * self.peak * DEG_PER_RAD,
+            max_tracking_error_deg: self.tracking * DEG_PER_RAD,
+            reach_time_s: self.reach,
+            residual_window_start_s: self.window_start,
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The definitions written as whole-array passes (the implementation before the streaming
+    /// accumulator): an independent statement of the same definitions to check it against.
+    fn reference_compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error> {
+        let n = result.t_s.len();
+        for (name, len) in [
+            ("command_rad", result.command_rad.len()),
+            ("corrected_command_rad", result.corrected_command_rad.len()),
+            ("servo_rad", result.servo_rad.len()),
+            ("arm_rad", result.arm_rad.len()),
+        ] {
+            if len != n {
+                return Err(Error::Dimension {
+                    what: format!("SimResult::{name}"),
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        if n == 0 {
+            return Err(Error::Dimension {
+                what: "SimResult samples".into(),
+                expected: 1,
+                got: 0,
+            });
+        }
+        let p = &scenario.command;
+        let d = p.distance_rad();
+        let tc = p.duration_s();
+        let sg = if d < 0.0 { -1.0 } else { 1.0 };
+        let band = scenario.metrics.settling_band_rad;
+        let t = &result.t_s;
+        let y = &result.arm_rad;
+        let tol = 1e-6 * scenario.simulation.step_s;
+
+        let lag = |k: usize| sg * (result.command_rad[k] - result.servo_rad[k]);
+        let velocity_lag = if p.kind() == ProfileKind::Step {
+            0.0
+        } else if let Some((t1, t2)) = cruise_interval(p) {
+            (0..n)
+                .filter(|&k| t[k] >= t1 - tol && t[k] <= t2 + tol)
+                .map(lag)
+                .fold(f64::NEG_INFINITY, f64::max)
+        } else {
+            let ts = 0.5 * tc;
+            match (0..n).position(|k| t[k] >= ts) {
+                Some(0) => lag(0),
+                Some(k) => {
+                    let w = (ts - t[k - 1]) / (t[k] - t[k - 1]);
+                    lag(k - 1) + w * (lag(k) - lag(k - 1))
+                }
+                None => f64::NAN,
+            }
+        };
+
+        let overshoot = y.iter().map(|&v| sg * (v - d)).fold(0.0, f64::max);
+
+        let err: Vec<f64> = y.iter().map(|&v| (v - d).abs()).collect();
+        let inside = |k: usize| err[k] <= band;
+        let settling = if !inside(n - 1) {
+            None
+        } else {
+            match (0..n).rev().find(|&k| !inside(k)) {
+                None => Some(0.0),
+                Some(j) => Some(crossing(t[j], t[j + 1], err[j], err[j + 1], band)),
+            }
+        };
+        let reach = match (0..n).find(|&k| inside(k)) {
+            None => None,
+            Some(0) => Some(0.0),
+            Some(j) => Some(crossing(t[j - 1], t[j], err[j - 1], err[j], band)),
+        };
+
+        let t_end = t[n - 1];
+        let w0 = if tc < t_end {
+            (t_end - 1.0).max(tc)
+        } else {
+            (t_end - 1.0).max(0.0)
+        };
+        let (lo, hi) = (0..n)
+            .filter(|&k| t[k] >= w0 - tol)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
+                (lo.min(y[k]), hi.max(y[k]))
+            });
+        let residual = 0.5 * (hi - lo);
+
+        let peak = sg
+            * result
+                .corrected_command_rad
+                .iter()
+                .map(|&v| sg * v)
+                .fold(f64::NEG_INFINITY, f64::max);
+        let tracking = y
+            .iter()
+            .zip(&result.command_rad)
+            .map(|(a, c)| (a - c).abs())
+            .fold(0.0, f64::max);
+
+        Ok(Metrics {
+            velocity_lag_deg: velocity_lag * DEG_PER_RAD,
+            overshoot_deg: overshoot * DEG_PER_RAD,
+            settling_time_s: settling,
+            residual_vibration_deg: residual * DEG_PER_RAD,
+            peak_command_deg: peak * DEG_PER_RAD,
+            max_tracking_error_deg: tracking * DEG_PER_RAD,
+            reach_time_s: reach,
+            residual_window_start_s: w0,
+        })
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn accumulator_equals_the_array_definitions(
+            seed in 0u64..1000, n in 2usize..400, step in 0.001f64..0.05, kind in 0usize..4,
+            band in 0.001f64..0.2,
+        ) {
+            let mut s = Scenario::paper_default();
+            s.command = match kind {
+                0 => Profile::step(1.0).unwrap(),
+                1 => Profile::ramp(1.0, 0.3 * n as f64 * step).unwrap(),
+                2 => Profile::quintic(-1.0, 0.5 * n as f64 * step).unwrap(),
+                _ => Profile::quadratic_spline(1.0, 0.5 * n as f64 * step, 40.0 / (n as f64 * step).powi(2)).unwrap(),
+            };
+            s.simulation.step_s = step;
+            s.metrics.settling_band_rad = band;
+            // A deterministic pseudo-random run around the command.
+            let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let mut rnd = || { state = state.wrapping_mul(6364136223846793005).wrapping_add(1); ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5 };
+            let t: Vec<f64> = (0..n).map(|k| k as f64 * step).collect();
+            let c: Vec<f64> = t.iter().map(|&t| s.command.eval(t).position).collect();
+            let r = SimResult {
+                corrected_command_rad: c.iter().map(|v| v + 0.1 * rnd()).collect(),
+                servo_rad: c.iter().map(|v| v - 0.2 * rnd().abs()).collect(),
+                arm_rad: c.iter().map(|v| v + 0.3 * rnd()).collect(),
+                command_rad: c,
+                t_s: t,
+            };
+            let a = compute(&r, &s).unwrap();
+            let b = reference_compute(&r, &s).unwrap();
+            let same = |x: f64, y: f64| (x == y) || (x.is_nan() && y.is_nan()) || (x - y).abs() <= 1e-12 * (1.0 + y.abs());
+            proptest::prop_assert!(same(a.velocity_lag_deg, b.velocity_lag_deg), "lag {a:?} {b:?}");
+            proptest::prop_assert!(same(a.overshoot_deg, b.overshoot_deg));
+            proptest::prop_assert_eq!(a.settling_time_s.is_some(), b.settling_time_s.is_some());
+            proptest::prop_assert!(same(a.settling_time_s.unwrap_or(0.0), b.settling_time_s.unwrap_or(0.0)), "settling {a:?} {b:?}");
+            proptest::prop_assert_eq!(a.reach_time_s.is_some(), b.reach_time_s.is_some());
+            proptest::prop_assert!(same(a.reach_time_s.unwrap_or(0.0), b.reach_time_s.unwrap_or(0.0)));
+            proptest::prop_assert!(same(a.residual_vibration_deg, b.residual_vibration_deg));
+            proptest::prop_assert!(same(a.peak_command_deg, b.peak_command_deg));
+            proptest::prop_assert!(same(a.max_tracking_error_deg, b.max_tracking_error_deg));
+            proptest::prop_assert!(same(a.residual_window_start_s, b.residual_window_start_s));
+        }
+    }
 
     fn synthetic(arm: Vec<f64>, step: f64) -> SimResult {
         let n = arm.len();

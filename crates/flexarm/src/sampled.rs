@@ -235,9 +235,8 @@ impl HardwareSettings {
         require_positive("derivative_filter_rad_s", self.derivative_filter_rad_s)?;
         require_positive("stop_rate_rad_s2", self.stop_rate_rad_s2)?;
         let corner = match self.velocity_estimate {
-            VelocityEstimate::Leaky { corner_rad_s } | VelocityEstimate::Complementary { corner_rad_s } => {
-                corner_rad_s
-            }
+            VelocityEstimate::Leaky { corner_rad_s }
+            | VelocityEstimate::Complementary { corner_rad_s } => corner_rad_s,
         };
         require_positive("velocity_corner_rad_s", corner)?;
         Ok(())
@@ -420,7 +419,8 @@ impl SampledSimulator {
                 }
             }
         }
-        let q = |bits: Option<u32>, range: f64| bits.map(|b| Quantiser::try_new(b, range)).transpose();
+        let q =
+            |bits: Option<u32>, range: f64| bits.map(|b| Quantiser::try_new(b, range)).transpose();
         let adc = [
             q(hw.adc_bits, hw.hub_range_rad)?,
             q(hw.adc_bits, hw.deflection_range_rad)?,
@@ -483,7 +483,10 @@ impl SampledSimulator {
         let mut ctrl = self.controller;
         ctrl.reset();
         let stream = |i: u64, sigma: f64| {
-            GaussianNoise::new(hw.seed.wrapping_add(i.wrapping_mul(0x9E37_79B9_7F4A_7C15)), sigma)
+            GaussianNoise::new(
+                hw.seed.wrapping_add(i.wrapping_mul(0x9E37_79B9_7F4A_7C15)),
+                sigma,
+            )
         };
         let mut noise = [
             stream(1, hw.hub_noise_rad),
@@ -694,9 +697,10 @@ fn mode_map(a: &Matrix4<f64>, h: f64) -> ModeMap {
 /// [`Error::InvalidParameter`] when the scenario has no `[hardware]`; those of
 /// [`SampledSimulator::new`].
 pub fn simulate_sampled(s: &Scenario) -> Result<SampledResult, Error> {
-    let hw = s.hardware.as_ref().ok_or_else(|| {
-        Error::invalid("hardware", "the scenario has no [hardware] section")
-    })?;
+    let hw = s
+        .hardware
+        .as_ref()
+        .ok_or_else(|| Error::invalid("hardware", "the scenario has no [hardware] section"))?;
     Ok(SampledSimulator::new(s, hw)?.run())
 }
 

@@ -25,7 +25,7 @@
 //! ## Arm-tip feedback
 //! When the scenario has `feedback`, [`simulate`] dispatches to the feedback module.
 
-use crate::feedforward::{CorrectedCommand, Side};
+use crate::feedforward::{CommandPieces, CorrectedCommand, Side};
 use crate::plant::Apparatus;
 use crate::scenario::Scenario;
 use crate::Error;
@@ -146,6 +146,7 @@ pub struct ServoLoopSimulator {
     maps: IntervalMaps,
     splits: Vec<SplitInterval>,
     snap_tolerance_s: f64,
+    pieces: CommandPieces,
 }
 
 impl ServoLoopSimulator {
@@ -197,6 +198,7 @@ impl ServoLoopSimulator {
         }
         splits.sort_by_key(|s| s.k);
         Ok(Self {
+            pieces: command.pieces(),
             command,
             step_s,
             maps,
@@ -233,22 +235,46 @@ impl ServoLoopSimulator {
 
     /// Simulates `n_intervals` steps from rest, writing the samples `t_0 … t_N` into `out`
     /// (resized to `N + 1`, reusing its allocations). The step loop does not allocate.
+    ///
+    /// The command comes from its polynomial pieces ([`CommandPieces`]), evaluated once per
+    /// sample (Horner, independent of the state, so it overlaps the state recurrence): the
+    /// limit from the left at the end of an interval is the limit from the right at the start of
+    /// the next, except at a breakpoint, where the next piece starts. The transient decays by
+    /// the exact factor `e^{−p h}` per step and restarts from its exact value at a breakpoint.
     pub fn run_into(&self, n_intervals: usize, out: &mut SimResult) {
         out.resize(n_intervals + 1);
         let h = self.step_s;
         let tol = self.snap_tolerance_s;
+        let pc = &self.pieces;
+        let decay = (-pc.transient_rate_rad_s * h).exp();
+        // (polynomial part, desired position, transient) on piece i, from the right at t.
+        let right_at = |i: usize, t: f64| {
+            let (p, y) = pc.eval(i, t);
+            let tr = pc.transient_gain
+                * pc.epsilon_after[i]
+                * (-pc.transient_rate_rad_s * (t - pc.starts[i])).exp();
+            (p, y, tr)
+        };
+        let m = &self.maps;
         let mut x = Vector4::<f64>::zeros();
         let mut next_split = 0;
+        // Every profile's first breakpoint is t = 0: piece 0 starts with the motion.
+        let mut cur = 0;
+        let (mut begin, mut position, mut transient) = right_at(0, 0.0);
         for k in 0..=n_intervals {
-            let t = k as f64 * h;
-            let ts = self.command.snap(t, tol);
-            out.t_s[k] = t;
-            out.command_rad[k] = self.command.profile().eval(ts).position;
-            out.corrected_command_rad[k] = self.command.eval(ts);
+            out.t_s[k] = k as f64 * h;
+            out.command_rad[k] = position;
+            out.corrected_command_rad[k] = begin + transient;
             out.servo_rad[k] = x[0];
             out.arm_rad[k] = x[2];
             if k == n_intervals {
                 break;
+            }
+            let mut te = (k + 1) as f64 * h;
+            let next = cur + 1;
+            let boundary = next < pc.count && (te - pc.starts[next]).abs() <= tol;
+            if boundary {
+                te = pc.starts[next]; // snapped onto the breakpoint
             }
             if next_split < self.splits.len() && self.splits[next_split].k == k {
                 let s = &self.splits[next_split];
@@ -257,9 +283,22 @@ impl ServoLoopSimulator {
                     x = self.advance(&s.maps[j], &x, self.command.snap(a, tol), b);
                 }
                 next_split += 1;
+                cur = pc.piece(te, Side::Right).unwrap_or(0);
+                (begin, position, transient) = right_at(cur, te);
             } else {
-                let te = self.command.snap((k + 1) as f64 * h, tol);
-                x = self.advance(&self.maps, &x, ts, te);
+                // No breakpoint strictly inside: the interval ends on the current piece.
+                let (end, end_position) = pc.eval(cur, te);
+                x = m.phi * x
+                    + m.gamma_begin * begin
+                    + m.gamma_end * end
+                    + m.gamma_transient * transient;
+                if boundary {
+                    cur = next;
+                    (begin, position, transient) = right_at(cur, te);
+                } else {
+                    (begin, position) = (end, end_position);
+                    transient *= decay;
+                }
             }
         }
     }

@@ -77,6 +77,8 @@ pub struct Axis {
     pub key: String,
     /// Its values, in order.
     pub values: Vec<SweepValue>,
+    /// Whether the values were given as a log-spaced range (plots use a log axis for them).
+    pub log_scale: bool,
     /// Where each value is in the sweep file (a range's values all point at the range).
     spans: Vec<Range<usize>>,
 }
@@ -394,6 +396,7 @@ fn parse_axis(
             Ok(Axis {
                 key: key.to_string(),
                 values,
+                log_scale: false,
                 spans,
             })
         }
@@ -484,6 +487,7 @@ fn parse_axis(
             Ok(Axis {
                 key: key.to_string(),
                 values,
+                log_scale: log,
                 spans: vec![v.span(); steps],
             })
         }
@@ -771,8 +775,10 @@ impl SweepRow {
 pub fn evaluate(index: usize, scenario: &Scenario) -> Result<SweepRow, Error> {
     let (stable, critical_gain_per_s) = match &scenario.feedback {
         None => (true, None),
-        // Replaced by the feedback module's stability verdict once it lands (lead, issue 6).
-        Some(_) => (true, None),
+        Some(_) => {
+            let s = crate::feedback::stability(scenario)?;
+            (s.stable, s.critical_gain_per_s)
+        }
     };
     if !stable {
         return Ok(SweepRow {

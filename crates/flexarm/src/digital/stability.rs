@@ -91,7 +91,12 @@ impl LinearController {
             Scheme::Custom { feedback, .. } => feedback[1] != 0.0,
         };
         let jerk_at = if uses_velocity { 2 } else { 0 };
-        let forward_at = jerk_at + if matches!(scheme, Scheme::PdForward { .. }) { 2 } else { 0 };
+        let forward_at = jerk_at
+            + if matches!(scheme, Scheme::PdForward { .. }) {
+                2
+            } else {
+                0
+            };
         let n = forward_at
             + if matches!(scheme, Scheme::Custom { .. }) {
                 MAX_FORWARD_ORDER
@@ -141,7 +146,11 @@ impl LinearController {
         let v = if self.uses_velocity {
             let (phi, b0, b1) = self.leaky.coefficients();
             let wc = self.leaky.corner_rad_s();
-            let w = if self.complementary { a - wc * wc * y } else { a };
+            let w = if self.complementary {
+                a - wc * wc * y
+            } else {
+                a
+            };
             let value = phi * self.state[0] + b0 * self.state[1] + b1 * w;
             self.state[0] = value;
             self.state[1] = w;
@@ -342,20 +351,21 @@ impl LoopModel {
 }
 
 /// The smallest gain G in `(0, max_gain]` at which the loop loses stability (ρ ≥ 1), to a
-/// relative accuracy of 1e-6: a scan over 200 log-spaced gains from `1e-4·max_gain`, refined by
-/// bisection. `None` if the loop is stable over the whole scan (or unstable already at the
-/// smallest gain: then `Some(gain)` of that first point).
+/// relative accuracy of 1e-6: a scan over 240 log-spaced gains from `1e-6·max_gain`, refined by
+/// bisection. `None` if the loop is stable over the whole scan; `Some(0.0)` if it is unstable
+/// already at the smallest gain (no gain stabilises it).
 ///
 /// # Errors
 /// As [`LoopModel::matrix`].
 pub fn critical_gain(model: &LoopModel, max_gain: f64) -> Result<Option<f64>, Error> {
     crate::error::require_positive("max_gain", max_gain)?;
-    let lo_g = 1e-4 * max_gain;
-    let n = 200;
-    let unstable = |g: f64| -> Result<bool, Error> { Ok(model.with_gain(g).spectral_radius()? >= 1.0) };
+    let lo_g = 1e-6 * max_gain;
+    let n = 240;
+    let unstable =
+        |g: f64| -> Result<bool, Error> { Ok(model.with_gain(g).spectral_radius()? >= 1.0) };
     let mut prev = lo_g;
     if unstable(lo_g)? {
-        return Ok(Some(lo_g));
+        return Ok(Some(0.0));
     }
     for i in 1..=n {
         let g = lo_g * (max_gain / lo_g).powf(i as f64 / n as f64);
@@ -382,7 +392,11 @@ pub fn critical_gain(model: &LoopModel, max_gain: f64) -> Result<Option<f64>, Er
 ///
 /// # Errors
 /// As [`LoopModel::matrix`].
-pub fn lowest_stable_sample_rate(model: &LoopModel, lo_hz: f64, hi_hz: f64) -> Result<Option<f64>, Error> {
+pub fn lowest_stable_sample_rate(
+    model: &LoopModel,
+    lo_hz: f64,
+    hi_hz: f64,
+) -> Result<Option<f64>, Error> {
     crate::error::require_positive("lo_hz", lo_hz)?;
     crate::error::require_positive("hi_hz", hi_hz)?;
     let n = 120;
@@ -495,7 +509,11 @@ pub fn continuous_closed_loop(
                 });
             }
             let d0 = h.den().coeff(0);
-            let hc = [h.num().coeff(0) / d0, h.num().coeff(1) / d0, h.num().coeff(2) / d0];
+            let hc = [
+                h.num().coeff(0) / d0,
+                h.num().coeff(1) / d0,
+                h.num().coeff(2) / d0,
+            ];
             let c = StateSpace::<Continuous>::from_tf(forward)?;
             // e = r − (h0 y + h1 ẏ + h2 ÿ) = r + k_es·s
             let mut k_es = [0.0; 4];

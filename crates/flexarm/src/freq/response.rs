@@ -352,7 +352,7 @@ mod tests {
         let g = adaptive_grid(
             std::slice::from_ref(&r),
             &[],
-            frequency_range(&[r.clone()], &[]),
+            frequency_range(std::slice::from_ref(&r), &[]),
         );
         let fr = FrequencyResponse::sample("res", &r, &g);
         for i in 1..fr.len() {

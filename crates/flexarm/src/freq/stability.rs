@@ -203,11 +203,11 @@ pub fn gain_stability(l1: &Tf, design_gain: f64) -> GainStability {
     for i in 0..edges.len() {
         let lo = edges[i];
         let hi = edges.get(i + 1).copied();
-        let test = match (lo, hi) {
-            (l, Some(h)) if l == 0.0 => h / 2.0,
-            (l, Some(h)) => (l * h).sqrt(),
-            (l, None) if l == 0.0 => design_gain.max(1e-300),
-            (l, None) => 2.0 * l,
+        let test = match (lo > 0.0, hi) {
+            (false, Some(h)) => h / 2.0,
+            (true, Some(h)) => (lo * h).sqrt(),
+            (false, None) => design_gain.max(1e-300),
+            (true, None) => 2.0 * lo,
         };
         let (_, stable) = unstable_count(d1, n1, test);
         if stable {

@@ -16,3 +16,17 @@ pub use tf::Tf;
 
 /// Complex numbers (re-exported from nalgebra).
 pub type Complex = nalgebra::Complex<f64>;
+
+/// The eigenvalues of a square matrix (balanced, Schur with an iteration limit); `None` when
+/// the QR iteration does not converge.
+pub fn eigenvalues(m: &nalgebra::DMatrix<f64>) -> Option<Vec<Complex>> {
+    let n = m.nrows();
+    if n == 0 {
+        return Some(Vec::new());
+    }
+    let mut a = m.clone();
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
+    nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 200 * n)
+        .or_else(|| nalgebra::linalg::Schur::try_new(a, 1e-13, 400 * n))
+        .map(|s| s.complex_eigenvalues().iter().copied().collect())
+}

@@ -2,7 +2,6 @@
 
 use super::Complex;
 use crate::Error;
-use nalgebra::DMatrix;
 use std::fmt;
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -128,33 +127,72 @@ impl Poly {
         self.c.iter().take_while(|&&c| c == 0.0).count()
     }
 
-    /// All complex roots, from the eigenvalues of the balanced companion matrix.
-    ///
-    /// Exact zero roots (vanishing low-order coefficients) are returned as exact zeros.
-    /// The order is unspecified. Constants (and the zero polynomial) have no roots.
+    /// All complex roots. Exact zero roots (vanishing low-order coefficients) come first as
+    /// exact zeros; the rest are the eigenvalues of the balanced companion matrix of the
+    /// variable-scaled polynomial (Schur with an iteration limit), or, if the QR iteration does
+    /// not converge, the Aberth–Ehrlich simultaneous iteration; each root then gets up to two
+    /// Newton steps on the unscaled polynomial when they reduce |p|. The order is unspecified.
+    /// Constants (and the zero polynomial) have no roots.
     pub fn roots(&self) -> Vec<Complex> {
-        let z = self.zero_roots();
-        let mut out = vec![Complex::new(0.0, 0.0); z.min(self.degree())];
-        let c = &self.c[z.min(self.c.len())..];
-        let n = c.len().saturating_sub(1);
-        if n == 0 {
+        let p = self;
+        let z = p.zero_roots();
+        let mut out = vec![Complex::new(0.0, 0.0); z.min(p.degree())];
+        let c = &p.coeffs()[z.min(p.coeffs().len())..];
+        if c.len() < 2 {
             return out;
         }
-        let lead = c[n];
-        if n == 1 {
-            out.push(Complex::new(-c[0] / lead, 0.0));
-            return out;
+        let n = c.len() - 1;
+        let sigma = (c[0].abs() / c[n].abs()).powf(1.0 / n as f64);
+        let sigma = if sigma.is_finite() && sigma > 0.0 {
+            sigma
+        } else {
+            1.0
+        };
+        let sc: Vec<f64> = c
+            .iter()
+            .enumerate()
+            .map(|(k, &ck)| ck * sigma.powi(k as i32))
+            .collect();
+        let lead = sc[n];
+        let scaled: Vec<Complex> = if n == 1 {
+            vec![Complex::new(-sc[0] / lead, 0.0)]
+        } else {
+            let mut m = nalgebra::DMatrix::<f64>::zeros(n, n);
+            for i in 0..n - 1 {
+                m[(i, i + 1)] = 1.0;
+            }
+            for j in 0..n {
+                m[(n - 1, j)] = -sc[j] / lead;
+            }
+            nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
+            let schur = nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, 200 * n)
+                .or_else(|| nalgebra::linalg::Schur::try_new(m, 1e-13, 400 * n));
+            match schur {
+                Some(s) => s.complex_eigenvalues().iter().copied().collect(),
+                None => aberth(&sc),
+            }
+        };
+        let poly = Poly::new(c.to_vec());
+        let dpoly = poly.derivative();
+        for r in scaled {
+            let mut x = r * sigma;
+            for _ in 0..2 {
+                let f = poly.eval_complex(x);
+                let d = dpoly.eval_complex(x);
+                if d.norm() == 0.0 {
+                    break;
+                }
+                let next = x - f / d;
+                if poly.eval_complex(next).norm() < f.norm()
+                    && (next - x).norm() < 1e-3 * x.norm().max(1e-300)
+                {
+                    x = next;
+                } else {
+                    break;
+                }
+            }
+            out.push(x);
         }
-        // Companion matrix of the monic polynomial: last row −c[i]/c[n], ones on the superdiagonal.
-        let mut m = DMatrix::<f64>::zeros(n, n);
-        for i in 0..n - 1 {
-            m[(i, i + 1)] = 1.0;
-        }
-        for j in 0..n {
-            m[(n - 1, j)] = -c[j] / lead;
-        }
-        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
-        out.extend(m.complex_eigenvalues().iter().copied());
         out
     }
 
@@ -186,6 +224,47 @@ impl Poly {
         r.truncate(dn);
         Ok((Poly::new(q), Poly::new(r)))
     }
+}
+
+/// Aberth–Ehrlich simultaneous iteration for the roots of `Σ c_k x^k` (c ascending, c_n ≠ 0).
+fn aberth(c: &[f64]) -> Vec<Complex> {
+    let n = c.len() - 1;
+    let p = Poly::new(c.to_vec());
+    let dp = p.derivative();
+    // Cauchy bound for the initial circle.
+    let r = 1.0 + c[..n].iter().map(|v| (v / c[n]).abs()).fold(0.0, f64::max);
+    let mut z: Vec<Complex> = (0..n)
+        .map(|k| {
+            Complex::from_polar(
+                0.5 * r,
+                2.0 * std::f64::consts::PI * k as f64 / n as f64 + 0.4,
+            )
+        })
+        .collect();
+    for _ in 0..1000 {
+        let mut done = true;
+        for i in 0..n {
+            let f = p.eval_complex(z[i]);
+            let d = dp.eval_complex(z[i]);
+            if f.norm() == 0.0 {
+                continue;
+            }
+            let ratio = f / d;
+            let s: Complex = (0..n)
+                .filter(|&j| j != i)
+                .map(|j| Complex::new(1.0, 0.0) / (z[i] - z[j]))
+                .sum();
+            let w = ratio / (Complex::new(1.0, 0.0) - ratio * s);
+            z[i] -= w;
+            if w.norm() > 1e-15 * z[i].norm() {
+                done = false;
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    z
 }
 
 impl fmt::Display for Poly {

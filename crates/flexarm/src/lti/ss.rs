@@ -89,13 +89,14 @@ impl<T: Domain> StateSpace<T> {
     }
 
     /// The eigenvalues of A (continuous: poles in s; discrete: poles in z).
-    pub fn poles(&self) -> Vec<Complex> {
-        if self.n_states() == 0 {
-            return Vec::new();
-        }
-        let mut a = self.a.clone();
-        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
-        a.complex_eigenvalues().iter().copied().collect()
+    ///
+    /// # Errors
+    /// [`Error::Degenerate`] when the QR iteration does not converge (see [`super::eigenvalues`]).
+    pub fn poles(&self) -> Result<Vec<Complex>, Error> {
+        super::eigenvalues(&self.a).ok_or_else(|| Error::Degenerate {
+            what: "state matrix".into(),
+            reason: "its eigenvalues did not converge".into(),
+        })
     }
 
     /// Keeps only the outputs listed in `rows` (in that order).
@@ -404,7 +405,7 @@ mod tests {
                 .unwrap();
         let k = StateSpace::<Continuous>::from_tf(&Tf::gain(1.0)).unwrap();
         let cl = g.feedback(&k).unwrap();
-        let mut p = cl.poles();
+        let mut p = cl.poles().unwrap();
         p.sort_by(|a, b| a.im.total_cmp(&b.im));
         assert!((p[1] - Complex::new(-0.5, 0.75f64.sqrt())).norm() < 1e-12);
         assert!((cl.dc_gain().unwrap()[(0, 0)] - 1.0).abs() < 1e-12);

@@ -9,6 +9,7 @@
 //! [`FigureData`] variant for any figure that is not a time response (e.g. Bode or Nyquist data);
 //! the CLI (`crates/flexarm-cli/src/reproduce.rs`) matches on [`FigureData`] to render it.
 
+pub mod feedback;
 pub mod feedforward;
 
 use crate::metrics::Metrics;
@@ -78,6 +79,8 @@ pub struct TimeFigure {
 pub enum FigureData {
     /// A time response (Figs. 4–8, 11, 13).
     Time(TimeFigure),
+    /// A frequency response of an open loop's factors and total (Figs. 9–10).
+    Frequency(feedback::FrequencyFigure),
 }
 
 impl FigureData {
@@ -85,6 +88,7 @@ impl FigureData {
     pub fn id(&self) -> &str {
         match self {
             FigureData::Time(f) => &f.id,
+            FigureData::Frequency(f) => &f.id,
         }
     }
 }
@@ -113,6 +117,6 @@ impl Reproduction {
 pub fn run_all() -> Result<Reproduction, Error> {
     #[allow(unused_mut)]
     let mut all = feedforward::run()?;
-    // Extension point (helper-feedback): all.extend(feedback::run()?);
+    all.extend(feedback::run()?);
     Ok(all)
 }

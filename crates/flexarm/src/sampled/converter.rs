@@ -96,11 +96,12 @@ mod tests {
             prop_assert!((out - v).abs() <= 0.5 * q.lsb() * (1.0 + 1e-12), "{v} -> {out}");
         }
 
-        /// Outside it the output is an end code and flagged; never beyond the range.
+        /// Beyond it the output is an end code and flagged; never beyond the range.
         #[test]
         fn clips_at_full_scale(bits in 1u32..=24, range in 1e-3f64..1e4, f in 1.01f64..100.0, sign in prop::bool::ANY) {
             let q = Quantiser::try_new(bits, range).unwrap();
-            let v = if sign { f * range } else { -f * range };
+            // Beyond the last code's rounding interval: |v| ≥ range + q.
+            let v = if sign { f * (range + q.lsb()) } else { -f * (range + q.lsb()) };
             let (out, clipped) = q.quantise(v);
             prop_assert!(clipped);
             prop_assert!(out >= -range && out <= range - q.lsb() * (1.0 - 1e-12));

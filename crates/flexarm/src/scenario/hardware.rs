@@ -114,10 +114,18 @@ pub(crate) fn hardware(
     pos("hub_range_deg", &mut hw.hub_range_rad, d)?;
     pos("deflection_range_deg", &mut hw.deflection_range_rad, d)?;
     pos("accel_range_deg_s2", &mut hw.accel_range_rad_s2, d)?;
-    pos("dac_velocity_range_deg_s", &mut hw.dac_velocity_range_rad_s, d)?;
+    pos(
+        "dac_velocity_range_deg_s",
+        &mut hw.dac_velocity_range_rad_s,
+        d,
+    )?;
     pos("dac_position_range_deg", &mut hw.dac_position_range_rad, d)?;
     pos("substep_s", &mut hw.substep_s, 1.0)?;
-    pos("derivative_filter_rad_s", &mut hw.derivative_filter_rad_s, 1.0)?;
+    pos(
+        "derivative_filter_rad_s",
+        &mut hw.derivative_filter_rad_s,
+        1.0,
+    )?;
     pos("stop_rate_deg_s2", &mut hw.stop_rate_rad_s2, d)?;
     let nonneg = |key: &str| -> Result<f64> { Ok(sec.non_negative(key)?.unwrap_or(0.0) * d) };
     hw.hub_noise_rad = nonneg("hub_noise_deg")?;
@@ -181,7 +189,9 @@ pub(crate) fn hardware(
                 sec.key_path(key)
             ),
             "not used by this discretization",
-            Some(format!("remove it, or set discretization = \"{method_name}\"")),
+            Some(format!(
+                "remove it, or set discretization = \"{method_name}\""
+            )),
         )
     };
     hw.discretization = match method {
@@ -219,7 +229,10 @@ pub(crate) fn hardware(
         return Err(sec.ctx().error(
             sec.span(),
             "hardware",
-            format!("in {}: the digital controller cannot be built: {e}", sec.display_name()),
+            format!(
+                "in {}: the digital controller cannot be built: {e}",
+                sec.display_name()
+            ),
             "for this hardware",
             None,
         ));

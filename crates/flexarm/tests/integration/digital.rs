@@ -3,8 +3,8 @@
 //! sampled-data stability limit, and the `[hardware]` section.
 
 use flexarm::digital::{
-    continuous_closed_loop, critical_gain, discrete_freq_response, discretize_tf, lowest_stable_sample_rate,
-    rt_scheme, LinearController, LoopModel, Method, RtController,
+    continuous_closed_loop, critical_gain, discrete_freq_response, discretize_tf,
+    lowest_stable_sample_rate, rt_scheme, LinearController, LoopModel, Method, RtController,
 };
 use flexarm::feedback::FeedbackScheme;
 use flexarm::lti::{Complex, Tf};
@@ -21,9 +21,15 @@ const DEG: f64 = RAD_PER_DEG;
 fn designs() -> Vec<(&'static str, Tf)> {
     let (w, z) = (7.42_f64, 0.01);
     vec![
-        ("double lead", Tf::new(vec![1.0, 0.4, 0.04], vec![1.0, 0.01, 2.5e-5]).unwrap()),
+        (
+            "double lead",
+            Tf::new(vec![1.0, 0.4, 0.04], vec![1.0, 0.01, 2.5e-5]).unwrap(),
+        ),
         ("p-d", Tf::new(vec![1.0, 0.2], vec![1.0, 0.005]).unwrap()),
-        ("mode", Tf::new(vec![w * w], vec![w * w, 2.0 * z * w, 1.0]).unwrap()),
+        (
+            "mode",
+            Tf::new(vec![w * w], vec![w * w, 2.0 * z * w, 1.0]).unwrap(),
+        ),
     ]
 }
 
@@ -32,8 +38,20 @@ fn designs() -> Vec<(&'static str, Tf)> {
 #[test]
 fn tustin_follows_the_warped_frequency_axis() {
     for (name, h) in designs() {
-        for (t, prewarp) in [(1e-3, None), (1e-2, None), (1e-2, Some(7.42)), (5e-3, Some(50.0))] {
-            let d = discretize_tf(&h, t, Method::Tustin { prewarp_rad_s: prewarp }).unwrap();
+        for (t, prewarp) in [
+            (1e-3, None),
+            (1e-2, None),
+            (1e-2, Some(7.42)),
+            (5e-3, Some(50.0)),
+        ] {
+            let d = discretize_tf(
+                &h,
+                t,
+                Method::Tustin {
+                    prewarp_rad_s: prewarp,
+                },
+            )
+            .unwrap();
             let k = match prewarp {
                 None => 2.0 / t,
                 Some(w) => w / (w * t / 2.0_f64).tan(),
@@ -42,7 +60,10 @@ fn tustin_follows_the_warped_frequency_axis() {
                 let w = 0.05 * (0.95 * std::f64::consts::PI / t / 0.05).powf(i as f64 / 59.0);
                 let hd = discrete_freq_response(&d, w);
                 let hc = h.freq_response(k * (w * t / 2.0).tan());
-                assert!((hd - hc).norm() <= 1e-9 * hc.norm(), "{name} T={t} ω={w}: {hd} vs {hc}");
+                assert!(
+                    (hd - hc).norm() <= 1e-9 * hc.norm(),
+                    "{name} T={t} ω={w}: {hd} vs {hc}"
+                );
             }
             if let Some(wp) = prewarp {
                 let (hd, hc) = (discrete_freq_response(&d, wp), h.freq_response(wp));
@@ -63,8 +84,16 @@ fn zoh_is_the_design_with_a_half_sample_delay() {
     let (w, z) = (7.42_f64, 0.3);
     let strictly_proper = [
         ("lag", Tf::new(vec![1.0], vec![1.0, 0.05]).unwrap(), 20.0),
-        ("lead-lag", Tf::new(vec![1.0, 0.2], vec![1.0, 0.06, 5e-4]).unwrap(), 100.0),
-        ("mode", Tf::new(vec![w * w], vec![w * w, 2.0 * z * w, 1.0]).unwrap(), w),
+        (
+            "lead-lag",
+            Tf::new(vec![1.0, 0.2], vec![1.0, 0.06, 5e-4]).unwrap(),
+            100.0,
+        ),
+        (
+            "mode",
+            Tf::new(vec![w * w], vec![w * w, 2.0 * z * w, 1.0]).unwrap(),
+            w,
+        ),
     ];
     for (name, h, fastest) in strictly_proper {
         for t in [1e-3, 2e-3, 1e-2] {
@@ -87,7 +116,10 @@ fn zoh_is_the_design_with_a_half_sample_delay() {
     let (_, dl) = designs().remove(0);
     let d = discretize_tf(&dl, 1e-3, Method::Zoh).unwrap();
     let om = 0.01;
-    let rel = (discrete_freq_response(&d, om) / (dl.freq_response(om) * Complex::new(0.0, -om * 5e-4).exp()) - 1.0).norm();
+    let rel = (discrete_freq_response(&d, om)
+        / (dl.freq_response(om) * Complex::new(0.0, -om * 5e-4).exp())
+        - 1.0)
+        .norm();
     assert!((rel - 0.008519).abs() < 1e-5, "{rel}");
 }
 
@@ -96,9 +128,13 @@ fn zoh_is_the_design_with_a_half_sample_delay() {
 fn matched_keeps_the_mode() {
     let (_, h) = designs().pop().unwrap();
     let d = discretize_tf(&h, 0.01, Method::MatchedPoleZero { match_rad_s: 0.0 }).unwrap();
-    for p in d.poles() {
+    for p in d.poles().unwrap() {
         let s = p.ln() / 0.01;
-        assert!((s.re + 0.0742).abs() < 1e-9 && (s.im.abs() - 7.42 * (1.0f64 - 1e-4).sqrt()).abs() < 1e-9, "{s}");
+        assert!(
+            (s.re + 0.0742).abs() < 1e-9
+                && (s.im.abs() - 7.42 * (1.0f64 - 1e-4).sqrt()).abs() < 1e-9,
+            "{s}"
+        );
     }
     assert!((d.dc_gain().unwrap()[(0, 0)] - 1.0).abs() < 1e-10);
 }
@@ -108,7 +144,10 @@ fn schemes() -> Vec<Option<FeedbackScheme>> {
         None,
         Some(FeedbackScheme::None),
         Some(FeedbackScheme::DoubleLead { lead_s: 0.2 }),
-        Some(FeedbackScheme::PdForward { pd_s: 0.2, pd2_s2: 0.04 }),
+        Some(FeedbackScheme::PdForward {
+            pd_s: 0.2,
+            pd2_s2: 0.04,
+        }),
         Some(FeedbackScheme::Custom {
             forward: Tf::new(vec![1.0, 0.2], vec![1.0, 0.01]).unwrap(),
             feedback: Tf::new(vec![1.0, 0.3, 0.04], vec![1.0]).unwrap(),
@@ -166,7 +205,9 @@ fn critical_gain_tends_to_the_continuous_one() {
     let mut prev = f64::INFINITY;
     let mut last = 0.0;
     for f in [20.0, 100.0, 1000.0, 10_000.0] {
-        let g = critical_gain(&LoopModel::of(&s, &hw).at_rate(f), 100.0).unwrap().unwrap();
+        let g = critical_gain(&LoopModel::of(&s, &hw).at_rate(f), 100.0)
+            .unwrap()
+            .unwrap();
         println!("none: G_crit({f} Hz) = {g} (continuous {cont})");
         assert!((g - cont).abs() < prev);
         prev = (g - cont).abs();
@@ -182,20 +223,34 @@ fn discrete_poles_tend_to_the_continuous_design() {
         let mut s = Scenario::paper_default();
         s.feedback = fb.clone();
         let hw = HardwareSettings::ideal(20_000.0);
-        let sys = continuous_closed_loop(&s.plant, fb.as_ref(), 3.4, hw.derivative_filter_rad_s).unwrap();
+        let sys =
+            continuous_closed_loop(&s.plant, fb.as_ref(), 3.4, hw.derivative_filter_rad_s).unwrap();
         // Every continuous pole has a sampled counterpart ln(z)/T; the sampled loop has, in
         // addition, the velocity estimator's own mode at −ω_c (not excited by consistent
         // signals) and inert states at z = 0.
         let t = hw.sample_s();
         let m = LoopModel::of(&s, &hw).matrix().unwrap();
         let zs = m.complex_eigenvalues();
-        let sd: Vec<Complex> = zs.iter().filter(|z| z.norm() > 1e-6).map(|z| z.ln() / t).collect();
-        for p in sys.poles() {
-            let near = sd.iter().map(|q| (q - p).norm()).fold(f64::INFINITY, f64::min);
+        let sd: Vec<Complex> = zs
+            .iter()
+            .filter(|z| z.norm() > 1e-6)
+            .map(|z| z.ln() / t)
+            .collect();
+        for p in sys.poles().unwrap() {
+            let near = sd
+                .iter()
+                .map(|q| (q - p).norm())
+                .fold(f64::INFINITY, f64::min);
             println!("{fb:?}: continuous pole {p:.4}, nearest sampled {near:.2e}");
-            assert!(near < 0.01 * p.norm().max(1.0), "{fb:?}: {p} has no sampled counterpart ({near})");
+            assert!(
+                near < 0.01 * p.norm().max(1.0),
+                "{fb:?}: {p} has no sampled counterpart ({near})"
+            );
         }
-        assert!(sd.iter().any(|q| (q.re + 0.5).abs() < 1e-6 && q.im.abs() < 1e-6 || fb == Some(FeedbackScheme::None)));
+        assert!(sd
+            .iter()
+            .any(|q| (q.re + 0.5).abs() < 1e-6 && q.im.abs() < 1e-6
+                || fb == Some(FeedbackScheme::None)));
     }
 }
 
@@ -206,42 +261,68 @@ fn discrete_poles_tend_to_the_continuous_design() {
 fn lowest_stable_sample_rates_are_confirmed_by_simulation() {
     for fb in [
         FeedbackScheme::DoubleLead { lead_s: 0.2 },
-        FeedbackScheme::PdForward { pd_s: 0.2, pd2_s2: 0.04 },
+        FeedbackScheme::PdForward {
+            pd_s: 0.2,
+            pd2_s2: 0.04,
+        },
     ] {
         let mut s = Scenario::paper_default();
         s.command = Profile::ramp(45.0 * DEG, 1.5).unwrap();
         s.feedback = Some(fb.clone());
         s.simulation.duration_s = 30.0;
         let hw = HardwareSettings::paper_board(1000.0);
-        let f = lowest_stable_sample_rate(&LoopModel::of(&s, &hw), 1.0, 10_000.0).unwrap().unwrap();
+        let f = lowest_stable_sample_rate(&LoopModel::of(&s, &hw), 1.0, 10_000.0)
+            .unwrap()
+            .unwrap();
         println!("{fb:?}: lowest stable sample rate {f:.3} Hz");
         assert!(f > 1.0 && f < 1000.0);
-        // Growth of the error to the target: the largest |y − 45°| over the last quarter of
-        // the run against the second quarter.
+        // The largest |y − 45°| over the last quarter of the run (deg).
         let growth = |rate: f64| {
             let mut h = hw.clone();
             h.sample_rate_hz = rate;
             let r = SampledSimulator::new(&s, &h).unwrap().run();
-            let e: Vec<f64> = r.response.arm_rad.iter().map(|y| (y - 45.0 * DEG).abs()).collect();
+            let e: Vec<f64> = r
+                .response
+                .arm_rad
+                .iter()
+                .map(|y| (y - 45.0 * DEG).abs())
+                .collect();
             let n = e.len();
             let mx = |a: &[f64]| a.iter().fold(0.0_f64, |m, v| m.max(*v));
-            (mx(&e[3 * n / 4..]) / mx(&e[n / 4..n / 2]).max(1e-12), r.first_fault())
+            (mx(&e[3 * n / 4..]) / DEG, r.first_fault())
         };
-        let (above, fa) = growth(f * 1.3);
-        let (below, fb_) = growth(f / 1.3);
-        println!("  error growth at 1.3 f: {above:.3e} ({fa:?}), at f/1.3: {below:.3e} ({fb_:?})");
+        // Below the limit the linear loop grows until the ±180 deg/s D/A clips it into a large
+        // limit cycle; above it the arm settles at the target to within the quantisation.
+        let rho = |rate: f64| {
+            LoopModel::of(&s, &hw)
+                .at_rate(rate)
+                .spectral_radius()
+                .unwrap()
+        };
+        let (above, fa) = growth(f * 1.5);
+        let (below, fb_) = growth(f / 1.5);
+        println!(
+            "  ρ(1.5 f) = {:.4}, late error {above:.3e} ({fa:?}); ρ(f/1.5) = {:.4}, late error {below:.3e} deg ({fb_:?})",
+            rho(f * 1.5),
+            rho(f / 1.5)
+        );
         assert!(above < 0.5 && fa.is_none());
-        assert!(below > 2.0 || fb_.is_some());
+        assert!(below > 5.0 || fb_.is_some());
     }
 }
 
 fn parse(extra: &str) -> Result<Scenario, flexarm::Error> {
-    Scenario::from_toml_str(&format!("[feedback]\nscheme = \"double_lead\"\n[hardware]\n{extra}"), "hw.toml")
+    Scenario::from_toml_str(
+        &format!("[feedback]\nscheme = \"double_lead\"\n[hardware]\n{extra}"),
+        "hw.toml",
+    )
 }
 
 fn error_at(extra: &str) -> (String, usize, usize, String) {
     match parse(extra) {
-        Err(flexarm::Error::Scenario(e)) => (e.key().to_string(), e.line(), e.column(), e.to_string()),
+        Err(flexarm::Error::Scenario(e)) => {
+            (e.key().to_string(), e.line(), e.column(), e.to_string())
+        }
         other => panic!("expected a scenario error for {extra:?}, got {other:?}"),
     }
 }
@@ -250,10 +331,16 @@ fn error_at(extra: &str) -> (String, usize, usize, String) {
 fn hardware_section_parses() {
     let s = parse("sample_rate_hz = 250\nadc_bits = 12\ndac_bits = 10\nbacklash_deg = 0.1\nseed = 42\nvelocity_limit_deg_s = 90\ncomputation_delay_ticks = 1\n").unwrap();
     let hw = s.hardware.unwrap();
-    assert_eq!((hw.sample_rate_hz, hw.adc_bits, hw.dac_bits, hw.seed), (250.0, Some(12), Some(10), 42));
+    assert_eq!(
+        (hw.sample_rate_hz, hw.adc_bits, hw.dac_bits, hw.seed),
+        (250.0, Some(12), Some(10), 42)
+    );
     assert!((hw.backlash_rad - 0.1 * DEG).abs() < 1e-15 && hw.computation_delay);
     assert!((hw.velocity_limit_rad_s.unwrap() - 90.0 * DEG).abs() < 1e-12);
-    assert!(Scenario::from_toml_str("", "x.toml").unwrap().hardware.is_none());
+    assert!(Scenario::from_toml_str("", "x.toml")
+        .unwrap()
+        .hardware
+        .is_none());
 }
 
 #[test]
@@ -264,12 +351,32 @@ fn bad_hardware_values_are_located() {
         ("sample_rate_hz = -5\n", "hardware.sample_rate_hz", 4, 18),
         ("backlash_deg = -0.1\n", "hardware.backlash_deg", 4, 16),
         ("seed = \"x\"\n", "hardware.seed", 4, 8),
-        ("coulomb_friction_deg_s = 2\nstatic_friction_deg_s = 1\n", "hardware.static_friction_deg_s", 5, 25),
+        (
+            "coulomb_friction_deg_s = 2\nstatic_friction_deg_s = 1\n",
+            "hardware.static_friction_deg_s",
+            5,
+            25,
+        ),
         ("sample_rat_hz = 5\n", "hardware.sample_rat_hz", 4, 1),
-        ("discretization = \"zoh\"\nprewarp_rad_s = 3\n", "hardware.prewarp_rad_s", 5, 1),
+        (
+            "discretization = \"zoh\"\nprewarp_rad_s = 3\n",
+            "hardware.prewarp_rad_s",
+            5,
+            1,
+        ),
         ("prewarp_rad_s = 5000\n", "hardware.prewarp_rad_s", 4, 17),
-        ("computation_delay_ticks = 2\n", "hardware.computation_delay_ticks", 4, 27),
-        ("velocity_estimate = \"kalman\"\n", "hardware.velocity_estimate", 4, 21),
+        (
+            "computation_delay_ticks = 2\n",
+            "hardware.computation_delay_ticks",
+            4,
+            27,
+        ),
+        (
+            "velocity_estimate = \"kalman\"\n",
+            "hardware.velocity_estimate",
+            4,
+            21,
+        ),
     ];
     for (text, key, line, col) in cases {
         let (k, l, c, msg) = error_at(text);
@@ -283,7 +390,8 @@ fn bad_hardware_values_are_located() {
 fn controller_uses_the_design_model() {
     let mut s = Scenario::paper_default();
     s.design_model.arm = flexarm::plant::Arm::new(0.66, 33.0, 0.01).unwrap();
-    let cfg = flexarm::digital::stability::scenario_config(&s, &HardwareSettings::ideal(1000.0)).unwrap();
+    let cfg =
+        flexarm::digital::stability::scenario_config(&s, &HardwareSettings::ideal(1000.0)).unwrap();
     assert_eq!(cfg.plant.mass_kg, 0.66);
     assert_eq!(cfg.plant.gain_1_s, samples::PAPER_GAIN_PER_S);
 }

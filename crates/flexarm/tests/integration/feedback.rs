@@ -70,8 +70,13 @@ fn frequency_response_matches_python_control() {
             let v = r.eval(w);
             // Where L(jω) = 0 exactly (an imaginary-axis zero on the grid) both values are
             // rounding noise of the numerator's terms: allow 1e-14 of Σ|n_k|ω^k/|D(jω)|.
-            let terms: f64 = tf.num().coeffs().iter().enumerate()
-                .map(|(k, c)| c.abs() * w.powi(k as i32)).sum();
+            let terms: f64 = tf
+                .num()
+                .coeffs()
+                .iter()
+                .enumerate()
+                .map(|(k, c)| c.abs() * w.powi(k as i32))
+                .sum();
             let noise = 1e-14 * terms / tf.den().eval_complex(Complex::new(0.0, w)).norm();
             assert!(
                 (v - z).norm() <= REL * z.norm() + noise,
@@ -91,15 +96,31 @@ fn margins_match_python_control() {
         let pm = floats(&l["phase_margins_deg"]);
         assert_eq!(a.margins.gain_crossovers.len(), wgc.len(), "{name}");
         for (c, (w, p)) in a.margins.gain_crossovers.iter().zip(wgc.iter().zip(&pm)) {
-            assert!(close(c.omega_rad_s, *w, REL), "{name}: ω_gc {} vs {w}", c.omega_rad_s);
-            assert!(close(c.phase_margin_deg, *p, REL), "{name}: PM {} vs {p}", c.phase_margin_deg);
+            assert!(
+                close(c.omega_rad_s, *w, REL),
+                "{name}: ω_gc {} vs {w}",
+                c.omega_rad_s
+            );
+            assert!(
+                close(c.phase_margin_deg, *p, REL),
+                "{name}: PM {} vs {p}",
+                c.phase_margin_deg
+            );
         }
         let wpc = floats(&l["phase_crossovers_rad_s"]);
         let gm = floats(&l["gain_margins"]);
         assert_eq!(a.margins.phase_crossovers.len(), wpc.len(), "{name}");
         for (c, (w, g)) in a.margins.phase_crossovers.iter().zip(wpc.iter().zip(&gm)) {
-            assert!(close(c.omega_rad_s, *w, REL), "{name}: ω_pc {} vs {w}", c.omega_rad_s);
-            assert!(close(c.gain_margin, *g, REL), "{name}: GM {} vs {g}", c.gain_margin);
+            assert!(
+                close(c.omega_rad_s, *w, REL),
+                "{name}: ω_pc {} vs {w}",
+                c.omega_rad_s
+            );
+            assert!(
+                close(c.gain_margin, *g, REL),
+                "{name}: GM {} vs {g}",
+                c.gain_margin
+            );
         }
     }
 }
@@ -118,11 +139,18 @@ fn closed_loop_poles_and_verdicts_match_python_control() {
                 .iter()
                 .map(|q| (q.complex() - p).norm())
                 .fold(f64::INFINITY, f64::min);
-            assert!(nearest <= REL * scale, "{name}: pole {p} missing ({nearest})");
+            assert!(
+                nearest <= REL * scale,
+                "{name}: pole {p} missing ({nearest})"
+            );
         }
         assert_eq!(a.stable, l["stable"].as_bool().unwrap(), "{name}");
         // The Nyquist count, computed without the poles, agrees with them.
-        assert!(a.verdicts_agree, "{name}: {:?} vs {:?}", a.nyquist, a.verdict);
+        assert!(
+            a.verdicts_agree,
+            "{name}: {:?} vs {:?}",
+            a.nyquist, a.verdict
+        );
         let rhp = a.closed_loop_poles.iter().filter(|p| p.re > 0.0).count() as i64;
         assert_eq!(a.nyquist.closed_loop_rhp_poles, Some(rhp), "{name}");
         assert!((a.nyquist.winding_unrounded - a.nyquist.winding_unrounded.round()).abs() < 1e-6);
@@ -159,9 +187,16 @@ fn critical_gains_match_python_control_gain_margins() {
         let ol = open_loop(l);
         let gs = freq::gain_stability(&ol.per_unit_gain().unwrap(), ol.gain_per_s);
         assert_eq!(gs.stable_intervals.len(), 1, "{name}");
-        assert!(close(gs.stable_intervals[0].lo_per_s, lo, REL), "{name}: {:?}", gs);
+        assert!(
+            close(gs.stable_intervals[0].lo_per_s, lo, REL),
+            "{name}: {:?}",
+            gs
+        );
         assert_eq!(gs.stable_intervals[0].hi_per_s, None);
-        assert_eq!(gs.critical_gain_per_s, None, "{name}: stable for every larger gain");
+        assert_eq!(
+            gs.critical_gain_per_s, None,
+            "{name}: stable for every larger gain"
+        );
     }
 }
 
@@ -179,11 +214,19 @@ fn issue4_pd_forward_negative_phase_margin_yet_stable() {
         .unwrap();
     assert!(l["imaginary_axis_zeros"].as_bool().unwrap());
     let summary = &l["margin_summary_gm_pm_wpc_wgc"];
-    assert!(summary[1].as_f64().unwrap() < 0.0, "python-control's summary PM is negative");
-    let lp = TipFeedback::new(samples::paper_apparatus(), FeedbackScheme::PAPER_PD_FORWARD).unwrap();
+    assert!(
+        summary[1].as_f64().unwrap() < 0.0,
+        "python-control's summary PM is negative"
+    );
+    let lp =
+        TipFeedback::new(samples::paper_apparatus(), FeedbackScheme::PAPER_PD_FORWARD).unwrap();
     let a = lp.analyze().unwrap();
     assert!(a.stable && a.verdicts_agree);
-    assert!(a.margins.gain_crossovers.iter().any(|c| c.phase_margin_deg < 0.0));
+    assert!(a
+        .margins
+        .gain_crossovers
+        .iter()
+        .any(|c| c.phase_margin_deg < 0.0));
     assert!(a.margins.phase_crossovers.is_empty());
     assert_eq!(a.margins.axis_zeros_rad_s.len(), 1);
     assert!((a.margins.axis_zeros_rad_s[0] - 5.0).abs() < 1e-12);
@@ -197,7 +240,10 @@ fn issue4_pd_forward_negative_phase_margin_yet_stable() {
 #[test]
 fn paper_numbers() {
     let app = samples::paper_apparatus();
-    let none = TipFeedback::new(app, FeedbackScheme::None).unwrap().analyze().unwrap();
+    let none = TipFeedback::new(app, FeedbackScheme::None)
+        .unwrap()
+        .analyze()
+        .unwrap();
     // G_L from the characteristic polynomial: the root crosses at ω_L just below ω_a.
     let gs = &none.gain_stability;
     let gl = gs.critical_gain_per_s.unwrap();
@@ -238,12 +284,23 @@ fn simulated_ramp_responses_match_scipy() {
         s.simulation.step_s = 0.01;
         let r = simulate_loop(&s).unwrap();
         assert_eq!(r.t_s.len(), rows.len());
-        let (cs, ca) = (col(&format!("{key}_servo_deg")), col(&format!("{key}_arm_deg")));
+        let (cs, ca) = (
+            col(&format!("{key}_servo_deg")),
+            col(&format!("{key}_arm_deg")),
+        );
         for (k, row) in rows.iter().enumerate() {
             // Both sides are exact for the ramp (matrix exponential, linear input between
             // samples); 1e-9 deg is rounding over 500 steps.
-            assert!((r.servo_rad[k].to_degrees() - row[cs]).abs() < 1e-9, "{key} servo t={}", row[0]);
-            assert!((r.arm_rad[k].to_degrees() - row[ca]).abs() < 1e-9, "{key} arm t={}", row[0]);
+            assert!(
+                (r.servo_rad[k].to_degrees() - row[cs]).abs() < 1e-9,
+                "{key} servo t={}",
+                row[0]
+            );
+            assert!(
+                (r.arm_rad[k].to_degrees() - row[ca]).abs() < 1e-9,
+                "{key} arm t={}",
+                row[0]
+            );
         }
     }
 }
@@ -258,7 +315,10 @@ fn unstable_loop_is_refused_with_poles_and_critical_gain() {
     assert!(msg.contains("1.4101 ± 7.8077j"), "{msg}");
     assert!(msg.contains("0.1484"), "{msg}");
     // Through the dispatcher too.
-    assert!(matches!(flexarm::sim::simulate(&s), Err(Error::UnstableLoop { .. })));
+    assert!(matches!(
+        flexarm::sim::simulate(&s),
+        Err(Error::UnstableLoop { .. })
+    ));
 }
 
 #[test]
@@ -279,22 +339,29 @@ fn random_scheme() -> impl Strategy<Value = FeedbackScheme> {
             pd_s: a1,
             pd2_s2: a2
         }),
-        (0.01f64..1.0, 0.001f64..0.05, 0.01f64..1.0, 0.001f64..0.05).prop_map(|(z1, p1, z2, p2)| {
-            FeedbackScheme::Custom {
-                forward: Tf::new(vec![1.0, z1], vec![1.0, p1]).unwrap(),
-                feedback: Tf::new(vec![1.0, z2], vec![1.0, p2]).unwrap(),
+        (0.01f64..1.0, 0.001f64..0.05, 0.01f64..1.0, 0.001f64..0.05).prop_map(
+            |(z1, p1, z2, p2)| {
+                FeedbackScheme::Custom {
+                    forward: Tf::new(vec![1.0, z1], vec![1.0, p1]).unwrap(),
+                    feedback: Tf::new(vec![1.0, z2], vec![1.0, p2]).unwrap(),
+                }
             }
-        }),
+        ),
     ]
 }
 
 fn random_plant() -> impl Strategy<Value = flexarm::plant::Apparatus> {
-    (0.001f64..0.05, 0.05f64..20.0, 0.1f64..2.0, 5.0f64..200.0, 0.001f64..0.3).prop_map(
-        |(tau, g, m, k, z)| flexarm::plant::Apparatus {
+    (
+        0.001f64..0.05,
+        0.05f64..20.0,
+        0.1f64..2.0,
+        5.0f64..200.0,
+        0.001f64..0.3,
+    )
+        .prop_map(|(tau, g, m, k, z)| flexarm::plant::Apparatus {
             servo: flexarm::plant::Servo::new(tau, g).unwrap(),
             arm: flexarm::plant::Arm::new(m, k, z).unwrap(),
-        },
-    )
+        })
 }
 
 proptest! {

@@ -17,7 +17,12 @@ const CONVERGENCE_TOLERANCE_DEG: f64 = 0.01;
 
 /// The largest |a − b| (deg) between a sampled run and a continuous one at the continuous
 /// run's samples (the sampled run has `ratio` ticks per continuous step).
-fn max_diff_deg(sampled: &SimResult, cont: &SimResult, ratio: usize, pick: fn(&SimResult) -> &Vec<f64>) -> f64 {
+fn max_diff_deg(
+    sampled: &SimResult,
+    cont: &SimResult,
+    ratio: usize,
+    pick: fn(&SimResult) -> &Vec<f64>,
+) -> f64 {
     let mut worst = 0.0_f64;
     for (k, c) in pick(cont).iter().enumerate() {
         let s = pick(sampled)[k * ratio];
@@ -56,10 +61,16 @@ fn converges_to_the_continuous_simulation_servo_position() {
     ] {
         let s = servo_position(p, c);
         let cont = flexarm::sim::simulate(&s).unwrap();
-        let r = SampledSimulator::new(&s, &HardwareSettings::ideal(10_000.0)).unwrap().run();
+        let r = SampledSimulator::new(&s, &HardwareSettings::ideal(10_000.0))
+            .unwrap()
+            .run();
         let arm = max_diff_deg(&r.response, &cont, 10, |r| &r.arm_rad);
         let servo = max_diff_deg(&r.response, &cont, 10, |r| &r.servo_rad);
-        println!("servo-position {:?} {:?}: arm {arm:.2e} deg, servo {servo:.2e} deg", p.kind(), c);
+        println!(
+            "servo-position {:?} {:?}: arm {arm:.2e} deg, servo {servo:.2e} deg",
+            p.kind(),
+            c
+        );
         assert!(arm < CONVERGENCE_TOLERANCE_DEG && servo < CONVERGENCE_TOLERANCE_DEG);
     }
 }
@@ -103,12 +114,15 @@ fn converges_to_the_continuous_design_with_the_jerk_filter() {
         pd_s: 0.2,
         pd2_s2: 0.04,
     });
-    let sys = flexarm::digital::continuous_closed_loop(&s.plant, s.feedback.as_ref(), 3.4, 100.0).unwrap();
+    let sys = flexarm::digital::continuous_closed_loop(&s.plant, s.feedback.as_ref(), 3.4, 100.0)
+        .unwrap();
     let h = 1e-3;
     let foh = sys.discretize_foh(h).unwrap();
     let n = 4000;
     let xs = foh_two_inputs(&foh, &s.command, n, h);
-    let r = SampledSimulator::new(&s, &HardwareSettings::ideal(10_000.0)).unwrap().run();
+    let r = SampledSimulator::new(&s, &HardwareSettings::ideal(10_000.0))
+        .unwrap()
+        .run();
     let mut worst = 0.0_f64;
     for k in 0..=n {
         let y = xs[k];
@@ -173,7 +187,10 @@ fn quantised_readings_are_on_the_lsb_grid() {
     let q = 2.0 * hw.accel_range_rad_s2 / 4096.0;
     for a in &r.accel_measured_rad_s2 {
         let c = a / q;
-        assert!((c - c.round()).abs() < 1e-9, "{a} is not a multiple of the LSB {q}");
+        assert!(
+            (c - c.round()).abs() < 1e-9,
+            "{a} is not a multiple of the LSB {q}"
+        );
     }
     let qd = 2.0 * hw.dac_velocity_range_rad_s / 4096.0;
     for u in &r.drive_command {
@@ -193,7 +210,10 @@ fn the_velocity_limit_is_respected() {
     let r = SampledSimulator::new(&s, &hw).unwrap().run();
     let lim = 40.0 * DEG;
     assert!(r.drive_command.iter().all(|u| u.abs() <= lim + 1e-12));
-    assert!(r.saturated.iter().any(|&x| x), "a 30 deg step must saturate the drive");
+    assert!(
+        r.saturated.iter().any(|&x| x),
+        "a 30 deg step must saturate the drive"
+    );
     // The motor never exceeds the limit either (first-order drive driven by |u| ≤ u_max).
     let n = r.motor_rad.len();
     for k in 1..n {
@@ -244,10 +264,16 @@ fn nonlinear_substeps_converge() {
             .map(|(a, b)| (a - b).abs() / DEG)
             .fold(0.0, f64::max)
     };
-    let errs: Vec<f64> = [1e-4, 5e-5, 2.5e-5, 1e-5].iter().map(|&h| diff(&run(h))).collect();
+    let errs: Vec<f64> = [1e-4, 5e-5, 2.5e-5, 1e-5]
+        .iter()
+        .map(|&h| diff(&run(h)))
+        .collect();
     println!("backlash + friction, arm error vs 1 µs: {errs:?} deg");
     assert!(errs[3] < 1e-3, "default substep error {} deg", errs[3]);
-    assert!(errs[1] < errs[0] && errs[2] < errs[1], "no convergence: {errs:?}");
+    assert!(
+        errs[1] < errs[0] && errs[2] < errs[1],
+        "no convergence: {errs:?}"
+    );
 }
 
 /// Backlash leaves the hub behind the motor by up to half the play, never more.
@@ -292,15 +318,25 @@ fn accelerometer_bias_through_the_leaky_estimator() {
     // At rest: G(−y − 2a v − a² b) = 0 with v = b/ω_c on a still arm → y = −(2a/ω_c + a²) b.
     let b = 1.0 * DEG;
     let expect = -(2.0 * 0.2 / 0.5 + 0.04) * b;
-    println!("bias: v = {} deg/s, y = {} deg (expect {})", v / DEG, y / DEG, expect / DEG);
+    println!(
+        "bias: v = {} deg/s, y = {} deg (expect {})",
+        v / DEG,
+        y / DEG,
+        expect / DEG
+    );
     assert!((v - b / 0.5).abs() < 1e-3 * b);
     assert!((y - expect).abs() < 1e-3 * b.abs());
 }
 
 #[test]
 fn computation_delay_shifts_the_command_by_one_tick() {
-    let s = servo_position(Profile::quintic(45.0 * DEG, 1.75).unwrap(), Correction::None);
-    let a = SampledSimulator::new(&s, &HardwareSettings::ideal(100.0)).unwrap().run();
+    let s = servo_position(
+        Profile::quintic(45.0 * DEG, 1.75).unwrap(),
+        Correction::None,
+    );
+    let a = SampledSimulator::new(&s, &HardwareSettings::ideal(100.0))
+        .unwrap()
+        .run();
     let mut hw = HardwareSettings::ideal(100.0);
     hw.computation_delay = true;
     let b = SampledSimulator::new(&s, &hw).unwrap().run();

@@ -1,0 +1,208 @@
+//! `flexarm analyze SCENARIO [--json]`: the stability analysis of an arm-tip feedback loop —
+//! crossovers and margins, least phase, critical gain, closed-loop poles, Nyquist count.
+//!
+//! JSON keys (all angles in degrees, frequencies rad/s, gains 1/s): `scheme`, `gain_per_s`,
+//! `stable`, `verdict`, `critical_gain_per_s` (null when stable for every larger gain),
+//! `critical_omega_rad_s`, `magnitude_per_unit_gain_at_critical`, `stable_gain_intervals_per_s`,
+//! `gain_margins`, `gain_margins_db`, `phase_crossovers_rad_s`, `phase_margins_deg`,
+//! `gain_crossovers_rad_s`, `min_phase_deg`, `min_phase_rad_s`, `min_phase_is_stationary`,
+//! `imaginary_axis_zeros_rad_s`, `closed_loop_poles` ([re, im]), `closed_loop_pole_details`
+//! (with ω_n and ζ), `nyquist` (P, N, Z, verdict) and `verdicts_agree`.
+
+use crate::load;
+use anyhow::{anyhow, Context};
+use flexarm::feedback::TipFeedback;
+use flexarm::freq::Analysis;
+use flexarm::scenario::Scenario;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `flexarm analyze`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file; it must have a `[feedback]` section.
+    pub scenario: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The loop of a scenario with `[feedback]`, analysed.
+///
+/// # Errors
+/// No `[feedback]` section, or an analysis error.
+pub fn analysis(s: &Scenario) -> anyhow::Result<(TipFeedback, Analysis)> {
+    let scheme = s.feedback.clone().ok_or_else(|| {
+        anyhow!(
+            "scenario `{}` has no [feedback] section: the stability analysis is for arm-tip \
+             feedback (add e.g. [feedback] scheme = \"double_lead\")",
+            s.name
+        )
+    })?;
+    let lp = TipFeedback::new(s.plant, scheme)?;
+    let a = lp.analyze().context("the frequency analysis failed")?;
+    Ok((lp, a))
+}
+
+/// Runs `flexarm analyze`.
+///
+/// # Errors
+/// An unreadable or invalid scenario, no `[feedback]`, or an analysis error.
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let s = load::scenario(Some(&args.scenario))?;
+    let (lp, a) = analysis(&s)?;
+    if args.json {
+        let v = json_value(lp.scheme().name(), &a);
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        print!("{}", text(&s.name, lp.scheme().name(), &a));
+    }
+    Ok(())
+}
+
+/// The JSON report (module docs).
+pub fn json_value(scheme: &str, a: &Analysis) -> serde_json::Value {
+    let m = &a.margins;
+    let g = &a.gain_stability;
+    serde_json::json!({
+        "scheme": scheme,
+        "gain_per_s": a.gain_per_s,
+        "stable": a.stable,
+        "verdict": a.verdict,
+        "critical_gain_per_s": g.critical_gain_per_s,
+        "critical_omega_rad_s": g.critical_omega_rad_s,
+        "magnitude_per_unit_gain_at_critical": g.magnitude_per_unit_gain_at_critical,
+        "stable_gain_intervals_per_s": g.stable_intervals.iter()
+            .map(|iv| [Some(iv.lo_per_s), iv.hi_per_s]).collect::<Vec<_>>(),
+        "gain_margins": m.phase_crossovers.iter().map(|c| c.gain_margin).collect::<Vec<_>>(),
+        "gain_margins_db": m.phase_crossovers.iter().map(|c| c.gain_margin_db).collect::<Vec<_>>(),
+        "phase_crossovers_rad_s": m.phase_crossovers.iter().map(|c| c.omega_rad_s).collect::<Vec<_>>(),
+        "phase_margins_deg": m.gain_crossovers.iter().map(|c| c.phase_margin_deg).collect::<Vec<_>>(),
+        "gain_crossovers_rad_s": m.gain_crossovers.iter().map(|c| c.omega_rad_s).collect::<Vec<_>>(),
+        "min_phase_deg": m.min_phase_deg,
+        "min_phase_rad_s": m.min_phase_rad_s,
+        "min_phase_is_stationary": m.min_phase_is_stationary,
+        "imaginary_axis_zeros_rad_s": m.axis_zeros_rad_s,
+        "imaginary_axis_poles_rad_s": m.axis_poles_rad_s,
+        "closed_loop_poles": a.closed_loop_poles.iter().map(|p| [p.re, p.im]).collect::<Vec<_>>(),
+        "closed_loop_pole_details": a.closed_loop_poles,
+        "nyquist": {
+            "open_loop_rhp_poles": a.nyquist.open_loop_rhp_poles,
+            "encirclements_cw": a.nyquist.encirclements_cw,
+            "closed_loop_rhp_poles": a.nyquist.closed_loop_rhp_poles,
+            "verdict": a.nyquist.verdict,
+            "indented_poles": a.nyquist.indented_poles,
+            "indented_zeros": a.nyquist.indented_zeros,
+        },
+        "verdicts_agree": a.verdicts_agree,
+    })
+}
+
+fn opt(v: Option<f64>, unit: &str) -> String {
+    v.map_or_else(|| "none".to_string(), |x| format!("{x:.6} {unit}"))
+}
+
+/// The human-readable report.
+pub fn text(name: &str, scheme: &str, a: &Analysis) -> String {
+    let m = &a.margins;
+    let g = &a.gain_stability;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{name}\n  arm-tip feedback, scheme `{scheme}`, loop gain G = {} 1/s",
+        a.gain_per_s
+    );
+    let _ = writeln!(
+        o,
+        "\nOpen loop L(s) = {}",
+        a.factors
+            .iter()
+            .map(|f| f.label.as_str())
+            .collect::<Vec<_>>()
+            .join(" · ")
+    );
+    let _ = writeln!(o, "\nGain crossovers |L| = 1:");
+    if m.gain_crossovers.is_empty() {
+        let _ = writeln!(o, "  none");
+    }
+    for c in &m.gain_crossovers {
+        let _ = writeln!(
+            o,
+            "  ω = {:>12.6} rad/s   phase {:>9.3} deg   phase margin {:>8.3} deg",
+            c.omega_rad_s, c.phase_deg, c.phase_margin_deg
+        );
+    }
+    let _ = writeln!(o, "Phase crossovers ∠L = −180° (mod 360°):");
+    if m.phase_crossovers.is_empty() {
+        let _ = writeln!(o, "  none");
+    }
+    for c in &m.phase_crossovers {
+        let _ = writeln!(
+            o,
+            "  ω = {:>12.6} rad/s   |L| {:>10.5}   gain margin {:>10.5} ({:.2} dB)",
+            c.omega_rad_s, c.magnitude, c.gain_margin, c.gain_margin_db
+        );
+    }
+    for w in &m.axis_zeros_rad_s {
+        let _ = writeln!(o, "  (L has a zero on the imaginary axis at ±{w:.6}j: L(jω) passes through 0, the phase jumps +180°; not a crossover)");
+    }
+    let _ = writeln!(
+        o,
+        "Least phase: {:.3} deg at {:.6} rad/s{}",
+        m.min_phase_deg,
+        m.min_phase_rad_s,
+        if m.min_phase_is_stationary {
+            ""
+        } else {
+            " (end of the analysed range: the phase keeps approaching its asymptote)"
+        }
+    );
+    let _ = writeln!(o, "\nStability against the loop gain (from D(s) + K N(s)):");
+    if g.stable_intervals.is_empty() {
+        let _ = writeln!(o, "  no positive gain is stable");
+    }
+    for iv in &g.stable_intervals {
+        let _ = match iv.hi_per_s {
+            Some(h) => writeln!(o, "  stable for {} < K < {h:.6} 1/s", iv.lo_per_s),
+            None => writeln!(o, "  stable for every K > {} 1/s", iv.lo_per_s),
+        };
+    }
+    let _ = writeln!(
+        o,
+        "  critical gain G_L = {}",
+        opt(g.critical_gain_per_s, "1/s")
+    );
+    if let (Some(w), Some(mag)) = (
+        g.critical_omega_rad_s,
+        g.magnitude_per_unit_gain_at_critical,
+    ) {
+        let _ = writeln!(o, "    a closed-loop pole crosses the imaginary axis at ±{w:.6}j rad/s, where |L/G| = {mag:.5} (= 1/G_L)");
+    }
+    let _ = writeln!(o, "\nClosed-loop poles (roots of D + N):");
+    for p in &a.closed_loop_poles {
+        let _ = writeln!(
+            o,
+            "  {:>14.6} {:+14.6}j   ω_n {:>12.6} rad/s   ζ {:>9.5}",
+            p.re, p.im, p.natural_frequency_rad_s, p.damping_ratio
+        );
+    }
+    let ny = &a.nyquist;
+    let _ = writeln!(o, "\nNyquist: P = {} open-loop RHP poles, N = {} clockwise encirclements of −1, Z = N + P = {} (contour indented around {} axis pole(s), {} axis zero(s))",
+        ny.open_loop_rhp_poles,
+        ny.encirclements_cw.map_or("undefined".into(), |n| n.to_string()),
+        ny.closed_loop_rhp_poles.map_or("undefined".into(), |z| z.to_string()),
+        ny.indented_poles.len(), ny.indented_zeros.len());
+    let _ = writeln!(
+        o,
+        "\nVerdict: {} (closed-loop poles: {:?}; Nyquist: {:?}{})",
+        if a.stable { "STABLE" } else { "NOT STABLE" },
+        a.verdict,
+        ny.verdict,
+        if a.verdicts_agree {
+            ", agree"
+        } else {
+            ", DISAGREE"
+        }
+    );
+    o
+}

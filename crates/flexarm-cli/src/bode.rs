@@ -1,0 +1,234 @@
+//! `flexarm bode SCENARIO --out DIR`: Bode diagram of every factor of the open loop and of the
+//! total, like the paper's Figs. 9 (magnitude, log–log) and 10 (phase, semilog), crossovers
+//! marked. Writes `DIR/bode.csv` (ω, then |·| and phase in degrees per curve), `bode.svg`,
+//! `bode.png`.
+
+use crate::analyze::analysis;
+use crate::io::{self, Outputs};
+use crate::load;
+use anyhow::Context;
+use flexarm::freq::Analysis;
+use flexarm_plot::{
+    BodeCurve, BodeMarker, BodePlot, Color, LinePlot, LineStyle, Marker, MarkerShape, RefLine,
+    Scale, Series,
+};
+use std::path::PathBuf;
+
+/// Arguments of `flexarm bode`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file; it must have a `[feedback]` section.
+    pub scenario: PathBuf,
+    /// Output directory (created if needed; written only when everything succeeded).
+    #[arg(long, short)]
+    pub out: PathBuf,
+}
+
+/// Runs `flexarm bode`.
+///
+/// # Errors
+/// An invalid scenario, no `[feedback]`, an analysis, plot or write error.
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let s = load::scenario(Some(&args.scenario))?;
+    let (_, a) = analysis(&s)?;
+    let plot = bode_plot(&format!("Bode diagram — {}", s.name), &a);
+    let mut out = Outputs::new();
+    out.add("bode.csv", bode_csv(&a)?);
+    out.add("bode.svg", plot.to_svg().context("cannot draw bode.svg")?);
+    out.add("bode.png", plot.to_png().context("cannot draw bode.png")?);
+    out.commit(&args.out)?;
+    println!("wrote {} to {}", out.names().join(", "), args.out.display());
+    Ok(())
+}
+
+/// The CSV: `omega_rad_s`, then `<curve>_magnitude` and `<curve>_phase_deg` for each factor
+/// (`f1`, `f2`, … in the order of the open loop) and the total (`total`); the labels are in a
+/// leading `#` comment line.
+///
+/// # Errors
+/// Internal column mismatches.
+pub fn bode_csv(a: &Analysis) -> anyhow::Result<String> {
+    let mut names: Vec<String> = vec!["omega_rad_s".into()];
+    let mut cols: Vec<&[f64]> = vec![&a.total.omega_rad_s];
+    let mut labels = Vec::new();
+    for (i, f) in a.factors.iter().enumerate() {
+        names.push(format!("f{}_magnitude", i + 1));
+        names.push(format!("f{}_phase_deg", i + 1));
+        cols.push(&f.magnitude);
+        cols.push(&f.phase_deg);
+        labels.push(format!("f{} = {}", i + 1, f.label));
+    }
+    names.push("total_magnitude".into());
+    names.push("total_phase_deg".into());
+    cols.push(&a.total.magnitude);
+    cols.push(&a.total.phase_deg);
+    let header: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    Ok(format!(
+        "# {}; total = L(jω), loop gain {} 1/s\n{}",
+        labels.join("; "),
+        a.gain_per_s,
+        io::csv_columns(&header, &cols)?
+    ))
+}
+
+fn factor_style(i: usize) -> LineStyle {
+    [LineStyle::Dashed, LineStyle::Dotted][i % 2]
+}
+
+/// Crossover markers: gain crossovers (|L| = 1) and phase crossovers (−180°).
+fn markers(a: &Analysis) -> Vec<BodeMarker> {
+    let mut v = Vec::new();
+    for c in &a.margins.gain_crossovers {
+        v.push(
+            BodeMarker::new(c.omega_rad_s, format!("ω_gc {:.3}", c.omega_rad_s))
+                .with_magnitude(1.0)
+                .with_phase(c.phase_deg)
+                .with_color(Color::hex(0x0072B2)),
+        );
+    }
+    for c in &a.margins.phase_crossovers {
+        v.push(
+            BodeMarker::new(c.omega_rad_s, format!("ω_pc {:.3}", c.omega_rad_s))
+                .with_magnitude(c.magnitude)
+                .with_phase(c.phase_deg)
+                .with_color(Color::RED),
+        );
+    }
+    v
+}
+
+/// The two-panel Bode diagram of the factors (thin, dashed/dotted) and the total (thick).
+pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
+    let mut p = BodePlot::new(title);
+    for (i, f) in a.factors.iter().enumerate() {
+        p = p.with_curve(
+            BodeCurve::new(
+                f.label.clone(),
+                f.omega_rad_s.clone(),
+                f.magnitude.clone(),
+                f.phase_deg.clone(),
+            )
+            .with_style(factor_style(i))
+            .with_width(1.5),
+        );
+    }
+    p = p.with_curve(
+        BodeCurve::new(
+            format!("total L (G = {} 1/s)", a.gain_per_s),
+            a.total.omega_rad_s.clone(),
+            a.total.magnitude.clone(),
+            a.total.phase_deg.clone(),
+        )
+        .with_color(Color::BLACK)
+        .with_width(2.5),
+    );
+    for m in markers(a) {
+        p = p.with_marker(m);
+    }
+    p
+}
+
+/// Fig. 9 alone: magnitudes of the factors and the total, log–log, with |L| = 1.
+pub fn magnitude_plot(title: &str, a: &Analysis) -> LinePlot {
+    let mut p = LinePlot::new(title, "frequency ω [rad/s]", "magnitude |·|")
+        .with_scales(Scale::Log, Scale::Log)
+        .with_h_line(RefLine::new(1.0).with_label("|L| = 1"));
+    for (i, f) in a.factors.iter().enumerate() {
+        p = p.with_series(
+            Series::new(f.label.clone(), f.omega_rad_s.clone(), f.magnitude.clone())
+                .with_style(factor_style(i))
+                .with_width(1.5),
+        );
+    }
+    p = p.with_series(
+        Series::new(
+            "total (M)",
+            a.total.omega_rad_s.clone(),
+            a.total.magnitude.clone(),
+        )
+        .with_color(Color::BLACK)
+        .with_width(2.5),
+    );
+    for c in &a.margins.phase_crossovers {
+        p = p.with_marker(
+            Marker::new(
+                c.omega_rad_s,
+                c.magnitude,
+                format!(
+                    "ω_L = {:.3} rad/s: |L| = {:.2}, |L|/G = {:.2} (G_L = {:.3} 1/s)",
+                    c.omega_rad_s,
+                    c.magnitude,
+                    c.magnitude / a.gain_per_s,
+                    a.gain_per_s / c.magnitude
+                ),
+            )
+            .with_shape(MarkerShape::Diamond)
+            .with_color(Color::RED),
+        );
+    }
+    p
+}
+
+/// Fig. 10 alone: phases of the factors and the total, semilog, with −180°.
+pub fn phase_plot(title: &str, a: &Analysis) -> LinePlot {
+    let mut p = LinePlot::new(title, "frequency ω [rad/s]", "phase [deg]")
+        .with_scales(Scale::Log, Scale::Linear)
+        .with_h_line(RefLine::new(-180.0).with_label("−180°"));
+    for (i, f) in a.factors.iter().enumerate() {
+        p = p.with_series(
+            Series::new(f.label.clone(), f.omega_rad_s.clone(), f.phase_deg.clone())
+                .with_style(factor_style(i))
+                .with_width(1.5),
+        );
+    }
+    p = p.with_series(
+        Series::new(
+            "total (P)",
+            a.total.omega_rad_s.clone(),
+            a.total.phase_deg.clone(),
+        )
+        .with_color(Color::BLACK)
+        .with_width(2.5),
+    );
+    for c in &a.margins.phase_crossovers {
+        p = p.with_marker(
+            Marker::new(
+                c.omega_rad_s,
+                c.phase_deg,
+                format!("ω_L = {:.3} rad/s", c.omega_rad_s),
+            )
+            .with_shape(MarkerShape::Diamond)
+            .with_color(Color::RED),
+        );
+    }
+    p
+}
+
+/// Adds a reproduced frequency figure (Fig. 9 magnitudes or Fig. 10 phases) to `out`:
+/// `<id>.csv` (the full Bode data) and `<id>.svg`/`.png` (its panel).
+///
+/// # Errors
+/// A plot or CSV error.
+pub fn add_reproduced(
+    out: &mut Outputs,
+    f: &flexarm::reproduce::feedback::FrequencyFigure,
+) -> anyhow::Result<()> {
+    use flexarm::reproduce::feedback::BodePanel;
+    let id = &f.id;
+    let plot = match f.panel {
+        BodePanel::Magnitude => magnitude_plot(&f.title, &f.analysis),
+        BodePanel::Phase => phase_plot(&f.title, &f.analysis),
+    };
+    out.add(format!("{id}.csv"), bode_csv(&f.analysis)?);
+    out.add(
+        format!("{id}.svg"),
+        plot.to_svg()
+            .with_context(|| format!("cannot draw {id}.svg"))?,
+    );
+    out.add(
+        format!("{id}.png"),
+        plot.to_png()
+            .with_context(|| format!("cannot draw {id}.png"))?,
+    );
+    Ok(())
+}

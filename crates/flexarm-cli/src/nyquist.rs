@@ -1,0 +1,103 @@
+//! `flexarm nyquist SCENARIO --out DIR`: the Nyquist diagram of the open loop with the
+//! critical point, the unit circle and arrows in the direction of increasing ω; a second view
+//! zoomed near −1 (the lightly damped resonance and the integrator make the full curve large).
+//! Writes `DIR/nyquist.csv` (ω, Re L, Im L), `nyquist.svg/png` and `nyquist_zoom.svg/png`.
+
+use crate::analyze::analysis;
+use crate::io::{self, Outputs};
+use crate::load;
+use anyhow::Context;
+use flexarm::freq::Analysis;
+use flexarm_plot::{NyquistCurve, NyquistPlot};
+use std::path::PathBuf;
+
+/// Arguments of `flexarm nyquist`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file; it must have a `[feedback]` section.
+    pub scenario: PathBuf,
+    /// Output directory (created if needed; written only when everything succeeded).
+    #[arg(long, short)]
+    pub out: PathBuf,
+}
+
+/// Runs `flexarm nyquist`.
+///
+/// # Errors
+/// An invalid scenario, no `[feedback]`, an analysis, plot or write error.
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let s = load::scenario(Some(&args.scenario))?;
+    let (_, a) = analysis(&s)?;
+    let (full, zoom) = nyquist_plots(&format!("Nyquist diagram — {}", s.name), &a);
+    let mut out = Outputs::new();
+    out.add(
+        "nyquist.csv",
+        io::csv_columns(
+            &["omega_rad_s", "re", "im"],
+            &[&a.total.omega_rad_s, &a.total.re, &a.total.im],
+        )?,
+    );
+    out.add(
+        "nyquist.svg",
+        full.to_svg().context("cannot draw nyquist.svg")?,
+    );
+    out.add(
+        "nyquist.png",
+        full.to_png().context("cannot draw nyquist.png")?,
+    );
+    out.add(
+        "nyquist_zoom.svg",
+        zoom.to_svg().context("cannot draw nyquist_zoom.svg")?,
+    );
+    out.add(
+        "nyquist_zoom.png",
+        zoom.to_png().context("cannot draw nyquist_zoom.png")?,
+    );
+    out.commit(&args.out)?;
+    println!("wrote {} to {}", out.names().join(", "), args.out.display());
+    Ok(())
+}
+
+/// The full view (limits from the curve above a third of the lowest crossover or
+/// characteristic frequency, so the integrator's asymptote does not squash it) and the zoom
+/// around −1.
+pub fn nyquist_plots(title: &str, a: &Analysis) -> (NyquistPlot, NyquistPlot) {
+    let ny = &a.nyquist;
+    let verdict = format!(
+        "P = {}, N = {}, Z = {}",
+        ny.open_loop_rhp_poles,
+        ny.encirclements_cw.map_or("?".into(), |n| n.to_string()),
+        ny.closed_loop_rhp_poles
+            .map_or("?".into(), |z| z.to_string()),
+    );
+    let curve = NyquistCurve::new(
+        format!("L(jω), {verdict}"),
+        a.total.re.clone(),
+        a.total.im.clone(),
+    );
+    let mut base = NyquistPlot::new(title).with_curve(curve);
+    // Full-view window.
+    let mut w_lo = f64::INFINITY;
+    for c in &a.margins.gain_crossovers {
+        w_lo = w_lo.min(c.omega_rad_s);
+    }
+    for c in &a.margins.phase_crossovers {
+        if c.omega_rad_s > 0.0 {
+            w_lo = w_lo.min(c.omega_rad_s);
+        }
+    }
+    if !w_lo.is_finite() {
+        w_lo = a.total.omega_rad_s[0];
+    }
+    let w_lo = w_lo / 3.0;
+    let mut r: f64 = 2.0;
+    for i in 0..a.total.omega_rad_s.len() {
+        if a.total.omega_rad_s[i] >= w_lo && a.total.magnitude[i].is_finite() {
+            r = r.max(a.total.re[i].abs()).max(a.total.im[i].abs());
+        }
+    }
+    let r = 1.1 * r;
+    base = base.with_limits((-r, r), (-r, r));
+    let zoom = base.zoom_critical(2.5);
+    (base, zoom)
+}
