@@ -108,5 +108,41 @@ fn main() {
     });
     put("batch_step_ns_per_sim", t / 5000.0 / 8.0 * 1e9);
 
+    // Frequency response of the uncompensated open loop L(s) (Eq. 17), complex values at 10⁴
+    // and 10⁵ log-spaced frequencies from 0.1 to 1000 rad/s (as python-control's
+    // `frequency_response`), including building the factored form.
+    let app = flexarm::samples::paper_apparatus();
+    let factors = app.open_loop_factors();
+    for (name, n) in [("freq_1e4", 10_000usize), ("freq_1e5", 100_000)] {
+        let omega: Vec<f64> = (0..n)
+            .map(|i| 10f64.powf(-1.0 + 4.0 * i as f64 / (n - 1) as f64))
+            .collect();
+        let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+        let t = best_of(if n > 10_000 { 50 } else { 300 }, || {
+            let f = flexarm::freq::fast::Factored::from_factors(black_box(&factors)).unwrap();
+            f.eval_into(&omega, &mut re, &mut im).unwrap();
+            black_box((&re, &im));
+        });
+        put(name, t);
+    }
+
+    // Margins of L at G = 0.1 (stable): every crossover located exactly.
+    let mut app01 = app;
+    app01.servo = app01.servo.with_gain(0.1).unwrap();
+    let l = flexarm::freq::Rooted::new(&app01.open_loop_tf());
+    put(
+        "margins",
+        best_of(300, || {
+            black_box(flexarm::freq::margins::margins_default(black_box(&l)));
+        }),
+    );
+    put(
+        "margins_with_roots",
+        best_of(300, || {
+            let l = flexarm::freq::Rooted::new(black_box(&app01.open_loop_tf()));
+            black_box(flexarm::freq::margins::margins_default(&l));
+        }),
+    );
+
     println!("{}", serde_json::Value::Object(out));
 }

@@ -788,8 +788,16 @@ pub fn evaluate(index: usize, scenario: &Scenario) -> Result<SweepRow, Error> {
             critical_gain_per_s,
         });
     }
-    let result = crate::sim::simulate(scenario)?;
-    let metrics = crate::metrics::compute(&result, scenario)?;
+    // One result buffer per thread, reused from combination to combination: no allocation
+    // (and no page faults) per run once it has grown to the run's length.
+    thread_local! {
+        static BUFFER: std::cell::RefCell<crate::sim::SimResult> = std::cell::RefCell::default();
+    }
+    let metrics = BUFFER.with(|b| -> Result<Metrics, Error> {
+        let mut result = b.borrow_mut();
+        crate::sim::simulate_into(scenario, &mut result)?;
+        crate::metrics::compute(&result, scenario)
+    })?;
     Ok(SweepRow {
         index,
         metrics: Some(metrics),

@@ -6,6 +6,7 @@ mod integration {
     mod feedback;
     mod feedforward;
     mod metrics;
+    mod no_alloc;
     mod sampled;
     mod scenario;
     mod simulation;

@@ -39,7 +39,8 @@ fn every_shipped_sweep_is_valid() {
 fn a_combination_is_the_base_with_its_keys_set() {
     let sweep = load(&sweeps_dir().join("payload-robustness.toml"));
     let base_path = sweeps_dir().join(&sweep.spec.base);
-    let base = Scenario::from_toml_str(&std::fs::read_to_string(&base_path).unwrap(), "base").unwrap();
+    let base =
+        Scenario::from_toml_str(&std::fs::read_to_string(&base_path).unwrap(), "base").unwrap();
     // Combination 0: correction none, the first mass (0.3 kg), design mass 0.60 kg.
     let s = sweep.scenario(0).unwrap();
     assert_eq!(s.plant.arm.mass_kg(), 0.3);
@@ -48,6 +49,9 @@ fn a_combination_is_the_base_with_its_keys_set() {
     // Everything not varied is the base's.
     assert_eq!(s.command, base.command);
     assert_eq!(s.plant.servo, base.plant.servo);
-    assert_eq!(s.plant.arm.stiffness_n_per_m(), base.plant.arm.stiffness_n_per_m());
+    assert_eq!(
+        s.plant.arm.stiffness_n_per_m(),
+        base.plant.arm.stiffness_n_per_m()
+    );
     assert_eq!(s.simulation, base.simulation);
 }

@@ -1,0 +1,127 @@
+//! No stepping loop allocates: measured with a counting allocator (`allocation-counter`) around
+//! the loops, after one warm-up run has sized the reused output buffers.
+
+use flexarm::batch::{Lane, Lanes4};
+use flexarm::command::Profile;
+use flexarm::feedforward::{CorrectedCommand, Correction};
+use flexarm::freq::fast::Factored;
+use flexarm::lti::{Continuous, StateSpace};
+use flexarm::metrics::Accumulator;
+use flexarm::sampled::{HardwareSettings, SampledResult, SampledSimulator};
+use flexarm::samples;
+use flexarm::scenario::Scenario;
+use flexarm::sim::{ServoLoopSimulator, SimResult};
+use nalgebra::DMatrix;
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+fn assert_no_alloc(what: &str, f: impl FnOnce()) {
+    let info = allocation_counter::measure(f);
+    assert_eq!(
+        info.count_total, 0,
+        "{what} allocated {} times",
+        info.count_total
+    );
+}
+
+#[test]
+fn the_servo_loop_simulation_does_not_allocate() {
+    let app = samples::paper_apparatus();
+    let profiles = [
+        Profile::quadratic_spline(45.0 * DEG, 1.75, 120.0 * DEG).unwrap(),
+        Profile::quintic(45.0 * DEG, 1.75).unwrap(),
+        Profile::septic(45.0 * DEG, 1.75).unwrap(),
+    ];
+    for p in profiles {
+        for c in [Correction::None, Correction::Simple, Correction::Full] {
+            let Ok(cmd) = CorrectedCommand::new(p, c, &app) else {
+                continue; // the spline takes no full correction
+            };
+            // 0.3 ms does not divide the breakpoints: split intervals are exercised too.
+            let sim = ServoLoopSimulator::new(&app, cmd, 0.0003).unwrap();
+            let mut out = SimResult::default();
+            sim.run_into(10_000, &mut out);
+            assert_no_alloc("ServoLoopSimulator::run_into", || {
+                sim.run_into(10_000, &mut out)
+            });
+            let s = Scenario::paper_default();
+            let mut acc = Accumulator::new(&s, 3.0);
+            assert_no_alloc("metrics::Accumulator::push", || {
+                for k in 0..out.len() {
+                    acc.push(
+                        out.t_s[k],
+                        out.command_rad[k],
+                        out.corrected_command_rad[k],
+                        out.servo_rad[k],
+                        out.arm_rad[k],
+                    );
+                }
+            });
+        }
+    }
+}
+
+#[test]
+fn the_batched_lanes_do_not_allocate() {
+    let ss = samples::paper_apparatus().servo_loop_ss();
+    let foh =
+        StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1))
+            .unwrap()
+            .discretize_foh(0.001)
+            .unwrap();
+    let lanes = Lanes4::<2>::new(&vec![foh; 8]).unwrap();
+    let mut sum = 0.0;
+    assert_no_alloc("Lanes4::run", || {
+        let x = lanes.run(
+            [[Lane::ZERO; 2]; 4],
+            5000,
+            |k, ub, ue| {
+                ub.fill(Lane::splat(k as f64));
+                ue.fill(Lane::splat(k as f64 + 1.0));
+            },
+            |_, x| sum += x[2][0].to_array()[0],
+        );
+        sum += x[0][0].to_array()[0];
+    });
+    assert!(sum.is_finite());
+}
+
+#[test]
+fn the_frequency_response_does_not_allocate() {
+    let f = Factored::from_factors(&samples::paper_apparatus().open_loop_factors()).unwrap();
+    let omega: Vec<f64> = (1..=10_000).map(|i| i as f64 * 0.1).collect();
+    let (mut re, mut im) = (vec![0.0; omega.len()], vec![0.0; omega.len()]);
+    // The evaluation plan is a few small vectors built once per call, not per frequency: the
+    // count must not grow with the number of frequencies.
+    let few = allocation_counter::measure(|| f.eval_into(&omega[..8], &mut re, &mut im).unwrap());
+    let many = allocation_counter::measure(|| f.eval_into(&omega, &mut re, &mut im).unwrap());
+    assert_eq!(few.count_total, many.count_total);
+}
+
+#[test]
+fn the_sampled_data_tick_loop_does_not_allocate() {
+    for name in [
+        "fig11-double-lead.toml",
+        "fig13-pd-forward.toml",
+        "fig08-quintic-full.toml",
+    ] {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples")
+            .join(name);
+        let s = Scenario::from_toml_str(&std::fs::read_to_string(&path).unwrap(), name).unwrap();
+        let hw = HardwareSettings::paper_board(1000.0);
+        let sim = SampledSimulator::new(&s, &hw).unwrap();
+        let mut out = SampledResult::default();
+        sim.run_into(&mut out);
+        assert_no_alloc("SampledSimulator::run_into", || sim.run_into(&mut out));
+    }
+}
+
+#[test]
+fn the_counter_counts() {
+    // Guard: the assertions above mean something only if allocations are seen at all.
+    let info = allocation_counter::measure(|| {
+        std::hint::black_box(vec![1.0f64; 100]);
+    });
+    assert!(info.count_total >= 1);
+}
