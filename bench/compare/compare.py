@@ -82,11 +82,18 @@ def main():
 
     print(f"machine: {platform.processor() or platform.machine()}, {cpu_name()}; python {sys.version.split()[0]}, "
           f"numpy {np.__version__}, scipy {scipy.__version__}, control {control.__version__}")
-    print(f"{'task':<12} {'other tool':<36} {'other':>12} {'flexarm':>12} {'ratio':>9}")
+    # flexarm's variants of each task: sim_paper = simulate + metrics with fresh output vectors;
+    # simulate_only = without metrics; simulate_into_reused = output buffers reused (a loop).
+    variants = {
+        "sim_paper": ["sim_paper", "sim_paper_simulate_only", "sim_paper_simulate_into_reused"],
+        "margins": ["margins", "margins_and_least_phase"],
+    }
+    print(f"{'task':<12} {'other tool':<36} {'other':>12} {'flexarm task':<32} {'flexarm':>12} {'ratio':>9}")
     for task, tool, t in rows:
-        f = fx.get(task)
-        ratio = f"{t / f:9.1f}x" if f else "      n/a"
-        print(f"{task:<12} {tool:<36} {t * 1e6:10.1f}us {f * 1e6 if f else float('nan'):10.2f}us {ratio}")
+        for key in variants.get(task, [task]):
+            f = fx.get(key)
+            ratio = f"{t / f:9.1f}x" if f else "      n/a"
+            print(f"{task:<12} {tool:<36} {t * 1e6:10.1f}us {key:<32} {f * 1e6 if f else float('nan'):10.2f}us {ratio}")
     for name, r in (("-O3", ref), ("-O3 -march=native", refn)):
         print(f"hand-written C loop ({name}): {r['scalar_ns_per_step']:.2f} ns/step scalar; 8 lanes: "
               f"{r['lanes8_ns_per_step_per_sim']:.2f} ns/step/sim shared matrices, "

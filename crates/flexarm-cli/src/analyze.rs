@@ -53,7 +53,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let (lp, a) = analysis(&s)?;
     if args.json {
         let v = json_value(lp.scheme().name(), &a);
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         print!("{}", text(&s.name, lp.scheme().name(), &a));
     }

@@ -37,7 +37,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.add("bode.svg", plot.to_svg().context("cannot draw bode.svg")?);
     out.add("bode.png", plot.to_png().context("cannot draw bode.png")?);
     out.commit(&args.out)?;
-    println!("wrote {} to {}", out.names().join(", "), args.out.display());
+    crate::outln!("wrote {} to {}", out.names().join(", "), args.out.display());
     Ok(())
 }
 

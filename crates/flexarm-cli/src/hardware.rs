@@ -398,10 +398,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.add("summary.json", io::json_pretty(&summary)?);
     out.commit(&args.out)?;
 
-    println!("{}", s.name);
+    crate::outln!("{}", s.name);
     for (i, sch) in summary.schemes.iter().enumerate() {
         let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.2} Hz"));
-        println!(
+        crate::outln!(
             "  [{i}] {:<24} lowest stable rate {:>10}  (with a 1-tick delay {:>10})  stable at {} Hz: {}",
             sch.scheme,
             f(sch.lowest_stable_sample_rate_hz),
@@ -410,7 +410,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             sch.stable_at_board_rate
         );
     }
-    println!("wrote {}", args.out.display());
+    crate::outln!("wrote {}", args.out.display());
     Ok(())
 }
 

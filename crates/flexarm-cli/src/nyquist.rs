@@ -54,7 +54,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         zoom.to_png().context("cannot draw nyquist_zoom.png")?,
     );
     out.commit(&args.out)?;
-    println!("wrote {} to {}", out.names().join(", "), args.out.display());
+    crate::outln!("wrote {} to {}", out.names().join(", "), args.out.display());
     Ok(())
 }
 

@@ -54,7 +54,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.add("claims.json", io::json_pretty(&claims_json(&rep))?);
     out.commit(&args.out)?;
     print!("{md}");
-    println!(
+    crate::outln!(
         "\nwrote {} files to {}",
         out.names().len(),
         args.out.display()

@@ -65,12 +65,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.add("metrics.json", io::json_pretty(&m)?);
     out.commit(&args.out)?;
 
-    println!("{}", s.name);
+    crate::outln!("{}", s.name);
     if let Some((t, f)) = sampled.as_ref().and_then(|x| x.first_fault()) {
-        println!("  controller fault at t = {t} s: {f:?} (controlled stop)");
+        crate::outln!("  controller fault at t = {t} s: {f:?} (controlled stop)");
     }
-    print_metrics(&m);
-    println!("wrote {}", files(&args.out, &out.names()));
+    print_metrics(&m)?;
+    crate::outln!("wrote {}", files(&args.out, &out.names()));
     Ok(())
 }
 
@@ -141,23 +141,25 @@ pub fn response_plot(s: &Scenario, r: &SimResult) -> LinePlot {
         .with_h_line(RefLine::new(target).with_label(format!("target {target} deg")))
 }
 
-fn print_metrics(m: &flexarm::metrics::Metrics) {
+fn print_metrics(m: &flexarm::metrics::Metrics) -> anyhow::Result<()> {
     let time = |t: Option<f64>| {
         t.map_or("never (within the run)".to_string(), |t| {
             format!("{t:.4} s")
         })
     };
-    println!("  velocity lag            {:.4} deg", m.velocity_lag_deg);
-    println!("  arm overshoot           {:.4} deg", m.overshoot_deg);
-    println!("  reaches the band at     {}", time(m.reach_time_s));
-    println!("  settling time           {}", time(m.settling_time_s));
-    println!(
+    crate::outln!("  velocity lag            {:.4} deg", m.velocity_lag_deg);
+    crate::outln!("  arm overshoot           {:.4} deg", m.overshoot_deg);
+    crate::outln!("  reaches the band at     {}", time(m.reach_time_s));
+    crate::outln!("  settling time           {}", time(m.settling_time_s));
+    crate::outln!(
         "  residual vibration      {:.4} deg (from {:.2} s)",
-        m.residual_vibration_deg, m.residual_window_start_s
+        m.residual_vibration_deg,
+        m.residual_window_start_s
     );
-    println!("  peak command            {:.4} deg", m.peak_command_deg);
-    println!(
+    crate::outln!("  peak command            {:.4} deg", m.peak_command_deg);
+    crate::outln!(
         "  max tracking error      {:.4} deg",
         m.max_tracking_error_deg
     );
+    Ok(())
 }

@@ -147,14 +147,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         );
         std::process::exit(130);
     }
-    println!("{n} combinations written to {}", final_csv.display());
+    crate::outln!("{n} combinations written to {}", final_csv.display());
     if let Some(p) = &plot {
         let mut files = io::Outputs::new();
         let (svg, png) = render_plot(&sweep.spec, p, &points)?;
         files.add("sweep.svg", svg);
         files.add("sweep.png", png);
         files.commit(&args.out)?;
-        println!("plot: {}", args.out.join("sweep.png").display());
+        crate::outln!("plot: {}", args.out.join("sweep.png").display());
     }
     Ok(())
 }

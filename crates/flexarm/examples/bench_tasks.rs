@@ -126,20 +126,23 @@ fn main() {
         put(name, t);
     }
 
-    // Margins of L at G = 0.1 (stable): every crossover located exactly.
+    // Margins of L at G = 0.1 (stable), from the transfer function: roots, grid, every gain and
+    // phase crossover located exactly (python-control's `stability_margins` does the same work).
     let mut app01 = app;
     app01.servo = app01.servo.with_gain(0.1).unwrap();
-    let l = flexarm::freq::Rooted::new(&app01.open_loop_tf());
+    let tf01 = app01.open_loop_tf();
     put(
         "margins",
         best_of(300, || {
-            black_box(flexarm::freq::margins::margins_default(black_box(&l)));
+            let l = flexarm::freq::Rooted::new(black_box(&tf01));
+            black_box(flexarm::freq::margins::crossovers_default(&l));
         }),
     );
+    // …and with the least phase (a stationary-phase polynomial of twice the degree) as well.
     put(
-        "margins_with_roots",
+        "margins_and_least_phase",
         best_of(300, || {
-            let l = flexarm::freq::Rooted::new(black_box(&app01.open_loop_tf()));
+            let l = flexarm::freq::Rooted::new(black_box(&tf01));
             black_box(flexarm::freq::margins::margins_default(&l));
         }),
     );

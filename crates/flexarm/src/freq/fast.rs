@@ -185,14 +185,21 @@ impl Factored {
             for t in &den {
                 (dr, di) = t.times(dr, di, w, w2);
             }
-            // n/d = n·conj(d)/|d|², with d rescaled first so that |d|² cannot overflow.
-            let scale = dr.abs().max(di.abs());
-            let (sr, si) = (dr / scale, di / scale);
-            let inv = f64x4::ONE / (dr * sr + di * si);
-            let out_r = ((nr * sr + ni * si) * inv).to_array();
-            let out_i = ((ni * sr - nr * si) * inv).to_array();
+            // n/d = n·conj(d)/|d|²: one division per frequency. Where |d|² over- or underflows
+            // (|d| beyond about 1e±150) the scalar path, which rescales, takes those lanes.
+            let d2 = dr * dr + di * di;
+            let inv = f64x4::ONE / d2;
+            let out_r = ((nr * dr + ni * di) * inv).to_array();
+            let out_i = ((ni * dr - nr * di) * inv).to_array();
             re[k..k + 4].copy_from_slice(&out_r);
             im[k..k + 4].copy_from_slice(&out_i);
+            for (j, &m) in d2.to_array().iter().enumerate() {
+                if !(m.is_normal() && m < 1e300) {
+                    let v = self.eval(omega_rad_s[k + j]);
+                    re[k + j] = v.re;
+                    im[k + j] = v.im;
+                }
+            }
         }
         for k in 4 * chunks..n {
             let v = self.eval(omega_rad_s[k]);

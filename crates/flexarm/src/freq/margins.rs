@@ -122,22 +122,20 @@ fn roots_of(p: &Poly, f: &dyn Fn(f64) -> f64, grid: &[f64], exclude: &[f64]) -> 
     out
 }
 
-/// The crossovers, margins and least phase of the loop `l` over the frequency range `range`
-/// (rad/s); `grid` is a grid over that range (see [`super::response::adaptive_grid`]) used for
-/// the guard scan and the least phase at the ends.
-pub fn margins(l: &Rooted, grid: &[f64]) -> Margins {
+/// Every gain crossover (|L| = 1) and every phase crossover (∠L = −180° mod 360°) of `l`, each
+/// with its margin: the roots of `|N(jω)|² − |D(jω)|²` and of `Im N(jω)·conj D(jω)`, guarded by
+/// a sign scan over `grid` — the same information as python-control's `stability_margins`,
+/// without the least phase of [`margins`].
+pub fn crossovers(l: &Rooted, grid: &[f64]) -> (Vec<GainCrossover>, Vec<PhaseCrossover>) {
     let (n, d) = (l.tf.num().clone(), l.tf.den().clone());
     let (nr, ni) = jw::split(&n);
     let (dr, di) = jw::split(&d);
-    let axis_zeros = l.axis_zeros_rad_s();
-    let axis_poles = l.axis_poles_rad_s();
-    let mut exclude = axis_zeros.clone();
-    exclude.extend(&axis_poles);
-
+    let mut exclude = l.axis_zeros_rad_s();
+    exclude.extend(&l.axis_poles_rad_s());
     // Gain crossovers.
     let mag_poly = &(&(&nr * &nr) + &(&ni * &ni)) - &(&(&dr * &dr) + &(&di * &di));
     let log_mag = |w: f64| l.eval(w).norm().ln();
-    let gain_crossovers = roots_of(&mag_poly, &log_mag, grid, &exclude)
+    let gain_crossovers: Vec<GainCrossover> = roots_of(&mag_poly, &log_mag, grid, &exclude)
         .into_iter()
         .map(|w| {
             let v = l.eval(w);
@@ -158,7 +156,7 @@ pub fn margins(l: &Rooted, grid: &[f64]) -> Margins {
     // ω = 0 counts when L(0) is finite and negative (a type-0 loop starting on the negative
     // real axis, e.g. with an open-loop pole in the right half-plane), as in python-control.
     let at_zero = (d.coeff(0) != 0.0 && n.coeff(0) / d.coeff(0) < 0.0).then_some(0.0);
-    let phase_crossovers = at_zero
+    let phase_crossovers: Vec<PhaseCrossover> = at_zero
         .into_iter()
         .chain(roots_of(&im_poly, &sin_phase, grid, &exclude))
         .filter(|&w| l.eval(w).re < 0.0)
@@ -173,6 +171,22 @@ pub fn margins(l: &Rooted, grid: &[f64]) -> Margins {
             }
         })
         .collect();
+
+    (gain_crossovers, phase_crossovers)
+}
+
+/// The crossovers, margins and least phase of the loop `l` over the frequency range `range`
+/// (rad/s); `grid` is a grid over that range (see [`super::response::adaptive_grid`]) used for
+/// the guard scan and the least phase at the ends.
+pub fn margins(l: &Rooted, grid: &[f64]) -> Margins {
+    let (n, d) = (l.tf.num().clone(), l.tf.den().clone());
+    let (nr, ni) = jw::split(&n);
+    let (dr, di) = jw::split(&d);
+    let axis_zeros = l.axis_zeros_rad_s();
+    let axis_poles = l.axis_poles_rad_s();
+    let mut exclude = axis_zeros.clone();
+    exclude.extend(&axis_poles);
+    let (gain_crossovers, phase_crossovers) = crossovers(l, grid);
 
     // Least phase: stationary points and the ends of the grid.
     let (dnr, dni) = (nr.derivative(), ni.derivative());
@@ -209,6 +223,24 @@ pub fn margins(l: &Rooted, grid: &[f64]) -> Margins {
         axis_zeros_rad_s: axis_zeros,
         axis_poles_rad_s: axis_poles,
     }
+}
+
+/// [`crossovers`] with a plain guard grid: 40 log-spaced points per decade over the default
+/// range plus `l`'s characteristic frequencies (the crossovers themselves come from polynomial
+/// roots; the grid only guards against a root the eigenvalue solver missed, so it needs no
+/// adaptive refinement).
+pub fn crossovers_default(l: &Rooted) -> (Vec<GainCrossover>, Vec<PhaseCrossover>) {
+    let (lo, hi) = super::response::frequency_range(std::slice::from_ref(l), &[]);
+    let decades = (hi / lo).log10();
+    let n = (decades * 40.0).ceil().max(2.0) as usize;
+    let mut grid: Vec<f64> = (0..=n)
+        .map(|i| lo * 10f64.powf(decades * i as f64 / n as f64))
+        .chain(l.characteristic_frequencies())
+        .filter(|w| w.is_finite() && *w >= lo && *w <= hi)
+        .collect();
+    grid.sort_by(f64::total_cmp);
+    grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-13 * b.abs());
+    crossovers(l, &grid)
 }
 
 /// [`margins`] on the default grid of `l` (see [`super::response`]).

@@ -141,6 +141,18 @@ impl Poly {
         if c.len() < 2 {
             return out;
         }
+        // A polynomial in s² (|N(jω)|² − |D(jω)|² of the margins is one): its roots are ±√ of
+        // the roots of the half-degree polynomial in x = s², which is better conditioned and
+        // converges where the full companion matrix may not.
+        if c.len() > 2 && c.iter().skip(1).step_by(2).all(|&v| v == 0.0) {
+            let half = Poly::new(c.iter().step_by(2).copied().collect());
+            for x in half.roots() {
+                let r = x.sqrt();
+                out.push(r);
+                out.push(-r);
+            }
+            return out;
+        }
         let n = c.len() - 1;
         let sigma = (c[0].abs() / c[n].abs()).powf(1.0 / n as f64);
         let sigma = if sigma.is_finite() && sigma > 0.0 {
@@ -391,6 +403,36 @@ mod tests {
         let back = Poly::from_roots(&p.roots());
         for (x, y) in back.coeffs().iter().zip(p.coeffs()) {
             assert!((x - y).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn even_polynomials_are_solved_in_s_squared() {
+        // (s² − 1)(s² − 4) and (s² + 1)(s² + 4), and s·(s² + 9): ±1, ±2; ±j, ±2j; 0, ±3j.
+        for (p, expected) in [
+            (
+                Poly::new(vec![4.0, 0.0, -5.0, 0.0, 1.0]),
+                vec![Complex::new(1.0, 0.0), Complex::new(2.0, 0.0)],
+            ),
+            (
+                Poly::new(vec![4.0, 0.0, 5.0, 0.0, 1.0]),
+                vec![Complex::new(0.0, 1.0), Complex::new(0.0, 2.0)],
+            ),
+            (
+                Poly::new(vec![0.0, 9.0, 0.0, 1.0]),
+                vec![Complex::new(0.0, 3.0)],
+            ),
+        ] {
+            let r = p.roots();
+            assert_eq!(r.len(), p.degree());
+            for e in expected {
+                for root in [e, -e] {
+                    assert!(
+                        r.iter().any(|x| (x - root).norm() < 1e-12),
+                        "{root} not in {r:?}"
+                    );
+                }
+            }
         }
     }
 
