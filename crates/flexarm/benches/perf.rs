@@ -70,18 +70,103 @@ fn discretisation(c: &mut Criterion) {
 
 fn scenario(c: &mut Criterion) {
     let mut g = c.benchmark_group("scenario");
-    let s = Scenario::paper_default();
-    g.bench_function("paper_spline_5s_1ms", |b| {
-        b.iter(|| flexarm::sim::simulate(black_box(&s)).unwrap())
+    // The paper's spline with the simple correction (Fig. 6), 5 s: discretisation, corrected
+    // command, exact simulation and metrics, end to end.
+    let mut s = Scenario::paper_default();
+    s.correction = flexarm::feedforward::Correction::Simple;
+    let run = |s: &Scenario| {
+        let r = flexarm::sim::simulate(s).unwrap();
+        flexarm::metrics::compute(&r, s).unwrap()
+    };
+    g.bench_function("fig06_5s_1ms_with_metrics", |b| {
+        b.iter(|| run(black_box(&s)))
+    });
+    let mut full = s.clone();
+    full.command = flexarm::command::Profile::quintic(45f64.to_radians(), 1.75).unwrap();
+    full.correction = flexarm::feedforward::Correction::Full;
+    g.bench_function("fig08_full_5s_1ms_with_metrics", |b| {
+        b.iter(|| run(black_box(&full)))
     });
     let mut fine = s.clone();
     fine.simulation.step_s = 1e-5;
     g.sample_size(10);
-    g.bench_function("paper_spline_5s_10us", |b| {
-        b.iter(|| flexarm::sim::simulate(black_box(&fine)).unwrap())
+    g.bench_function("fig06_5s_10us_with_metrics", |b| {
+        b.iter(|| run(black_box(&fine)))
     });
     g.finish();
 }
 
-criterion_group!(benches, step, discretisation, scenario);
+fn frequency(c: &mut Criterion) {
+    let mut g = c.benchmark_group("frequency");
+    let factors = samples::paper_apparatus().open_loop_factors();
+    for n in [10_000usize, 100_000] {
+        let omega: Vec<f64> = (0..n)
+            .map(|i| 10f64.powf(-1.0 + 4.0 * i as f64 / (n - 1) as f64))
+            .collect();
+        let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(format!("open_loop_response_{n}"), |b| {
+            b.iter(|| {
+                let f = flexarm::freq::fast::Factored::from_factors(black_box(&factors)).unwrap();
+                f.eval_into(&omega, &mut re, &mut im).unwrap();
+            })
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("margins");
+    for name in [
+        "fig10-uncompensated-critical-gain.toml",
+        "fig11-double-lead.toml",
+        "fig13-pd-forward.toml",
+    ] {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples")
+            .join(name);
+        let sc = Scenario::from_toml_str(&std::fs::read_to_string(&path).unwrap(), name).unwrap();
+        let lp =
+            flexarm::feedback::TipFeedback::new(sc.plant, sc.feedback.clone().unwrap()).unwrap();
+        let total = lp.open_loop().total();
+        g.bench_function(format!("crossovers_{name}"), |b| {
+            b.iter(|| {
+                let l = flexarm::freq::Rooted::new(black_box(&total));
+                flexarm::freq::margins::crossovers_default(&l)
+            })
+        });
+        g.bench_function(format!("stability_and_critical_gain_{name}"), |b| {
+            b.iter(|| flexarm::feedback::stability(black_box(&sc)).unwrap())
+        });
+    }
+    g.finish();
+}
+
+fn sweep(c: &mut Criterion) {
+    // 10⁴ paper scenarios (Fig. 6, 5 s at 1 ms) over payload × damping, one thread: the sweep
+    // command spreads the same work over all cores.
+    let base = std::fs::read_to_string(
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples/fig06-spline-simple.toml"),
+    )
+    .unwrap();
+    let spec = flexarm::sweep::SweepSpec::from_toml_str(
+        "base = \"fig06\"\n[vary]\n\"arm.mass_kg\" = { from = 0.3, to = 1.2, steps = 100 }\n\"arm.damping_ratio\" = { from = 0.005, to = 0.04, steps = 100 }\n",
+        "bench",
+    )
+    .unwrap();
+    let sw = flexarm::sweep::Sweep::new(spec, &base, "fig06").unwrap();
+    let mut g = c.benchmark_group("sweep");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(sw.spec.len() as u64));
+    g.bench_function("fig06_10000_combinations_one_thread", |b| {
+        b.iter(|| {
+            for i in 0..sw.spec.len() {
+                let s = sw.scenario(i).unwrap();
+                black_box(flexarm::sweep::evaluate(i, &s).unwrap());
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, step, discretisation, scenario, frequency, sweep);
 criterion_main!(benches);
