@@ -128,27 +128,38 @@ pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
     p
 }
 
+/// Adds one curve per factor of the open loop and the total (thicker, black), the y values
+/// picked from each response by `y`.
+fn with_factor_series(
+    mut p: LinePlot,
+    a: &Analysis,
+    total_label: &str,
+    y: impl Fn(&flexarm::freq::FrequencyResponse) -> &Vec<f64>,
+) -> LinePlot {
+    for (i, f) in a.factors.iter().enumerate() {
+        p = p.with_series(
+            Series::new(f.label.clone(), f.omega_rad_s.clone(), y(f).clone())
+                .with_style(factor_style(i))
+                .with_width(1.5),
+        );
+    }
+    p.with_series(
+        Series::new(
+            total_label,
+            a.total.omega_rad_s.clone(),
+            y(&a.total).clone(),
+        )
+        .with_color(Color::BLACK)
+        .with_width(2.5),
+    )
+}
+
 /// Fig. 9 alone: magnitudes of the factors and the total, log–log, with |L| = 1.
 pub fn magnitude_plot(title: &str, a: &Analysis) -> LinePlot {
     let mut p = LinePlot::new(title, "frequency ω [rad/s]", "magnitude |·|")
         .with_scales(Scale::Log, Scale::Log)
         .with_h_line(RefLine::new(1.0).with_label("|L| = 1"));
-    for (i, f) in a.factors.iter().enumerate() {
-        p = p.with_series(
-            Series::new(f.label.clone(), f.omega_rad_s.clone(), f.magnitude.clone())
-                .with_style(factor_style(i))
-                .with_width(1.5),
-        );
-    }
-    p = p.with_series(
-        Series::new(
-            "total (M)",
-            a.total.omega_rad_s.clone(),
-            a.total.magnitude.clone(),
-        )
-        .with_color(Color::BLACK)
-        .with_width(2.5),
-    );
+    p = with_factor_series(p, a, "total (M)", |f| &f.magnitude);
     for c in &a.margins.phase_crossovers {
         p = p.with_marker(
             Marker::new(
@@ -174,22 +185,7 @@ pub fn phase_plot(title: &str, a: &Analysis) -> LinePlot {
     let mut p = LinePlot::new(title, "frequency ω [rad/s]", "phase [deg]")
         .with_scales(Scale::Log, Scale::Linear)
         .with_h_line(RefLine::new(-180.0).with_label("−180°"));
-    for (i, f) in a.factors.iter().enumerate() {
-        p = p.with_series(
-            Series::new(f.label.clone(), f.omega_rad_s.clone(), f.phase_deg.clone())
-                .with_style(factor_style(i))
-                .with_width(1.5),
-        );
-    }
-    p = p.with_series(
-        Series::new(
-            "total (P)",
-            a.total.omega_rad_s.clone(),
-            a.total.phase_deg.clone(),
-        )
-        .with_color(Color::BLACK)
-        .with_width(2.5),
-    );
+    p = with_factor_series(p, a, "total (P)", |f| &f.phase_deg);
     for c in &a.margins.phase_crossovers {
         p = p.with_marker(
             Marker::new(

@@ -160,6 +160,30 @@ pub fn json_pretty<T: serde::Serialize>(value: &T) -> anyhow::Result<Vec<u8>> {
     Ok(s)
 }
 
+/// Writes one line to stdout. A closed pipe (`flexarm analyze … --json | head`) ends the output
+/// quietly instead of panicking as `println!` does; any other write error is returned.
+///
+/// # Errors
+/// A write error other than a broken pipe.
+pub fn print_line(text: &str) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("cannot write to standard output"),
+    }
+}
+
+/// `println!` through [`print_line`], for functions returning `anyhow::Result`.
+#[macro_export]
+macro_rules! outln {
+    () => {
+        $crate::io::print_line("")?
+    };
+    ($($t:tt)*) => {
+        $crate::io::print_line(&format!($($t)*))?
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -215,28 +239,4 @@ mod tests {
         assert_eq!(fs::read_to_string(&p).unwrap(), "2");
         assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 1);
     }
-}
-
-/// Writes one line to stdout. A closed pipe (`flexarm analyze … --json | head`) ends the output
-/// quietly instead of panicking as `println!` does; any other write error is returned.
-///
-/// # Errors
-/// A write error other than a broken pipe.
-pub fn print_line(text: &str) -> anyhow::Result<()> {
-    let mut out = std::io::stdout().lock();
-    match writeln!(out, "{text}").and_then(|()| out.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => r.context("cannot write to standard output"),
-    }
-}
-
-/// `println!` through [`print_line`], for functions returning `anyhow::Result`.
-#[macro_export]
-macro_rules! outln {
-    () => {
-        $crate::io::print_line("")?
-    };
-    ($($t:tt)*) => {
-        $crate::io::print_line(&format!($($t)*))?
-    };
 }

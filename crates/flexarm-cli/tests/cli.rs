@@ -277,3 +277,114 @@ fn output_path_that_is_a_file_is_an_error() {
     assert!(stderr(&o).contains("not a directory"), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
 }
+
+/// `reproduce` writes every figure and the claims table; the claims rows carry the paper's and
+/// the simulated values (the Fig. 4 lag is 30/G = 8.8 deg by the paper's own formula).
+#[test]
+fn reproduce_writes_figures_and_claims() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = flexarm(&["reproduce", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for fig in [
+        "fig04", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11", "fig13",
+    ] {
+        for ext in ["csv", "svg", "png"] {
+            let f = out.join(format!("{fig}.{ext}"));
+            assert!(f.is_file(), "{} missing", f.display());
+        }
+    }
+    let claims: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("claims.json")).unwrap()).unwrap();
+    let rows = claims
+        .as_array()
+        .or_else(|| claims["claims"].as_array())
+        .expect("a list of claims");
+    assert!(rows.len() >= 20, "{} claims", rows.len());
+    let lag = rows
+        .iter()
+        .find(|r| r["id"] == "fig04_velocity_lag")
+        .expect("the Fig. 4 lag row");
+    assert!((lag["simulated_value"].as_f64().unwrap() - 8.8).abs() < 0.2);
+    assert!(stdout(&o).contains("| Fig. 4 |"), "claims.md is printed");
+}
+
+/// A sweep streams one row per combination, in order, with every result column, and plots.
+#[test]
+fn sweep_streams_rows_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = dir.path().join("base.toml");
+    std::fs::copy(example("fig06-spline-simple.toml"), &base).unwrap();
+    let sweep = dir.path().join("s.toml");
+    std::fs::write(
+        &sweep,
+        "base = \"base.toml\"\n[vary]\n\"arm.mass_kg\" = [0.4, 0.6, 0.8]\n\"servo.gain_per_s\" = [2.0, 3.4]\n[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\nseries = \"servo.gain_per_s\"\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = flexarm(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "arm.mass_kg,servo.gain_per_s,velocity_lag_deg,overshoot_deg,settling_time_s,residual_vibration_deg,peak_command_deg,max_tracking_error_deg,stable,critical_gain_per_s"
+    );
+    assert_eq!(lines.len(), 1 + 6);
+    assert!(
+        lines[1].starts_with("0.4,2,") && lines[6].starts_with("0.8,3.4,"),
+        "{csv}"
+    );
+    // The servo lag behind the cruise is about 30/G deg whatever the payload (Eq. 4).
+    let lag: f64 = lines[2].split(',').nth(2).unwrap().parse().unwrap();
+    assert!((lag - 30.0 / 3.4).abs() < 0.2, "{lag}");
+    assert!(out.join("sweep.png").is_file() && out.join("sweep.svg").is_file());
+}
+
+/// A bad sweep file is one located error, and nothing is written.
+#[test]
+fn bad_sweeps_are_rejected_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = dir.path().join("base.toml");
+    std::fs::copy(example("fig06-spline-simple.toml"), &base).unwrap();
+    for (text, needle) in [
+        (
+            "base = \"base.toml\"\n[vary]\n\"arm.mass_kg\" = [0.4, -0.6]\n",
+            "s.toml:3:",
+        ),
+        (
+            "base = \"base.toml\"\n[vary]\n\"arm.mass_kg\" = { from = 0.3, to = 1.2 }\n",
+            "steps",
+        ),
+        (
+            "base = \"missing.toml\"\n[vary]\n\"arm.mass_kg\" = [0.4]\n",
+            "missing.toml",
+        ),
+        (
+            "base = \"base.toml\"\ncombine = \"zipp\"\n[vary]\n\"arm.mass_kg\" = [0.4]\n",
+            "s.toml:2:",
+        ),
+    ] {
+        let sweep = dir.path().join("s.toml");
+        std::fs::write(&sweep, text).unwrap();
+        let out = dir.path().join("out");
+        let o = flexarm(&[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(!o.status.success(), "accepted: {text}");
+        assert!(
+            stderr(&o).contains(needle),
+            "{needle} not in: {}",
+            stderr(&o)
+        );
+        assert!(!out.exists(), "output written for: {text}");
+    }
+}
