@@ -12,7 +12,7 @@
 
 use crate::lti::{Complex, Poly, Tf};
 use crate::Error;
-use wide::f64x4;
+use wide::{f64x4, CmpGe, CmpLt};
 
 /// A real section `n(s)/d(s)` with `n`, `d` of degree ≤ 2 (ascending coefficients).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -126,7 +126,7 @@ impl Factored {
             n *= Complex::new(s.num[0] - s.num[2] * w2, s.num[1] * omega_rad_s);
             d *= Complex::new(s.den[0] - s.den[2] * w2, s.den[1] * omega_rad_s);
         }
-        n / d
+        smith_div(n, d)
     }
 
     /// The sections' non-constant polynomials as numerator and denominator terms, with every
@@ -193,11 +193,15 @@ impl Factored {
             let out_i = ((ni * dr - nr * di) * inv).to_array();
             re[k..k + 4].copy_from_slice(&out_r);
             im[k..k + 4].copy_from_slice(&out_i);
-            for (j, &m) in d2.to_array().iter().enumerate() {
-                if !(m.is_normal() && m < 1e300) {
-                    let v = self.eval(omega_rad_s[k + j]);
-                    re[k + j] = v.re;
-                    im[k + j] = v.im;
+            // One vector test for the rare lanes that need the rescaling scalar path.
+            let ok = d2.cmp_ge(f64x4::splat(f64::MIN_POSITIVE)) & d2.cmp_lt(f64x4::splat(1e300));
+            if !ok.all() {
+                for (j, &m) in d2.to_array().iter().enumerate() {
+                    if !(m.is_normal() && m < 1e300) {
+                        let v = self.eval(omega_rad_s[k + j]);
+                        re[k + j] = v.re;
+                        im[k + j] = v.im;
+                    }
                 }
             }
         }
@@ -207,6 +211,20 @@ impl Factored {
             im[k] = v.im;
         }
         Ok(())
+    }
+}
+
+/// `n/d` by Smith's algorithm: scaled by the larger part of `d`, so `|d|²` is never formed and
+/// neither overflows nor underflows where the quotient itself is representable.
+fn smith_div(n: Complex, d: Complex) -> Complex {
+    if d.re.abs() >= d.im.abs() {
+        let r = d.im / d.re;
+        let t = 1.0 / (d.re + d.im * r);
+        Complex::new((n.re + n.im * r) * t, (n.im - n.re * r) * t)
+    } else {
+        let r = d.re / d.im;
+        let t = 1.0 / (d.re * r + d.im);
+        Complex::new((n.re * r + n.im) * t, (n.im * r - n.re) * t)
     }
 }
 
@@ -287,5 +305,24 @@ mod tests {
             );
         }
         assert!(f.eval_into(&omega, &mut re[..10], &mut im).is_err());
+    }
+
+    #[test]
+    fn extreme_frequencies_take_the_scaled_path() {
+        // 1/(s² + 1) at ω = 1e100: |d|² = 1e400 overflows, the value is −1e−200 exactly enough.
+        let tf = Tf::new(vec![1.0], vec![1.0, 0.0, 1.0]).unwrap();
+        let f = Factored::from_factors(&[tf]).unwrap();
+        let omega = [1e100, 1e100, 1e100, 1e100, 2.0];
+        let (mut re, mut im) = ([0.0; 5], [0.0; 5]);
+        f.eval_into(&omega, &mut re, &mut im).unwrap();
+        for k in 0..4 {
+            assert!(
+                (re[k] / -1e-200 - 1.0).abs() < 1e-12 && im[k] == 0.0,
+                "{} {}",
+                re[k],
+                im[k]
+            );
+        }
+        assert!((re[4] + 1.0 / 3.0).abs() < 1e-15);
     }
 }
