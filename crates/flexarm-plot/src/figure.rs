@@ -4,7 +4,7 @@ use plotters::prelude::DrawingBackend;
 
 use crate::draw::{self, Canvas, Panel, Rect, HA, VA};
 use crate::line::LinePlot;
-use crate::output::{self, Render};
+use crate::output::Render;
 use crate::PlotError;
 
 /// Font size of a figure's overall title (logical px).
@@ -69,20 +69,7 @@ impl Figure {
         self
     }
 
-    /// Render as an SVG document.
-    pub fn to_svg(&self) -> Result<String, PlotError> {
-        output::svg(self)
-    }
-
-    /// Render as PNG bytes of size `self.size`.
-    pub fn to_png(&self) -> Result<Vec<u8>, PlotError> {
-        output::png(self, 1)
-    }
-
-    /// Render as PNG bytes `pixel_ratio` times larger in each direction.
-    pub fn to_png_scaled(&self, pixel_ratio: u32) -> Result<Vec<u8>, PlotError> {
-        output::png(self, pixel_ratio)
-    }
+    crate::output::render_methods!();
 }
 
 impl Render for Figure {

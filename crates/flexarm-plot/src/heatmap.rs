@@ -9,7 +9,7 @@ use crate::draw::{
     self, Canvas, PCell, PMarker, Panel, Rect, HA, LABEL_FONT, NOTE_FONT, TICK_FONT, VA,
 };
 use crate::line::{LegendPosition, Marker};
-use crate::output::{self, Render};
+use crate::output::Render;
 use crate::PlotError;
 
 const BAR_GAP: f64 = 22.0;
@@ -130,20 +130,7 @@ impl Heatmap {
         self
     }
 
-    /// Render as an SVG document.
-    pub fn to_svg(&self) -> Result<String, PlotError> {
-        output::svg(self)
-    }
-
-    /// Render as PNG bytes of size `self.size`.
-    pub fn to_png(&self) -> Result<Vec<u8>, PlotError> {
-        output::png(self, 1)
-    }
-
-    /// Render as PNG bytes `pixel_ratio` times larger in each direction.
-    pub fn to_png_scaled(&self, pixel_ratio: u32) -> Result<Vec<u8>, PlotError> {
-        output::png(self, pixel_ratio)
-    }
+    crate::output::render_methods!();
 
     fn what(&self) -> String {
         format!("heat map \"{}\"", self.title)

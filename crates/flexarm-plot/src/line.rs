@@ -3,7 +3,7 @@
 use crate::axis::Scale;
 use crate::color::{palette, Color};
 use crate::draw::{self, PBand, PLine, PMarker, PRef, Panel};
-use crate::output::{self, Render};
+use crate::output::Render;
 use crate::PlotError;
 
 /// How a curve or reference line is stroked.
@@ -407,21 +407,7 @@ impl LinePlot {
         self
     }
 
-    /// Render as an SVG document.
-    pub fn to_svg(&self) -> Result<String, PlotError> {
-        output::svg(self)
-    }
-
-    /// Render as PNG bytes of size `self.size`.
-    pub fn to_png(&self) -> Result<Vec<u8>, PlotError> {
-        output::png(self, 1)
-    }
-
-    /// Render as PNG bytes `pixel_ratio` times larger than `self.size`
-    /// in each direction, with everything scaled up (for high-DPI use).
-    pub fn to_png_scaled(&self, pixel_ratio: u32) -> Result<Vec<u8>, PlotError> {
-        output::png(self, pixel_ratio)
-    }
+    crate::output::render_methods!();
 
     /// Convert to the internal panel description (validates the data).
     pub(crate) fn to_panel(&self) -> Result<Panel, PlotError> {

@@ -6,7 +6,7 @@ use crate::axis::Scale;
 use crate::color::{palette, Color};
 use crate::draw::{self, Canvas, LegendEntry, LegendKind, PLine, PMarker, PRef, Panel};
 use crate::line::{LegendPosition, LineStyle, MarkerShape};
-use crate::output::{self, Render};
+use crate::output::Render;
 use crate::PlotError;
 
 /// One curve `L(jω)` for increasing ω ≥ 0, as real and imaginary parts.
@@ -159,20 +159,7 @@ impl NyquistPlot {
         self.zoomed((-1.0, 0.0), radius)
     }
 
-    /// Render as an SVG document.
-    pub fn to_svg(&self) -> Result<String, PlotError> {
-        output::svg(self)
-    }
-
-    /// Render as PNG bytes of size `self.size`.
-    pub fn to_png(&self) -> Result<Vec<u8>, PlotError> {
-        output::png(self, 1)
-    }
-
-    /// Render as PNG bytes `pixel_ratio` times larger in each direction.
-    pub fn to_png_scaled(&self, pixel_ratio: u32) -> Result<Vec<u8>, PlotError> {
-        output::png(self, pixel_ratio)
-    }
+    crate::output::render_methods!();
 
     fn to_panel(&self) -> Result<Panel, PlotError> {
         let what = format!("Nyquist plot \"{}\"", self.title);

@@ -141,3 +141,26 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, PlotError> {
     }
     Ok(out)
 }
+
+/// The three rendering methods every plot type offers, delegating to [`svg`] and [`png`]
+/// (expanded inside each type's `impl`, so they stay inherent methods).
+macro_rules! render_methods {
+    () => {
+        /// Render as an SVG document.
+        pub fn to_svg(&self) -> Result<String, PlotError> {
+            crate::output::svg(self)
+        }
+
+        /// Render as PNG bytes of size `self.size`.
+        pub fn to_png(&self) -> Result<Vec<u8>, PlotError> {
+            crate::output::png(self, 1)
+        }
+
+        /// Render as PNG bytes `pixel_ratio` times larger in each direction, with everything
+        /// scaled up (for high-DPI use).
+        pub fn to_png_scaled(&self, pixel_ratio: u32) -> Result<Vec<u8>, PlotError> {
+            crate::output::png(self, pixel_ratio)
+        }
+    };
+}
+pub(crate) use render_methods;

@@ -580,11 +580,12 @@ pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
         let r = command.eval(t);
         let mut x = z[STATE_X];
         let mut y = z[STATE_Y];
+        // The command's derivatives, evaluated once per sample and only when a shift needs them.
+        let derivatives = (cl.shifts.len() > 1).then(|| profile.eval_all(t));
         for (i, beta) in cl.shifts.iter().enumerate() {
-            let v = if i == 0 {
-                r
-            } else {
-                profile.eval_all(t)[i.min(7)]
+            let v = match &derivatives {
+                Some(d) if i > 0 => d[i.min(7)],
+                _ => r,
             };
             x += beta[STATE_X] * v;
             y += beta[STATE_Y] * v;
@@ -642,18 +643,7 @@ impl<'a> Simulator<'a> {
         let foh = ss.discretize_foh(h)?;
         let n = cl.a.nrows();
         let gp = match rate {
-            Some(p) => {
-                // exp([[A h, b h], [0, −p h]]) has Γ_p = ∫₀ʰ e^{A(h−σ)} b e^{−pσ} dσ top right.
-                let mut m = DMatrix::<f64>::zeros(n + 1, n + 1);
-                m.view_mut((0, 0), (n, n)).copy_from(&(&cl.a * h));
-                m.view_mut((0, n), (n, 1)).copy_from(&(&cl.b * h));
-                m[(n, n)] = -p * h;
-                m.exp()
-                    .view((0, n), (n, 1))
-                    .into_owned()
-                    .column(0)
-                    .into_owned()
-            }
+            Some(p) => ss.exponential_input_weight(h, p)?.column(0).into_owned(),
             None => DVector::zeros(n),
         };
         Ok(IntervalMap {
@@ -688,17 +678,14 @@ impl<'a> Simulator<'a> {
         c: &CorrectedCommand,
     ) -> Result<DVector<f64>, Error> {
         let (bps, nb) = c.breakpoints();
-        let inside: Vec<f64> = bps[..nb]
-            .iter()
-            .copied()
-            .filter(|&b| b > t0 && b < t1)
-            .collect();
-        if inside.is_empty() && ((t1 - t0) - self.h).abs() <= 1e-12 * self.h {
+        // Breakpoints are sorted; no allocation on the per-step path.
+        let inside = bps[..nb].iter().copied().filter(move |&b| b > t0 && b < t1);
+        if inside.clone().next().is_none() && ((t1 - t0) - self.h).abs() <= 1e-12 * self.h {
             return Ok(Self::step(&self.full, z, c, t0, t1));
         }
         let mut z = z.clone();
         let mut a = t0;
-        for b in inside.into_iter().chain(std::iter::once(t1)) {
+        for b in inside.chain(std::iter::once(t1)) {
             if b > a {
                 let m = Self::map(self.cl, b - a, self.rate)?;
                 z = Self::step(&m, &z, c, a, b);

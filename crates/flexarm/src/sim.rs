@@ -82,6 +82,10 @@ struct IntervalMaps {
 }
 
 impl IntervalMaps {
+    /// Fixed-size forms (for speed: built once per simulation) of
+    /// [`StateSpace::discretize_foh`](crate::lti::StateSpace) and
+    /// [`StateSpace::exponential_input_weight`](crate::lti::StateSpace::exponential_input_weight);
+    /// a unit test checks they agree.
     /// Van Loan: `exp([[Aδ, Bδ, 0], [0, 0, 1], [0, 0, 0]]) = [[Φ, Γ₀, Γ₁/δ], …]`, so
     /// `Γ_b = Γ₀ − Γ₁/δ`, `Γ_e = Γ₁/δ`; and `exp([[Aδ, Bδ], [0, −pδ]])` has `Γ_p` top right.
     fn new(a: &Matrix4<f64>, b: &Vector4<f64>, rate_rad_s: Option<f64>, dt: f64) -> Self {
@@ -369,7 +373,7 @@ mod tests {
     fn maps_match_the_general_foh() {
         let app = samples::paper_apparatus();
         let (a, b) = app.servo_loop_matrices();
-        let m = IntervalMaps::new(&a, &b, None, 0.001);
+        let m = IntervalMaps::new(&a, &b, Some(371.0), 0.001);
         let ss = crate::lti::StateSpace::<crate::lti::Continuous>::new(
             nalgebra::DMatrix::from_column_slice(4, 4, a.as_slice()),
             nalgebra::DMatrix::from_column_slice(4, 1, b.as_slice()),
@@ -378,12 +382,14 @@ mod tests {
         )
         .unwrap();
         let foh = ss.discretize_foh(0.001).unwrap();
+        let gp = ss.exponential_input_weight(0.001, 371.0).unwrap();
         for i in 0..4 {
             for j in 0..4 {
                 assert!((m.phi[(i, j)] - foh.phi[(i, j)]).abs() < 1e-13);
             }
             assert!((m.gamma_begin[i] - foh.gamma_begin[(i, 0)]).abs() < 1e-13);
             assert!((m.gamma_end[i] - foh.gamma_end[(i, 0)]).abs() < 1e-13);
+            assert!((m.gamma_transient[i] - gp[(i, 0)]).abs() < 1e-13);
         }
     }
 

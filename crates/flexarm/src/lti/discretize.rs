@@ -135,6 +135,32 @@ impl StateSpace<Continuous> {
     }
 }
 
+impl StateSpace<Continuous> {
+    /// The weight of an input that decays exponentially over the interval,
+    /// `u(t_k + σ) = u_k e^{−p σ}`: `Γ_p = ∫₀ʰ e^{A(h−σ)} B e^{−pσ} dσ`, so that
+    /// `x[k+1] = Φ x[k] + Γ_p u_k` (exact). It is the top-right block of
+    /// `exp([[A h, B h], [0, −p h I]])` (Van Loan). Used with [`Foh`] for commands made of a
+    /// polynomial part and a decaying transient (the full feedforward correction).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a non-positive `dt_s` or a non-finite `rate_rad_s`.
+    pub fn exponential_input_weight(
+        &self,
+        dt_s: f64,
+        rate_rad_s: f64,
+    ) -> Result<DMatrix<f64>, Error> {
+        require_positive("dt_s", dt_s)?;
+        crate::error::require_finite("rate_rad_s", rate_rad_s)?;
+        let (n, m) = (self.n_states(), self.n_inputs());
+        let mut big = DMatrix::<f64>::zeros(n + m, n + m);
+        big.view_mut((0, 0), (n, n)).copy_from(&(&self.a * dt_s));
+        big.view_mut((0, n), (n, m)).copy_from(&(&self.b * dt_s));
+        big.view_mut((n, n), (m, m))
+            .copy_from(&(DMatrix::<f64>::identity(m, m) * (-rate_rad_s * dt_s)));
+        Ok(big.exp().view((0, n), (n, m)).into_owned())
+    }
+}
+
 /// A continuous system discretised exactly for inputs that are linear over each interval:
 /// `x[k+1] = Φ x[k] + Γ_b u_b + Γ_e u_e` where `u_b = u(t_k⁺)` and `u_e = u(t_{k+1}⁻)`,
 /// and `y[k] = C x[k] + D u(t_k)`.
@@ -241,6 +267,21 @@ mod tests {
             let exact = 2.0 * (t - 0.5) + (-2.0 * t).exp();
             assert!((y - exact).abs() < 1e-13, "t={t}: {y} vs {exact}");
         }
+    }
+
+    #[test]
+    fn exponential_input_weight_is_closed_form() {
+        // ẋ = −2x + b u with u = e^{−pσ}, x(0) = 0: x(h) = b (e^{−ph} − e^{−2h})/(2 − p).
+        let sys = first_order();
+        let (h, p) = (0.1, 5.0);
+        let g = sys.exponential_input_weight(h, p).unwrap();
+        let b = sys.b[(0, 0)];
+        let expected = b * ((-p * h).exp() - (-2.0 * h).exp()) / (2.0 - p);
+        assert!(
+            (g[(0, 0)] - expected).abs() < 1e-15,
+            "{} vs {expected}",
+            g[(0, 0)]
+        );
     }
 
     #[test]
