@@ -502,11 +502,11 @@ pub fn sampled_csv(r: &SampledResult) -> anyhow::Result<String> {
     io::csv_columns(
         &sampled_header(r.drive.unwrap_or(DriveMode::Velocity)),
         &[
-            &p.t_s,
-            &deg(&p.command_rad),
-            &deg(&p.corrected_command_rad),
-            &deg(&p.servo_rad),
-            &deg(&p.arm_rad),
+            p.t_s(),
+            &deg(p.command_rad()),
+            &deg(p.corrected_command_rad()),
+            &deg(p.servo_rad()),
+            &deg(p.arm_rad()),
             &deg(&r.motor_rad),
             &deg(&r.tip_measured_rad),
             &deg(&r.accel_measured_rad_s2),

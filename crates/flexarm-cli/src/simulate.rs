@@ -91,11 +91,11 @@ pub fn response_csv(r: &SimResult) -> anyhow::Result<String> {
     io::csv_columns(
         &RESPONSE_HEADER,
         &[
-            &r.t_s,
-            &deg(&r.command_rad),
-            &deg(&r.corrected_command_rad),
-            &deg(&r.servo_rad),
-            &deg(&r.arm_rad),
+            r.t_s(),
+            &deg(r.command_rad()),
+            &deg(r.corrected_command_rad()),
+            &deg(r.servo_rad()),
+            &deg(r.arm_rad()),
         ],
     )
 }
@@ -103,11 +103,11 @@ pub fn response_csv(r: &SimResult) -> anyhow::Result<String> {
 /// The response plot: command, corrected command (when it differs), servo and arm in degrees
 /// against time, with the target.
 pub fn response_plot(s: &Scenario, r: &SimResult) -> LinePlot {
-    let t = r.t_s.clone();
+    let t = r.t_s().to_vec();
     let corrected_differs = r
-        .command_rad
+        .command_rad()
         .iter()
-        .zip(&r.corrected_command_rad)
+        .zip(r.corrected_command_rad())
         .any(|(a, b)| a != b);
     let target = s.command.distance_rad() * DEG_PER_RAD;
     let band = s.metrics.settling_band_rad * DEG_PER_RAD;
@@ -117,7 +117,7 @@ pub fn response_plot(s: &Scenario, r: &SimResult) -> LinePlot {
             Series::new(
                 format!("corrected command ({})", s.correction.name()),
                 t.clone(),
-                deg(&r.corrected_command_rad),
+                deg(r.corrected_command_rad()),
             )
             .with_color(PALETTE[4]),
         );
@@ -130,10 +130,10 @@ pub fn response_plot(s: &Scenario, r: &SimResult) -> LinePlot {
         "command"
     };
     // Fixed colours, so that a signal looks the same in every figure.
-    plot.with_series(Series::new("servo", t.clone(), deg(&r.servo_rad)).with_color(PALETTE[1]))
-        .with_series(Series::new("arm tip", t.clone(), deg(&r.arm_rad)).with_color(PALETTE[2]))
+    plot.with_series(Series::new("servo", t.clone(), deg(r.servo_rad())).with_color(PALETTE[1]))
+        .with_series(Series::new("arm tip", t.clone(), deg(r.arm_rad())).with_color(PALETTE[2]))
         .with_series(
-            Series::new(command_label, t, deg(&r.command_rad))
+            Series::new(command_label, t, deg(r.command_rad()))
                 .dashed()
                 .with_color(PALETTE[0]),
         )

@@ -575,6 +575,7 @@ pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
     out.resize(n + 1);
     let mut z = DVector::<f64>::zeros(cl.a.nrows());
     let snap_tol = 1e-6 * h;
+    let columns = out.columns_mut();
     for k in 0..=n {
         let t = command.snap(k as f64 * h, snap_tol);
         let r = command.eval(t);
@@ -590,11 +591,11 @@ pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
             x += beta[STATE_X] * v;
             y += beta[STATE_Y] * v;
         }
-        out.t_s[k] = k as f64 * h;
-        out.command_rad[k] = profile.eval(t).position;
-        out.corrected_command_rad[k] = r;
-        out.servo_rad[k] = x;
-        out.arm_rad[k] = y;
+        columns.t_s[k] = k as f64 * h;
+        columns.command_rad[k] = profile.eval(t).position;
+        columns.corrected_command_rad[k] = r;
+        columns.servo_rad[k] = x;
+        columns.arm_rad[k] = y;
         if k == n {
             break;
         }
@@ -602,9 +603,9 @@ pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
         z = sim.advance(&z, t, t1, &command)?;
     }
     if out
-        .servo_rad
+        .servo_rad()
         .iter()
-        .chain(&out.arm_rad)
+        .chain(out.arm_rad())
         .any(|v| !v.is_finite())
     {
         return Err(Error::Degenerate {

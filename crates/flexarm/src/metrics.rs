@@ -104,23 +104,10 @@ fn crossing(t0: f64, t1: f64, e0: f64, e1: f64, band: f64) -> f64 {
 /// ```
 ///
 /// # Errors
-/// [`Error::Dimension`] when the result's columns differ in length or are empty.
+/// [`Error::Dimension`] when the result is empty (its columns have equal lengths by
+/// construction).
 pub fn compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error> {
-    let n = result.t_s.len();
-    for (name, len) in [
-        ("command_rad", result.command_rad.len()),
-        ("corrected_command_rad", result.corrected_command_rad.len()),
-        ("servo_rad", result.servo_rad.len()),
-        ("arm_rad", result.arm_rad.len()),
-    ] {
-        if len != n {
-            return Err(Error::Dimension {
-                what: format!("SimResult::{name}"),
-                expected: n,
-                got: len,
-            });
-        }
-    }
+    let n = result.len();
     if n == 0 {
         return Err(Error::Dimension {
             what: "SimResult samples".into(),
@@ -128,15 +115,16 @@ pub fn compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error
             got: 0,
         });
     }
-    let mut acc = Accumulator::new(scenario, result.t_s[n - 1]);
+    let (t, command, corrected, servo, arm) = (
+        result.t_s(),
+        result.command_rad(),
+        result.corrected_command_rad(),
+        result.servo_rad(),
+        result.arm_rad(),
+    );
+    let mut acc = Accumulator::new(scenario, t[n - 1]);
     for k in 0..n {
-        acc.push(
-            result.t_s[k],
-            result.command_rad[k],
-            result.corrected_command_rad[k],
-            result.servo_rad[k],
-            result.arm_rad[k],
-        );
+        acc.push(t[k], command[k], corrected[k], servo[k], arm[k]);
     }
     Ok(acc.finish())
 }
@@ -149,9 +137,9 @@ pub fn compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error
 /// use flexarm::metrics::{compute, Accumulator};
 /// let s = flexarm::scenario::Scenario::paper_default();
 /// let r = flexarm::sim::simulate(&s).unwrap();
-/// let mut acc = Accumulator::new(&s, *r.t_s.last().unwrap());
+/// let mut acc = Accumulator::new(&s, *r.t_s().last().unwrap());
 /// for k in 0..r.len() {
-///     acc.push(r.t_s[k], r.command_rad[k], r.corrected_command_rad[k], r.servo_rad[k], r.arm_rad[k]);
+///     acc.push(r.t_s()[k], r.command_rad()[k], r.corrected_command_rad()[k], r.servo_rad()[k], r.arm_rad()[k]);
 /// }
 /// assert_eq!(acc.finish(), compute(&r, &s).unwrap());
 /// ```
@@ -312,21 +300,7 @@ mod tests {
     /// The definitions written as whole-array passes (the implementation before the streaming
     /// accumulator): an independent statement of the same definitions to check it against.
     fn reference_compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error> {
-        let n = result.t_s.len();
-        for (name, len) in [
-            ("command_rad", result.command_rad.len()),
-            ("corrected_command_rad", result.corrected_command_rad.len()),
-            ("servo_rad", result.servo_rad.len()),
-            ("arm_rad", result.arm_rad.len()),
-        ] {
-            if len != n {
-                return Err(Error::Dimension {
-                    what: format!("SimResult::{name}"),
-                    expected: n,
-                    got: len,
-                });
-            }
-        }
+        let n = result.len();
         if n == 0 {
             return Err(Error::Dimension {
                 what: "SimResult samples".into(),
@@ -339,11 +313,11 @@ mod tests {
         let tc = p.duration_s();
         let sg = if d < 0.0 { -1.0 } else { 1.0 };
         let band = scenario.metrics.settling_band_rad;
-        let t = &result.t_s;
-        let y = &result.arm_rad;
+        let t = result.t_s();
+        let y = result.arm_rad();
         let tol = 1e-6 * scenario.simulation.step_s;
 
-        let lag = |k: usize| sg * (result.command_rad[k] - result.servo_rad[k]);
+        let lag = |k: usize| sg * (result.command_rad()[k] - result.servo_rad()[k]);
         let velocity_lag = if p.kind() == ProfileKind::Step {
             0.0
         } else if let Some((t1, t2)) = cruise_interval(p) {
@@ -396,13 +370,13 @@ mod tests {
 
         let peak = sg
             * result
-                .corrected_command_rad
+                .corrected_command_rad()
                 .iter()
                 .map(|&v| sg * v)
                 .fold(f64::NEG_INFINITY, f64::max);
         let tracking = y
             .iter()
-            .zip(&result.command_rad)
+            .zip(result.command_rad())
             .map(|(a, c)| (a - c).abs())
             .fold(0.0, f64::max);
 
@@ -438,13 +412,11 @@ mod tests {
             let mut rnd = || { state = state.wrapping_mul(6364136223846793005).wrapping_add(1); ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5 };
             let t: Vec<f64> = (0..n).map(|k| k as f64 * step).collect();
             let c: Vec<f64> = t.iter().map(|&t| s.command.eval(t).position).collect();
-            let r = SimResult {
-                corrected_command_rad: c.iter().map(|v| v + 0.1 * rnd()).collect(),
-                servo_rad: c.iter().map(|v| v - 0.2 * rnd().abs()).collect(),
-                arm_rad: c.iter().map(|v| v + 0.3 * rnd()).collect(),
-                command_rad: c,
-                t_s: t,
-            };
+            // (The same order of draws as before: corrected, servo, arm.)
+            let corrected: Vec<f64> = c.iter().map(|v| v + 0.1 * rnd()).collect();
+            let servo: Vec<f64> = c.iter().map(|v| v - 0.2 * rnd().abs()).collect();
+            let arm: Vec<f64> = c.iter().map(|v| v + 0.3 * rnd()).collect();
+            let r = SimResult::from_columns(&t, &c, &corrected, &servo, &arm).unwrap();
             let a = compute(&r, &s).unwrap();
             let b = reference_compute(&r, &s).unwrap();
             let same = |x: f64, y: f64| (x == y) || (x.is_nan() && y.is_nan()) || (x - y).abs() <= 1e-12 * (1.0 + y.abs());
@@ -463,13 +435,9 @@ mod tests {
 
     fn synthetic(arm: Vec<f64>, step: f64) -> SimResult {
         let n = arm.len();
-        SimResult {
-            t_s: (0..n).map(|k| k as f64 * step).collect(),
-            command_rad: vec![1.0; n],
-            corrected_command_rad: vec![1.0; n],
-            servo_rad: vec![1.0; n],
-            arm_rad: arm,
-        }
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * step).collect();
+        let ones = vec![1.0; n];
+        SimResult::from_columns(&t, &ones, &ones, &ones, &arm).unwrap()
     }
 
     fn scenario(step: f64, duration: f64) -> Scenario {
@@ -501,9 +469,19 @@ mod tests {
         let r = synthetic(vec![0.0, 0.5, 1.5], 1.0);
         let m = compute(&r, &scenario(1.0, 2.0)).unwrap();
         assert!(m.settling_time_s.is_none());
-        let mut bad = r.clone();
-        bad.arm_rad.pop();
-        assert!(compute(&bad, &scenario(1.0, 2.0)).is_err());
+        // Columns of unequal lengths cannot make a result.
+        let short = &r.arm_rad()[..2];
+        let bad = SimResult::from_columns(
+            r.t_s(),
+            r.command_rad(),
+            r.corrected_command_rad(),
+            r.servo_rad(),
+            short,
+        );
+        assert!(
+            matches!(bad, Err(Error::Dimension { ref what, expected: 3, got: 2 }) if what == "SimResult::arm_rad"),
+            "{bad:?}"
+        );
         assert!(compute(&SimResult::default(), &scenario(1.0, 2.0)).is_err());
     }
 

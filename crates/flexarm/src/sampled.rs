@@ -303,7 +303,7 @@ impl SampledResult {
         self.fault
             .iter()
             .position(Option::is_some)
-            .and_then(|k| self.fault[k].map(|f| (self.response.t_s[k], f)))
+            .and_then(|k| self.fault[k].map(|f| (self.response.t_s()[k], f)))
     }
 }
 
@@ -353,7 +353,7 @@ struct DriveState {
 /// let r = sim.run();
 /// assert_eq!(r.response.len(), 5001);
 /// // The 12-bit D/A over ±180 deg resolves 0.088 deg; the servo still lags by ≈ 8.8 deg.
-/// let lag = (r.response.command_rad[1500] - r.response.servo_rad[1500]).to_degrees();
+/// let lag = (r.response.command_rad()[1500] - r.response.servo_rad()[1500]).to_degrees();
 /// assert!((lag - 8.8).abs() < 0.3);
 /// ```
 #[derive(Clone, Debug)]
@@ -504,6 +504,7 @@ impl SampledSimulator {
         };
         let mut held = rest;
         let t = hw.sample_s();
+        let response = out.response.columns_mut();
         for k in 0..=n {
             let (contact, delta) = self.contact(&st);
             let hub = if contact { st.s[0] - delta } else { st.hub };
@@ -525,12 +526,11 @@ impl SampledSimulator {
                 Some(q) => q.quantise(o.drive),
                 None => (o.drive, false),
             };
-            let r = &mut out.response;
-            r.t_s[k] = k as f64 * t;
-            r.command_rad[k] = o.reference_rad;
-            r.corrected_command_rad[k] = o.conditioned_rad;
-            r.servo_rad[k] = hub;
-            r.arm_rad[k] = st.s[2];
+            response.t_s[k] = k as f64 * t;
+            response.command_rad[k] = o.reference_rad;
+            response.corrected_command_rad[k] = o.conditioned_rad;
+            response.servo_rad[k] = hub;
+            response.arm_rad[k] = st.s[2];
             out.motor_rad[k] = st.s[0];
             out.tip_measured_rad[k] = hub_m + defl_m;
             out.accel_measured_rad_s2[k] = acc_m;

@@ -85,9 +85,9 @@ fn claim(
 
 /// Largest `command − arm` (deg) while the ramp runs (t ≤ 1.5 s).
 pub fn ramp_lag_deg(r: &SimResult, ramp_end_s: f64) -> f64 {
-    r.t_s
+    r.t_s()
         .iter()
-        .zip(r.command_rad.iter().zip(&r.arm_rad))
+        .zip(r.command_rad().iter().zip(r.arm_rad()))
         .filter(|(t, _)| **t <= ramp_end_s + 1e-12)
         .map(|(_, (c, y))| (c - y) / RAD_PER_DEG)
         .fold(0.0, f64::max)
@@ -95,9 +95,9 @@ pub fn ramp_lag_deg(r: &SimResult, ramp_end_s: f64) -> f64 {
 
 /// The first time (s) the arm comes within `band_deg` of `target_deg`.
 pub fn first_reach_s(r: &SimResult, target_deg: f64, band_deg: f64) -> Option<f64> {
-    r.t_s
+    r.t_s()
         .iter()
-        .zip(&r.arm_rad)
+        .zip(r.arm_rad())
         .find(|(_, y)| (**y / RAD_PER_DEG - target_deg).abs() <= band_deg)
         .map(|(t, _)| *t)
 }
@@ -254,9 +254,9 @@ pub fn run() -> Result<Reproduction, Error> {
     let r11 = simulate_loop(&s11)?;
     let m11 = crate::metrics::compute(&r11, &s11)?;
     let lag11 = ramp_lag_deg(&r11, 1.5);
-    let y4 = r11.arm_rad[(4.0 / s11.simulation.step_s).round() as usize] / RAD_PER_DEG;
+    let y4 = r11.arm_rad()[(4.0 / s11.simulation.step_s).round() as usize] / RAD_PER_DEG;
     let reach11 = first_reach_s(&r11, 45.0, 0.5);
-    let arm_max11 = r11.arm_rad.iter().cloned().fold(f64::MIN, f64::max) / RAD_PER_DEG;
+    let arm_max11 = r11.arm_rad().iter().cloned().fold(f64::MIN, f64::max) / RAD_PER_DEG;
     rep.claims.push(claim(
         "fig11_stable_smooth",
         "Fig. 11",

@@ -86,7 +86,7 @@ impl Run {
     fn servo_overshoot_deg(&self) -> f64 {
         let d = self.scenario.command.distance_rad();
         self.result
-            .servo_rad
+            .servo_rad()
             .iter()
             .map(|&x| x - d)
             .fold(0.0, f64::max)
@@ -101,9 +101,9 @@ impl Run {
     /// The largest lead of the corrected command over the desired one, max(y_cor − y_c) (deg).
     fn max_lead_deg(&self) -> f64 {
         self.result
-            .corrected_command_rad
+            .corrected_command_rad()
             .iter()
-            .zip(&self.result.command_rad)
+            .zip(self.result.command_rad())
             .map(|(a, b)| a - b)
             .fold(f64::NEG_INFINITY, f64::max)
             * DEG_PER_RAD
@@ -338,7 +338,7 @@ pub fn run() -> Result<Reproduction, Error> {
         format!(
             "Criterion: the corrected command leads the desired one by more than the uncorrected servo lag ({:.1} deg). It jumps by {:.2} deg at t = 0 (where the quintic's jerk jumps) and peaks at {:.2} deg. Source: experiment (Fig. 8).",
             f7.metrics.velocity_lag_deg,
-            f8.result.corrected_command_rad[0] * DEG_PER_RAD,
+            f8.result.corrected_command_rad()[0] * DEG_PER_RAD,
             f8.metrics.peak_command_deg
         ),
     ));
@@ -349,12 +349,12 @@ pub fn run() -> Result<Reproduction, Error> {
         "arm position at the commanded time t = 1.75 s",
         "reaches its final value of 45 deg at 1.75 s",
         45.0,
-        f8.result.arm_rad[k175] * DEG_PER_RAD,
+        f8.result.arm_rad()[k175] * DEG_PER_RAD,
         "deg",
         0.05,
         format!(
             "With the design model equal to the plant the arm follows the quintic exactly (to the simulation's FOH error); the uncorrected quintic is at {:.2} deg at 1.75 s and enters the ±{band_deg} deg band only at {:.2} s. Source: experiment (Fig. 8).",
-            f7.result.arm_rad[f7.at(1.75)] * DEG_PER_RAD,
+            f7.result.arm_rad()[f7.at(1.75)] * DEG_PER_RAD,
             f7.metrics.reach_time_s.unwrap_or(f64::NAN)
         ),
     ));
@@ -387,9 +387,9 @@ pub fn run() -> Result<Reproduction, Error> {
 
 /// The largest |y − x| (deg): the arm's deflection relative to the servo.
 fn max_deflection_deg(r: &SimResult) -> f64 {
-    r.arm_rad
+    r.arm_rad()
         .iter()
-        .zip(&r.servo_rad)
+        .zip(r.servo_rad())
         .map(|(y, x)| (y - x).abs())
         .fold(0.0, f64::max)
         * DEG_PER_RAD

@@ -283,7 +283,7 @@ fn lowest_stable_sample_rates_are_confirmed_by_simulation() {
             let r = SampledSimulator::new(&s, &h).unwrap().run();
             let e: Vec<f64> = r
                 .response
-                .arm_rad
+                .arm_rad()
                 .iter()
                 .map(|y| (y - 45.0 * DEG).abs())
                 .collect();

@@ -283,7 +283,7 @@ fn simulated_ramp_responses_match_scipy() {
         s.simulation.duration_s = 5.0;
         s.simulation.step_s = 0.01;
         let r = simulate_loop(&s).unwrap();
-        assert_eq!(r.t_s.len(), rows.len());
+        assert_eq!(r.t_s().len(), rows.len());
         let (cs, ca) = (
             col(&format!("{key}_servo_deg")),
             col(&format!("{key}_arm_deg")),
@@ -292,12 +292,12 @@ fn simulated_ramp_responses_match_scipy() {
             // Both sides are exact for the ramp (matrix exponential, linear input between
             // samples); 1e-9 deg is rounding over 500 steps.
             assert!(
-                (r.servo_rad[k].to_degrees() - row[cs]).abs() < 1e-9,
+                (r.servo_rad()[k].to_degrees() - row[cs]).abs() < 1e-9,
                 "{key} servo t={}",
                 row[0]
             );
             assert!(
-                (r.arm_rad[k].to_degrees() - row[ca]).abs() < 1e-9,
+                (r.arm_rad()[k].to_degrees() - row[ca]).abs() < 1e-9,
                 "{key} arm t={}",
                 row[0]
             );
@@ -328,7 +328,7 @@ fn below_the_critical_gain_the_uncompensated_loop_is_stable_and_finite() {
     s.feedback = Some(FeedbackScheme::None);
     s.simulation.step_s = 0.01;
     let r = simulate_loop(&s).unwrap();
-    assert!(r.arm_rad.iter().all(|v| v.is_finite()));
+    assert!(r.arm_rad().iter().all(|v| v.is_finite()));
 }
 
 fn random_scheme() -> impl Strategy<Value = FeedbackScheme> {

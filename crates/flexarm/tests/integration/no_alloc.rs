@@ -49,11 +49,11 @@ fn the_servo_loop_simulation_does_not_allocate() {
             assert_no_alloc("metrics::Accumulator::push", || {
                 for k in 0..out.len() {
                     acc.push(
-                        out.t_s[k],
-                        out.command_rad[k],
-                        out.corrected_command_rad[k],
-                        out.servo_rad[k],
-                        out.arm_rad[k],
+                        out.t_s()[k],
+                        out.command_rad()[k],
+                        out.corrected_command_rad()[k],
+                        out.servo_rad()[k],
+                        out.arm_rad()[k],
                     );
                 }
             });

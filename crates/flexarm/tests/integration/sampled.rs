@@ -21,12 +21,12 @@ fn max_diff_deg(
     sampled: &SimResult,
     cont: &SimResult,
     ratio: usize,
-    pick: fn(&SimResult) -> &Vec<f64>,
+    pick: fn(&SimResult) -> &[f64],
 ) -> f64 {
     let mut worst = 0.0_f64;
     for (k, c) in pick(cont).iter().enumerate() {
         let s = pick(sampled)[k * ratio];
-        assert!((sampled.t_s[k * ratio] - cont.t_s[k]).abs() < 1e-9);
+        assert!((sampled.t_s()[k * ratio] - cont.t_s()[k]).abs() < 1e-9);
         worst = worst.max((s - c).abs() / DEG);
     }
     worst
@@ -64,8 +64,8 @@ fn converges_to_the_continuous_simulation_servo_position() {
         let r = SampledSimulator::new(&s, &HardwareSettings::ideal(10_000.0))
             .unwrap()
             .run();
-        let arm = max_diff_deg(&r.response, &cont, 10, |r| &r.arm_rad);
-        let servo = max_diff_deg(&r.response, &cont, 10, |r| &r.servo_rad);
+        let arm = max_diff_deg(&r.response, &cont, 10, |r| r.arm_rad());
+        let servo = max_diff_deg(&r.response, &cont, 10, |r| r.servo_rad());
         println!(
             "servo-position {:?} {:?}: arm {arm:.2e} deg, servo {servo:.2e} deg",
             p.kind(),
@@ -99,8 +99,8 @@ fn converges_to_the_continuous_simulation_feedback() {
         let mut hw = HardwareSettings::ideal(10_000.0);
         hw.derivative_filter_rad_s = 2.0 * hw.sample_rate_hz;
         let r = SampledSimulator::new(&s, &hw).unwrap().run();
-        let arm = max_diff_deg(&r.response, &cont, 10, |r| &r.arm_rad);
-        let servo = max_diff_deg(&r.response, &cont, 10, |r| &r.servo_rad);
+        let arm = max_diff_deg(&r.response, &cont, 10, |r| r.arm_rad());
+        let servo = max_diff_deg(&r.response, &cont, 10, |r| r.servo_rad());
         println!("{:?}: arm {arm:.2e} deg, servo {servo:.2e} deg", s.feedback);
         assert!(arm < CONVERGENCE_TOLERANCE_DEG && servo < CONVERGENCE_TOLERANCE_DEG);
     }
@@ -126,7 +126,7 @@ fn converges_to_the_continuous_design_with_the_jerk_filter() {
     let mut worst = 0.0_f64;
     for k in 0..=n {
         let y = xs[k];
-        worst = worst.max((r.response.arm_rad[10 * k] - y).abs() / DEG);
+        worst = worst.max((r.response.arm_rad()[10 * k] - y).abs() / DEG);
     }
     println!("pd_forward vs continuous design (ω_f = 100): {worst:.2e} deg");
     assert!(worst < CONVERGENCE_TOLERANCE_DEG);
@@ -159,7 +159,7 @@ fn noisy_board(seed: u64) -> HardwareSettings {
 
 fn bits_equal(a: &SampledResult, b: &SampledResult) -> bool {
     let eq = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits());
-    eq(&a.response.arm_rad, &b.response.arm_rad)
+    eq(a.response.arm_rad(), b.response.arm_rad())
         && eq(&a.tip_measured_rad, &b.tip_measured_rad)
         && eq(&a.accel_measured_rad_s2, &b.accel_measured_rad_s2)
         && eq(&a.drive_command, &b.drive_command)
@@ -236,7 +236,7 @@ fn servo_position_drive_limit_bounds_the_motor_speed() {
         assert!(v.abs() <= 30.0 * DEG * (1.0 + 1e-9));
     }
     // It still gets there.
-    assert!((r.response.servo_rad.last().unwrap() / DEG - 20.0).abs() < 0.05);
+    assert!((r.response.servo_rad().last().unwrap() / DEG - 20.0).abs() < 0.05);
 }
 
 /// Backlash and friction: halving the substep roughly halves the difference to a fine run
@@ -258,9 +258,9 @@ fn nonlinear_substeps_converge() {
     };
     let fine = run(1e-6);
     let diff = |r: &SimResult| {
-        r.arm_rad
+        r.arm_rad()
             .iter()
-            .zip(&fine.arm_rad)
+            .zip(fine.arm_rad())
             .map(|(a, b)| (a - b).abs() / DEG)
             .fold(0.0, f64::max)
     };
@@ -284,7 +284,7 @@ fn backlash_play_is_bounded() {
     hw.backlash_rad = 0.5 * DEG;
     let r = SampledSimulator::new(&s, &hw).unwrap().run();
     let mut widest = 0.0_f64;
-    for (m, h) in r.motor_rad.iter().zip(&r.response.servo_rad) {
+    for (m, h) in r.motor_rad.iter().zip(r.response.servo_rad()) {
         widest = widest.max((m - h).abs());
         assert!((m - h).abs() <= 0.25 * DEG * (1.0 + 1e-9));
     }
@@ -314,7 +314,7 @@ fn accelerometer_bias_through_the_leaky_estimator() {
     hw.accel_bias_rad_s2 = 1.0 * DEG;
     let r = SampledSimulator::new(&s, &hw).unwrap().run();
     let v = *r.velocity_estimate_rad_s.last().unwrap();
-    let y = *r.response.arm_rad.last().unwrap();
+    let y = *r.response.arm_rad().last().unwrap();
     // At rest: G(−y − 2a v − a² b) = 0 with v = b/ω_c on a still arm → y = −(2a/ω_c + a²) b.
     let b = 1.0 * DEG;
     let expect = -(2.0 * 0.2 / 0.5 + 0.04) * b;
@@ -342,7 +342,7 @@ fn computation_delay_shifts_the_command_by_one_tick() {
     let b = SampledSimulator::new(&s, &hw).unwrap().run();
     // Servo-position mode: the plant is LTI, so the delayed run is the undelayed one shifted.
     for k in 1..a.response.len() {
-        assert!((b.response.arm_rad[k] - a.response.arm_rad[k - 1]).abs() < 1e-12);
+        assert!((b.response.arm_rad()[k] - a.response.arm_rad()[k - 1]).abs() < 1e-12);
     }
 }
 

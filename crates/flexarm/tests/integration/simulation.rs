@@ -87,12 +87,12 @@ fn matches_the_ode_reference_at_1ms() {
         let mut worst = [0.0f64; 4];
         for row in rows {
             let k = (row[0] / 0.001).round() as usize;
-            assert!((r.t_s[k] - row[0]).abs() < 1e-12);
+            assert!((r.t_s()[k] - row[0]).abs() < 1e-12);
             let ours = [
-                r.command_rad[k],
-                r.corrected_command_rad[k],
-                r.servo_rad[k],
-                r.arm_rad[k],
+                r.command_rad()[k],
+                r.corrected_command_rad()[k],
+                r.servo_rad()[k],
+                r.arm_rad()[k],
             ];
             for i in 0..4 {
                 worst[i] = worst[i].max((ours[i] / DEG - row[i + 1]).abs());
@@ -122,9 +122,9 @@ fn full_correction_makes_the_arm_follow() {
             s.simulation.duration_s = 3.0;
             let r = simulate(&s).unwrap();
             let worst = r
-                .arm_rad
+                .arm_rad()
                 .iter()
-                .zip(&r.command_rad)
+                .zip(r.command_rad())
                 .map(|(y, c)| (y - c).abs() / DEG)
                 .fold(0.0, f64::max);
             assert!(worst < tol_deg, "{name} at {step}: {worst} deg");
@@ -144,7 +144,7 @@ fn error_is_second_order_in_the_step() {
         rows.iter()
             .map(|row| {
                 let k = (row[0] / step).round() as usize;
-                (r.arm_rad[k] / DEG - row[4]).abs()
+                (r.arm_rad()[k] / DEG - row[4]).abs()
             })
             .fold(0.0, f64::max)
     };
@@ -157,7 +157,7 @@ fn zero_command_gives_zero_response() {
     let mut s = case("fig08_quintic_full");
     s.command = Profile::quintic(0.0, 1.75).unwrap();
     let r = simulate(&s).unwrap();
-    assert!(r.arm_rad.iter().chain(&r.servo_rad).all(|&v| v == 0.0));
+    assert!(r.arm_rad().iter().chain(r.servo_rad()).all(|&v| v == 0.0));
 }
 
 #[test]
@@ -178,10 +178,12 @@ fn response_is_linear_in_distance() {
         let (a, b) = (simulate(&s1).unwrap(), simulate(&s2).unwrap());
         for k in 0..a.len() {
             assert!(
-                (b.arm_rad[k] + 2.0 * a.arm_rad[k]).abs() < 1e-12,
+                (b.arm_rad()[k] + 2.0 * a.arm_rad()[k]).abs() < 1e-12,
                 "{name} k={k}"
             );
-            assert!((b.corrected_command_rad[k] + 2.0 * a.corrected_command_rad[k]).abs() < 1e-12);
+            assert!(
+                (b.corrected_command_rad()[k] + 2.0 * a.corrected_command_rad()[k]).abs() < 1e-12
+            );
         }
     }
 }
@@ -213,9 +215,9 @@ fn full_correction_follows_for_varied_apparatus() {
         s.simulation.duration_s = 4.0;
         let r = simulate(&s).unwrap();
         let worst = r
-            .arm_rad
+            .arm_rad()
             .iter()
-            .zip(&r.command_rad)
+            .zip(r.command_rad())
             .map(|(y, c)| (y - c).abs() / DEG)
             .fold(0.0, f64::max);
         assert!(worst < 1e-3, "{m} {z} {g} {d} {t}: {worst}");
@@ -332,8 +334,8 @@ proptest! {
         for k in (0..=1000).step_by(10) {
             let r = fine[20 * k];
             // FOH error O(h² ÿ_cor) at h = 2 ms; RK4 error negligible at 0.1 ms.
-            prop_assert!((foh.arm_rad[k] - r[2]).abs() < 2e-5 * scale, "k={} {} {}", k, foh.arm_rad[k], r[2]);
-            prop_assert!((foh.servo_rad[k] - r[0]).abs() < 2e-5 * scale);
+            prop_assert!((foh.arm_rad()[k] - r[2]).abs() < 2e-5 * scale, "k={} {} {}", k, foh.arm_rad()[k], r[2]);
+            prop_assert!((foh.servo_rad()[k] - r[0]).abs() < 2e-5 * scale);
         }
     }
 }
@@ -346,9 +348,9 @@ fn run_into_reuses_the_output() {
     let sim = ServoLoopSimulator::new(&app, cmd, 0.001).unwrap();
     let mut out = SimResult::default();
     sim.run_into(2000, &mut out);
-    let ptr = out.arm_rad.as_ptr();
+    let ptr = out.arm_rad().as_ptr();
     let first = out.clone();
     sim.run_into(2000, &mut out);
-    assert_eq!(ptr, out.arm_rad.as_ptr());
+    assert_eq!(ptr, out.arm_rad().as_ptr());
     assert_eq!(first, out);
 }
