@@ -151,10 +151,9 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
     let mut all = factors.clone();
     all.push(total.clone());
     let range = frequency_range(&all, &[]);
-    // First pass: crossovers and stationary points on a grid of the total, then the final
-    // grid includes them.
-    let grid0 = adaptive_grid(std::slice::from_ref(&total), &[], range);
-    let m = margins(&total, &grid0);
+    // First pass: crossovers and stationary points of the total (on its guard grid), then the
+    // plotting grid includes them.
+    let m = margins(&total, &margins::guard_grid(&total, range));
     let gs = gain_stability(&l1, ol.gain_per_s);
     let mut special: Vec<f64> = m.gain_crossovers.iter().map(|c| c.omega_rad_s).collect();
     special.extend(m.phase_crossovers.iter().map(|c| c.omega_rad_s));

@@ -22,7 +22,7 @@
 //! polished the same way) and the range's ends are compared.
 
 use super::jw;
-use super::response::{adaptive_grid, phase_slope, Rooted};
+use super::response::{phase_slope, Rooted};
 use crate::lti::Poly;
 use crate::DEG_PER_RAD;
 
@@ -225,12 +225,13 @@ pub fn margins(l: &Rooted, grid: &[f64]) -> Margins {
     }
 }
 
-/// [`crossovers`] with a plain guard grid: 40 log-spaced points per decade over the default
-/// range plus `l`'s characteristic frequencies (the crossovers themselves come from polynomial
-/// roots; the grid only guards against a root the eigenvalue solver missed, so it needs no
-/// adaptive refinement).
-pub fn crossovers_default(l: &Rooted) -> (Vec<GainCrossover>, Vec<PhaseCrossover>) {
-    let (lo, hi) = super::response::frequency_range(std::slice::from_ref(l), &[]);
+/// A plain guard grid over `range` (rad/s): 40 log-spaced points per decade plus `l`'s
+/// characteristic frequencies inside it. The crossovers and stationary points come from
+/// polynomial roots; the grid only guards against a root the eigenvalue solver missed, and
+/// gives the range's ends, so it needs none of the adaptive grid's refinement (which is for
+/// plotting).
+pub fn guard_grid(l: &Rooted, range: (f64, f64)) -> Vec<f64> {
+    let (lo, hi) = range;
     let decades = (hi / lo).log10();
     let n = (decades * 40.0).ceil().max(2.0) as usize;
     let mut grid: Vec<f64> = (0..=n)
@@ -240,12 +241,17 @@ pub fn crossovers_default(l: &Rooted) -> (Vec<GainCrossover>, Vec<PhaseCrossover
         .collect();
     grid.sort_by(f64::total_cmp);
     grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-13 * b.abs());
-    crossovers(l, &grid)
+    grid
 }
 
-/// [`margins`] on the default grid of `l` (see [`super::response`]).
+/// [`crossovers`] on the [`guard_grid`] of `l`'s default range (see [`super::response`]).
+pub fn crossovers_default(l: &Rooted) -> (Vec<GainCrossover>, Vec<PhaseCrossover>) {
+    let range = super::response::frequency_range(std::slice::from_ref(l), &[]);
+    crossovers(l, &guard_grid(l, range))
+}
+
+/// [`margins`] on the [`guard_grid`] of `l`'s default range (see [`super::response`]).
 pub fn margins_default(l: &Rooted) -> Margins {
     let range = super::response::frequency_range(std::slice::from_ref(l), &[]);
-    let grid = adaptive_grid(std::slice::from_ref(l), &[], range);
-    margins(l, &grid)
+    margins(l, &guard_grid(l, range))
 }
