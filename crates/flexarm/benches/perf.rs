@@ -133,6 +133,15 @@ fn frequency(c: &mut Criterion) {
                 flexarm::freq::margins::crossovers_default(&l)
             })
         });
+        g.bench_function(format!("margins_and_least_phase_{name}"), |b| {
+            b.iter(|| {
+                let l = flexarm::freq::Rooted::new(black_box(&total));
+                flexarm::freq::margins::margins_default(&l)
+            })
+        });
+        g.bench_function(format!("full_analysis_{name}"), |b| {
+            b.iter(|| lp.analyze().unwrap())
+        });
         g.bench_function(format!("stability_and_critical_gain_{name}"), |b| {
             b.iter(|| flexarm::feedback::stability(black_box(&sc)).unwrap())
         });
