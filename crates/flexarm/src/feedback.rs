@@ -40,7 +40,10 @@
 //!
 //! `z` is then simulated with the matrix exponential, the command linear between samples
 //! (first-order hold: exact for a ramp) and, for the full feedforward correction, its
-//! exponential transient exactly; intervals are split at the profile's breakpoints.
+//! exponential transient exactly; intervals are split at the profile's breakpoints (sample
+//! instants within `10⁻⁶ h` of one are snapped onto it). The maps of the whole step and of the
+//! few steps next to a breakpoint are computed before the first step, so the step loop of
+//! [`simulate_loop_into`] works in place and does not allocate.
 
 use crate::feedforward::{CorrectedCommand, Side};
 use crate::freq::{self, Analysis, LoopFactor, OpenLoop};
@@ -520,6 +523,21 @@ pub fn stability(scenario: &Scenario) -> Result<LoopStability, Error> {
 /// between samples (first-order hold) and the full correction's exponential transient
 /// integrated in closed form; intervals containing a breakpoint of the profile are split there.
 ///
+/// An allocating wrapper of [`simulate_loop_into`].
+///
+/// ```
+/// let mut s = flexarm::scenario::Scenario::paper_default();
+/// s.command = flexarm::command::Profile::ramp(45f64.to_radians(), 1.5).unwrap();
+/// s.feedback = Some(flexarm::feedback::FeedbackScheme::PAPER_DOUBLE_LEAD); // Fig. 11
+/// let r = flexarm::feedback::simulate_loop(&s).unwrap();
+/// assert_eq!(r.len(), 5001);
+/// // The double lead's velocity lag: when the ramp ends (t = 1.5 s) the tip trails it by
+/// // 18.8 deg, on its way to V/G + 2aV = 8.8 + 12.0 = 20.8 deg.
+/// let k = 1500;
+/// let lag_deg = (r.command_rad()[k] - r.arm_rad()[k]).to_degrees();
+/// assert!((lag_deg - 18.84).abs() < 0.01, "{lag_deg}");
+/// ```
+///
 /// # Errors
 /// - [`Error::UnstableLoop`] when the closed loop has poles in the right half-plane (the
 ///   message names them and the critical gain); nothing is simulated.
@@ -527,6 +545,23 @@ pub fn stability(scenario: &Scenario) -> Result<LoopStability, Error> {
 ///   correction; [`Error::Unsupported`] for compensators the realisation cannot take, or a
 ///   forward compensator whose outputs would need derivatives of a corrected command.
 pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
+    let mut out = SimResult::default();
+    simulate_loop_into(scenario, &mut out)?;
+    Ok(out)
+}
+
+/// As [`simulate_loop`], writing into `out` (resized to `n + 1` samples, reusing its
+/// allocation).
+///
+/// Every interval map the run needs — the whole step, and the sub-intervals of the few steps
+/// next to a breakpoint of the command — is computed before the first step; the step loop
+/// then works in place on two preallocated state vectors and does not allocate, so the cost
+/// per step is one `n × n` matrix–vector product and the command's evaluation.
+///
+/// # Errors
+/// As [`simulate_loop`]. The checks that refuse a scenario come before `out` is touched; only
+/// a non-finite response ([`Error::Degenerate`]) is found after `out` has been written.
+pub fn simulate_loop_into(scenario: &Scenario, out: &mut SimResult) -> Result<(), Error> {
     let scheme = scenario.feedback.clone().ok_or_else(|| {
         Error::invalid(
             "feedback",
@@ -569,15 +604,17 @@ pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
     }
     let h = scenario.simulation.step_s;
     let n = scenario.n_intervals();
-    let sim = Simulator::new(&cl, h, command.transient_rate_rad_s())?;
+    let grid = Grid::new(h)?;
+    let sim = Simulator::new(&cl, &grid, n, &command)?;
     let profile = scenario.command;
-    let mut out = SimResult::default();
     out.resize(n + 1);
+    // The state and the scratch vector the step writes into: swapped, never reallocated.
     let mut z = DVector::<f64>::zeros(cl.a.nrows());
-    let snap_tol = 1e-6 * h;
+    let mut scratch = z.clone();
+    let mut splits = sim.splits.iter().peekable();
     let columns = out.columns_mut();
     for k in 0..=n {
-        let t = command.snap(k as f64 * h, snap_tol);
+        let t = grid.sample(k, &command);
         let r = command.eval(t);
         let mut x = z[STATE_X];
         let mut y = z[STATE_Y];
@@ -599,8 +636,18 @@ pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
         if k == n {
             break;
         }
-        let t1 = command.snap((k + 1) as f64 * h, snap_tol);
-        z = sim.advance(&z, t, t1, &command)?;
+        match splits.next_if(|s| s.k == k) {
+            Some(s) => {
+                for (j, m) in s.maps.iter().enumerate() {
+                    let (a, b) = (s.points[j], s.points[j + 1]);
+                    Simulator::step(m, &mut z, &mut scratch, &command, a, b);
+                }
+            }
+            None => {
+                let t1 = grid.sample(k + 1, &command);
+                Simulator::step(&sim.full, &mut z, &mut scratch, &command, t, t1);
+            }
+        }
     }
     if out
         .servo_rad()
@@ -613,7 +660,87 @@ pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
             reason: "the response is not finite".into(),
         });
     }
-    Ok(out)
+    Ok(())
+}
+
+/// The sample grid `t_k = k·h`, each instant snapped onto a breakpoint of the command within
+/// `10⁻⁶ h` (a sample computed as `k·h` may miss a breakpoint by rounding), and which steps are
+/// whole.
+struct Grid {
+    h: f64,
+    snap_tol: f64,
+}
+
+impl Grid {
+    fn new(h: f64) -> Result<Self, Error> {
+        crate::error::require_positive("step_s", h)?;
+        Ok(Self {
+            h,
+            snap_tol: 1e-6 * h,
+        })
+    }
+
+    /// The sample instant `t_k` (s).
+    #[inline]
+    fn sample(&self, k: usize, command: &CorrectedCommand) -> f64 {
+        command.snap(k as f64 * self.h, self.snap_tol)
+    }
+
+    /// How the step from `t_k` to `t_{k+1}` is taken: `None` for a whole step — no breakpoint
+    /// strictly inside, and neither end moved by snapping (beyond rounding, `10⁻¹² h`) — which
+    /// takes the map of `h`; otherwise the points `t_k`, the distinct breakpoints strictly
+    /// inside, `t_{k+1}` (at most 6: a profile has at most 4 breakpoints) and their count.
+    fn split(&self, k: usize, command: &CorrectedCommand) -> Option<([f64; 6], usize)> {
+        let (g0, g1) = (k as f64 * self.h, (k + 1) as f64 * self.h);
+        let (t0, t1) = (self.sample(k, command), self.sample(k + 1, command));
+        let (bps, nb) = command.breakpoints();
+        let mut points = [0.0; 6];
+        points[0] = t0;
+        let mut count = 1;
+        for &b in &bps[..nb] {
+            // Sorted; a repeated breakpoint would give an empty sub-interval: skipped.
+            if b > points[count - 1] && b < t1 {
+                points[count] = b;
+                count += 1;
+            }
+        }
+        let rounding = 1e-12 * self.h;
+        if count == 1 && (t0 - g0).abs() <= rounding && (t1 - g1).abs() <= rounding {
+            return None;
+        }
+        points[count] = t1;
+        Some((points, count + 1))
+    }
+
+    /// The steps `k < n` that are not whole, in increasing order, with their points. Only the
+    /// steps next to a breakpoint can be: a step is split by a breakpoint strictly inside it,
+    /// or has an end snapped onto one, so `t_b` lies within `[t_k − 10⁻⁶ h, t_{k+1} + 10⁻⁶ h]`;
+    /// the candidates searched reach one step further on each side.
+    fn split_steps(&self, n: usize, command: &CorrectedCommand) -> Vec<(usize, [f64; 6], usize)> {
+        let mut steps: Vec<(usize, [f64; 6], usize)> = Vec::new();
+        if n == 0 {
+            return steps;
+        }
+        let (bps, nb) = command.breakpoints();
+        let last = (n - 1) as f64;
+        for &tb in &bps[..nb] {
+            let lo = (((tb - self.snap_tol) / self.h).floor() - 1.0).max(0.0);
+            let hi = (((tb + self.snap_tol) / self.h).floor() + 1.0).min(last);
+            if lo > hi {
+                continue; // beyond the end of the run
+            }
+            for k in lo as usize..=hi as usize {
+                if steps.iter().any(|s| s.0 == k) {
+                    continue;
+                }
+                if let Some((points, count)) = self.split(k, command) {
+                    steps.push((k, points, count));
+                }
+            }
+        }
+        steps.sort_by_key(|s| s.0);
+        steps
+    }
 }
 
 /// Interval maps of `ż = A z + b r`: `z⁺ = Φ z + Γ_b P_b + Γ_e P_e + Γ_p T_b` for a command
@@ -625,27 +752,47 @@ struct IntervalMap {
     gp: DVector<f64>,
 }
 
-struct Simulator<'a> {
-    cl: &'a ClosedLoop,
-    h: f64,
-    rate: Option<f64>,
-    full: IntervalMap,
+/// A step that is not whole: its points and the map of each sub-interval between them.
+struct Split {
+    k: usize,
+    /// `t_k`, the breakpoints inside, `t_{k+1}` (`maps.len() + 1` of them used).
+    points: [f64; 6],
+    maps: Vec<IntervalMap>,
 }
 
-impl<'a> Simulator<'a> {
-    fn new(cl: &'a ClosedLoop, h: f64, rate: Option<f64>) -> Result<Self, Error> {
-        crate::error::require_positive("step_s", h)?;
-        let full = Self::map(cl, h, rate)?;
-        Ok(Self { cl, h, rate, full })
+/// Every map a run needs, computed before it starts.
+struct Simulator {
+    full: IntervalMap,
+    /// The steps that are not whole, in increasing `k`.
+    splits: Vec<Split>,
+}
+
+impl Simulator {
+    fn new(
+        cl: &ClosedLoop,
+        grid: &Grid,
+        n: usize,
+        command: &CorrectedCommand,
+    ) -> Result<Self, Error> {
+        let ss = cl.system();
+        let rate = command.transient_rate_rad_s();
+        let full = Self::map(&ss, grid.h, rate)?;
+        let mut splits = Vec::new();
+        for (k, points, count) in grid.split_steps(n, command) {
+            let maps = points[..count]
+                .windows(2)
+                .map(|w| Self::map(&ss, w[1] - w[0], rate))
+                .collect::<Result<Vec<_>, Error>>()?;
+            splits.push(Split { k, points, maps });
+        }
+        Ok(Self { full, splits })
     }
 
-    fn map(cl: &ClosedLoop, h: f64, rate: Option<f64>) -> Result<IntervalMap, Error> {
-        let ss = cl.system();
+    fn map(ss: &StateSpace<Continuous>, h: f64, rate: Option<f64>) -> Result<IntervalMap, Error> {
         let foh = ss.discretize_foh(h)?;
-        let n = cl.a.nrows();
         let gp = match rate {
             Some(p) => ss.exponential_input_weight(h, p)?.column(0).into_owned(),
-            None => DVector::zeros(n),
+            None => DVector::zeros(ss.a.nrows()),
         };
         Ok(IntervalMap {
             phi: foh.phi,
@@ -655,45 +802,30 @@ impl<'a> Simulator<'a> {
         })
     }
 
+    /// `z ← Φ z + Γ_b P(a⁺) + Γ_e P(b⁻) + Γ_p T(a⁺)` over `[a, b]`, through `scratch` (both
+    /// keep their storage: the two are swapped).
+    #[inline]
     fn step(
         m: &IntervalMap,
-        z: &DVector<f64>,
+        z: &mut DVector<f64>,
+        scratch: &mut DVector<f64>,
         c: &CorrectedCommand,
         a: f64,
         b: f64,
-    ) -> DVector<f64> {
+    ) {
         let begin = c.parts(a, Side::Right);
         let end = c.parts(b, Side::Left);
-        &m.phi * z
-            + &m.gb * begin.polynomial_rad
-            + &m.ge * end.polynomial_rad
-            + &m.gp * begin.transient_rad
-    }
-
-    /// From `t0` to `t1`, split at breakpoints strictly inside.
-    fn advance(
-        &self,
-        z: &DVector<f64>,
-        t0: f64,
-        t1: f64,
-        c: &CorrectedCommand,
-    ) -> Result<DVector<f64>, Error> {
-        let (bps, nb) = c.breakpoints();
-        // Breakpoints are sorted; no allocation on the per-step path.
-        let inside = bps[..nb].iter().copied().filter(move |&b| b > t0 && b < t1);
-        if inside.clone().next().is_none() && ((t1 - t0) - self.h).abs() <= 1e-12 * self.h {
-            return Ok(Self::step(&self.full, z, c, t0, t1));
+        let (pb, pe, tb) = (
+            begin.polynomial_rad,
+            end.polynomial_rad,
+            begin.transient_rad,
+        );
+        scratch.gemv(1.0, &m.phi, z, 0.0);
+        // Summed in the order of `Φ z + Γ_b P_b + Γ_e P_e + Γ_p T_b`, term by term.
+        for (i, s) in scratch.iter_mut().enumerate() {
+            *s = *s + m.gb[i] * pb + m.ge[i] * pe + m.gp[i] * tb;
         }
-        let mut z = z.clone();
-        let mut a = t0;
-        for b in inside.chain(std::iter::once(t1)) {
-            if b > a {
-                let m = Self::map(self.cl, b - a, self.rate)?;
-                z = Self::step(&m, &z, c, a, b);
-            }
-            a = b;
-        }
-        Ok(z)
+        std::mem::swap(z, scratch);
     }
 }
 
@@ -732,6 +864,66 @@ mod tests {
             }
             assert_eq!(cl.a.nrows(), chi.degree(), "{s:?}");
         }
+    }
+
+    /// The steps searched next to the breakpoints are exactly the steps that are not whole
+    /// (every step checked), for breakpoints inside intervals, on sample instants, and moved
+    /// onto them by snapping.
+    #[test]
+    fn split_steps_are_every_step_that_is_not_whole() {
+        use crate::command::Profile;
+        use crate::feedforward::Correction;
+        let deg = std::f64::consts::PI / 180.0;
+        let app = samples::paper_apparatus();
+        let profiles = [
+            Profile::ramp(45.0 * deg, 1.5).unwrap(),
+            // 3·10⁻¹⁰ s past a millisecond: snapped onto (both steps next to it not whole).
+            Profile::ramp(45.0 * deg, 1.5 + 3e-10).unwrap(),
+            Profile::quintic(45.0 * deg, 1.75).unwrap(),
+            Profile::quadratic_spline(45.0 * deg, 1.75, 120.0 * deg).unwrap(),
+        ];
+        let mut snapped = 0;
+        for p in profiles {
+            let c = CorrectedCommand::new(p, Correction::None, &app).unwrap();
+            for h in [0.001, 0.0007, 0.0003, 0.01, 0.4, 2.5] {
+                let grid = Grid::new(h).unwrap();
+                let n = (6.0 / h).ceil() as usize;
+                let every: Vec<_> = (0..n)
+                    .filter_map(|k| grid.split(k, &c).map(|(pts, m)| (k, pts, m)))
+                    .collect();
+                assert_eq!(grid.split_steps(n, &c), every, "{p:?} h={h}");
+                if every.iter().any(|s| s.2 == 2) {
+                    snapped += 1;
+                }
+            }
+        }
+        assert!(snapped > 0, "no case moved an end by snapping");
+    }
+
+    /// A step split at a breakpoint is exact: for a ramp (linear between its breakpoints, so
+    /// the first-order hold is exact) a step of 0.7 ms, which puts the ramp's end at 1.5 s
+    /// inside an interval, agrees with 0.1 ms, on whose grid it is a sample, to rounding.
+    #[test]
+    fn a_step_split_at_a_breakpoint_is_exact() {
+        let mut s = Scenario::paper_default();
+        s.command = crate::command::Profile::ramp(45f64.to_radians(), 1.5).unwrap();
+        s.feedback = Some(FeedbackScheme::PAPER_PD_FORWARD);
+        s.simulation.duration_s = 2.8; // 4000 steps of 0.7 ms, 28000 of 0.1 ms
+        s.simulation.step_s = 0.0007;
+        let coarse = simulate_loop(&s).unwrap();
+        s.simulation.step_s = 0.0001;
+        let fine = simulate_loop(&s).unwrap();
+        assert_eq!((coarse.len(), fine.len()), (4001, 28001));
+        let mut worst = 0.0f64;
+        for k in 0..coarse.len() {
+            for (a, b) in [
+                (coarse.servo_rad()[k], fine.servo_rad()[7 * k]),
+                (coarse.arm_rad()[k], fine.arm_rad()[7 * k]),
+            ] {
+                worst = worst.max((a - b).abs());
+            }
+        }
+        assert!(worst < 1e-11, "{worst}");
     }
 
     #[test]

@@ -479,8 +479,7 @@ pub fn simulate(scenario: &Scenario) -> Result<SimResult, Error> {
 /// As [`simulate`].
 pub fn simulate_into(scenario: &Scenario, out: &mut SimResult) -> Result<(), Error> {
     if scenario.feedback.is_some() {
-        *out = crate::feedback::simulate_loop(scenario)?;
-        return Ok(());
+        return crate::feedback::simulate_loop_into(scenario, out);
     }
     let command = CorrectedCommand::new(
         scenario.command,

@@ -118,6 +118,59 @@ fn the_sampled_data_tick_loop_does_not_allocate() {
 }
 
 #[test]
+fn the_tip_feedback_simulation_does_not_allocate_per_step() {
+    // Building the loop (realisation, poles, the interval maps) allocates a fixed amount; the
+    // steps must add nothing: a run twice as long allocates exactly as often, and all of it
+    // together is less than one output buffer (which is reused, not replaced).
+    for name in ["fig11-double-lead.toml", "fig13-pd-forward.toml"] {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples")
+            .join(name);
+        let s = Scenario::from_toml_str(&std::fs::read_to_string(&path).unwrap(), name).unwrap();
+        // At 1 ms the ramp's end (1.5 s) is a sample instant; 0.7 ms puts it inside a step,
+        // which is split there.
+        for step_s in [0.001, 0.0007] {
+            let run = |duration_s: f64| {
+                let mut r = s.clone();
+                r.simulation.step_s = step_s;
+                r.simulation.duration_s = duration_s;
+                r
+            };
+            let (short, long) = (run(2.0), run(4.0));
+            let mut out = SimResult::default();
+            flexarm::feedback::simulate_loop_into(&long, &mut out).unwrap();
+            let buffer_bytes = 5 * 8 * out.len() as u64;
+            for (what, simulate) in [
+                (
+                    "feedback::simulate_loop_into",
+                    flexarm::feedback::simulate_loop_into
+                        as fn(&Scenario, &mut SimResult) -> Result<(), flexarm::Error>,
+                ),
+                ("sim::simulate_into", flexarm::sim::simulate_into),
+            ] {
+                let few = allocation_counter::measure(|| simulate(&short, &mut out).unwrap());
+                let many = allocation_counter::measure(|| simulate(&long, &mut out).unwrap());
+                assert_eq!(
+                    few.count_total,
+                    many.count_total,
+                    "{what} ({name}, h = {step_s} s): {} allocations for {} steps, {} for {}",
+                    few.count_total,
+                    short.n_intervals(),
+                    many.count_total,
+                    long.n_intervals()
+                );
+                assert!(
+                    many.bytes_total < buffer_bytes,
+                    "{what} ({name}, h = {step_s} s) allocated {} bytes, an output buffer is {}",
+                    many.bytes_total,
+                    buffer_bytes
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn the_counter_counts() {
     // Guard: the assertions above mean something only if allocations are seen at all.
     let info = allocation_counter::measure(|| {
