@@ -87,6 +87,16 @@ fn scenario(c: &mut Criterion) {
     g.bench_function("fig08_full_5s_1ms_with_metrics", |b| {
         b.iter(|| run(black_box(&full)))
     });
+    // Arm-tip feedback with the paper's double lead (Fig. 11): the closed loop realised from
+    // the plant's states, simulated exactly, with metrics.
+    let fig11 = {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples/fig11-double-lead.toml");
+        Scenario::from_toml_str(&std::fs::read_to_string(&path).unwrap(), "fig11").unwrap()
+    };
+    g.bench_function("fig11_double_lead_5s_1ms_with_metrics", |b| {
+        b.iter(|| run(black_box(&fig11)))
+    });
     let mut fine = s.clone();
     fine.simulation.step_s = 1e-5;
     g.sample_size(10);
