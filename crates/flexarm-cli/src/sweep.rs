@@ -3,7 +3,7 @@
 
 use crate::io;
 use anyhow::{bail, Context};
-use flexarm::sweep::{Sweep, SweepRow, SweepSpec, RESULT_COLUMNS};
+use flexarm::sweep::{PlotData, Sweep, SweepRow, SweepSpec, RESULT_COLUMNS};
 use flexarm_plot::{Heatmap, LinePlot, Scale, Series};
 use rayon::prelude::*;
 use std::fs;
@@ -23,13 +23,6 @@ pub struct Args {
     /// Combinations per streamed chunk (rows are written in order, a chunk at a time).
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub chunk: u32,
-}
-
-/// One plotted point: (x, second key or series index, metric).
-struct PlotPoint {
-    x: f64,
-    second: Option<usize>,
-    value: Option<f64>,
 }
 
 /// Runs the sweep.
@@ -84,8 +77,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     header.extend(RESULT_COLUMNS.iter().map(|c| c.to_string()));
     writeln!(out, "{}", header.join(","))?;
 
-    let plot = sweep.spec.plot.clone();
-    let mut points: Vec<PlotPoint> = Vec::new();
+    let mut plot = PlotData::new(&sweep.spec);
     let chunk = args.chunk as usize;
     let mut done = 0usize;
     let mut failure: Option<anyhow::Error> = None;
@@ -116,8 +108,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 .collect();
             cells.extend(row.cells());
             writeln!(out, "{}", cells.join(","))?;
-            if let Some(p) = &plot {
-                points.push(plot_point(&sweep.spec, p, &row));
+            if let Some(p) = &mut plot {
+                p.add(&sweep.spec, &row);
             }
             done += 1;
         }
@@ -150,7 +142,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     crate::outln!("{n} combinations written to {}", final_csv.display());
     if let Some(p) = &plot {
         let mut files = io::Outputs::new();
-        let (svg, png) = render_plot(&sweep.spec, p, &points)?;
+        let (svg, png) = render_plot(p)?;
         files.add("sweep.svg", svg);
         files.add("sweep.png", png);
         files.commit(&args.out)?;
@@ -182,81 +174,41 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-fn plot_point(spec: &SweepSpec, p: &flexarm::sweep::PlotSpec, row: &SweepRow) -> PlotPoint {
-    let idx = spec.indices(row.index);
-    let pos = |k: &str| spec.axes.iter().position(|a| a.key == k);
-    let xi = pos(&p.x).unwrap_or(0);
-    let x = spec.axes[xi].values[idx[xi]]
-        .as_number()
-        .unwrap_or(f64::NAN);
-    let second =
-        p.y.as_deref()
-            .or(p.series.as_deref())
-            .and_then(pos)
-            .map(|a| idx[a]);
-    PlotPoint {
-        x,
-        second,
-        value: row.value(&p.metric),
-    }
-}
-
-fn render_plot(
-    spec: &SweepSpec,
-    p: &flexarm::sweep::PlotSpec,
-    points: &[PlotPoint],
-) -> anyhow::Result<(String, Vec<u8>)> {
-    let axis = |k: &str| spec.axes.iter().find(|a| a.key == k);
-    let title = format!("{} against {}", p.metric, p.x);
-    if let Some(y) = &p.y {
-        // Heatmap over (x, y) on the axes' own values; when further keys vary, a cell shows the
-        // last combination written for it, and the title says so.
-        let (xa, ya) = (axis(&p.x), axis(y));
-        let (Some(xa), Some(ya)) = (xa, ya) else {
-            bail!("plot keys are not varied keys");
-        };
-        let xs: Vec<f64> = xa.values.iter().filter_map(|v| v.as_number()).collect();
+fn render_plot(p: &PlotData) -> anyhow::Result<(String, Vec<u8>)> {
+    let scale = |log: bool| if log { Scale::Log } else { Scale::Linear };
+    let x_log = p.x_log_scale;
+    if let (Some(y), Some(ya)) = (&p.spec.y, &p.second) {
         let ys: Vec<f64> = ya.values.iter().filter_map(|v| v.as_number()).collect();
-        let mut z = vec![vec![f64::NAN; xs.len()]; ys.len()];
-        for pt in points {
-            if let (Some(iy), Some(ix)) = (pt.second, xs.iter().position(|&v| v == pt.x)) {
-                z[iy][ix] = pt.value.unwrap_or(f64::NAN);
-            }
-        }
-        let others = spec.axes.len() > 2;
-        let title = if others {
-            format!(
-                "{} against {} and {} (last value of the other keys)",
-                p.metric, p.x, y
-            )
-        } else {
-            format!("{} against {} and {}", p.metric, p.x, y)
-        };
-        let scale = |log: bool| if log { Scale::Log } else { Scale::Linear };
-        let h = Heatmap::new(title, p.x.clone(), y.clone(), xs, ys, z)
-            .with_scales(scale(xa.log_scale), scale(ya.log_scale))
-            .with_colorbar_label(p.metric.clone())
-            .with_nan_label("unstable / no value");
+        let z: Vec<Vec<f64>> = (0..ys.len())
+            .map(|iy| (0..p.x_values.len()).map(|ix| p.value(ix, iy)).collect())
+            .collect();
+        let h = Heatmap::new(
+            p.title(),
+            p.spec.x.clone(),
+            y.clone(),
+            p.x_values.clone(),
+            ys,
+            z,
+        )
+        .with_scales(scale(x_log), scale(ya.log_scale))
+        .with_colorbar_label(p.spec.metric.clone())
+        .with_nan_label("unstable / no value");
         return Ok((h.to_svg()?, h.to_png()?));
     }
-    let mut plot = LinePlot::new(title, p.x.clone(), p.metric.clone());
-    if axis(&p.x).is_some_and(|a| a.log_scale) {
-        plot.x_scale = Scale::Log;
-    }
-    let groups: Vec<(String, usize)> = match p.series.as_deref().and_then(axis) {
+    let mut plot = LinePlot::new(p.title(), p.spec.x.clone(), p.spec.metric.clone());
+    plot.x_scale = scale(x_log);
+    let groups: Vec<(String, usize)> = match &p.second {
         Some(a) => a
             .values
             .iter()
             .enumerate()
             .map(|(i, v)| (format!("{} = {}", a.key, v.to_cell()), i))
             .collect(),
-        None => vec![(String::new(), usize::MAX)],
+        None => vec![(String::new(), 0)],
     };
-    for (name, gi) in groups {
-        let mut xy: Vec<(f64, f64)> = points
-            .iter()
-            .filter(|pt| gi == usize::MAX || pt.second == Some(gi))
-            .map(|pt| (pt.x, pt.value.unwrap_or(f64::NAN)))
+    for (name, i2) in groups {
+        let mut xy: Vec<(f64, f64)> = (0..p.x_values.len())
+            .map(|ix| (p.x_values[ix], p.value(ix, i2)))
             .collect();
         xy.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (x, y): (Vec<f64>, Vec<f64>) = xy.into_iter().unzip();

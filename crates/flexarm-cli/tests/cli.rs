@@ -369,6 +369,10 @@ fn bad_sweeps_are_rejected_before_anything_is_written() {
             "base = \"base.toml\"\ncombine = \"zipp\"\n[vary]\n\"arm.mass_kg\" = [0.4]\n",
             "s.toml:2:",
         ),
+        (
+            "base = \"base.toml\"\n[vary]\n\"arm.mass_kg\" = [0.4, 0.6]\n\"arm.damping_ratio\" = [0.01, 0.02]\n[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\n",
+            "s.toml:5:",
+        ),
     ] {
         let sweep = dir.path().join("s.toml");
         std::fs::write(&sweep, text).unwrap();

@@ -12,6 +12,7 @@
 //! x = "arm.mass_kg"
 //! series = "feedforward.correction"     # one line per value (line plot) …
 //! # y = "servo.gain_per_s"              # … or a second parameter (heatmap)
+//! # reduce = "max"                      # when a grid key of several values is not plotted
 //! ```
 //!
 //! A combination's scenario is the base file's TOML table with the varied keys set, parsed and
@@ -94,6 +95,45 @@ pub struct PlotSpec {
     pub y: Option<String>,
     /// A varied key whose values become separate lines.
     pub series: Option<String>,
+    /// How one plotted point combines the combinations that fall on it, when other keys vary
+    /// too (a grid with an unplotted key of several values needs it).
+    pub reduce: Option<Reduce>,
+}
+
+/// How a plotted point combines several combinations (`[plot] reduce`). Whichever it is, a
+/// point has no value when any of its combinations has none (unstable, not settled): the plot
+/// never hides a failure behind the others.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reduce {
+    /// The largest value (the worst case of a vibration or a lag).
+    Max,
+    /// The smallest value.
+    Min,
+    /// The arithmetic mean.
+    Mean,
+}
+
+impl Reduce {
+    /// The names accepted in a sweep file.
+    pub const NAMES: &'static [&'static str] = &["max", "min", "mean"];
+
+    /// The name as written in a sweep file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Reduce::Max => "max",
+            Reduce::Min => "min",
+            Reduce::Mean => "mean",
+        }
+    }
+
+    fn parse(s: &str) -> Option<Self> {
+        match s {
+            "max" => Some(Reduce::Max),
+            "min" => Some(Reduce::Min),
+            "mean" => Some(Reduce::Mean),
+            _ => None,
+        }
+    }
 }
 
 /// A parsed, validated sweep file.
@@ -129,7 +169,7 @@ pub const MAX_COMBINATIONS: usize = 10_000_000;
 
 const TOP_KEYS: &[&str] = &["base", "combine", "vary", "plot"];
 const RANGE_KEYS: &[&str] = &["from", "to", "steps", "scale"];
-const PLOT_KEYS: &[&str] = &["metric", "x", "y", "series"];
+const PLOT_KEYS: &[&str] = &["metric", "x", "y", "series", "reduce"];
 
 fn number_of(v: &DeValue<'_>) -> Option<f64> {
     match v {
@@ -263,7 +303,7 @@ impl SweepSpec {
         }
         let plot = match root.get_key_value("plot") {
             None => None,
-            Some((_, v)) => Some(parse_plot(&ctx, v, &axes)?),
+            Some((_, v)) => Some(parse_plot(&ctx, v, combine, &axes)?),
         };
         Ok(Self {
             base,
@@ -501,7 +541,12 @@ fn parse_axis(
     }
 }
 
-fn parse_plot(ctx: &Ctx<'_>, v: &toml::Spanned<DeValue<'_>>, axes: &[Axis]) -> R<PlotSpec> {
+fn parse_plot(
+    ctx: &Ctx<'_>,
+    v: &toml::Spanned<DeValue<'_>>,
+    combine: Combine,
+    axes: &[Axis],
+) -> R<PlotSpec> {
     let DeValue::Table(t) = v.get_ref() else {
         return Err(ctx.error(
             v.span(),
@@ -581,12 +626,48 @@ fn parse_plot(ctx: &Ctx<'_>, v: &toml::Spanned<DeValue<'_>>, axes: &[Axis]) -> R
             }
         }
     }
+    let reduce = string("reduce", Reduce::NAMES, "one of")?.and_then(|r| Reduce::parse(&r));
+    let plotted = [Some(&x), y.as_ref(), series.as_ref()];
+    let others = unplotted(combine, axes, &plotted);
+    if reduce.is_none() && !others.is_empty() {
+        let list = others
+            .iter()
+            .map(|k| format!("`{k}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        return Err(ctx.error(
+            v.span(),
+            "plot.reduce",
+            format!(
+                "{list} also {} but {} not plotted: say how a point combines {} values with `reduce = \"max\"`, `\"min\"` or `\"mean\"`",
+                if others.len() == 1 { "varies" } else { "vary" },
+                if others.len() == 1 { "is" } else { "are" },
+                if others.len() == 1 { "its" } else { "their" },
+            ),
+            "several combinations per plotted point",
+            Some("or plot it with `series` / `y`, or vary it in a separate sweep".into()),
+        ));
+    }
     Ok(PlotSpec {
         metric,
         x,
         y,
         series,
+        reduce,
     })
+}
+
+/// The keys of a grid with several values that no plot axis shows (in a zip every key moves
+/// with x, so none).
+fn unplotted<'a>(combine: Combine, axes: &'a [Axis], plotted: &[Option<&String>]) -> Vec<&'a str> {
+    match combine {
+        Combine::Zip => Vec::new(),
+        Combine::Grid => axes
+            .iter()
+            .filter(|a| a.values.len() > 1 && !plotted.contains(&Some(&a.key)))
+            .map(|a| a.key.as_str())
+            .collect(),
+    }
 }
 
 fn count(combine: Combine, axes: &[Axis]) -> Option<usize> {
@@ -717,6 +798,112 @@ fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) {
         t = entry.as_table_mut().expect("made a table just above");
     }
     t.insert(last.to_string(), value);
+}
+
+/// A sweep's plot as data, accumulated row by row: one point per (x value, value of the second
+/// key — `y` or `series` — or none), combined by the plot's [`Reduce`] when further keys vary.
+/// Memory is one cell per plotted point, whatever the number of combinations.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotData {
+    /// What is plotted.
+    pub spec: PlotSpec,
+    /// The x key's values, in the sweep file's order.
+    pub x_values: Vec<f64>,
+    /// Whether the x values were a log-spaced range (plot them on a log axis).
+    pub x_log_scale: bool,
+    /// The second key and its values (`y` or `series`), if any.
+    pub second: Option<Axis>,
+    /// Grid keys with several values that no plot axis shows (combined by `spec.reduce`).
+    pub reduced_keys: Vec<String>,
+    x_axis: usize,
+    second_axis: Option<usize>,
+    cells: Vec<Cell>,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Cell {
+    count: u32,
+    acc: f64,
+    missing: bool,
+}
+
+impl PlotData {
+    /// An empty plot for `spec`'s `[plot]`, or `None` when the sweep has none.
+    pub fn new(spec: &SweepSpec) -> Option<Self> {
+        let p = spec.plot.clone()?;
+        let pos = |k: &str| spec.axes.iter().position(|a| a.key == k);
+        let x_axis = pos(&p.x)?;
+        let second_axis = p.y.as_deref().or(p.series.as_deref()).and_then(pos);
+        let x_values = spec.axes[x_axis]
+            .values
+            .iter()
+            .map(|v| v.as_number().unwrap_or(f64::NAN))
+            .collect::<Vec<_>>();
+        let n2 = second_axis.map_or(1, |a| spec.axes[a].values.len());
+        let plotted = [Some(&p.x), p.y.as_ref(), p.series.as_ref()];
+        let reduced_keys = unplotted(spec.combine, &spec.axes, &plotted)
+            .into_iter()
+            .map(str::to_string)
+            .collect();
+        Some(Self {
+            cells: vec![Cell::default(); x_values.len() * n2],
+            x_values,
+            x_log_scale: spec.axes[x_axis].log_scale,
+            second: second_axis.map(|a| spec.axes[a].clone()),
+            reduced_keys,
+            spec: p,
+            x_axis,
+            second_axis,
+        })
+    }
+
+    /// Adds one combination's result; `spec` is the sweep it came from.
+    pub fn add(&mut self, spec: &SweepSpec, row: &SweepRow) {
+        let idx = spec.indices(row.index);
+        let (ix, i2) = (idx[self.x_axis], self.second_axis.map_or(0, |a| idx[a]));
+        let reduce = self.spec.reduce.unwrap_or(Reduce::Max);
+        let cell = &mut self.cells[i2 * self.x_values.len() + ix];
+        match row.value(&self.spec.metric).filter(|v| !v.is_nan()) {
+            None => cell.missing = true,
+            Some(v) => {
+                cell.acc = match (cell.count, reduce) {
+                    (0, _) => v,
+                    (_, Reduce::Max) => cell.acc.max(v),
+                    (_, Reduce::Min) => cell.acc.min(v),
+                    (_, Reduce::Mean) => cell.acc + v,
+                };
+                cell.count += 1;
+            }
+        }
+    }
+
+    /// The plotted value at x index `ix` and second-key index `i2` (0 without a second key);
+    /// NaN when a combination there has no value, or none has been added.
+    pub fn value(&self, ix: usize, i2: usize) -> f64 {
+        let Some(c) = self.cells.get(i2 * self.x_values.len() + ix) else {
+            return f64::NAN;
+        };
+        if c.missing || c.count == 0 {
+            return f64::NAN;
+        }
+        match self.spec.reduce {
+            Some(Reduce::Mean) => c.acc / f64::from(c.count),
+            _ => c.acc,
+        }
+    }
+
+    /// A title for the plot: the metric against the plotted keys, and how other keys combine.
+    pub fn title(&self) -> String {
+        let mut t = format!("{} against {}", self.spec.metric, self.spec.x);
+        if let Some(y) = &self.spec.y {
+            t.push_str(&format!(" and {y}"));
+        }
+        if !self.reduced_keys.is_empty() {
+            let r = self.spec.reduce.unwrap_or(Reduce::Max).name();
+            t.push_str(&format!(" ({r} over {})", self.reduced_keys.join(", ")));
+        }
+        t
+    }
 }
 
 /// The result of one combination: a row of `sweep.csv`.
@@ -892,6 +1079,91 @@ step_s = 0.01
         assert!(e.help().unwrap_or("").contains("arm.mass_kg"));
         let e = scenario_error(spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3]\n[plot]\nmetric = \"overshot_deg\"\nx = \"arm.mass_kg\"\n").unwrap_err());
         assert!(e.help().unwrap_or("").contains("overshoot_deg"));
+    }
+
+    #[test]
+    fn an_unplotted_varied_key_needs_a_reduction() {
+        let head = "base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3, 0.6]\n\"arm.damping_ratio\" = [0.01, 0.02]\n";
+        let e = scenario_error(
+            spec(&format!(
+                "{head}[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\n"
+            ))
+            .unwrap_err(),
+        );
+        assert_eq!(e.key(), "plot.reduce");
+        assert!(
+            e.message().contains("`arm.damping_ratio` also varies"),
+            "{}",
+            e.message()
+        );
+        // With a reduction, with the key plotted, with one value only, or zipped: accepted.
+        for tail in [
+            "[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\nreduce = \"max\"\n",
+            "[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\nseries = \"arm.damping_ratio\"\n",
+        ] {
+            spec(&format!("{head}{tail}")).unwrap();
+        }
+        spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3, 0.6]\n\"design_model.arm.mass_kg\" = [0.6]\n[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\n").unwrap();
+        spec(&format!(
+            "combine = \"zip\"\n{head}[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\n"
+        ))
+        .unwrap();
+        let e = scenario_error(
+            spec(&format!("{head}[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\nreduce = \"maxx\"\n"))
+                .unwrap_err(),
+        );
+        assert_eq!((e.key(), e.line()), ("plot.reduce", 8));
+        assert!(e.help().unwrap_or("").contains("`max`"), "{:?}", e.help());
+    }
+
+    #[test]
+    fn plot_points_combine_by_the_reduction() {
+        // x = G (2 values) × lead (3 values), reduced over the lead; the metric is the
+        // critical gain, set by hand.
+        let text = |r: &str| {
+            format!("base = \"b.toml\"\n[vary]\n\"servo.gain_per_s\" = [1.0, 2.0]\n\"feedback.lead_s\" = [0.1, 0.2, 0.3]\n[plot]\nmetric = \"critical_gain_per_s\"\nx = \"servo.gain_per_s\"\nreduce = \"{r}\"\n")
+        };
+        for (r, expect) in [
+            ("max", [3.0, 30.0]),
+            ("min", [1.0, 10.0]),
+            ("mean", [2.0, 20.0]),
+        ] {
+            let s = spec(&text(r)).unwrap();
+            let mut p = PlotData::new(&s).unwrap();
+            assert_eq!(p.reduced_keys, ["feedback.lead_s"]);
+            assert!(
+                p.title().ends_with(&format!("({r} over feedback.lead_s)")),
+                "{}",
+                p.title()
+            );
+            for i in 0..s.len() {
+                let idx = s.indices(i);
+                let g = [1.0, 10.0][idx[0]] * (idx[1] + 1) as f64;
+                let row = SweepRow {
+                    index: i,
+                    metrics: None,
+                    stable: true,
+                    critical_gain_per_s: Some(g),
+                };
+                p.add(&s, &row);
+            }
+            for ix in 0..2 {
+                assert!(
+                    (p.value(ix, 0) - expect[ix]).abs() < 1e-12,
+                    "{r}: {}",
+                    p.value(ix, 0)
+                );
+            }
+            // One combination without a value makes its point have none.
+            let missing = SweepRow {
+                index: 1,
+                metrics: None,
+                stable: false,
+                critical_gain_per_s: None,
+            };
+            p.add(&s, &missing);
+            assert!(p.value(0, 0).is_nan() && !p.value(1, 0).is_nan());
+        }
     }
 
     #[test]
