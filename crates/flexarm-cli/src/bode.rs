@@ -14,7 +14,7 @@ use flexarm_plot::{
 };
 use std::path::PathBuf;
 
-/// Arguments of `flexarm bode`.
+/// Arguments of `flexarm bode` (and of `flexarm nyquist`).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The scenario file; it must have a `[feedback]` section.

@@ -233,7 +233,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             stable_at_board_rate: model.spectral_radius()? < 1.0,
         });
     }
-    let stability = Figure::new(format!("{} — stability of the sampled-data loop", s.name))
+    // Stability depends on the plant and each scheme, not on the scenario's command or scheme
+    // (the scenario is named in summary.json).
+    let stability = Figure::new("Stability of the sampled-data loop, every scheme")
         .with_panel(gain_plot)
         .with_panel(sigma_plot)
         .with_columns(1)

@@ -9,17 +9,10 @@ use crate::load;
 use anyhow::Context;
 use flexarm::freq::Analysis;
 use flexarm_plot::{NyquistCurve, NyquistPlot};
-use std::path::PathBuf;
 
-/// Arguments of `flexarm nyquist`.
-#[derive(Debug, clap::Args)]
-pub struct Args {
-    /// The scenario file; it must have a `[feedback]` section.
-    pub scenario: PathBuf,
-    /// Output directory (created if needed; written only when everything succeeded).
-    #[arg(long, short)]
-    pub out: PathBuf,
-}
+/// Arguments of `flexarm nyquist`: the same as `flexarm bode`'s (a scenario with `[feedback]`
+/// and an output directory).
+pub use crate::bode::Args;
 
 /// Runs `flexarm nyquist`.
 ///
