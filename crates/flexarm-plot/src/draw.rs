@@ -129,6 +129,38 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         Ok(w as f64)
     }
 
+    /// `text` and a font size (logical px, at most `size`) at which it fits in `max_w` device
+    /// pixels: shrunk down to 60 % of `size`, then shortened with an ellipsis.
+    pub fn fit_text(
+        &self,
+        text: &str,
+        size: f64,
+        bold: bool,
+        max_w: f64,
+    ) -> Result<(String, f64), PlotError> {
+        let w = self.text_width(text, size, bold)?;
+        if w <= max_w || max_w <= 0.0 {
+            return Ok((text.to_string(), size));
+        }
+        let small = (size * max_w / w).max(0.6 * size);
+        if self.text_width(text, small, bold)? <= max_w {
+            return Ok((text.to_string(), small));
+        }
+        let chars: Vec<char> = text.chars().collect();
+        for keep in (1..chars.len()).rev() {
+            let t: String = chars[..keep]
+                .iter()
+                .collect::<String>()
+                .trim_end()
+                .to_string()
+                + "…";
+            if self.text_width(&t, small, bold)? <= max_w {
+                return Ok((t, small));
+            }
+        }
+        Ok(("…".to_string(), small))
+    }
+
     /// Height of capitals in device pixels.
     pub fn cap_height(&self, size: f64) -> f64 {
         0.59 * size * self.s
@@ -1339,11 +1371,14 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(
     }
     if !p.title.is_empty() {
         let y = plot.y0 - 8.0 * s - p.title_size * 0.2 * s;
+        let cx = (plot.x0 + plot.x1) / 2.0;
+        let room = 2.0 * (cx - rect.x0).min(rect.x1 - cx) - 8.0 * s;
+        let (title, size) = cv.fit_text(&p.title, p.title_size, p.title_bold, room)?;
         cv.text(
-            &p.title,
-            (plot.x0 + plot.x1) / 2.0,
+            &title,
+            cx,
             y,
-            p.title_size,
+            size,
             p.title_bold,
             TEXT_DARK,
             HA::Center,

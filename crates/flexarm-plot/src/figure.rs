@@ -106,11 +106,12 @@ pub(crate) fn render_grid<DB: DrawingBackend>(
     let mut top = full.y0;
     if !title.is_empty() {
         top += FIGURE_TITLE_FONT * 1.6 * s;
+        let (title, size) = cv.fit_text(title, FIGURE_TITLE_FONT, true, full.w() - 16.0 * s)?;
         cv.text(
-            title,
+            &title,
             (full.x0 + full.x1) / 2.0,
             top - FIGURE_TITLE_FONT * 0.45 * s,
-            FIGURE_TITLE_FONT,
+            size,
             true,
             crate::Color::rgb(20, 20, 20),
             HA::Center,

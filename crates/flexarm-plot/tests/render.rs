@@ -301,3 +301,25 @@ fn single_points_and_constant_data() {
     let hm = Heatmap::new("1x1", "x", "y", vec![1.0], vec![1.0], vec![vec![f64::NAN]]);
     assert!(hm.to_svg().is_ok());
 }
+
+/// A title wider than its plot is drawn smaller, and one too long even then is shortened with an
+/// ellipsis, instead of running off the image (figure titles and panel titles alike).
+#[test]
+fn long_titles_are_fitted() {
+    let moderate =
+        "Residual vibration against the modal mass of the arm for every correction scheme";
+    let long = "x".repeat(400);
+    for (title, whole) in [(moderate.to_string(), true), (long.clone(), false)] {
+        let mut plot = step_plot().with_size(640, 400);
+        plot.title = title.clone();
+        let svg = plot.to_svg().unwrap();
+        assert_eq!(svg.contains(&title), whole, "{title}");
+        assert_eq!(svg.contains('…'), !whole);
+        let fig = Figure::new(title.clone())
+            .with_panel(step_plot())
+            .with_size(640, 400)
+            .to_svg()
+            .unwrap();
+        assert_eq!(fig.contains(&title), whole, "figure: {title}");
+    }
+}
