@@ -147,7 +147,13 @@ fn print_metrics(m: &flexarm::metrics::Metrics) -> anyhow::Result<()> {
             format!("{t:.4} s")
         })
     };
-    crate::outln!("  velocity lag            {:.4} deg", m.velocity_lag_deg);
+    crate::outln!(
+        "  velocity lag            {}",
+        m.velocity_lag_deg.map_or(
+            "not measured (no sample in the cruise or at peak speed)".into(),
+            |l| format!("{l:.4} deg")
+        )
+    );
     crate::outln!("  arm overshoot           {:.4} deg", m.overshoot_deg);
     crate::outln!("  reaches the band at     {}", time(m.reach_time_s));
     crate::outln!("  settling time           {}", time(m.settling_time_s));

@@ -153,6 +153,18 @@ impl Profile {
     fn polynomial(kind: ProfileKind, distance: f64, duration: f64) -> Result<Self, Error> {
         finite("distance_rad", distance)?;
         positive("duration_s", duration)?;
+        // The derivatives up to order 7 scale as distance/duration^k: they must be finite (a
+        // duration of 1e-300 s made even the position NaN — found by fuzzing the scenarios).
+        let mut scale = libm::fabs(distance);
+        for _ in 0..7 {
+            scale /= duration;
+        }
+        if !scale.is_finite() {
+            return Err(Error::OutOfRange {
+                name: "duration_s",
+                expected: "long enough that distance/duration^7 (the scale of the 7th derivative) is finite",
+            });
+        }
         Ok(Self {
             kind,
             distance,
@@ -442,6 +454,21 @@ mod tests {
             Profile::quintic(45.0 * DEG, 1.75).unwrap(),
             Profile::septic(-0.3, 2.0).unwrap(),
         ]
+    }
+
+    /// Found by fuzzing: a polynomial profile over 1e-300 s evaluated to NaN.
+    #[test]
+    fn durations_whose_derivatives_overflow_are_rejected() {
+        for p in [Profile::quintic, Profile::septic, Profile::ramp] {
+            assert!(matches!(
+                p(0.7, 1e-300),
+                Err(Error::OutOfRange {
+                    name: "duration_s",
+                    ..
+                })
+            ));
+            assert!(p(0.7, 1e-30).is_ok());
+        }
     }
 
     #[test]

@@ -203,10 +203,18 @@ impl LeakyIntegrator {
     /// A leaky integrator with corner `corner_rad_s` (ω_c) sampled every `sample_s`.
     ///
     /// # Errors
-    /// [`Error::NotPositive`] for either.
+    /// [`Error::NotPositive`] for either; [`Error::OutOfRange`] for a corner at or above the
+    /// Nyquist frequency `π/T` (no sampled filter has a corner there; a huge corner also made
+    /// the complementary estimate's `ω_c²` overflow to NaN — found by fuzzing).
     pub fn try_new(corner_rad_s: f64, sample_s: f64) -> Result<Self, Error> {
         positive("velocity_corner_rad_s", corner_rad_s)?;
         positive("sample_s", sample_s)?;
+        if corner_rad_s * sample_s >= core::f64::consts::PI {
+            return Err(Error::OutOfRange {
+                name: "velocity_corner_rad_s",
+                expected: "below the Nyquist frequency π/sample_s",
+            });
+        }
         let x = corner_rad_s * sample_s;
         let one_minus_phi = -libm::expm1(-x);
         let phi = 1.0 - one_minus_phi;
@@ -321,6 +329,21 @@ impl VelocityEstimator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn corner_at_or_above_nyquist_is_rejected() {
+        // 1 kHz: Nyquist at π·1000 rad/s.
+        assert!(LeakyIntegrator::try_new(3000.0, 1e-3).is_ok());
+        for corner in [3141.6, 1e300] {
+            assert!(matches!(
+                LeakyIntegrator::try_new(corner, 1e-3),
+                Err(Error::OutOfRange {
+                    name: "velocity_corner_rad_s",
+                    ..
+                })
+            ));
+        }
+    }
 
     #[test]
     fn foh_is_exact_for_a_ramp_input() {

@@ -61,6 +61,15 @@ pub enum Error {
         /// The profiles that work.
         alternatives: String,
     },
+    /// A computation on valid but extreme values overflowed: its result (a matrix exponential,
+    /// a simulated response) would not be finite. The message names the values involved.
+    #[error("{what} is not finite: {reason}")]
+    NonFinite {
+        /// What was computed.
+        what: String,
+        /// Which values made it overflow, and what to change.
+        reason: String,
+    },
     /// A feature is not available (yet) in this build.
     #[error("{what} is not supported: {reason}")]
     Unsupported {

@@ -125,11 +125,71 @@ pub struct Analysis {
     pub verdicts_agree: bool,
 }
 
+/// The first of the analysis' reported numbers that is not finite, by name.
+fn non_finite_result(
+    m: &Margins,
+    gs: &GainStability,
+    poles: &[crate::lti::Complex],
+    winding: f64,
+) -> Option<&'static str> {
+    fn all(v: impl IntoIterator<Item = f64>) -> bool {
+        v.into_iter().all(f64::is_finite)
+    }
+    if !all([m.min_phase_deg, m.min_phase_rad_s]) {
+        return Some("the least phase");
+    }
+    if !all(m
+        .gain_crossovers
+        .iter()
+        .flat_map(|c| [c.omega_rad_s, c.phase_deg, c.phase_margin_deg]))
+        || !all(m.phase_crossovers.iter().flat_map(|c| {
+            [
+                c.omega_rad_s,
+                c.magnitude,
+                c.phase_deg,
+                c.gain_margin,
+                c.gain_margin_db,
+            ]
+        }))
+    {
+        return Some("a crossover");
+    }
+    let boundaries = gs
+        .boundaries
+        .iter()
+        .flat_map(|b| [Some(b.gain_per_s), b.omega_rad_s])
+        .chain(
+            gs.stable_intervals
+                .iter()
+                .flat_map(|i| [Some(i.lo_per_s), i.hi_per_s]),
+        )
+        .chain([
+            gs.critical_gain_per_s,
+            gs.critical_omega_rad_s,
+            gs.magnitude_per_unit_gain_at_critical,
+            gs.phase_at_critical_deg,
+        ])
+        .flatten();
+    if !all(boundaries) {
+        return Some("the gain stability");
+    }
+    if !all(poles.iter().flat_map(|p| [p.re, p.im])) {
+        return Some("the closed-loop poles");
+    }
+    if !winding.is_finite() {
+        return Some("the Nyquist winding number");
+    }
+    None
+}
+
 /// Analyses an open loop under negative unity feedback (module docs).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for a zero or non-finite loop gain,
-/// [`Error::Degenerate`] when `L` has no factors or its characteristic polynomial vanishes.
+/// [`Error::Degenerate`] when `L` has no factors or its characteristic polynomial vanishes,
+/// [`Error::NonFinite`] when `L`'s coefficients or a reported number (a margin, the least
+/// phase, a closed-loop pole, a boundary gain) overflow f64 — gains or coefficients far outside
+/// the physical range; no non-finite number is reported as a result.
 pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
     if ol.factors.is_empty() {
         return Err(Error::Degenerate {
@@ -139,6 +199,16 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
     }
     let l = ol.total();
     let l1 = ol.per_unit_gain()?;
+    let overflow = |what: &str| Error::NonFinite {
+        what: format!("{what} of the open loop L(s)"),
+        reason: "the loop's gain, time constants or compensator coefficients are far outside \
+                 the physical range (their products overflow f64)"
+            .into(),
+    };
+    let finite_tf = |t: &Tf| t.num().is_finite() && t.den().is_finite();
+    if !finite_tf(&l) || !finite_tf(&l1) {
+        return Err(overflow("the coefficients"));
+    }
     let chi = stability::characteristic_polynomial(&l);
     if chi.is_zero() || chi.degree() == 0 {
         return Err(Error::Degenerate {
@@ -163,6 +233,9 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
     let poles = closed_loop_poles(&l);
     let v = stability::verdict(&poles);
     let ny = nyquist(&total, &grid, &poles);
+    if let Some(what) = non_finite_result(&m, &gs, &poles, ny.winding_unrounded) {
+        return Err(overflow(what));
+    }
     Ok(Analysis {
         gain_per_s: ol.gain_per_s,
         factors: ol

@@ -11,8 +11,10 @@
 //!   command's acceleration is zero and its speed is not: `[t_a, T − t_a]` for a quadratic spline,
 //!   `[0, T]` for a ramp (both ends included). A profile without a cruise (quintic, septic, a
 //!   triangular spline) reports `sgn·(y_c − x)` at the instant of peak command speed, `t = T/2`,
-//!   linearly interpolated between samples. A step has no speed: 0. (For servo-position
-//!   feedback the steady value is `v/G`, the paper's `E_ss = 30/G = 8.8 deg`.)
+//!   linearly interpolated between samples. A step has no speed: 0. `None` (JSON `null`) when
+//!   the run has no sample in the cruise interval (it ends before the cruise, or the step is
+//!   longer than the cruise) or ends before `T/2`. (For servo-position feedback the steady value
+//!   is `v/G`, the paper's `E_ss = 30/G = 8.8 deg`.)
 //! - **overshoot_deg** — the arm's largest excursion beyond the target over the whole run,
 //!   `max(0, max_k sgn·(y_k − D))`.
 //! - **settling_time_s** — from t = 0 until the arm stays within `±band` of the target
@@ -41,8 +43,8 @@ use crate::{Error, DEG_PER_RAD};
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Metrics {
     /// Largest command − servo while the command cruises at constant speed; at peak speed for
-    /// profiles without a cruise (deg).
-    pub velocity_lag_deg: f64,
+    /// profiles without a cruise (deg); `None` if the run has no sample there.
+    pub velocity_lag_deg: Option<f64>,
     /// Largest arm excursion beyond the target (deg).
     pub overshoot_deg: f64,
     /// From t = 0 until the arm stays within the settling band of the target (s); `None` if it
@@ -99,7 +101,7 @@ fn crossing(t0: f64, t1: f64, e0: f64, e1: f64, band: f64) -> f64 {
 /// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4: spline, no correction
 /// let r = flexarm::sim::simulate(&s).unwrap();
 /// let m = flexarm::metrics::compute(&r, &s).unwrap();
-/// assert!((m.velocity_lag_deg - 8.745).abs() < 1e-3); // → 30/G = 8.82 deg after a long cruise
+/// assert!((m.velocity_lag_deg.unwrap() - 8.745).abs() < 1e-3); // → 30/G = 8.82 deg after a long cruise
 /// assert!(m.settling_time_s.is_none()); // ζ_a = 0.01: still ringing after 5 s
 /// ```
 ///
@@ -280,8 +282,14 @@ impl Accumulator {
                 (Some(_), None) => None,
             }
         };
+        // No sample in the cruise (the maximum of nothing) or none at or after T/2: no lag.
+        let lag = match self.lag_mode {
+            LagMode::Zero => Some(0.0),
+            LagMode::Cruise(..) => (self.lag != f64::NEG_INFINITY).then_some(self.lag),
+            LagMode::PeakSpeed(_) => self.lag_done.then_some(self.lag),
+        };
         Metrics {
-            velocity_lag_deg: self.lag * DEG_PER_RAD,
+            velocity_lag_deg: lag.map(|l| l * DEG_PER_RAD),
             overshoot_deg: self.overshoot * DEG_PER_RAD,
             settling_time_s: settling,
             residual_vibration_deg: 0.5 * (self.hi - self.lo) * DEG_PER_RAD,
@@ -319,21 +327,21 @@ mod tests {
 
         let lag = |k: usize| sg * (result.command_rad()[k] - result.servo_rad()[k]);
         let velocity_lag = if p.kind() == ProfileKind::Step {
-            0.0
+            Some(0.0)
         } else if let Some((t1, t2)) = cruise_interval(p) {
             (0..n)
                 .filter(|&k| t[k] >= t1 - tol && t[k] <= t2 + tol)
                 .map(lag)
-                .fold(f64::NEG_INFINITY, f64::max)
+                .reduce(f64::max)
         } else {
             let ts = 0.5 * tc;
             match (0..n).position(|k| t[k] >= ts) {
-                Some(0) => lag(0),
+                Some(0) => Some(lag(0)),
                 Some(k) => {
                     let w = (ts - t[k - 1]) / (t[k] - t[k - 1]);
-                    lag(k - 1) + w * (lag(k) - lag(k - 1))
+                    Some(lag(k - 1) + w * (lag(k) - lag(k - 1)))
                 }
-                None => f64::NAN,
+                None => None,
             }
         };
 
@@ -381,7 +389,7 @@ mod tests {
             .fold(0.0, f64::max);
 
         Ok(Metrics {
-            velocity_lag_deg: velocity_lag * DEG_PER_RAD,
+            velocity_lag_deg: velocity_lag.map(|l| l * DEG_PER_RAD),
             overshoot_deg: overshoot * DEG_PER_RAD,
             settling_time_s: settling,
             residual_vibration_deg: residual * DEG_PER_RAD,
@@ -420,7 +428,8 @@ mod tests {
             let a = compute(&r, &s).unwrap();
             let b = reference_compute(&r, &s).unwrap();
             let same = |x: f64, y: f64| (x == y) || (x.is_nan() && y.is_nan()) || (x - y).abs() <= 1e-12 * (1.0 + y.abs());
-            proptest::prop_assert!(same(a.velocity_lag_deg, b.velocity_lag_deg), "lag {a:?} {b:?}");
+            proptest::prop_assert_eq!(a.velocity_lag_deg.is_some(), b.velocity_lag_deg.is_some(), "lag {:?} {:?}", a, b);
+            proptest::prop_assert!(same(a.velocity_lag_deg.unwrap_or(0.0), b.velocity_lag_deg.unwrap_or(0.0)), "lag {a:?} {b:?}");
             proptest::prop_assert!(same(a.overshoot_deg, b.overshoot_deg));
             proptest::prop_assert_eq!(a.settling_time_s.is_some(), b.settling_time_s.is_some());
             proptest::prop_assert!(same(a.settling_time_s.unwrap_or(0.0), b.settling_time_s.unwrap_or(0.0)), "settling {a:?} {b:?}");
@@ -431,6 +440,32 @@ mod tests {
             proptest::prop_assert!(same(a.max_tracking_error_deg, b.max_tracking_error_deg));
             proptest::prop_assert!(same(a.residual_window_start_s, b.residual_window_start_s));
         }
+    }
+
+    /// Found by fuzzing (fuzz/README.md): a run with no sample in the cruise interval reported
+    /// `velocity_lag_deg = -inf` (the maximum over no samples), and one ending before the peak
+    /// speed of a quintic `NaN`. Both are "no lag measured": `None`.
+    #[test]
+    fn no_sample_in_the_lag_window_is_none() {
+        let parse = |text: &str| Scenario::from_toml_str(text, "lag.toml").unwrap();
+        let cases = [
+            // The run (0.2 s) ends before the spline's cruise starts (t_a = 0.25 s).
+            "[simulation]\nduration_s = 0.2\n",
+            // A cruise of 2 ms around t = 0.875 s between samples 0.3 s apart.
+            "[command]\nacceleration_deg_s2 = 58.7756\n[simulation]\nstep_s = 0.3\n",
+            // A quintic's peak speed at T/2 = 0.875 s, after the 0.5 s run.
+            "[command]\nprofile = \"quintic\"\n[simulation]\nduration_s = 0.5\n",
+        ];
+        for text in cases {
+            let s = parse(text);
+            let m = compute(&crate::sim::simulate(&s).unwrap(), &s).unwrap();
+            assert_eq!(m.velocity_lag_deg, None, "{text}");
+            assert!(m.residual_vibration_deg.is_finite() && m.peak_command_deg.is_finite());
+        }
+        // One sample inside the short cruise is enough.
+        let s = parse("[command]\nacceleration_deg_s2 = 58.7756\n[simulation]\nstep_s = 0.125\n");
+        let m = compute(&crate::sim::simulate(&s).unwrap(), &s).unwrap();
+        assert!(m.velocity_lag_deg.is_some_and(f64::is_finite), "{m:?}");
     }
 
     fn synthetic(arm: Vec<f64>, step: f64) -> SimResult {
@@ -461,7 +496,7 @@ mod tests {
         // Window [4, 5]: samples 1.05 and 1.0.
         assert!((m.residual_window_start_s - 4.0).abs() < 1e-12);
         assert!((m.residual_vibration_deg - 0.025 * DEG_PER_RAD).abs() < 1e-12);
-        assert_eq!(m.velocity_lag_deg, 0.0);
+        assert_eq!(m.velocity_lag_deg, Some(0.0));
     }
 
     #[test]
@@ -495,7 +530,7 @@ mod tests {
                 .unwrap();
         let rn = crate::sim::simulate(&sn).unwrap();
         let (m, mn) = (compute(&r, &s).unwrap(), compute(&rn, &sn).unwrap());
-        assert!((m.velocity_lag_deg - mn.velocity_lag_deg).abs() < 1e-9);
+        assert!((m.velocity_lag_deg.unwrap() - mn.velocity_lag_deg.unwrap()).abs() < 1e-9);
         assert!((m.overshoot_deg - mn.overshoot_deg).abs() < 1e-9);
         assert!((m.peak_command_deg + mn.peak_command_deg).abs() < 1e-9);
         assert!((m.residual_vibration_deg - mn.residual_vibration_deg).abs() < 1e-9);

@@ -187,6 +187,18 @@ impl HardwareSettings {
             || (servo_position && self.velocity_limit_rad_s.is_some())
     }
 
+    /// The plant substeps per tick, `m = ⌈T / substep_s⌉ ≥ 1` when the drive is nonlinear
+    /// ([`HardwareSettings::drive_is_nonlinear`]), else 1. A float, so that an absurd ratio
+    /// (up to `+∞` for a subnormal substep) is compared with [`MAX_SUBSTEPS`] rather than
+    /// saturated into a count.
+    pub fn substeps_per_tick(&self, servo_position: bool) -> f64 {
+        if self.drive_is_nonlinear(servo_position) {
+            (self.sample_s() / self.substep_s).ceil().max(1.0)
+        } else {
+            1.0
+        }
+    }
+
     /// Checks every field.
     ///
     /// # Errors
@@ -342,6 +354,12 @@ struct DriveState {
     stuck: bool,
 }
 
+/// The most plant substeps one sampled-data run may take, ticks × substeps per tick: 2·10⁸, the
+/// default 10 µs substep over a 2000 s run, a few seconds of work (a substep costs tens of ns).
+/// A tiny `substep_s` (or a long run with a nonlinear drive) is rejected rather than run for
+/// hours — or, with `substep_s` ≪ the tick, practically forever.
+pub const MAX_SUBSTEPS: usize = 200_000_000;
+
 /// The sampled-data simulator of one scenario on one set of hardware. Build once, run many times
 /// ([`SampledSimulator::run_into`] reuses the output's allocations and does not allocate per
 /// tick).
@@ -378,7 +396,8 @@ impl SampledSimulator {
     ///
     /// # Errors
     /// Invalid hardware ([`HardwareSettings::validate`]), a controller flexarm-rt rejects
-    /// ([`controller_config`]), or more ticks than [`crate::scenario::MAX_INTERVALS`].
+    /// ([`controller_config`]), more ticks than [`crate::scenario::MAX_INTERVALS`], or more
+    /// plant substeps than [`MAX_SUBSTEPS`] (`substep_s`).
     pub fn new(s: &Scenario, hw: &HardwareSettings) -> Result<Self, Error> {
         let config = controller_config(&ControllerSpec::of(s), hw)?;
         let controller = RtController::try_new(config)?;
@@ -400,11 +419,19 @@ impl SampledSimulator {
                 ),
             ));
         }
-        let substeps = if hw.drive_is_nonlinear(mode == DriveMode::Position) {
-            (t / hw.substep_s).ceil().max(1.0) as usize
-        } else {
-            1
-        };
+        let per_tick = hw.substeps_per_tick(mode == DriveMode::Position);
+        if n * per_tick > MAX_SUBSTEPS as f64 {
+            return Err(Error::invalid(
+                "substep_s",
+                format!(
+                    "{:e} s substeps over {n:.0} ticks of {t} s are {:.3e} plant substeps; at most \
+                     {MAX_SUBSTEPS} are allowed (lengthen the substep or shorten the run)",
+                    hw.substep_s,
+                    n * per_tick
+                ),
+            ));
+        }
+        let substeps = per_tick as usize;
         let h = t / substeps as f64;
         let plant = s.plant;
         let mut maps = [[[ModeMap {
@@ -415,7 +442,7 @@ impl SampledSimulator {
             for (contact, by_stuck) in by_contact.iter_mut().enumerate() {
                 for (stuck, m) in by_stuck.iter_mut().enumerate() {
                     let a = mode_matrix(&plant, closed == 1, contact == 1, stuck == 1);
-                    *m = mode_map(&a, h);
+                    *m = mode_map(&a, h)?;
                 }
             }
         }
@@ -679,16 +706,22 @@ fn mode_matrix(plant: &Apparatus, closed: bool, contact: bool, stuck: bool) -> M
 }
 
 /// `exp([[A, I], [0, 0]] h) = [[e^{Ah}, ∫₀ʰ e^{Aσ}dσ], [0, I]]`.
-fn mode_map(a: &Matrix4<f64>, h: f64) -> ModeMap {
+///
+/// # Errors
+/// [`Error::NonFinite`] when the exponential overflows.
+fn mode_map(a: &Matrix4<f64>, h: f64) -> Result<ModeMap, Error> {
     let mut m = SMatrix::<f64, 8, 8>::zeros();
     m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * h));
     m.fixed_view_mut::<4, 4>(0, 4)
         .copy_from(&(Matrix4::<f64>::identity() * h));
-    let e = m.exp();
-    ModeMap {
+    let e = crate::lti::expm(&m).ok_or_else(|| Error::NonFinite {
+        what: format!("the plant's exact map over a substep of {h:e} s"),
+        reason: "the plant's rates (1/τ_d, G, ω_a, ζ_a·ω_a) times the substep overflow f64".into(),
+    })?;
+    Ok(ModeMap {
         phi: e.fixed_view::<4, 4>(0, 0).into_owned(),
         psi: e.fixed_view::<4, 4>(0, 4).into_owned(),
-    }
+    })
 }
 
 /// Simulates a scenario with its `[hardware]` section.
@@ -720,13 +753,31 @@ mod tests {
         assert_eq!(mode_matrix(&app, false, true, false), av);
     }
 
+    /// Found while fuzzing: a subnormal substep with a nonlinear drive is an error naming
+    /// `substep_s` (it used to give `usize::MAX` substeps per tick, a run without end).
+    #[test]
+    fn too_many_substeps_are_an_error() {
+        let s = crate::scenario::Scenario::paper_default();
+        let mut hw = HardwareSettings::ideal(1000.0);
+        hw.backlash_rad = 1e-3;
+        hw.substep_s = 5e-324;
+        assert_eq!(hw.substeps_per_tick(true), f64::INFINITY);
+        match SampledSimulator::new(&s, &hw) {
+            Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "substep_s"),
+            other => panic!("expected an error naming substep_s, got {other:?}"),
+        }
+        hw.substep_s = 1e-5;
+        let sim = SampledSimulator::new(&s, &hw).unwrap();
+        assert_eq!((sim.n_ticks(), sim.substeps()), (5000, 100));
+    }
+
     /// Ψ is the integral of Φ: check against the closed form for a scalar-like block.
     #[test]
     fn psi_integrates_phi() {
         let app = samples::paper_apparatus();
         let a = mode_matrix(&app, false, true, false);
         let h = 1e-3;
-        let m = mode_map(&a, h);
+        let m = mode_map(&a, h).unwrap();
         // Trapezoid of e^{Aσ} on 2000 panels.
         let n = 2000;
         let mut acc = Matrix4::zeros();

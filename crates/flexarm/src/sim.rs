@@ -183,6 +183,36 @@ impl SimResult {
         }
     }
 
+    /// `Ok` when every sample of every column is finite.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] naming the first column and time with a NaN or an infinity.
+    pub fn check_finite(&self) -> Result<(), Error> {
+        let names = [
+            "command_rad",
+            "corrected_command_rad",
+            "servo_rad",
+            "arm_rad",
+        ];
+        let columns = [
+            self.command_rad(),
+            self.corrected_command_rad(),
+            self.servo_rad(),
+            self.arm_rad(),
+        ];
+        for (name, column) in names.iter().zip(columns) {
+            if let Some(k) = column.iter().position(|v| !v.is_finite()) {
+                return Err(Error::NonFinite {
+                    what: format!("the simulated `{name}` at t = {} s", self.t_s()[k]),
+                    reason: "the run overflowed f64: the scenario's values (rates, gains, \
+                             distances or durations) are far outside the physical range"
+                        .into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Sets every column to `n` zeros, reusing the allocation when it is large enough.
     pub fn resize(&mut self, n: usize) {
         self.data.clear();
@@ -220,12 +250,26 @@ impl IntervalMaps {
     /// a unit test checks they agree.
     /// Van Loan: `exp([[Aδ, Bδ, 0], [0, 0, 1], [0, 0, 0]]) = [[Φ, Γ₀, Γ₁/δ], …]`, so
     /// `Γ_b = Γ₀ − Γ₁/δ`, `Γ_e = Γ₁/δ`; and `exp([[Aδ, Bδ], [0, −pδ]])` has `Γ_p` top right.
-    fn new(a: &Matrix4<f64>, b: &Vector4<f64>, rate_rad_s: Option<f64>, dt: f64) -> Self {
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] when an exponential overflows (a plant rate times `dt` beyond f64).
+    fn new(
+        a: &Matrix4<f64>,
+        b: &Vector4<f64>,
+        rate_rad_s: Option<f64>,
+        dt: f64,
+    ) -> Result<Self, Error> {
+        let overflow = || Error::NonFinite {
+            what: format!("the servo loop's exact interval map over {dt:e} s"),
+            reason: "the plant's rates (1/τ_d, G, ω_a, ζ_a·ω_a) or the correction's transient \
+                     rate times the step overflow f64; they are far outside the physical range"
+                .into(),
+        };
         let mut m = SMatrix::<f64, 6, 6>::zeros();
         m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * dt));
         m.fixed_view_mut::<4, 1>(0, 4).copy_from(&(b * dt));
         m[(4, 5)] = 1.0;
-        let e = m.exp();
+        let e = crate::lti::expm(&m).ok_or_else(overflow)?;
         let phi: Matrix4<f64> = e.fixed_view::<4, 4>(0, 0).into_owned();
         let g0: Vector4<f64> = e.fixed_view::<4, 1>(0, 4).into_owned();
         let g1h: Vector4<f64> = e.fixed_view::<4, 1>(0, 5).into_owned();
@@ -235,16 +279,19 @@ impl IntervalMaps {
                 m5.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * dt));
                 m5.fixed_view_mut::<4, 1>(0, 4).copy_from(&(b * dt));
                 m5[(4, 4)] = -p * dt;
-                m5.exp().fixed_view::<4, 1>(0, 4).into_owned()
+                crate::lti::expm(&m5)
+                    .ok_or_else(overflow)?
+                    .fixed_view::<4, 1>(0, 4)
+                    .into_owned()
             }
             None => Vector4::zeros(),
         };
-        Self {
+        Ok(Self {
             phi,
             gamma_begin: g0 - g1h,
             gamma_end: g1h,
             gamma_transient,
-        }
+        })
     }
 }
 
@@ -289,12 +336,13 @@ impl ServoLoopSimulator {
     /// Discretises `plant`'s servo loop for `step_s` (s) and the command's transient rate.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-positive or non-finite `step_s`.
+    /// [`Error::InvalidParameter`] for a non-positive or non-finite `step_s`,
+    /// [`Error::NonFinite`] when an interval map overflows.
     pub fn new(plant: &Apparatus, command: CorrectedCommand, step_s: f64) -> Result<Self, Error> {
         crate::error::require_positive("step_s", step_s)?;
         let (a, b) = plant.servo_loop_matrices();
         let rate = command.transient_rate_rad_s();
-        let maps = IntervalMaps::new(&a, &b, rate, step_s);
+        let maps = IntervalMaps::new(&a, &b, rate, step_s)?;
         let snap_tolerance_s = 1e-6 * step_s;
         let (bps, n_bps) = command.breakpoints();
         let mut splits: Vec<SplitInterval> = Vec::new();
@@ -302,7 +350,13 @@ impl ServoLoopSimulator {
             if tb <= 0.0 {
                 continue;
             }
-            let k = (tb / step_s).floor() as usize;
+            // A breakpoint beyond any run of this step (a step so small that its index does
+            // not fit, found by fuzzing with `step_s = 1e-300`) is never reached.
+            let kf = (tb / step_s).floor();
+            if kf >= (usize::MAX / 2) as f64 {
+                continue;
+            }
+            let k = kf as usize;
             let (t0, t1) = (k as f64 * step_s, (k + 1) as f64 * step_s);
             if tb - t0 <= snap_tolerance_s || t1 - tb <= snap_tolerance_s {
                 continue; // at a sample instant: handled by snapping
@@ -329,7 +383,7 @@ impl ServoLoopSimulator {
         }
         for s in &mut splits {
             for j in 0..s.n_points - 1 {
-                s.maps[j] = IntervalMaps::new(&a, &b, rate, s.points[j + 1] - s.points[j]);
+                s.maps[j] = IntervalMaps::new(&a, &b, rate, s.points[j + 1] - s.points[j])?;
             }
         }
         splits.sort_by_key(|s| s.k);
@@ -465,8 +519,9 @@ impl ServoLoopSimulator {
 /// ```
 ///
 /// # Errors
-/// [`Error::CorrectionNeedsImpulses`] for a correction the profile cannot take, and errors of
-/// the feedback simulation.
+/// [`Error::CorrectionNeedsImpulses`] for a correction the profile cannot take, errors of
+/// the feedback simulation, and [`Error::NonFinite`] when the run overflows (a sample is not
+/// finite: values far outside the physical range); no non-finite result is returned.
 pub fn simulate(scenario: &Scenario) -> Result<SimResult, Error> {
     let mut out = SimResult::default();
     simulate_into(scenario, &mut out)?;
@@ -479,16 +534,17 @@ pub fn simulate(scenario: &Scenario) -> Result<SimResult, Error> {
 /// As [`simulate`].
 pub fn simulate_into(scenario: &Scenario, out: &mut SimResult) -> Result<(), Error> {
     if scenario.feedback.is_some() {
-        return crate::feedback::simulate_loop_into(scenario, out);
+        crate::feedback::simulate_loop_into(scenario, out)?;
+    } else {
+        let command = CorrectedCommand::new(
+            scenario.command,
+            scenario.correction,
+            &scenario.design_model,
+        )?;
+        let sim = ServoLoopSimulator::new(&scenario.plant, command, scenario.simulation.step_s)?;
+        sim.run_into(scenario.n_intervals(), out);
     }
-    let command = CorrectedCommand::new(
-        scenario.command,
-        scenario.correction,
-        &scenario.design_model,
-    )?;
-    let sim = ServoLoopSimulator::new(&scenario.plant, command, scenario.simulation.step_s)?;
-    sim.run_into(scenario.n_intervals(), out);
-    Ok(())
+    out.check_finite()
 }
 
 #[cfg(test)]
@@ -505,7 +561,7 @@ mod tests {
     fn maps_match_the_general_foh() {
         let app = samples::paper_apparatus();
         let (a, b) = app.servo_loop_matrices();
-        let m = IntervalMaps::new(&a, &b, Some(371.0), 0.001);
+        let m = IntervalMaps::new(&a, &b, Some(371.0), 0.001).unwrap();
         let ss = crate::lti::StateSpace::<crate::lti::Continuous>::new(
             nalgebra::DMatrix::from_column_slice(4, 4, a.as_slice()),
             nalgebra::DMatrix::from_column_slice(4, 1, b.as_slice()),
@@ -532,7 +588,7 @@ mod tests {
         let app = samples::paper_apparatus();
         let (a, b) = app.servo_loop_matrices();
         let (h, p) = (0.01, 371.0);
-        let m = IntervalMaps::new(&a, &b, Some(p), h);
+        let m = IntervalMaps::new(&a, &b, Some(p), h).unwrap();
         let n = 20000;
         let d = h / n as f64;
         let mut acc = Vector4::zeros();

@@ -925,7 +925,7 @@ impl SweepRow {
         let f = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
         let m = self.metrics.as_ref();
         vec![
-            f(m.map(|m| m.velocity_lag_deg)),
+            f(m.and_then(|m| m.velocity_lag_deg)),
             f(m.map(|m| m.overshoot_deg)),
             f(m.and_then(|m| m.settling_time_s)),
             f(m.map(|m| m.residual_vibration_deg)),
@@ -940,7 +940,7 @@ impl SweepRow {
     pub fn value(&self, name: &str) -> Option<f64> {
         let m = self.metrics.as_ref();
         match name {
-            "velocity_lag_deg" => m.map(|m| m.velocity_lag_deg),
+            "velocity_lag_deg" => m.and_then(|m| m.velocity_lag_deg),
             "overshoot_deg" => m.map(|m| m.overshoot_deg),
             "settling_time_s" => m.and_then(|m| m.settling_time_s),
             "residual_vibration_deg" => m.map(|m| m.residual_vibration_deg),

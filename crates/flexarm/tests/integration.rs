@@ -5,6 +5,7 @@ mod integration {
     mod digital;
     mod feedback;
     mod feedforward;
+    mod fuzz_regressions;
     mod metrics;
     mod no_alloc;
     mod sampled;

@@ -192,15 +192,25 @@ impl LinearController {
 }
 
 /// The exact ZOH map of `ẋ = A x + B u` over `dt_s`: `(Φ, Γ)` from `exp([[A, B], [0, 0]] dt)`.
-pub(crate) fn zoh4(a: &Matrix4<f64>, b: &Vector4<f64>, dt_s: f64) -> (Matrix4<f64>, Vector4<f64>) {
+///
+/// # Errors
+/// [`Error::NonFinite`] when the exponential overflows.
+pub(crate) fn zoh4(
+    a: &Matrix4<f64>,
+    b: &Vector4<f64>,
+    dt_s: f64,
+) -> Result<(Matrix4<f64>, Vector4<f64>), Error> {
     let mut m = SMatrix::<f64, 5, 5>::zeros();
     m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * dt_s));
     m.fixed_view_mut::<4, 1>(0, 4).copy_from(&(b * dt_s));
-    let e = m.exp();
-    (
+    let e = crate::lti::expm(&m).ok_or_else(|| Error::NonFinite {
+        what: format!("the plant's ZOH map over the sample period {dt_s:e} s"),
+        reason: "the plant's rates times the period overflow f64".into(),
+    })?;
+    Ok((
         e.fixed_view::<4, 4>(0, 0).into_owned(),
         e.fixed_view::<4, 1>(0, 4).into_owned(),
-    )
+    ))
 }
 
 /// The closed-loop matrix of the module docs: plant map `(Φ, Γ)`, accelerometer row `c_acc`
@@ -241,17 +251,17 @@ pub fn closed_loop_matrix(
     m
 }
 
-/// The spectral radius `max |λᵢ|` of a square matrix (0 for an empty one).
+/// The spectral radius `max |λᵢ|` of a square matrix (0 for an empty one); `+∞` when it cannot
+/// be computed (a non-finite entry, or the QR iteration does not converge), so that such a loop
+/// never counts as stable (`ρ < 1`).
 pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
-    if m.nrows() == 0 {
-        return 0.0;
+    // Through the overflow-safe, iteration-limited eigenvalues: nalgebra's own
+    // `complex_eigenvalues` iterates without a limit, and its balancing does not terminate
+    // once a norm overflows.
+    match crate::lti::eigenvalues(m) {
+        Some(eigs) => eigs.iter().map(|z| z.norm()).fold(0.0, f64::max),
+        None => f64::INFINITY,
     }
-    let mut a = m.clone();
-    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
-    a.complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
 }
 
 /// A sampled-data loop: the plant, the arrangement and the hardware (sample rate, delay,
@@ -321,7 +331,7 @@ impl LoopModel {
             None => self.plant.servo_loop_matrices(),
             Some(_) => self.plant.velocity_plant_matrices(),
         };
-        let (phi, gamma) = zoh4(&a, &b, t);
+        let (phi, gamma) = zoh4(&a, &b, t)?;
         let mut ctrl = self.controller()?;
         let c_acc = self.plant.arm_acceleration_row();
         Ok(closed_loop_matrix(

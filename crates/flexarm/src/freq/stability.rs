@@ -60,10 +60,15 @@ pub enum Verdict {
 /// A pole counts as on the imaginary axis when `|Re p| ≤ MARGINAL_TOL·max(|p|, 1 rad/s)`.
 pub const MARGINAL_TOL: f64 = 1e-9;
 
-/// The verdict of a set of poles (see [`MARGINAL_TOL`]).
+/// The verdict of a set of poles (see [`MARGINAL_TOL`]). A pole that is not finite (the roots
+/// of a polynomial beyond f64) counts as unstable: nothing is known about it, and a NaN would
+/// otherwise pass every comparison as "stable".
 pub fn verdict(poles: &[Complex]) -> Verdict {
     let mut v = Verdict::Stable;
     for p in poles {
+        if !(p.re.is_finite() && p.im.is_finite()) {
+            return Verdict::Unstable;
+        }
         let tol = MARGINAL_TOL * p.norm().max(1.0);
         if p.re > tol {
             return Verdict::Unstable;
@@ -275,6 +280,22 @@ pub fn gain_stability(l1: &Tf, design_gain: f64) -> GainStability {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A NaN pole passed every comparison and made the verdict `Stable` (seen while fuzzing the
+    /// sweep's stability with overflowing loops).
+    #[test]
+    fn non_finite_poles_are_not_stable() {
+        let ok = Complex::new(-1.0, 0.0);
+        assert_eq!(verdict(&[ok]), Verdict::Stable);
+        assert_eq!(
+            verdict(&[ok, Complex::new(f64::NAN, 0.0)]),
+            Verdict::Unstable
+        );
+        assert_eq!(
+            verdict(&[Complex::new(-1.0, f64::INFINITY)]),
+            Verdict::Unstable
+        );
+    }
 
     #[test]
     fn third_order_critical_gain_is_routh_hurwitz() {

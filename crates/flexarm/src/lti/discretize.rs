@@ -40,12 +40,14 @@ pub enum Discretization {
     },
 }
 
+/// `(Φ, Γ₀, Γ₁/h)`.
+type VanLoanBlocks = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>);
+
 /// The blocks `Φ`, `Γ₀`, `Γ₁` of the augmented exponential (see the module docs).
-fn van_loan(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    h: f64,
-) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+///
+/// # Errors
+/// [`Error::NonFinite`] when the exponential overflows (or `A h`, `B h` do).
+fn van_loan(a: &DMatrix<f64>, b: &DMatrix<f64>, h: f64) -> Result<VanLoanBlocks, Error> {
     let (n, m) = (a.nrows(), b.ncols());
     let size = n + 2 * m;
     let mut big = DMatrix::<f64>::zeros(size, size);
@@ -53,12 +55,22 @@ fn van_loan(
     big.view_mut((0, n), (n, m)).copy_from(&(b * h));
     big.view_mut((n, n + m), (m, m))
         .copy_from(&DMatrix::<f64>::identity(m, m));
-    let e = big.exp();
+    let e = super::expm(&big).ok_or_else(|| exp_overflow(h))?;
     let phi = e.view((0, 0), (n, n)).into_owned();
     let g0 = e.view((0, n), (n, m)).into_owned();
     // The top-right block of exp(M) is ∫₀¹ e^{Ahσ}(1 − σ) dσ · Bh = Γ₁/h.
     let g1_over_h = e.view((0, n + m), (n, m)).into_owned();
-    (phi, g0, g1_over_h)
+    Ok((phi, g0, g1_over_h))
+}
+
+/// The error of an overflowing exponential over a step of `h` seconds.
+fn exp_overflow(h: f64) -> Error {
+    Error::NonFinite {
+        what: format!("the matrix exponential over dt = {h:e} s"),
+        reason: "the system's rates times the step overflow f64 (a time constant, gain or \
+                 frequency far outside the physical range, or an extreme step)"
+            .into(),
+    }
 }
 
 impl StateSpace<Continuous> {
@@ -66,7 +78,8 @@ impl StateSpace<Continuous> {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-positive or non-finite `dt_s` or prewarp frequency,
-    /// [`Error::Degenerate`] when Tustin's `I − A dt/2` is singular.
+    /// [`Error::Degenerate`] when Tustin's `I − A dt/2` is singular, [`Error::NonFinite`] when
+    /// the ZOH exponential overflows.
     pub fn discretize(
         &self,
         dt_s: f64,
@@ -75,7 +88,7 @@ impl StateSpace<Continuous> {
         require_positive("dt_s", dt_s)?;
         match method {
             Discretization::Zoh => {
-                let (phi, g0, _) = van_loan(&self.a, &self.b, dt_s);
+                let (phi, g0, _) = van_loan(&self.a, &self.b, dt_s)?;
                 StateSpace::<Discrete>::new(phi, g0, self.c.clone(), self.d.clone(), dt_s)
             }
             Discretization::Tustin { prewarp_rad_s } => {
@@ -120,10 +133,11 @@ impl StateSpace<Continuous> {
     /// The first-order-hold discretisation with sample period `dt_s` (see [`Foh`]).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-positive or non-finite `dt_s`.
+    /// [`Error::InvalidParameter`] for a non-positive or non-finite `dt_s`,
+    /// [`Error::NonFinite`] when the exponential overflows.
     pub fn discretize_foh(&self, dt_s: f64) -> Result<Foh, Error> {
         require_positive("dt_s", dt_s)?;
-        let (phi, g0, g1h) = van_loan(&self.a, &self.b, dt_s);
+        let (phi, g0, g1h) = van_loan(&self.a, &self.b, dt_s)?;
         Ok(Foh {
             gamma_begin: &g0 - &g1h,
             gamma_end: g1h,
@@ -143,7 +157,8 @@ impl StateSpace<Continuous> {
     /// polynomial part and a decaying transient (the full feedforward correction).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-positive `dt_s` or a non-finite `rate_rad_s`.
+    /// [`Error::InvalidParameter`] for a non-positive `dt_s` or a non-finite `rate_rad_s`,
+    /// [`Error::NonFinite`] when the exponential overflows.
     pub fn exponential_input_weight(
         &self,
         dt_s: f64,
@@ -157,7 +172,8 @@ impl StateSpace<Continuous> {
         big.view_mut((0, n), (n, m)).copy_from(&(&self.b * dt_s));
         big.view_mut((n, n), (m, m))
             .copy_from(&(DMatrix::<f64>::identity(m, m) * (-rate_rad_s * dt_s)));
-        Ok(big.exp().view((0, n), (n, m)).into_owned())
+        let e = super::expm(&big).ok_or_else(|| exp_overflow(dt_s))?;
+        Ok(e.view((0, n), (n, m)).into_owned())
     }
 }
 

@@ -18,15 +18,147 @@ pub use tf::Tf;
 pub type Complex = nalgebra::Complex<f64>;
 
 /// The eigenvalues of a square matrix (balanced, Schur with an iteration limit); `None` when
-/// the QR iteration does not converge.
+/// an entry is not finite or the QR iteration does not converge.
+///
+/// The matrix is first scaled by a power of two (exact) so that its largest entry is about 1,
+/// and the eigenvalues scaled back: nalgebra's Parlett–Reinsch balancing squares row and column
+/// norms, and once one of them overflows to `∞` its scaling loop never ends (entries beyond
+/// about 10¹⁵⁴ did that — a finding of the fuzz targets, see `fuzz/README.md`).
 pub fn eigenvalues(m: &nalgebra::DMatrix<f64>) -> Option<Vec<Complex>> {
     let n = m.nrows();
     if n == 0 {
         return Some(Vec::new());
     }
-    let mut a = m.clone();
+    let (mut a, scale) = unit_scaled(m)?;
     nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
     nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 200 * n)
         .or_else(|| nalgebra::linalg::Schur::try_new(a, 1e-13, 400 * n))
-        .map(|s| s.complex_eigenvalues().iter().copied().collect())
+        .map(|s| s.complex_eigenvalues().iter().map(|z| z * scale).collect())
+}
+
+/// `m / 2^e` with `2^e` the power of two nearest above the largest |entry| (1 for a zero
+/// matrix), and `2^e`; `None` when an entry is not finite.
+pub(crate) fn unit_scaled(m: &nalgebra::DMatrix<f64>) -> Option<(nalgebra::DMatrix<f64>, f64)> {
+    let mut largest = 0.0f64;
+    for &x in m.iter() {
+        if !x.is_finite() {
+            return None;
+        }
+        largest = largest.max(x.abs());
+    }
+    if largest == 0.0 {
+        return Some((m.clone(), 1.0));
+    }
+    // 2^e ≥ largest, computed without overflow (e ≤ 1024).
+    let e = largest.log2().ceil().clamp(-1074.0, 1023.0) as i32;
+    let down = pow2(-e);
+    Some((m.map(|x| x * down), pow2(e)))
+}
+
+/// 2^e for any exponent of a finite f64 (subnormal results included), exactly.
+fn pow2(e: i32) -> f64 {
+    // powi rounds through intermediate products; two factors keep every step exact.
+    let half = e / 2;
+    2f64.powi(half) * 2f64.powi(e - half)
+}
+
+/// The matrix exponential `e^M` (nalgebra's scaling and squaring with Padé approximants), or
+/// `None` when `M` has a non-finite entry or the result overflows.
+///
+/// nalgebra chooses its number of squarings from norms of powers of `M`; when one of them
+/// overflows (an infinite entry, or a finite one beyond about 10¹¹ in a non-normal matrix) the
+/// count becomes `u64::MAX` and the call does not return (a finding of the fuzz targets). So a
+/// large `M` is first scaled down by `2^j` (exact) until `n·max|mᵢⱼ| ≤ 10¹⁰`, where nalgebra's
+/// norms of powers stay finite, and the result squared `j` times (`e^M = (e^{M/2^j})^{2^j}`, the
+/// same squaring nalgebra does), stopping at the first overflow. Beyond 60 such halvings
+/// (`n·max|mᵢⱼ| > 10²⁸`) the small entries would vanish against the unit diagonal and the
+/// result would be meaningless: `None`.
+pub fn expm<D>(m: &nalgebra::OMatrix<f64, D, D>) -> Option<nalgebra::OMatrix<f64, D, D>>
+where
+    D: nalgebra::DimMin<D, Output = D>,
+    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<D, D>
+        + nalgebra::allocator::Allocator<nalgebra::DimMinimum<D, D>>
+        + nalgebra::allocator::Allocator<D>,
+{
+    const LARGEST_NORM: f64 = 1e10;
+    let mut largest = 0.0f64;
+    for &x in m.iter() {
+        if !x.is_finite() {
+            return None;
+        }
+        largest = largest.max(x.abs());
+    }
+    let n = m.nrows().max(1) as f64;
+    // log₂(n·largest / LARGEST_NORM) without overflowing the product.
+    let excess = largest.log2() + n.log2() - LARGEST_NORM.log2();
+    let j = if largest > 0.0 && excess > 0.0 {
+        excess.ceil() as i32
+    } else {
+        0
+    };
+    if j > 60 {
+        return None;
+    }
+    let mut e = if j > 0 {
+        m.map(|x| x * pow2(-j)).exp()
+    } else {
+        m.exp()
+    };
+    for _ in 0..j {
+        if !e.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        e = &e * &e;
+    }
+    e.iter().all(|x| x.is_finite()).then_some(e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, Matrix2};
+
+    /// Found by fuzzing: matrices with entries beyond 10¹⁵⁴ made nalgebra's balancing loop
+    /// forever; scaled by a power of two first, their eigenvalues are exact multiples.
+    #[test]
+    fn eigenvalues_of_huge_and_tiny_matrices() {
+        for scale in [1e-300, 1.0, 1e160, 1e300] {
+            let m = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -2.0, -3.0]) * scale;
+            let mut e = eigenvalues(&m).unwrap();
+            e.sort_by(|a, b| a.re.total_cmp(&b.re));
+            assert!((e[0].re / scale + 2.0).abs() < 1e-12, "{scale}: {e:?}");
+            assert!((e[1].re / scale + 1.0).abs() < 1e-12, "{scale}: {e:?}");
+        }
+        let bad = DMatrix::from_row_slice(2, 2, &[f64::INFINITY, 0.0, 0.0, 1.0]);
+        assert!(eigenvalues(&bad).is_none());
+        // A companion matrix whose polynomial has huge coefficients.
+        let p = Poly::new(vec![1e300, 3e150, 1.0]);
+        assert_eq!(p.roots().len(), 2);
+    }
+
+    /// Found by fuzzing: `exp` of a matrix with an infinite entry, or a large non-normal one,
+    /// never returned (nalgebra's squaring count overflowed to `u64::MAX`).
+    #[test]
+    fn expm_of_extreme_matrices_returns() {
+        let inf = Matrix2::new(f64::INFINITY, 0.0, 0.0, 1.0);
+        assert!(expm(&inf).is_none());
+        // Non-normal, with a stable diagonal: e^M = e^{-1} [[1, b], [0, 1]]; for b = 1e200
+        // nothing sensible can be computed.
+        let m = Matrix2::new(-1.0, 1e12, 0.0, -1.0);
+        let e = expm(&m).unwrap();
+        let d = (-1.0f64).exp();
+        assert!(
+            (e[(0, 0)] - d).abs() < 1e-12 && (e[(0, 1)] / 1e12 - d).abs() < 1e-9,
+            "{e}"
+        );
+        assert!(expm(&Matrix2::new(-1.0, 1e200, 0.0, -1.0)).is_none());
+        // Decaying fast over a long step: zero, not an overflow.
+        let fast = Matrix2::new(-1e15, 0.0, 0.0, -2e15);
+        assert_eq!(expm(&fast).unwrap(), Matrix2::zeros());
+        // Growing beyond f64: no result.
+        assert!(expm(&Matrix2::new(1e3, 0.0, 0.0, 1.0)).is_none());
+        // Ordinary sizes are nalgebra's result.
+        let a = Matrix2::new(0.0, 1.0, -2.0, -3.0);
+        assert_eq!(expm(&a).unwrap(), a.exp());
+    }
 }

@@ -160,11 +160,36 @@ impl Poly {
         } else {
             1.0
         };
-        let sc: Vec<f64> = c
+        let mut sc: Vec<f64> = c
             .iter()
             .enumerate()
             .map(|(k, &ck)| ck * sigma.powi(k as i32))
             .collect();
+        if !sc.iter().all(|v| v.is_finite()) || sc[n] == 0.0 {
+            // A term |c_k| σ^k beyond f64 (a middle coefficient far larger than the ends — found
+            // by fuzzing: the roots were NaN): the same scaled coefficients divided by the
+            // largest of them, formed in log₂ so that nothing overflows. (Rarely needed; the
+            // direct form above is exact to rounding.)
+            let ls = sigma.log2();
+            let log_term = |k: usize, ck: f64| ck.abs().log2() + k as f64 * ls;
+            let top = c
+                .iter()
+                .enumerate()
+                .filter(|(_, &ck)| ck != 0.0)
+                .map(|(k, &ck)| log_term(k, ck))
+                .fold(f64::NEG_INFINITY, f64::max);
+            sc = c
+                .iter()
+                .enumerate()
+                .map(|(k, &ck)| {
+                    if ck == 0.0 {
+                        0.0
+                    } else {
+                        ck.signum() * (log_term(k, ck) - top).exp2()
+                    }
+                })
+                .collect();
+        }
         let lead = sc[n];
         let scaled: Vec<Complex> = if n == 1 {
             vec![Complex::new(-sc[0] / lead, 0.0)]
@@ -176,11 +201,10 @@ impl Poly {
             for j in 0..n {
                 m[(n - 1, j)] = -sc[j] / lead;
             }
-            nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
-            let schur = nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, 200 * n)
-                .or_else(|| nalgebra::linalg::Schur::try_new(m, 1e-13, 400 * n));
-            match schur {
-                Some(s) => s.complex_eigenvalues().iter().copied().collect(),
+            // Through the overflow-safe eigenvalue routine: an unscaled companion matrix with
+            // entries beyond 10¹⁵⁴ hung nalgebra's balancing (a fuzzing finding).
+            match super::eigenvalues(&m) {
+                Some(eigs) => eigs,
                 None => aberth(&sc),
             }
         };
@@ -188,15 +212,24 @@ impl Poly {
         let dpoly = poly.derivative();
         for r in scaled {
             let mut x = r * sigma;
-            for _ in 0..2 {
+            // A value where |p| is not small against its terms is no root: a small root lost to
+            // the scaled matrix's dynamic range (with a huge middle coefficient it came out as 0
+            // — found by fuzzing). Newton from there, unrestricted, for as long as |p| falls.
+            let terms: f64 = c
+                .iter()
+                .enumerate()
+                .map(|(k, ck)| ck.abs() * x.norm().powi(k as i32))
+                .sum();
+            let lost = poly.eval_complex(x).norm() > 1e-6 * terms;
+            for _ in 0..if lost { 200 } else { 2 } {
                 let f = poly.eval_complex(x);
                 let d = dpoly.eval_complex(x);
                 if d.norm() == 0.0 {
                     break;
                 }
-                let next = x - f / d;
+                let next = x - smith_div(f, d);
                 if poly.eval_complex(next).norm() < f.norm()
-                    && (next - x).norm() < 1e-3 * x.norm().max(1e-300)
+                    && (lost || (next - x).norm() < 1e-3 * x.norm().max(1e-300))
                 {
                     x = next;
                 } else {
@@ -239,6 +272,20 @@ impl Poly {
 }
 
 /// Aberth–Ehrlich simultaneous iteration for the roots of `Σ c_k x^k` (c ascending, c_n ≠ 0).
+/// `a / b` by Smith's algorithm: no overflow of `|b|²` (num-complex's `/` forms it, so a
+/// Newton step with |p′| beyond 10¹⁵⁴ was NaN).
+fn smith_div(a: Complex, b: Complex) -> Complex {
+    if b.re.abs() >= b.im.abs() {
+        let r = b.im / b.re;
+        let den = b.re + b.im * r;
+        Complex::new((a.re + a.im * r) / den, (a.im - a.re * r) / den)
+    } else {
+        let r = b.re / b.im;
+        let den = b.re * r + b.im;
+        Complex::new((a.re * r + a.im) / den, (a.im * r - a.re) / den)
+    }
+}
+
 fn aberth(c: &[f64]) -> Vec<Complex> {
     let n = c.len() - 1;
     let p = Poly::new(c.to_vec());
@@ -388,6 +435,26 @@ mod tests {
         assert_eq!(q.coeffs(), &[3.0, -1.0, 1.0]);
         assert_eq!(r.coeffs(), &[2.0]);
         assert!(p.div_rem(&Poly::default()).is_err());
+    }
+
+    /// Found by fuzzing (a custom compensator with `forward_num = [1e300]`): the closed loop's
+    /// characteristic polynomial has a middle coefficient so large that `c₁σ` overflowed, and
+    /// every root was NaN. Each root must make the polynomial small against its terms.
+    #[test]
+    fn roots_with_a_huge_middle_coefficient() {
+        let p = Poly::new(vec![1.87e302, 5.043e299, 0.4233, 1.0007, 0.005]);
+        let roots = p.roots();
+        assert_eq!(roots.len(), 4);
+        for r in roots {
+            assert!(r.re.is_finite() && r.im.is_finite(), "{r}");
+            let terms: f64 = p
+                .coeffs()
+                .iter()
+                .enumerate()
+                .map(|(k, c)| c.abs() * r.norm().powi(k as i32))
+                .sum();
+            assert!(p.eval_complex(r).norm() <= 1e-9 * terms, "{r}");
+        }
     }
 
     #[test]

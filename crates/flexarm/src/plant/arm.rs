@@ -27,13 +27,18 @@ impl Arm {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-positive mass or stiffness, a negative damping ratio,
-    /// or non-finite values.
+    /// or non-finite values; a natural frequency `ω_a = √(k/m)` (named as `mass_kg`) or a
+    /// damping rate `2ζ_aω_a` (`damping_ratio`) above [`super::MAX_RATE_PER_S`].
     pub fn new(mass_kg: f64, stiffness_n_per_m: f64, damping_ratio: f64) -> Result<Self, Error> {
-        Ok(Self {
+        let arm = Self {
             mass_kg: require_positive("mass_kg", mass_kg)?,
             stiffness_n_per_m: require_positive("stiffness_n_per_m", stiffness_n_per_m)?,
             damping_ratio: require_non_negative("damping_ratio", damping_ratio)?,
-        })
+        };
+        let w = arm.omega_a_rad_s();
+        super::require_rate("mass_kg", "ω_a = √(k/m)", w)?;
+        super::require_rate("damping_ratio", "2ζ_a·ω_a", 2.0 * damping_ratio * w)?;
+        Ok(arm)
     }
 
     /// m (kg): reflected beam mass plus payload.
@@ -180,14 +185,30 @@ impl Beam {
     /// The SDOF arm: m = m_r + M, k = 3EI/L³, with damping ratio `damping_ratio`.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a bad field or damping ratio.
+    /// [`Error::InvalidParameter`] for a bad field or damping ratio; naming `beam` when the
+    /// fields are valid one by one but the arm they make is not (a mass or stiffness that is not
+    /// finite, e.g. a 10³⁰⁰ m beam — found by fuzzing — or a mode above
+    /// [`super::MAX_RATE_PER_S`]).
     pub fn arm(&self, damping_ratio: f64) -> Result<Arm, Error> {
         self.validate()?;
-        Arm::new(
+        require_non_negative("damping_ratio", damping_ratio)?;
+        let (m, k) = (
             self.reflected_mass_kg() + self.payload_kg,
             self.stiffness_n_per_m(),
-            damping_ratio,
-        )
+        );
+        Arm::new(m, k, damping_ratio).map_err(|e| {
+            let reason = match e {
+                Error::InvalidParameter { name, reason } => format!("`{name}` {reason}"),
+                other => other.to_string(),
+            };
+            Error::invalid(
+                "beam",
+                format!(
+                    "its dimensions give the arm m = {m:e} kg, k = {k:e} N/m, which is not \
+                     valid: {reason}"
+                ),
+            )
+        })
     }
 }
 

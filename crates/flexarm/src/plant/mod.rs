@@ -18,3 +18,24 @@ mod servo;
 pub use apparatus::{Apparatus, ServoLoopState};
 pub use arm::{Arm, Beam};
 pub use servo::{Servo, ServoInternals};
+
+/// The fastest rate a plant may have: 10¹² 1/s (a picosecond time constant, a terahertz arm
+/// mode — far beyond any electromechanical apparatus). The servo's `1/τ_d` and `G`, the arm's
+/// `ω_a` and `2ζ_aω_a` must not exceed it: beyond about 10¹⁵⁰ the state matrices' products
+/// overflow f64 and the exact simulation and the analysis fail (found by fuzzing), and this
+/// bound keeps every product of two rates and a step far inside the range.
+pub const MAX_RATE_PER_S: f64 = 1e12;
+
+/// Checks `rate ≤ MAX_RATE_PER_S`, naming `name` and what the rate is.
+fn require_rate(name: &str, what: &str, rate: f64) -> Result<(), Error> {
+    if rate <= MAX_RATE_PER_S {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            name,
+            format!("{what} = {rate:e} 1/s is above the {MAX_RATE_PER_S:e} 1/s a plant may have"),
+        ))
+    }
+}
+
+use crate::Error;

@@ -42,11 +42,16 @@ impl Servo {
     /// A servo from the closed-loop drive time constant τ_d (s) and overall gain G (1/s).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for non-positive or non-finite values.
+    /// [`Error::InvalidParameter`] for non-positive or non-finite values, or a rate `1/τ_d` or
+    /// `G` above [`super::MAX_RATE_PER_S`].
     pub fn new(time_constant_s: f64, gain_per_s: f64) -> Result<Self, Error> {
+        let time_constant_s = require_positive("time_constant_s", time_constant_s)?;
+        let gain_per_s = require_positive("gain_per_s", gain_per_s)?;
+        super::require_rate("time_constant_s", "1/τ_d", 1.0 / time_constant_s)?;
+        super::require_rate("gain_per_s", "G", gain_per_s)?;
         Ok(Self {
-            time_constant_s: require_positive("time_constant_s", time_constant_s)?,
-            gain_per_s: require_positive("gain_per_s", gain_per_s)?,
+            time_constant_s,
+            gain_per_s,
         })
     }
 

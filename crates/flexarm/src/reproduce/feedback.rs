@@ -319,7 +319,8 @@ pub fn run() -> Result<Reproduction, Error> {
              Arm at {y4:.2} deg at t = 4 s; first within 0.5 deg of 45 deg at {} s (servo-velocity \
              lag metric {:.1} deg).",
             reach11.map_or("—".into(), |t| format!("{t:.2}")),
-            m11.velocity_lag_deg
+            // The built-in 5 s run covers the whole 1.5 s ramp: the lag is always measured.
+            m11.velocity_lag_deg.unwrap_or(f64::NAN)
         ),
     ));
     rep.figures.push(FigureData::Time(TimeFigure {

@@ -214,7 +214,9 @@ pub fn run() -> Result<Reproduction, Error> {
         "servo velocity lag behind the cruising command (30 deg/s)",
         "E_ss = 30/G = 8.8 deg",
         8.8,
-        f4.metrics.velocity_lag_deg,
+        // The built-in figures run 5 s, past every cruise: the lag is always measured (a
+        // missing one would fail the claim, as NaN).
+        f4.metrics.velocity_lag_deg.unwrap_or(f64::NAN),
         "deg",
         0.2,
         format!(
@@ -334,10 +336,10 @@ pub fn run() -> Result<Reproduction, Error> {
         "raises the command profile dramatically",
         Some(f8.max_lead_deg()),
         "deg",
-        Some(f8.max_lead_deg() > f7.metrics.velocity_lag_deg),
+        Some(f7.metrics.velocity_lag_deg.is_some_and(|lag| f8.max_lead_deg() > lag)),
         format!(
             "Criterion: the corrected command leads the desired one by more than the uncorrected servo lag ({:.1} deg). It jumps by {:.2} deg at t = 0 (where the quintic's jerk jumps) and peaks at {:.2} deg. Source: experiment (Fig. 8).",
-            f7.metrics.velocity_lag_deg,
+            f7.metrics.velocity_lag_deg.unwrap_or(f64::NAN),
             f8.result.corrected_command_rad()[0] * DEG_PER_RAD,
             f8.metrics.peak_command_deg
         ),

@@ -6,7 +6,7 @@ use super::diagnostic::ScenarioError;
 use super::reader::Section;
 use super::SimulationSettings;
 use crate::digital::{controller_config, ControllerSpec, Method};
-use crate::sampled::{HardwareSettings, MAX_BITS};
+use crate::sampled::{HardwareSettings, MAX_BITS, MAX_SUBSTEPS};
 use crate::RAD_PER_DEG;
 use flexarm_rt::signal::VelocityEstimate;
 
@@ -179,6 +179,7 @@ pub(crate) fn hardware(
         }
         Ok(w)
     };
+    below_nyquist("velocity_corner_rad_s", corner)?;
     let prewarp = sec.positive("prewarp_rad_s")?;
     let matched = sec.non_negative("match_rad_s")?;
     let misplaced = |key: &str, method_name: &str| {
@@ -223,6 +224,42 @@ pub(crate) fn hardware(
             }
         }
     };
+
+    // A nonlinear drive is simulated in substeps: bound their number (a tiny `substep_s` would
+    // otherwise run for hours, or practically forever).
+    let substeps = ticks * hw.substeps_per_tick(spec.feedback.is_none());
+    if substeps > MAX_SUBSTEPS as f64 {
+        let key = [
+            "substep_s",
+            "backlash_deg",
+            "coulomb_friction_deg_s",
+            "static_friction_deg_s",
+            "velocity_limit_deg_s",
+        ]
+        .into_iter()
+        .find(|k| sec.has(k))
+        .unwrap_or("substep_s");
+        let what = if key == "substep_s" {
+            format!("`{}` = {:e} s", sec.key_path(key), hw.substep_s)
+        } else {
+            format!(
+                "`{}` (a nonlinear drive, simulated in substeps of `{}` = {:e} s, the default)",
+                sec.key_path(key),
+                sec.key_path("substep_s"),
+                hw.substep_s
+            )
+        };
+        return Err(sec.error_at_value(
+            key,
+            format!(
+                "{what} over the {} s run at {} Hz is {substeps:.3e} plant substeps; at most \
+                 {MAX_SUBSTEPS} are allowed",
+                simulation.duration_s, hw.sample_rate_hz
+            ),
+            "too many substeps",
+            Some("lengthen `substep_s` or shorten [simulation] `duration_s`".into()),
+        ));
+    }
 
     // The controller must build: report what flexarm-rt or the discretisation rejects here.
     if let Err(e) = controller_config(spec, &hw) {

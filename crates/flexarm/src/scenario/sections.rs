@@ -129,8 +129,17 @@ fn value(n: Option<f64>, default: f64) -> f64 {
 
 /// Turns a library validation error that slipped past the per-key checks into a located error.
 fn located(sec: &Section<'_, '_>, e: crate::Error) -> ScenarioError {
+    use flexarm_rt::Error as Rt;
     let key = match &e {
         crate::Error::InvalidParameter { name, .. } => name.clone(),
+        // flexarm-rt names its parameters as the scenario does where the unit is the same
+        // (`duration_s`); a name the section does not have (`distance_rad`) is not a key.
+        crate::Error::Rt(
+            Rt::NonFinite { name }
+            | Rt::NotPositive { name, .. }
+            | Rt::Negative { name, .. }
+            | Rt::OutOfRange { name, .. },
+        ) if sec.has(name) => name.to_string(),
         _ => String::new(),
     };
     let span = if key.is_empty() {
@@ -271,7 +280,9 @@ pub(crate) fn arm(
         }
     }
     let b = beam(&beam_sec, base_beam.unwrap_or_else(samples::paper_beam))?;
-    let arm = b.arm(zeta).map_err(|e| located(&beam_sec, e))?;
+    // Errors about the derived arm (`beam`) point at the [arm.beam] table, `damping_ratio` at
+    // its key in [arm].
+    let arm = b.arm(zeta).map_err(|e| located(sec, e))?;
     Ok((arm, Some(b)))
 }
 

@@ -424,6 +424,33 @@ fn exactly_one_error_even_with_many_problems() {
     assert_eq!(e.rendered().matches("error").count(), 1, "{}", e.rendered());
 }
 
+/// Found by fuzzing (fuzz/README.md): a quintic over 1e-300 s parsed, and its command was NaN
+/// from the first sample on. The profile now rejects a duration whose derivatives overflow,
+/// and the error is located at the key flexarm-rt names.
+#[test]
+fn profile_too_short_for_its_derivatives() {
+    let e = err("[command]\nprofile = \"quintic\"\nduration_s = 1e-300\n");
+    assert_at(&e, "command.duration_s", 3, 14);
+}
+
+/// Found while fuzzing (fuzz/README.md): with backlash, a subnormal `substep_s` made
+/// ⌈T/substep⌉ saturate to `usize::MAX` substeps per tick — `flexarm simulate` never finished.
+/// Now the number of plant substeps is bounded and the error points at `substep_s`, or at the
+/// nonlinearity when the default substep over a very long run is what is too fine.
+#[test]
+fn substeps_beyond_the_bound_are_located() {
+    let e = err(
+        "[simulation]\nduration_s = 0.01\n[hardware]\nbacklash_deg = 0.1\nsubstep_s = 1e-300\n",
+    );
+    assert_at(&e, "hardware.substep_s", 5, 13);
+    assert!(e.message().contains("plant substeps"), "{}", e.message());
+    // 3000 s at 10 Hz with the default 10 µs substep: 3·10⁴ ticks × 10⁴ substeps.
+    let e = err("[simulation]\nduration_s = 3000.0\nstep_s = 0.01\n[hardware]\nsample_rate_hz = 10.0\ncoulomb_friction_deg_s = 0.3\n");
+    assert_at(&e, "hardware.coulomb_friction_deg_s", 6, 26);
+    // Without a nonlinearity there are no substeps, and the same run is fine.
+    parse("[simulation]\nduration_s = 3000.0\nstep_s = 0.01\n[hardware]\nsample_rate_hz = 10.0\nsubstep_s = 1e-300\n").unwrap();
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
 

@@ -56,9 +56,6 @@ fn velocity_lag_approaches_v_over_g() {
     s.simulation.duration_s = 8.0;
     let m = compute(&simulate(&s).unwrap(), &s).unwrap();
     let expected = 30.0 / flexarm::samples::PAPER_GAIN_PER_S;
-    assert!(
-        (m.velocity_lag_deg - expected).abs() < 1e-3,
-        "{} vs {expected}",
-        m.velocity_lag_deg
-    );
+    let lag = m.velocity_lag_deg.unwrap();
+    assert!((lag - expected).abs() < 1e-3, "{lag} vs {expected}");
 }

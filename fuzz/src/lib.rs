@@ -1,0 +1,275 @@
+//! The checks shared by the fuzz targets in `fuzz_targets/` (see `README.md`).
+//!
+//! Each check panics on a broken contract, which is what libFuzzer reports as a crash: a
+//! parser error that is not located inside the text, a non-finite number reported as a result,
+//! or a run whose work the harness cannot bound.
+
+use flexarm::scenario::Scenario;
+
+/// The most samples (`n_intervals + 1`) the run target simulates per input; larger scenarios
+/// are skipped so that one input stays well under libFuzzer's `-timeout` (the library allows
+/// [`flexarm::scenario::MAX_INTERVALS`]; their cost is linear in the count).
+pub const MAX_SAMPLES: usize = 20_000;
+
+/// The most plant substeps (ticks × substeps per tick) of one sampled-data run in the run
+/// target; larger runs are skipped for speed (the library allows
+/// [`flexarm::sampled::MAX_SUBSTEPS`]).
+pub const MAX_SUBSTEPS: usize = 2_000_000;
+
+/// The number of lines of `text` as an editor shows them: a final line break opens one more
+/// (empty) line, where an error "at the end of the file" may point.
+pub fn line_count(text: &str) -> usize {
+    text.matches('\n').count() + 1
+}
+
+/// Checks that a parser's error is a scenario error located inside `text`: line `1 ..= lines`,
+/// column `1 ..= length of that line + 1` (in characters), and a non-empty message and
+/// rendering.
+///
+/// # Panics
+/// On any other error variant or a location outside the text.
+pub fn check_located(text: &str, e: &flexarm::Error) {
+    let flexarm::Error::Scenario(se) = e else {
+        panic!("the parser returned an unlocated error: {e:?}");
+    };
+    let lines = line_count(text);
+    assert!(
+        (1..=lines).contains(&se.line()),
+        "error line {} outside the text's {lines} lines: {se}",
+        se.line()
+    );
+    let line_text = text
+        .split('\n')
+        .nth(se.line() - 1)
+        .expect("line checked above");
+    let chars = line_text.chars().count();
+    assert!(
+        (1..=chars + 1).contains(&se.column()),
+        "error column {} outside line {} ({chars} characters): {se}",
+        se.column(),
+        se.line()
+    );
+    assert!(!se.message().is_empty(), "empty message: {se:?}");
+    assert!(!se.rendered().is_empty(), "empty rendering: {se:?}");
+}
+
+/// Fails if the `Debug` text of `value` shows a NaN or an infinity (`NaN`, `inf`, `-inf` as a
+/// whole token outside string literals): the results this is applied to document no
+/// non-finite value.
+///
+/// # Panics
+/// Naming `what` and the text around the first non-finite number.
+pub fn check_finite(what: &str, value: &impl std::fmt::Debug) {
+    let text = format!("{value:?}");
+    // Blank out string literals (names, labels): only numbers are checked.
+    let mut code = String::with_capacity(text.len());
+    let (mut in_string, mut escaped) = (false, false);
+    for c in text.chars() {
+        if in_string {
+            match (escaped, c) {
+                (false, '\\') => escaped = true,
+                (false, '"') => in_string = false,
+                _ => escaped = false,
+            }
+            code.push(if in_string { ' ' } else { c });
+        } else {
+            in_string = c == '"';
+            code.push(c);
+        }
+    }
+    let is_sep = |c: char| !(c.is_alphanumeric() || c == '.' || c == '-' || c == '_');
+    let mut at = 0;
+    for token in code.split(is_sep) {
+        if matches!(token, "NaN" | "inf" | "-inf") {
+            let context: String = code[..at].chars().rev().take(120).collect();
+            let context: String = context.chars().rev().collect();
+            panic!("{what} reports a non-finite value: …{context}{token}…");
+        }
+        at += token.len()
+            + code[at + token.len()..]
+                .chars()
+                .next()
+                .map_or(0, char::len_utf8);
+    }
+}
+
+/// Checks a sequence of samples for non-finite values.
+///
+/// # Panics
+/// Naming `what` and the first bad index.
+pub fn check_finite_slice(what: &str, v: &[f64]) {
+    if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+        panic!("{what}[{k}] = {} is not finite", v[k]);
+    }
+}
+
+/// Checks a simulation result: every column finite, `t` ascending from 0.
+///
+/// # Panics
+/// On a non-finite sample or a bad time column.
+pub fn check_sim(what: &str, r: &flexarm::sim::SimResult) {
+    assert!(!r.is_empty(), "{what}: empty result");
+    check_finite_slice(&format!("{what}.t_s"), r.t_s());
+    check_finite_slice(&format!("{what}.command_rad"), r.command_rad());
+    check_finite_slice(
+        &format!("{what}.corrected_command_rad"),
+        r.corrected_command_rad(),
+    );
+    check_finite_slice(&format!("{what}.servo_rad"), r.servo_rad());
+    check_finite_slice(&format!("{what}.arm_rad"), r.arm_rad());
+    assert_eq!(r.t_s()[0], 0.0, "{what}: t_s[0]");
+    assert!(
+        r.t_s().windows(2).all(|w| w[0] < w[1]),
+        "{what}: t_s not ascending"
+    );
+}
+
+/// What [`run`] did with a scenario (for the targets' statistics; nothing depends on it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Ran {
+    /// The continuous (exact) simulation ran.
+    pub simulated: bool,
+    /// The sampled-data simulation ran.
+    pub sampled: bool,
+    /// The frequency-domain analysis ran.
+    pub analyzed: bool,
+}
+
+/// Runs what the CLI runs on a valid scenario — `flexarm simulate` (the exact simulation, or the
+/// sampled-data one for `[hardware]`, and the metrics), and for `[feedback]` `flexarm analyze`
+/// (the frequency-domain analysis) and the sweep's stability — checking every reported number
+/// is finite. Errors are fine; scenarios with more than [`MAX_SAMPLES`] samples or
+/// [`MAX_SUBSTEPS`] plant substeps are not simulated (only analysed).
+///
+/// # Panics
+/// On a broken contract (non-finite results without an error) — or whatever the library does.
+pub fn run(s: &Scenario) -> Ran {
+    let mut ran = Ran::default();
+    if let Some(scheme) = &s.feedback {
+        if let Ok(lp) = flexarm::feedback::TipFeedback::new(s.plant, scheme.clone()) {
+            if let Ok(a) = lp.analyze() {
+                check_analysis(&a);
+                ran.analyzed = true;
+            }
+        }
+        if let Ok(st) = flexarm::feedback::stability(s) {
+            check_finite("feedback::stability", &st);
+        }
+    }
+    match &s.hardware {
+        Some(hw) => {
+            let Ok(sim) = flexarm::sampled::SampledSimulator::new(s, hw) else {
+                return ran;
+            };
+            // The library's own bound on the work of one run.
+            let work = sim.n_ticks().saturating_mul(sim.substeps());
+            assert!(
+                work <= flexarm::sampled::MAX_SUBSTEPS,
+                "{} ticks × {} substeps accepted",
+                sim.n_ticks(),
+                sim.substeps()
+            );
+            let ticks = sim.n_ticks() + 1;
+            if ticks > MAX_SAMPLES || work > MAX_SUBSTEPS {
+                return ran;
+            }
+            let r = sim.run();
+            ran.sampled = true;
+            check_sampled(&r);
+            // A controller fault stops the run in a controlled way; the metrics still describe
+            // the samples.
+            if let Ok(m) = flexarm::metrics::compute(&r.response, s) {
+                check_finite("metrics (sampled)", &m);
+            }
+        }
+        None => {
+            if s.n_intervals() + 1 > MAX_SAMPLES {
+                return ran;
+            }
+            let Ok(r) = flexarm::sim::simulate(s) else {
+                return ran;
+            };
+            ran.simulated = true;
+            check_sim("simulate", &r);
+            let m = flexarm::metrics::compute(&r, s).expect("metrics of a non-empty result");
+            check_finite("metrics", &m);
+        }
+    }
+    ran
+}
+
+/// The analysis' reported numbers: margins, crossovers, gain stability, poles, Nyquist. The
+/// sampled responses are checked where they are drawn (finite magnitude and phase).
+fn check_analysis(a: &flexarm::freq::Analysis) {
+    check_finite("analysis.margins", &a.margins);
+    check_finite("analysis.gain_stability", &a.gain_stability);
+    check_finite("analysis.closed_loop_poles", &a.closed_loop_poles);
+    check_finite("analysis.nyquist", &a.nyquist);
+    check_finite_slice("analysis.total.omega_rad_s", &a.total.omega_rad_s);
+    check_finite_slice("analysis.total.phase_deg", &a.total.phase_deg);
+}
+
+/// The sampled-data result: the response, and the controller's signals up to its first fault
+/// (after a fault the controller stops the arm; a non-finite *measurement* is what it faults on).
+fn check_sampled(r: &flexarm::sampled::SampledResult) {
+    check_sim("simulate_sampled.response", &r.response);
+    check_finite_slice("simulate_sampled.motor_rad", &r.motor_rad);
+    check_finite_slice("simulate_sampled.drive_command", &r.drive_command);
+    check_finite_slice(
+        "simulate_sampled.velocity_estimate_rad_s",
+        &r.velocity_estimate_rad_s,
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug)]
+    #[allow(dead_code)] // read through Debug
+    struct Probe {
+        name: String,
+        x: f64,
+        v: Vec<f64>,
+    }
+
+    #[test]
+    fn finite_values_pass_and_names_are_not_numbers() {
+        let p = Probe {
+            name: "inf \"NaN\" -inf".into(),
+            x: 1e308,
+            v: vec![-0.0, 5e-324],
+        };
+        check_finite("probe", &p);
+    }
+
+    #[test]
+    #[should_panic(expected = "x: inf")]
+    fn infinity_is_found() {
+        let p = Probe {
+            name: "ü".into(),
+            x: f64::INFINITY,
+            v: vec![],
+        };
+        check_finite("probe", &p);
+    }
+
+    #[test]
+    #[should_panic(expected = "NaN")]
+    fn nan_in_a_list_is_found() {
+        let p = Probe {
+            name: String::new(),
+            x: 0.0,
+            v: vec![1.0, f64::NAN],
+        };
+        check_finite("probe", &p);
+    }
+
+    #[test]
+    fn lines_and_columns() {
+        let e = flexarm::scenario::Scenario::from_toml_str("[arm]\nmass_kg = -1\n", "t.toml")
+            .unwrap_err();
+        check_located("[arm]\nmass_kg = -1\n", &e);
+        assert_eq!(line_count("a\n"), 2);
+    }
+}
