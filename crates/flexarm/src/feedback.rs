@@ -42,17 +42,20 @@
 //! (first-order hold: exact for a ramp) and, for the full feedforward correction, its
 //! exponential transient exactly; intervals are split at the profile's breakpoints (sample
 //! instants within `10⁻⁶ h` of one are snapped onto it). The maps of the whole step and of the
-//! few steps next to a breakpoint are computed before the first step, so the step loop of
-//! [`simulate_loop_into`] works in place and does not allocate.
+//! few steps next to a breakpoint are computed before the first step, and the command is
+//! evaluated from its polynomial pieces ([`CommandPieces`]) once per sample, so the step loop
+//! of [`simulate_loop_into`] costs one matrix–vector product (fixed-size matrices up to 8
+//! states) and one Horner evaluation per step, and does not allocate.
 
-use crate::feedforward::{CorrectedCommand, Side};
+use crate::feedforward::{CommandPieces, CorrectedCommand, Side};
 use crate::freq::{self, Analysis, LoopFactor, OpenLoop};
 use crate::lti::{Complex, Continuous, Poly, StateSpace, Tf};
 use crate::plant::Apparatus;
 use crate::scenario::Scenario;
 use crate::sim::SimResult;
 use crate::Error;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector};
 
 /// The compensator arrangement (`[feedback] scheme = …`).
 #[derive(Clone, Debug, PartialEq)]
@@ -554,113 +557,191 @@ pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
 /// allocation).
 ///
 /// Every interval map the run needs — the whole step, and the sub-intervals of the few steps
-/// next to a breakpoint of the command — is computed before the first step; the step loop
-/// then works in place on two preallocated state vectors and does not allocate, so the cost
-/// per step is one `n × n` matrix–vector product and the command's evaluation.
+/// next to a breakpoint of the command — is computed before the first step, and the command
+/// is taken as polynomial pieces between its breakpoints ([`CommandPieces`]). A step then
+/// costs one `n × n` matrix–vector product, in fixed-size matrices on the stack for `n ≤ 8`
+/// (nalgebra's dynamic ones above, in place), and one Horner evaluation of the command at its
+/// end, which is also the start of the next step; the transient decays by the exact factor
+/// `e^{−p h}` per whole step and restarts from its exact value at a breakpoint. The step loop
+/// does not allocate.
 ///
 /// # Errors
 /// As [`simulate_loop`]. The checks that refuse a scenario come before `out` is touched; only
 /// a non-finite response ([`Error::Degenerate`]) is found after `out` has been written.
 pub fn simulate_loop_into(scenario: &Scenario, out: &mut SimResult) -> Result<(), Error> {
-    let scheme = scenario.feedback.clone().ok_or_else(|| {
-        Error::invalid(
-            "feedback",
-            "simulate_loop needs a scenario with a [feedback] section",
-        )
-    })?;
-    let lp = TipFeedback::new(scenario.plant, scheme)?;
-    let cl = lp.realize()?;
-    let poles = cl.poles()?;
-    if freq::stability::rhp_count(&poles) > 0 {
-        let ol = lp.open_loop();
-        let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
-        let mut unstable: Vec<[f64; 2]> = poles
-            .iter()
-            .filter(|p| p.re > freq::stability::MARGINAL_TOL * p.norm().max(1.0))
-            .map(|p| [p.re, p.im])
-            .collect();
-        unstable.sort_by(|a, b| b[1].total_cmp(&a[1]));
-        return Err(Error::UnstableLoop {
-            scheme: lp.scheme().name().into(),
-            gain_per_s: lp.gain_per_s(),
-            unstable_poles: unstable,
-            critical_gain_per_s: gs.critical_gain_per_s,
-            stable_gains: describe_stable_gains(&gs),
-        });
+    let run = Run::new(scenario)?;
+    out.resize(run.n + 1);
+    // Fixed-size matrices on the stack for the usual orders (4 plant states and up to 4 of a
+    // compensator), the dynamic ones above.
+    let sim = &run.sim;
+    match sim.full.gb.len() {
+        4 => run.steps(&sim.fixed(Const::<4>), out),
+        5 => run.steps(&sim.fixed(Const::<5>), out),
+        6 => run.steps(&sim.fixed(Const::<6>), out),
+        7 => run.steps(&sim.fixed(Const::<7>), out),
+        8 => run.steps(&sim.fixed(Const::<8>), out),
+        _ => run.steps(sim, out),
     }
-    let command = CorrectedCommand::new(
-        scenario.command,
-        scenario.correction,
-        &scenario.design_model,
-    )?;
-    let order = cl.output_derivative_order();
-    if order > 0 && scenario.correction != crate::feedforward::Correction::None {
-        return Err(Error::Unsupported {
-            what: "this forward compensator together with a feedforward correction".into(),
-            reason: format!(
-                "the hub and tip outputs would need derivative {order} of the corrected command"
-            ),
-        });
-    }
-    let h = scenario.simulation.step_s;
-    let n = scenario.n_intervals();
-    let grid = Grid::new(h)?;
-    let sim = Simulator::new(&cl, &grid, n, &command)?;
-    let profile = scenario.command;
-    out.resize(n + 1);
-    // The state and the scratch vector the step writes into: swapped, never reallocated.
-    let mut z = DVector::<f64>::zeros(cl.a.nrows());
-    let mut scratch = z.clone();
-    let mut splits = sim.splits.iter().peekable();
-    let columns = out.columns_mut();
-    for k in 0..=n {
-        let t = grid.sample(k, &command);
-        let r = command.eval(t);
-        let mut x = z[STATE_X];
-        let mut y = z[STATE_Y];
-        // The command's derivatives, evaluated once per sample and only when a shift needs them.
-        let derivatives = (cl.shifts.len() > 1).then(|| profile.eval_all(t));
-        for (i, beta) in cl.shifts.iter().enumerate() {
-            let v = match &derivatives {
-                Some(d) if i > 0 => d[i.min(7)],
-                _ => r,
-            };
-            x += beta[STATE_X] * v;
-            y += beta[STATE_Y] * v;
-        }
-        columns.t_s[k] = k as f64 * h;
-        columns.command_rad[k] = profile.eval(t).position;
-        columns.corrected_command_rad[k] = r;
-        columns.servo_rad[k] = x;
-        columns.arm_rad[k] = y;
-        if k == n {
-            break;
-        }
-        match splits.next_if(|s| s.k == k) {
-            Some(s) => {
-                for (j, m) in s.maps.iter().enumerate() {
-                    let (a, b) = (s.points[j], s.points[j + 1]);
-                    Simulator::step(m, &mut z, &mut scratch, &command, a, b);
-                }
-            }
-            None => {
-                let t1 = grid.sample(k + 1, &command);
-                Simulator::step(&sim.full, &mut z, &mut scratch, &command, t, t1);
-            }
-        }
-    }
-    if out
-        .servo_rad()
-        .iter()
-        .chain(out.arm_rad())
-        .any(|v| !v.is_finite())
-    {
+    // Without an early exit, so that the test runs on whole vectors.
+    let all_finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+    if !(all_finite(out.servo_rad()) && all_finite(out.arm_rad())) {
         return Err(Error::Degenerate {
             what: "arm-tip feedback simulation".into(),
             reason: "the response is not finite".into(),
         });
     }
     Ok(())
+}
+
+/// Everything a run needs, checked and computed before the first step.
+struct Run {
+    grid: Grid,
+    /// The interval maps, in dynamic matrices.
+    sim: Simulator<Dyn>,
+    samples: SampledCommand,
+    /// The number of steps.
+    n: usize,
+}
+
+impl Run {
+    /// Realises the scenario's loop, refuses what cannot be simulated, and computes the maps.
+    ///
+    /// # Errors
+    /// As [`simulate_loop`].
+    fn new(scenario: &Scenario) -> Result<Self, Error> {
+        let scheme = scenario.feedback.clone().ok_or_else(|| {
+            Error::invalid(
+                "feedback",
+                "simulate_loop needs a scenario with a [feedback] section",
+            )
+        })?;
+        let lp = TipFeedback::new(scenario.plant, scheme)?;
+        let cl = lp.realize()?;
+        let poles = cl.poles()?;
+        if freq::stability::rhp_count(&poles) > 0 {
+            let ol = lp.open_loop();
+            let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
+            let mut unstable: Vec<[f64; 2]> = poles
+                .iter()
+                .filter(|p| p.re > freq::stability::MARGINAL_TOL * p.norm().max(1.0))
+                .map(|p| [p.re, p.im])
+                .collect();
+            unstable.sort_by(|a, b| b[1].total_cmp(&a[1]));
+            return Err(Error::UnstableLoop {
+                scheme: lp.scheme().name().into(),
+                gain_per_s: lp.gain_per_s(),
+                unstable_poles: unstable,
+                critical_gain_per_s: gs.critical_gain_per_s,
+                stable_gains: describe_stable_gains(&gs),
+            });
+        }
+        let command = CorrectedCommand::new(
+            scenario.command,
+            scenario.correction,
+            &scenario.design_model,
+        )?;
+        let order = cl.output_derivative_order();
+        if order > 0 && scenario.correction != crate::feedforward::Correction::None {
+            return Err(Error::Unsupported {
+                what: "this forward compensator together with a feedforward correction".into(),
+                reason: format!(
+                "the hub and tip outputs would need derivative {order} of the corrected command"
+            ),
+            });
+        }
+        let h = scenario.simulation.step_s;
+        let n = scenario.n_intervals();
+        let grid = Grid::new(h)?;
+        let sim = Simulator::new(&cl, &grid, n, &command)?;
+        let samples = SampledCommand::new(&command, &cl, order, h);
+        Ok(Self {
+            grid,
+            sim,
+            samples,
+            n,
+        })
+    }
+
+    /// Steps the loop from rest through every interval with `sim`'s maps, writing the samples
+    /// into `out` (already sized `n + 1`). Does not allocate for fixed `D`; for `Dyn`, only the
+    /// two state vectors before the first step.
+    fn steps<D: Dim>(&self, sim: &Simulator<D>, out: &mut SimResult)
+    where
+        DefaultAllocator: Allocator<D, D> + Allocator<D>,
+    {
+        let (grid, samples, n) = (&self.grid, &self.samples, self.n);
+        let h = grid.h;
+        let dim = sim.full.gb.shape_generic().0;
+        // The state and the scratch vector the step writes into: swapped, never reallocated.
+        let mut z = OVector::<f64, D>::zeros_generic(dim, Const::<1>);
+        let mut scratch = z.clone();
+        let mut splits = sim.splits.iter().peekable();
+        let columns = out.columns_mut();
+        let pc = &samples.pieces;
+        // The command at t_k from the right: piece, time, polynomial part, desired position,
+        // transient. Every profile's first breakpoint is t = 0, where piece 0 starts.
+        let (mut cur, mut t) = (0, 0.0);
+        let (mut begin, mut position, mut transient) = samples.right(0, 0.0);
+        for k in 0..=n {
+            let r = begin + transient;
+            let (mut x, mut y) = (z[STATE_X], z[STATE_Y]);
+            for (i, w) in samples.output_shifts.iter().enumerate() {
+                let v = if i == 0 {
+                    r
+                } else {
+                    samples.derivative(i, cur, t)
+                };
+                x += w[0] * v;
+                y += w[1] * v;
+            }
+            columns.t_s[k] = k as f64 * h;
+            columns.command_rad[k] = position;
+            columns.corrected_command_rad[k] = r;
+            columns.servo_rad[k] = x;
+            columns.arm_rad[k] = y;
+            if k == n {
+                break;
+            }
+            match splits.next_if(|s| s.k == k) {
+                Some(s) => {
+                    for (j, m) in s.maps.iter().enumerate() {
+                        // 0 ≤ a < b: the command is on a piece at a⁺ and at b⁻.
+                        let (a, b) = (s.points[j], s.points[j + 1]);
+                        let ia = pc.piece(a, Side::Right).unwrap_or(0);
+                        let ib = pc.piece(b, Side::Left).unwrap_or(0);
+                        let (pb, _, tb) = samples.right(ia, a);
+                        let pe = pc.eval(ib, b).0;
+                        m.step(&mut z, &mut scratch, pb, pe, tb);
+                    }
+                    t = s.points[s.maps.len()];
+                    cur = pc.piece(t, Side::Right).unwrap_or(0);
+                    (begin, position, transient) = samples.right(cur, t);
+                }
+                None => {
+                    // A whole step: no breakpoint strictly inside, so it ends on the current
+                    // piece, and the only breakpoint its end can be snapped onto is where the
+                    // next piece starts (as `Grid::sample`, with one comparison); its end is
+                    // the next step's start unless that piece starts there.
+                    let mut te = (k + 1) as f64 * h;
+                    let boundary =
+                        cur + 1 < pc.count && (te - pc.starts[cur + 1]).abs() <= grid.snap_tol;
+                    if boundary {
+                        te = pc.starts[cur + 1];
+                    }
+                    let (end, end_position) = pc.eval(cur, te);
+                    sim.full.step(&mut z, &mut scratch, begin, end, transient);
+                    t = te;
+                    if boundary {
+                        cur += 1;
+                        (begin, position, transient) = samples.right(cur, te);
+                    } else {
+                        (begin, position) = (end, end_position);
+                        transient = samples.decayed(transient);
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// The sample grid `t_k = k·h`, each instant snapped onto a breakpoint of the command within
@@ -744,30 +825,81 @@ impl Grid {
 }
 
 /// Interval maps of `ż = A z + b r`: `z⁺ = Φ z + Γ_b P_b + Γ_e P_e + Γ_p T_b` for a command
-/// `r = P + T` with P linear over the interval and `T = T_b e^{−p(t − t_b)}`.
-struct IntervalMap {
-    phi: DMatrix<f64>,
-    gb: DVector<f64>,
-    ge: DVector<f64>,
-    gp: DVector<f64>,
+/// `r = P + T` with P linear over the interval and `T = T_b e^{−p(t − t_b)}`; `D` is the state
+/// dimension, fixed (`Const<N>`, on the stack) or dynamic.
+struct IntervalMap<D: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    phi: OMatrix<f64, D, D>,
+    gb: OVector<f64, D>,
+    ge: OVector<f64, D>,
+    gp: OVector<f64, D>,
+}
+
+impl<D: Dim> IntervalMap<D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    /// `z ← Φ z + Γ_b P(a⁺) + Γ_e P(b⁻) + Γ_p T(a⁺)` over `[a, b]`, given `pb = P(a⁺)`,
+    /// `pe = P(b⁻)`, `tb = T(a⁺)`, through `scratch` (both keep their storage: the two are
+    /// swapped). Always inlined: with fixed sizes the state then stays in registers; a
+    /// call per step, which the compiler chose in some builds, made Fig. 11 a third slower.
+    #[inline(always)]
+    fn step(
+        &self,
+        z: &mut OVector<f64, D>,
+        scratch: &mut OVector<f64, D>,
+        pb: f64,
+        pe: f64,
+        tb: f64,
+    ) {
+        scratch.gemv(1.0, &self.phi, z, 0.0);
+        // Summed in the order of `Φ z + Γ_b P_b + Γ_e P_e + Γ_p T_b`, term by term.
+        for (i, s) in scratch.iter_mut().enumerate() {
+            *s = *s + self.gb[i] * pb + self.ge[i] * pe + self.gp[i] * tb;
+        }
+        std::mem::swap(z, scratch);
+    }
+
+    /// The same map with dimension type `E` (the same size).
+    fn to_dim<E: Dim>(&self, e: E) -> IntervalMap<E>
+    where
+        DefaultAllocator: Allocator<E, E> + Allocator<E>,
+    {
+        let v =
+            |x: &OVector<f64, D>| OVector::<f64, E>::from_fn_generic(e, Const::<1>, |i, _| x[i]);
+        IntervalMap {
+            phi: OMatrix::<f64, E, E>::from_fn_generic(e, e, |i, j| self.phi[(i, j)]),
+            gb: v(&self.gb),
+            ge: v(&self.ge),
+            gp: v(&self.gp),
+        }
+    }
 }
 
 /// A step that is not whole: its points and the map of each sub-interval between them.
-struct Split {
+struct Split<D: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     k: usize,
     /// `t_k`, the breakpoints inside, `t_{k+1}` (`maps.len() + 1` of them used).
     points: [f64; 6],
-    maps: Vec<IntervalMap>,
+    maps: Vec<IntervalMap<D>>,
 }
 
 /// Every map a run needs, computed before it starts.
-struct Simulator {
-    full: IntervalMap,
+struct Simulator<D: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    full: IntervalMap<D>,
     /// The steps that are not whole, in increasing `k`.
-    splits: Vec<Split>,
+    splits: Vec<Split<D>>,
 }
 
-impl Simulator {
+impl Simulator<Dyn> {
     fn new(
         cl: &ClosedLoop,
         grid: &Grid,
@@ -788,7 +920,11 @@ impl Simulator {
         Ok(Self { full, splits })
     }
 
-    fn map(ss: &StateSpace<Continuous>, h: f64, rate: Option<f64>) -> Result<IntervalMap, Error> {
+    fn map(
+        ss: &StateSpace<Continuous>,
+        h: f64,
+        rate: Option<f64>,
+    ) -> Result<IntervalMap<Dyn>, Error> {
         let foh = ss.discretize_foh(h)?;
         let gp = match rate {
             Some(p) => ss.exponential_input_weight(h, p)?.column(0).into_owned(),
@@ -802,36 +938,111 @@ impl Simulator {
         })
     }
 
-    /// `z ← Φ z + Γ_b P(a⁺) + Γ_e P(b⁻) + Γ_p T(a⁺)` over `[a, b]`, through `scratch` (both
-    /// keep their storage: the two are swapped).
-    #[inline]
-    fn step(
-        m: &IntervalMap,
-        z: &mut DVector<f64>,
-        scratch: &mut DVector<f64>,
-        c: &CorrectedCommand,
-        a: f64,
-        b: f64,
-    ) {
-        let begin = c.parts(a, Side::Right);
-        let end = c.parts(b, Side::Left);
-        let (pb, pe, tb) = (
-            begin.polynomial_rad,
-            end.polynomial_rad,
-            begin.transient_rad,
-        );
-        scratch.gemv(1.0, &m.phi, z, 0.0);
-        // Summed in the order of `Φ z + Γ_b P_b + Γ_e P_e + Γ_p T_b`, term by term.
-        for (i, s) in scratch.iter_mut().enumerate() {
-            *s = *s + m.gb[i] * pb + m.ge[i] * pe + m.gp[i] * tb;
+    /// The same maps in fixed-size matrices (`N` must be the state dimension).
+    fn fixed<const N: usize>(&self, n: Const<N>) -> Simulator<Const<N>> {
+        debug_assert_eq!(self.full.gb.len(), N);
+        Simulator {
+            full: self.full.to_dim(n),
+            splits: self
+                .splits
+                .iter()
+                .map(|s| Split {
+                    k: s.k,
+                    points: s.points,
+                    maps: s.maps.iter().map(|m| m.to_dim(n)).collect(),
+                })
+                .collect(),
         }
-        std::mem::swap(z, scratch);
+    }
+}
+
+/// The command as the loop samples it: the corrected command's polynomial pieces
+/// ([`CommandPieces`]), the derivatives of the desired motion the outputs need, and the
+/// weights of the output shifts.
+struct SampledCommand {
+    pieces: CommandPieces,
+    /// `e^{−p h}`: the transient's decay over a whole step (1 without a transient).
+    decay: f64,
+    /// `[β_i[x], β_i[y]]` for `i = 0 ..= order` (empty without shifts): the outputs are
+    /// `x = z_x + Σ β_i[x] y_c^{(i)}`, likewise y (β_i here is the module docs' `β_{i+1}`).
+    output_shifts: Vec<[f64; 2]>,
+    /// For derivative order `i ≥ 1` of `output_shifts`, at index `i − 1`: the ascending
+    /// coefficients of `y_c^{(i)}` on each piece (the position's, differentiated `i` times).
+    derivatives: Vec<[[f64; 8]; 5]>,
+}
+
+impl SampledCommand {
+    fn new(command: &CorrectedCommand, cl: &ClosedLoop, order: usize, h: f64) -> Self {
+        let pieces = command.pieces();
+        let decay = (-pieces.transient_rate_rad_s * h).exp();
+        let output_shifts: Vec<[f64; 2]> = cl
+            .shifts
+            .iter()
+            .take(order + 1)
+            .map(|b| [b[STATE_X], b[STATE_Y]])
+            .collect();
+        let mut derivatives = vec![[[0.0; 8]; 5]; output_shifts.len().saturating_sub(1)];
+        for (d, coefficients) in derivatives.iter_mut().enumerate() {
+            let i = d + 1;
+            for (piece, position) in coefficients.iter_mut().zip(&pieces.position) {
+                // d^i/dτ^i Σ_k q_k τ^k = Σ_k q_{k+i} (k+i)!/k! τ^k.
+                for k in 0..8usize.saturating_sub(i) {
+                    let falling: f64 = (k + 1..=k + i).map(|f| f as f64).product();
+                    piece[k] = position[k + i] * falling;
+                }
+            }
+        }
+        Self {
+            pieces,
+            decay,
+            output_shifts,
+            derivatives,
+        }
+    }
+
+    /// `(polynomial part, desired position, transient)` on piece `i` at `t_s` (from the right
+    /// where the piece starts).
+    #[inline]
+    fn right(&self, i: usize, t_s: f64) -> (f64, f64, f64) {
+        let pc = &self.pieces;
+        let (p, y) = pc.eval(i, t_s);
+        let tr = pc.transient_gain
+            * (pc.epsilon_after[i] * (-pc.transient_rate_rad_s * (t_s - pc.starts[i])).exp());
+        (p, y, tr)
+    }
+
+    /// The transient one whole step later, `T e^{−p h}`, and exactly 0 once it is below the
+    /// normal range (< 2.2·10⁻³⁰⁸ rad, invisible in any output): multiplied by `e^{−p h} > 1/2`
+    /// the smallest subnormal rounds back to itself, so it would never reach 0, and every
+    /// later step would do arithmetic on subnormals, which is slow.
+    #[inline]
+    fn decayed(&self, transient: f64) -> f64 {
+        let t = transient * self.decay;
+        if t.abs() < f64::MIN_POSITIVE {
+            0.0
+        } else {
+            t
+        }
+    }
+
+    /// `y_c^{(order)}` on piece `i` at `t_s` (Horner), `order ≥ 1`.
+    #[inline]
+    fn derivative(&self, order: usize, i: usize, t_s: f64) -> f64 {
+        let c = &self.derivatives[order - 1][i];
+        let tau = t_s - self.pieces.starts[i];
+        let n = self.pieces.degree[i].saturating_sub(order);
+        let mut v = c[n];
+        for k in (0..n).rev() {
+            v = v * tau + c[k];
+        }
+        v
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::feedforward::Correction;
     use crate::samples;
 
     fn lp(s: FeedbackScheme) -> TipFeedback {
@@ -943,6 +1154,181 @@ mod tests {
                     "w={w}: {a} vs {b}"
                 );
             }
+        }
+    }
+
+    /// Compensators that give closed loops of 5 to 9 states (with the plant's 4), stable at
+    /// the paper's G = 3.4 1/s.
+    fn compensated(states: usize) -> FeedbackScheme {
+        let tf = |num: &[f64], den: &[f64]| Tf::new(num.to_vec(), den.to_vec()).unwrap();
+        let double_lead = [1.0, 0.4, 0.04];
+        let (forward, feedback) = match states {
+            5 => (tf(&[1.0], &[1.0]), tf(&double_lead, &[1.0, 0.01])),
+            6 => (tf(&[1.0], &[1.0]), tf(&double_lead, &[1.0, 0.02, 1e-4])),
+            7 => (
+                tf(&[1.0], &[1.0, 0.005]),
+                tf(&double_lead, &[1.0, 0.02, 1e-4]),
+            ),
+            8 => (
+                tf(&[1.0, 0.06, 8e-4], &[1.0, 0.015, 5e-5]),
+                tf(&double_lead, &[1.0, 0.02, 1e-4]),
+            ),
+            // C = (1 + 0.04 s)²/(1 + 0.05 s)², H = (1 + 0.2 s)²(1 + 0.03 s)³/(1 + 0.04 s)³.
+            9 => (
+                tf(&[1.0, 0.08, 0.0016], &[1.0, 0.1, 0.0025]),
+                tf(
+                    &[1.0, 0.49, 0.0787, 0.004707, 0.0001188, 1.08e-6],
+                    &[1.0, 0.12, 0.0048, 6.4e-5],
+                ),
+            ),
+            _ => unreachable!("no compensator for {states} states"),
+        };
+        FeedbackScheme::Custom { forward, feedback }
+    }
+
+    fn scenario(scheme: FeedbackScheme, correction: Correction, step_s: f64) -> Scenario {
+        let mut s = Scenario::paper_default();
+        s.command = match correction {
+            // 1.755 s at 0.7 ms: both ends of the motion inside steps.
+            Correction::Full => crate::command::Profile::quintic(45f64.to_radians(), 1.755),
+            _ => crate::command::Profile::ramp(45f64.to_radians(), 1.5),
+        }
+        .unwrap();
+        s.correction = correction;
+        s.feedback = Some(scheme);
+        s.simulation.duration_s = 3.0;
+        s.simulation.step_s = step_s;
+        s
+    }
+
+    /// The fixed-size steps do the dynamic ones' arithmetic in the same order (Φ z as gemv
+    /// sums it, column by column, then the command's terms), so the two give the same bits:
+    /// checked for every size the simulation takes on the stack, with steps split at
+    /// breakpoints and the full correction's transient.
+    #[test]
+    fn fixed_size_steps_equal_the_dynamic_ones() {
+        fn both<const N: usize>(s: &Scenario) {
+            let run = Run::new(s).unwrap();
+            assert_eq!(run.sim.full.gb.len(), N);
+            assert!(!run.sim.splits.is_empty());
+            let (mut fixed, mut dynamic) = (SimResult::default(), SimResult::default());
+            fixed.resize(run.n + 1);
+            dynamic.resize(run.n + 1);
+            run.steps(&run.sim.fixed(Const::<N>), &mut fixed);
+            run.steps(&run.sim, &mut dynamic);
+            assert!(fixed == dynamic, "{N} states: {:?}", s.feedback);
+        }
+        for (c, h) in [(Correction::None, 0.0007), (Correction::Full, 0.0007)] {
+            both::<4>(&scenario(FeedbackScheme::PAPER_DOUBLE_LEAD, c, h));
+            both::<4>(&scenario(FeedbackScheme::PAPER_PD_FORWARD, c, h));
+            both::<5>(&scenario(compensated(5), c, h));
+            both::<6>(&scenario(compensated(6), c, h));
+            both::<7>(&scenario(compensated(7), c, h));
+            both::<8>(&scenario(compensated(8), c, h));
+        }
+    }
+
+    /// Above 8 states the dynamic path runs, exactly: the ramp is linear between its
+    /// breakpoints, so 0.7 ms (its end inside a step) agrees with 0.1 ms to rounding — here
+    /// 3·10⁻¹⁰ rad, not 10⁻¹⁴: the compensator's states are realised in observable canonical
+    /// form from its monic denominator, whose entries reach 1.4·10⁷, and the matrix
+    /// exponential of that loses digits (as it would with any stepping).
+    #[test]
+    fn a_loop_of_more_than_eight_states_is_exact() {
+        let mut coarse = scenario(compensated(9), Correction::None, 0.0007);
+        coarse.simulation.duration_s = 2.8; // 4000 steps of 0.7 ms, 28000 of 0.1 ms
+        assert_eq!(Run::new(&coarse).unwrap().sim.full.gb.len(), 9);
+        let mut fine = coarse.clone();
+        fine.simulation.step_s = 0.0001;
+        let (a, b) = (
+            simulate_loop(&coarse).unwrap(),
+            simulate_loop(&fine).unwrap(),
+        );
+        let mut worst = 0.0f64;
+        for k in 0..a.len() {
+            worst = worst
+                .max((a.servo_rad()[k] - b.servo_rad()[7 * k]).abs())
+                .max((a.arm_rad()[k] - b.arm_rad()[7 * k]).abs());
+        }
+        assert!(worst < 1e-9, "{worst}");
+    }
+
+    /// The sampled command — pieces, transient, and the desired motion's derivatives for the
+    /// output shifts — equals the analytic evaluation to rounding, on both sides of every
+    /// breakpoint, for each profile and correction.
+    #[test]
+    fn the_sampled_command_is_the_analytic_command() {
+        use crate::command::Profile;
+        let deg = std::f64::consts::PI / 180.0;
+        let app = samples::paper_apparatus();
+        // A closed loop whose outputs need every derivative up to 7 (only `shifts` is read).
+        let cl = ClosedLoop {
+            a: DMatrix::zeros(4, 4),
+            b: DVector::zeros(4),
+            shifts: vec![DVector::from_element(4, 1.0); 8],
+        };
+        for p in [
+            Profile::quadratic_spline(45.0 * deg, 1.75, 120.0 * deg).unwrap(),
+            Profile::quintic(45.0 * deg, 1.75).unwrap(),
+            Profile::septic(45.0 * deg, 1.75).unwrap(),
+            Profile::ramp(45.0 * deg, 1.5).unwrap(),
+        ] {
+            for c in [Correction::None, Correction::Simple, Correction::Full] {
+                let Ok(command) = CorrectedCommand::new(p, c, &app) else {
+                    continue;
+                };
+                let sc = SampledCommand::new(&command, &cl, 7, 0.001);
+                let pc = &sc.pieces;
+                let (bps, nb) = command.breakpoints();
+                let grid = (0..=250).map(|i| i as f64 * 0.01);
+                for (t, side) in grid.map(|t| (t, Side::Right)).chain(
+                    bps[..nb]
+                        .iter()
+                        .flat_map(|&b| [(b, Side::Left), (b, Side::Right)]),
+                ) {
+                    let Some(i) = pc.piece(t, side) else {
+                        continue; // 0 from the left: at rest
+                    };
+                    let (parts, position) = command.parts_and_position(t, side);
+                    let (poly, pos, tr) = sc.right(i, t);
+                    let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-13 * scale;
+                    assert!(close(poly, parts.polynomial_rad, 1.0), "{p:?} {c:?} t={t}");
+                    assert!(close(pos, position, 1.0), "{p:?} {c:?} t={t}");
+                    assert!(close(tr, parts.transient_rad, 1.0), "{p:?} {c:?} t={t}");
+                    let d = match side {
+                        Side::Right => p.eval_all(t),
+                        Side::Left => p.eval_all_left(t),
+                    };
+                    for (order, exact) in d.iter().enumerate().skip(1) {
+                        // Derivative n scales as D/Tⁿ.
+                        let scale = 45.0 * deg / 1.5f64.powi(order as i32) * 1e3;
+                        let v = sc.derivative(order, i, t);
+                        assert!(
+                            close(v, *exact, scale),
+                            "{p:?} t={t} order {order}: {v} vs {exact}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The transient reaches exactly 0 (it would stop at the smallest subnormal, whatever the
+    /// decay per step).
+    #[test]
+    fn the_decaying_transient_reaches_zero() {
+        let app = samples::paper_apparatus();
+        let p = crate::command::Profile::quintic(1.0, 1.75).unwrap();
+        let command = CorrectedCommand::new(p, Correction::Full, &app).unwrap();
+        let cl = lp(FeedbackScheme::PAPER_DOUBLE_LEAD).realize().unwrap();
+        for h in [1e-2, 1e-3, 1e-5] {
+            let sc = SampledCommand::new(&command, &cl, 0, h);
+            let steps = (800.0 / (command.transient_rate_rad_s().unwrap() * h)) as usize;
+            let mut t = 1.0;
+            for _ in 0..steps {
+                t = sc.decayed(t);
+            }
+            assert_eq!(t, 0.0, "h = {h}");
         }
     }
 }

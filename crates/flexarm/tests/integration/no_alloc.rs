@@ -3,9 +3,10 @@
 
 use flexarm::batch::{Lane, Lanes4};
 use flexarm::command::Profile;
+use flexarm::feedback::FeedbackScheme;
 use flexarm::feedforward::{CorrectedCommand, Correction};
 use flexarm::freq::fast::Factored;
-use flexarm::lti::{Continuous, StateSpace};
+use flexarm::lti::{Continuous, StateSpace, Tf};
 use flexarm::metrics::Accumulator;
 use flexarm::sampled::{HardwareSettings, SampledResult, SampledSimulator};
 use flexarm::samples;
@@ -122,13 +123,43 @@ fn the_tip_feedback_simulation_does_not_allocate_per_step() {
     // Building the loop (realisation, poles, the interval maps) allocates a fixed amount; the
     // steps must add nothing: a run twice as long allocates exactly as often, and all of it
     // together is less than one output buffer (which is reused, not replaced).
-    for name in ["fig11-double-lead.toml", "fig13-pd-forward.toml"] {
-        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../examples")
-            .join(name);
-        let s = Scenario::from_toml_str(&std::fs::read_to_string(&path).unwrap(), name).unwrap();
-        // At 1 ms the ramp's end (1.5 s) is a sample instant; 0.7 ms puts it inside a step,
-        // which is split there.
+    let mut scenarios: Vec<(&str, Scenario)> = ["fig11-double-lead.toml", "fig13-pd-forward.toml"]
+        .into_iter()
+        .map(|name| {
+            let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../../examples")
+                .join(name);
+            let text = std::fs::read_to_string(&path).unwrap();
+            (name, Scenario::from_toml_str(&text, name).unwrap())
+        })
+        .collect();
+    // Compensators with states of their own: 6 states in all (fixed-size matrices) with the
+    // full correction's transient, and 9 (dynamic matrices).
+    let tf = |num: &[f64], den: &[f64]| Tf::new(num.to_vec(), den.to_vec()).unwrap();
+    for (name, forward, feedback) in [
+        (
+            "custom, 6 states, quintic with full correction",
+            tf(&[1.0], &[1.0]),
+            tf(&[1.0, 0.4, 0.04], &[1.0, 0.02, 1e-4]),
+        ),
+        (
+            "custom, 9 states, quintic with full correction",
+            tf(&[1.0, 0.08, 0.0016], &[1.0, 0.1, 0.0025]),
+            tf(
+                &[1.0, 0.49, 0.0787, 0.004707, 0.0001188, 1.08e-6],
+                &[1.0, 0.12, 0.0048, 6.4e-5],
+            ),
+        ),
+    ] {
+        let mut s = scenarios[0].1.clone();
+        s.command = Profile::quintic(45.0 * DEG, 1.755).unwrap();
+        s.correction = Correction::Full;
+        s.feedback = Some(FeedbackScheme::Custom { forward, feedback });
+        scenarios.push((name, s));
+    }
+    for (name, s) in scenarios {
+        // At 1 ms the ramp's end (1.5 s) is a sample instant; 0.7 ms puts it (and the
+        // quintic's at 1.755 s) inside a step, which is split there.
         for step_s in [0.001, 0.0007] {
             let run = |duration_s: f64| {
                 let mut r = s.clone();
