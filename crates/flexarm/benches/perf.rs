@@ -4,13 +4,13 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use flexarm::batch::{Lane, Lanes4};
 use flexarm::lti::{Continuous, Discretization, StateSpace};
-use flexarm::samples;
+use flexarm::paper;
 use flexarm::scenario::Scenario;
 use nalgebra::{DMatrix, Vector4};
 use std::hint::black_box;
 
 fn full_state_servo_loop() -> StateSpace<Continuous> {
-    let ss = samples::paper_apparatus().servo_loop_ss();
+    let ss = paper::apparatus().servo_loop_ss();
     StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1))
         .unwrap()
 }
@@ -108,7 +108,7 @@ fn scenario(c: &mut Criterion) {
 
 fn frequency(c: &mut Criterion) {
     let mut g = c.benchmark_group("frequency");
-    let factors = samples::paper_apparatus().open_loop_factors();
+    let factors = paper::apparatus().open_loop_factors();
     for n in [10_000usize, 100_000] {
         let omega: Vec<f64> = (0..n)
             .map(|i| 10f64.powf(-1.0 + 4.0 * i as f64 / (n - 1) as f64))

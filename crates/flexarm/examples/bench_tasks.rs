@@ -61,7 +61,7 @@ fn main() {
     );
 
     // One exact step of the 4-state loop, scalar.
-    let ss = flexarm::samples::paper_apparatus().servo_loop_ss();
+    let ss = flexarm::paper::apparatus().servo_loop_ss();
     let full =
         StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1))
             .unwrap();
@@ -84,7 +84,7 @@ fn main() {
     // Eight simulations side by side, each with its own matrices.
     let systems: Vec<_> = (0..8)
         .map(|l| {
-            let mut app = flexarm::samples::paper_apparatus();
+            let mut app = flexarm::paper::apparatus();
             app.arm = flexarm::plant::Arm::new(0.5 + 0.05 * l as f64, 33.0, 0.01).unwrap();
             let ss = app.servo_loop_ss();
             StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1))
@@ -111,7 +111,7 @@ fn main() {
     // Frequency response of the uncompensated open loop L(s) (Eq. 17), complex values at 10⁴
     // and 10⁵ log-spaced frequencies from 0.1 to 1000 rad/s (as python-control's
     // `frequency_response`), including building the factored form.
-    let app = flexarm::samples::paper_apparatus();
+    let app = flexarm::paper::apparatus();
     let factors = app.open_loop_factors();
     for (name, n) in [("freq_1e4", 10_000usize), ("freq_1e5", 100_000)] {
         let omega: Vec<f64> = (0..n)

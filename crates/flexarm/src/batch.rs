@@ -123,7 +123,7 @@ pub fn lane<const W: usize>(v: &[Lane; W], lane: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::samples;
+    use crate::paper;
     use nalgebra::{DMatrix, DVector};
 
     #[test]
@@ -131,7 +131,7 @@ mod tests {
         let h = 0.001;
         let mut systems = Vec::new();
         for lane in 0..8 {
-            let mut app = samples::paper_apparatus();
+            let mut app = paper::apparatus();
             app.arm = crate::plant::Arm::new(0.3 + 0.1 * lane as f64, 33.0, 0.01).unwrap();
             let ss = app.servo_loop_ss();
             let full = crate::lti::StateSpace::<crate::lti::Continuous>::new(

@@ -42,7 +42,7 @@ use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
 use crate::lti::{Complex, Continuous, Discrete, Discretization, Poly, StateSpace, Tf};
 use crate::plant::Apparatus;
-use crate::sampled::HardwareSettings;
+use crate::hardware::HardwareSettings;
 use crate::scenario::Scenario;
 use crate::Error;
 use flexarm_rt::discrete::{Biquad, StateSpace as RtStateSpace};
@@ -51,10 +51,7 @@ use flexarm_rt::signal::{AdcChannel, SensorScaling};
 use flexarm_rt::watchdog::SensorLimits;
 use flexarm_rt::{Config, Profile, Scheme, ServoArm};
 
-/// The largest order of a custom forward compensator the digital controller carries (its
-/// state is a fixed `[f64; MAX_FORWARD_ORDER]`; a lower order is padded with inert states at
-/// `z = 0` that neither the input nor the output sees).
-pub const MAX_FORWARD_ORDER: usize = 4;
+pub use crate::limits::MAX_FORWARD_ORDER;
 
 /// The controller type the simulation runs: [`flexarm_rt::Controller`] sized for
 /// [`MAX_FORWARD_ORDER`].
@@ -63,34 +60,7 @@ pub type RtController = flexarm_rt::Controller<MAX_FORWARD_ORDER>;
 /// The controller configuration type, sized for [`MAX_FORWARD_ORDER`].
 pub type RtConfig = Config<MAX_FORWARD_ORDER>;
 
-/// How a continuous compensator is turned into a discrete one (see the module docs for when
-/// to use which).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Method {
-    /// Zero-order-hold equivalent, by the matrix exponential.
-    Zoh,
-    /// Bilinear transform, optionally prewarped at `prewarp_rad_s` (rad/s).
-    Tustin {
-        /// The frequency where the discrete response equals the continuous one exactly.
-        prewarp_rad_s: Option<f64>,
-    },
-    /// Matched pole–zero, the gain matched at `match_rad_s` (0: at DC).
-    MatchedPoleZero {
-        /// The frequency (rad/s) where the gains are made equal.
-        match_rad_s: f64,
-    },
-}
-
-impl Method {
-    /// The scenario-file name (`"zoh"`, `"tustin"`, `"matched"`).
-    pub fn name(&self) -> &'static str {
-        match self {
-            Method::Zoh => "zoh",
-            Method::Tustin { .. } => "tustin",
-            Method::MatchedPoleZero { .. } => "matched",
-        }
-    }
-}
+pub use crate::hardware::Method;
 
 /// Discretises a proper SISO transfer function `H(s)` with sample period `dt_s` (s).
 ///
@@ -404,7 +374,7 @@ impl<'a> ControllerSpec<'a> {
 ///
 /// ```
 /// use flexarm::digital::{controller_config, ControllerSpec};
-/// use flexarm::sampled::HardwareSettings;
+/// use flexarm::hardware::HardwareSettings;
 /// let s = flexarm::scenario::Scenario::paper_default();
 /// let cfg = controller_config(&ControllerSpec::of(&s), &HardwareSettings::ideal(500.0)).unwrap();
 /// assert_eq!(cfg.sample_s, 0.002);

@@ -1,4 +1,5 @@
-//! The one error type of the `flexarm` library.
+//! The one error type of the `flexarm` library. A leaf of the layers: it formats its own values
+//! and uses no other module but the located diagnostic it carries ([`crate::diagnostic`]).
 
 /// Everything that can go wrong in the library. Each variant names the parameter or object at
 /// fault so the message can be shown to a user as it is.
@@ -45,9 +46,9 @@ pub enum Error {
     #[error(transparent)]
     Rt(#[from] flexarm_rt::Error),
     /// A scenario text is invalid: file, line, column, key path, message and a rendered
-    /// diagnostic (see [`crate::scenario::ScenarioError::rendered`]).
+    /// diagnostic (see [`crate::diagnostic::ScenarioError::rendered`]).
     #[error(transparent)]
-    Scenario(crate::scenario::ScenarioError),
+    Scenario(crate::diagnostic::ScenarioError),
     /// A feedforward correction would put impulses (Dirac deltas) into the command sent to the
     /// servo, which no servo can follow; the message names the profiles that work.
     #[error("the {correction} correction of a `{profile}` command would need impulses: {reason}; use {alternatives}")]
@@ -79,7 +80,7 @@ pub enum Error {
         reason: String,
     },
     /// An arm-tip feedback loop is unstable at its gain: simulating it would diverge.
-    #[error("the arm-tip feedback loop (scheme `{scheme}`) is unstable at G = {gain_per_s} 1/s: closed-loop poles {poles} rad/s lie in the right half-plane; {stable_gains}{critical}", poles = crate::feedback::format_poles(.unstable_poles), critical = match .critical_gain_per_s { Some(k) => format!(" (critical gain G_L = {k:.4} 1/s)"), None => String::new() })]
+    #[error("the arm-tip feedback loop (scheme `{scheme}`) is unstable at G = {gain_per_s} 1/s: closed-loop poles {poles} rad/s lie in the right half-plane; {stable_gains}{critical}", poles = format_poles(.unstable_poles), critical = match .critical_gain_per_s { Some(k) => format!(" (critical gain G_L = {k:.4} 1/s)"), None => String::new() })]
     UnstableLoop {
         /// The scheme's scenario name.
         scheme: String,
@@ -92,6 +93,12 @@ pub enum Error {
         /// The stable gain range in words.
         stable_gains: String,
     },
+}
+
+impl From<crate::diagnostic::ScenarioError> for Error {
+    fn from(e: crate::diagnostic::ScenarioError) -> Self {
+        Error::Scenario(e)
+    }
 }
 
 impl Error {
@@ -157,4 +164,25 @@ pub fn require_finite(name: &str, value: f64) -> Result<f64, Error> {
             format!("must be a finite number (got {value})"),
         ))
     }
+}
+
+/// Formats poles as `re ± im j` (rad/s), conjugate pairs once.
+pub fn format_poles(poles: &[[f64; 2]]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for p in poles {
+        if p[1] < 0.0
+            && poles.iter().any(|q| {
+                (q[0] - p[0]).abs() < 1e-9 * p[0].abs().max(1.0)
+                    && (q[1] + p[1]).abs() < 1e-9 * p[1].abs()
+            })
+        {
+            continue;
+        }
+        if p[1] == 0.0 {
+            parts.push(format!("{:.4}", p[0]));
+        } else {
+            parts.push(format!("{:.4} ± {:.4}j", p[0], p[1].abs()));
+        }
+    }
+    parts.join(", ")
 }

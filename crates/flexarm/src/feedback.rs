@@ -52,7 +52,7 @@ use crate::freq::{self, Analysis, LoopFactor, OpenLoop};
 use crate::lti::{Complex, Continuous, Poly, StateSpace, Tf};
 use crate::plant::Apparatus;
 use crate::scenario::Scenario;
-use crate::sim::SimResult;
+use crate::response::SimResult;
 use crate::Error;
 use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector};
@@ -87,11 +87,13 @@ pub enum FeedbackScheme {
 
 impl FeedbackScheme {
     /// The paper's double lead, `a = 0.2 s` (Eq. 18, Fig. 11).
-    pub const PAPER_DOUBLE_LEAD: FeedbackScheme = FeedbackScheme::DoubleLead { lead_s: 0.2 };
+    pub const PAPER_DOUBLE_LEAD: FeedbackScheme = FeedbackScheme::DoubleLead {
+        lead_s: crate::paper::LEAD_S,
+    };
     /// The paper's P-D forward + P-D² feedback, `a₁ = 0.2 s`, `a₂ = 0.04 s²` (Eqs. 19–20, Fig. 13).
     pub const PAPER_PD_FORWARD: FeedbackScheme = FeedbackScheme::PdForward {
-        pd_s: 0.2,
-        pd2_s2: 0.04,
+        pd_s: crate::paper::PD_S,
+        pd2_s2: crate::paper::PD2_S2,
     };
 
     /// The scenario-file name: `none`, `double_lead`, `pd_forward`, `custom`.
@@ -198,7 +200,7 @@ impl FeedbackScheme {
 ///
 /// ```
 /// use flexarm::feedback::{FeedbackScheme, TipFeedback};
-/// let lp = TipFeedback::new(flexarm::samples::paper_apparatus(), FeedbackScheme::PAPER_DOUBLE_LEAD).unwrap();
+/// let lp = TipFeedback::new(flexarm::paper::apparatus(), FeedbackScheme::PAPER_DOUBLE_LEAD).unwrap();
 /// // Stable at G = 3.4 1/s; the closed loop's DC gain is 1 (type-1 loop, H(0) = 1).
 /// assert!(lp.closed_loop_poles().iter().all(|p| p.re < 0.0));
 /// assert!((lp.closed_loop_tf().dc_gain() - 1.0).abs() < 1e-12);
@@ -445,26 +447,7 @@ impl TipFeedback {
     }
 }
 
-/// Formats poles as `re ± im j` (rad/s), conjugate pairs once.
-pub fn format_poles(poles: &[[f64; 2]]) -> String {
-    let mut parts: Vec<String> = Vec::new();
-    for p in poles {
-        if p[1] < 0.0
-            && poles.iter().any(|q| {
-                (q[0] - p[0]).abs() < 1e-9 * p[0].abs().max(1.0)
-                    && (q[1] + p[1]).abs() < 1e-9 * p[1].abs()
-            })
-        {
-            continue;
-        }
-        if p[1] == 0.0 {
-            parts.push(format!("{:.4}", p[0]));
-        } else {
-            parts.push(format!("{:.4} ± {:.4}j", p[0], p[1].abs()));
-        }
-    }
-    parts.join(", ")
-}
+pub use crate::error::format_poles;
 
 /// Describes the stable gain range of a loop for a message, e.g. `0 < G < 0.149 1/s`.
 pub fn describe_stable_gains(gs: &freq::GainStability) -> String {
@@ -1043,10 +1026,10 @@ impl SampledCommand {
 mod tests {
     use super::*;
     use crate::feedforward::Correction;
-    use crate::samples;
+    use crate::paper;
 
     fn lp(s: FeedbackScheme) -> TipFeedback {
-        TipFeedback::new(samples::paper_apparatus(), s).unwrap()
+        TipFeedback::new(paper::apparatus(), s).unwrap()
     }
 
     #[test]
@@ -1085,7 +1068,7 @@ mod tests {
         use crate::command::Profile;
         use crate::feedforward::Correction;
         let deg = std::f64::consts::PI / 180.0;
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         let profiles = [
             Profile::ramp(45.0 * deg, 1.5).unwrap(),
             // 3·10⁻¹⁰ s past a millisecond: snapped onto (both steps next to it not whole).
@@ -1260,7 +1243,7 @@ mod tests {
     fn the_sampled_command_is_the_analytic_command() {
         use crate::command::Profile;
         let deg = std::f64::consts::PI / 180.0;
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         // A closed loop whose outputs need every derivative up to 7 (only `shifts` is read).
         let cl = ClosedLoop {
             a: DMatrix::zeros(4, 4),
@@ -1317,7 +1300,7 @@ mod tests {
     /// decay per step).
     #[test]
     fn the_decaying_transient_reaches_zero() {
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         let p = crate::command::Profile::quintic(1.0, 1.75).unwrap();
         let command = CorrectedCommand::new(p, Correction::Full, &app).unwrap();
         let cl = lp(FeedbackScheme::PAPER_DOUBLE_LEAD).realize().unwrap();

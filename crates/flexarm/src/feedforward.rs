@@ -210,7 +210,7 @@ impl LeadTransient {
 /// use flexarm::command::Profile;
 /// use flexarm::feedforward::{CorrectedCommand, Correction};
 /// let deg = std::f64::consts::PI / 180.0;
-/// let app = flexarm::samples::paper_apparatus();
+/// let app = flexarm::paper::apparatus();
 /// let quintic = Profile::quintic(45.0 * deg, 1.75).unwrap();
 /// // Simple correction (Eq. 13): y_c + ÿ_c/ω_a²; at t = 0.2 s ÿ_c = 45·(60s − 180s² + 120s³)/T² deg/s².
 /// let simple = CorrectedCommand::new(quintic, Correction::Simple, &app).unwrap();
@@ -508,7 +508,7 @@ fn needs_impulses(
 /// The simple correction's coefficient `m/k = 1/ω_a²` (s²) of the design model (Eq. 13).
 ///
 /// ```
-/// let app = flexarm::samples::paper_apparatus();
+/// let app = flexarm::paper::apparatus();
 /// assert!((flexarm::feedforward::simple_coefficient_s2(&app) - 0.60 / 33.0).abs() < 1e-15);
 /// ```
 pub fn simple_coefficient_s2(design_model: &Apparatus) -> f64 {
@@ -519,7 +519,7 @@ pub fn simple_coefficient_s2(design_model: &Apparatus) -> f64 {
 mod tests {
     use super::*;
     use crate::plant::{Apparatus, Arm, Servo};
-    use crate::samples;
+    use crate::paper;
 
     const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -529,7 +529,7 @@ mod tests {
 
     #[test]
     fn none_is_the_command() {
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         let p = Profile::quadratic_spline(45.0 * DEG, 1.75, 120.0 * DEG).unwrap();
         let c = CorrectedCommand::new(p, Correction::None, &app).unwrap();
         for t in [0.0, 0.1, 0.25, 1.0, 1.75, 3.0] {
@@ -540,7 +540,7 @@ mod tests {
 
     #[test]
     fn refusals_name_the_profiles_that_work() {
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         let spline = Profile::quadratic_spline(45.0 * DEG, 1.75, 120.0 * DEG).unwrap();
         let ramp = Profile::ramp(1.0, 1.5).unwrap();
         let step = Profile::step(1.0).unwrap();
@@ -577,7 +577,7 @@ mod tests {
     /// `(τ_d/(G ω_a²))·p·Δy⃛` (closed form: the only jumping derivative of order ≤ 3 is y⃛).
     #[test]
     fn full_jump_at_start_is_closed_form() {
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         let c = CorrectedCommand::new(quintic(), Correction::Full, &app).unwrap();
         let g = app.servo.gain_per_s();
         let tau = app.servo.time_constant_s();
@@ -594,7 +594,7 @@ mod tests {
     /// jumps of the polynomial part and of the transient cancel.
     #[test]
     fn full_septic_is_continuous() {
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         let p = Profile::septic(45.0 * DEG, 1.75).unwrap();
         let c = CorrectedCommand::new(p, Correction::Full, &app).unwrap();
         for t in [0.0, 1.75] {
@@ -607,7 +607,7 @@ mod tests {
     /// The coefficients are the design model's own: c_1 = 1/G, c_2 = τ_d/G + m/k.
     #[test]
     fn coefficients_follow_the_design_model() {
-        let base = samples::paper_apparatus();
+        let base = paper::apparatus();
         let c0 = CorrectedCommand::new(quintic(), Correction::Full, &base).unwrap();
         // c_1 = 1/G (the velocity-lag term), c_2 = τ_d/G + 1/ω_a².
         let g = base.servo.gain_per_s();

@@ -8,9 +8,9 @@
 //!
 //! ```
 //! use flexarm::freq::{analyze, OpenLoop};
-//! use flexarm::samples;
+//! use flexarm::paper;
 //! // The paper's uncompensated tip-feedback loop (Figs. 9–10): unstable at G = 3.4 1/s.
-//! let ol = OpenLoop::eq17(&samples::paper_apparatus());
+//! let ol = OpenLoop::eq17(&paper::apparatus());
 //! let a = analyze(&ol).unwrap();
 //! assert!(!a.stable);
 //! let gl = a.gain_stability.critical_gain_per_s.unwrap();

@@ -3,17 +3,21 @@
 
 pub mod batch;
 pub mod command;
+pub mod diagnostic;
 pub mod digital;
 pub mod error;
 pub mod feedback;
 pub mod feedforward;
 pub mod freq;
+pub mod hardware;
+pub mod limits;
 pub mod lti;
 pub mod metrics;
 pub mod plant;
 pub mod reproduce;
+pub mod response;
 pub mod sampled;
-pub mod samples;
+pub mod paper;
 pub mod scenario;
 pub mod sim;
 pub mod sweep;

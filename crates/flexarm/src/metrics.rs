@@ -36,7 +36,7 @@
 
 use crate::command::{Profile, ProfileKind};
 use crate::scenario::Scenario;
-use crate::sim::SimResult;
+use crate::response::SimResult;
 use crate::{Error, DEG_PER_RAD};
 
 /// The metrics of one run (see the module docs for the precise definitions).

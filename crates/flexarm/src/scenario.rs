@@ -25,20 +25,19 @@
 //! assert_eq!((e.key(), e.line(), e.column()), ("arm.mass_kg", 2, 11));
 //! ```
 
-mod diagnostic;
 mod hardware;
 pub(crate) mod reader;
 mod sections;
 #[cfg(test)]
 mod tests;
 
-pub use diagnostic::ScenarioError;
+pub use crate::diagnostic::ScenarioError;
 pub use sections::MAX_INTERVALS;
 
 use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
 use crate::plant::{Apparatus, Beam};
-use crate::samples;
+use crate::paper;
 use flexarm_rt::Profile;
 
 /// A validated scenario. Built from a TOML file by the parser in this module, or in code.
@@ -60,7 +59,7 @@ pub struct Scenario {
     pub feedback: Option<FeedbackScheme>,
     /// `[hardware]`: simulate the digital controller on this board (sampled data); `None`
     /// simulates the continuous design.
-    pub hardware: Option<crate::sampled::HardwareSettings>,
+    pub hardware: Option<crate::hardware::HardwareSettings>,
     /// Simulation length and step.
     pub simulation: SimulationSettings,
     /// Metric definitions.
@@ -90,11 +89,15 @@ impl Scenario {
         let deg = crate::RAD_PER_DEG;
         Self {
             name: "Quadratic spline, no correction (Fig. 4)".into(),
-            plant: samples::paper_apparatus(),
+            plant: paper::apparatus(),
             beam: None,
-            design_model: samples::paper_apparatus(),
-            command: Profile::quadratic_spline(45.0 * deg, 1.75, 120.0 * deg)
-                .expect("the paper's spline is valid"),
+            design_model: paper::apparatus(),
+            command: Profile::quadratic_spline(
+                paper::DISTANCE_RAD,
+                paper::MOTION_DURATION_S,
+                paper::SPLINE_ACCELERATION_RAD_S2,
+            )
+            .expect("the paper's spline is valid"),
             correction: Correction::None,
             feedback: None,
             hardware: None,

@@ -164,8 +164,7 @@ pub const RESULT_COLUMNS: &[&str] = &[
     "critical_gain_per_s",
 ];
 
-/// The most combinations a sweep may have (10⁷).
-pub const MAX_COMBINATIONS: usize = 10_000_000;
+pub use crate::limits::MAX_COMBINATIONS;
 
 const TOP_KEYS: &[&str] = &["base", "combine", "vary", "plot"];
 const RANGE_KEYS: &[&str] = &["from", "to", "steps", "scale"];
@@ -978,7 +977,7 @@ pub fn evaluate(index: usize, scenario: &Scenario) -> Result<SweepRow, Error> {
     // One result buffer per thread, reused from combination to combination: no allocation
     // (and no page faults) per run once it has grown to the run's length.
     thread_local! {
-        static BUFFER: std::cell::RefCell<crate::sim::SimResult> = std::cell::RefCell::default();
+        static BUFFER: std::cell::RefCell<crate::response::SimResult> = std::cell::RefCell::default();
     }
     let metrics = BUFFER.with(|b| -> Result<Metrics, Error> {
         let mut result = b.borrow_mut();

@@ -6,6 +6,7 @@ mod integration {
     mod feedback;
     mod feedforward;
     mod fuzz_regressions;
+    mod layers;
     mod metrics;
     mod no_alloc;
     mod sampled;

@@ -27,7 +27,7 @@ use super::{controller_config, rt_scheme, ControllerSpec, MAX_FORWARD_ORDER};
 use crate::feedback::FeedbackScheme;
 use crate::lti::{Continuous, StateSpace};
 use crate::plant::Apparatus;
-use crate::sampled::HardwareSettings;
+use crate::hardware::HardwareSettings;
 use crate::scenario::Scenario;
 use crate::Error;
 use flexarm_rt::discrete::{Biquad, Method as RtMethod};

@@ -464,11 +464,11 @@ impl Term {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::samples;
+    use crate::paper;
 
     #[test]
     fn factored_equals_the_transfer_function() {
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         let factors = app.open_loop_factors();
         let f = Factored::from_factors(&factors).unwrap();
         let total = app.open_loop_tf();
@@ -542,7 +542,7 @@ mod tests {
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn every_simd_level_gives_the_same_bits() {
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         let f = Factored::from_factors(&app.open_loop_factors()).unwrap();
         // An odd length (partly filled last vector) with extreme frequencies among the rest.
         let mut omega: Vec<f64> = (0..1003)

@@ -126,11 +126,11 @@ impl Apparatus {
 
 #[cfg(test)]
 mod tests {
-    use crate::samples;
+    use crate::paper;
 
     #[test]
     fn state_space_matches_eq11() {
-        let app = samples::paper_apparatus();
+        let app = paper::apparatus();
         let ss = app.servo_loop_ss();
         let tf = app.servo_loop_tf();
         for w in [0.1, 1.0, 7.42, 50.0, 400.0] {

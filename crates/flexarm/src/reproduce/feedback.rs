@@ -11,8 +11,8 @@ use crate::command::Profile;
 use crate::feedback::{simulate_loop, FeedbackScheme, TipFeedback};
 use crate::freq::Analysis;
 use crate::scenario::Scenario;
-use crate::sim::SimResult;
-use crate::{samples, Error, RAD_PER_DEG};
+use crate::response::SimResult;
+use crate::{paper, Error, RAD_PER_DEG};
 
 /// Which Bode panel a frequency figure shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -107,7 +107,7 @@ pub fn first_reach_s(r: &SimResult, target_deg: f64, band_deg: f64) -> Option<f6
 /// # Errors
 /// Propagates analysis and simulation errors (none are expected for the built-in loops).
 pub fn run() -> Result<Reproduction, Error> {
-    let app = samples::paper_apparatus();
+    let app = paper::apparatus();
     let mut rep = Reproduction::default();
 
     // Figs. 9–10: the uncompensated loop at the Table's G.

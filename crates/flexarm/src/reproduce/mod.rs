@@ -14,7 +14,7 @@ pub mod feedforward;
 
 use crate::metrics::Metrics;
 use crate::scenario::Scenario;
-use crate::sim::SimResult;
+use crate::response::SimResult;
 use crate::Error;
 
 /// Whether a simulated value agrees with the paper's.

@@ -29,9 +29,7 @@ pub struct Quantiser {
     bits: u32,
 }
 
-/// The most bits a converter may have (beyond this an `f64` mantissa no longer resolves every
-/// code of a large range, and nothing physical has more).
-pub const MAX_BITS: u32 = 32;
+pub use crate::limits::MAX_BITS;
 
 impl Quantiser {
     /// # Errors

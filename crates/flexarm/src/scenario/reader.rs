@@ -4,7 +4,7 @@
 //! for a missing or misplaced key, at the key or the table header), so each section parser is a
 //! short list of `sec.positive("mass_kg")?`-style reads.
 
-use super::diagnostic::ScenarioError;
+use crate::diagnostic::ScenarioError;
 use std::ops::Range;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;

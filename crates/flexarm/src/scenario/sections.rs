@@ -6,14 +6,14 @@
 //! add its name to [`TOP_LEVEL_KEYS`], read it in [`parse_document`] and store it in the
 //! `Scenario`.
 
-use super::diagnostic::ScenarioError;
+use crate::diagnostic::ScenarioError;
 use super::reader::{list, Ctx, Section};
 use super::{MetricSettings, Scenario, SimulationSettings};
 use crate::feedback::FeedbackScheme;
 use crate::feedforward::{CorrectedCommand, Correction};
 use crate::lti::Tf;
 use crate::plant::{Apparatus, Arm, Beam, Servo, ServoInternals};
-use crate::{samples, RAD_PER_DEG};
+use crate::{paper, RAD_PER_DEG};
 use flexarm_rt::Profile;
 use toml::de::DeTable;
 
@@ -33,18 +33,16 @@ pub(crate) const TOP_LEVEL_KEYS: &[&str] = &[
     "hardware",
 ];
 
-/// The most simulation intervals a scenario may ask for (`round(duration_s/step_s)`): 2·10⁶,
-/// e.g. 2000 s at 1 ms, which keeps one run's memory to a few hundred MB.
-pub const MAX_INTERVALS: usize = 2_000_000;
+pub use crate::limits::MAX_INTERVALS;
 
 /// The paper's command: 45 deg in 1.75 s, with the spline's 120 deg/s².
 const DEFAULT_DISTANCE_DEG: f64 = 45.0;
 const DEFAULT_COMMAND_DURATION_S: f64 = 1.75;
 const DEFAULT_ACCELERATION_DEG_S2: f64 = 120.0;
 /// The paper's compensator constants (Eqs. 18–20).
-const DEFAULT_LEAD_S: f64 = 0.2;
-const DEFAULT_PD_S: f64 = 0.2;
-const DEFAULT_PD2_S2: f64 = 0.04;
+const DEFAULT_LEAD_S: f64 = crate::paper::LEAD_S;
+const DEFAULT_PD_S: f64 = crate::paper::PD_S;
+const DEFAULT_PD2_S2: f64 = crate::paper::PD2_S2;
 
 /// Parses a whole document into a validated [`Scenario`].
 pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
@@ -279,7 +277,7 @@ pub(crate) fn arm(
             ));
         }
     }
-    let b = beam(&beam_sec, base_beam.unwrap_or_else(samples::paper_beam))?;
+    let b = beam(&beam_sec, base_beam.unwrap_or_else(paper::beam))?;
     // Errors about the derived arm (`beam`) point at the [arm.beam] table, `damping_ratio` at
     // its key in [arm].
     let arm = b.arm(zeta).map_err(|e| located(sec, e))?;

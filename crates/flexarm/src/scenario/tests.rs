@@ -116,7 +116,7 @@ fn beam_form_gives_the_tables_arm() {
     let text = "[arm]\ndamping_ratio = 0.02\n[arm.beam]\nlength_m = 0.743\nwidth_m = 0.0254\nthickness_m = 0.003175\nyoungs_modulus_pa = 68.9e9\ndensity_kg_per_m3 = 2700.0\npayload_kg = 0.56\n";
     let s = parse(text).unwrap();
     let b = s.beam.expect("beam kept");
-    assert_eq!(b, crate::samples::paper_beam());
+    assert_eq!(b, crate::paper::beam());
     let a = s.plant.arm;
     assert!((a.stiffness_n_per_m() - 33.0).abs() / 33.0 < 0.05);
     assert!((a.mass_kg() - 0.60).abs() < 0.01);
@@ -138,7 +138,7 @@ fn servo_internals() {
 fn design_model_overrides_only_what_it_names() {
     let s =
         parse("[design_model.arm]\nmass_kg = 0.5\n[design_model.servo]\ngain_per_s = 2.0").unwrap();
-    assert_eq!(s.plant, crate::samples::paper_apparatus());
+    assert_eq!(s.plant, crate::paper::apparatus());
     assert_eq!(s.design_model.arm.mass_kg(), 0.5);
     assert_eq!(s.design_model.arm.stiffness_n_per_m(), 33.0);
     assert_eq!(s.design_model.servo.gain_per_s(), 2.0);

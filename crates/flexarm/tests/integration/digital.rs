@@ -393,5 +393,5 @@ fn controller_uses_the_design_model() {
     let cfg =
         flexarm::digital::stability::scenario_config(&s, &HardwareSettings::ideal(1000.0)).unwrap();
     assert_eq!(cfg.plant.mass_kg, 0.66);
-    assert_eq!(cfg.plant.gain_1_s, samples::PAPER_GAIN_PER_S);
+    assert_eq!(cfg.plant.gain_1_s, paper::GAIN_PER_S);
 }

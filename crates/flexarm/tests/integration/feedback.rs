@@ -219,7 +219,7 @@ fn issue4_pd_forward_negative_phase_margin_yet_stable() {
         "python-control's summary PM is negative"
     );
     let lp =
-        TipFeedback::new(samples::paper_apparatus(), FeedbackScheme::PAPER_PD_FORWARD).unwrap();
+        TipFeedback::new(paper::apparatus(), FeedbackScheme::PAPER_PD_FORWARD).unwrap();
     let a = lp.analyze().unwrap();
     assert!(a.stable && a.verdicts_agree);
     assert!(a
@@ -239,7 +239,7 @@ fn issue4_pd_forward_negative_phase_margin_yet_stable() {
 
 #[test]
 fn paper_numbers() {
-    let app = samples::paper_apparatus();
+    let app = paper::apparatus();
     let none = TipFeedback::new(app, FeedbackScheme::None)
         .unwrap()
         .analyze()

@@ -19,7 +19,7 @@ fn quintic() -> Profile {
 
 #[test]
 fn simple_is_command_plus_acceleration_over_omega_a_squared() {
-    let app = samples::paper_apparatus();
+    let app = paper::apparatus();
     let wa2 = app.arm.omega_a_rad_s().powi(2);
     for p in [
         quintic(),
@@ -38,7 +38,7 @@ fn simple_is_command_plus_acceleration_over_omega_a_squared() {
 
 #[test]
 fn full_matches_the_independent_reference_fine_and_coarse() {
-    let app = samples::paper_apparatus();
+    let app = paper::apparatus();
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../tests/data/feedforward/full_correction.csv");
     let mut r = csv::ReaderBuilder::new()
@@ -79,7 +79,7 @@ fn full_matches_the_independent_reference_fine_and_coarse() {
 /// The corrected command "raises" the command (Fig. 8): it leads the desired motion.
 #[test]
 fn full_correction_leads_the_command() {
-    let app = samples::paper_apparatus();
+    let app = paper::apparatus();
     let c = CorrectedCommand::new(quintic(), Correction::Full, &app).unwrap();
     let lead = (1..175)
         .map(|i| c.eval(i as f64 * 0.01) - quintic().eval(i as f64 * 0.01).position)
@@ -115,7 +115,7 @@ fn impulse_needing_corrections_are_refused_from_a_scenario() {
 #[test]
 fn undamped_design_arm_uses_derivatives_up_to_snap() {
     let app = Apparatus {
-        servo: samples::paper_servo(),
+        servo: paper::servo(),
         arm: Arm::new(0.6, 33.0, 0.0).unwrap(),
     };
     let p = Profile::septic(45.0 * DEG, 1.75).unwrap();

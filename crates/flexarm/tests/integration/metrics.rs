@@ -55,7 +55,7 @@ fn velocity_lag_approaches_v_over_g() {
         flexarm::command::Profile::quadratic_spline(180.0 * deg, 6.25, 120.0 * deg).unwrap();
     s.simulation.duration_s = 8.0;
     let m = compute(&simulate(&s).unwrap(), &s).unwrap();
-    let expected = 30.0 / flexarm::samples::PAPER_GAIN_PER_S;
+    let expected = 30.0 / flexarm::paper::GAIN_PER_S;
     let lag = m.velocity_lag_deg.unwrap();
     assert!((lag - expected).abs() < 1e-3, "{lag} vs {expected}");
 }

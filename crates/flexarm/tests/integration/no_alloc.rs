@@ -9,7 +9,7 @@ use flexarm::freq::fast::Factored;
 use flexarm::lti::{Continuous, StateSpace, Tf};
 use flexarm::metrics::Accumulator;
 use flexarm::sampled::{HardwareSettings, SampledResult, SampledSimulator};
-use flexarm::samples;
+use flexarm::paper;
 use flexarm::scenario::Scenario;
 use flexarm::sim::{ServoLoopSimulator, SimResult};
 use nalgebra::DMatrix;
@@ -27,7 +27,7 @@ fn assert_no_alloc(what: &str, f: impl FnOnce()) {
 
 #[test]
 fn the_servo_loop_simulation_does_not_allocate() {
-    let app = samples::paper_apparatus();
+    let app = paper::apparatus();
     let profiles = [
         Profile::quadratic_spline(45.0 * DEG, 1.75, 120.0 * DEG).unwrap(),
         Profile::quintic(45.0 * DEG, 1.75).unwrap(),
@@ -64,7 +64,7 @@ fn the_servo_loop_simulation_does_not_allocate() {
 
 #[test]
 fn the_batched_lanes_do_not_allocate() {
-    let ss = samples::paper_apparatus().servo_loop_ss();
+    let ss = paper::apparatus().servo_loop_ss();
     let foh =
         StateSpace::<Continuous>::new(ss.a, ss.b, DMatrix::identity(4, 4), DMatrix::zeros(4, 1))
             .unwrap()
@@ -89,7 +89,7 @@ fn the_batched_lanes_do_not_allocate() {
 
 #[test]
 fn the_frequency_response_does_not_allocate() {
-    let f = Factored::from_factors(&samples::paper_apparatus().open_loop_factors()).unwrap();
+    let f = Factored::from_factors(&paper::apparatus().open_loop_factors()).unwrap();
     let omega: Vec<f64> = (1..=10_000).map(|i| i as f64 * 0.1).collect();
     let (mut re, mut im) = (vec![0.0; omega.len()], vec![0.0; omega.len()]);
     // The evaluation plan is a few small vectors built once per call, not per frequency: the

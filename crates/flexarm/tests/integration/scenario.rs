@@ -45,5 +45,5 @@ fn beam_example_gives_the_tables_arm() {
     let arm = s.plant.arm;
     assert!((arm.stiffness_n_per_m() - 33.0).abs() / 33.0 < 0.05);
     assert!((arm.mass_kg() - 0.60).abs() < 0.01);
-    assert_eq!(s.beam, Some(flexarm::samples::paper_beam()));
+    assert_eq!(s.beam, Some(flexarm::paper::beam()));
 }

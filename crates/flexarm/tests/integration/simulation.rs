@@ -342,7 +342,7 @@ proptest! {
 
 #[test]
 fn run_into_reuses_the_output() {
-    let app = samples::paper_apparatus();
+    let app = paper::apparatus();
     let cmd =
         CorrectedCommand::new(Profile::quintic(1.0, 1.0).unwrap(), Correction::Full, &app).unwrap();
     let sim = ServoLoopSimulator::new(&app, cmd, 0.001).unwrap();

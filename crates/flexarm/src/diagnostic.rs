@@ -115,12 +115,6 @@ impl fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
-impl From<ScenarioError> for crate::Error {
-    fn from(e: ScenarioError) -> Self {
-        crate::Error::Scenario(e)
-    }
-}
-
 /// The line holding a span, and the span within it.
 struct Location<'s> {
     /// 1-based line number.
