@@ -152,13 +152,13 @@ pub fn run(s: &Scenario) -> Ran {
                 ran.analyzed = true;
             }
         }
-        if let Ok(st) = flexarm::feedback::stability(s) {
+        if let Ok(st) = flexarm::run::stability(s) {
             check_finite("feedback::stability", &st);
         }
     }
     match &s.hardware {
         Some(hw) => {
-            let Ok(sim) = flexarm::sampled::SampledSimulator::new(s, hw) else {
+            let Ok(sim) = flexarm::sampled::SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, hw) else {
                 return ran;
             };
             // The library's own bound on the work of one run.
@@ -178,7 +178,7 @@ pub fn run(s: &Scenario) -> Ran {
             check_sampled(&r);
             // A controller fault stops the run in a controlled way; the metrics still describe
             // the samples.
-            if let Ok(m) = flexarm::metrics::compute(&r.response, s) {
+            if let Ok(m) = flexarm::run::metrics(&r.response, s) {
                 check_finite("metrics (sampled)", &m);
             }
         }
@@ -186,12 +186,12 @@ pub fn run(s: &Scenario) -> Ran {
             if s.n_intervals() + 1 > MAX_SAMPLES {
                 return ran;
             }
-            let Ok(r) = flexarm::sim::simulate(s) else {
+            let Ok(r) = flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response) else {
                 return ran;
             };
             ran.simulated = true;
             check_sim("simulate", &r);
-            let m = flexarm::metrics::compute(&r, s).expect("metrics of a non-empty result");
+            let m = flexarm::run::metrics(&r, s).expect("metrics of a non-empty result");
             check_finite("metrics", &m);
         }
     }

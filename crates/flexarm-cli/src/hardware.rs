@@ -7,7 +7,7 @@
 use crate::io::{self, Outputs};
 use crate::load;
 use anyhow::Context;
-use flexarm::digital::{critical_gain, lowest_stable_sample_rate, LoopModel};
+use flexarm::digital::{critical_gain, lowest_stable_sample_rate};
 use flexarm::feedback::FeedbackScheme;
 use flexarm::sampled::{fault_code, DriveMode, HardwareSettings, SampledResult, SampledSimulator};
 use flexarm::scenario::Scenario;
@@ -95,14 +95,15 @@ fn tracking(s: &Scenario, hw: &HardwareSettings) -> anyhow::Result<Tracking> {
         residual_vibration_deg: f64::NAN,
         settling_time_s: f64::NAN,
     };
-    if LoopModel::of(s, hw).spectral_radius()? >= 1.0 {
+    if s.loop_model(hw).spectral_radius()? >= 1.0 {
         return Ok(nan);
     }
-    let r: SampledResult = SampledSimulator::new(s, hw)?.run();
+    let r: SampledResult =
+        SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, hw)?.run();
     if r.first_fault().is_some() {
         return Ok(nan);
     }
-    let m = flexarm::metrics::compute(&r.response, s)?;
+    let m = flexarm::run::metrics(&r.response, s)?;
     Ok(Tracking {
         max_tracking_error_deg: m.max_tracking_error_deg,
         residual_vibration_deg: m.residual_vibration_deg,
@@ -173,7 +174,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut summaries = Vec::new();
     for (i, (name, fb)) in schemes.iter().enumerate() {
         let sc = with_scheme(&s, fb);
-        let model = LoopModel::of(&sc, &board);
+        let model = sc.loop_model(&board);
         let per_rate: Vec<anyhow::Result<(f64, f64, f64)>> = rates
             .par_iter()
             .map(|&f| {
@@ -205,7 +206,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         let mut delayed = board.clone();
         delayed.computation_delay = true;
         let lowest_delay = if fb.is_some() {
-            lowest_stable_sample_rate(&LoopModel::of(&sc, &delayed), 1.0, 10_000.0)?
+            lowest_stable_sample_rate(&sc.loop_model(&delayed), 1.0, 10_000.0)?
         } else {
             None
         };
@@ -527,9 +528,14 @@ mod tests {
     fn sampled_csv_has_the_quantised_columns() {
         let mut s = Scenario::paper_default();
         s.simulation.duration_s = 0.1;
-        let r = SampledSimulator::new(&s, &HardwareSettings::paper_board(100.0))
-            .unwrap()
-            .run();
+        let r = SampledSimulator::new(
+            &s.controller_spec(),
+            &s.plant,
+            s.simulation.duration_s,
+            &HardwareSettings::paper_board(100.0),
+        )
+        .unwrap()
+        .run();
         let csv = sampled_csv(&r).unwrap();
         let mut lines = csv.lines();
         assert_eq!(

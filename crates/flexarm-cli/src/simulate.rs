@@ -37,16 +37,16 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     // With [hardware]: the sampled-data simulation of the digital controller (helper-hardware).
     let sampled = match &s.hardware {
-        Some(_) => {
-            Some(flexarm::sampled::simulate_sampled(&s).context("sampled-data simulation failed")?)
-        }
+        Some(_) => Some(flexarm::run::sampled(&s).context("sampled-data simulation failed")?),
         None => None,
     };
     let r = match &sampled {
         Some(x) => x.response.clone(),
-        None => flexarm::sim::simulate(&s).context("simulation failed")?,
+        None => flexarm::run::simulate(&s)
+            .map(flexarm::run::Simulation::into_response)
+            .context("simulation failed")?,
     };
-    let m = flexarm::metrics::compute(&r, &s).context("computing the metrics failed")?;
+    let m = flexarm::run::metrics(&r, &s).context("computing the metrics failed")?;
 
     let mut out = Outputs::new();
     match &sampled {

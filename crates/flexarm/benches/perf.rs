@@ -75,8 +75,10 @@ fn scenario(c: &mut Criterion) {
     let mut s = Scenario::paper_default();
     s.correction = flexarm::feedforward::Correction::Simple;
     let run = |s: &Scenario| {
-        let r = flexarm::sim::simulate(s).unwrap();
-        flexarm::metrics::compute(&r, s).unwrap()
+        let r = flexarm::run::simulate(s)
+            .map(flexarm::run::Simulation::into_response)
+            .unwrap();
+        flexarm::run::metrics(&r, s).unwrap()
     };
     g.bench_function("fig06_5s_1ms_with_metrics", |b| {
         b.iter(|| run(black_box(&s)))
@@ -153,7 +155,7 @@ fn frequency(c: &mut Criterion) {
             b.iter(|| lp.analyze().unwrap())
         });
         g.bench_function(format!("stability_and_critical_gain_{name}"), |b| {
-            b.iter(|| flexarm::feedback::stability(black_box(&sc)).unwrap())
+            b.iter(|| flexarm::run::stability(black_box(&sc)).unwrap())
         });
     }
     g.finish();

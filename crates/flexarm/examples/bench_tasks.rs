@@ -33,30 +33,38 @@ fn main() {
     put(
         "sim_paper",
         best_of(200, || {
-            let r = flexarm::sim::simulate(black_box(&s)).unwrap();
-            black_box(flexarm::metrics::compute(&r, &s).unwrap());
+            let r = flexarm::run::simulate(black_box(&s))
+                .map(flexarm::run::Simulation::into_response)
+                .unwrap();
+            black_box(flexarm::run::metrics(&r, &s).unwrap());
         }),
     );
 
-    let r = flexarm::sim::simulate(&s).unwrap();
+    let r = flexarm::run::simulate(&s)
+        .map(flexarm::run::Simulation::into_response)
+        .unwrap();
     put(
         "sim_paper_simulate_only",
         best_of(200, || {
-            black_box(flexarm::sim::simulate(black_box(&s)).unwrap());
+            black_box(
+                flexarm::run::simulate(black_box(&s))
+                    .map(flexarm::run::Simulation::into_response)
+                    .unwrap(),
+            );
         }),
     );
     let mut buf = flexarm::sim::SimResult::default();
     put(
         "sim_paper_simulate_into_reused",
         best_of(200, || {
-            flexarm::sim::simulate_into(black_box(&s), &mut buf).unwrap();
+            flexarm::run::simulate_into(black_box(&s), &mut buf).unwrap();
             black_box(&buf);
         }),
     );
     put(
         "sim_paper_metrics_only",
         best_of(200, || {
-            black_box(flexarm::metrics::compute(black_box(&r), &s).unwrap());
+            black_box(flexarm::run::metrics(black_box(&r), &s).unwrap());
         }),
     );
 

@@ -40,10 +40,9 @@ pub use stability::{
 
 use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
+use crate::hardware::HardwareSettings;
 use crate::lti::{Complex, Continuous, Discrete, Discretization, Poly, StateSpace, Tf};
 use crate::plant::Apparatus;
-use crate::hardware::HardwareSettings;
-use crate::scenario::Scenario;
 use crate::Error;
 use flexarm_rt::discrete::{Biquad, StateSpace as RtStateSpace};
 use flexarm_rt::saturation::AntiWindup;
@@ -349,18 +348,6 @@ pub struct ControllerSpec<'a> {
     pub feedback: Option<&'a FeedbackScheme>,
 }
 
-impl<'a> ControllerSpec<'a> {
-    /// The controller parts of a scenario.
-    pub fn of(s: &'a Scenario) -> Self {
-        Self {
-            design_model: &s.design_model,
-            command: s.command,
-            correction: s.correction,
-            feedback: s.feedback.as_ref(),
-        }
-    }
-}
-
 /// The validated flexarm-rt configuration of a scenario's controller on the given hardware.
 ///
 /// * `sample_s = 1/sample_rate_hz`; the plant model is the design model ([`servo_arm`]).
@@ -373,10 +360,10 @@ impl<'a> ControllerSpec<'a> {
 ///   ([`flexarm_rt::Controller::step_counts`]) spans the same ranges with zero at code 2048.
 ///
 /// ```
-/// use flexarm::digital::{controller_config, ControllerSpec};
+/// use flexarm::digital::controller_config;
 /// use flexarm::hardware::HardwareSettings;
 /// let s = flexarm::scenario::Scenario::paper_default();
-/// let cfg = controller_config(&ControllerSpec::of(&s), &HardwareSettings::ideal(500.0)).unwrap();
+/// let cfg = controller_config(&s.controller_spec(), &HardwareSettings::ideal(500.0)).unwrap();
 /// assert_eq!(cfg.sample_s, 0.002);
 /// assert_eq!(cfg.scheme.name(), "servo_position");
 /// ```

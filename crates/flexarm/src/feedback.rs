@@ -51,7 +51,6 @@ use crate::feedforward::{CommandPieces, CorrectedCommand, Side};
 use crate::freq::{self, Analysis, LoopFactor, OpenLoop};
 use crate::lti::{Complex, Continuous, Poly, StateSpace, Tf};
 use crate::plant::Apparatus;
-use crate::scenario::Scenario;
 use crate::response::SimResult;
 use crate::Error;
 use nalgebra::allocator::Allocator;
@@ -345,6 +344,22 @@ impl TipFeedback {
         freq::analyze(&self.open_loop())
     }
 
+    /// The stability of the loop from its closed-loop poles (the roots of the characteristic
+    /// polynomial), with the critical gain. Cheap: no frequency grid.
+    ///
+    /// # Errors
+    /// [`Error::Degenerate`] for a loop whose per-unit-gain open loop is degenerate.
+    pub fn stability(&self) -> Result<LoopStability, Error> {
+        let ol = self.open_loop();
+        let poles = freq::closed_loop_poles(&ol.total());
+        let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
+        Ok(LoopStability {
+            stable: freq::stability::verdict(&poles) == freq::Verdict::Stable,
+            critical_gain_per_s: gs.critical_gain_per_s,
+            closed_loop_poles: poles.iter().map(|p| [p.re, p.im]).collect(),
+        })
+    }
+
     /// Realises the closed loop exactly (module docs).
     ///
     /// # Errors
@@ -467,7 +482,7 @@ pub fn describe_stable_gains(gs: &freq::GainStability) -> String {
     format!("it is stable only for {}", parts.join(" or "))
 }
 
-/// Stability of a scenario's loop, as the sweep and the CLI need it.
+/// Stability of a loop, as the sweep and the CLI need it.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct LoopStability {
     /// Whether every closed-loop pole is strictly in the left half-plane.
@@ -478,131 +493,53 @@ pub struct LoopStability {
     pub closed_loop_poles: Vec<[f64; 2]>,
 }
 
-/// The stability of a scenario's arm-tip feedback loop from its closed-loop poles (the roots
-/// of the characteristic polynomial), with the critical gain. Cheap: no frequency grid.
-///
-/// # Errors
-/// [`Error::InvalidParameter`] when the scenario has no `[feedback]` or the scheme is invalid.
-pub fn stability(scenario: &Scenario) -> Result<LoopStability, Error> {
-    let scheme = scenario.feedback.clone().ok_or_else(|| {
-        Error::invalid(
-            "feedback",
-            "stability needs a scenario with a [feedback] section",
-        )
-    })?;
-    let lp = TipFeedback::new(scenario.plant, scheme)?;
-    let ol = lp.open_loop();
-    let poles = freq::closed_loop_poles(&ol.total());
-    let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
-    Ok(LoopStability {
-        stable: freq::stability::verdict(&poles) == freq::Verdict::Stable,
-        critical_gain_per_s: gs.critical_gain_per_s,
-        closed_loop_poles: poles.iter().map(|p| [p.re, p.im]).collect(),
-    })
-}
-
-/// Simulates a scenario with arm-tip feedback (`scenario.feedback` must be `Some`): the
-/// closed loop of [`TipFeedback::realize`] driven by the command after any `[feedforward]`
-/// correction, sampled at `t_k = k·step_s`. `servo_rad` is the hub x, `arm_rad` the tip y.
+/// An arm-tip feedback loop driven by a (corrected) command, discretised exactly for one step
+/// size: the closed loop of [`TipFeedback::realize`], sampled at `t_k = k·step_s`. Build once
+/// (every interval map is computed here), run many times. `servo_rad` is the hub x, `arm_rad`
+/// the tip y.
 ///
 /// Exact: the matrix exponential over each interval with the command's polynomial part linear
-/// between samples (first-order hold) and the full correction's exponential transient
-/// integrated in closed form; intervals containing a breakpoint of the profile are split there.
-///
-/// An allocating wrapper of [`simulate_loop_into`].
+/// between samples (first-order hold: exact for a ramp) and the full correction's exponential
+/// transient integrated in closed form; intervals containing a breakpoint of the profile are
+/// split there.
 ///
 /// ```
-/// let mut s = flexarm::scenario::Scenario::paper_default();
-/// s.command = flexarm::command::Profile::ramp(45f64.to_radians(), 1.5).unwrap();
-/// s.feedback = Some(flexarm::feedback::FeedbackScheme::PAPER_DOUBLE_LEAD); // Fig. 11
-/// let r = flexarm::feedback::simulate_loop(&s).unwrap();
+/// use flexarm::command::Profile;
+/// use flexarm::feedback::{FeedbackScheme, TipFeedback, TipLoopSimulator};
+/// use flexarm::feedforward::{CorrectedCommand, Correction};
+/// let app = flexarm::paper::apparatus();
+/// let lp = TipFeedback::new(app, FeedbackScheme::PAPER_DOUBLE_LEAD).unwrap(); // Fig. 11
+/// let ramp = Profile::ramp(45f64.to_radians(), 1.5).unwrap();
+/// let command = CorrectedCommand::new(ramp, Correction::None, &app).unwrap();
+/// let r = TipLoopSimulator::new(&lp, command, 0.001).unwrap().run(5000);
 /// assert_eq!(r.len(), 5001);
 /// // The double lead's velocity lag: when the ramp ends (t = 1.5 s) the tip trails it by
 /// // 18.8 deg, on its way to V/G + 2aV = 8.8 + 12.0 = 20.8 deg.
-/// let k = 1500;
-/// let lag_deg = (r.command_rad()[k] - r.arm_rad()[k]).to_degrees();
+/// let lag_deg = (r.command_rad()[1500] - r.arm_rad()[1500]).to_degrees();
 /// assert!((lag_deg - 18.84).abs() < 0.01, "{lag_deg}");
 /// ```
-///
-/// # Errors
-/// - [`Error::UnstableLoop`] when the closed loop has poles in the right half-plane (the
-///   message names them and the critical gain); nothing is simulated.
-/// - [`Error::InvalidParameter`] when the scenario has no `[feedback]`, or from the
-///   correction; [`Error::Unsupported`] for compensators the realisation cannot take, or a
-///   forward compensator whose outputs would need derivatives of a corrected command.
-pub fn simulate_loop(scenario: &Scenario) -> Result<SimResult, Error> {
-    let mut out = SimResult::default();
-    simulate_loop_into(scenario, &mut out)?;
-    Ok(out)
-}
-
-/// As [`simulate_loop`], writing into `out` (resized to `n + 1` samples, reusing its
-/// allocation).
-///
-/// Every interval map the run needs — the whole step, and the sub-intervals of the few steps
-/// next to a breakpoint of the command — is computed before the first step, and the command
-/// is taken as polynomial pieces between its breakpoints ([`CommandPieces`]). A step then
-/// costs one `n × n` matrix–vector product, in fixed-size matrices on the stack for `n ≤ 8`
-/// (nalgebra's dynamic ones above, in place), and one Horner evaluation of the command at its
-/// end, which is also the start of the next step; the transient decays by the exact factor
-/// `e^{−p h}` per whole step and restarts from its exact value at a breakpoint. The step loop
-/// does not allocate.
-///
-/// # Errors
-/// As [`simulate_loop`]. The checks that refuse a scenario come before `out` is touched; only
-/// a non-finite response ([`Error::Degenerate`]) is found after `out` has been written.
-pub fn simulate_loop_into(scenario: &Scenario, out: &mut SimResult) -> Result<(), Error> {
-    let run = Run::new(scenario)?;
-    out.resize(run.n + 1);
-    // Fixed-size matrices on the stack for the usual orders (4 plant states and up to 4 of a
-    // compensator), the dynamic ones above.
-    let sim = &run.sim;
-    match sim.full.gb.len() {
-        4 => run.steps(&sim.fixed(Const::<4>), out),
-        5 => run.steps(&sim.fixed(Const::<5>), out),
-        6 => run.steps(&sim.fixed(Const::<6>), out),
-        7 => run.steps(&sim.fixed(Const::<7>), out),
-        8 => run.steps(&sim.fixed(Const::<8>), out),
-        _ => run.steps(sim, out),
-    }
-    // Without an early exit, so that the test runs on whole vectors.
-    let all_finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
-    if !(all_finite(out.servo_rad()) && all_finite(out.arm_rad())) {
-        return Err(Error::Degenerate {
-            what: "arm-tip feedback simulation".into(),
-            reason: "the response is not finite".into(),
-        });
-    }
-    Ok(())
-}
-
-/// Everything a run needs, checked and computed before the first step.
-struct Run {
+pub struct TipLoopSimulator {
     grid: Grid,
     /// The interval maps, in dynamic matrices.
     sim: Simulator<Dyn>,
     samples: SampledCommand,
-    /// The number of steps.
-    n: usize,
 }
 
-impl Run {
-    /// Realises the scenario's loop, refuses what cannot be simulated, and computes the maps.
+impl TipLoopSimulator {
+    /// Realises `tip`'s loop, refuses what cannot be simulated, and computes the maps for
+    /// `step_s` (s).
     ///
     /// # Errors
-    /// As [`simulate_loop`].
-    fn new(scenario: &Scenario) -> Result<Self, Error> {
-        let scheme = scenario.feedback.clone().ok_or_else(|| {
-            Error::invalid(
-                "feedback",
-                "simulate_loop needs a scenario with a [feedback] section",
-            )
-        })?;
-        let lp = TipFeedback::new(scenario.plant, scheme)?;
-        let cl = lp.realize()?;
+    /// - [`Error::UnstableLoop`] when the closed loop has poles in the right half-plane (the
+    ///   message names them and the critical gain); nothing is simulated.
+    /// - [`Error::InvalidParameter`] for a non-positive `step_s`; [`Error::Unsupported`] for
+    ///   compensators the realisation cannot take, or a forward compensator whose outputs would
+    ///   need derivatives of a corrected command; [`Error::NonFinite`] when a map overflows.
+    pub fn new(tip: &TipFeedback, command: CorrectedCommand, step_s: f64) -> Result<Self, Error> {
+        let cl = tip.realize()?;
         let poles = cl.poles()?;
         if freq::stability::rhp_count(&poles) > 0 {
-            let ol = lp.open_loop();
+            let ol = tip.open_loop();
             let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
             let mut unstable: Vec<[f64; 2]> = poles
                 .iter()
@@ -611,48 +548,84 @@ impl Run {
                 .collect();
             unstable.sort_by(|a, b| b[1].total_cmp(&a[1]));
             return Err(Error::UnstableLoop {
-                scheme: lp.scheme().name().into(),
-                gain_per_s: lp.gain_per_s(),
+                scheme: tip.scheme().name().into(),
+                gain_per_s: tip.gain_per_s(),
                 unstable_poles: unstable,
                 critical_gain_per_s: gs.critical_gain_per_s,
                 stable_gains: describe_stable_gains(&gs),
             });
         }
-        let command = CorrectedCommand::new(
-            scenario.command,
-            scenario.correction,
-            &scenario.design_model,
-        )?;
         let order = cl.output_derivative_order();
-        if order > 0 && scenario.correction != crate::feedforward::Correction::None {
+        if order > 0 && command.correction() != crate::feedforward::Correction::None {
             return Err(Error::Unsupported {
                 what: "this forward compensator together with a feedforward correction".into(),
                 reason: format!(
-                "the hub and tip outputs would need derivative {order} of the corrected command"
-            ),
+                    "the hub and tip outputs would need derivative {order} of the corrected command"
+                ),
             });
         }
-        let h = scenario.simulation.step_s;
-        let n = scenario.n_intervals();
-        let grid = Grid::new(h)?;
-        let sim = Simulator::new(&cl, &grid, n, &command)?;
-        let samples = SampledCommand::new(&command, &cl, order, h);
-        Ok(Self {
-            grid,
-            sim,
-            samples,
-            n,
-        })
+        let grid = Grid::new(step_s)?;
+        let sim = Simulator::new(&cl, &grid, &command)?;
+        let samples = SampledCommand::new(&command, &cl, order, step_s);
+        Ok(Self { grid, sim, samples })
     }
 
+    /// The step size (s).
+    pub fn step_s(&self) -> f64 {
+        self.grid.h
+    }
+
+    /// Simulates `n_intervals` steps from rest, writing the samples `t_0 … t_N` into `out`
+    /// (resized to `N + 1`, reusing its allocation).
+    ///
+    /// A step costs one `n × n` matrix–vector product, in fixed-size matrices on the stack
+    /// for `n ≤ 8` (nalgebra's dynamic ones above, in place), and one Horner evaluation of the
+    /// command at its end, which is also the start of the next step; the transient decays by
+    /// the exact factor `e^{−p h}` per whole step and restarts from its exact value at a
+    /// breakpoint. The step loop does not allocate.
+    ///
+    /// # Errors
+    /// [`Error::Degenerate`] when the response is not finite (values far outside the physical
+    /// range); `out` has been written then.
+    pub fn run_into(&self, n_intervals: usize, out: &mut SimResult) -> Result<(), Error> {
+        out.resize(n_intervals + 1);
+        // Fixed-size matrices on the stack for the usual orders (4 plant states and up to 4 of a
+        // compensator), the dynamic ones above.
+        let sim = &self.sim;
+        match sim.full.gb.len() {
+            4 => self.steps(&sim.fixed(Const::<4>), n_intervals, out),
+            5 => self.steps(&sim.fixed(Const::<5>), n_intervals, out),
+            6 => self.steps(&sim.fixed(Const::<6>), n_intervals, out),
+            7 => self.steps(&sim.fixed(Const::<7>), n_intervals, out),
+            8 => self.steps(&sim.fixed(Const::<8>), n_intervals, out),
+            _ => self.steps(sim, n_intervals, out),
+        }
+        // Without an early exit, so that the test runs on whole vectors.
+        let all_finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+        if !(all_finite(out.servo_rad()) && all_finite(out.arm_rad())) {
+            return Err(Error::Degenerate {
+                what: "arm-tip feedback simulation".into(),
+                reason: "the response is not finite".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// As [`TipLoopSimulator::run_into`], into a new [`SimResult`]; a non-finite response is
+    /// returned as it is (check it with [`SimResult::check_finite`]).
+    pub fn run(&self, n_intervals: usize) -> SimResult {
+        let mut out = SimResult::default();
+        let _ = self.run_into(n_intervals, &mut out);
+        out
+    }
     /// Steps the loop from rest through every interval with `sim`'s maps, writing the samples
     /// into `out` (already sized `n + 1`). Does not allocate for fixed `D`; for `Dyn`, only the
     /// two state vectors before the first step.
-    fn steps<D: Dim>(&self, sim: &Simulator<D>, out: &mut SimResult)
+    fn steps<D: Dim>(&self, sim: &Simulator<D>, n: usize, out: &mut SimResult)
     where
         DefaultAllocator: Allocator<D, D> + Allocator<D>,
     {
-        let (grid, samples, n) = (&self.grid, &self.samples, self.n);
+        let (grid, samples) = (&self.grid, &self.samples);
         let h = grid.h;
         let dim = sim.full.gb.shape_generic().0;
         // The state and the scratch vector the step writes into: swapped, never reallocated.
@@ -726,6 +699,10 @@ impl Run {
         }
     }
 }
+
+/// Beyond this step index (2⁵², where `k·h` stops being exact in f64) no run goes: a
+/// breakpoint further out needs no split step.
+const MAX_STEP_INDEX: usize = 1 << 52;
 
 /// The sample grid `t_k = k·h`, each instant snapped onto a breakpoint of the command within
 /// `10⁻⁶ h` (a sample computed as `k·h` may miss a breakpoint by rounding), and which steps are
@@ -883,17 +860,13 @@ where
 }
 
 impl Simulator<Dyn> {
-    fn new(
-        cl: &ClosedLoop,
-        grid: &Grid,
-        n: usize,
-        command: &CorrectedCommand,
-    ) -> Result<Self, Error> {
+    fn new(cl: &ClosedLoop, grid: &Grid, command: &CorrectedCommand) -> Result<Self, Error> {
         let ss = cl.system();
         let rate = command.transient_rate_rad_s();
         let full = Self::map(&ss, grid.h, rate)?;
         let mut splits = Vec::new();
-        for (k, points, count) in grid.split_steps(n, command) {
+        // The steps next to every breakpoint a run can reach: a run of any length uses them.
+        for (k, points, count) in grid.split_steps(MAX_STEP_INDEX, command) {
             let maps = points[..count]
                 .windows(2)
                 .map(|w| Self::map(&ss, w[1] - w[0], rate))
@@ -1027,6 +1000,19 @@ mod tests {
     use super::*;
     use crate::feedforward::Correction;
     use crate::paper;
+
+    use crate::response::SimResult;
+    use crate::scenario::Scenario;
+
+    fn simulate_loop(s: &Scenario) -> Result<SimResult, Error> {
+        crate::run::simulate(s).map(crate::run::Simulation::into_response)
+    }
+
+    fn simulator(s: &Scenario) -> TipLoopSimulator {
+        let tip = TipFeedback::new(s.plant, s.feedback.clone().unwrap()).unwrap();
+        let command = CorrectedCommand::new(s.command, s.correction, &s.design_model).unwrap();
+        TipLoopSimulator::new(&tip, command, s.simulation.step_s).unwrap()
+    }
 
     fn lp(s: FeedbackScheme) -> TipFeedback {
         TipFeedback::new(paper::apparatus(), s).unwrap()
@@ -1191,14 +1177,15 @@ mod tests {
     #[test]
     fn fixed_size_steps_equal_the_dynamic_ones() {
         fn both<const N: usize>(s: &Scenario) {
-            let run = Run::new(s).unwrap();
+            let run = simulator(s);
+            let n = s.n_intervals();
             assert_eq!(run.sim.full.gb.len(), N);
             assert!(!run.sim.splits.is_empty());
             let (mut fixed, mut dynamic) = (SimResult::default(), SimResult::default());
-            fixed.resize(run.n + 1);
-            dynamic.resize(run.n + 1);
-            run.steps(&run.sim.fixed(Const::<N>), &mut fixed);
-            run.steps(&run.sim, &mut dynamic);
+            fixed.resize(n + 1);
+            dynamic.resize(n + 1);
+            run.steps(&run.sim.fixed(Const::<N>), n, &mut fixed);
+            run.steps(&run.sim, n, &mut dynamic);
             assert!(fixed == dynamic, "{N} states: {:?}", s.feedback);
         }
         for (c, h) in [(Correction::None, 0.0007), (Correction::Full, 0.0007)] {
@@ -1220,7 +1207,7 @@ mod tests {
     fn a_loop_of_more_than_eight_states_is_exact() {
         let mut coarse = scenario(compensated(9), Correction::None, 0.0007);
         coarse.simulation.duration_s = 2.8; // 4000 steps of 0.7 ms, 28000 of 0.1 ms
-        assert_eq!(Run::new(&coarse).unwrap().sim.full.gb.len(), 9);
+        assert_eq!(simulator(&coarse).sim.full.gb.len(), 9);
         let mut fine = coarse.clone();
         fine.simulation.step_s = 0.0001;
         let (a, b) = (

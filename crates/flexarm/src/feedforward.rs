@@ -518,8 +518,8 @@ pub fn simple_coefficient_s2(design_model: &Apparatus) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plant::{Apparatus, Arm, Servo};
     use crate::paper;
+    use crate::plant::{Apparatus, Arm, Servo};
 
     const DEG: f64 = std::f64::consts::PI / 180.0;
 

@@ -35,7 +35,6 @@
 //! - **max_tracking_error_deg** — `max_k |y_k − y_c,k|`, the arm against the desired motion.
 
 use crate::command::{Profile, ProfileKind};
-use crate::scenario::Scenario;
 use crate::response::SimResult;
 use crate::{Error, DEG_PER_RAD};
 
@@ -94,13 +93,20 @@ fn crossing(t0: f64, t1: f64, e0: f64, e1: f64, band: f64) -> f64 {
     }
 }
 
-/// Computes the [`Metrics`] of `result`, a run of `scenario` (its command, target and settling
-/// band).
+/// `[metrics]`: what the metrics are measured against.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetricSettings {
+    /// Half-width of the settling band around the target (rad); 0.5 deg by default.
+    pub settling_band_rad: f64,
+}
+
+/// Computes the [`Metrics`] of `result`, a run of the command `profile` sampled every
+/// `step_s` (s), with the settling band of `settings`.
 ///
 /// ```
 /// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4: spline, no correction
-/// let r = flexarm::sim::simulate(&s).unwrap();
-/// let m = flexarm::metrics::compute(&r, &s).unwrap();
+/// let r = flexarm::run::simulate(&s).unwrap();
+/// let m = flexarm::metrics::compute(r.response(), &s.command, &s.metrics, s.simulation.step_s).unwrap();
 /// assert!((m.velocity_lag_deg.unwrap() - 8.745).abs() < 1e-3); // → 30/G = 8.82 deg after a long cruise
 /// assert!(m.settling_time_s.is_none()); // ζ_a = 0.01: still ringing after 5 s
 /// ```
@@ -108,7 +114,12 @@ fn crossing(t0: f64, t1: f64, e0: f64, e1: f64, band: f64) -> f64 {
 /// # Errors
 /// [`Error::Dimension`] when the result is empty (its columns have equal lengths by
 /// construction).
-pub fn compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error> {
+pub fn compute(
+    result: &SimResult,
+    profile: &Profile,
+    settings: &MetricSettings,
+    step_s: f64,
+) -> Result<Metrics, Error> {
     let n = result.len();
     if n == 0 {
         return Err(Error::Dimension {
@@ -124,7 +135,7 @@ pub fn compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error
         result.servo_rad(),
         result.arm_rad(),
     );
-    let mut acc = Accumulator::new(scenario, t[n - 1]);
+    let mut acc = Accumulator::new(profile, settings, step_s, t[n - 1]);
     for k in 0..n {
         acc.push(t[k], command[k], corrected[k], servo[k], arm[k]);
     }
@@ -138,12 +149,13 @@ pub fn compute(result: &SimResult, scenario: &Scenario) -> Result<Metrics, Error
 /// ```
 /// use flexarm::metrics::{compute, Accumulator};
 /// let s = flexarm::scenario::Scenario::paper_default();
-/// let r = flexarm::sim::simulate(&s).unwrap();
-/// let mut acc = Accumulator::new(&s, *r.t_s().last().unwrap());
+/// let r = flexarm::run::simulate(&s).unwrap();
+/// let r = r.response();
+/// let mut acc = Accumulator::new(&s.command, &s.metrics, s.simulation.step_s, *r.t_s().last().unwrap());
 /// for k in 0..r.len() {
 ///     acc.push(r.t_s()[k], r.command_rad()[k], r.corrected_command_rad()[k], r.servo_rad()[k], r.arm_rad()[k]);
 /// }
-/// assert_eq!(acc.finish(), compute(&r, &s).unwrap());
+/// assert_eq!(acc.finish(), compute(r, &s.command, &s.metrics, s.simulation.step_s).unwrap());
 /// ```
 #[derive(Clone, Debug)]
 pub struct Accumulator {
@@ -177,9 +189,10 @@ enum LagMode {
 }
 
 impl Accumulator {
-    /// An empty accumulator for a run of `scenario` whose last sample is at `t_end_s`.
-    pub fn new(scenario: &Scenario, t_end_s: f64) -> Self {
-        let p = &scenario.command;
+    /// An empty accumulator for a run of the command `profile`, sampled every `step_s` (s),
+    /// whose last sample is at `t_end_s`, with the settling band of `settings`.
+    pub fn new(profile: &Profile, settings: &MetricSettings, step_s: f64, t_end_s: f64) -> Self {
+        let p = profile;
         let d = p.distance_rad();
         let tc = p.duration_s();
         let lag_mode = if p.kind() == ProfileKind::Step {
@@ -197,8 +210,8 @@ impl Accumulator {
         Self {
             sg: if d < 0.0 { -1.0 } else { 1.0 },
             target: d,
-            band: scenario.metrics.settling_band_rad,
-            tol: 1e-6 * scenario.simulation.step_s,
+            band: settings.settling_band_rad,
+            tol: 1e-6 * step_s,
             lag_mode,
             window_start,
             lag: match lag_mode {
@@ -304,6 +317,11 @@ impl Accumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::Scenario;
+
+    fn compute(r: &SimResult, s: &Scenario) -> Result<Metrics, Error> {
+        crate::run::metrics(r, s)
+    }
 
     /// The definitions written as whole-array passes (the implementation before the streaming
     /// accumulator): an independent statement of the same definitions to check it against.
@@ -458,13 +476,25 @@ mod tests {
         ];
         for text in cases {
             let s = parse(text);
-            let m = compute(&crate::sim::simulate(&s).unwrap(), &s).unwrap();
+            let m = compute(
+                &crate::run::simulate(&s)
+                    .map(crate::run::Simulation::into_response)
+                    .unwrap(),
+                &s,
+            )
+            .unwrap();
             assert_eq!(m.velocity_lag_deg, None, "{text}");
             assert!(m.residual_vibration_deg.is_finite() && m.peak_command_deg.is_finite());
         }
         // One sample inside the short cruise is enough.
         let s = parse("[command]\nacceleration_deg_s2 = 58.7756\n[simulation]\nstep_s = 0.125\n");
-        let m = compute(&crate::sim::simulate(&s).unwrap(), &s).unwrap();
+        let m = compute(
+            &crate::run::simulate(&s)
+                .map(crate::run::Simulation::into_response)
+                .unwrap(),
+            &s,
+        )
+        .unwrap();
         assert!(m.velocity_lag_deg.is_some_and(f64::is_finite), "{m:?}");
     }
 
@@ -523,12 +553,16 @@ mod tests {
     #[test]
     fn negative_moves_mirror() {
         let s = Scenario::paper_default();
-        let r = crate::sim::simulate(&s).unwrap();
+        let r = crate::run::simulate(&s)
+            .map(crate::run::Simulation::into_response)
+            .unwrap();
         let mut sn = s.clone();
         sn.command =
             Profile::quadratic_spline(-45.0 * crate::RAD_PER_DEG, 1.75, 120.0 * crate::RAD_PER_DEG)
                 .unwrap();
-        let rn = crate::sim::simulate(&sn).unwrap();
+        let rn = crate::run::simulate(&sn)
+            .map(crate::run::Simulation::into_response)
+            .unwrap();
         let (m, mn) = (compute(&r, &s).unwrap(), compute(&rn, &sn).unwrap());
         assert!((m.velocity_lag_deg.unwrap() - mn.velocity_lag_deg.unwrap()).abs() < 1e-9);
         assert!((m.overshoot_deg - mn.overshoot_deg).abs() < 1e-9);

@@ -205,4 +205,3 @@ impl std::fmt::Debug for SimResult {
             .finish()
     }
 }
-

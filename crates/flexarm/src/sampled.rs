@@ -69,7 +69,6 @@ pub use noise::{GaussianNoise, Xoshiro256};
 
 use crate::digital::{controller_config, ControllerSpec, RtConfig, RtController};
 use crate::plant::Apparatus;
-use crate::scenario::Scenario;
 use crate::response::SimResult;
 use crate::Error;
 use flexarm_rt::{Fault, Inputs, Scheme};
@@ -185,7 +184,7 @@ pub use crate::limits::MAX_SUBSTEPS;
 /// ```
 /// use flexarm::sampled::{HardwareSettings, SampledSimulator};
 /// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4, servo-position feedback
-/// let sim = SampledSimulator::new(&s, &HardwareSettings::paper_board(1000.0)).unwrap();
+/// let sim = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &HardwareSettings::paper_board(1000.0)).unwrap();
 /// let r = sim.run();
 /// assert_eq!(r.response.len(), 5001);
 /// // The 12-bit D/A over ±180 deg resolves 0.088 deg; the servo still lags by ≈ 8.8 deg.
@@ -209,15 +208,20 @@ pub struct SampledSimulator {
 }
 
 impl SampledSimulator {
-    /// The simulator of scenario `s` on hardware `hw` (the scenario's own `[hardware]` is not
-    /// consulted: pass it explicitly, e.g. `s.hardware.as_ref()`).
+    /// The simulator of the controller `spec` driving `plant` on hardware `hw` for
+    /// `duration_s` (s).
     ///
     /// # Errors
     /// Invalid hardware ([`HardwareSettings::validate`]), a controller flexarm-rt rejects
-    /// ([`controller_config`]), more ticks than [`crate::scenario::MAX_INTERVALS`], or more
+    /// ([`controller_config`]), more ticks than [`crate::limits::MAX_INTERVALS`], or more
     /// plant substeps than [`MAX_SUBSTEPS`] (`substep_s`).
-    pub fn new(s: &Scenario, hw: &HardwareSettings) -> Result<Self, Error> {
-        let config = controller_config(&ControllerSpec::of(s), hw)?;
+    pub fn new(
+        spec: &ControllerSpec<'_>,
+        plant: &Apparatus,
+        duration_s: f64,
+        hw: &HardwareSettings,
+    ) -> Result<Self, Error> {
+        let config = controller_config(spec, hw)?;
         let controller = RtController::try_new(config)?;
         let mode = if matches!(config.scheme, Scheme::ServoPosition) {
             DriveMode::Position
@@ -225,15 +229,15 @@ impl SampledSimulator {
             DriveMode::Velocity
         };
         let t = hw.sample_s();
-        let n = (s.simulation.duration_s * hw.sample_rate_hz).round();
-        if !(n >= 1.0 && n <= crate::scenario::MAX_INTERVALS as f64) {
+        let n = (duration_s * hw.sample_rate_hz).round();
+        if !(n >= 1.0 && n <= crate::limits::MAX_INTERVALS as f64) {
             return Err(Error::invalid(
                 "sample_rate_hz",
                 format!(
                     "{} s at {} Hz is {n:.0} ticks; between 1 and {} are allowed",
-                    s.simulation.duration_s,
+                    duration_s,
                     hw.sample_rate_hz,
-                    crate::scenario::MAX_INTERVALS
+                    crate::limits::MAX_INTERVALS
                 ),
             ));
         }
@@ -251,7 +255,7 @@ impl SampledSimulator {
         }
         let substeps = per_tick as usize;
         let h = t / substeps as f64;
-        let plant = s.plant;
+        let plant = *plant;
         let mut maps = [[[ModeMap {
             phi: Matrix4::identity(),
             psi: Matrix4::zeros(),
@@ -542,19 +546,6 @@ fn mode_map(a: &Matrix4<f64>, h: f64) -> Result<ModeMap, Error> {
     })
 }
 
-/// Simulates a scenario with its `[hardware]` section.
-///
-/// # Errors
-/// [`Error::InvalidParameter`] when the scenario has no `[hardware]`; those of
-/// [`SampledSimulator::new`].
-pub fn simulate_sampled(s: &Scenario) -> Result<SampledResult, Error> {
-    let hw = s
-        .hardware
-        .as_ref()
-        .ok_or_else(|| Error::invalid("hardware", "the scenario has no [hardware] section"))?;
-    Ok(SampledSimulator::new(s, hw)?.run())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -576,16 +567,20 @@ mod tests {
     #[test]
     fn too_many_substeps_are_an_error() {
         let s = crate::scenario::Scenario::paper_default();
+        let spec = s.controller_spec();
+        let new = |hw: &HardwareSettings| {
+            SampledSimulator::new(&spec, &s.plant, s.simulation.duration_s, hw)
+        };
         let mut hw = HardwareSettings::ideal(1000.0);
         hw.backlash_rad = 1e-3;
         hw.substep_s = 5e-324;
         assert_eq!(hw.substeps_per_tick(true), f64::INFINITY);
-        match SampledSimulator::new(&s, &hw) {
+        match new(&hw) {
             Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "substep_s"),
             other => panic!("expected an error naming substep_s, got {other:?}"),
         }
         hw.substep_s = 1e-5;
-        let sim = SampledSimulator::new(&s, &hw).unwrap();
+        let sim = new(&hw).unwrap();
         assert_eq!((sim.n_ticks(), sim.substeps()), (5000, 100));
     }
 

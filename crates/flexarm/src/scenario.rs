@@ -36,8 +36,9 @@ pub use sections::MAX_INTERVALS;
 
 use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
-use crate::plant::{Apparatus, Beam};
+use crate::hardware::HardwareSettings;
 use crate::paper;
+use crate::plant::{Apparatus, Beam};
 use flexarm_rt::Profile;
 
 /// A validated scenario. Built from a TOML file by the parser in this module, or in code.
@@ -59,7 +60,7 @@ pub struct Scenario {
     pub feedback: Option<FeedbackScheme>,
     /// `[hardware]`: simulate the digital controller on this board (sampled data); `None`
     /// simulates the continuous design.
-    pub hardware: Option<crate::hardware::HardwareSettings>,
+    pub hardware: Option<HardwareSettings>,
     /// Simulation length and step.
     pub simulation: SimulationSettings,
     /// Metric definitions.
@@ -75,12 +76,7 @@ pub struct SimulationSettings {
     pub step_s: f64,
 }
 
-/// `[metrics]`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MetricSettings {
-    /// Half-width of the settling band around the target (rad); 0.5 deg by default.
-    pub settling_band_rad: f64,
-}
+pub use crate::metrics::MetricSettings;
 
 impl Scenario {
     /// The paper's Fig. 4: the quadratic spline (120 deg/s², 45 deg in 1.75 s), no correction,
@@ -120,6 +116,27 @@ impl Scenario {
     /// line and column, and a rendered diagnostic ([`ScenarioError::rendered`]).
     pub fn from_toml_str(text: &str, file_name: &str) -> Result<Self, crate::Error> {
         sections::parse_document(text, file_name).map_err(crate::Error::from)
+    }
+
+    /// The parts of the scenario its digital controller is built from.
+    pub fn controller_spec(&self) -> crate::digital::ControllerSpec<'_> {
+        crate::digital::ControllerSpec {
+            design_model: &self.design_model,
+            command: self.command,
+            correction: self.correction,
+            feedback: self.feedback.as_ref(),
+        }
+    }
+
+    /// The linear sampled-data loop of the scenario on `hardware`, with the design model's
+    /// gain (the stability analysis of [`crate::digital::LoopModel`]).
+    pub fn loop_model(&self, hardware: &HardwareSettings) -> crate::digital::LoopModel {
+        crate::digital::LoopModel {
+            plant: self.plant,
+            feedback: self.feedback.clone(),
+            hardware: hardware.clone(),
+            gain_per_s: self.design_model.servo.gain_per_s(),
+        }
     }
 
     /// The number of simulation intervals, `round(duration/step)`; the samples are

@@ -23,11 +23,11 @@
 //! allocate ([`ServoLoopSimulator::run_into`]).
 //!
 //! ## Arm-tip feedback
-//! When the scenario has `feedback`, [`simulate`] dispatches to the feedback module.
+//! Is [`crate::feedback::TipLoopSimulator`]; which of the two runs a scenario is decided by
+//! [`crate::run`].
 
 use crate::feedforward::{CommandPieces, CorrectedCommand, Side};
 use crate::plant::Apparatus;
-use crate::scenario::Scenario;
 use crate::Error;
 use nalgebra::{Matrix4, SMatrix, Vector4};
 
@@ -301,51 +301,6 @@ impl ServoLoopSimulator {
     }
 }
 
-/// Simulates a scenario exactly (matrix exponential; see the module docs).
-///
-/// With servo-position feedback (`scenario.feedback = None`) the scenario's command is
-/// conditioned by its correction, designed from `scenario.design_model`, and drives
-/// `scenario.plant`. With arm-tip feedback the feedback module simulates the loop.
-///
-/// ```
-/// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4
-/// let r = flexarm::sim::simulate(&s).unwrap();
-/// assert_eq!(r.len(), 5001);
-/// // The servo lags the cruising command by about 30 deg/s / G = 8.8 deg.
-/// let k = 1500; // t = 1.5 s, the end of the cruise
-/// let lag_deg = (r.command_rad()[k] - r.servo_rad()[k]).to_degrees();
-/// assert!((lag_deg - 8.8).abs() < 0.2);
-/// ```
-///
-/// # Errors
-/// [`Error::CorrectionNeedsImpulses`] for a correction the profile cannot take, errors of
-/// the feedback simulation, and [`Error::NonFinite`] when the run overflows (a sample is not
-/// finite: values far outside the physical range); no non-finite result is returned.
-pub fn simulate(scenario: &Scenario) -> Result<SimResult, Error> {
-    let mut out = SimResult::default();
-    simulate_into(scenario, &mut out)?;
-    Ok(out)
-}
-
-/// As [`simulate`], writing into `out` (its allocations are reused).
-///
-/// # Errors
-/// As [`simulate`].
-pub fn simulate_into(scenario: &Scenario, out: &mut SimResult) -> Result<(), Error> {
-    if scenario.feedback.is_some() {
-        crate::feedback::simulate_loop_into(scenario, out)?;
-    } else {
-        let command = CorrectedCommand::new(
-            scenario.command,
-            scenario.correction,
-            &scenario.design_model,
-        )?;
-        let sim = ServoLoopSimulator::new(&scenario.plant, command, scenario.simulation.step_s)?;
-        sim.run_into(scenario.n_intervals(), out);
-    }
-    out.check_finite()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -419,13 +374,5 @@ mod tests {
             let e = (coarse.arm_rad()[k] - fine.arm_rad()[20 * k]).abs() / DEG;
             assert!(e < 2e-3, "k={k}: {e}");
         }
-    }
-
-    #[test]
-    fn feedback_is_dispatched() {
-        let mut s = crate::scenario::Scenario::paper_default();
-        s.feedback = Some(crate::feedback::FeedbackScheme::DoubleLead { lead_s: 0.2 });
-        let ours = simulate(&s).unwrap();
-        assert_eq!(ours, crate::feedback::simulate_loop(&s).unwrap());
     }
 }

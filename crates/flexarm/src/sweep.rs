@@ -952,43 +952,25 @@ impl SweepRow {
     }
 }
 
-/// Runs combination `index` of a sweep: simulates it and computes its metrics; for a
-/// tip-feedback loop, first decides stability from the closed-loop poles (an unstable loop gets
-/// no metrics) and reports the critical gain.
+/// Runs combination `index` of a sweep through the run layer ([`crate::run::evaluate`]):
+/// stability first (an unstable loop gets no metrics, and reports its critical gain), then the
+/// simulation its sections call for — the sampled-data run when the base has `[hardware]` — and
+/// its metrics.
 ///
 /// # Errors
 /// Errors of the simulation or the analysis other than instability.
 pub fn evaluate(index: usize, scenario: &Scenario) -> Result<SweepRow, Error> {
-    let (stable, critical_gain_per_s) = match &scenario.feedback {
-        None => (true, None),
-        Some(_) => {
-            let s = crate::feedback::stability(scenario)?;
-            (s.stable, s.critical_gain_per_s)
-        }
-    };
-    if !stable {
-        return Ok(SweepRow {
-            index,
-            metrics: None,
-            stable,
-            critical_gain_per_s,
-        });
-    }
     // One result buffer per thread, reused from combination to combination: no allocation
     // (and no page faults) per run once it has grown to the run's length.
     thread_local! {
         static BUFFER: std::cell::RefCell<crate::response::SimResult> = std::cell::RefCell::default();
     }
-    let metrics = BUFFER.with(|b| -> Result<Metrics, Error> {
-        let mut result = b.borrow_mut();
-        crate::sim::simulate_into(scenario, &mut result)?;
-        crate::metrics::compute(&result, scenario)
-    })?;
+    let e = BUFFER.with(|b| crate::run::evaluate(scenario, &mut b.borrow_mut()))?;
     Ok(SweepRow {
         index,
-        metrics: Some(metrics),
-        stable,
-        critical_gain_per_s,
+        metrics: e.metrics,
+        stable: e.stable,
+        critical_gain_per_s: e.critical_gain_per_s,
     })
 }
 

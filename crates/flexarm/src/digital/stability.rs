@@ -23,12 +23,11 @@
 //! s-plane poles `ln z / T`; it tends to the continuous loop's as `T → 0`
 //! ([`continuous_closed_loop`]).
 
-use super::{controller_config, rt_scheme, ControllerSpec, MAX_FORWARD_ORDER};
+use super::{rt_scheme, MAX_FORWARD_ORDER};
 use crate::feedback::FeedbackScheme;
+use crate::hardware::HardwareSettings;
 use crate::lti::{Continuous, StateSpace};
 use crate::plant::Apparatus;
-use crate::hardware::HardwareSettings;
-use crate::scenario::Scenario;
 use crate::Error;
 use flexarm_rt::discrete::{Biquad, Method as RtMethod};
 use flexarm_rt::signal::{LeakyIntegrator, VelocityEstimate};
@@ -281,16 +280,6 @@ pub struct LoopModel {
 }
 
 impl LoopModel {
-    /// The loop of a scenario on `hardware`, with the design model's gain.
-    pub fn of(s: &Scenario, hardware: &HardwareSettings) -> Self {
-        Self {
-            plant: s.plant,
-            feedback: s.feedback.clone(),
-            hardware: hardware.clone(),
-            gain_per_s: s.design_model.servo.gain_per_s(),
-        }
-    }
-
     /// The same loop at another sample rate (Hz).
     pub fn at_rate(&self, sample_rate_hz: f64) -> Self {
         let mut m = self.clone();
@@ -567,12 +556,4 @@ pub fn continuous_closed_loop(
     c[(0, 0)] = 1.0;
     c[(1, 2)] = 1.0;
     StateSpace::<Continuous>::new(a, b, c, DMatrix::zeros(2, 2))
-}
-
-/// Convenience: the controller configuration of a scenario (see [`controller_config`]).
-///
-/// # Errors
-/// As [`controller_config`].
-pub fn scenario_config(s: &Scenario, hw: &HardwareSettings) -> Result<super::RtConfig, Error> {
-    controller_config(&ControllerSpec::of(s), hw)
 }

@@ -8,10 +8,10 @@
 
 use super::{Agreement, Claim, FigureData, Reproduction, TimeFigure};
 use crate::command::Profile;
-use crate::feedback::{simulate_loop, FeedbackScheme, TipFeedback};
+use crate::feedback::{FeedbackScheme, TipFeedback};
 use crate::freq::Analysis;
-use crate::scenario::Scenario;
 use crate::response::SimResult;
+use crate::scenario::Scenario;
 use crate::{paper, Error, RAD_PER_DEG};
 
 /// Which Bode panel a frequency figure shows.
@@ -251,8 +251,8 @@ pub fn run() -> Result<Reproduction, Error> {
         "Fig. 11 — Double lead a = 0.2 s, ramp to 45 deg in 1.5 s, G = 3.4 1/s",
         FeedbackScheme::PAPER_DOUBLE_LEAD,
     );
-    let r11 = simulate_loop(&s11)?;
-    let m11 = crate::metrics::compute(&r11, &s11)?;
+    let r11 = crate::run::simulate(&s11)?.into_response();
+    let m11 = crate::run::metrics(&r11, &s11)?;
     let lag11 = ramp_lag_deg(&r11, 1.5);
     let y4 = r11.arm_rad()[(4.0 / s11.simulation.step_s).round() as usize] / RAD_PER_DEG;
     let reach11 = first_reach_s(&r11, 45.0, 0.5);
@@ -340,8 +340,8 @@ pub fn run() -> Result<Reproduction, Error> {
         "Fig. 13 — P-D forward (a1 = 0.2 s) + P-D² feedback (a2 = 0.04 s²), ramp to 45 deg in 1.5 s",
         FeedbackScheme::PAPER_PD_FORWARD,
     );
-    let r13 = simulate_loop(&s13)?;
-    let m13 = crate::metrics::compute(&r13, &s13)?;
+    let r13 = crate::run::simulate(&s13)?.into_response();
+    let m13 = crate::run::metrics(&r13, &s13)?;
     let lag13 = ramp_lag_deg(&r13, 1.5);
     let reach13 = first_reach_s(&r13, 45.0, 0.5);
     let s13_band_deg = s13.metrics.settling_band_rad / RAD_PER_DEG;

@@ -9,9 +9,9 @@
 use super::{Agreement, Claim, FigureData, Reproduction, TimeFigure};
 use crate::command::Profile;
 use crate::feedforward::Correction;
-use crate::metrics::{self, Metrics};
+use crate::metrics::Metrics;
+use crate::response::SimResult;
 use crate::scenario::Scenario;
-use crate::sim::{self, SimResult};
 use crate::{Error, DEG_PER_RAD, RAD_PER_DEG};
 
 /// The paper's spline: 120 deg/s² for 0.25 s, 30 deg/s for 1.25 s, 45 deg in 1.75 s.
@@ -186,8 +186,8 @@ pub fn run() -> Result<Reproduction, Error> {
     let mut figures = Vec::new();
     let mut runs = Vec::new();
     for (id, title, note, s) in figure_scenarios() {
-        let result = sim::simulate(&s)?;
-        let m = metrics::compute(&result, &s)?;
+        let result = crate::run::simulate(&s)?.into_response();
+        let m = crate::run::metrics(&result, &s)?;
         figures.push(FigureData::Time(TimeFigure {
             id: id.into(),
             title: title.into(),

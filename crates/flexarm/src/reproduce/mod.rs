@@ -13,8 +13,8 @@ pub mod feedback;
 pub mod feedforward;
 
 use crate::metrics::Metrics;
-use crate::scenario::Scenario;
 use crate::response::SimResult;
+use crate::scenario::Scenario;
 use crate::Error;
 
 /// Whether a simulated value agrees with the paper's.

@@ -2,12 +2,12 @@
 //! Every key is optional; an absent key takes the ideal value of
 //! [`HardwareSettings::ideal`] (at 1 kHz). Degrees are converted to radians here.
 
-use crate::diagnostic::ScenarioError;
 use super::reader::Section;
 use super::SimulationSettings;
+use crate::diagnostic::ScenarioError;
 use crate::digital::{controller_config, ControllerSpec};
-use crate::hardware::Method;
 use crate::hardware::HardwareSettings;
+use crate::hardware::Method;
 use crate::limits::{MAX_BITS, MAX_SUBSTEPS};
 use crate::RAD_PER_DEG;
 use flexarm_rt::signal::VelocityEstimate;

@@ -6,9 +6,9 @@
 //! add its name to [`TOP_LEVEL_KEYS`], read it in [`parse_document`] and store it in the
 //! `Scenario`.
 
-use crate::diagnostic::ScenarioError;
 use super::reader::{list, Ctx, Section};
 use super::{MetricSettings, Scenario, SimulationSettings};
+use crate::diagnostic::ScenarioError;
 use crate::feedback::FeedbackScheme;
 use crate::feedforward::{CorrectedCommand, Correction};
 use crate::lti::Tf;

@@ -4,13 +4,13 @@
 
 use flexarm::digital::{
     continuous_closed_loop, critical_gain, discrete_freq_response, discretize_tf,
-    lowest_stable_sample_rate, rt_scheme, LinearController, LoopModel, Method, RtController,
+    lowest_stable_sample_rate, rt_scheme, LinearController, Method, RtController,
 };
 use flexarm::feedback::FeedbackScheme;
 use flexarm::lti::{Complex, Tf};
 use flexarm::sampled::{HardwareSettings, SampledSimulator};
 use flexarm::scenario::Scenario;
-use flexarm::{samples, RAD_PER_DEG};
+use flexarm::{paper, RAD_PER_DEG};
 use flexarm_rt::{Inputs, Profile};
 use proptest::prelude::*;
 
@@ -170,7 +170,7 @@ proptest! {
             if leaky {
                 hw.velocity_estimate = flexarm_rt::signal::VelocityEstimate::Leaky { corner_rad_s: 0.7 };
             }
-            let cfg = flexarm::digital::stability::scenario_config(&s, &hw).unwrap();
+            let cfg = flexarm::digital::controller_config(&s.controller_spec(), &hw).unwrap();
             let mut rt = RtController::try_new(cfg).unwrap();
             let scheme = rt_scheme(fb.as_ref(), &hw).unwrap();
             let mut lin = LinearController::new(scheme, 3.4, hw.velocity_estimate, hw.sample_s()).unwrap();
@@ -205,7 +205,7 @@ fn critical_gain_tends_to_the_continuous_one() {
     let mut prev = f64::INFINITY;
     let mut last = 0.0;
     for f in [20.0, 100.0, 1000.0, 10_000.0] {
-        let g = critical_gain(&LoopModel::of(&s, &hw).at_rate(f), 100.0)
+        let g = critical_gain(&s.loop_model(&hw).at_rate(f), 100.0)
             .unwrap()
             .unwrap();
         println!("none: G_crit({f} Hz) = {g} (continuous {cont})");
@@ -229,7 +229,7 @@ fn discrete_poles_tend_to_the_continuous_design() {
         // addition, the velocity estimator's own mode at −ω_c (not excited by consistent
         // signals) and inert states at z = 0.
         let t = hw.sample_s();
-        let m = LoopModel::of(&s, &hw).matrix().unwrap();
+        let m = s.loop_model(&hw).matrix().unwrap();
         let zs = m.complex_eigenvalues();
         let sd: Vec<Complex> = zs
             .iter()
@@ -271,7 +271,7 @@ fn lowest_stable_sample_rates_are_confirmed_by_simulation() {
         s.feedback = Some(fb.clone());
         s.simulation.duration_s = 30.0;
         let hw = HardwareSettings::paper_board(1000.0);
-        let f = lowest_stable_sample_rate(&LoopModel::of(&s, &hw), 1.0, 10_000.0)
+        let f = lowest_stable_sample_rate(&s.loop_model(&hw), 1.0, 10_000.0)
             .unwrap()
             .unwrap();
         println!("{fb:?}: lowest stable sample rate {f:.3} Hz");
@@ -280,7 +280,10 @@ fn lowest_stable_sample_rates_are_confirmed_by_simulation() {
         let growth = |rate: f64| {
             let mut h = hw.clone();
             h.sample_rate_hz = rate;
-            let r = SampledSimulator::new(&s, &h).unwrap().run();
+            let r =
+                SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &h)
+                    .unwrap()
+                    .run();
             let e: Vec<f64> = r
                 .response
                 .arm_rad()
@@ -293,12 +296,7 @@ fn lowest_stable_sample_rates_are_confirmed_by_simulation() {
         };
         // Below the limit the linear loop grows until the ±180 deg/s D/A clips it into a large
         // limit cycle; above it the arm settles at the target to within the quantisation.
-        let rho = |rate: f64| {
-            LoopModel::of(&s, &hw)
-                .at_rate(rate)
-                .spectral_radius()
-                .unwrap()
-        };
+        let rho = |rate: f64| s.loop_model(&hw).at_rate(rate).spectral_radius().unwrap();
         let (above, fa) = growth(f * 1.5);
         let (below, fb_) = growth(f / 1.5);
         println!(
@@ -391,7 +389,8 @@ fn controller_uses_the_design_model() {
     let mut s = Scenario::paper_default();
     s.design_model.arm = flexarm::plant::Arm::new(0.66, 33.0, 0.01).unwrap();
     let cfg =
-        flexarm::digital::stability::scenario_config(&s, &HardwareSettings::ideal(1000.0)).unwrap();
+        flexarm::digital::controller_config(&s.controller_spec(), &HardwareSettings::ideal(1000.0))
+            .unwrap();
     assert_eq!(cfg.plant.mass_kg, 0.66);
     assert_eq!(cfg.plant.gain_1_s, paper::GAIN_PER_S);
 }

@@ -5,11 +5,17 @@
 //! `tests/data/feedback/make_reference.py` (python-control 0.10.2, numpy 2.4.6, scipy 1.17.1;
 //! the versions are in the files).
 
-use flexarm::feedback::{simulate_loop, FeedbackScheme, TipFeedback};
+fn simulate_loop(
+    s: &flexarm::scenario::Scenario,
+) -> Result<flexarm::response::SimResult, flexarm::Error> {
+    flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response)
+}
+
+use flexarm::feedback::{FeedbackScheme, TipFeedback};
 use flexarm::freq::{self, analyze, LoopFactor, OpenLoop, Rooted, Verdict};
 use flexarm::lti::{Complex, Tf};
 use flexarm::scenario::Scenario;
-use flexarm::{samples, Error};
+use flexarm::{paper, Error};
 use proptest::prelude::*;
 use serde_json::Value;
 
@@ -218,8 +224,7 @@ fn issue4_pd_forward_negative_phase_margin_yet_stable() {
         summary[1].as_f64().unwrap() < 0.0,
         "python-control's summary PM is negative"
     );
-    let lp =
-        TipFeedback::new(paper::apparatus(), FeedbackScheme::PAPER_PD_FORWARD).unwrap();
+    let lp = TipFeedback::new(paper::apparatus(), FeedbackScheme::PAPER_PD_FORWARD).unwrap();
     let a = lp.analyze().unwrap();
     assert!(a.stable && a.verdicts_agree);
     assert!(a
@@ -316,7 +321,7 @@ fn unstable_loop_is_refused_with_poles_and_critical_gain() {
     assert!(msg.contains("0.1484"), "{msg}");
     // Through the dispatcher too.
     assert!(matches!(
-        flexarm::sim::simulate(&s),
+        flexarm::run::simulate(&s).map(flexarm::run::Simulation::into_response),
         Err(Error::UnstableLoop { .. })
     ));
 }

@@ -7,7 +7,7 @@ use flexarm::command::{Profile, ProfileKind};
 use flexarm::feedforward::{CorrectedCommand, Correction};
 use flexarm::plant::{Apparatus, Arm};
 use flexarm::scenario::Scenario;
-use flexarm::{samples, RAD_PER_DEG};
+use flexarm::{paper, RAD_PER_DEG};
 
 const DEG: f64 = RAD_PER_DEG;
 /// See `full_matches_the_independent_reference_fine_and_coarse`.
@@ -102,7 +102,9 @@ fn impulse_needing_corrections_are_refused_from_a_scenario() {
     // A scenario built in code is refused by the simulation.
     let mut s = Scenario::paper_default();
     s.correction = Correction::Full;
-    let e = flexarm::sim::simulate(&s).unwrap_err();
+    let e = flexarm::run::simulate(&s)
+        .map(flexarm::run::Simulation::into_response)
+        .unwrap_err();
     assert!(matches!(e, flexarm::Error::CorrectionNeedsImpulses { .. }));
     let text = "[command]\nprofile = \"ramp\"\ndistance_deg = 45.0\nduration_s = 1.5\n[feedforward]\ncorrection = \"simple\"\n";
     let msg = Scenario::from_toml_str(text, "t.toml")

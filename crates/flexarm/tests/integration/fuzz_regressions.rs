@@ -37,8 +37,8 @@ fn assert_at(e: &ScenarioError, key: &str, line: usize, column: usize) {
 fn run_like_the_cli(s: &Scenario) -> (Option<Error>, Option<Error>) {
     let start = Instant::now();
     let sim = match &s.hardware {
-        Some(_) => flexarm::sampled::simulate_sampled(s).map(|r| r.response),
-        None => flexarm::sim::simulate(s),
+        Some(_) => flexarm::run::sampled(s).map(|r| r.response),
+        None => flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response),
     };
     let sim_err = match sim {
         Ok(r) => {
@@ -50,7 +50,7 @@ fn run_like_the_cli(s: &Scenario) -> (Option<Error>, Option<Error>) {
             ] {
                 assert!(col.iter().all(|v| v.is_finite()));
             }
-            let m = flexarm::metrics::compute(&r, s).unwrap();
+            let m = flexarm::run::metrics(&r, s).unwrap();
             for v in [
                 m.overshoot_deg,
                 m.residual_vibration_deg,
@@ -71,7 +71,7 @@ fn run_like_the_cli(s: &Scenario) -> (Option<Error>, Option<Error>) {
         Err(e) => Some(e),
     };
     let analysis_err = s.feedback.as_ref().and_then(|fb| {
-        let st = flexarm::feedback::stability(s).unwrap();
+        let st = flexarm::run::stability(s).unwrap();
         assert!(st.closed_loop_poles.iter().flatten().all(|v| v.is_finite()));
         match flexarm::feedback::TipFeedback::new(s.plant, fb.clone()).and_then(|l| l.analyze()) {
             Ok(a) => {
@@ -99,7 +99,13 @@ fn subnormal_substep_with_backlash() {
 fn run_ends_before_the_cruise() {
     let s = parse("[simulation]\nduration_s = 0.2\n").unwrap();
     assert!(matches!(run_like_the_cli(&s), (None, None)));
-    let m = flexarm::metrics::compute(&flexarm::sim::simulate(&s).unwrap(), &s).unwrap();
+    let m = flexarm::run::metrics(
+        &flexarm::run::simulate(&s)
+            .map(flexarm::run::Simulation::into_response)
+            .unwrap(),
+        &s,
+    )
+    .unwrap();
     assert_eq!(m.velocity_lag_deg, None);
 }
 

@@ -2,9 +2,13 @@
 //! metrics.json, computed by make_reference.py from its own solve_ivp simulation with the
 //! definitions of docs/metrics.md.
 
+fn simulate(
+    s: &flexarm::scenario::Scenario,
+) -> Result<flexarm::response::SimResult, flexarm::Error> {
+    flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response)
+}
+
 use super::simulation::{case, data_dir, CASES};
-use flexarm::metrics::compute;
-use flexarm::sim::simulate;
 
 /// The trajectories agree to ~1e-6 deg (simulation tests), so the metrics agree to that too;
 /// the interpolated times to that over the arm's slope through the band edge.
@@ -19,7 +23,7 @@ fn metrics_match_the_python_fixture() {
     assert_eq!(cases.len(), CASES.len());
     for name in CASES {
         let s = case(name);
-        let m = compute(&simulate(&s).unwrap(), &s).unwrap();
+        let m = flexarm::run::metrics(&simulate(&s).unwrap(), &s).unwrap();
         let ours = serde_json::to_value(m).unwrap();
         let theirs = &cases[name];
         for key in [
@@ -54,7 +58,7 @@ fn velocity_lag_approaches_v_over_g() {
     s.command =
         flexarm::command::Profile::quadratic_spline(180.0 * deg, 6.25, 120.0 * deg).unwrap();
     s.simulation.duration_s = 8.0;
-    let m = compute(&simulate(&s).unwrap(), &s).unwrap();
+    let m = flexarm::run::metrics(&simulate(&s).unwrap(), &s).unwrap();
     let expected = 30.0 / flexarm::paper::GAIN_PER_S;
     let lag = m.velocity_lag_deg.unwrap();
     assert!((lag - expected).abs() < 1e-3, "{lag} vs {expected}");

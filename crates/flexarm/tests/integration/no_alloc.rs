@@ -7,9 +7,8 @@ use flexarm::feedback::FeedbackScheme;
 use flexarm::feedforward::{CorrectedCommand, Correction};
 use flexarm::freq::fast::Factored;
 use flexarm::lti::{Continuous, StateSpace, Tf};
-use flexarm::metrics::Accumulator;
-use flexarm::sampled::{HardwareSettings, SampledResult, SampledSimulator};
 use flexarm::paper;
+use flexarm::sampled::{HardwareSettings, SampledResult, SampledSimulator};
 use flexarm::scenario::Scenario;
 use flexarm::sim::{ServoLoopSimulator, SimResult};
 use nalgebra::DMatrix;
@@ -46,7 +45,7 @@ fn the_servo_loop_simulation_does_not_allocate() {
                 sim.run_into(10_000, &mut out)
             });
             let s = Scenario::paper_default();
-            let mut acc = Accumulator::new(&s, 3.0);
+            let mut acc = flexarm::run::metrics_accumulator(&s, 3.0);
             assert_no_alloc("metrics::Accumulator::push", || {
                 for k in 0..out.len() {
                     acc.push(
@@ -111,7 +110,9 @@ fn the_sampled_data_tick_loop_does_not_allocate() {
             .join(name);
         let s = Scenario::from_toml_str(&std::fs::read_to_string(&path).unwrap(), name).unwrap();
         let hw = HardwareSettings::paper_board(1000.0);
-        let sim = SampledSimulator::new(&s, &hw).unwrap();
+        let sim =
+            SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+                .unwrap();
         let mut out = SampledResult::default();
         sim.run_into(&mut out);
         assert_no_alloc("SampledSimulator::run_into", || sim.run_into(&mut out));
@@ -169,16 +170,13 @@ fn the_tip_feedback_simulation_does_not_allocate_per_step() {
             };
             let (short, long) = (run(2.0), run(4.0));
             let mut out = SimResult::default();
-            flexarm::feedback::simulate_loop_into(&long, &mut out).unwrap();
+            flexarm::run::simulate_into(&long, &mut out).unwrap();
             let buffer_bytes = 5 * 8 * out.len() as u64;
-            for (what, simulate) in [
-                (
-                    "feedback::simulate_loop_into",
-                    flexarm::feedback::simulate_loop_into
-                        as fn(&Scenario, &mut SimResult) -> Result<(), flexarm::Error>,
-                ),
-                ("sim::simulate_into", flexarm::sim::simulate_into),
-            ] {
+            for (what, simulate) in [(
+                "run::simulate_into",
+                flexarm::run::simulate_into
+                    as fn(&Scenario, &mut SimResult) -> Result<(), flexarm::Error>,
+            )] {
                 let few = allocation_counter::measure(|| simulate(&short, &mut out).unwrap());
                 let many = allocation_counter::measure(|| simulate(&long, &mut out).unwrap());
                 assert_eq!(

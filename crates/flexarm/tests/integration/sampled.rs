@@ -60,10 +60,17 @@ fn converges_to_the_continuous_simulation_servo_position() {
         (quintic, Correction::Full),
     ] {
         let s = servo_position(p, c);
-        let cont = flexarm::sim::simulate(&s).unwrap();
-        let r = SampledSimulator::new(&s, &HardwareSettings::ideal(10_000.0))
-            .unwrap()
-            .run();
+        let cont = flexarm::run::simulate(&s)
+            .map(flexarm::run::Simulation::into_response)
+            .unwrap();
+        let r = SampledSimulator::new(
+            &s.controller_spec(),
+            &s.plant,
+            s.simulation.duration_s,
+            &HardwareSettings::ideal(10_000.0),
+        )
+        .unwrap()
+        .run();
         let arm = max_diff_deg(&r.response, &cont, 10, |r| r.arm_rad());
         let servo = max_diff_deg(&r.response, &cont, 10, |r| r.servo_rad());
         println!(
@@ -95,10 +102,14 @@ fn converges_to_the_continuous_simulation_feedback() {
         slow,
     ];
     for s in cases {
-        let cont = flexarm::sim::simulate(&s).unwrap();
+        let cont = flexarm::run::simulate(&s)
+            .map(flexarm::run::Simulation::into_response)
+            .unwrap();
         let mut hw = HardwareSettings::ideal(10_000.0);
         hw.derivative_filter_rad_s = 2.0 * hw.sample_rate_hz;
-        let r = SampledSimulator::new(&s, &hw).unwrap().run();
+        let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+            .unwrap()
+            .run();
         let arm = max_diff_deg(&r.response, &cont, 10, |r| r.arm_rad());
         let servo = max_diff_deg(&r.response, &cont, 10, |r| r.servo_rad());
         println!("{:?}: arm {arm:.2e} deg, servo {servo:.2e} deg", s.feedback);
@@ -120,9 +131,14 @@ fn converges_to_the_continuous_design_with_the_jerk_filter() {
     let foh = sys.discretize_foh(h).unwrap();
     let n = 4000;
     let xs = foh_two_inputs(&foh, &s.command, n, h);
-    let r = SampledSimulator::new(&s, &HardwareSettings::ideal(10_000.0))
-        .unwrap()
-        .run();
+    let r = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant,
+        s.simulation.duration_s,
+        &HardwareSettings::ideal(10_000.0),
+    )
+    .unwrap()
+    .run();
     let mut worst = 0.0_f64;
     for k in 0..=n {
         let y = xs[k];
@@ -168,13 +184,40 @@ fn bits_equal(a: &SampledResult, b: &SampledResult) -> bool {
 #[test]
 fn the_same_seed_gives_the_same_run_bit_for_bit() {
     let s = feedback(FeedbackScheme::DoubleLead { lead_s: 0.2 });
-    let a = SampledSimulator::new(&s, &noisy_board(7)).unwrap().run();
-    let b = SampledSimulator::new(&s, &noisy_board(7)).unwrap().run();
+    let a = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant,
+        s.simulation.duration_s,
+        &noisy_board(7),
+    )
+    .unwrap()
+    .run();
+    let b = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant,
+        s.simulation.duration_s,
+        &noisy_board(7),
+    )
+    .unwrap()
+    .run();
     assert!(bits_equal(&a, &b));
-    let c = SampledSimulator::new(&s, &noisy_board(8)).unwrap().run();
+    let c = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant,
+        s.simulation.duration_s,
+        &noisy_board(8),
+    )
+    .unwrap()
+    .run();
     assert!(!bits_equal(&a, &c));
     // Run twice on one simulator (state is reset): identical too.
-    let sim = SampledSimulator::new(&s, &noisy_board(7)).unwrap();
+    let sim = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant,
+        s.simulation.duration_s,
+        &noisy_board(7),
+    )
+    .unwrap();
     let (d, e) = (sim.run(), sim.run());
     assert!(bits_equal(&d, &e) && bits_equal(&a, &d));
 }
@@ -183,7 +226,9 @@ fn the_same_seed_gives_the_same_run_bit_for_bit() {
 fn quantised_readings_are_on_the_lsb_grid() {
     let s = feedback(FeedbackScheme::DoubleLead { lead_s: 0.2 });
     let hw = noisy_board(1);
-    let r = SampledSimulator::new(&s, &hw).unwrap().run();
+    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+        .unwrap()
+        .run();
     let q = 2.0 * hw.accel_range_rad_s2 / 4096.0;
     for a in &r.accel_measured_rad_s2 {
         let c = a / q;
@@ -207,7 +252,9 @@ fn the_velocity_limit_is_respected() {
     s.command = Profile::step(30.0 * DEG).unwrap();
     let mut hw = HardwareSettings::paper_board(1000.0);
     hw.velocity_limit_rad_s = Some(40.0 * DEG);
-    let r = SampledSimulator::new(&s, &hw).unwrap().run();
+    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+        .unwrap()
+        .run();
     let lim = 40.0 * DEG;
     assert!(r.drive_command.iter().all(|u| u.abs() <= lim + 1e-12));
     assert!(
@@ -228,7 +275,8 @@ fn servo_position_drive_limit_bounds_the_motor_speed() {
     s.simulation.duration_s = 2.0;
     let mut hw = HardwareSettings::ideal(1000.0);
     hw.velocity_limit_rad_s = Some(30.0 * DEG);
-    let sim = SampledSimulator::new(&s, &hw).unwrap();
+    let sim = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+        .unwrap();
     assert!(sim.substeps() > 1);
     let r = sim.run();
     for k in 1..r.motor_rad.len() {
@@ -254,7 +302,10 @@ fn nonlinear_substeps_converge() {
         hw.coulomb_friction_rad_s = 0.5 * DEG;
         hw.static_friction_rad_s = 1.0 * DEG;
         hw.substep_s = h;
-        SampledSimulator::new(&s, &hw).unwrap().run().response
+        SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+            .unwrap()
+            .run()
+            .response
     };
     let fine = run(1e-6);
     let diff = |r: &SimResult| {
@@ -282,7 +333,9 @@ fn backlash_play_is_bounded() {
     let s = servo_position(Profile::quintic(20.0 * DEG, 1.0).unwrap(), Correction::None);
     let mut hw = HardwareSettings::ideal(1000.0);
     hw.backlash_rad = 0.5 * DEG;
-    let r = SampledSimulator::new(&s, &hw).unwrap().run();
+    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+        .unwrap()
+        .run();
     let mut widest = 0.0_f64;
     for (m, h) in r.motor_rad.iter().zip(r.response.servo_rad()) {
         widest = widest.max((m - h).abs());
@@ -299,7 +352,9 @@ fn static_friction_holds_a_small_command() {
     // G·0.2 deg = 0.68 deg/s < 1 deg/s breakaway.
     hw.static_friction_rad_s = 1.0 * DEG;
     hw.coulomb_friction_rad_s = 0.5 * DEG;
-    let r = SampledSimulator::new(&s, &hw).unwrap().run();
+    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+        .unwrap()
+        .run();
     assert!(r.motor_rad.iter().all(|&x| x == 0.0));
 }
 
@@ -312,7 +367,9 @@ fn accelerometer_bias_through_the_leaky_estimator() {
     let mut hw = HardwareSettings::ideal(200.0);
     hw.velocity_estimate = flexarm_rt::signal::VelocityEstimate::Leaky { corner_rad_s: 0.5 };
     hw.accel_bias_rad_s2 = 1.0 * DEG;
-    let r = SampledSimulator::new(&s, &hw).unwrap().run();
+    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+        .unwrap()
+        .run();
     let v = *r.velocity_estimate_rad_s.last().unwrap();
     let y = *r.response.arm_rad().last().unwrap();
     // At rest: G(−y − 2a v − a² b) = 0 with v = b/ω_c on a still arm → y = −(2a/ω_c + a²) b.
@@ -334,12 +391,19 @@ fn computation_delay_shifts_the_command_by_one_tick() {
         Profile::quintic(45.0 * DEG, 1.75).unwrap(),
         Correction::None,
     );
-    let a = SampledSimulator::new(&s, &HardwareSettings::ideal(100.0))
-        .unwrap()
-        .run();
+    let a = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant,
+        s.simulation.duration_s,
+        &HardwareSettings::ideal(100.0),
+    )
+    .unwrap()
+    .run();
     let mut hw = HardwareSettings::ideal(100.0);
     hw.computation_delay = true;
-    let b = SampledSimulator::new(&s, &hw).unwrap().run();
+    let b = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
+        .unwrap()
+        .run();
     // Servo-position mode: the plant is LTI, so the delayed run is the undelayed one shifted.
     for k in 1..a.response.len() {
         assert!((b.response.arm_rad()[k] - a.response.arm_rad()[k - 1]).abs() < 1e-12);
@@ -360,7 +424,7 @@ proptest! {
         hw.accel_noise_rad_s2 = noise_deg * 50.0 * DEG;
         hw.hub_noise_rad = noise_deg * DEG;
         hw.seed = seed;
-        let r = SampledSimulator::new(&s, &hw).unwrap().run();
+        let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw).unwrap().run();
         for u in &r.drive_command {
             prop_assert!(u.abs() <= hw.dac_velocity_range_rad_s);
         }

@@ -3,12 +3,16 @@
 //! tests/data/feedforward/make_reference.py with scipy's solve_ivp, DOP853, rtol 1e-12,
 //! atol 1e-14), against a fine RK4 for random parameters, and its invariants.
 
+fn simulate(s: &flexarm::scenario::Scenario) -> Result<SimResult, flexarm::Error> {
+    flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response)
+}
+
 use flexarm::command::Profile;
 use flexarm::feedforward::{CorrectedCommand, Correction};
 use flexarm::plant::{Apparatus, Arm, Servo};
 use flexarm::scenario::Scenario;
-use flexarm::sim::{simulate, ServoLoopSimulator, SimResult};
-use flexarm::{samples, RAD_PER_DEG};
+use flexarm::sim::{ServoLoopSimulator, SimResult};
+use flexarm::{paper, RAD_PER_DEG};
 use proptest::prelude::*;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -241,7 +245,7 @@ fn model_error_shows_in_the_residual_vibration() {
         let mut s = case("fig08_quintic_full");
         s.design_model.arm = Arm::new(design_mass, 33.0, 0.01).unwrap();
         let r = simulate(&s).unwrap();
-        let m = flexarm::metrics::compute(&r, &s).unwrap();
+        let m = flexarm::run::metrics(&r, &s).unwrap();
         assert!(m.residual_vibration_deg > previous, "{design_mass}: {m:?}");
         previous = m.residual_vibration_deg;
     }

@@ -1,0 +1,306 @@
+//! The run layer: a [`Scenario`] in, its simulation, metrics, stability or analysis out. This
+//! is the only place that decides which engine runs a scenario; the CLI, the sweep, `reproduce`
+//! and the fuzz targets call only this.
+//!
+//! | scenario | [`simulate`] runs | [`stability`] judges | [`analyze`] analyses |
+//! |---|---|---|---|
+//! | no `[feedback]`, no `[hardware]` | [`ServoLoopSimulator`] (Eq. 11, exact) | always stable (the servo loop of Eq. 11 has its poles in the left half-plane for every valid apparatus) | refused: no loop through the tip |
+//! | `[feedback]` | [`TipLoopSimulator`] (exact) | the closed-loop poles | the continuous open loop |
+//! | `[hardware]` | [`SampledSimulator`]: the plant exactly between ticks, the `flexarm-rt` controller at the sample rate | the sampled loop's spectral radius | the continuous design and the sampled loop side by side |
+//!
+//! ```
+//! use flexarm::scenario::Scenario;
+//! let s = Scenario::paper_default(); // Fig. 4
+//! let sim = flexarm::run::simulate(&s).unwrap();
+//! let r = sim.response();
+//! assert_eq!(r.len(), 5001);
+//! // The servo lags the cruising command by about 30 deg/s / G = 8.8 deg.
+//! let lag_deg = (r.command_rad()[1500] - r.servo_rad()[1500]).to_degrees();
+//! assert!((lag_deg - 8.8).abs() < 0.2);
+//! let m = flexarm::run::metrics(r, &s).unwrap();
+//! assert!((m.velocity_lag_deg.unwrap() - 8.745).abs() < 1e-3);
+//! ```
+
+use crate::digital::{self, LoopModel};
+use crate::feedback::{LoopStability, TipFeedback, TipLoopSimulator};
+use crate::feedforward::CorrectedCommand;
+use crate::freq::Analysis;
+use crate::hardware::HardwareSettings;
+use crate::metrics::{self, Metrics};
+use crate::response::SimResult;
+use crate::sampled::{SampledResult, SampledSimulator};
+use crate::scenario::Scenario;
+use crate::sim::ServoLoopSimulator;
+use crate::Error;
+
+/// What [`simulate`] ran: the continuous design, exactly, or the digital controller on its
+/// hardware (with the sampled-data run's extra columns).
+#[derive(Clone, Debug)]
+pub enum Simulation {
+    /// The continuous loop (no `[hardware]`).
+    Continuous(SimResult),
+    /// The sampled-data run (`[hardware]`).
+    Sampled(SampledResult),
+}
+
+impl Simulation {
+    /// The sampled response: time, command, corrected command, servo, arm.
+    pub fn response(&self) -> &SimResult {
+        match self {
+            Simulation::Continuous(r) => r,
+            Simulation::Sampled(s) => &s.response,
+        }
+    }
+
+    /// The response, by value.
+    pub fn into_response(self) -> SimResult {
+        match self {
+            Simulation::Continuous(r) => r,
+            Simulation::Sampled(s) => s.response,
+        }
+    }
+
+    /// The sampled-data run, if that is what ran.
+    pub fn sampled(&self) -> Option<&SampledResult> {
+        match self {
+            Simulation::Continuous(_) => None,
+            Simulation::Sampled(s) => Some(s),
+        }
+    }
+}
+
+/// Simulates a scenario with the engine its sections call for (module docs).
+///
+/// # Errors
+/// [`Error::CorrectionNeedsImpulses`] for a correction the profile cannot take,
+/// [`Error::UnstableLoop`] for an unstable arm-tip feedback loop (nothing is simulated), the
+/// engines' errors, and [`Error::NonFinite`] when the run overflows; no non-finite result is
+/// returned.
+pub fn simulate(s: &Scenario) -> Result<Simulation, Error> {
+    match &s.hardware {
+        Some(hw) => Ok(Simulation::Sampled(simulate_sampled(s, hw)?)),
+        None => {
+            let mut out = SimResult::default();
+            simulate_into(s, &mut out)?;
+            Ok(Simulation::Continuous(out))
+        }
+    }
+}
+
+/// As [`simulate`], writing the response into `out` (its allocation is reused): the form for
+/// many runs, as a sweep makes. With `[hardware]` the sampled-data run's extra columns are
+/// dropped.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_into(s: &Scenario, out: &mut SimResult) -> Result<(), Error> {
+    if let Some(hw) = &s.hardware {
+        let r = simulate_sampled(s, hw)?;
+        *out = r.response;
+        return out.check_finite();
+    }
+    let command = CorrectedCommand::new(s.command, s.correction, &s.design_model)?;
+    match &s.feedback {
+        None => {
+            let sim = ServoLoopSimulator::new(&s.plant, command, s.simulation.step_s)?;
+            sim.run_into(s.n_intervals(), out);
+        }
+        Some(scheme) => {
+            let tip = TipFeedback::new(s.plant, scheme.clone())?;
+            TipLoopSimulator::new(&tip, command, s.simulation.step_s)?
+                .run_into(s.n_intervals(), out)?;
+        }
+    }
+    out.check_finite()
+}
+
+/// The sampled-data simulation of a scenario with `[hardware]`, with every column of it.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `hardware` when the scenario has none; as [`simulate`].
+pub fn sampled(s: &Scenario) -> Result<SampledResult, Error> {
+    let hw = s
+        .hardware
+        .as_ref()
+        .ok_or_else(|| Error::invalid("hardware", "the scenario has no [hardware] section"))?;
+    simulate_sampled(s, hw)
+}
+
+fn simulate_sampled(s: &Scenario, hw: &HardwareSettings) -> Result<SampledResult, Error> {
+    let r =
+        SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, hw)?.run();
+    r.response.check_finite()?;
+    Ok(r)
+}
+
+/// The metrics of a response `r` of scenario `s` (its command, sample step and settling band).
+///
+/// # Errors
+/// As [`metrics::compute`].
+pub fn metrics(r: &SimResult, s: &Scenario) -> Result<Metrics, Error> {
+    metrics::compute(r, &s.command, &s.metrics, s.simulation.step_s)
+}
+
+/// An accumulator of the metrics of a run of `s` whose last sample is at `t_end_s`.
+pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
+    metrics::Accumulator::new(&s.command, &s.metrics, s.simulation.step_s, t_end_s)
+}
+
+/// The stability of the loop a scenario runs (module docs): for arm-tip feedback the
+/// continuous closed loop's poles and critical gain; with `[hardware]` the sampled loop's
+/// spectral radius (`stable` iff ρ < 1; the critical gain scanned up to
+/// [`SAMPLED_MAX_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`); without
+/// feedback the servo loop of Eq. 11, which is stable for every valid apparatus.
+///
+/// # Errors
+/// Those of the loop's construction (an invalid scheme, a degenerate loop, a controller the
+/// digital board cannot realise).
+pub fn stability(s: &Scenario) -> Result<LoopStability, Error> {
+    if let Some(hw) = &s.hardware {
+        let model = s.loop_model(hw);
+        let m = model.matrix()?;
+        let rho = digital::spectral_radius(&m);
+        let critical = match s.feedback {
+            Some(_) => digital::critical_gain(&model, SAMPLED_MAX_GAIN_PER_S)?,
+            None => None,
+        };
+        let t = hw.sample_s();
+        let poles = crate::lti::eigenvalues(&m)
+            .unwrap_or_default()
+            .iter()
+            .filter(|z| z.norm() > 0.0)
+            .map(|z| {
+                let l = z.ln() / t;
+                [l.re, l.im]
+            })
+            .collect();
+        return Ok(LoopStability {
+            stable: rho < 1.0,
+            critical_gain_per_s: critical,
+            closed_loop_poles: poles,
+        });
+    }
+    match &s.feedback {
+        Some(scheme) => TipFeedback::new(s.plant, scheme.clone())?.stability(),
+        None => {
+            let (a, _) = s.plant.servo_loop_matrices();
+            let m = nalgebra::DMatrix::from_column_slice(4, 4, a.as_slice());
+            let poles: Vec<[f64; 2]> = crate::lti::eigenvalues(&m)
+                .unwrap_or_default()
+                .iter()
+                .map(|p| [p.re, p.im])
+                .collect();
+            Ok(LoopStability {
+                stable: poles.iter().all(|p| p[0] < 0.0),
+                critical_gain_per_s: None,
+                closed_loop_poles: poles,
+            })
+        }
+    }
+}
+
+/// What one combination of a sweep reports: stability and, for a stable loop, the metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The metrics; `None` when the loop is unstable (nothing is simulated).
+    pub metrics: Option<Metrics>,
+    /// Whether the loop is stable ([`stability`]).
+    pub stable: bool,
+    /// The critical gain (1/s), if the loop has one ([`stability`]).
+    pub critical_gain_per_s: Option<f64>,
+}
+
+/// Stability first, then — for a stable loop — the simulation and its metrics, through the
+/// caller's buffer `out` (reused from run to run). The continuous servo-position loop is
+/// stable for every valid apparatus — its characteristic polynomial is
+/// `(τ_d s² + s + G)(m s² + c s + k)`, two quadratics with positive coefficients — so only loops
+/// with feedback or hardware are analysed.
+///
+/// # Errors
+/// Those of [`stability`] and [`simulate_into`] (other than instability, which is a verdict).
+pub fn evaluate(s: &Scenario, out: &mut SimResult) -> Result<Evaluation, Error> {
+    let (stable, critical_gain_per_s) = if s.feedback.is_none() && s.hardware.is_none() {
+        (true, None)
+    } else {
+        let st = stability(s)?;
+        (st.stable, st.critical_gain_per_s)
+    };
+    let metrics = if stable {
+        simulate_into(s, out)?;
+        Some(metrics(out, s)?)
+    } else {
+        None
+    };
+    Ok(Evaluation {
+        metrics,
+        stable,
+        critical_gain_per_s,
+    })
+}
+
+/// The largest gain (1/s) the sampled loop's critical-gain scan looks at.
+pub const SAMPLED_MAX_GAIN_PER_S: f64 = 1e4;
+
+/// The continuous frequency-domain analysis of a scenario's arm-tip feedback loop.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `feedback` when the scenario has no `[feedback]`; those
+/// of [`TipFeedback::analyze`].
+pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
+    tip_feedback(s)?.analyze()
+}
+
+/// The scenario's arm-tip feedback loop (continuous design).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `feedback` when the scenario has no `[feedback]`.
+pub fn tip_feedback(s: &Scenario) -> Result<TipFeedback, Error> {
+    let scheme = s.feedback.clone().ok_or_else(|| {
+        Error::invalid(
+            "feedback",
+            "the analysis needs a scenario with a [feedback] section (arm-tip feedback)",
+        )
+    })?;
+    TipFeedback::new(s.plant, scheme)
+}
+
+/// The scenario's sampled-data loop model, if it has `[hardware]`.
+pub fn loop_model(s: &Scenario) -> Option<LoopModel> {
+    s.hardware.as_ref().map(|hw| s.loop_model(hw))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn feedback_is_dispatched() {
+        let mut s = Scenario::paper_default();
+        s.feedback = Some(crate::feedback::FeedbackScheme::PAPER_DOUBLE_LEAD);
+        let ours = simulate(&s).unwrap().into_response();
+        let tip = TipFeedback::new(s.plant, s.feedback.clone().unwrap()).unwrap();
+        let command = CorrectedCommand::new(s.command, s.correction, &s.design_model).unwrap();
+        let direct = TipLoopSimulator::new(&tip, command, s.simulation.step_s)
+            .unwrap()
+            .run(s.n_intervals());
+        assert_eq!(ours, direct);
+    }
+
+    #[test]
+    fn hardware_is_dispatched() {
+        let mut s = Scenario::paper_default();
+        s.hardware = Some(HardwareSettings::paper_board(1000.0));
+        let sim = simulate(&s).unwrap();
+        assert!(sim.sampled().is_some());
+        let mut out = SimResult::default();
+        simulate_into(&s, &mut out).unwrap();
+        assert_eq!(&out, sim.response());
+    }
+
+    #[test]
+    fn the_servo_loop_is_stable() {
+        let st = stability(&Scenario::paper_default()).unwrap();
+        assert!(st.stable);
+        assert_eq!(st.closed_loop_poles.len(), 4);
+    }
+}
