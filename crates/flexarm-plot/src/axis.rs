@@ -1,6 +1,6 @@
 //! Axis scales, automatic ranges, tick placement and tick-label formatting.
 
-use crate::PlotError;
+use crate::error::PlotError;
 
 /// Axis scale.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -2,9 +2,10 @@
 
 use crate::axis::Scale;
 use crate::color::{palette, Color};
+use crate::error::PlotError;
 use crate::figure::Figure;
-use crate::line::{LegendPosition, LinePlot, LineStyle, Marker, MarkerShape, RefLine, Series};
-use crate::PlotError;
+use crate::line::{LinePlot, Series};
+use crate::style::{LegendPosition, LineStyle, Marker, MarkerShape, RefLine};
 
 /// How the magnitude panel shows `|L(jω)|`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -1,4 +1,5 @@
-//! Colours, the default palette and colour maps for heat maps.
+//! Colours, the default palette, colour maps for heat maps, and the colour helpers of the
+//! drawing layer (brightness, a darker shade for text).
 
 use plotters::style::RGBAColor;
 
@@ -38,6 +39,17 @@ impl Color {
     fn lerp(a: Color, b: Color, t: f64) -> Color {
         let f = |x: u8, y: u8| (x as f64 + (y as f64 - x as f64) * t).round() as u8;
         Color::rgb(f(a.r, b.r), f(a.g, b.g), f(a.b, b.b))
+    }
+
+    /// Perceived brightness, 0–255.
+    pub(crate) fn luma(self) -> f64 {
+        0.299 * self.r as f64 + 0.587 * self.g as f64 + 0.114 * self.b as f64
+    }
+
+    /// A darker shade for text drawn in a line's colour.
+    pub(crate) fn darker(self) -> Color {
+        let f = |c: u8| (c as f64 * 0.75) as u8;
+        Color::rgb(f(self.r), f(self.g), f(self.b))
     }
 }
 

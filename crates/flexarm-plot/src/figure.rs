@@ -2,10 +2,11 @@
 
 use plotters::prelude::DrawingBackend;
 
+use crate::color::Color;
 use crate::draw::{self, Canvas, Panel, Rect, HA, VA};
+use crate::error::PlotError;
 use crate::line::LinePlot;
 use crate::output::Render;
-use crate::PlotError;
 
 /// Font size of a figure's overall title (logical px).
 const FIGURE_TITLE_FONT: f64 = 24.0;
@@ -113,7 +114,7 @@ pub(crate) fn render_grid<DB: DrawingBackend>(
             top - FIGURE_TITLE_FONT * 0.45 * s,
             size,
             true,
-            crate::Color::rgb(20, 20, 20),
+            Color::rgb(20, 20, 20),
             HA::Center,
             VA::Baseline,
             false,

@@ -8,9 +8,9 @@ use crate::color::{Color, ColorMap};
 use crate::draw::{
     self, Canvas, PCell, PMarker, Panel, Rect, HA, LABEL_FONT, NOTE_FONT, TICK_FONT, VA,
 };
-use crate::line::{LegendPosition, Marker};
+use crate::error::PlotError;
 use crate::output::Render;
-use crate::PlotError;
+use crate::style::{LegendPosition, Marker};
 
 const BAR_GAP: f64 = 22.0;
 const BAR_W: f64 = 22.0;

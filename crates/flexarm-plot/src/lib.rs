@@ -72,6 +72,7 @@ mod heatmap;
 mod line;
 mod nyquist;
 mod output;
+mod style;
 
 pub use axis::Scale;
 pub use bode::{BodeCurve, BodeMarker, BodePlot, MagnitudeUnit};
@@ -79,8 +80,9 @@ pub use color::{Color, ColorMap, PALETTE};
 pub use error::PlotError;
 pub use figure::Figure;
 pub use heatmap::Heatmap;
-pub use line::{Band, LegendPosition, LinePlot, LineStyle, Marker, MarkerShape, RefLine, Series};
+pub use line::{Band, LinePlot, Series};
 pub use nyquist::{NyquistCurve, NyquistPlot};
+pub use style::{LegendPosition, LineStyle, Marker, MarkerShape, RefLine};
 
 /// Default image width in pixels for single-panel plots.
 pub const DEFAULT_WIDTH: u32 = 1200;

@@ -1,22 +1,12 @@
-//! Line plots: [`Series`], reference lines, bands, markers and [`LinePlot`].
+//! Line plots: [`Series`], shaded [`Band`]s and [`LinePlot`] (reference lines and markers, shared
+//! with the other plot types, are [`RefLine`] and [`Marker`]).
 
 use crate::axis::Scale;
 use crate::color::{palette, Color};
 use crate::draw::{self, PBand, PLine, PMarker, PRef, Panel};
+use crate::error::PlotError;
 use crate::output::Render;
-use crate::PlotError;
-
-/// How a curve or reference line is stroked.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum LineStyle {
-    /// Continuous line.
-    #[default]
-    Solid,
-    /// Long dashes.
-    Dashed,
-    /// Short dots.
-    Dotted,
-}
+use crate::style::{LegendPosition, LineStyle, Marker, RefLine};
 
 /// One curve: `y` versus `x` with a legend label.
 ///
@@ -105,51 +95,6 @@ impl Series {
     }
 }
 
-/// A horizontal or vertical reference line at a data value, e.g. a target
-/// angle or a crossover frequency.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub struct RefLine {
-    /// Position in data units (y for horizontal lines, x for vertical).
-    pub value: f64,
-    /// Label drawn next to the line (empty: none).
-    pub label: String,
-    /// Stroke pattern (default dashed).
-    pub style: LineStyle,
-    /// Colour (default grey).
-    pub color: Option<Color>,
-}
-
-impl RefLine {
-    /// A dashed grey reference line without label.
-    pub fn new(value: f64) -> Self {
-        Self {
-            value,
-            label: String::new(),
-            style: LineStyle::Dashed,
-            color: None,
-        }
-    }
-
-    /// Set the label.
-    pub fn with_label(mut self, label: impl Into<String>) -> Self {
-        self.label = label.into();
-        self
-    }
-
-    /// Set the stroke pattern.
-    pub fn with_style(mut self, style: LineStyle) -> Self {
-        self.style = style;
-        self
-    }
-
-    /// Set the colour.
-    pub fn with_color(mut self, color: Color) -> Self {
-        self.color = Some(color);
-        self
-    }
-}
-
 /// A shaded horizontal band between two y values, e.g. a ±0.5° settling
 /// tolerance around a target.
 #[derive(Debug, Clone, PartialEq)]
@@ -192,87 +137,6 @@ impl Band {
         self.color = Some(color);
         self
     }
-}
-
-/// Marker symbol shapes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[non_exhaustive]
-pub enum MarkerShape {
-    /// Filled circle.
-    #[default]
-    Circle,
-    /// Filled square.
-    Square,
-    /// Filled diamond.
-    Diamond,
-    /// Diagonal cross.
-    Cross,
-    /// Upright plus sign.
-    Plus,
-}
-
-/// A labelled point, e.g. a crossover frequency or a peak.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub struct Marker {
-    /// x position (data units).
-    pub x: f64,
-    /// y position (data units).
-    pub y: f64,
-    /// Label drawn beside the point (empty: none).
-    pub label: String,
-    /// Symbol.
-    pub shape: MarkerShape,
-    /// Colour (default black).
-    pub color: Option<Color>,
-}
-
-impl Marker {
-    /// A black circle marker.
-    pub fn new(x: f64, y: f64, label: impl Into<String>) -> Self {
-        Self {
-            x,
-            y,
-            label: label.into(),
-            shape: MarkerShape::Circle,
-            color: None,
-        }
-    }
-
-    /// Set the shape.
-    pub fn with_shape(mut self, shape: MarkerShape) -> Self {
-        self.shape = shape;
-        self
-    }
-
-    /// Set the colour.
-    pub fn with_color(mut self, color: Color) -> Self {
-        self.color = Some(color);
-        self
-    }
-}
-
-/// Where the legend goes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[non_exhaustive]
-pub enum LegendPosition {
-    /// Inside the plot area, in the corner (or edge centre) that covers the
-    /// fewest curve pixels; moved outside to the right if every candidate
-    /// would hide a noticeable part of the data.
-    #[default]
-    Auto,
-    /// Inside, upper right.
-    UpperRight,
-    /// Inside, upper left.
-    UpperLeft,
-    /// Inside, lower right.
-    LowerRight,
-    /// Inside, lower left.
-    LowerLeft,
-    /// Outside the plot area, to the right (never hides data).
-    OutsideRight,
-    /// No legend.
-    Hidden,
 }
 
 /// A single-panel line plot.

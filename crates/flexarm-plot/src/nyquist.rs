@@ -5,9 +5,9 @@ use plotters::prelude::DrawingBackend;
 use crate::axis::Scale;
 use crate::color::{palette, Color};
 use crate::draw::{self, Canvas, LegendEntry, LegendKind, PLine, PMarker, PRef, Panel};
-use crate::line::{LegendPosition, LineStyle, MarkerShape};
+use crate::error::PlotError;
 use crate::output::Render;
-use crate::PlotError;
+use crate::style::{LegendPosition, LineStyle, MarkerShape};
 
 /// One curve `L(jω)` for increasing ω ≥ 0, as real and imaginary parts.
 ///

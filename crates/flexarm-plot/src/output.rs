@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::draw::{be, Canvas};
-use crate::PlotError;
+use crate::error::PlotError;
 
 /// Supersampling factor for PNG output (plotters' bitmap lines are not
 /// anti-aliased; rendering at 2× and box-filtering down smooths them).
@@ -26,6 +26,22 @@ pub(crate) trait Render {
     fn size(&self) -> (u32, u32);
     /// Draw everything onto `cv` (already filled white).
     fn render<DB: DrawingBackend>(&self, cv: &Canvas<'_, DB>) -> Result<(), PlotError>;
+
+    /// Render to an SVG document ([`svg`]).
+    fn render_svg(&self) -> Result<String, PlotError>
+    where
+        Self: Sized,
+    {
+        svg(self)
+    }
+
+    /// Render to PNG bytes at `ratio` × the nominal size ([`png`]).
+    fn render_png(&self, ratio: u32) -> Result<Vec<u8>, PlotError>
+    where
+        Self: Sized,
+    {
+        png(self, ratio)
+    }
 }
 
 /// Register the embedded DejaVu Sans (regular and bold) as `sans-serif`,
@@ -143,23 +159,24 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, PlotError> {
 }
 
 /// The three rendering methods every plot type offers, delegating to [`svg`] and [`png`]
-/// (expanded inside each type's `impl`, so they stay inherent methods).
+/// through [`Render`] (expanded inside each type's `impl`, so they stay inherent methods; the
+/// expansion site must have `Render` in scope).
 macro_rules! render_methods {
     () => {
         /// Render as an SVG document.
         pub fn to_svg(&self) -> Result<String, PlotError> {
-            crate::output::svg(self)
+            Render::render_svg(self)
         }
 
         /// Render as PNG bytes of size `self.size`.
         pub fn to_png(&self) -> Result<Vec<u8>, PlotError> {
-            crate::output::png(self, 1)
+            Render::render_png(self, 1)
         }
 
         /// Render as PNG bytes `pixel_ratio` times larger in each direction, with everything
         /// scaled up (for high-DPI use).
         pub fn to_png_scaled(&self, pixel_ratio: u32) -> Result<Vec<u8>, PlotError> {
-            crate::output::png(self, pixel_ratio)
+            Render::render_png(self, pixel_ratio)
         }
     };
 }
