@@ -88,3 +88,154 @@ pub use style::{LegendPosition, LineStyle, Marker, MarkerShape, RefLine};
 pub const DEFAULT_WIDTH: u32 = 1200;
 /// Default image height in pixels for single-panel plots.
 pub const DEFAULT_HEIGHT: u32 = 750;
+
+#[cfg(test)]
+mod module_graph {
+    //! The crate's top-level modules must not import each other in a cycle. The graph is read
+    //! from the source: every `crate::X` path (including `use crate::{X, Y::…}` groups) in a
+    //! file under `src/` is an edge from the file's top-level module (`a.rs` and `a/…` are one
+    //! node `a`) to `X`, if `X` is a top-level module. `lib.rs` is the root and not a node.
+    //! A module naming itself through `crate::` counts too, so that no reading of "cycle"
+    //! can fail.
+
+    use std::collections::{BTreeMap, BTreeSet};
+    use std::path::Path;
+
+    type Graph = BTreeMap<String, BTreeSet<String>>;
+
+    fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                files(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+
+    fn ident(s: &str) -> &str {
+        let end = s
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(s.len());
+        &s[..end]
+    }
+
+    /// The names a `crate::` path starts with: one, or each of a `{…}` group.
+    fn heads(after: &str) -> Vec<&str> {
+        let Some(group) = after.strip_prefix('{') else {
+            return vec![ident(after)];
+        };
+        let (mut depth, mut start, mut out) = (0usize, 0usize, Vec::new());
+        for (i, c) in group.char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' if depth == 0 => {
+                    out.push(ident(group[start..].trim_start()));
+                    break;
+                }
+                '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    out.push(ident(group[start..].trim_start()));
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        out
+    }
+
+    fn graph() -> Graph {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut all = Vec::new();
+        files(&src, &mut all);
+        let node = |p: &Path| -> Option<String> {
+            let rel = p.strip_prefix(&src).unwrap();
+            let first = rel.components().next()?.as_os_str().to_str()?.to_string();
+            if rel.components().count() == 1 {
+                let stem = first.strip_suffix(".rs")?.to_string();
+                (stem != "lib").then_some(stem)
+            } else {
+                Some(first)
+            }
+        };
+        let nodes: BTreeSet<String> = all.iter().filter_map(|p| node(p)).collect();
+        let mut g: Graph = nodes.iter().map(|n| (n.clone(), BTreeSet::new())).collect();
+        for p in &all {
+            let Some(from) = node(p) else { continue };
+            let text = std::fs::read_to_string(p).unwrap();
+            for (i, _) in text.match_indices("crate::") {
+                for to in heads(&text[i + "crate::".len()..]) {
+                    if nodes.contains(to) {
+                        g.get_mut(&from).unwrap().insert(to.to_string());
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    /// A cycle as a path `a → … → a`, if there is one.
+    fn cycle(g: &Graph) -> Option<Vec<String>> {
+        fn visit(
+            g: &Graph,
+            n: &str,
+            state: &mut BTreeMap<String, u8>,
+            path: &mut Vec<String>,
+        ) -> Option<Vec<String>> {
+            state.insert(n.to_string(), 1);
+            path.push(n.to_string());
+            for m in &g[n] {
+                match state.get(m.as_str()).copied().unwrap_or(0) {
+                    1 => {
+                        let at = path.iter().position(|x| x == m).unwrap();
+                        let mut c = path[at..].to_vec();
+                        c.push(m.clone());
+                        return Some(c);
+                    }
+                    0 => {
+                        if let Some(c) = visit(g, m, state, path) {
+                            return Some(c);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            path.pop();
+            state.insert(n.to_string(), 2);
+            None
+        }
+        let mut state = BTreeMap::new();
+        for n in g.keys() {
+            if state.get(n.as_str()).copied().unwrap_or(0) == 0 {
+                if let Some(c) = visit(g, n, &mut state, &mut Vec::new()) {
+                    return Some(c);
+                }
+            }
+        }
+        None
+    }
+
+    #[test]
+    fn the_reader_sees_groups_and_nested_modules() {
+        assert_eq!(heads("axis::{self, Scale};"), ["axis"]);
+        assert_eq!(
+            heads("{axis::Scale, color::{Color, palette}, error};"),
+            ["axis", "color", "error"]
+        );
+        let g = graph();
+        assert!(g.contains_key("draw") && !g.contains_key("lib"));
+        assert!(g["line"].contains("draw") && g["draw"].contains("style"));
+        // The search finds the cycle the crate had (draw → line → draw).
+        let mut old: Graph = g.keys().map(|k| (k.clone(), BTreeSet::new())).collect();
+        old.get_mut("draw").unwrap().insert("line".into());
+        old.get_mut("line").unwrap().insert("draw".into());
+        assert_eq!(cycle(&old).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn top_level_modules_form_no_cycle() {
+        let g = graph();
+        assert_eq!(cycle(&g), None, "module graph: {g:?}");
+    }
+}

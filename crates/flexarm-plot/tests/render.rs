@@ -323,3 +323,122 @@ fn long_titles_are_fitted() {
         assert_eq!(fig.contains(&title), whole, "figure: {title}");
     }
 }
+
+/// The text of every `<text>` element of an SVG document (plotters writes it on a line of its
+/// own).
+fn svg_texts(svg: &str) -> Vec<&str> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = &t[t.find('>')? + 1..];
+            Some(body[..body.find("</text>")?].trim())
+        })
+        .collect()
+}
+
+/// Regression: fitting shortened a title one character at a time, measuring the whole rest each
+/// time, so 10 000 characters took seconds and 100 000 never finished. Now it needs O(log n)
+/// measurements of short prefixes and one of the whole title (0.1 s for this test in release;
+/// a few seconds unoptimised, the cost of plotters measuring 200 000 glyphs per fit).
+#[test]
+fn a_200k_character_title_renders_shortened() {
+    let title = "x".repeat(200_000);
+    let mut plot = step_plot().with_size(640, 400);
+    plot.title = title.clone();
+    let svg = plot.to_svg().unwrap();
+    let drawn: Vec<&str> = svg_texts(&svg)
+        .into_iter()
+        .filter(|t| t.starts_with("xx"))
+        .collect();
+    assert_eq!(drawn.len(), 1, "one title");
+    let kept = drawn[0]
+        .strip_suffix('…')
+        .expect("title ends with the ellipsis");
+    // It fits: the room is the same as for a title of 400 characters, which is shortened to the
+    // same prefix (and is far shorter than either).
+    let mut short = plot.clone();
+    short.title = "x".repeat(400);
+    assert!(svg_texts(&short.to_svg().unwrap()).contains(&drawn[0]));
+    assert!(
+        !kept.is_empty() && kept.len() < 200,
+        "{} characters kept",
+        kept.len()
+    );
+    assert!(plot.to_png().is_ok());
+
+    let fig = Figure::new(title.clone())
+        .with_panel(plot)
+        .with_size(640, 400);
+    let svg = fig.to_svg().unwrap();
+    assert!(svg_texts(&svg)
+        .iter()
+        .filter(|t| t.starts_with("xx"))
+        .all(|t| t.ends_with('…') && t.len() < 400));
+}
+
+/// Regression: a control character in any text went into the SVG raw, and XML 1.0 forbids the
+/// C0 controls other than tab, line feed and carriage return, so the document was invalid.
+/// Every text is now sanitised where it enters drawing (controls become U+FFFD).
+#[test]
+fn control_characters_never_reach_the_svg() {
+    let bad = "a\u{1}b\u{7}c\u{1b}d\u{7f}e\u{85}f\tg\nh";
+    let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
+    let y: Vec<f64> = t.iter().map(|t| t.sin()).collect();
+    let line = LinePlot::new(
+        format!("title {bad}"),
+        format!("x {bad}"),
+        format!("y {bad}"),
+    )
+    .with_series(Series::new(format!("series {bad}"), t.clone(), y.clone()))
+    .with_h_line(RefLine::new(0.5).with_label(format!("ref {bad}")))
+    .with_v_line(RefLine::new(2.0).with_label(format!("vref {bad}")))
+    .with_band(Band::around(0.0, 0.2).with_label(format!("band {bad}")))
+    .with_marker(Marker::new(1.0, 0.5, format!("marker {bad}")))
+    .with_legend(LegendPosition::OutsideRight);
+    let hm = Heatmap::new(
+        format!("heat {bad}"),
+        format!("x {bad}"),
+        format!("y {bad}"),
+        vec![1.0, 2.0],
+        vec![1.0, 2.0],
+        vec![vec![1.0, f64::NAN], vec![3.0, 4.0]],
+    )
+    .with_colorbar_label(format!("bar {bad}"))
+    .with_nan_label(format!("nan {bad}"));
+    let fig = Figure::new(format!("figure {bad}")).with_panel(line.clone());
+    let bode = BodePlot::new(format!("bode {bad}")).with_curve(BodeCurve::new(
+        format!("L {bad}"),
+        vec![1.0, 10.0],
+        vec![2.0, 0.5],
+        vec![-90.0, -150.0],
+    ));
+    let nyq = NyquistPlot::new(format!("nyquist {bad}")).with_curve(NyquistCurve::new(
+        format!("L {bad}"),
+        vec![-2.0, -0.5],
+        vec![-1.0, -0.2],
+    ));
+    for (what, svg) in [
+        ("line", line.to_svg().unwrap()),
+        ("heatmap", hm.to_svg().unwrap()),
+        ("figure", fig.to_svg().unwrap()),
+        ("bode", bode.to_svg().unwrap()),
+        ("nyquist", nyq.to_svg().unwrap()),
+    ] {
+        // XML 1.0 `Char`: tab, LF, CR, U+0020–U+D7FF, U+E000–U+FFFD, U+10000–.
+        let bad_xml: Vec<char> = svg
+            .chars()
+            .filter(|c| c.is_control() && !matches!(c, '\t' | '\n' | '\r'))
+            .collect();
+        assert!(bad_xml.is_empty(), "{what}: {bad_xml:?}");
+        let texts = svg_texts(&svg);
+        assert!(
+            texts.iter().all(|t| !t.contains(|c: char| c.is_control())),
+            "{what}"
+        );
+        assert!(
+            texts.iter().any(|t| t.contains("a\u{FFFD}b\u{FFFD}c")),
+            "{what}"
+        );
+    }
+    assert!(line.to_png().is_ok() && hm.to_png().is_ok());
+}

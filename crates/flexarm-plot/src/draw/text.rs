@@ -62,11 +62,12 @@ impl<DB: DrawingBackend> Canvas<'_, DB> {
     /// pixels: shrunk down to 60 % of `size`, then shortened with an ellipsis.
     ///
     /// The shortened text is the longest prefix (whole characters, trailing white space
-    /// trimmed) that fits with a trailing `…`, found by bisection over the number of characters
-    /// kept: O(log n) measurements, and since the trial prefixes halve until they fit, O(n)
-    /// characters measured in all. Bisection assumes that a longer prefix is never narrower,
-    /// which holds for DejaVu Sans except for zero-advance marks next to kerned pairs; the
-    /// result is measured and always fits, or is a bare `…`.
+    /// trimmed) that fits with a trailing `…`. It is found in O(log k) measurements for a
+    /// prefix of k characters: prefixes of 1, 2, 4, … characters until one does not fit, then
+    /// bisection between the last two, so the trial texts are never much longer than the
+    /// result. Both searches assume that a longer prefix is never narrower, which holds for
+    /// DejaVu Sans except for zero-advance marks next to kerned pairs; whatever is returned has
+    /// been measured to fit, or is a bare `…`. The whole text is measured once or twice.
     pub fn fit_text(
         &self,
         text: &str,
@@ -79,19 +80,31 @@ impl<DB: DrawingBackend> Canvas<'_, DB> {
             return Ok((text.to_string(), size));
         }
         let small = (size * max_w / w).max(0.6 * size);
-        if self.text_width(text, small, bold)? <= max_w {
+        // Widths scale linearly with the font size (up to rounding to whole pixels), so a text
+        // more than twice too wide at 60 % need not be measured again to know it does not fit.
+        let hopeless = 0.6 * w > 2.0 * max_w;
+        if !hopeless && self.text_width(text, small, bold)? <= max_w {
             return Ok((text.to_string(), small));
         }
         // `starts[k]` is the byte offset where character `k` starts, i.e. the end of the prefix
         // of `k` characters; prefixes of 1 ..= n − 1 characters are candidates.
         let starts: Vec<usize> = text.char_indices().map(|(i, _)| i).collect();
+        let n = starts.len();
         let shortened = |keep: usize| format!("{}…", text[..starts[keep]].trim_end());
-        // Invariant: `keep = lo` fits (0 stands for the bare ellipsis), `keep = hi` does not
-        // or is not a candidate.
-        let (mut lo, mut hi) = (0, starts.len());
+        let fits = |keep: usize| -> Result<bool, PlotError> {
+            Ok(self.text_width(&shortened(keep), small, bold)? <= max_w)
+        };
+        // Invariant: `keep = lo` fits (0 stands for the bare ellipsis); `keep = hi` does not,
+        // or is not a candidate (`hi = n`).
+        let (mut lo, mut hi) = (0, 1);
+        while hi < n && fits(hi)? {
+            lo = hi;
+            hi *= 2;
+        }
+        hi = hi.min(n);
         while hi - lo > 1 {
             let mid = lo + (hi - lo) / 2;
-            if self.text_width(&shortened(mid), small, bold)? <= max_w {
+            if fits(mid)? {
                 lo = mid;
             } else {
                 hi = mid;
@@ -240,6 +253,74 @@ fn sanitize(text: &str) -> Cow<'_, str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use plotters::style::register_font;
+
+    /// A canvas over an SVG backend at scale 4, as `to_svg` makes, for measuring.
+    fn with_canvas(f: impl FnOnce(&Canvas<'_, SVGBackend<'_>>)) {
+        // Registering again is harmless; the crate registers the same font the same way.
+        let _ = register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+        let _ = register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
+        let mut out = String::new();
+        let root = SVGBackend::with_string(&mut out, (4800, 3000)).into_drawing_area();
+        f(&Canvas::new(&root, 4.0, false));
+    }
+
+    /// The fitting this replaced: drop one character at a time from the end.
+    fn fit_linear<DB: DrawingBackend>(
+        cv: &Canvas<'_, DB>,
+        text: &str,
+        size: f64,
+        max_w: f64,
+    ) -> String {
+        let chars: Vec<char> = text.chars().collect();
+        for keep in (1..chars.len()).rev() {
+            let t = chars[..keep]
+                .iter()
+                .collect::<String>()
+                .trim_end()
+                .to_string()
+                + "…";
+            if cv.text_width(&t, size, true).unwrap() <= max_w {
+                return t;
+            }
+        }
+        "…".to_string()
+    }
+
+    #[test]
+    fn bisection_finds_what_the_linear_scan_found() {
+        with_canvas(|cv| {
+            let title = "Residual vibration of the arm tip against modal mass, stiffness and \
+                         damping, for every correction scheme (simple, full) — ω_n, ζ, Δt ";
+            for room in [40.0, 300.0, 900.0, 1500.0, 2500.0] {
+                let (fitted, small) = cv.fit_text(title, 22.0, true, room).unwrap();
+                assert_eq!(small, 0.6 * 22.0);
+                assert_eq!(fitted, fit_linear(cv, title, small, room), "room {room}");
+            }
+        });
+    }
+
+    #[test]
+    fn a_200k_character_title_is_shortened_to_the_longest_fitting_prefix() {
+        with_canvas(|cv| {
+            let title = "W".repeat(200_000);
+            let room = 2000.0;
+            let (fitted, small) = cv.fit_text(&title, 22.0, true, room).unwrap();
+            let kept = fitted.strip_suffix('…').expect("ends with an ellipsis");
+            assert!(!kept.is_empty() && title.starts_with(kept));
+            assert!(cv.text_width(&fitted, small, true).unwrap() <= room);
+            let one_more = format!("{}W…", kept);
+            assert!(cv.text_width(&one_more, small, true).unwrap() > room);
+        });
+    }
+
+    #[test]
+    fn fitting_is_measured_on_the_sanitised_text() {
+        with_canvas(|cv| {
+            let w = |t: &str| cv.text_width(t, 16.0, false).unwrap();
+            assert_eq!(w("a\u{7}b"), w("a\u{FFFD}b"));
+        });
+    }
 
     #[test]
     fn controls_are_replaced_and_other_text_is_borrowed() {
