@@ -172,11 +172,8 @@ fn the_tip_feedback_simulation_does_not_allocate_per_step() {
             let mut out = SimResult::default();
             flexarm::run::simulate_into(&long, &mut out).unwrap();
             let buffer_bytes = 5 * 8 * out.len() as u64;
-            for (what, simulate) in [(
-                "run::simulate_into",
-                flexarm::run::simulate_into
-                    as fn(&Scenario, &mut SimResult) -> Result<(), flexarm::Error>,
-            )] {
+            {
+                let (what, simulate) = ("run::simulate_into", flexarm::run::simulate_into);
                 let few = allocation_counter::measure(|| simulate(&short, &mut out).unwrap());
                 let many = allocation_counter::measure(|| simulate(&long, &mut out).unwrap());
                 assert_eq!(
