@@ -35,7 +35,7 @@ pub mod stability;
 
 pub use stability::{
     closed_loop_matrix, continuous_closed_loop, critical_gain, lowest_stable_sample_rate,
-    spectral_radius, LinearController, LoopModel,
+    spectral_radius, DiscreteMargins, DiscreteOpenLoop, LinearController, LoopModel,
 };
 
 use crate::feedback::FeedbackScheme;

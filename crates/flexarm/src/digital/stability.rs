@@ -557,3 +557,183 @@ pub fn continuous_closed_loop(
     c[(1, 2)] = 1.0;
     StateSpace::<Continuous>::new(a, b, c, DMatrix::zeros(2, 2))
 }
+
+/// The sampled loop opened at the drive command: `z[k+1] = A z[k] + B u_in[k]`,
+/// `u_out[k] = C z[k]`, state `[x, ẋ, y, ẏ, c…, (d)]` as [`closed_loop_matrix`]'s, so that
+/// closing it (`u_in = u_out`) gives that matrix, `A + B C`. The return ratio in the negative
+/// feedback convention of the continuous analysis is `L(z) = −C (zI − A)⁻¹ B`, evaluated on the
+/// unit circle `z = e^{jωT}`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiscreteOpenLoop {
+    a: DMatrix<f64>,
+    b: nalgebra::DVector<f64>,
+    c: nalgebra::RowDVector<f64>,
+    sample_s: f64,
+}
+
+/// The stability margins of a sampled loop on its frequency axis `0 < ω < π/T`, from
+/// [`DiscreteOpenLoop::margins`]: at every gain crossover (`|L| = 1`) the phase margin
+/// `180° + ∠L`, at every phase crossover (`∠L = −180°`) the gain margin `1/|L|`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct DiscreteMargins {
+    /// Gain crossovers (rad/s), ascending.
+    pub gain_crossovers_rad_s: Vec<f64>,
+    /// The phase margin at each gain crossover (deg), in `(−180, 180]`.
+    pub phase_margins_deg: Vec<f64>,
+    /// Phase crossovers (rad/s), ascending.
+    pub phase_crossovers_rad_s: Vec<f64>,
+    /// The gain margin at each phase crossover (a factor on G).
+    pub gain_margins: Vec<f64>,
+}
+
+impl DiscreteOpenLoop {
+    /// `L(e^{jωT})` at `omega_rad_s` (rad/s); `None` where `e^{jωT}` is an eigenvalue of `A`.
+    pub fn response(&self, omega_rad_s: f64) -> Option<crate::lti::Complex> {
+        use crate::lti::Complex;
+        let n = self.a.nrows();
+        let z = Complex::new(0.0, omega_rad_s * self.sample_s).exp();
+        let m = nalgebra::DMatrix::<Complex>::from_fn(n, n, |i, j| {
+            let d = if i == j { z } else { Complex::new(0.0, 0.0) };
+            d - Complex::new(self.a[(i, j)], 0.0)
+        });
+        let rhs = nalgebra::DVector::<Complex>::from_fn(n, |i, _| Complex::new(self.b[i], 0.0));
+        let x = m.lu().solve(&rhs)?;
+        let v: Complex = (0..n).map(|i| x[i] * self.c[i]).sum();
+        (v.re.is_finite() && v.im.is_finite()).then_some(-v)
+    }
+
+    /// The closed loop `A + B C` (equal to [`LoopModel::matrix`]).
+    pub fn closed(&self) -> DMatrix<f64> {
+        &self.a + &self.b * &self.c
+    }
+
+    /// Every crossover on `[10⁻³ rad/s, (1 − 10⁻⁹)·π/T]`: the response on a log grid of 40
+    /// points per decade (at least 400), each sign change of `|L| − 1` and of `Im L` (with
+    /// `Re L < 0`) refined by bisection to 10⁻¹² relative. Bounded: a fixed number of
+    /// evaluations, whatever the loop.
+    pub fn margins(&self) -> DiscreteMargins {
+        let lo = 1e-3f64;
+        let hi = (1.0 - 1e-9) * std::f64::consts::PI / self.sample_s;
+        let mut out = DiscreteMargins {
+            gain_crossovers_rad_s: Vec::new(),
+            phase_margins_deg: Vec::new(),
+            phase_crossovers_rad_s: Vec::new(),
+            gain_margins: Vec::new(),
+        };
+        if !(hi > lo) {
+            return out;
+        }
+        let decades = (hi / lo).log10();
+        let n = ((40.0 * decades).ceil() as usize).clamp(400, 4000);
+        let grid: Vec<f64> = (0..=n)
+            .map(|i| lo * (hi / lo).powf(i as f64 / n as f64))
+            .collect();
+        let vals: Vec<Option<crate::lti::Complex>> = grid.iter().map(|&w| self.response(w)).collect();
+        let bisect = |mut a: f64, mut b: f64, f: &dyn Fn(crate::lti::Complex) -> f64| -> f64 {
+            let fa0 = self.response(a).map(f).unwrap_or(0.0);
+            for _ in 0..200 {
+                if (b - a) <= 1e-12 * b {
+                    break;
+                }
+                let m = (a * b).sqrt();
+                let fm = self.response(m).map(f).unwrap_or(0.0);
+                if (fm > 0.0) == (fa0 > 0.0) {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            (a * b).sqrt()
+        };
+        let gain = |l: crate::lti::Complex| l.norm() - 1.0;
+        let imag = |l: crate::lti::Complex| l.im;
+        for k in 0..n {
+            let (Some(l0), Some(l1)) = (vals[k], vals[k + 1]) else {
+                continue;
+            };
+            if (gain(l0) > 0.0) != (gain(l1) > 0.0) {
+                let w = bisect(grid[k], grid[k + 1], &gain);
+                if let Some(l) = self.response(w) {
+                    out.gain_crossovers_rad_s.push(w);
+                    out.phase_margins_deg.push(180.0 + l.arg().to_degrees());
+                }
+            }
+            if (imag(l0) > 0.0) != (imag(l1) > 0.0) && (l0.re < 0.0 || l1.re < 0.0) {
+                let w = bisect(grid[k], grid[k + 1], &imag);
+                if let Some(l) = self.response(w) {
+                    if l.re < 0.0 {
+                        out.phase_crossovers_rad_s.push(w);
+                        out.gain_margins.push(1.0 / l.norm());
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+impl LoopModel {
+    /// The loop opened at the drive command ([`DiscreteOpenLoop`]).
+    ///
+    /// # Errors
+    /// As [`LoopModel::matrix`].
+    pub fn open_loop(&self) -> Result<DiscreteOpenLoop, Error> {
+        self.hardware.validate()?;
+        let t = self.hardware.sample_s();
+        let (a, b) = match self.feedback {
+            None => self.plant.servo_loop_matrices(),
+            Some(_) => self.plant.velocity_plant_matrices(),
+        };
+        let (phi, gamma) = zoh4(&a, &b, t)?;
+        let mut ctrl = self.controller()?;
+        let c_acc = self.plant.arm_acceleration_row();
+        let delay = self.hardware.computation_delay && self.feedback.is_some();
+        let nc = ctrl.n_states();
+        let n = 4 + nc + usize::from(delay);
+        let mut am = DMatrix::zeros(n, n);
+        let mut bm = nalgebra::DVector::zeros(n);
+        let mut cm = nalgebra::RowDVector::zeros(n);
+        // Column i: the state's response to unit vector i (input 0); the last pass, i = n, is
+        // the response to a unit input from rest.
+        let mut c = vec![0.0; nc];
+        for i in 0..=n {
+            let mut z = vec![0.0; n];
+            let u_in = if i < n {
+                z[i] = 1.0;
+                0.0
+            } else {
+                1.0
+            };
+            let s = Vector4::new(z[0], z[1], z[2], z[3]);
+            c.copy_from_slice(&z[4..4 + nc]);
+            ctrl.set_state(&c);
+            let acc = c_acc.iter().zip(s.iter()).map(|(k, v)| k * v).sum::<f64>();
+            let u_out = ctrl.step(s[2], acc, 0.0, 0.0);
+            let held = if delay { z[n - 1] } else { u_in };
+            let s1 = phi * s + gamma * held;
+            let mut col = vec![0.0; n];
+            col[..4].copy_from_slice(s1.as_slice());
+            col[4..4 + nc].copy_from_slice(ctrl.state());
+            if delay {
+                col[n - 1] = u_in;
+            }
+            if i < n {
+                for (r, v) in col.iter().enumerate() {
+                    am[(r, i)] = *v;
+                }
+                cm[i] = u_out;
+            } else {
+                for (r, v) in col.iter().enumerate() {
+                    bm[r] = *v;
+                }
+            }
+        }
+        ctrl.set_state(&[]);
+        Ok(DiscreteOpenLoop {
+            a: am,
+            b: bm,
+            c: cm,
+            sample_s: t,
+        })
+    }
+}
