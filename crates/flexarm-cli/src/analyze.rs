@@ -55,7 +55,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         let v = json_value(lp.scheme().name(), &a);
         crate::outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        print!("{}", text(&s.name, lp.scheme().name(), &a));
+        crate::console::print(&text(&s.name, lp.scheme().name(), &a))?;
     }
     Ok(())
 }

@@ -1,7 +1,8 @@
 //! `flexarm bode SCENARIO --out DIR`: Bode diagram of every factor of the open loop and of the
 //! total, like the paper's Figs. 9 (magnitude, log–log) and 10 (phase, semilog), crossovers
-//! marked. Writes `DIR/bode.csv` (ω, then |·| and phase in degrees per curve), `bode.svg`,
-//! `bode.png`.
+//! marked. Writes `DIR/bode.csv` (ω, then |·| and phase in degrees per curve: a plain CSV,
+//! header first), `DIR/bode.json` (what each column is: the factors' labels and the loop
+//! gain), `bode.svg`, `bode.png`.
 
 use crate::analyze::analysis;
 use crate::io::{self, Outputs};
@@ -34,6 +35,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let plot = bode_plot(&format!("Bode diagram — {}", s.name), &a);
     let mut out = Outputs::new();
     out.add("bode.csv", bode_csv(&a)?);
+    out.add("bode.json", io::json_pretty(&bode_columns(&a))?);
     out.add("bode.svg", plot.to_svg().context("cannot draw bode.svg")?);
     out.add("bode.png", plot.to_png().context("cannot draw bode.png")?);
     out.commit(&args.out)?;
@@ -42,33 +44,43 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 }
 
 /// The CSV: `omega_rad_s`, then `<curve>_magnitude` and `<curve>_phase_deg` for each factor
-/// (`f1`, `f2`, … in the order of the open loop) and the total (`total`); the labels are in a
-/// leading `#` comment line.
+/// (`f1`, `f2`, … in the order of the open loop) and the total (`total`). A plain CSV: the
+/// header is the first line; what `f1`, `f2`, … are is in the sidecar [`bode_columns`].
 ///
 /// # Errors
 /// Internal column mismatches.
 pub fn bode_csv(a: &Analysis) -> anyhow::Result<String> {
     let mut names: Vec<String> = vec!["omega_rad_s".into()];
     let mut cols: Vec<&[f64]> = vec![&a.total.omega_rad_s];
-    let mut labels = Vec::new();
     for (i, f) in a.factors.iter().enumerate() {
         names.push(format!("f{}_magnitude", i + 1));
         names.push(format!("f{}_phase_deg", i + 1));
         cols.push(&f.magnitude);
         cols.push(&f.phase_deg);
-        labels.push(format!("f{} = {}", i + 1, f.label));
     }
     names.push("total_magnitude".into());
     names.push("total_phase_deg".into());
     cols.push(&a.total.magnitude);
     cols.push(&a.total.phase_deg);
     let header: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
-    Ok(format!(
-        "# {}; total = L(jω), loop gain {} 1/s\n{}",
-        labels.join("; "),
-        a.gain_per_s,
-        io::csv_columns(&header, &cols)?
-    ))
+    io::csv_columns(&header, &cols)
+}
+
+/// The sidecar of [`bode_csv`] (`bode.json`, `figNN.json`): each curve's column prefix and
+/// label, and the loop gain.
+pub fn bode_columns(a: &Analysis) -> serde_json::Value {
+    let mut curves: Vec<serde_json::Value> = a
+        .factors
+        .iter()
+        .enumerate()
+        .map(|(i, f)| serde_json::json!({ "prefix": format!("f{}", i + 1), "label": f.label }))
+        .collect();
+    curves.push(serde_json::json!({ "prefix": "total", "label": "L(jω)" }));
+    serde_json::json!({
+        "csv": "omega_rad_s, then <prefix>_magnitude and <prefix>_phase_deg per curve",
+        "curves": curves,
+        "gain_per_s": a.gain_per_s,
+    })
 }
 
 fn factor_style(i: usize) -> LineStyle {
@@ -201,7 +213,7 @@ pub fn phase_plot(title: &str, a: &Analysis) -> LinePlot {
 }
 
 /// Adds a reproduced frequency figure (Fig. 9 magnitudes or Fig. 10 phases) to `out`:
-/// `<id>.csv` (the full Bode data) and `<id>.svg`/`.png` (its panel).
+/// `<id>.csv` (the full Bode data), `<id>.json` (its columns) and `<id>.svg`/`.png` (its panel).
 ///
 /// # Errors
 /// A plot or CSV error.
@@ -216,6 +228,10 @@ pub fn add_reproduced(
         BodePanel::Phase => phase_plot(&f.title, &f.analysis),
     };
     out.add(format!("{id}.csv"), bode_csv(&f.analysis)?);
+    out.add(
+        format!("{id}.json"),
+        io::json_pretty(&bode_columns(&f.analysis))?,
+    );
     out.add(
         format!("{id}.svg"),
         plot.to_svg()

@@ -123,9 +123,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     };
     if args.json {
         let bytes = crate::io::json_pretty(&report)?;
-        print!("{}", String::from_utf8_lossy(&bytes));
+        crate::console::print(&String::from_utf8_lossy(&bytes))?;
     } else {
-        print!("{}", table(&report));
+        crate::console::print(&table(&report))?;
     }
     Ok(())
 }

@@ -53,7 +53,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.add("claims.md", md.clone());
     out.add("claims.json", io::json_pretty(&claims_json(&rep))?);
     out.commit(&args.out)?;
-    print!("{md}");
+    crate::console::print(&md)?;
     crate::outln!(
         "\nwrote {} files to {}",
         out.names().len(),

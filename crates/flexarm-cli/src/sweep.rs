@@ -1,16 +1,13 @@
 //! `flexarm sweep SWEEP.toml --out DIR`: every combination of the varied keys, on all cores,
 //! streamed to `DIR/sweep.csv`, with a plot of the chosen metric.
 
-use crate::io;
-use anyhow::{bail, Context};
+use crate::{interrupt, io, load};
+use anyhow::Context;
 use flexarm::sweep::{PlotData, Sweep, SweepRow, SweepSpec, RESULT_COLUMNS};
 use flexarm_plot::{Heatmap, LinePlot, Scale, Series};
 use rayon::prelude::*;
-use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// Arguments of `flexarm sweep`.
 #[derive(Debug, clap::Args)]
@@ -18,33 +15,38 @@ pub struct Args {
     /// The sweep file (TOML): `base`, `combine`, `[vary]`, optional `[plot]`.
     pub sweep: PathBuf,
     /// The output directory (created if needed).
-    #[arg(long)]
+    #[arg(long, short)]
     pub out: PathBuf,
     /// Combinations per streamed chunk (rows are written in order, a chunk at a time).
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub chunk: u32,
 }
 
+/// The files of one sweep's output set: a run replaces all of them together (an interrupted
+/// run, or one without `[plot]`, removes the old plots rather than leave them beside its CSV).
+pub const OUTPUT_SET: [&str; 3] = ["sweep.csv", "sweep.svg", "sweep.png"];
+
 /// Runs the sweep.
+///
+/// Rows are streamed into a temporary file beside `DIR/sweep.csv`; at the end (complete,
+/// failed part-way, or stopped by a first Ctrl-C/SIGTERM/SIGHUP) the CSV of the finished rows
+/// and, when complete, the plot are committed as one set. A second signal stops at once and
+/// keeps nothing new.
 ///
 /// # Errors
 /// Unreadable files, an invalid sweep file, base scenario or combination (validated before any
-/// output is written), or an I/O error while writing.
+/// output is written), an I/O error while writing (nothing new is kept then), a failed
+/// combination (the CSV of the rows before it is kept), or an interruption.
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let text = fs::read_to_string(&args.sweep)
-        .with_context(|| format!("cannot read sweep file `{}`", args.sweep.display()))?;
+    let text = load::toml_text(&args.sweep, "sweep file")?;
     let spec = SweepSpec::from_toml_str(&text, &args.sweep.display().to_string())?;
     let base_path = args
         .sweep
         .parent()
         .unwrap_or(Path::new("."))
         .join(&spec.base);
-    let base_text = fs::read_to_string(&base_path).map_err(|e| {
-        anyhow::Error::from(spec.base_error(format!(
-            "cannot read the base scenario `{}`: {e}",
-            base_path.display()
-        )))
-    })?;
+    let base_text = load::toml_text(&base_path, "the base scenario")
+        .map_err(|e| anyhow::Error::from(spec.base_error(format!("{e:#}"))))?;
     let sweep = Sweep::new(spec, &base_text, &base_path.display().to_string())?;
     let n = sweep.spec.len();
 
@@ -53,35 +55,25 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         .into_par_iter()
         .try_for_each(|i| sweep.scenario(i).map(|_| ()))?;
 
-    if args.out.exists() && !args.out.is_dir() {
-        bail!("`{}` exists and is not a directory", args.out.display());
-    }
-    fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create directory `{}`", args.out.display()))?;
-    let final_csv = args.out.join("sweep.csv");
-    let partial = args.out.join(".sweep.csv.partial");
-
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        // A second handler cannot be installed in the same process (tests); then Ctrl-C kills.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    // The directory is locked by `main` for the whole run (`io::DirLock`).
+    let final_csv = args.out.join(OUTPUT_SET[0]);
+    let cannot_write = |e: std::io::Error| {
+        anyhow::Error::from(e).context(format!("cannot write `{}`", final_csv.display()))
+    };
+    // From here the first signal lets the loop finish its chunk and keep the rows.
+    let _graceful = interrupt::Graceful::begin();
 
     let bar = progress_bar(n as u64);
-    let mut out = BufWriter::new(
-        fs::File::create(&partial)
-            .with_context(|| format!("cannot write `{}`", partial.display()))?,
-    );
+    let mut out = BufWriter::new(io::TempFile::create(&final_csv)?);
     let mut header: Vec<String> = sweep.spec.axes.iter().map(|a| csv_field(&a.key)).collect();
     header.extend(RESULT_COLUMNS.iter().map(|c| c.to_string()));
-    writeln!(out, "{}", header.join(","))?;
+    writeln!(out, "{}", header.join(",")).map_err(cannot_write)?;
 
     let mut plot = PlotData::new(&sweep.spec);
     let chunk = args.chunk as usize;
     let mut done = 0usize;
     let mut failure: Option<anyhow::Error> = None;
-    while done < n && !stop.load(Ordering::SeqCst) {
+    while done < n && !interrupt::requested() {
         let end = (done + chunk).min(n);
         let rows: Vec<anyhow::Result<SweepRow>> = (done..end)
             .into_par_iter()
@@ -107,46 +99,56 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 .map(|v| csv_field(&v.to_cell()))
                 .collect();
             cells.extend(row.cells());
-            writeln!(out, "{}", cells.join(","))?;
+            writeln!(out, "{}", cells.join(",")).map_err(cannot_write)?;
             if let Some(p) = &mut plot {
                 p.add(&sweep.spec, &row);
             }
             done += 1;
         }
-        out.flush()?;
+        out.flush().map_err(cannot_write)?;
         bar.set_position(done as u64);
         if failure.is_some() {
             break;
         }
     }
     bar.finish_and_clear();
-    out.flush()?;
-    out.get_ref().sync_all()?;
-    drop(out);
-    // The CSV is valid at every row boundary: keep what was finished, under its final name.
-    fs::rename(&partial, &final_csv)
-        .with_context(|| format!("cannot write `{}`", final_csv.display()))?;
+    let csv = out.into_inner().map_err(|e| cannot_write(e.into_error()))?;
+    csv.sync()?;
+    // The CSV is valid at every row boundary: keep what was finished, with the plot only when
+    // every combination is in it; the old run's plots never stay beside a new CSV.
+    let mut files = io::Outputs::new();
+    files.add_staged(OUTPUT_SET[0], csv);
+    let mut plotted = false;
+    if let (Some(p), true) = (&plot, failure.is_none() && done == n) {
+        let (svg, png) = render_plot(p)?;
+        if !interrupt::requested() {
+            files.add(OUTPUT_SET[1], svg);
+            files.add(OUTPUT_SET[2], png);
+            plotted = true;
+        }
+    }
+    if !plotted {
+        files.remove_stale(OUTPUT_SET[1]);
+        files.remove_stale(OUTPUT_SET[2]);
+    }
+    files.commit(&args.out)?;
     if let Some(e) = failure {
         return Err(e.context(format!(
             "the sweep stopped after {done} of {n} combinations; `{}` holds them",
             final_csv.display()
         )));
     }
-    if stop.load(Ordering::SeqCst) && done < n {
-        eprintln!(
-            "interrupted: {done} of {n} combinations written to {}",
-            final_csv.display()
-        );
-        std::process::exit(130);
+    if interrupt::requested() {
+        return Err(interrupt::Interrupted(format!(
+            "{done} of {n} combinations written to {}{}",
+            final_csv.display(),
+            if plot.is_some() { " (no plot)" } else { "" }
+        ))
+        .into());
     }
     crate::outln!("{n} combinations written to {}", final_csv.display());
-    if let Some(p) = &plot {
-        let mut files = io::Outputs::new();
-        let (svg, png) = render_plot(p)?;
-        files.add("sweep.svg", svg);
-        files.add("sweep.png", png);
-        files.commit(&args.out)?;
-        crate::outln!("plot: {}", args.out.join("sweep.png").display());
+    if plotted {
+        crate::outln!("plot: {}", args.out.join(OUTPUT_SET[2]).display());
     }
     Ok(())
 }
