@@ -3,6 +3,9 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+#[path = "cli/reliability.rs"]
+mod reliability;
+
 fn flexarm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_flexarm"))
         .args(args)
