@@ -433,11 +433,12 @@ impl Outputs {
         }
         let result = {
             let mut reg = registry();
+            let mut changed = false;
             let r = (|| -> anyhow::Result<()> {
                 for name in &self.stale {
                     let p = dir.join(name);
                     match fs::remove_file(&p) {
-                        Ok(()) => {}
+                        Ok(()) => changed = true,
                         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
                         Err(e) => {
                             return Err(anyhow::Error::from(e)
@@ -447,10 +448,12 @@ impl Outputs {
                 }
                 for t in &mut staged {
                     t.persist(&mut reg)?;
+                    changed = true;
                 }
                 Ok(())
             })();
-            if !reg.committed.iter().any(|c| c == dir) {
+            // From the first change on, the directory holds this run's outputs and stays.
+            if changed && !reg.committed.iter().any(|c| c == dir) {
                 reg.committed.push(dir.to_path_buf());
             }
             r
