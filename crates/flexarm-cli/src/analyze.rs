@@ -7,7 +7,12 @@
 //! `gain_margins`, `gain_margins_db`, `phase_crossovers_rad_s`, `phase_margins_deg`,
 //! `gain_crossovers_rad_s`, `min_phase_deg`, `min_phase_rad_s`, `min_phase_is_stationary`,
 //! `imaginary_axis_zeros_rad_s`, `closed_loop_poles` ([re, im]), `closed_loop_pole_details`
-//! (with ω_n and ζ), `nyquist` (P, N, Z, verdict) and `verdicts_agree`.
+//! (with ω_n and ζ), `nyquist` (P, N, Z, verdict) and `verdicts_agree` — all of the continuous
+//! design. With `[hardware]`, `sampled` adds the sampled loop the scenario runs
+//! ([`flexarm::digital::SampledAnalysis`]): `sample_rate_hz`, `computation_delay`,
+//! `spectral_radius`, `stable`, `decay_rate_per_s`, `lowest_stable_sample_rate_hz`,
+//! `critical_gain_per_s`, `gain_crossovers_rad_s`, `phase_margins_deg`,
+//! `phase_crossovers_rad_s`, `gain_margins`.
 
 use crate::load;
 use anyhow::{anyhow, Context};
@@ -51,13 +56,75 @@ pub fn analysis(s: &Scenario) -> anyhow::Result<(TipFeedback, Analysis)> {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     let (lp, a) = analysis(&s)?;
+    let sampled = flexarm::run::analyze_sampled(&s).context("the sampled-loop analysis failed")?;
     if args.json {
-        let v = json_value(lp.scheme().name(), &a);
+        let mut v = json_value(lp.scheme().name(), &a);
+        if let Some(d) = &sampled {
+            v["sampled"] = serde_json::to_value(d)?;
+        }
         crate::outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        crate::console::print(&text(&s.name, lp.scheme().name(), &a))?;
+        let mut t = text(&s.name, lp.scheme().name(), &a);
+        if let Some(d) = &sampled {
+            t = t.replacen(
+                "\nOpen loop L(s)",
+                "\nContinuous design (the limit of the digital controller as T → 0):\nOpen loop L(s)",
+                1,
+            );
+            t.push_str(&sampled_text(d));
+        }
+        crate::console::print(&t)?;
     }
     Ok(())
+}
+
+/// The sampled loop's section of the text report.
+fn sampled_text(d: &flexarm::digital::SampledAnalysis) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "\nSampled loop ([hardware]: {} Hz{}; linear, ideal converters):",
+        d.sample_rate_hz,
+        if d.computation_delay {
+            ", one-tick computation delay"
+        } else {
+            ""
+        }
+    );
+    let m = &d.margins;
+    let _ = writeln!(o, "  gain crossovers |L(e^jωT)| = 1:");
+    if m.gain_crossovers_rad_s.is_empty() {
+        let _ = writeln!(o, "    none");
+    }
+    for (w, pm) in m.gain_crossovers_rad_s.iter().zip(&m.phase_margins_deg) {
+        let _ = writeln!(o, "    ω = {w:>12.6} rad/s   phase margin {pm:>8.3} deg");
+    }
+    let _ = writeln!(o, "  phase crossovers ∠L(e^jωT) = −180°:");
+    if m.phase_crossovers_rad_s.is_empty() {
+        let _ = writeln!(o, "    none");
+    }
+    for (w, gm) in m.phase_crossovers_rad_s.iter().zip(&m.gain_margins) {
+        let _ = writeln!(o, "    ω = {w:>12.6} rad/s   gain margin {gm:>10.5}");
+    }
+    let _ = writeln!(
+        o,
+        "  spectral radius ρ = {:.6} (decay rate {:.4} 1/s): {}",
+        d.spectral_radius,
+        d.decay_rate_per_s,
+        if d.stable { "STABLE" } else { "NOT STABLE" }
+    );
+    let _ = writeln!(
+        o,
+        "  lowest stable sample rate {}",
+        d.lowest_stable_sample_rate_hz
+            .map_or("none up to 10 kHz".to_string(), |f| format!("{f:.3} Hz"))
+    );
+    let _ = writeln!(
+        o,
+        "  critical gain at this rate {}",
+        opt(d.critical_gain_per_s, "1/s")
+    );
+    o
 }
 
 /// The JSON report (module docs).

@@ -3,6 +3,8 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+#[path = "cli/core.rs"]
+mod core;
 #[path = "cli/reliability.rs"]
 mod reliability;
 

@@ -149,7 +149,7 @@ pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
 /// The stability of the loop a scenario runs (module docs): for arm-tip feedback the
 /// continuous closed loop's poles and critical gain; with `[hardware]` the sampled loop's
 /// spectral radius (`stable` iff ρ < 1; the critical gain scanned up to
-/// [`SAMPLED_MAX_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`); without
+/// [`digital::MAX_SCAN_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`); without
 /// feedback the servo loop of Eq. 11, which is stable for every valid apparatus.
 ///
 /// # Errors
@@ -161,7 +161,7 @@ pub fn stability(s: &Scenario) -> Result<LoopStability, Error> {
         let m = model.matrix()?;
         let rho = digital::spectral_radius(&m);
         let critical = match s.feedback {
-            Some(_) => digital::critical_gain(&model, SAMPLED_MAX_GAIN_PER_S)?,
+            Some(_) => digital::critical_gain(&model, digital::MAX_SCAN_GAIN_PER_S)?,
             None => None,
         };
         let t = hw.sample_s();
@@ -238,9 +238,6 @@ pub fn evaluate(s: &Scenario, out: &mut SimResult) -> Result<Evaluation, Error> 
     })
 }
 
-/// The largest gain (1/s) the sampled loop's critical-gain scan looks at.
-pub const SAMPLED_MAX_GAIN_PER_S: f64 = 1e4;
-
 /// The continuous frequency-domain analysis of a scenario's arm-tip feedback loop.
 ///
 /// # Errors
@@ -248,6 +245,20 @@ pub const SAMPLED_MAX_GAIN_PER_S: f64 = 1e4;
 /// of [`TipFeedback::analyze`].
 pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
     tip_feedback(s)?.analyze()
+}
+
+/// The analysis of the sampled loop a `[hardware]` scenario runs with arm-tip feedback
+/// (margins of the discrete loop, spectral radius, lowest stable sample rate); `None` without
+/// `[hardware]`. [`analyze`] gives the continuous design beside it.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `feedback` when the scenario has no `[feedback]`; those
+/// of [`LoopModel::analyze`].
+pub fn analyze_sampled(s: &Scenario) -> Result<Option<digital::SampledAnalysis>, Error> {
+    if s.feedback.is_none() {
+        tip_feedback(s)?;
+    }
+    loop_model(s).map(|m| m.analyze()).transpose()
 }
 
 /// The scenario's arm-tip feedback loop (continuous design).

@@ -628,7 +628,8 @@ impl DiscreteOpenLoop {
         let grid: Vec<f64> = (0..=n)
             .map(|i| lo * (hi / lo).powf(i as f64 / n as f64))
             .collect();
-        let vals: Vec<Option<crate::lti::Complex>> = grid.iter().map(|&w| self.response(w)).collect();
+        let vals: Vec<Option<crate::lti::Complex>> =
+            grid.iter().map(|&w| self.response(w)).collect();
         let bisect = |mut a: f64, mut b: f64, f: &dyn Fn(crate::lti::Complex) -> f64| -> f64 {
             let fa0 = self.response(a).map(f).unwrap_or(0.0);
             for _ in 0..200 {
@@ -734,6 +735,60 @@ impl LoopModel {
             b: bm,
             c: cm,
             sample_s: t,
+        })
+    }
+}
+
+/// The sample-rate range (Hz) over which [`LoopModel::analyze`] looks for the lowest stable
+/// rate.
+pub const SAMPLE_RATE_SCAN_HZ: (f64, f64) = (1.0, 10_000.0);
+
+/// The largest gain (1/s) [`LoopModel::analyze`]'s critical-gain scan looks at.
+pub const MAX_SCAN_GAIN_PER_S: f64 = 1e4;
+
+/// The analysis of the sampled loop a scenario runs (linear, ideal converters): what
+/// `flexarm analyze` reports as `sampled` beside the continuous design.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SampledAnalysis {
+    /// The board's sample rate (Hz).
+    pub sample_rate_hz: f64,
+    /// Whether each command is applied one tick late.
+    pub computation_delay: bool,
+    /// The closed loop's spectral radius ρ: stable iff ρ < 1.
+    pub spectral_radius: f64,
+    /// `ρ < 1`.
+    pub stable: bool,
+    /// The equivalent continuous decay rate `ln ρ / T` (1/s); negative iff stable.
+    pub decay_rate_per_s: f64,
+    /// The lowest sample rate (Hz) in [`SAMPLE_RATE_SCAN_HZ`] above which the loop is stable;
+    /// `None` when it is unstable even at the top of the scan.
+    pub lowest_stable_sample_rate_hz: Option<f64>,
+    /// The smallest destabilising gain (1/s) at this rate, up to [`MAX_SCAN_GAIN_PER_S`];
+    /// `None`: stable over the whole scan.
+    pub critical_gain_per_s: Option<f64>,
+    /// The discrete loop's crossovers and margins.
+    #[serde(flatten)]
+    pub margins: DiscreteMargins,
+}
+
+impl LoopModel {
+    /// The sampled loop's stability and margins ([`SampledAnalysis`]).
+    ///
+    /// # Errors
+    /// As [`LoopModel::matrix`].
+    pub fn analyze(&self) -> Result<SampledAnalysis, Error> {
+        let open = self.open_loop()?;
+        let rho = spectral_radius(&open.closed());
+        let (lo, hi) = SAMPLE_RATE_SCAN_HZ;
+        Ok(SampledAnalysis {
+            sample_rate_hz: self.hardware.sample_rate_hz,
+            computation_delay: self.hardware.computation_delay,
+            spectral_radius: rho,
+            stable: rho < 1.0,
+            decay_rate_per_s: rho.ln() * self.hardware.sample_rate_hz,
+            lowest_stable_sample_rate_hz: lowest_stable_sample_rate(self, lo, hi)?,
+            critical_gain_per_s: critical_gain(self, MAX_SCAN_GAIN_PER_S)?,
+            margins: open.margins(),
         })
     }
 }

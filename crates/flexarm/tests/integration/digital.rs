@@ -4,7 +4,7 @@
 
 use flexarm::digital::{
     continuous_closed_loop, critical_gain, discrete_freq_response, discretize_tf,
-    lowest_stable_sample_rate, rt_scheme, LinearController, Method, RtController,
+    lowest_stable_sample_rate, rt_scheme, LinearController, LoopModel, Method, RtController,
 };
 use flexarm::feedback::FeedbackScheme;
 use flexarm::lti::{Complex, Tf};
@@ -393,4 +393,83 @@ fn controller_uses_the_design_model() {
             .unwrap();
     assert_eq!(cfg.plant.mass_kg, 0.66);
     assert_eq!(cfg.plant.gain_1_s, paper::GAIN_PER_S);
+}
+
+/// The loop opened at the drive command closes into the closed-loop matrix, and its margins
+/// tend to the continuous design's as the sample rate grows (issue 10: `analyze` on a
+/// `[hardware]` scenario).
+#[test]
+fn the_opened_sampled_loop_closes_and_its_margins_tend_to_the_continuous_ones() {
+    use flexarm::feedback::{FeedbackScheme, TipFeedback};
+    for scheme in [
+        FeedbackScheme::PAPER_DOUBLE_LEAD,
+        FeedbackScheme::PAPER_PD_FORWARD,
+    ] {
+        for delay in [false, true] {
+            let mut hw = HardwareSettings::ideal(200.0);
+            hw.computation_delay = delay;
+            let model = LoopModel {
+                plant: paper::apparatus(),
+                feedback: Some(scheme.clone()),
+                hardware: hw,
+                gain_per_s: 3.4,
+            };
+            let open = model.open_loop().unwrap();
+            let (a, b) = (open.closed(), model.matrix().unwrap());
+            assert_eq!(a.shape(), b.shape());
+            assert!((a - b).abs().max() < 1e-12, "{scheme:?} delay {delay}");
+        }
+    }
+    // The double lead at 10 kHz: the continuous phase margins (the complementary velocity
+    // estimate is exact in continuous time) less the hold's half-period lag ωT/2.
+    let cont = TipFeedback::new(paper::apparatus(), FeedbackScheme::PAPER_DOUBLE_LEAD)
+        .unwrap()
+        .analyze()
+        .unwrap();
+    let model = LoopModel {
+        plant: paper::apparatus(),
+        feedback: Some(FeedbackScheme::PAPER_DOUBLE_LEAD),
+        hardware: HardwareSettings::ideal(10_000.0),
+        gain_per_s: 3.4,
+    };
+    let d = model.analyze().unwrap();
+    assert!(d.stable && d.spectral_radius < 1.0);
+    let cg = &cont.margins.gain_crossovers;
+    assert_eq!(d.margins.gain_crossovers_rad_s.len(), cg.len(), "{d:?}");
+    for (k, c) in cg.iter().enumerate() {
+        let w = d.margins.gain_crossovers_rad_s[k];
+        assert!(
+            (w - c.omega_rad_s).abs() < 1e-2 * c.omega_rad_s,
+            "{w} vs {}",
+            c.omega_rad_s
+        );
+        let lag_deg = (w * 1e-4 / 2.0).to_degrees();
+        let pm = d.margins.phase_margins_deg[k];
+        assert!(
+            (pm - (c.phase_margin_deg - lag_deg)).abs() < 0.2,
+            "{pm} vs {} − {lag_deg}",
+            c.phase_margin_deg
+        );
+    }
+    // A one-tick delay at 50 Hz costs phase: every margin lower than without it.
+    let mut slow = model.clone();
+    slow.hardware.sample_rate_hz = 50.0;
+    let plain = slow.analyze().unwrap();
+    slow.hardware.computation_delay = true;
+    let delayed = slow.analyze().unwrap();
+    assert!(delayed.margins.phase_margins_deg[0] < plain.margins.phase_margins_deg[0] - 1.0);
+    assert!(
+        delayed.lowest_stable_sample_rate_hz.unwrap() > plain.lowest_stable_sample_rate_hz.unwrap()
+    );
+    // Two independent routes to the stability limit agree: the gain margin at the phase
+    // crossover (frequency response) and the critical gain (spectral radius, bisection).
+    for d in [&plain, &delayed] {
+        let gm = d.margins.gain_margins[0];
+        let gc = d.critical_gain_per_s.unwrap();
+        assert!(
+            (3.4 * gm - gc).abs() < 1e-4 * gc,
+            "G·GM = {} vs {gc}",
+            3.4 * gm
+        );
+    }
 }

@@ -1,0 +1,112 @@
+//! Issue 10, "one core": every subcommand runs what the scenario says, through the library's
+//! run layer — a `[hardware]` scenario is analysed and swept as the sampled loop it is, and the
+//! hardware study uses the scenario's own compensator.
+
+use super::{example, flexarm, json, stderr, stdout};
+use std::fs;
+
+/// `analyze --json` on a `[hardware]` scenario: the continuous design and, beside it, the
+/// sampled loop (50 Hz, one-tick delay) with its own margins — a lower phase margin than the
+/// continuous 46.8 deg, and a critical gain equal to G times its gain margin.
+#[test]
+fn analyze_reports_the_sampled_loop_of_a_hardware_scenario() {
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("hw-double-lead-board.toml"),
+        "--json",
+    ]));
+    let pm = v["phase_margins_deg"][0].as_f64().unwrap();
+    assert!((pm - 46.83).abs() < 0.01, "{pm}");
+    let d = &v["sampled"];
+    for key in [
+        "sample_rate_hz",
+        "spectral_radius",
+        "stable",
+        "lowest_stable_sample_rate_hz",
+        "gain_margins",
+        "phase_margins_deg",
+    ] {
+        assert!(!d[key].is_null(), "no `{key}` in {d}");
+    }
+    assert_eq!(d["sample_rate_hz"].as_f64(), Some(50.0));
+    assert_eq!(d["stable"].as_bool(), Some(true));
+    assert!(d["spectral_radius"].as_f64().unwrap() < 1.0);
+    let dpm = d["phase_margins_deg"][0].as_f64().unwrap();
+    assert!(dpm > 0.0 && dpm < pm - 10.0, "{dpm}");
+    let gm = d["gain_margins"][0].as_f64().unwrap();
+    let gc = d["critical_gain_per_s"].as_f64().unwrap();
+    assert!((3.4 * gm - gc).abs() < 1e-3 * gc);
+    assert!(d["lowest_stable_sample_rate_hz"].as_f64().unwrap() < 50.0);
+    // The text report labels both.
+    let t = stdout(&flexarm(&[
+        "analyze",
+        &example("hw-double-lead-board.toml"),
+    ]));
+    assert!(t.contains("Continuous design"), "{t}");
+    assert!(
+        t.contains("Sampled loop ([hardware]: 50 Hz, one-tick computation delay"),
+        "{t}"
+    );
+    // Without [hardware] there is no `sampled` object.
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("fig11-double-lead.toml"),
+        "--json",
+    ]));
+    assert!(v.get("sampled").is_none());
+}
+
+/// A sweep whose base has `[hardware]` runs the sampled-data simulation: its row for the
+/// base's own value equals `flexarm simulate`'s metrics on the same file.
+#[test]
+fn a_sweep_on_a_hardware_base_is_the_sampled_simulation() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("hw-sweep.toml");
+    fs::write(
+        &sweep,
+        format!(
+            "base = \"{}\"\n[vary]\n\"feedback.lead_s\" = [0.2]\n",
+            example("hw-double-lead-board.toml")
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("sweep");
+    let o = flexarm(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let cell = |k: &str| row[header.iter().position(|h| *h == k).unwrap()];
+    let sim = dir.path().join("sim");
+    let o = flexarm(&[
+        "simulate",
+        &example("hw-double-lead-board.toml"),
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(sim.join("metrics.json")).unwrap()).unwrap();
+    for key in [
+        "overshoot_deg",
+        "residual_vibration_deg",
+        "peak_command_deg",
+        "max_tracking_error_deg",
+    ] {
+        let a: f64 = cell(key).parse().unwrap();
+        let b = m[key].as_f64().unwrap();
+        assert!(
+            (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+            "{key}: sweep {a}, simulate {b}"
+        );
+    }
+    // The sampled loop overshoots (3.7 deg), the continuous one does not.
+    assert!(cell("overshoot_deg").parse::<f64>().unwrap() > 1.0);
+    assert_eq!(cell("stable"), "true");
+}
