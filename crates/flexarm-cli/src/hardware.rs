@@ -7,13 +7,12 @@
 use crate::io::{self, Outputs};
 use crate::load;
 use anyhow::Context;
-use flexarm::digital::{critical_gain, lowest_stable_sample_rate};
+use flexarm::digital::MAX_SCAN_GAIN_PER_S;
 use flexarm::feedback::FeedbackScheme;
-use flexarm::sampled::{fault_code, DriveMode, HardwareSettings, SampledResult, SampledSimulator};
-use flexarm::scenario::Scenario;
+use flexarm::sampled::{fault_code, DriveMode, SampledResult};
+use flexarm::study::{hardware_study, NoTracking};
 use flexarm::DEG_PER_RAD;
 use flexarm_plot::{Figure, Heatmap, LinePlot, Marker, RefLine, Scale, Series};
-use rayon::prelude::*;
 use std::path::PathBuf;
 
 /// Arguments of `flexarm hardware`.
@@ -27,118 +26,45 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// The schemes compared: servo-position feedback and the paper's three tip-feedback loops (and
-/// the scenario's own loop if it is a custom one).
-fn schemes(s: &Scenario) -> Vec<(String, Option<FeedbackScheme>)> {
-    let mut v = vec![
-        ("servo-position".to_string(), None),
-        ("tip, uncompensated".to_string(), Some(FeedbackScheme::None)),
-        (
-            "double lead a = 0.2 s".to_string(),
-            Some(FeedbackScheme::DoubleLead { lead_s: 0.2 }),
-        ),
-        (
-            "P-D forward + P-D²".to_string(),
-            Some(FeedbackScheme::PdForward {
-                pd_s: 0.2,
-                pd2_s2: 0.04,
-            }),
-        ),
-    ];
-    if let Some(fb @ FeedbackScheme::Custom { .. }) = &s.feedback {
-        v.push(("custom (scenario)".to_string(), Some(fb.clone())));
-    }
-    v
-}
-
-/// The largest gain the critical-gain scan looks at (1/s).
-const MAX_GAIN: f64 = 1e4;
-
-/// The shortest run of the tracking study (s): long enough for the paper's loops to settle, so
-/// that what remains at the end is the hardware's doing (quantisation limit cycles, noise).
-const MIN_STUDY_S: f64 = 20.0;
-
 /// One colour per scheme, the same in every panel.
 fn color(i: usize) -> flexarm_plot::Color {
     flexarm_plot::PALETTE[i % flexarm_plot::PALETTE.len()]
 }
 
-/// Log-spaced values from `lo` to `hi`, `n` of them.
-fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
-        .collect()
+/// A CSV cell: the shortest round-trip form of a number, empty for none.
+fn cell(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |x| format!("{x}"))
 }
 
-/// The scenario with another arrangement. Tip-feedback runs use the uncorrected command unless
-/// the scenario's own loop is tip feedback (the paper's tip-feedback figures use a ramp with no
-/// correction; a correction designed for servo-position feedback does not fit them).
-fn with_scheme(s: &Scenario, fb: &Option<FeedbackScheme>) -> Scenario {
-    let mut t = s.clone();
-    t.feedback = fb.clone();
-    t.hardware = None;
-    t.simulation.duration_s = t.simulation.duration_s.max(MIN_STUDY_S);
-    t
-}
-
-/// One tracking run's numbers (deg, s); NaN when the loop is unstable or a fault stopped it.
-#[derive(Clone, Copy, Debug, serde::Serialize)]
-struct Tracking {
-    max_tracking_error_deg: f64,
-    residual_vibration_deg: f64,
-    settling_time_s: f64,
-}
-
-fn tracking(s: &Scenario, hw: &HardwareSettings) -> anyhow::Result<Tracking> {
-    let nan = Tracking {
-        max_tracking_error_deg: f64::NAN,
-        residual_vibration_deg: f64::NAN,
-        settling_time_s: f64::NAN,
-    };
-    if s.loop_model(hw).spectral_radius()? >= 1.0 {
-        return Ok(nan);
+/// CSV text from a header and rows of cells.
+fn csv_text(header: &[&str], rows: &[Vec<String>]) -> String {
+    let mut out = header.join(",");
+    out.push('\n');
+    for r in rows {
+        out.push_str(&r.join(","));
+        out.push('\n');
     }
-    let r: SampledResult =
-        SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, hw)?.run();
-    if r.first_fault().is_some() {
-        return Ok(nan);
-    }
-    let m = flexarm::run::metrics(&r.response, s)?;
-    Ok(Tracking {
-        max_tracking_error_deg: m.max_tracking_error_deg,
-        residual_vibration_deg: m.residual_vibration_deg,
-        settling_time_s: m.settling_time_s.unwrap_or(f64::NAN),
-    })
-}
-
-/// One scheme's row of `summary.json`.
-#[derive(Debug, serde::Serialize)]
-struct SchemeSummary {
-    scheme: String,
-    /// The lowest sample rate (Hz) at the scenario's gain (linear, ideal converters) above which
-    /// the loop is stable, scanned over 1 Hz–10 kHz; null for servo-position (no loop is closed
-    /// through the controller) and for a loop unstable at every rate.
-    lowest_stable_sample_rate_hz: Option<f64>,
-    /// The same with a one-tick computation delay.
-    lowest_stable_sample_rate_with_delay_hz: Option<f64>,
-    /// The smallest destabilising gain (1/s) at the board's rate; null: stable up to 10⁴.
-    critical_gain_at_board_rate_per_s: Option<f64>,
-    /// The same at 10 kHz.
-    critical_gain_at_10khz_per_s: Option<f64>,
-    /// Whether the linear loop is stable at the board's rate and the scenario's gain.
-    stable_at_board_rate: bool,
+    out
 }
 
 /// `summary.json`.
 #[derive(Debug, serde::Serialize)]
-struct Summary {
-    scenario: String,
+struct Summary<'a> {
+    scenario: &'a str,
     gain_per_s: f64,
     board_sample_rate_hz: f64,
     board_adc_bits: Option<u32>,
     board_dac_bits: Option<u32>,
-    schemes: Vec<SchemeSummary>,
+    /// How the CSVs mark a value that does not exist (an empty cell), and why one may not.
+    empty_cells: &'static str,
+    schemes: &'a [flexarm::study::SchemeSummary],
 }
+
+const EMPTY_CELLS: &str = "An empty CSV cell has no value: decay_rate_per_s when the spectral \
+radius is 0; critical_gain_per_s for servo-position (no loop through the gain) or when stable up \
+to 1e4 1/s; the tracking columns when the linear loop is unstable at that rate (reason = \
+unstable) or the controller's watchdog stopped the run (reason = stopped); settling_time_s when \
+the arm does not settle within the run.";
 
 /// Runs `flexarm hardware`.
 ///
@@ -146,18 +72,14 @@ struct Summary {
 /// An unreadable or invalid scenario, a failed analysis, plot or write; nothing is written then.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(args.scenario.as_deref())?;
-    let board = s
-        .hardware
-        .clone()
-        .unwrap_or_else(|| HardwareSettings::paper_board(1000.0));
-    let gain = s.design_model.servo.gain_per_s();
-    let schemes = schemes(&s);
-    let rates = logspace(2.0, 5000.0, 61);
+    let st = hardware_study(&s).context("the hardware study failed")?;
+    let gain = st.gain_per_s;
+    let board = &st.board;
+    let schemes = &st.schemes;
 
     // --- stability -------------------------------------------------------------------------
-    let mut stab_rows: Vec<[f64; 4]> = Vec::new();
     let mut gain_plot = LinePlot::new(
-        format!("Critical gain of the sampled-data loop (linear, ideal converters; gap: stable to G = {MAX_GAIN})"),
+        format!("Critical gain of the sampled-data loop (linear, ideal converters; gap: stable to G = {MAX_SCAN_GAIN_PER_S})"),
         "sample rate [Hz]",
         "critical gain G_crit [1/s]",
     )
@@ -171,91 +93,66 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     .with_scales(Scale::Log, Scale::Linear)
     .with_y_range(-6.0, 6.0)
     .with_h_line(RefLine::new(0.0).with_label("stability limit"));
-    let mut summaries = Vec::new();
-    for (i, (name, fb)) in schemes.iter().enumerate() {
-        let sc = with_scheme(&s, fb);
-        let model = sc.loop_model(&board);
-        let per_rate: Vec<anyhow::Result<(f64, f64, f64)>> = rates
-            .par_iter()
-            .map(|&f| {
-                let m = model.at_rate(f);
-                let sigma = m.decay_rate_per_s()?;
-                let gc = if fb.is_some() {
-                    critical_gain(&m, MAX_GAIN)?.unwrap_or(f64::NAN)
-                } else {
-                    f64::NAN
-                };
-                Ok((f, sigma, gc))
-            })
+    for (i, sch) in schemes.iter().enumerate() {
+        let pts: Vec<_> = st
+            .stability
+            .iter()
+            .filter(|p| p.scheme_index == i)
             .collect();
-        let mut sig = Vec::new();
-        let mut gcs = Vec::new();
-        for r in per_rate {
-            let (f, sigma, gc) = r?;
-            stab_rows.push([i as f64, f, sigma, gc]);
-            sig.push(sigma);
-            gcs.push(gc);
-        }
-        sigma_plot = sigma_plot
-            .with_series(Series::new(name.clone(), rates.clone(), sig).with_color(color(i)));
-        let lowest = if fb.is_some() {
-            lowest_stable_sample_rate(&model, 1.0, 10_000.0)?
-        } else {
-            None
-        };
-        let mut delayed = board.clone();
-        delayed.computation_delay = true;
-        let lowest_delay = if fb.is_some() {
-            lowest_stable_sample_rate(&sc.loop_model(&delayed), 1.0, 10_000.0)?
-        } else {
-            None
-        };
-        if fb.is_some() {
-            gain_plot = gain_plot
-                .with_series(Series::new(name.clone(), rates.clone(), gcs).with_color(color(i)));
-            if let Some(f) = lowest {
+        let rates: Vec<f64> = pts.iter().map(|p| p.sample_rate_hz).collect();
+        let nan = |v: Option<f64>| v.unwrap_or(f64::NAN); // a gap in the plot only
+        sigma_plot = sigma_plot.with_series(
+            Series::new(
+                sch.label.clone(),
+                rates.clone(),
+                pts.iter().map(|p| nan(p.decay_rate_per_s)).collect(),
+            )
+            .with_color(color(i)),
+        );
+        if sch.feedback.is_some() {
+            gain_plot = gain_plot.with_series(
+                Series::new(
+                    sch.label.clone(),
+                    rates,
+                    pts.iter().map(|p| nan(p.critical_gain_per_s)).collect(),
+                )
+                .with_color(color(i)),
+            );
+            if let Some(f) = st.summaries[i].lowest_stable_sample_rate_hz {
                 gain_plot = gain_plot.with_marker(Marker::new(f, gain, format!("{f:.1} Hz")));
             }
         }
-        summaries.push(SchemeSummary {
-            scheme: name.clone(),
-            lowest_stable_sample_rate_hz: lowest,
-            lowest_stable_sample_rate_with_delay_hz: lowest_delay,
-            critical_gain_at_board_rate_per_s: if fb.is_some() {
-                critical_gain(&model, MAX_GAIN)?
-            } else {
-                None
-            },
-            critical_gain_at_10khz_per_s: if fb.is_some() {
-                critical_gain(&model.at_rate(10_000.0), MAX_GAIN)?
-            } else {
-                None
-            },
-            stable_at_board_rate: model.spectral_radius()? < 1.0,
-        });
     }
-    // Stability depends on the plant and each scheme, not on the scenario's command or scheme
-    // (the scenario is named in summary.json).
-    let stability = Figure::new("Stability of the sampled-data loop, every scheme")
-        .with_panel(gain_plot)
-        .with_panel(sigma_plot)
-        .with_columns(1)
-        .with_size(1200, 1300);
-    let n = stab_rows.len();
-    let col = |j: usize| (0..n).map(|i| stab_rows[i][j]).collect::<Vec<f64>>();
-    let stability_csv = io::csv_columns(
+    // Stability depends on the plant and each scheme, not on the scenario's command.
+    let stability = Figure::new(format!(
+        "Stability of the sampled-data loop: {}",
+        scheme_list(schemes)
+    ))
+    .with_panel(gain_plot)
+    .with_panel(sigma_plot)
+    .with_columns(1)
+    .with_size(1200, 1300);
+    let stability_csv = csv_text(
         &[
             "scheme_index",
             "sample_rate_hz",
             "decay_rate_per_s",
             "critical_gain_per_s",
         ],
-        &[&col(0), &col(1), &col(2), &col(3)],
-    )?;
+        &st.stability
+            .iter()
+            .map(|p| {
+                vec![
+                    p.scheme_index.to_string(),
+                    cell(Some(p.sample_rate_hz)),
+                    cell(p.decay_rate_per_s),
+                    cell(p.critical_gain_per_s),
+                ]
+            })
+            .collect::<Vec<_>>(),
+    );
 
     // --- tracking against sample rate ---------------------------------------------------------
-    let t_rates = logspace(3.0, 2000.0, 29);
-    let boards: [(&str, Option<u32>); 2] = [("ideal", None), ("12-bit", Some(12))];
     let mut err_plot = LinePlot::new(
         "Largest tracking error |y − y_c|",
         "sample rate [Hz]",
@@ -265,53 +162,37 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut vib_plot = LinePlot::new(
         format!(
             "Residual vibration (last second of a {:.0} s run)",
-            s.simulation.duration_s.max(MIN_STUDY_S)
+            st.run_duration_s
         ),
         "sample rate [Hz]",
         "residual vibration [deg]",
     )
     .with_scales(Scale::Log, Scale::Log);
-    let mut track_rows: Vec<[f64; 6]> = Vec::new();
-    for (i, (name, fb)) in schemes.iter().enumerate() {
-        let sc = with_scheme(&s, fb);
-        for (bname, bits) in boards {
-            let rows: Vec<anyhow::Result<Tracking>> = t_rates
-                .par_iter()
-                .map(|&f| {
-                    let mut hw = board.clone();
-                    hw.sample_rate_hz = f;
-                    hw.adc_bits = bits;
-                    hw.dac_bits = bits;
-                    tracking(&sc, &hw)
-                })
+    for (i, sch) in schemes.iter().enumerate() {
+        for (bname, bits) in [("ideal", None), ("12-bit", Some(12))] {
+            let pts: Vec<_> = st
+                .tracking
+                .iter()
+                .filter(|p| p.scheme_index == i && p.converter_bits == bits)
                 .collect();
-            let rows: Vec<Tracking> = rows.into_iter().collect::<anyhow::Result<_>>()?;
-            for (f, r) in t_rates.iter().zip(&rows) {
-                track_rows.push([
-                    i as f64,
-                    bits.map_or(0.0, f64::from),
-                    *f,
-                    r.max_tracking_error_deg,
-                    r.residual_vibration_deg,
-                    r.settling_time_s,
-                ]);
-            }
-            if rows.iter().all(|r| r.max_tracking_error_deg.is_nan()) {
+            if pts.iter().all(|p| p.result.is_err()) {
                 continue;
             }
-            let label = format!("{name}, {bname}");
+            let rates: Vec<f64> = pts.iter().map(|p| p.sample_rate_hz).collect();
+            let val = |f: fn(&flexarm::study::Tracking) -> f64| -> Vec<f64> {
+                pts.iter()
+                    .map(|p| p.result.as_ref().map_or(f64::NAN, f))
+                    .collect()
+            };
+            let label = format!("{}, {bname}", sch.label);
             let mut a = Series::new(
                 label.clone(),
-                t_rates.clone(),
-                rows.iter().map(|r| r.max_tracking_error_deg).collect(),
-            );
-            let mut b = Series::new(
-                label,
-                t_rates.clone(),
-                rows.iter().map(|r| r.residual_vibration_deg).collect(),
-            );
-            a = a.with_color(color(i));
-            b = b.with_color(color(i));
+                rates.clone(),
+                val(|t| t.max_tracking_error_deg),
+            )
+            .with_color(color(i));
+            let mut b =
+                Series::new(label, rates, val(|t| t.residual_vibration_deg)).with_color(color(i));
             if bits.is_some() {
                 a = a.dashed();
                 b = b.dashed();
@@ -327,9 +208,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     .with_panel(vib_plot)
     .with_columns(1)
     .with_size(1200, 1300);
-    let n = track_rows.len();
-    let tc = |j: usize| (0..n).map(|i| track_rows[i][j]).collect::<Vec<f64>>();
-    let tracking_csv = io::csv_columns(
+    let reason = |r: &Result<flexarm::study::Tracking, NoTracking>| match r {
+        Ok(_) => String::new(),
+        Err(NoTracking::Unstable) => "unstable".into(),
+        Err(NoTracking::Stopped) => "stopped".into(),
+    };
+    let tracking_csv = csv_text(
         &[
             "scheme_index",
             "converter_bits",
@@ -337,32 +221,87 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             "max_tracking_error_deg",
             "residual_vibration_deg",
             "settling_time_s",
+            "reason",
         ],
-        &[&tc(0), &tc(1), &tc(2), &tc(3), &tc(4), &tc(5)],
-    )?;
+        &st.tracking
+            .iter()
+            .map(|p| {
+                let t = p.result.as_ref().ok();
+                vec![
+                    p.scheme_index.to_string(),
+                    p.converter_bits.map_or("0".into(), |b| b.to_string()),
+                    cell(Some(p.sample_rate_hz)),
+                    cell(t.map(|t| t.max_tracking_error_deg)),
+                    cell(t.map(|t| t.residual_vibration_deg)),
+                    cell(t.and_then(|t| t.settling_time_s)),
+                    reason(&p.result),
+                ]
+            })
+            .collect::<Vec<_>>(),
+    );
 
     // --- resolution × sample rate, for each compensated tip-feedback loop ---------------------
     let mut maps = Vec::new();
-    for (name, fb) in &schemes {
-        let Some(fb) = fb else { continue };
-        if matches!(fb, FeedbackScheme::None) {
-            continue;
+    for m in &st.resolution {
+        let sch = &schemes[m.scheme_index];
+        let z: Vec<Vec<f64>> = m
+            .residual_vibration_deg
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|v| *v.as_ref().unwrap_or(&f64::NAN))
+                    .collect()
+            })
+            .collect();
+        let mut heat = Heatmap::new(
+            format!(
+                "{}: residual vibration (last second of {:.0} s) by sample rate and resolution",
+                sch.label, st.run_duration_s
+            ),
+            "sample rate [Hz]",
+            "A/D and D/A resolution [bits]",
+            m.sample_rates_hz.clone(),
+            m.bits.iter().map(|&b| f64::from(b)).collect(),
+            z,
+        )
+        .with_scales(Scale::Log, Scale::Linear)
+        .with_colorbar_label("residual vibration [deg] (log scale)")
+        .with_nan_label("unstable or stopped");
+        heat.z_scale = Scale::Log;
+        let mut rows = Vec::new();
+        for (b, row) in m.bits.iter().zip(&m.residual_vibration_deg) {
+            for (f, v) in m.sample_rates_hz.iter().zip(row) {
+                rows.push(vec![
+                    b.to_string(),
+                    cell(Some(*f)),
+                    cell(v.as_ref().ok().copied()),
+                    match v {
+                        Ok(_) => String::new(),
+                        Err(NoTracking::Unstable) => "unstable".into(),
+                        Err(NoTracking::Stopped) => "stopped".into(),
+                    },
+                ]);
+            }
         }
-        let slug = match fb {
-            FeedbackScheme::DoubleLead { .. } => "double-lead",
-            FeedbackScheme::PdForward { .. } => "pd-forward",
-            _ => "custom",
-        };
-        let (csv, heat) = resolution_map(&s, &board, name, fb)?;
-        maps.push((slug, csv, heat));
+        let csv = csv_text(
+            &[
+                "converter_bits",
+                "sample_rate_hz",
+                "residual_vibration_deg",
+                "reason",
+            ],
+            &rows,
+        );
+        maps.push((sch.slug, csv, heat));
     }
     let summary = Summary {
-        scenario: s.name.clone(),
+        scenario: &st.scenario,
         gain_per_s: gain,
         board_sample_rate_hz: board.sample_rate_hz,
         board_adc_bits: board.adc_bits,
         board_dac_bits: board.dac_bits,
-        schemes: summaries,
+        empty_cells: EMPTY_CELLS,
+        schemes: &st.summaries,
     };
 
     let mut out = Outputs::new();
@@ -402,10 +341,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.commit(&args.out)?;
 
     crate::outln!("{}", s.name);
-    for (i, sch) in summary.schemes.iter().enumerate() {
+    for (i, sch) in st.summaries.iter().enumerate() {
         let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.2} Hz"));
         crate::outln!(
-            "  [{i}] {:<24} lowest stable rate {:>10}  (with a 1-tick delay {:>10})  stable at {} Hz: {}",
+            "  [{i}] {:<44} lowest stable rate {:>10}  (with a 1-tick delay {:>10})  stable at {} Hz: {}",
             sch.scheme,
             f(sch.lowest_stable_sample_rate_hz),
             f(sch.lowest_stable_sample_rate_with_delay_hz),
@@ -417,59 +356,23 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The residual vibration of one loop over sample rate × converter bits (6–16), as CSV and a
-/// heat map (log colour scale; NaN where the linear loop is unstable or the watchdog stopped it).
-fn resolution_map(
-    s: &Scenario,
-    board: &HardwareSettings,
-    name: &str,
-    fb: &FeedbackScheme,
-) -> anyhow::Result<(String, Heatmap)> {
-    let sc = with_scheme(s, &Some(fb.clone()));
-    let rates = logspace(3.0, 2000.0, 20);
-    let bits: Vec<u32> = (6..=16).collect();
-    let cells: Vec<(usize, usize)> = (0..bits.len())
-        .flat_map(|i| (0..rates.len()).map(move |j| (i, j)))
-        .collect();
-    let vals: Vec<anyhow::Result<f64>> = cells
-        .par_iter()
-        .map(|&(i, j)| {
-            let mut hw = board.clone();
-            hw.sample_rate_hz = rates[j];
-            hw.adc_bits = Some(bits[i]);
-            hw.dac_bits = Some(bits[i]);
-            Ok(tracking(&sc, &hw)?.residual_vibration_deg)
+/// The compensated schemes' labels, for a title.
+fn scheme_list(schemes: &[flexarm::study::StudyScheme]) -> String {
+    schemes
+        .iter()
+        .filter(|s| {
+            matches!(
+                s.feedback,
+                Some(
+                    FeedbackScheme::DoubleLead { .. }
+                        | FeedbackScheme::PdForward { .. }
+                        | FeedbackScheme::Custom { .. }
+                )
+            )
         })
-        .collect();
-    let mut z = vec![vec![f64::NAN; rates.len()]; bits.len()];
-    let mut rows: Vec<[f64; 3]> = Vec::new();
-    for (&(i, j), v) in cells.iter().zip(vals) {
-        let v = v?;
-        z[i][j] = v;
-        rows.push([f64::from(bits[i]), rates[j], v]);
-    }
-    let mut heat = Heatmap::new(
-        format!(
-            "{name}: residual vibration (last second of {:.0} s) by sample rate and resolution",
-            sc.simulation.duration_s
-        ),
-        "sample rate [Hz]",
-        "A/D and D/A resolution [bits]",
-        rates,
-        bits.iter().map(|&b| f64::from(b)).collect(),
-        z,
-    )
-    .with_scales(Scale::Log, Scale::Linear)
-    .with_colorbar_label("residual vibration [deg] (log scale)")
-    .with_nan_label("unstable or stopped");
-    heat.z_scale = Scale::Log;
-    let n = rows.len();
-    let c = |j: usize| (0..n).map(|i| rows[i][j]).collect::<Vec<f64>>();
-    let csv = io::csv_columns(
-        &["converter_bits", "sample_rate_hz", "residual_vibration_deg"],
-        &[&c(0), &c(1), &c(2)],
-    )?;
-    Ok((csv, heat))
+        .map(|s| s.label.as_str())
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// The header of `response.csv` for a sampled-data run: the continuous columns, then the
@@ -523,6 +426,9 @@ pub fn sampled_csv(r: &SampledResult) -> anyhow::Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use flexarm::hardware::HardwareSettings;
+    use flexarm::sampled::SampledSimulator;
+    use flexarm::scenario::Scenario;
 
     #[test]
     fn sampled_csv_has_the_quantised_columns() {

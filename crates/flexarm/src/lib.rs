@@ -21,6 +21,7 @@ pub mod run;
 pub mod sampled;
 pub mod scenario;
 pub mod sim;
+pub mod study;
 pub mod sweep;
 
 pub use error::Error;

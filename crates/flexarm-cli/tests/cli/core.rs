@@ -110,3 +110,56 @@ fn a_sweep_on_a_hardware_base_is_the_sampled_simulation() {
     assert!(cell("overshoot_deg").parse::<f64>().unwrap() > 1.0);
     assert_eq!(cell("stable"), "true");
 }
+
+/// `flexarm hardware` studies the scenario's own compensator (a = 0.05 s, not the paper's
+/// 0.2 s), names it in summary.json and in the figures, and writes no NaN into a CSV (a value
+/// that does not exist is an empty cell, with its reason).
+#[test]
+fn the_hardware_study_uses_the_scenarios_own_compensator() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("lead.toml");
+    fs::write(
+        &scenario,
+        "name = \"double lead a = 0.05 s\"\n[command]\nprofile = \"ramp\"\ndistance_deg = 45.0\nduration_s = 1.5\n[feedback]\nscheme = \"double_lead\"\nlead_s = 0.05\n[simulation]\nduration_s = 3.0\nstep_s = 0.01\n",
+    )
+    .unwrap();
+    let out = dir.path().join("hw");
+    let o = flexarm(&[
+        "hardware",
+        scenario.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let names: Vec<&str> = summary["schemes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["scheme"].as_str().unwrap())
+        .collect();
+    assert!(names.contains(&"double lead a = 0.05 s"), "{names:?}");
+    assert!(!names.iter().any(|n| n.contains("a = 0.2 s")), "{names:?}");
+    let svg = fs::read_to_string(out.join("stability.svg")).unwrap();
+    assert!(svg.contains("double lead a = 0.05 s"));
+    let heat = fs::read_to_string(out.join("resolution-double-lead.svg")).unwrap();
+    assert!(heat.contains("double lead a = 0.05 s"));
+    for f in fs::read_dir(&out).unwrap() {
+        let p = f.unwrap().path();
+        if p.extension().is_some_and(|e| e == "csv") {
+            let text = fs::read_to_string(&p).unwrap();
+            assert!(
+                !text.to_lowercase().contains("nan"),
+                "{} has NaN",
+                p.display()
+            );
+            assert!(!text.contains("inf"), "{} has inf", p.display());
+        }
+    }
+    // a = 0.05 s does not stabilise the paper's loop at 1 kHz: the tracking rows say why.
+    let tracking = fs::read_to_string(out.join("tracking.csv")).unwrap();
+    assert!(tracking
+        .lines()
+        .any(|l| l.starts_with("2,") && l.ends_with(",unstable")));
+}
