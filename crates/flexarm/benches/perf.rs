@@ -2,10 +2,10 @@
 //! Figures go into docs/performance.md with the machine and versions.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use flexarm::batch::{Lane, Lanes4};
 use flexarm::lti::{Continuous, Discretization, StateSpace};
 use flexarm::paper;
 use flexarm::scenario::Scenario;
+use flexarm_kernels::batch::{Lane, Lanes4};
 use nalgebra::{DMatrix, Vector4};
 use std::hint::black_box;
 
@@ -119,7 +119,7 @@ fn frequency(c: &mut Criterion) {
         g.throughput(Throughput::Elements(n as u64));
         g.bench_function(format!("open_loop_response_{n}"), |b| {
             b.iter(|| {
-                let f = flexarm::freq::fast::Factored::from_factors(black_box(&factors)).unwrap();
+                let f = flexarm_kernels::fast::Factored::from_factors(black_box(&factors)).unwrap();
                 f.eval_into(&omega, &mut re, &mut im).unwrap();
             })
         });

@@ -2,10 +2,10 @@
 //! best of many runs). Run by `bench/compare/run`; by hand:
 //! `cargo run --release -p flexarm --example bench_tasks`.
 
-use flexarm::batch::{Lane, Lanes4};
 use flexarm::feedforward::Correction;
 use flexarm::lti::{Continuous, StateSpace};
 use flexarm::scenario::Scenario;
+use flexarm_kernels::batch::{Lane, Lanes4};
 use nalgebra::{DMatrix, Vector4};
 use std::hint::black_box;
 use std::time::Instant;
@@ -127,7 +127,7 @@ fn main() {
             .collect();
         let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
         let t = best_of(if n > 10_000 { 50 } else { 300 }, || {
-            let f = flexarm::freq::fast::Factored::from_factors(black_box(&factors)).unwrap();
+            let f = flexarm_kernels::fast::Factored::from_factors(black_box(&factors)).unwrap();
             f.eval_into(&omega, &mut re, &mut im).unwrap();
             black_box((&re, &im));
         });

@@ -17,7 +17,6 @@
 //! assert!((gl - 0.149).abs() < 0.001); // the paper: G_L = 0.15
 //! ```
 
-pub mod fast;
 pub mod jw;
 pub mod margins;
 pub mod nyquist;

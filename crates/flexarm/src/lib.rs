@@ -1,7 +1,6 @@
 #![doc = include_str!("../README.md")]
 #![forbid(unsafe_code)]
 
-pub mod batch;
 pub mod command;
 pub mod diagnostic;
 pub mod digital;

@@ -607,9 +607,10 @@ impl DiscreteOpenLoop {
         &self.a + &self.b * &self.c
     }
 
-    /// Every crossover on `[10⁻³ rad/s, (1 − 10⁻⁹)·π/T]`: the response on a log grid of 40
-    /// points per decade (at least 400), each sign change of `|L| − 1` and of `Im L` (with
-    /// `Re L < 0`) refined by bisection to 10⁻¹² relative. Bounded: a fixed number of
+    /// Every crossover on `[10⁻³ rad/s, π/T]`: the response on a log grid of 40 points per
+    /// decade (at least 400) up to `(1 − 10⁻⁹)·π/T`, each sign change of `|L| − 1` and of
+    /// `Im L` (with `Re L < 0`) refined by bisection to 10⁻¹² relative, and the Nyquist
+    /// frequency itself, where `L` is real. Bounded: a fixed number of
     /// evaluations, whatever the loop.
     pub fn margins(&self) -> DiscreteMargins {
         let lo = 1e-3f64;
@@ -667,6 +668,16 @@ impl DiscreteOpenLoop {
                         out.gain_margins.push(1.0 / l.norm());
                     }
                 }
+            }
+        }
+        // At the Nyquist frequency z = −1 and L is real: a phase crossover there when it is
+        // negative (a common one for sampled loops: the instability at the critical gain is an
+        // oscillation at half the sample rate).
+        let nyquist = std::f64::consts::PI / self.sample_s;
+        if let Some(l) = self.response(nyquist) {
+            if l.re < 0.0 && l.im.abs() <= 1e-9 * l.norm() {
+                out.phase_crossovers_rad_s.push(nyquist);
+                out.gain_margins.push(1.0 / l.norm());
             }
         }
         out

@@ -92,6 +92,23 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         ));
     }
     let feedback = feedback(&root.table("feedback")?)?;
+    // The corrections invert the servo-position arrangement (Eq. 13: the servo's position loop
+    // driving the arm); under arm-tip feedback the command enters another loop, for which they
+    // are not designed — refused rather than run as a silent mix.
+    if feedback.is_some() && correction != Correction::None {
+        return Err(ff.error_at_value(
+            "correction",
+            format!(
+                "`{}` = \"{}\" cannot be combined with [feedback]: the simple and full \
+                 corrections invert the servo-position arrangement (Eq. 13), not an arm-tip \
+                 feedback loop",
+                ff.key_path("correction"),
+                correction.name()
+            ),
+            "not designed for arm-tip feedback",
+            Some("use correction = \"none\" with [feedback], or remove [feedback]".into()),
+        ));
+    }
     let simulation = simulation(&root.table("simulation")?)?;
     let metrics = metrics(&root.table("metrics")?)?;
     let spec = crate::digital::ControllerSpec {

@@ -491,3 +491,20 @@ proptest! {
         let _ = parse(&text);
     }
 }
+
+/// Issue 10: a correction with arm-tip feedback is refused at the correction's value, saying
+/// why (the corrections invert the servo-position arrangement), not run as a silent mix.
+#[test]
+fn corrections_are_refused_with_tip_feedback() {
+    for c in ["simple", "full"] {
+        let text = format!(
+            "[command]\nprofile = \"quintic\"\n[feedforward]\ncorrection = \"{c}\"\n[feedback]\nscheme = \"double_lead\"\n"
+        );
+        let e = err(&text);
+        assert_at(&e, "feedforward.correction", 4, 14);
+        assert!(e.message().contains("servo-position"), "{}", e.message());
+        assert!(e.help().unwrap().contains("\"none\""));
+    }
+    // `none` is fine.
+    parse("[command]\nprofile = \"ramp\"\n[feedforward]\ncorrection = \"none\"\n[feedback]\nscheme = \"double_lead\"\n").unwrap();
+}

@@ -1,16 +1,16 @@
 //! No stepping loop allocates: measured with a counting allocator (`allocation-counter`) around
 //! the loops, after one warm-up run has sized the reused output buffers.
 
-use flexarm::batch::{Lane, Lanes4};
 use flexarm::command::Profile;
 use flexarm::feedback::FeedbackScheme;
 use flexarm::feedforward::{CorrectedCommand, Correction};
-use flexarm::freq::fast::Factored;
 use flexarm::lti::{Continuous, StateSpace, Tf};
 use flexarm::paper;
 use flexarm::sampled::{HardwareSettings, SampledResult, SampledSimulator};
 use flexarm::scenario::Scenario;
 use flexarm::sim::{ServoLoopSimulator, SimResult};
+use flexarm_kernels::batch::{Lane, Lanes4};
+use flexarm_kernels::fast::Factored;
 use nalgebra::DMatrix;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;

@@ -12,8 +12,8 @@
 //! run time ([`pulp`]: AVX-512 or AVX2 on x86-64, NEON on aarch64), so a portable build runs at
 //! the speed of a `target-cpu=native` one.
 
-use crate::lti::{Complex, Poly, Tf};
-use crate::Error;
+use flexarm::lti::{Complex, Poly, Tf};
+use flexarm::Error;
 use pulp::{Arch, Simd, WithSimd};
 
 /// A real section `n(s)/d(s)` with `n`, `d` of degree ≤ 2 (ascending coefficients).
@@ -464,7 +464,7 @@ impl Term {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::paper;
+    use flexarm::paper;
 
     #[test]
     fn factored_equals_the_transfer_function() {

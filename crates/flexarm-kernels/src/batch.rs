@@ -7,15 +7,15 @@
 //! its own discretised matrices, so lanes may differ in every parameter; they share the step size
 //! and length.
 //!
-//! The recurrence per lane is the exact FOH interval form of [`crate::lti::Foh`]:
+//! The recurrence per lane is the exact FOH interval form of [`flexarm::lti::Foh`]:
 //! `x[k+1] = Φ x[k] + Γ_b u(t_k⁺) + Γ_e u(t_{k+1}⁻)`.
 //!
 //! Why `wide`: written as plain `[f64; L]` loops, LLVM's SLP vectoriser packed this kernel across
 //! the wrong dimension (strided gathers, 4.5 ns per lane-step against 2.1 ns here); explicit
 //! 4-wide vectors give the same code as a hand-written C loop (see docs/performance.md).
 
-use crate::lti::Foh;
-use crate::Error;
+use flexarm::lti::Foh;
+use flexarm::Error;
 
 /// Four f64 lanes (a SIMD vector where the target has one).
 pub type Lane = wide::f64x4;
@@ -123,7 +123,7 @@ pub fn lane<const W: usize>(v: &[Lane; W], lane: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::paper;
+    use flexarm::paper;
     use nalgebra::{DMatrix, DVector};
 
     #[test]
@@ -132,9 +132,9 @@ mod tests {
         let mut systems = Vec::new();
         for lane in 0..8 {
             let mut app = paper::apparatus();
-            app.arm = crate::plant::Arm::new(0.3 + 0.1 * lane as f64, 33.0, 0.01).unwrap();
+            app.arm = flexarm::plant::Arm::new(0.3 + 0.1 * lane as f64, 33.0, 0.01).unwrap();
             let ss = app.servo_loop_ss();
-            let full = crate::lti::StateSpace::<crate::lti::Continuous>::new(
+            let full = flexarm::lti::StateSpace::<flexarm::lti::Continuous>::new(
                 ss.a.clone(),
                 ss.b.clone(),
                 DMatrix::identity(4, 4),
