@@ -621,7 +621,7 @@ impl DiscreteOpenLoop {
             phase_crossovers_rad_s: Vec::new(),
             gain_margins: Vec::new(),
         };
-        if !(hi > lo) {
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
             return out;
         }
         let decades = (hi / lo).log10();
