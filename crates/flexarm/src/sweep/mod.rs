@@ -1,0 +1,34 @@
+//! Parameter sweeps: one base scenario, some of its keys varied over lists or ranges, combined as
+//! a full grid or zipped.
+//!
+//! ```toml
+//! base = "fig06-spline-simple.toml"     # a scenario file, relative to the sweep file
+//! combine = "grid"                      # "grid" | "zip"
+//! [vary]
+//! "arm.mass_kg" = { from = 0.3, to = 1.2, steps = 10 }   # linear; scale = "log" for log spacing
+//! "feedforward.correction" = ["none", "simple", "full"] # a list (numbers or strings)
+//! [plot]                                # optional: what `flexarm sweep` draws
+//! metric = "residual_vibration_deg"
+//! x = "arm.mass_kg"
+//! series = "feedforward.correction"     # one line per value (line plot) …
+//! # y = "servo.gain_per_s"              # … or a second parameter (heatmap)
+//! # reduce = "max"                      # when a grid key of several values is not plotted
+//! ```
+//!
+//! A combination's scenario is the base file's TOML table with the varied keys set, parsed and
+//! validated by [`Scenario::from_toml_str`] — so any scenario key can be varied, and every value
+//! gets the scenario's own validation. An invalid combination is reported at the varied key's
+//! value in the sweep file. The library reads no files: the caller hands it both texts.
+
+mod expand;
+mod parse;
+mod plot;
+mod row;
+mod spec;
+#[cfg(test)]
+mod tests;
+
+pub use expand::Sweep;
+pub use plot::PlotData;
+pub use row::{evaluate, ResultColumn, SweepRow, RESULT_COLUMNS};
+pub use spec::*;

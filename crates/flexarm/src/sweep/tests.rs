@@ -1,0 +1,202 @@
+use super::*;
+use crate::scenario::ScenarioError;
+use crate::Error;
+
+const BASE: &str = r#"
+name = "base"
+[command]
+profile = "quadratic_spline"
+distance_deg = 45.0
+duration_s = 1.75
+acceleration_deg_s2 = 120.0
+[simulation]
+duration_s = 3.0
+step_s = 0.01
+"#;
+
+fn spec(text: &str) -> Result<SweepSpec, Error> {
+    SweepSpec::from_toml_str(text, "sweep.toml")
+}
+
+fn scenario_error(e: Error) -> ScenarioError {
+    match e {
+        Error::Scenario(se) => se,
+        other => panic!("expected a scenario error, got {other}"),
+    }
+}
+
+#[test]
+fn grid_order_and_ranges() {
+    let s = spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = { from = 0.3, to = 1.2, steps = 10 }\n\"feedforward.correction\" = [\"none\", \"simple\"]\n").unwrap();
+    assert_eq!(s.len(), 20);
+    assert_eq!(s.axes[0].key, "arm.mass_kg");
+    assert_eq!(s.axes[0].values[0], SweepValue::Number(0.3));
+    assert_eq!(s.axes[0].values[9], SweepValue::Number(1.2));
+    // 0.3 + 4·0.1 = 0.7 (linear spacing).
+    assert!((s.axes[0].values[4].as_number().unwrap() - 0.7).abs() < 1e-12);
+    // The last key varies fastest.
+    assert_eq!(s.indices(0), vec![0, 0]);
+    assert_eq!(s.indices(1), vec![0, 1]);
+    assert_eq!(s.indices(2), vec![1, 0]);
+    assert_eq!(s.indices(19), vec![9, 1]);
+}
+
+#[test]
+fn log_range_is_geometric() {
+    let s = spec("base = \"b.toml\"\n[vary]\n\"servo.gain_per_s\" = { from = 0.1, to = 10.0, steps = 3, scale = \"log\" }\n").unwrap();
+    assert!((s.axes[0].values[1].as_number().unwrap() - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn zip_needs_equal_lengths() {
+    let e = scenario_error(spec("base = \"b.toml\"\ncombine = \"zip\"\n[vary]\n\"arm.mass_kg\" = [0.3, 0.6]\n\"arm.damping_ratio\" = [0.01]\n").unwrap_err());
+    assert_eq!((e.line(), e.column()), (5, 24)); // the first value of the shorter list
+    assert!(
+        e.message().contains("same number of values"),
+        "{}",
+        e.message()
+    );
+}
+
+#[test]
+fn unknown_keys_and_bad_ranges_are_located() {
+    let e = scenario_error(
+        spec("base = \"b.toml\"\ncombin = \"zip\"\n[vary]\n\"arm.mass_kg\" = [1.0]\n").unwrap_err(),
+    );
+    assert_eq!((e.line(), e.column()), (2, 1));
+    assert!(e.help().unwrap_or("").contains("combine"));
+    let e = scenario_error(
+        spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = { from = 0.3, to = 1.2, steps = 1 }\n")
+            .unwrap_err(),
+    );
+    assert_eq!(e.line(), 3);
+    assert!(e.message().contains("steps"));
+    let e = scenario_error(
+        spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3, true]\n").unwrap_err(),
+    );
+    assert_eq!((e.line(), e.column()), (3, 23));
+    let e = scenario_error(spec("[vary]\n\"arm.mass_kg\" = [0.3]\n").unwrap_err());
+    assert!(e.message().contains("base"));
+}
+
+#[test]
+fn plot_must_name_varied_keys() {
+    let e = scenario_error(spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3]\n[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mas_kg\"\n").unwrap_err());
+    assert_eq!(e.line(), 6);
+    assert!(e.help().unwrap_or("").contains("arm.mass_kg"));
+    let e = scenario_error(spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3]\n[plot]\nmetric = \"overshot_deg\"\nx = \"arm.mass_kg\"\n").unwrap_err());
+    assert!(e.help().unwrap_or("").contains("overshoot_deg"));
+}
+
+#[test]
+fn an_unplotted_varied_key_needs_a_reduction() {
+    let head = "base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3, 0.6]\n\"arm.damping_ratio\" = [0.01, 0.02]\n";
+    let e = scenario_error(
+        spec(&format!(
+            "{head}[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\n"
+        ))
+        .unwrap_err(),
+    );
+    assert_eq!(e.key(), "plot.reduce");
+    assert!(
+        e.message().contains("`arm.damping_ratio` also varies"),
+        "{}",
+        e.message()
+    );
+    // With a reduction, with the key plotted, with one value only, or zipped: accepted.
+    for tail in [
+        "[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\nreduce = \"max\"\n",
+        "[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\nseries = \"arm.damping_ratio\"\n",
+    ] {
+        spec(&format!("{head}{tail}")).unwrap();
+    }
+    spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3, 0.6]\n\"design_model.arm.mass_kg\" = [0.6]\n[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\n").unwrap();
+    spec(&format!(
+        "combine = \"zip\"\n{head}[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\n"
+    ))
+    .unwrap();
+    let e = scenario_error(
+        spec(&format!(
+            "{head}[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\nreduce = \"maxx\"\n"
+        ))
+        .unwrap_err(),
+    );
+    assert_eq!((e.key(), e.line()), ("plot.reduce", 8));
+    assert!(e.help().unwrap_or("").contains("`max`"), "{:?}", e.help());
+}
+
+#[test]
+fn plot_points_combine_by_the_reduction() {
+    // x = G (2 values) × lead (3 values), reduced over the lead; the metric is the
+    // critical gain, set by hand.
+    let text = |r: &str| {
+        format!("base = \"b.toml\"\n[vary]\n\"servo.gain_per_s\" = [1.0, 2.0]\n\"feedback.lead_s\" = [0.1, 0.2, 0.3]\n[plot]\nmetric = \"critical_gain_per_s\"\nx = \"servo.gain_per_s\"\nreduce = \"{r}\"\n")
+    };
+    for (r, expect) in [
+        ("max", [3.0, 30.0]),
+        ("min", [1.0, 10.0]),
+        ("mean", [2.0, 20.0]),
+    ] {
+        let s = spec(&text(r)).unwrap();
+        let mut p = PlotData::new(&s).unwrap();
+        assert_eq!(p.reduced_keys, ["feedback.lead_s"]);
+        assert!(
+            p.title().ends_with(&format!("({r} over feedback.lead_s)")),
+            "{}",
+            p.title()
+        );
+        for i in 0..s.len() {
+            let idx = s.indices(i);
+            let g = [1.0, 10.0][idx[0]] * (idx[1] + 1) as f64;
+            let row = SweepRow {
+                index: i,
+                metrics: None,
+                stable: true,
+                critical_gain_per_s: Some(g),
+            };
+            p.add(&s, &row);
+        }
+        for ix in 0..2 {
+            assert!(
+                (p.value(ix, 0) - expect[ix]).abs() < 1e-12,
+                "{r}: {}",
+                p.value(ix, 0)
+            );
+        }
+        // One combination without a value makes its point have none.
+        let missing = SweepRow {
+            index: 1,
+            metrics: None,
+            stable: false,
+            critical_gain_per_s: None,
+        };
+        p.add(&s, &missing);
+        assert!(p.value(0, 0).is_nan() && !p.value(1, 0).is_nan());
+    }
+}
+
+#[test]
+fn combinations_become_validated_scenarios() {
+    let s = spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3, -0.6]\n\"design_model.arm.mass_kg\" = [0.6]\n").unwrap();
+    let sweep = Sweep::new(s, BASE, "b.toml").unwrap();
+    let ok = sweep.scenario(0).unwrap();
+    assert_eq!(ok.plant.arm.mass_kg(), 0.3);
+    assert_eq!(ok.design_model.arm.mass_kg(), 0.6);
+    // The invalid mass is reported at its place in the sweep file, not in generated text.
+    let e = scenario_error(sweep.scenario(1).unwrap_err());
+    assert_eq!(e.file(), "sweep.toml");
+    assert_eq!((e.line(), e.column()), (3, 23));
+    assert!(
+        e.message().contains("arm.mass_kg = -0.6"),
+        "{}",
+        e.message()
+    );
+}
+
+#[test]
+fn a_base_that_is_invalid_reports_in_its_own_file() {
+    let s = spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3]\n").unwrap();
+    let e = scenario_error(Sweep::new(s, "[arm]\nmass_kg = -1.0\n", "b.toml").unwrap_err());
+    assert_eq!(e.file(), "b.toml");
+    assert_eq!(e.line(), 2);
+}
