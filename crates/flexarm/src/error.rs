@@ -42,6 +42,18 @@ pub enum Error {
         /// Size given.
         got: usize,
     },
+    /// A scenario built in code is inconsistent
+    /// ([`ScenarioBuilder::build`](crate::scenario::ScenarioBuilder::build)): the scenario
+    /// parser's check and message for the same key, without a line and column.
+    #[error("{message}{}", .help.as_ref().map(|h| format!(" ({h})")).unwrap_or_default())]
+    InvalidScenario {
+        /// The dotted key path at fault (`simulation.step_s`), as in a scenario file.
+        key: String,
+        /// What is wrong, as one sentence (the parser's message).
+        message: String,
+        /// A hint, if there is one.
+        help: Option<String>,
+    },
     /// A parameter of the real-time crate was rejected.
     #[error(transparent)]
     Rt(#[from] flexarm_rt::Error),

@@ -197,10 +197,8 @@ impl HardwareSettings {
         if self.static_friction_rad_s < self.coulomb_friction_rad_s {
             return Err(Error::invalid(
                 "static_friction_rad_s",
-                format!(
-                    "must be at least the Coulomb friction {} (got {})",
-                    self.coulomb_friction_rad_s, self.static_friction_rad_s
-                ),
+                "must be at least the Coulomb friction (the breakaway friction is not below the \
+                 sliding one)",
             ));
         }
         require_positive("substep_s", self.substep_s)?;

@@ -25,6 +25,8 @@
 //! assert_eq!((e.key(), e.line(), e.column()), ("arm.mass_kg", 2, 11));
 //! ```
 
+mod builder;
+mod checks;
 mod hardware;
 pub(crate) mod reader;
 mod sections;
@@ -32,6 +34,7 @@ mod sections;
 mod tests;
 
 pub use crate::diagnostic::ScenarioError;
+pub use builder::ScenarioBuilder;
 pub use sections::MAX_INTERVALS;
 
 use crate::feedback::FeedbackScheme;
@@ -41,30 +44,33 @@ use crate::paper;
 use crate::plant::{Apparatus, Beam};
 use flexarm_rt::Profile;
 
-/// A validated scenario. Built from a TOML file by the parser in this module, or in code.
+/// A validated scenario. Built from a TOML file by the parser in this module
+/// ([`Scenario::from_toml_str`]), or in code by [`Scenario::builder`] (or
+/// [`Scenario::to_builder`]), which makes the same checks. The fields are read through
+/// accessors, so that every `Scenario` a user holds has passed them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
     /// A human-readable name (the plot title).
-    pub name: String,
+    pub(crate) name: String,
     /// The simulated plant.
-    pub plant: Apparatus,
+    pub(crate) plant: Apparatus,
     /// The beam the plant's arm was derived from, if it was given as `[arm.beam]`.
-    pub beam: Option<Beam>,
+    pub(crate) beam: Option<Beam>,
     /// The model the feedforward correction is designed from (by default the plant).
-    pub design_model: Apparatus,
+    pub(crate) design_model: Apparatus,
     /// The desired motion of the arm (rad).
-    pub command: Profile,
+    pub(crate) command: Profile,
     /// The conditioning of the command.
-    pub correction: Correction,
+    pub(crate) correction: Correction,
     /// Arm-tip feedback; `None` means servo-position feedback (the feedforward arrangement).
-    pub feedback: Option<FeedbackScheme>,
+    pub(crate) feedback: Option<FeedbackScheme>,
     /// `[hardware]`: simulate the digital controller on this board (sampled data); `None`
     /// simulates the continuous design.
-    pub hardware: Option<HardwareSettings>,
+    pub(crate) hardware: Option<HardwareSettings>,
     /// Simulation length and step.
-    pub simulation: SimulationSettings,
+    pub(crate) simulation: SimulationSettings,
     /// Metric definitions.
-    pub metrics: MetricSettings,
+    pub(crate) metrics: MetricSettings,
 }
 
 /// `[simulation]`.
@@ -116,6 +122,82 @@ impl Scenario {
     /// line and column, and a rendered diagnostic ([`ScenarioError::rendered`]).
     pub fn from_toml_str(text: &str, file_name: &str) -> Result<Self, crate::Error> {
         sections::parse_document(text, file_name).map_err(crate::Error::from)
+    }
+
+    /// A validating builder starting from [`Scenario::paper_default`] (Fig. 4).
+    ///
+    /// ```
+    /// use flexarm::{command::Profile, feedforward::Correction, scenario::Scenario};
+    /// let s = Scenario::builder()
+    ///     .command(Profile::quintic(45f64.to_radians(), 1.75)?)
+    ///     .correction(Correction::Full)
+    ///     .build()?;
+    /// assert_eq!(s.correction(), Correction::Full);
+    /// assert_eq!(s.n_intervals(), 5000);
+    /// // The parser's checks: a step longer than the run is refused, naming the key.
+    /// let e = Scenario::builder().step_s(10.0).build().unwrap_err();
+    /// let flexarm::Error::InvalidScenario { key, .. } = &e else { panic!("{e}") };
+    /// assert_eq!(key, "simulation.step_s");
+    /// # Ok::<(), flexarm::Error>(())
+    /// ```
+    pub fn builder() -> ScenarioBuilder {
+        Self::paper_default().to_builder()
+    }
+
+    /// A builder holding this scenario, to change some of it and validate it again.
+    pub fn to_builder(&self) -> ScenarioBuilder {
+        ScenarioBuilder::from_scenario(self)
+    }
+
+    /// A human-readable name (the plot title).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The simulated plant.
+    pub fn plant(&self) -> Apparatus {
+        self.plant
+    }
+
+    /// The beam the plant's arm was derived from, if it was given (`[arm.beam]`).
+    pub fn beam(&self) -> Option<Beam> {
+        self.beam
+    }
+
+    /// The model the feedforward correction is designed from (by default the plant).
+    pub fn design_model(&self) -> Apparatus {
+        self.design_model
+    }
+
+    /// The desired motion of the arm (rad).
+    pub fn command(&self) -> Profile {
+        self.command
+    }
+
+    /// The conditioning of the command.
+    pub fn correction(&self) -> Correction {
+        self.correction
+    }
+
+    /// Arm-tip feedback; `None` means servo-position feedback (the feedforward arrangement).
+    pub fn feedback(&self) -> Option<&FeedbackScheme> {
+        self.feedback.as_ref()
+    }
+
+    /// `[hardware]`: the digital controller's board (sampled data); `None` simulates the
+    /// continuous design.
+    pub fn hardware(&self) -> Option<&HardwareSettings> {
+        self.hardware.as_ref()
+    }
+
+    /// Simulation length and step.
+    pub fn simulation(&self) -> SimulationSettings {
+        self.simulation
+    }
+
+    /// Metric definitions.
+    pub fn metrics(&self) -> MetricSettings {
+        self.metrics
     }
 
     /// The parts of the scenario its digital controller is built from.

@@ -2,13 +2,14 @@
 //! Every key is optional; an absent key takes the ideal value of
 //! [`HardwareSettings::ideal`] (at 1 kHz). Degrees are converted to radians here.
 
+use super::checks;
 use super::reader::Section;
 use super::SimulationSettings;
 use crate::diagnostic::ScenarioError;
-use crate::digital::{controller_config, ControllerSpec};
+use crate::digital::ControllerSpec;
 use crate::hardware::HardwareSettings;
 use crate::hardware::Method;
-use crate::limits::{MAX_BITS, MAX_SUBSTEPS};
+use crate::limits::MAX_BITS;
 use crate::RAD_PER_DEG;
 use flexarm_rt::signal::VelocityEstimate;
 
@@ -86,21 +87,6 @@ pub(crate) fn hardware(
     if let Some(f) = sec.positive("sample_rate_hz")? {
         hw.sample_rate_hz = f;
     }
-    let ticks = (simulation.duration_s * hw.sample_rate_hz).round();
-    if !(1.0..=super::MAX_INTERVALS as f64).contains(&ticks) {
-        return Err(sec.error_at_value(
-            "sample_rate_hz",
-            format!(
-                "`{}` = {} Hz over the {} s run is {ticks:.0} ticks; between 1 and {} are allowed",
-                sec.key_path("sample_rate_hz"),
-                hw.sample_rate_hz,
-                simulation.duration_s,
-                super::MAX_INTERVALS
-            ),
-            "too many or too few ticks",
-            Some("change `sample_rate_hz` or [simulation] `duration_s`".into()),
-        ));
-    }
     if let Some(v) = integer(sec, "computation_delay_ticks", 0.0, 1.0)? {
         hw.computation_delay = v == 1.0;
     }
@@ -139,18 +125,6 @@ pub(crate) fn hardware(
         Some(v) => v * d,
         None => hw.coulomb_friction_rad_s,
     };
-    if hw.static_friction_rad_s < hw.coulomb_friction_rad_s {
-        return Err(sec.error_at_value(
-            "static_friction_deg_s",
-            format!(
-                "`{}` must be at least `{}` (the breakaway friction is not below the sliding one)",
-                sec.key_path("static_friction_deg_s"),
-                sec.key_path("coulomb_friction_deg_s")
-            ),
-            "below the Coulomb friction",
-            None,
-        ));
-    }
     hw.accel_bias_rad_s2 = sec.number("accel_bias_deg_s2")?.unwrap_or(0.0) * d;
     hw.seed = integer(sec, "seed", 0.0, MAX_SEED)?.unwrap_or(0.0) as u64;
     hw.velocity_limit_rad_s = sec.positive("velocity_limit_deg_s")?.map(|v| v * d);
@@ -165,23 +139,7 @@ pub(crate) fn hardware(
         },
     };
 
-    let nyquist = std::f64::consts::PI * hw.sample_rate_hz;
     let method = sec.choice("discretization", &["tustin", "zoh", "matched"])?;
-    let below_nyquist = |key: &str, w: f64| -> Result<f64> {
-        if w >= nyquist {
-            return Err(sec.error_at_value(
-                key,
-                format!(
-                    "`{}` = {w} rad/s is not below the Nyquist frequency π·f_s = {nyquist} rad/s",
-                    sec.key_path(key)
-                ),
-                "above the Nyquist frequency",
-                Some("lower it or raise `sample_rate_hz`".into()),
-            ));
-        }
-        Ok(w)
-    };
-    below_nyquist("velocity_corner_rad_s", corner)?;
     let prewarp = sec.positive("prewarp_rad_s")?;
     let matched = sec.non_negative("match_rad_s")?;
     let misplaced = |key: &str, method_name: &str| {
@@ -203,9 +161,7 @@ pub(crate) fn hardware(
                 return Err(misplaced("match_rad_s", "matched"));
             }
             Method::Tustin {
-                prewarp_rad_s: prewarp
-                    .map(|w| below_nyquist("prewarp_rad_s", w))
-                    .transpose()?,
+                prewarp_rad_s: prewarp,
             }
         }
         Some(1) => {
@@ -222,59 +178,59 @@ pub(crate) fn hardware(
                 return Err(misplaced("prewarp_rad_s", "tustin"));
             }
             Method::MatchedPoleZero {
-                match_rad_s: below_nyquist("match_rad_s", matched.unwrap_or(0.0))?,
+                match_rad_s: matched.unwrap_or(0.0),
             }
         }
     };
 
-    // A nonlinear drive is simulated in substeps: bound their number (a tiny `substep_s` would
-    // otherwise run for hours, or practically forever).
-    let substeps = ticks * hw.substeps_per_tick(spec.feedback.is_none());
-    if substeps > MAX_SUBSTEPS as f64 {
-        let key = [
-            "substep_s",
-            "backlash_deg",
-            "coulomb_friction_deg_s",
-            "static_friction_deg_s",
-            "velocity_limit_deg_s",
-        ]
-        .into_iter()
-        .find(|k| sec.has(k))
-        .unwrap_or("substep_s");
-        let what = if key == "substep_s" {
-            format!("`{}` = {:e} s", sec.key_path(key), hw.substep_s)
-        } else {
-            format!(
-                "`{}` (a nonlinear drive, simulated in substeps of `{}` = {:e} s, the default)",
-                sec.key_path(key),
-                sec.key_path("substep_s"),
-                hw.substep_s
-            )
-        };
-        return Err(sec.error_at_value(
-            key,
-            format!(
-                "{what} over the {} s run at {} Hz is {substeps:.3e} plant substeps; at most \
-                 {MAX_SUBSTEPS} are allowed",
-                simulation.duration_s, hw.sample_rate_hz
-            ),
-            "too many substeps",
-            Some("lengthen `substep_s` or shorten [simulation] `duration_s`".into()),
-        ));
-    }
+    // Each field on its own (the ranges and limits above were read as positive, so this finds
+    // what only the combination breaks: static friction below the Coulomb friction).
+    hw.validate().map_err(|e| field_error(sec, e))?;
+    checks::hardware(&hw, simulation, spec, &|k| sec.has(k)).map_err(|v| v.locate(sec))?;
+    Ok(Some(hw))
+}
 
-    // The controller must build: report what flexarm-rt or the discretisation rejects here.
-    if let Err(e) = controller_config(spec, &hw) {
-        return Err(sec.ctx().error(
+/// The `[hardware]` key (in the file's units) of a [`HardwareSettings`] field (in SI).
+const FIELD_KEYS: &[(&str, &str)] = &[
+    ("hub_range_rad", "hub_range_deg"),
+    ("deflection_range_rad", "deflection_range_deg"),
+    ("accel_range_rad_s2", "accel_range_deg_s2"),
+    ("dac_velocity_range_rad_s", "dac_velocity_range_deg_s"),
+    ("dac_position_range_rad", "dac_position_range_deg"),
+    ("hub_noise_rad", "hub_noise_deg"),
+    ("deflection_noise_rad", "deflection_noise_deg"),
+    ("accel_noise_rad_s2", "accel_noise_deg_s2"),
+    ("accel_bias_rad_s2", "accel_bias_deg_s2"),
+    ("velocity_limit_rad_s", "velocity_limit_deg_s"),
+    ("backlash_rad", "backlash_deg"),
+    ("coulomb_friction_rad_s", "coulomb_friction_deg_s"),
+    ("static_friction_rad_s", "static_friction_deg_s"),
+    ("stop_rate_rad_s2", "stop_rate_deg_s2"),
+];
+
+/// A [`HardwareSettings::validate`] error located at the key of the field it names.
+fn field_error(sec: &Section<'_, '_>, e: crate::Error) -> ScenarioError {
+    let field = match &e {
+        crate::Error::InvalidParameter { name, .. } => name.as_str(),
+        _ => "",
+    };
+    let key = FIELD_KEYS
+        .iter()
+        .find(|(f, _)| *f == field)
+        .map_or(field, |(_, k)| *k);
+    if key.is_empty() {
+        return sec.ctx().error(
             sec.span(),
             "hardware",
-            format!(
-                "in {}: the digital controller cannot be built: {e}",
-                sec.display_name()
-            ),
-            "for this hardware",
+            format!("in {}: {e}", sec.display_name()),
+            "here",
             None,
-        ));
+        );
     }
-    Ok(Some(hw))
+    sec.error_at_value(
+        key,
+        format!("`{}`: {e}", sec.key_path(key)),
+        "invalid",
+        None,
+    )
 }

@@ -6,11 +6,12 @@
 //! add its name to [`TOP_LEVEL_KEYS`], read it in [`parse_document`] and store it in the
 //! `Scenario`.
 
+use super::checks;
 use super::reader::{list, Ctx, Section};
 use super::{MetricSettings, Scenario, SimulationSettings};
 use crate::diagnostic::ScenarioError;
 use crate::feedback::FeedbackScheme;
-use crate::feedforward::{CorrectedCommand, Correction};
+use crate::feedforward::Correction;
 use crate::lti::Tf;
 use crate::plant::{Apparatus, Arm, Beam, Servo, ServoInternals};
 use crate::{paper, RAD_PER_DEG};
@@ -83,14 +84,7 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
     let correction = feedforward(&ff)?;
     // A correction the profile cannot take (impulses in the command) is an error of the file,
     // located at `correction`, rather than a failure later in the simulation.
-    if let Err(e) = CorrectedCommand::new(command, correction, &design_model) {
-        return Err(ff.error_at_value(
-            "correction",
-            format!("`{}`: {e}", ff.key_path("correction")),
-            "cannot be applied to this profile",
-            None,
-        ));
-    }
+    checks::correction(command, correction, &design_model).map_err(|v| v.locate(&ff))?;
     let feedback = feedback(&root.table("feedback")?)?;
     let simulation = simulation(&root.table("simulation")?)?;
     let metrics = metrics(&root.table("metrics")?)?;
@@ -465,7 +459,7 @@ fn feedback(sec: &Section<'_, '_>) -> Result<Option<FeedbackScheme>> {
             Some(format!("`{stray}` belongs to scheme = \"{owner}\"")),
         ));
     }
-    Ok(Some(match scheme {
+    let scheme = match scheme {
         "none" => FeedbackScheme::None,
         "double_lead" => FeedbackScheme::DoubleLead {
             lead_s: value(sec.non_negative("lead_s")?, DEFAULT_LEAD_S),
@@ -478,7 +472,11 @@ fn feedback(sec: &Section<'_, '_>) -> Result<Option<FeedbackScheme>> {
             forward: transfer_function(sec, "forward_num", "forward_den")?,
             feedback: transfer_function(sec, "feedback_num", "feedback_den")?,
         },
-    }))
+    };
+    // The scheme's own rule (e.g. a custom compensator with a zero numerator), located at the
+    // key it names.
+    scheme.validate().map_err(|e| located(sec, e))?;
+    Ok(Some(scheme))
 }
 
 /// A transfer function from two coefficient lists (ascending powers of s), each defaulting to `[1]`.
@@ -512,38 +510,9 @@ fn simulation(sec: &Section<'_, '_>) -> Result<SimulationSettings> {
     sec.check_keys(&["duration_s", "step_s"])?;
     let duration_s = value(sec.positive("duration_s")?, 5.0);
     let step_s = value(sec.positive("step_s")?, 0.001);
-    let key = if sec.has("step_s") {
-        "step_s"
-    } else {
-        "duration_s"
-    };
-    if step_s > duration_s {
-        return Err(sec.error_at_value(
-            key,
-            format!(
-                "`{}` = {step_s} s is longer than `{}` = {duration_s} s",
-                sec.key_path("step_s"),
-                sec.key_path("duration_s")
-            ),
-            "step longer than the run",
-            Some("the step must not exceed the simulated duration".into()),
-        ));
-    }
-    let n = (duration_s / step_s).round();
-    if n > MAX_INTERVALS as f64 {
-        return Err(sec.error_at_value(
-            key,
-            format!(
-                "`{}` = {duration_s} s at `{}` = {step_s} s is {n:.0} steps; at most \
-                 {MAX_INTERVALS} are allowed",
-                sec.key_path("duration_s"),
-                sec.key_path("step_s"),
-            ),
-            "too many steps",
-            Some("lengthen `step_s` or shorten `duration_s`".into()),
-        ));
-    }
-    Ok(SimulationSettings { duration_s, step_s })
+    let sim = SimulationSettings { duration_s, step_s };
+    checks::simulation(&sim, sec.has("step_s")).map_err(|v| v.locate(sec))?;
+    Ok(sim)
 }
 
 /// `[metrics]`: metric definitions (the settling band in degrees, converted to radians).

@@ -1,0 +1,185 @@
+//! [`ScenarioBuilder`]: a [`Scenario`] in code, with the checks of the TOML parser.
+
+use super::checks::{self, Violation};
+use super::{MetricSettings, Scenario, SimulationSettings};
+use crate::error::require_positive;
+use crate::feedback::FeedbackScheme;
+use crate::feedforward::Correction;
+use crate::hardware::HardwareSettings;
+use crate::plant::{Apparatus, Beam};
+use crate::Error;
+use flexarm_rt::Profile;
+
+/// A scenario being put together in code; [`ScenarioBuilder::build`] validates it.
+///
+/// Start from the paper's Fig. 4 ([`Scenario::builder`]) or from a scenario
+/// ([`Scenario::to_builder`]); every setter replaces one part. As in a scenario file, the
+/// design model is the plant unless one is set, and a beam ([`ScenarioBuilder::beam`])
+/// determines the plant's arm (its mass and stiffness; the damping ratio is the plant arm's).
+///
+/// ```
+/// use flexarm::plant::{Apparatus, Arm};
+/// use flexarm::scenario::Scenario;
+/// let paper = Scenario::paper_default();
+/// let heavy = Apparatus { arm: Arm::new(0.9, 33.0, 0.01)?, ..paper.plant() };
+/// let s = Scenario::builder().name("heavy").plant(heavy).build()?;
+/// assert_eq!(s.design_model(), heavy); // follows the plant
+/// let mismatched = s.to_builder().design_model(paper.plant()).build()?;
+/// assert_eq!(mismatched.design_model().arm.mass_kg(), 0.6);
+/// # Ok::<(), flexarm::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+#[must_use = "a builder does nothing until `build` is called"]
+pub struct ScenarioBuilder {
+    name: String,
+    plant: Apparatus,
+    beam: Option<Beam>,
+    /// `None`: the plant.
+    design_model: Option<Apparatus>,
+    command: Profile,
+    correction: Correction,
+    feedback: Option<FeedbackScheme>,
+    hardware: Option<HardwareSettings>,
+    simulation: SimulationSettings,
+    metrics: MetricSettings,
+}
+
+impl ScenarioBuilder {
+    pub(super) fn from_scenario(s: &Scenario) -> Self {
+        Self {
+            name: s.name.clone(),
+            plant: s.plant,
+            beam: s.beam,
+            design_model: (s.design_model != s.plant).then_some(s.design_model),
+            command: s.command,
+            correction: s.correction,
+            feedback: s.feedback.clone(),
+            hardware: s.hardware.clone(),
+            simulation: s.simulation,
+            metrics: s.metrics,
+        }
+    }
+
+    /// The name (the plot title).
+    pub fn name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// The simulated plant. Its arm is taken as given: a beam set before is dropped.
+    pub fn plant(mut self, plant: Apparatus) -> Self {
+        self.plant = plant;
+        self.beam = None;
+        self
+    }
+
+    /// The beam the plant's arm is derived from (Eqs. 6–8), with the damping ratio of the
+    /// plant's arm; `None` keeps the arm as it is.
+    pub fn beam(mut self, beam: impl Into<Option<Beam>>) -> Self {
+        self.beam = beam.into();
+        self
+    }
+
+    /// The model the feedforward correction is designed from; `None`: the plant (the default).
+    pub fn design_model(mut self, design_model: impl Into<Option<Apparatus>>) -> Self {
+        self.design_model = design_model.into();
+        self
+    }
+
+    /// The desired motion of the arm (rad).
+    pub fn command(mut self, command: Profile) -> Self {
+        self.command = command;
+        self
+    }
+
+    /// The conditioning of the command.
+    pub fn correction(mut self, correction: Correction) -> Self {
+        self.correction = correction;
+        self
+    }
+
+    /// Arm-tip feedback; `None`: servo-position feedback (the default).
+    pub fn feedback(mut self, feedback: impl Into<Option<FeedbackScheme>>) -> Self {
+        self.feedback = feedback.into();
+        self
+    }
+
+    /// The digital controller's board (a sampled-data simulation); `None`: the continuous
+    /// design (the default).
+    pub fn hardware(mut self, hardware: impl Into<Option<HardwareSettings>>) -> Self {
+        self.hardware = hardware.into();
+        self
+    }
+
+    /// Simulated time (s); the run covers `0 ..= duration_s`. Default 5 s.
+    pub fn duration_s(mut self, duration_s: f64) -> Self {
+        self.simulation.duration_s = duration_s;
+        self
+    }
+
+    /// Sample period (s). Default 1 ms.
+    pub fn step_s(mut self, step_s: f64) -> Self {
+        self.simulation.step_s = step_s;
+        self
+    }
+
+    /// Half-width of the settling band around the target (rad). Default 0.5 deg.
+    pub fn settling_band_rad(mut self, settling_band_rad: f64) -> Self {
+        self.metrics.settling_band_rad = settling_band_rad;
+        self
+    }
+
+    /// Validates the parts together, with the checks (and messages) of the scenario parser
+    /// ([`Scenario::from_toml_str`]).
+    ///
+    /// # Errors
+    /// - [`Error::InvalidParameter`] for a value out of range: a non-positive `duration_s`,
+    ///   `step_s` or `settling_band_rad` (named `simulation.duration_s`, …), a beam
+    ///   ([`Beam::validate`]), a feedback scheme ([`FeedbackScheme::validate`]), hardware
+    ///   settings ([`HardwareSettings::validate`]);
+    /// - [`Error::InvalidScenario`] naming the scenario key for an inconsistent combination: a
+    ///   correction the profile cannot take, a step longer than the run, more than
+    ///   [`crate::limits::MAX_INTERVALS`] intervals or ticks, a hardware frequency not below
+    ///   Nyquist, more than [`crate::limits::MAX_SUBSTEPS`] plant substeps, a digital
+    ///   controller that cannot be built.
+    pub fn build(self) -> Result<Scenario, Error> {
+        let mut plant = self.plant;
+        if let Some(b) = &self.beam {
+            b.validate()?;
+            plant.arm = b.arm(plant.arm.damping_ratio())?;
+        }
+        let design_model = self.design_model.unwrap_or(plant);
+        checks::correction(self.command, self.correction, &design_model)
+            .map_err(Violation::into_error)?;
+        if let Some(fb) = &self.feedback {
+            fb.validate()?;
+        }
+        require_positive("simulation.duration_s", self.simulation.duration_s)?;
+        require_positive("simulation.step_s", self.simulation.step_s)?;
+        checks::simulation(&self.simulation, true).map_err(Violation::into_error)?;
+        require_positive("metrics.settling_band_rad", self.metrics.settling_band_rad)?;
+        if let Some(hw) = &self.hardware {
+            hw.validate()?;
+            let spec = crate::digital::ControllerSpec {
+                design_model: &design_model,
+                command: self.command,
+                correction: self.correction,
+                feedback: self.feedback.as_ref(),
+            };
+            checks::hardware(hw, &self.simulation, &spec, &|_| false)
+                .map_err(Violation::into_error)?;
+        }
+        Ok(Scenario {
+            name: self.name,
+            plant,
+            beam: self.beam,
+            design_model,
+            command: self.command,
+            correction: self.correction,
+            feedback: self.feedback,
+            hardware: self.hardware,
+            simulation: self.simulation,
+            metrics: self.metrics,
+        })
+    }
+}
