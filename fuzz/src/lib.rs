@@ -145,8 +145,8 @@ pub struct Ran {
 /// On a broken contract (non-finite results without an error) — or whatever the library does.
 pub fn run(s: &Scenario) -> Ran {
     let mut ran = Ran::default();
-    if let Some(scheme) = &s.feedback {
-        if let Ok(lp) = flexarm::feedback::TipFeedback::new(s.plant, scheme.clone()) {
+    if let Some(scheme) = s.feedback() {
+        if let Ok(lp) = flexarm::feedback::TipFeedback::new(s.plant(), scheme.clone()) {
             if let Ok(a) = lp.analyze() {
                 check_analysis(&a);
                 ran.analyzed = true;
@@ -156,9 +156,9 @@ pub fn run(s: &Scenario) -> Ran {
             check_finite("feedback::stability", &st);
         }
     }
-    match &s.hardware {
+    match s.hardware() {
         Some(hw) => {
-            let Ok(sim) = flexarm::sampled::SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, hw) else {
+            let Ok(sim) = flexarm::sampled::SampledSimulator::new(&s.controller_spec(), &s.plant(), s.simulation().duration_s, hw) else {
                 return ran;
             };
             // The library's own bound on the work of one run.

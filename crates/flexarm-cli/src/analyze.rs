@@ -32,14 +32,14 @@ pub struct Args {
 /// # Errors
 /// No `[feedback]` section, or an analysis error.
 pub fn analysis(s: &Scenario) -> anyhow::Result<(TipFeedback, Analysis)> {
-    let scheme = s.feedback.clone().ok_or_else(|| {
+    let scheme = s.feedback().cloned().ok_or_else(|| {
         anyhow!(
             "scenario `{}` has no [feedback] section: the stability analysis is for arm-tip \
              feedback (add e.g. [feedback] scheme = \"double_lead\")",
-            s.name
+            s.name()
         )
     })?;
-    let lp = TipFeedback::new(s.plant, scheme)?;
+    let lp = TipFeedback::new(s.plant(), scheme)?;
     let a = lp.analyze().context("the frequency analysis failed")?;
     Ok((lp, a))
 }
@@ -55,7 +55,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         let v = json_value(lp.scheme().name(), &a);
         crate::outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        print!("{}", text(&s.name, lp.scheme().name(), &a));
+        print!("{}", text(s.name(), lp.scheme().name(), &a));
     }
     Ok(())
 }

@@ -31,7 +31,7 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     let (_, a) = analysis(&s)?;
-    let plot = bode_plot(&format!("Bode diagram — {}", s.name), &a);
+    let plot = bode_plot(&format!("Bode diagram — {}", s.name()), &a);
     let mut out = Outputs::new();
     out.add("bode.csv", bode_csv(&a)?);
     out.add("bode.svg", plot.to_svg().context("cannot draw bode.svg")?);

@@ -45,7 +45,7 @@ fn schemes(s: &Scenario) -> Vec<(String, Option<FeedbackScheme>)> {
             }),
         ),
     ];
-    if let Some(fb @ FeedbackScheme::Custom { .. }) = &s.feedback {
+    if let Some(fb @ FeedbackScheme::Custom { .. }) = s.feedback() {
         v.push(("custom (scenario)".to_string(), Some(fb.clone())));
     }
     v
@@ -73,12 +73,12 @@ fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 /// The scenario with another arrangement. Tip-feedback runs use the uncorrected command unless
 /// the scenario's own loop is tip feedback (the paper's tip-feedback figures use a ramp with no
 /// correction; a correction designed for servo-position feedback does not fit them).
-fn with_scheme(s: &Scenario, fb: &Option<FeedbackScheme>) -> Scenario {
-    let mut t = s.clone();
-    t.feedback = fb.clone();
-    t.hardware = None;
-    t.simulation.duration_s = t.simulation.duration_s.max(MIN_STUDY_S);
-    t
+fn with_scheme(s: &Scenario, fb: &Option<FeedbackScheme>) -> anyhow::Result<Scenario> {
+    Ok(s.to_builder()
+        .feedback(fb.clone())
+        .hardware(None)
+        .duration_s(s.simulation().duration_s.max(MIN_STUDY_S))
+        .build()?)
 }
 
 /// One tracking run's numbers (deg, s); NaN when the loop is unstable or a fault stopped it.
@@ -98,8 +98,13 @@ fn tracking(s: &Scenario, hw: &HardwareSettings) -> anyhow::Result<Tracking> {
     if s.loop_model(hw).spectral_radius()? >= 1.0 {
         return Ok(nan);
     }
-    let r: SampledResult =
-        SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, hw)?.run();
+    let r: SampledResult = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant(),
+        s.simulation().duration_s,
+        hw,
+    )?
+    .run();
     if r.first_fault().is_some() {
         return Ok(nan);
     }
@@ -147,10 +152,10 @@ struct Summary {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(args.scenario.as_deref())?;
     let board = s
-        .hardware
-        .clone()
+        .hardware()
+        .cloned()
         .unwrap_or_else(|| HardwareSettings::paper_board(1000.0));
-    let gain = s.design_model.servo.gain_per_s();
+    let gain = s.design_model().servo.gain_per_s();
     let schemes = schemes(&s);
     let rates = logspace(2.0, 5000.0, 61);
 
@@ -173,7 +178,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     .with_h_line(RefLine::new(0.0).with_label("stability limit"));
     let mut summaries = Vec::new();
     for (i, (name, fb)) in schemes.iter().enumerate() {
-        let sc = with_scheme(&s, fb);
+        let sc = with_scheme(&s, fb)?;
         let model = sc.loop_model(&board);
         let per_rate: Vec<anyhow::Result<(f64, f64, f64)>> = rates
             .par_iter()
@@ -265,7 +270,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut vib_plot = LinePlot::new(
         format!(
             "Residual vibration (last second of a {:.0} s run)",
-            s.simulation.duration_s.max(MIN_STUDY_S)
+            s.simulation().duration_s.max(MIN_STUDY_S)
         ),
         "sample rate [Hz]",
         "residual vibration [deg]",
@@ -273,7 +278,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     .with_scales(Scale::Log, Scale::Log);
     let mut track_rows: Vec<[f64; 6]> = Vec::new();
     for (i, (name, fb)) in schemes.iter().enumerate() {
-        let sc = with_scheme(&s, fb);
+        let sc = with_scheme(&s, fb)?;
         for (bname, bits) in boards {
             let rows: Vec<anyhow::Result<Tracking>> = t_rates
                 .par_iter()
@@ -357,7 +362,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         maps.push((slug, csv, heat));
     }
     let summary = Summary {
-        scenario: s.name.clone(),
+        scenario: s.name().to_string(),
         gain_per_s: gain,
         board_sample_rate_hz: board.sample_rate_hz,
         board_adc_bits: board.adc_bits,
@@ -401,7 +406,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.add("summary.json", io::json_pretty(&summary)?);
     out.commit(&args.out)?;
 
-    crate::outln!("{}", s.name);
+    crate::outln!("{}", s.name());
     for (i, sch) in summary.schemes.iter().enumerate() {
         let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.2} Hz"));
         crate::outln!(
@@ -425,7 +430,7 @@ fn resolution_map(
     name: &str,
     fb: &FeedbackScheme,
 ) -> anyhow::Result<(String, Heatmap)> {
-    let sc = with_scheme(s, &Some(fb.clone()));
+    let sc = with_scheme(s, &Some(fb.clone()))?;
     let rates = logspace(3.0, 2000.0, 20);
     let bits: Vec<u32> = (6..=16).collect();
     let cells: Vec<(usize, usize)> = (0..bits.len())
@@ -451,7 +456,7 @@ fn resolution_map(
     let mut heat = Heatmap::new(
         format!(
             "{name}: residual vibration (last second of {:.0} s) by sample rate and resolution",
-            sc.simulation.duration_s
+            sc.simulation().duration_s
         ),
         "sample rate [Hz]",
         "A/D and D/A resolution [bits]",
@@ -526,12 +531,11 @@ mod tests {
 
     #[test]
     fn sampled_csv_has_the_quantised_columns() {
-        let mut s = Scenario::paper_default();
-        s.simulation.duration_s = 0.1;
+        let s = Scenario::builder().duration_s(0.1).build().unwrap();
         let r = SampledSimulator::new(
             &s.controller_spec(),
-            &s.plant,
-            s.simulation.duration_s,
+            &s.plant(),
+            s.simulation().duration_s,
             &HardwareSettings::paper_board(100.0),
         )
         .unwrap()

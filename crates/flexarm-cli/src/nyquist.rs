@@ -21,7 +21,7 @@ pub use crate::bode::Args;
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     let (_, a) = analysis(&s)?;
-    let (full, zoom) = nyquist_plots(&format!("Nyquist diagram — {}", s.name), &a);
+    let (full, zoom) = nyquist_plots(&format!("Nyquist diagram — {}", s.name()), &a);
     let mut out = Outputs::new();
     out.add(
         "nyquist.csv",

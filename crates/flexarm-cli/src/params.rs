@@ -116,10 +116,10 @@ fn beam_params(b: &Beam) -> BeamParams {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(args.scenario.as_deref())?;
     let report = Report {
-        scenario: s.name.clone(),
-        plant: apparatus_params(&s.plant),
-        beam: s.beam.as_ref().map(beam_params),
-        design_model: (s.design_model != s.plant).then(|| apparatus_params(&s.design_model)),
+        scenario: s.name().to_string(),
+        plant: apparatus_params(&s.plant()),
+        beam: s.beam().as_ref().map(beam_params),
+        design_model: (s.design_model() != s.plant()).then(|| apparatus_params(&s.design_model())),
     };
     if args.json {
         let bytes = crate::io::json_pretty(&report)?;

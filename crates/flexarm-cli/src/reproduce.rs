@@ -31,8 +31,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             FigureData::Time(f) => {
                 let id = &f.id;
                 out.add(format!("{id}.csv"), response_csv(&f.result)?);
-                let mut titled = f.scenario.clone();
-                titled.name = f.title.clone();
+                let titled = f.scenario.to_builder().name(f.title.clone()).build()?;
                 let plot = response_plot(&titled, &f.result);
                 out.add(
                     format!("{id}.svg"),

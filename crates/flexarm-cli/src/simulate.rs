@@ -36,7 +36,7 @@ pub const RESPONSE_HEADER: [&str; 5] = [
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     // With [hardware]: the sampled-data simulation of the digital controller (helper-hardware).
-    let sampled = match &s.hardware {
+    let sampled = match s.hardware() {
         Some(_) => Some(flexarm::run::sampled(&s).context("sampled-data simulation failed")?),
         None => None,
     };
@@ -65,7 +65,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.add("metrics.json", io::json_pretty(&m)?);
     out.commit(&args.out)?;
 
-    crate::outln!("{}", s.name);
+    crate::outln!("{}", s.name());
     if let Some((t, f)) = sampled.as_ref().and_then(|x| x.first_fault()) {
         crate::outln!("  controller fault at t = {t} s: {f:?} (controlled stop)");
     }
@@ -109,13 +109,13 @@ pub fn response_plot(s: &Scenario, r: &SimResult) -> LinePlot {
         .iter()
         .zip(r.corrected_command_rad())
         .any(|(a, b)| a != b);
-    let target = s.command.distance_rad() * DEG_PER_RAD;
-    let band = s.metrics.settling_band_rad * DEG_PER_RAD;
-    let mut plot = LinePlot::new(s.name.clone(), "time [s]", "angle [deg]");
+    let target = s.command().distance_rad() * DEG_PER_RAD;
+    let band = s.metrics().settling_band_rad * DEG_PER_RAD;
+    let mut plot = LinePlot::new(s.name(), "time [s]", "angle [deg]");
     if corrected_differs {
         plot = plot.with_series(
             Series::new(
-                format!("corrected command ({})", s.correction.name()),
+                format!("corrected command ({})", s.correction().name()),
                 t.clone(),
                 deg(r.corrected_command_rad()),
             )

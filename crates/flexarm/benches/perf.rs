@@ -72,8 +72,10 @@ fn scenario(c: &mut Criterion) {
     let mut g = c.benchmark_group("scenario");
     // The paper's spline with the simple correction (Fig. 6), 5 s: discretisation, corrected
     // command, exact simulation and metrics, end to end.
-    let mut s = Scenario::paper_default();
-    s.correction = flexarm::feedforward::Correction::Simple;
+    let s = Scenario::builder()
+        .correction(flexarm::feedforward::Correction::Simple)
+        .build()
+        .unwrap();
     let run = |s: &Scenario| {
         let r = flexarm::run::simulate(s)
             .map(flexarm::run::Simulation::into_response)
@@ -83,9 +85,12 @@ fn scenario(c: &mut Criterion) {
     g.bench_function("fig06_5s_1ms_with_metrics", |b| {
         b.iter(|| run(black_box(&s)))
     });
-    let mut full = s.clone();
-    full.command = flexarm::command::Profile::quintic(45f64.to_radians(), 1.75).unwrap();
-    full.correction = flexarm::feedforward::Correction::Full;
+    let full = s
+        .to_builder()
+        .command(flexarm::command::Profile::quintic(45f64.to_radians(), 1.75).unwrap())
+        .correction(flexarm::feedforward::Correction::Full)
+        .build()
+        .unwrap();
     g.bench_function("fig08_full_5s_1ms_with_metrics", |b| {
         b.iter(|| run(black_box(&full)))
     });
@@ -99,8 +104,7 @@ fn scenario(c: &mut Criterion) {
     g.bench_function("fig11_double_lead_5s_1ms_with_metrics", |b| {
         b.iter(|| run(black_box(&fig11)))
     });
-    let mut fine = s.clone();
-    fine.simulation.step_s = 1e-5;
+    let fine = s.to_builder().step_s(1e-5).build().unwrap();
     g.sample_size(10);
     g.bench_function("fig06_5s_10us_with_metrics", |b| {
         b.iter(|| run(black_box(&fine)))
@@ -136,8 +140,8 @@ fn frequency(c: &mut Criterion) {
             .join("../../examples")
             .join(name);
         let sc = Scenario::from_toml_str(&std::fs::read_to_string(&path).unwrap(), name).unwrap();
-        let lp =
-            flexarm::feedback::TipFeedback::new(sc.plant, sc.feedback.clone().unwrap()).unwrap();
+        let lp = flexarm::feedback::TipFeedback::new(sc.plant(), sc.feedback().cloned().unwrap())
+            .unwrap();
         let total = lp.open_loop().total();
         g.bench_function(format!("crossovers_{name}"), |b| {
             b.iter(|| {

@@ -28,8 +28,10 @@ fn main() {
 
     // The paper scenario end to end: the spline with the simple correction, 5 s at 1 ms
     // (discretisation, corrected command, simulation, metrics).
-    let mut s = Scenario::paper_default();
-    s.correction = Correction::Simple;
+    let s = Scenario::builder()
+        .correction(Correction::Simple)
+        .build()
+        .expect("the paper's spline takes the simple correction");
     put(
         "sim_paper",
         best_of(200, || {

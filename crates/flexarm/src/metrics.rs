@@ -106,7 +106,7 @@ pub struct MetricSettings {
 /// ```
 /// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4: spline, no correction
 /// let r = flexarm::run::simulate(&s).unwrap();
-/// let m = flexarm::metrics::compute(r.response(), &s.command, &s.metrics, s.simulation.step_s).unwrap();
+/// let m = flexarm::metrics::compute(r.response(), &s.command(), &s.metrics(), s.simulation().step_s).unwrap();
 /// assert!((m.velocity_lag_deg.unwrap() - 8.745).abs() < 1e-3); // → 30/G = 8.82 deg after a long cruise
 /// assert!(m.settling_time_s.is_none()); // ζ_a = 0.01: still ringing after 5 s
 /// ```
@@ -151,11 +151,11 @@ pub fn compute(
 /// let s = flexarm::scenario::Scenario::paper_default();
 /// let r = flexarm::run::simulate(&s).unwrap();
 /// let r = r.response();
-/// let mut acc = Accumulator::new(&s.command, &s.metrics, s.simulation.step_s, *r.t_s().last().unwrap());
+/// let mut acc = Accumulator::new(&s.command(), &s.metrics(), s.simulation().step_s, *r.t_s().last().unwrap());
 /// for k in 0..r.len() {
 ///     acc.push(r.t_s()[k], r.command_rad()[k], r.corrected_command_rad()[k], r.servo_rad()[k], r.arm_rad()[k]);
 /// }
-/// assert_eq!(acc.finish(), compute(r, &s.command, &s.metrics, s.simulation.step_s).unwrap());
+/// assert_eq!(acc.finish(), compute(r, &s.command(), &s.metrics(), s.simulation().step_s).unwrap());
 /// ```
 #[derive(Clone, Debug)]
 pub struct Accumulator {

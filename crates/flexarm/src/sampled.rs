@@ -184,7 +184,7 @@ pub use crate::limits::MAX_SUBSTEPS;
 /// ```
 /// use flexarm::sampled::{HardwareSettings, SampledSimulator};
 /// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4, servo-position feedback
-/// let sim = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &HardwareSettings::paper_board(1000.0)).unwrap();
+/// let sim = SampledSimulator::new(&s.controller_spec(), &s.plant(), s.simulation().duration_s, &HardwareSettings::paper_board(1000.0)).unwrap();
 /// let r = sim.run();
 /// assert_eq!(r.response.len(), 5001);
 /// // The 12-bit D/A over ±180 deg resolves 0.088 deg; the servo still lags by ≈ 8.8 deg.

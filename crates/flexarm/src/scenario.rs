@@ -14,11 +14,11 @@
 //!     "[arm]\nmass_kg = 0.30\n[command]\nprofile = \"quintic\"\n",
 //!     "light.toml",
 //! ).unwrap();
-//! assert_eq!(s.name, "light");
-//! assert!((s.plant.arm.omega_a_rad_s() - (33.0f64 / 0.30).sqrt()).abs() < 1e-12);
+//! assert_eq!(s.name(), "light");
+//! assert!((s.plant().arm.omega_a_rad_s() - (33.0f64 / 0.30).sqrt()).abs() < 1e-12);
 //! // Unset keys take the paper's values: 45 deg in 1.75 s, τ_d = 5 ms.
-//! assert!((s.command.distance_rad().to_degrees() - 45.0).abs() < 1e-12);
-//! assert_eq!(s.plant.servo.time_constant_s(), 0.005);
+//! assert!((s.command().distance_rad().to_degrees() - 45.0).abs() < 1e-12);
+//! assert_eq!(s.plant().servo.time_constant_s(), 0.005);
 //!
 //! let err = Scenario::from_toml_str("[arm]\nmass_kg = -1.0\n", "bad.toml").unwrap_err();
 //! let flexarm::Error::Scenario(e) = err else { panic!("not a scenario error") };

@@ -3,6 +3,7 @@
 
 mod integration {
     mod digital;
+    mod examples;
     mod feedback;
     mod feedforward;
     mod fuzz_regressions;

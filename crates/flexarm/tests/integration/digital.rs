@@ -163,9 +163,11 @@ proptest! {
     fn linear_model_is_the_rt_controller(seed in 0u64..10_000, leaky in prop::bool::ANY, rate in 100.0f64..5000.0) {
         let mut rng = flexarm::sampled::Xoshiro256::seed_from(seed);
         for fb in schemes() {
-            let mut s = Scenario::paper_default();
-            s.command = Profile::quintic(30.0 * DEG, 1.0).unwrap();
-            s.feedback = fb.clone();
+            let s = Scenario::builder()
+                .command(Profile::quintic(30.0 * DEG, 1.0).unwrap())
+                .feedback(fb.clone())
+                .build()
+                .unwrap();
             let mut hw = HardwareSettings::ideal(rate);
             if leaky {
                 hw.velocity_estimate = flexarm_rt::signal::VelocityEstimate::Leaky { corner_rad_s: 0.7 };
@@ -192,10 +194,12 @@ proptest! {
 /// G_L = 0.149 (freq::analyze; the paper: 0.15), from below (sampling only adds lag).
 #[test]
 fn critical_gain_tends_to_the_continuous_one() {
-    let mut s = Scenario::paper_default();
-    s.feedback = Some(FeedbackScheme::None);
+    let s = Scenario::builder()
+        .feedback(FeedbackScheme::None)
+        .build()
+        .unwrap();
     let hw = HardwareSettings::ideal(1000.0);
-    let cont = flexarm::freq::analyze(&flexarm::freq::OpenLoop::eq17(&s.plant))
+    let cont = flexarm::freq::analyze(&flexarm::freq::OpenLoop::eq17(&s.plant()))
         .unwrap()
         .gain_stability
         .critical_gain_per_s
@@ -220,11 +224,10 @@ fn critical_gain_tends_to_the_continuous_one() {
 #[test]
 fn discrete_poles_tend_to_the_continuous_design() {
     for fb in schemes().into_iter().skip(2) {
-        let mut s = Scenario::paper_default();
-        s.feedback = fb.clone();
+        let s = Scenario::builder().feedback(fb.clone()).build().unwrap();
         let hw = HardwareSettings::ideal(20_000.0);
-        let sys =
-            continuous_closed_loop(&s.plant, fb.as_ref(), 3.4, hw.derivative_filter_rad_s).unwrap();
+        let sys = continuous_closed_loop(&s.plant(), fb.as_ref(), 3.4, hw.derivative_filter_rad_s)
+            .unwrap();
         // Every continuous pole has a sampled counterpart ln(z)/T; the sampled loop has, in
         // addition, the velocity estimator's own mode at −ω_c (not excited by consistent
         // signals) and inert states at z = 0.
@@ -266,10 +269,12 @@ fn lowest_stable_sample_rates_are_confirmed_by_simulation() {
             pd2_s2: 0.04,
         },
     ] {
-        let mut s = Scenario::paper_default();
-        s.command = Profile::ramp(45.0 * DEG, 1.5).unwrap();
-        s.feedback = Some(fb.clone());
-        s.simulation.duration_s = 30.0;
+        let s = Scenario::builder()
+            .command(Profile::ramp(45.0 * DEG, 1.5).unwrap())
+            .feedback(fb.clone())
+            .duration_s(30.0)
+            .build()
+            .unwrap();
         let hw = HardwareSettings::paper_board(1000.0);
         let f = lowest_stable_sample_rate(&s.loop_model(&hw), 1.0, 10_000.0)
             .unwrap()
@@ -280,10 +285,14 @@ fn lowest_stable_sample_rates_are_confirmed_by_simulation() {
         let growth = |rate: f64| {
             let mut h = hw.clone();
             h.sample_rate_hz = rate;
-            let r =
-                SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &h)
-                    .unwrap()
-                    .run();
+            let r = SampledSimulator::new(
+                &s.controller_spec(),
+                &s.plant(),
+                s.simulation().duration_s,
+                &h,
+            )
+            .unwrap()
+            .run();
             let e: Vec<f64> = r
                 .response
                 .arm_rad()
@@ -328,7 +337,7 @@ fn error_at(extra: &str) -> (String, usize, usize, String) {
 #[test]
 fn hardware_section_parses() {
     let s = parse("sample_rate_hz = 250\nadc_bits = 12\ndac_bits = 10\nbacklash_deg = 0.1\nseed = 42\nvelocity_limit_deg_s = 90\ncomputation_delay_ticks = 1\n").unwrap();
-    let hw = s.hardware.unwrap();
+    let hw = s.hardware().unwrap();
     assert_eq!(
         (hw.sample_rate_hz, hw.adc_bits, hw.dac_bits, hw.seed),
         (250.0, Some(12), Some(10), 42)
@@ -337,7 +346,7 @@ fn hardware_section_parses() {
     assert!((hw.velocity_limit_rad_s.unwrap() - 90.0 * DEG).abs() < 1e-12);
     assert!(Scenario::from_toml_str("", "x.toml")
         .unwrap()
-        .hardware
+        .hardware()
         .is_none());
 }
 
@@ -386,8 +395,14 @@ fn bad_hardware_values_are_located() {
 /// correction's coefficients.
 #[test]
 fn controller_uses_the_design_model() {
-    let mut s = Scenario::paper_default();
-    s.design_model.arm = flexarm::plant::Arm::new(0.66, 33.0, 0.01).unwrap();
+    let paper = Scenario::paper_default().plant();
+    let s = Scenario::builder()
+        .design_model(flexarm::plant::Apparatus {
+            arm: flexarm::plant::Arm::new(0.66, 33.0, 0.01).unwrap(),
+            ..paper
+        })
+        .build()
+        .unwrap();
     let cfg =
         flexarm::digital::controller_config(&s.controller_spec(), &HardwareSettings::ideal(1000.0))
             .unwrap();

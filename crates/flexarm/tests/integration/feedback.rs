@@ -282,11 +282,13 @@ fn simulated_ramp_responses_match_scipy() {
         (FeedbackScheme::PAPER_DOUBLE_LEAD, "double_lead"),
         (FeedbackScheme::PAPER_PD_FORWARD, "pd_forward"),
     ] {
-        let mut s = Scenario::paper_default();
-        s.command = flexarm::command::Profile::ramp(45f64.to_radians(), 1.5).unwrap();
-        s.feedback = Some(scheme);
-        s.simulation.duration_s = 5.0;
-        s.simulation.step_s = 0.01;
+        let s = Scenario::builder()
+            .command(flexarm::command::Profile::ramp(45f64.to_radians(), 1.5).unwrap())
+            .feedback(scheme)
+            .duration_s(5.0)
+            .step_s(0.01)
+            .build()
+            .unwrap();
         let r = simulate_loop(&s).unwrap();
         assert_eq!(r.t_s().len(), rows.len());
         let (cs, ca) = (
@@ -312,8 +314,10 @@ fn simulated_ramp_responses_match_scipy() {
 
 #[test]
 fn unstable_loop_is_refused_with_poles_and_critical_gain() {
-    let mut s = Scenario::paper_default();
-    s.feedback = Some(FeedbackScheme::None);
+    let s = Scenario::builder()
+        .feedback(FeedbackScheme::None)
+        .build()
+        .unwrap();
     let e = simulate_loop(&s).unwrap_err();
     let msg = e.to_string();
     assert!(matches!(e, Error::UnstableLoop { .. }), "{msg}");
@@ -328,10 +332,18 @@ fn unstable_loop_is_refused_with_poles_and_critical_gain() {
 
 #[test]
 fn below_the_critical_gain_the_uncompensated_loop_is_stable_and_finite() {
-    let mut s = Scenario::paper_default();
-    s.plant.servo = flexarm::plant::Servo::new(0.005, 0.12).unwrap();
-    s.feedback = Some(FeedbackScheme::None);
-    s.simulation.step_s = 0.01;
+    let paper = Scenario::paper_default();
+    let s = paper
+        .to_builder()
+        .plant(flexarm::plant::Apparatus {
+            servo: flexarm::plant::Servo::new(0.005, 0.12).unwrap(),
+            ..paper.plant()
+        })
+        .design_model(paper.design_model())
+        .feedback(FeedbackScheme::None)
+        .step_s(0.01)
+        .build()
+        .unwrap();
     let r = simulate_loop(&s).unwrap();
     assert!(r.arm_rad().iter().all(|v| v.is_finite()));
 }

@@ -99,12 +99,25 @@ fn impulse_needing_corrections_are_refused_from_a_scenario() {
         msg.contains("acceleration jumps") && msg.contains("`quintic` or `septic`"),
         "{msg}"
     );
-    // A scenario built in code is refused by the simulation.
-    let mut s = Scenario::paper_default();
-    s.correction = Correction::Full;
-    let e = flexarm::run::simulate(&s)
-        .map(flexarm::run::Simulation::into_response)
+    // A scenario built in code is refused by the builder, with the parser's message and key.
+    let s = Scenario::paper_default();
+    let e = s
+        .to_builder()
+        .correction(Correction::Full)
+        .build()
         .unwrap_err();
+    let flexarm::Error::InvalidScenario { key, message, .. } = &e else {
+        panic!("{e:?}")
+    };
+    assert_eq!(key, "feedforward.correction");
+    assert!(msg.contains(message.as_str()), "{msg} / {message}");
+    // And by the simulation's own check (run::simulate builds this command first).
+    let e = flexarm::feedforward::CorrectedCommand::new(
+        s.command(),
+        Correction::Full,
+        &s.design_model(),
+    )
+    .unwrap_err();
     assert!(matches!(e, flexarm::Error::CorrectionNeedsImpulses { .. }));
     let text = "[command]\nprofile = \"ramp\"\ndistance_deg = 45.0\nduration_s = 1.5\n[feedforward]\ncorrection = \"simple\"\n";
     let msg = Scenario::from_toml_str(text, "t.toml")

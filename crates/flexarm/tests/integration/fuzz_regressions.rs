@@ -36,7 +36,7 @@ fn assert_at(e: &ScenarioError, key: &str, line: usize, column: usize) {
 /// are finite, errors are fine, and it all returns within [`BUDGET`].
 fn run_like_the_cli(s: &Scenario) -> (Option<Error>, Option<Error>) {
     let start = Instant::now();
-    let sim = match &s.hardware {
+    let sim = match &s.hardware() {
         Some(_) => flexarm::run::sampled(s).map(|r| r.response),
         None => flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response),
     };
@@ -70,10 +70,10 @@ fn run_like_the_cli(s: &Scenario) -> (Option<Error>, Option<Error>) {
         }
         Err(e) => Some(e),
     };
-    let analysis_err = s.feedback.as_ref().and_then(|fb| {
+    let analysis_err = s.feedback().and_then(|fb| {
         let st = flexarm::run::stability(s).unwrap();
         assert!(st.closed_loop_poles.iter().flatten().all(|v| v.is_finite()));
-        match flexarm::feedback::TipFeedback::new(s.plant, fb.clone()).and_then(|l| l.analyze()) {
+        match flexarm::feedback::TipFeedback::new(s.plant(), fb.clone()).and_then(|l| l.analyze()) {
             Ok(a) => {
                 assert!(a.margins.min_phase_deg.is_finite());
                 None

@@ -53,11 +53,15 @@ fn metrics_match_the_python_fixture() {
 #[test]
 fn velocity_lag_approaches_v_over_g() {
     let deg = flexarm::RAD_PER_DEG;
-    let mut s = case("fig04_spline_none");
     // 30 deg/s for 5.75 s: 120 deg/s² for 0.25 s each end.
-    s.command =
-        flexarm::command::Profile::quadratic_spline(180.0 * deg, 6.25, 120.0 * deg).unwrap();
-    s.simulation.duration_s = 8.0;
+    let s = case("fig04_spline_none")
+        .to_builder()
+        .command(
+            flexarm::command::Profile::quadratic_spline(180.0 * deg, 6.25, 120.0 * deg).unwrap(),
+        )
+        .duration_s(8.0)
+        .build()
+        .unwrap();
     let m = flexarm::run::metrics(&simulate(&s).unwrap(), &s).unwrap();
     let expected = 30.0 / flexarm::paper::GAIN_PER_S;
     let lag = m.velocity_lag_deg.unwrap();

@@ -110,9 +110,13 @@ fn the_sampled_data_tick_loop_does_not_allocate() {
             .join(name);
         let s = Scenario::from_toml_str(&std::fs::read_to_string(&path).unwrap(), name).unwrap();
         let hw = HardwareSettings::paper_board(1000.0);
-        let sim =
-            SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-                .unwrap();
+        let sim = SampledSimulator::new(
+            &s.controller_spec(),
+            &s.plant(),
+            s.simulation().duration_s,
+            &hw,
+        )
+        .unwrap();
         let mut out = SampledResult::default();
         sim.run_into(&mut out);
         assert_no_alloc("SampledSimulator::run_into", || sim.run_into(&mut out));
@@ -152,10 +156,14 @@ fn the_tip_feedback_simulation_does_not_allocate_per_step() {
             ),
         ),
     ] {
-        let mut s = scenarios[0].1.clone();
-        s.command = Profile::quintic(45.0 * DEG, 1.755).unwrap();
-        s.correction = Correction::Full;
-        s.feedback = Some(FeedbackScheme::Custom { forward, feedback });
+        let s = scenarios[0]
+            .1
+            .to_builder()
+            .command(Profile::quintic(45.0 * DEG, 1.755).unwrap())
+            .correction(Correction::Full)
+            .feedback(FeedbackScheme::Custom { forward, feedback })
+            .build()
+            .unwrap();
         scenarios.push((name, s));
     }
     for (name, s) in scenarios {
@@ -163,10 +171,11 @@ fn the_tip_feedback_simulation_does_not_allocate_per_step() {
         // quintic's at 1.755 s) inside a step, which is split there.
         for step_s in [0.001, 0.0007] {
             let run = |duration_s: f64| {
-                let mut r = s.clone();
-                r.simulation.step_s = step_s;
-                r.simulation.duration_s = duration_s;
-                r
+                s.to_builder()
+                    .step_s(step_s)
+                    .duration_s(duration_s)
+                    .build()
+                    .unwrap()
             };
             let (short, long) = (run(2.0), run(4.0));
             let mut out = SimResult::default();

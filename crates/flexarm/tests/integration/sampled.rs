@@ -33,19 +33,21 @@ fn max_diff_deg(
 }
 
 fn servo_position(profile: Profile, c: Correction) -> Scenario {
-    let mut s = Scenario::paper_default();
-    s.command = profile;
-    s.correction = c;
-    s.simulation.duration_s = 4.0;
-    s
+    Scenario::builder()
+        .command(profile)
+        .correction(c)
+        .duration_s(4.0)
+        .build()
+        .unwrap()
 }
 
 fn feedback(scheme: FeedbackScheme) -> Scenario {
-    let mut s = Scenario::paper_default();
-    s.command = Profile::ramp(45.0 * DEG, 1.5).unwrap();
-    s.feedback = Some(scheme);
-    s.simulation.duration_s = 4.0;
-    s
+    Scenario::builder()
+        .command(Profile::ramp(45.0 * DEG, 1.5).unwrap())
+        .feedback(scheme)
+        .duration_s(4.0)
+        .build()
+        .unwrap()
 }
 
 #[test]
@@ -65,8 +67,8 @@ fn converges_to_the_continuous_simulation_servo_position() {
             .unwrap();
         let r = SampledSimulator::new(
             &s.controller_spec(),
-            &s.plant,
-            s.simulation.duration_s,
+            &s.plant(),
+            s.simulation().duration_s,
             &HardwareSettings::ideal(10_000.0),
         )
         .unwrap()
@@ -89,10 +91,18 @@ fn converges_to_the_continuous_simulation_feedback() {
     // the filtered differentiator s/(1 + s/ω_f); the continuous loop differentiates exactly, so
     // the filter corner is set to ω_f = 2/T for this comparison, where Tustin's differentiator
     // becomes the backward difference (y[k] − y[k−1])/T.
-    let mut slow = feedback(FeedbackScheme::None);
-    slow.plant.servo = slow.plant.servo.with_gain(0.1).unwrap();
-    slow.design_model = slow.plant;
-    slow.command = Profile::quintic(10.0 * DEG, 1.5).unwrap();
+    let slow = feedback(FeedbackScheme::None);
+    let slow_plant = flexarm::plant::Apparatus {
+        servo: slow.plant().servo.with_gain(0.1).unwrap(),
+        ..slow.plant()
+    };
+    let slow = slow
+        .to_builder()
+        .plant(slow_plant)
+        .design_model(slow_plant)
+        .command(Profile::quintic(10.0 * DEG, 1.5).unwrap())
+        .build()
+        .unwrap();
     let cases = [
         feedback(FeedbackScheme::DoubleLead { lead_s: 0.2 }),
         feedback(FeedbackScheme::PdForward {
@@ -107,12 +117,20 @@ fn converges_to_the_continuous_simulation_feedback() {
             .unwrap();
         let mut hw = HardwareSettings::ideal(10_000.0);
         hw.derivative_filter_rad_s = 2.0 * hw.sample_rate_hz;
-        let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-            .unwrap()
-            .run();
+        let r = SampledSimulator::new(
+            &s.controller_spec(),
+            &s.plant(),
+            s.simulation().duration_s,
+            &hw,
+        )
+        .unwrap()
+        .run();
         let arm = max_diff_deg(&r.response, &cont, 10, |r| r.arm_rad());
         let servo = max_diff_deg(&r.response, &cont, 10, |r| r.servo_rad());
-        println!("{:?}: arm {arm:.2e} deg, servo {servo:.2e} deg", s.feedback);
+        println!(
+            "{:?}: arm {arm:.2e} deg, servo {servo:.2e} deg",
+            s.feedback()
+        );
         assert!(arm < CONVERGENCE_TOLERANCE_DEG && servo < CONVERGENCE_TOLERANCE_DEG);
     }
 }
@@ -125,16 +143,16 @@ fn converges_to_the_continuous_design_with_the_jerk_filter() {
         pd_s: 0.2,
         pd2_s2: 0.04,
     });
-    let sys = flexarm::digital::continuous_closed_loop(&s.plant, s.feedback.as_ref(), 3.4, 100.0)
-        .unwrap();
+    let sys =
+        flexarm::digital::continuous_closed_loop(&s.plant(), s.feedback(), 3.4, 100.0).unwrap();
     let h = 1e-3;
     let foh = sys.discretize_foh(h).unwrap();
     let n = 4000;
-    let xs = foh_two_inputs(&foh, &s.command, n, h);
+    let xs = foh_two_inputs(&foh, &s.command(), n, h);
     let r = SampledSimulator::new(
         &s.controller_spec(),
-        &s.plant,
-        s.simulation.duration_s,
+        &s.plant(),
+        s.simulation().duration_s,
         &HardwareSettings::ideal(10_000.0),
     )
     .unwrap()
@@ -186,16 +204,16 @@ fn the_same_seed_gives_the_same_run_bit_for_bit() {
     let s = feedback(FeedbackScheme::DoubleLead { lead_s: 0.2 });
     let a = SampledSimulator::new(
         &s.controller_spec(),
-        &s.plant,
-        s.simulation.duration_s,
+        &s.plant(),
+        s.simulation().duration_s,
         &noisy_board(7),
     )
     .unwrap()
     .run();
     let b = SampledSimulator::new(
         &s.controller_spec(),
-        &s.plant,
-        s.simulation.duration_s,
+        &s.plant(),
+        s.simulation().duration_s,
         &noisy_board(7),
     )
     .unwrap()
@@ -203,8 +221,8 @@ fn the_same_seed_gives_the_same_run_bit_for_bit() {
     assert!(bits_equal(&a, &b));
     let c = SampledSimulator::new(
         &s.controller_spec(),
-        &s.plant,
-        s.simulation.duration_s,
+        &s.plant(),
+        s.simulation().duration_s,
         &noisy_board(8),
     )
     .unwrap()
@@ -213,8 +231,8 @@ fn the_same_seed_gives_the_same_run_bit_for_bit() {
     // Run twice on one simulator (state is reset): identical too.
     let sim = SampledSimulator::new(
         &s.controller_spec(),
-        &s.plant,
-        s.simulation.duration_s,
+        &s.plant(),
+        s.simulation().duration_s,
         &noisy_board(7),
     )
     .unwrap();
@@ -226,9 +244,14 @@ fn the_same_seed_gives_the_same_run_bit_for_bit() {
 fn quantised_readings_are_on_the_lsb_grid() {
     let s = feedback(FeedbackScheme::DoubleLead { lead_s: 0.2 });
     let hw = noisy_board(1);
-    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-        .unwrap()
-        .run();
+    let r = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant(),
+        s.simulation().duration_s,
+        &hw,
+    )
+    .unwrap()
+    .run();
     let q = 2.0 * hw.accel_range_rad_s2 / 4096.0;
     for a in &r.accel_measured_rad_s2 {
         let c = a / q;
@@ -245,16 +268,24 @@ fn quantised_readings_are_on_the_lsb_grid() {
 
 #[test]
 fn the_velocity_limit_is_respected() {
-    let mut s = feedback(FeedbackScheme::PdForward {
+    let s = feedback(FeedbackScheme::PdForward {
         pd_s: 0.2,
         pd2_s2: 0.04,
-    });
-    s.command = Profile::step(30.0 * DEG).unwrap();
+    })
+    .to_builder()
+    .command(Profile::step(30.0 * DEG).unwrap())
+    .build()
+    .unwrap();
     let mut hw = HardwareSettings::paper_board(1000.0);
     hw.velocity_limit_rad_s = Some(40.0 * DEG);
-    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-        .unwrap()
-        .run();
+    let r = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant(),
+        s.simulation().duration_s,
+        &hw,
+    )
+    .unwrap()
+    .run();
     let lim = 40.0 * DEG;
     assert!(r.drive_command.iter().all(|u| u.abs() <= lim + 1e-12));
     assert!(
@@ -271,12 +302,20 @@ fn the_velocity_limit_is_respected() {
 
 #[test]
 fn servo_position_drive_limit_bounds_the_motor_speed() {
-    let mut s = servo_position(Profile::step(20.0 * DEG).unwrap(), Correction::None);
-    s.simulation.duration_s = 2.0;
+    let s = servo_position(Profile::step(20.0 * DEG).unwrap(), Correction::None)
+        .to_builder()
+        .duration_s(2.0)
+        .build()
+        .unwrap();
     let mut hw = HardwareSettings::ideal(1000.0);
     hw.velocity_limit_rad_s = Some(30.0 * DEG);
-    let sim = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-        .unwrap();
+    let sim = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant(),
+        s.simulation().duration_s,
+        &hw,
+    )
+    .unwrap();
     assert!(sim.substeps() > 1);
     let r = sim.run();
     for k in 1..r.motor_rad.len() {
@@ -291,21 +330,29 @@ fn servo_position_drive_limit_bounds_the_motor_speed() {
 /// (first-order convergence of the event times), and the default substep is within 1e-3 deg.
 #[test]
 fn nonlinear_substeps_converge() {
-    let mut s = feedback(FeedbackScheme::PdForward {
+    let s = feedback(FeedbackScheme::PdForward {
         pd_s: 0.2,
         pd2_s2: 0.04,
-    });
-    s.command = Profile::quintic(45.0 * DEG, 1.75).unwrap();
+    })
+    .to_builder()
+    .command(Profile::quintic(45.0 * DEG, 1.75).unwrap())
+    .build()
+    .unwrap();
     let run = |h: f64| {
         let mut hw = HardwareSettings::ideal(1000.0);
         hw.backlash_rad = 0.2 * DEG;
         hw.coulomb_friction_rad_s = 0.5 * DEG;
         hw.static_friction_rad_s = 1.0 * DEG;
         hw.substep_s = h;
-        SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-            .unwrap()
-            .run()
-            .response
+        SampledSimulator::new(
+            &s.controller_spec(),
+            &s.plant(),
+            s.simulation().duration_s,
+            &hw,
+        )
+        .unwrap()
+        .run()
+        .response
     };
     let fine = run(1e-6);
     let diff = |r: &SimResult| {
@@ -333,9 +380,14 @@ fn backlash_play_is_bounded() {
     let s = servo_position(Profile::quintic(20.0 * DEG, 1.0).unwrap(), Correction::None);
     let mut hw = HardwareSettings::ideal(1000.0);
     hw.backlash_rad = 0.5 * DEG;
-    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-        .unwrap()
-        .run();
+    let r = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant(),
+        s.simulation().duration_s,
+        &hw,
+    )
+    .unwrap()
+    .run();
     let mut widest = 0.0_f64;
     for (m, h) in r.motor_rad.iter().zip(r.response.servo_rad()) {
         widest = widest.max((m - h).abs());
@@ -352,24 +404,37 @@ fn static_friction_holds_a_small_command() {
     // G·0.2 deg = 0.68 deg/s < 1 deg/s breakaway.
     hw.static_friction_rad_s = 1.0 * DEG;
     hw.coulomb_friction_rad_s = 0.5 * DEG;
-    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-        .unwrap()
-        .run();
+    let r = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant(),
+        s.simulation().duration_s,
+        &hw,
+    )
+    .unwrap()
+    .run();
     assert!(r.motor_rad.iter().all(|&x| x == 0.0));
 }
 
 /// A large accelerometer bias with the leaky estimator: a velocity offset of b/ω_c, bounded.
 #[test]
 fn accelerometer_bias_through_the_leaky_estimator() {
-    let mut s = feedback(FeedbackScheme::DoubleLead { lead_s: 0.2 });
-    s.command = Profile::step(0.0).unwrap();
-    s.simulation.duration_s = 30.0;
+    let s = feedback(FeedbackScheme::DoubleLead { lead_s: 0.2 })
+        .to_builder()
+        .command(Profile::step(0.0).unwrap())
+        .duration_s(30.0)
+        .build()
+        .unwrap();
     let mut hw = HardwareSettings::ideal(200.0);
     hw.velocity_estimate = flexarm_rt::signal::VelocityEstimate::Leaky { corner_rad_s: 0.5 };
     hw.accel_bias_rad_s2 = 1.0 * DEG;
-    let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-        .unwrap()
-        .run();
+    let r = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant(),
+        s.simulation().duration_s,
+        &hw,
+    )
+    .unwrap()
+    .run();
     let v = *r.velocity_estimate_rad_s.last().unwrap();
     let y = *r.response.arm_rad().last().unwrap();
     // At rest: G(−y − 2a v − a² b) = 0 with v = b/ω_c on a still arm → y = −(2a/ω_c + a²) b.
@@ -393,17 +458,22 @@ fn computation_delay_shifts_the_command_by_one_tick() {
     );
     let a = SampledSimulator::new(
         &s.controller_spec(),
-        &s.plant,
-        s.simulation.duration_s,
+        &s.plant(),
+        s.simulation().duration_s,
         &HardwareSettings::ideal(100.0),
     )
     .unwrap()
     .run();
     let mut hw = HardwareSettings::ideal(100.0);
     hw.computation_delay = true;
-    let b = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw)
-        .unwrap()
-        .run();
+    let b = SampledSimulator::new(
+        &s.controller_spec(),
+        &s.plant(),
+        s.simulation().duration_s,
+        &hw,
+    )
+    .unwrap()
+    .run();
     // Servo-position mode: the plant is LTI, so the delayed run is the undelayed one shifted.
     for k in 1..a.response.len() {
         assert!((b.response.arm_rad()[k] - a.response.arm_rad()[k - 1]).abs() < 1e-12);
@@ -416,15 +486,18 @@ proptest! {
     /// its channel's full scale.
     #[test]
     fn converters_respect_full_scale(bits in 2u32..=14, rate in 50.0f64..2000.0, noise_deg in 0.0f64..2.0, seed in 0u64..1000) {
-        let mut s = feedback(FeedbackScheme::DoubleLead { lead_s: 0.2 });
-        s.simulation.duration_s = 1.0;
+        let s = feedback(FeedbackScheme::DoubleLead { lead_s: 0.2 })
+            .to_builder()
+            .duration_s(1.0)
+            .build()
+            .unwrap();
         let mut hw = HardwareSettings::ideal(rate);
         hw.adc_bits = Some(bits);
         hw.dac_bits = Some(bits);
         hw.accel_noise_rad_s2 = noise_deg * 50.0 * DEG;
         hw.hub_noise_rad = noise_deg * DEG;
         hw.seed = seed;
-        let r = SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, &hw).unwrap().run();
+        let r = SampledSimulator::new(&s.controller_spec(), &s.plant(), s.simulation().duration_s, &hw).unwrap().run();
         for u in &r.drive_command {
             prop_assert!(u.abs() <= hw.dac_velocity_range_rad_s);
         }

@@ -42,8 +42,8 @@ fn fig04_example_is_the_paper_default() {
 fn beam_example_gives_the_tables_arm() {
     let s = load("beam-payload.toml");
     // Notes: k = 3EI/L³ ≈ 34 N/m against the Table's 33; m = m_r + M ≈ 0.039 + 0.56.
-    let arm = s.plant.arm;
+    let arm = s.plant().arm;
     assert!((arm.stiffness_n_per_m() - 33.0).abs() / 33.0 < 0.05);
     assert!((arm.mass_kg() - 0.60).abs() < 0.01);
-    assert_eq!(s.beam, Some(flexarm::paper::beam()));
+    assert_eq!(s.beam(), Some(flexarm::paper::beam()));
 }

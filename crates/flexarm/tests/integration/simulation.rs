@@ -28,8 +28,7 @@ pub fn data_dir() -> PathBuf {
 
 /// The reference cases of make_reference.py, as scenarios (5 s at 1 ms, the paper's apparatus).
 pub fn case(name: &str) -> Scenario {
-    let mut s = Scenario::paper_default();
-    s.name = name.into();
+    let mut b = Scenario::builder().name(name);
     let spline = Profile::quadratic_spline(45.0 * DEG, 1.75, 120.0 * DEG).unwrap();
     let quintic = Profile::quintic(45.0 * DEG, 1.75).unwrap();
     let septic = Profile::septic(45.0 * DEG, 1.75).unwrap();
@@ -42,14 +41,15 @@ pub fn case(name: &str) -> Scenario {
         "septic_full" => (septic, Correction::Full),
         "septic_none" => (septic, Correction::None),
         "quintic_full_design_mass_0p66" => {
-            s.design_model.arm = Arm::new(0.66, 33.0, 0.01).unwrap();
+            b = b.design_model(Apparatus {
+                arm: Arm::new(0.66, 33.0, 0.01).unwrap(),
+                ..Scenario::paper_default().plant()
+            });
             (quintic, Correction::Full)
         }
         other => panic!("unknown case {other}"),
     };
-    s.command = p;
-    s.correction = c;
-    s
+    b.command(p).correction(c).build().unwrap()
 }
 
 pub const CASES: [&str; 8] = [
@@ -121,9 +121,12 @@ fn matches_the_ode_reference_at_1ms() {
 fn full_correction_makes_the_arm_follow() {
     for name in ["fig08_quintic_full", "septic_full"] {
         for (step, tol_deg) in [(0.001, 1e-3), (0.01, 0.05), (0.0001, 1e-5)] {
-            let mut s = case(name);
-            s.simulation.step_s = step;
-            s.simulation.duration_s = 3.0;
+            let s = case(name)
+                .to_builder()
+                .step_s(step)
+                .duration_s(3.0)
+                .build()
+                .unwrap();
             let r = simulate(&s).unwrap();
             let worst = r
                 .arm_rad()
@@ -142,8 +145,11 @@ fn error_is_second_order_in_the_step() {
     let reference = reference();
     let rows = &reference["fig07_quintic_none"];
     let err = |step: f64| {
-        let mut s = case("fig07_quintic_none");
-        s.simulation.step_s = step;
+        let s = case("fig07_quintic_none")
+            .to_builder()
+            .step_s(step)
+            .build()
+            .unwrap();
         let r = simulate(&s).unwrap();
         rows.iter()
             .map(|row| {
@@ -158,8 +164,11 @@ fn error_is_second_order_in_the_step() {
 
 #[test]
 fn zero_command_gives_zero_response() {
-    let mut s = case("fig08_quintic_full");
-    s.command = Profile::quintic(0.0, 1.75).unwrap();
+    let s = case("fig08_quintic_full")
+        .to_builder()
+        .command(Profile::quintic(0.0, 1.75).unwrap())
+        .build()
+        .unwrap();
     let r = simulate(&s).unwrap();
     assert!(r.arm_rad().iter().chain(r.servo_rad()).all(|&v| v == 0.0));
 }
@@ -172,13 +181,13 @@ fn response_is_linear_in_distance() {
         "fig08_quintic_full",
     ] {
         let s1 = case(name);
-        let mut s2 = s1.clone();
-        s2.command = match s1.command.kind() {
+        let s2 = s1.to_builder().command(match s1.command().kind() {
             flexarm::command::ProfileKind::QuadraticSpline => {
                 Profile::quadratic_spline(-90.0 * DEG, 1.75, 240.0 * DEG).unwrap()
             }
             _ => Profile::quintic(-90.0 * DEG, 1.75).unwrap(),
-        };
+        });
+        let s2 = s2.build().unwrap();
         let (a, b) = (simulate(&s1).unwrap(), simulate(&s2).unwrap());
         for k in 0..a.len() {
             assert!(
@@ -211,12 +220,14 @@ fn full_correction_follows_for_varied_apparatus() {
             servo: Servo::new(0.005, g).unwrap(),
             arm: Arm::new(m, 33.0, z).unwrap(),
         };
-        let mut s = Scenario::paper_default();
-        s.plant = app;
-        s.design_model = app;
-        s.command = Profile::quintic(d * DEG, t).unwrap();
-        s.correction = Correction::Full;
-        s.simulation.duration_s = 4.0;
+        let s = Scenario::builder()
+            .plant(app)
+            .design_model(app)
+            .command(Profile::quintic(d * DEG, t).unwrap())
+            .correction(Correction::Full)
+            .duration_s(4.0)
+            .build()
+            .unwrap();
         let r = simulate(&s).unwrap();
         let worst = r
             .arm_rad()
@@ -226,8 +237,8 @@ fn full_correction_follows_for_varied_apparatus() {
             .fold(0.0, f64::max);
         assert!(worst < 1e-3, "{m} {z} {g} {d} {t}: {worst}");
         // and the correction itself changed with the parameters: its value at T/4
-        let c = CorrectedCommand::new(s.command, Correction::Full, &app).unwrap();
-        lags.push(c.eval(t / 4.0) - s.command.eval(t / 4.0).position);
+        let c = CorrectedCommand::new(s.command(), Correction::Full, &app).unwrap();
+        lags.push(c.eval(t / 4.0) - s.command().eval(t / 4.0).position);
     }
     for i in 1..lags.len() {
         assert!(
@@ -242,8 +253,15 @@ fn full_correction_follows_for_varied_apparatus() {
 fn model_error_shows_in_the_residual_vibration() {
     let mut previous = -1.0;
     for design_mass in [0.60, 0.63, 0.66, 0.72, 0.84] {
-        let mut s = case("fig08_quintic_full");
-        s.design_model.arm = Arm::new(design_mass, 33.0, 0.01).unwrap();
+        let case = case("fig08_quintic_full");
+        let s = case
+            .to_builder()
+            .design_model(Apparatus {
+                arm: Arm::new(design_mass, 33.0, 0.01).unwrap(),
+                ..case.plant()
+            })
+            .build()
+            .unwrap();
         let r = simulate(&s).unwrap();
         let m = flexarm::run::metrics(&r, &s).unwrap();
         assert!(m.residual_vibration_deg > previous, "{design_mass}: {m:?}");
@@ -269,11 +287,9 @@ fn example_files_are_the_reference_cases() {
         ),
     ] {
         let text = std::fs::read_to_string(dir.join(file)).unwrap();
-        let mut s = Scenario::from_toml_str(&text, file).unwrap();
-        let mut c = case(name);
-        s.name.clear();
-        c.name.clear();
-        assert_eq!(s, c, "{file}");
+        let s = Scenario::from_toml_str(&text, file).unwrap();
+        let c = case(name);
+        assert_eq!(s.to_builder().name(""), c.to_builder().name(""), "{file}");
     }
 }
 

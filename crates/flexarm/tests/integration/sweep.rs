@@ -43,15 +43,15 @@ fn a_combination_is_the_base_with_its_keys_set() {
         Scenario::from_toml_str(&std::fs::read_to_string(&base_path).unwrap(), "base").unwrap();
     // Combination 0: correction none, the first mass (0.3 kg), design mass 0.60 kg.
     let s = sweep.scenario(0).unwrap();
-    assert_eq!(s.plant.arm.mass_kg(), 0.3);
-    assert_eq!(s.design_model.arm.mass_kg(), 0.6);
-    assert_eq!(s.correction, flexarm::feedforward::Correction::None);
+    assert_eq!(s.plant().arm.mass_kg(), 0.3);
+    assert_eq!(s.design_model().arm.mass_kg(), 0.6);
+    assert_eq!(s.correction(), flexarm::feedforward::Correction::None);
     // Everything not varied is the base's.
-    assert_eq!(s.command, base.command);
-    assert_eq!(s.plant.servo, base.plant.servo);
+    assert_eq!(s.command(), base.command());
+    assert_eq!(s.plant().servo, base.plant().servo);
     assert_eq!(
-        s.plant.arm.stiffness_n_per_m(),
-        base.plant.arm.stiffness_n_per_m()
+        s.plant().arm.stiffness_n_per_m(),
+        base.plant().arm.stiffness_n_per_m()
     );
-    assert_eq!(s.simulation, base.simulation);
+    assert_eq!(s.simulation(), base.simulation());
 }
