@@ -23,6 +23,7 @@ pub fn fig08() -> Result<Metrics, flexarm::Error> {
     flexarm::run::metrics(r.response(), &s)
 }
 
+/// Prints Fig. 8's metrics.
 pub fn main() -> Result<(), flexarm::Error> {
     let m = fig08()?;
     println!("Fig. 8: quintic, full correction");

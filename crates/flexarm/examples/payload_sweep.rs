@@ -47,6 +47,7 @@ pub fn sweep() -> Result<Vec<Vec<f64>>, flexarm::Error> {
     Ok(residual)
 }
 
+/// Prints the residual vibration per payload and correction.
 pub fn main() -> Result<(), flexarm::Error> {
     let residual = sweep()?;
     println!("residual vibration [deg], correction designed for 0.6 kg");

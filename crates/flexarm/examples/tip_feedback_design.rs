@@ -21,11 +21,15 @@ use flexarm::scenario::Scenario;
 /// The phase margin the design asks for (deg).
 pub const TARGET_PHASE_MARGIN_DEG: f64 = 60.0;
 
-/// The design: the lead a (s), the analysis of the chosen loop and the simulated metrics.
+/// The design and what it achieves.
 pub struct Design {
+    /// The chosen lead a (s).
     pub lead_s: f64,
+    /// Its phase margin (deg).
     pub phase_margin_deg: f64,
+    /// The continuous loop's analysis: margins, closed-loop poles, Nyquist.
     pub analysis: Analysis,
+    /// The metrics of the simulated ramp.
     pub metrics: Metrics,
 }
 
@@ -40,6 +44,8 @@ pub fn phase_margin_deg(a: &Analysis) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Scans the lead, keeps the first stable loop with the target phase margin, analyses and
+/// simulates it.
 pub fn design() -> Result<Design, flexarm::Error> {
     let plant = Apparatus {
         arm: Arm::new(0.35, 20.0, 0.02)?,
@@ -84,6 +90,7 @@ pub fn design() -> Result<Design, flexarm::Error> {
     })
 }
 
+/// Prints the design, its analysis and the simulated ramp's metrics.
 pub fn main() -> Result<(), flexarm::Error> {
     let d = design()?;
     println!("double lead for m = 0.35 kg, k = 20 N/m, ζ = 0.02");
