@@ -47,3 +47,100 @@ fn beam_example_gives_the_tables_arm() {
     assert!((arm.mass_kg() - 0.60).abs() < 0.01);
     assert_eq!(s.beam(), Some(flexarm::paper::beam()));
 }
+
+/// Issue 10, item 4: the builder makes the parser's cross-field checks, with the same key and
+/// message (the parser adds the line and column).
+#[test]
+fn builder_and_parser_share_the_checks() {
+    use flexarm::command::Profile;
+    use flexarm::feedforward::Correction;
+    use flexarm::hardware::HardwareSettings;
+    use flexarm::scenario::Scenario;
+    let deg = flexarm::RAD_PER_DEG;
+    let fine = HardwareSettings {
+        backlash_rad: 0.1 * deg,
+        substep_s: 1e-9,
+        ..HardwareSettings::ideal(1000.0)
+    };
+    let cases: Vec<(&str, flexarm::scenario::ScenarioBuilder)> = vec![
+        (
+            "[simulation]\nstep_s = 10.0\n",
+            Scenario::builder().step_s(10.0),
+        ),
+        (
+            "[simulation]\nduration_s = 3000.0\nstep_s = 0.001\n",
+            Scenario::builder().duration_s(3000.0).step_s(0.001),
+        ),
+        (
+            "[feedforward]\ncorrection = \"full\"\n",
+            Scenario::builder().correction(Correction::Full),
+        ),
+        (
+            "[hardware]\nsample_rate_hz = 1e9\n",
+            Scenario::builder().hardware(HardwareSettings::ideal(1e9)),
+        ),
+        (
+            "[hardware]\nsample_rate_hz = 100\nvelocity_corner_rad_s = 400\n",
+            Scenario::builder().hardware(HardwareSettings {
+                velocity_estimate: flexarm_rt::signal::VelocityEstimate::Complementary {
+                    corner_rad_s: 400.0,
+                },
+                ..HardwareSettings::ideal(100.0)
+            }),
+        ),
+        (
+            "[hardware]\nsubstep_s = 1e-9\nbacklash_deg = 0.1\n",
+            Scenario::builder().hardware(fine),
+        ),
+    ];
+    for (text, builder) in cases {
+        let parsed = Scenario::from_toml_str(text, "t.toml").unwrap_err();
+        let flexarm::Error::Scenario(p) = &parsed else {
+            panic!("{parsed:?}")
+        };
+        let built = builder.build().unwrap_err();
+        let flexarm::Error::InvalidScenario { key, message, help } = &built else {
+            panic!("{text}: {built:?}")
+        };
+        assert_eq!(p.message(), message, "{text}");
+        assert_eq!(p.help(), help.as_deref(), "{text}");
+        // The parser blames the key the file gave; the builder the one it was handed.
+        assert_eq!(key.split('.').next(), p.key().split('.').next(), "{text}");
+    }
+    // Values out of range are the types' own checks, naming the field.
+    let e = Scenario::builder().step_s(-1.0).build().unwrap_err();
+    assert!(
+        matches!(&e, flexarm::Error::InvalidParameter { name, .. } if name == "simulation.step_s"),
+        "{e:?}"
+    );
+    let e = Scenario::builder()
+        .feedback(flexarm::feedback::FeedbackScheme::DoubleLead { lead_s: -0.1 })
+        .build()
+        .unwrap_err();
+    assert!(
+        matches!(&e, flexarm::Error::InvalidParameter { name, .. } if name == "lead_s"),
+        "{e:?}"
+    );
+    // A valid scenario survives the round trip, and the builder's defaults are the parser's.
+    let s = Scenario::from_toml_str("[command]\nprofile = \"quintic\"\n", "q.toml").unwrap();
+    assert_eq!(s.to_builder().build().unwrap(), s);
+    let b = Scenario::builder()
+        .name("q")
+        .command(Profile::quintic(45.0 * deg, 1.75).unwrap())
+        .build()
+        .unwrap();
+    assert_eq!(b, s);
+}
+
+/// A static friction below the Coulomb friction: one rule (`HardwareSettings::validate`),
+/// located by the parser at the key in degrees.
+#[test]
+fn static_friction_below_coulomb_is_located() {
+    let text = "[hardware]\ncoulomb_friction_deg_s = 2\nstatic_friction_deg_s = 1\n";
+    let e = flexarm::scenario::Scenario::from_toml_str(text, "t.toml").unwrap_err();
+    let flexarm::Error::Scenario(e) = e else {
+        panic!()
+    };
+    assert_eq!((e.key(), e.line()), ("hardware.static_friction_deg_s", 3));
+    assert!(e.message().contains("Coulomb"), "{}", e.message());
+}
