@@ -340,7 +340,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.add("summary.json", io::json_pretty(&summary)?);
     out.commit(&args.out)?;
 
-    crate::outln!("{}", s.name);
+    crate::outln!("{}", s.name());
     for (i, sch) in st.summaries.iter().enumerate() {
         let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.2} Hz"));
         crate::outln!(
@@ -432,12 +432,11 @@ mod tests {
 
     #[test]
     fn sampled_csv_has_the_quantised_columns() {
-        let mut s = Scenario::paper_default();
-        s.simulation.duration_s = 0.1;
+        let s = Scenario::builder().duration_s(0.1).build().unwrap();
         let r = SampledSimulator::new(
             &s.controller_spec(),
-            &s.plant,
-            s.simulation.duration_s,
+            &s.plant(),
+            s.simulation().duration_s,
             &HardwareSettings::paper_board(100.0),
         )
         .unwrap()
