@@ -5,6 +5,7 @@ pub mod batch;
 pub mod command;
 pub mod diagnostic;
 pub mod digital;
+pub mod engine;
 pub mod error;
 pub mod feedback;
 pub mod feedforward;
