@@ -4,6 +4,7 @@
 pub mod command;
 pub mod diagnostic;
 pub mod digital;
+pub mod engine;
 pub mod error;
 pub mod feedback;
 pub mod feedforward;
