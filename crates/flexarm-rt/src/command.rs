@@ -59,13 +59,13 @@ pub enum Correction {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ServoArm {
     /// Servo time constant τ_d (s).
-    pub tau_d_s: f64,
+    pub time_constant_s: f64,
     /// Overall servo gain G (1/s).
-    pub gain_1_s: f64,
+    pub gain_per_s: f64,
     /// Reflected arm mass plus payload m (kg).
     pub mass_kg: f64,
     /// Arm spring constant k (N/m).
-    pub stiffness_n_m: f64,
+    pub stiffness_n_per_m: f64,
     /// Arm damping ratio ζ_a (−).
     pub damping_ratio: f64,
 }
@@ -81,40 +81,40 @@ impl ServoArm {
     /// assert!((p.lead_corner_rad_s() - 370.8).abs() < 0.1);  // ω_a/(2ζ_a)
     /// ```
     pub const PAPER: ServoArm = ServoArm {
-        tau_d_s: 0.005,
-        gain_1_s: 3.4,
+        time_constant_s: 0.005,
+        gain_per_s: 3.4,
         mass_kg: 0.60,
-        stiffness_n_m: 33.0,
+        stiffness_n_per_m: 33.0,
         damping_ratio: 0.01,
     };
 
     /// Checks every parameter.
     ///
     /// # Errors
-    /// [`Error::NonFinite`]/[`Error::NotPositive`] naming the field (`tau_d_s`, `gain_1_s`,
-    /// `mass_kg`, `stiffness_n_m`, `damping_ratio`).
+    /// [`Error::NonFinite`]/[`Error::NotPositive`] naming the field (`time_constant_s`, `gain_per_s`,
+    /// `mass_kg`, `stiffness_n_per_m`, `damping_ratio`).
     pub fn validate(&self) -> Result<(), Error> {
-        positive("tau_d_s", self.tau_d_s)?;
-        positive("gain_1_s", self.gain_1_s)?;
+        positive("time_constant_s", self.time_constant_s)?;
+        positive("gain_per_s", self.gain_per_s)?;
         positive("mass_kg", self.mass_kg)?;
-        positive("stiffness_n_m", self.stiffness_n_m)?;
+        positive("stiffness_n_per_m", self.stiffness_n_per_m)?;
         positive("damping_ratio", self.damping_ratio)?;
         Ok(())
     }
 
     /// `ω_a = √(k/m)` (rad/s).
     pub fn omega_a_rad_s(&self) -> f64 {
-        libm::sqrt(self.stiffness_n_m / self.mass_kg)
+        libm::sqrt(self.stiffness_n_per_m / self.mass_kg)
     }
 
     /// `ω_d = √(G/τ_d)` (rad/s).
     pub fn omega_d_rad_s(&self) -> f64 {
-        libm::sqrt(self.gain_1_s / self.tau_d_s)
+        libm::sqrt(self.gain_per_s / self.time_constant_s)
     }
 
     /// `ζ_d = 1/(2√(G τ_d))`.
     pub fn zeta_d(&self) -> f64 {
-        0.5 / libm::sqrt(self.gain_1_s * self.tau_d_s)
+        0.5 / libm::sqrt(self.gain_per_s * self.time_constant_s)
     }
 
     /// The corner of the arm's lead term, `p = ω_a/(2ζ_a)` (rad/s).
@@ -124,14 +124,14 @@ impl ServoArm {
 
     /// The simple correction's coefficient `m/k = 1/ω_a²` (s²).
     pub fn simple_coefficient_s2(&self) -> f64 {
-        self.mass_kg / self.stiffness_n_m
+        self.mass_kg / self.stiffness_n_per_m
     }
 
     /// The coefficients `[n0 … n4]` (ascending powers of s) of
     /// `N(s) = (1 + s/G + (τ_d/G) s²)(1 + (2ζ_a/ω_a) s + s²/ω_a²)`.
     pub fn inverse_numerator(&self) -> [f64; 5] {
-        let g = self.gain_1_s;
-        let s = [1.0, 1.0 / g, self.tau_d_s / g];
+        let g = self.gain_per_s;
+        let s = [1.0, 1.0 / g, self.time_constant_s / g];
         let wa = self.omega_a_rad_s();
         let a = [1.0, 2.0 * self.damping_ratio / wa, 1.0 / (wa * wa)];
         let mut n = [0.0; 5];

@@ -55,14 +55,14 @@ pub enum Scheme<const N: usize = 2> {
     /// Tip feedback with the double lead `(1 + a s)²` in the feedback path.
     DoubleLead {
         /// The lead time constant a (s); the paper's 0.2.
-        a_s: f64,
+        lead_s: f64,
     },
     /// P-D on the error in the forward path, P-D² `1 + a2 s²` in the feedback path.
     PdForward {
         /// The P-D coefficient a1 (s); the paper's 0.2.
-        a1_s: f64,
+        pd_s: f64,
         /// The P-D² coefficient a2 (s²); the paper's 0.04.
-        a2_s2: f64,
+        pd2_s2: f64,
         /// The corner ω_f of the jerk differentiator `s/(1 + s/ω_f)` (rad/s).
         derivative_filter_rad_s: f64,
     },
@@ -80,11 +80,11 @@ pub enum Scheme<const N: usize = 2> {
 
 impl<const N: usize> Scheme<N> {
     /// The paper's double lead, a = 0.2 s.
-    pub const PAPER_DOUBLE_LEAD: Self = Scheme::DoubleLead { a_s: 0.2 };
+    pub const PAPER_DOUBLE_LEAD: Self = Scheme::DoubleLead { lead_s: 0.2 };
     /// The paper's P-D forward (a1 = 0.2 s) with P-D² feedback (a2 = 0.04 s²), ω_f = 100 rad/s.
     pub const PAPER_PD_FORWARD: Self = Scheme::PdForward {
-        a1_s: 0.2,
-        a2_s2: 0.04,
+        pd_s: 0.2,
+        pd2_s2: 0.04,
         derivative_filter_rad_s: 100.0,
     };
 
@@ -294,8 +294,8 @@ impl<const N: usize> Controller<N> {
     /// # Errors
     /// The first invalid parameter, named: `sample_s`, `start_rad`, the plant's fields,
     /// `velocity_limit_rad_s`, `dac_min`/`dac_max`, `velocity_corner_rad_s`, the
-    /// [`SensorLimits`] fields, `stop_rate_rad_s2`, the scheme's coefficients (`a_s`, `a1_s`,
-    /// `a2_s2`, `derivative_filter_rad_s`, `feedback`), the scaling channels
+    /// [`SensorLimits`] fields, `stop_rate_rad_s2`, the scheme's coefficients (`lead_s`, `pd_s`,
+    /// `pd2_s2`, `derivative_filter_rad_s`, `feedback`), the scaling channels
     /// (`units_per_count`, `zero_counts`), or `profile` when its start or end lies outside the
     /// hub range.
     pub fn try_new(config: Config<N>) -> Result<Self, Error> {
@@ -331,16 +331,16 @@ impl<const N: usize> Controller<N> {
         let mut jerk = Biquad::IDENTITY;
         match config.scheme {
             Scheme::ServoPosition | Scheme::TipNone => {}
-            Scheme::DoubleLead { a_s } => {
-                positive("a_s", a_s)?;
+            Scheme::DoubleLead { lead_s } => {
+                positive("lead_s", lead_s)?;
             }
             Scheme::PdForward {
-                a1_s,
-                a2_s2,
+                pd_s,
+                pd2_s2,
                 derivative_filter_rad_s,
             } => {
-                non_negative("a1_s", a1_s)?;
-                non_negative("a2_s2", a2_s2)?;
+                non_negative("pd_s", pd_s)?;
+                non_negative("pd2_s2", pd2_s2)?;
                 positive("derivative_filter_rad_s", derivative_filter_rad_s)?;
                 jerk = Biquad::discretize(
                     [0.0, 1.0, 0.0],
@@ -516,7 +516,7 @@ impl<const N: usize> Controller<N> {
         let v = self.velocity.process(&mut self.velocity_state, y, acc);
         self.tip = y;
         self.tip_velocity = v;
-        let g = self.config.plant.gain_1_s;
+        let g = self.config.plant.gain_per_s;
         let u = match self.config.scheme {
             Scheme::ServoPosition => {
                 let (x, clamped) = self.clamp_position(r);
@@ -525,12 +525,12 @@ impl<const N: usize> Controller<N> {
                 return clamped;
             }
             Scheme::TipNone => g * (r - y),
-            Scheme::DoubleLead { a_s } => g * (r - y - 2.0 * a_s * v - a_s * a_s * acc),
-            Scheme::PdForward { a1_s, a2_s2, .. } => {
+            Scheme::DoubleLead { lead_s } => g * (r - y - 2.0 * lead_s * v - lead_s * lead_s * acc),
+            Scheme::PdForward { pd_s, pd2_s2, .. } => {
                 let jerk = self.jerk.process(&mut self.jerk_state, acc);
-                let erp = r - (y + a2_s2 * acc);
-                let derp = r_rate - v - a2_s2 * jerk;
-                g * (erp + a1_s * derp)
+                let erp = r - (y + pd2_s2 * acc);
+                let derp = r_rate - v - pd2_s2 * jerk;
+                g * (erp + pd_s * derp)
             }
             Scheme::Custom {
                 forward,

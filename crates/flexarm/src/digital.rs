@@ -22,8 +22,8 @@
 //! |---|---|
 //! | no `[feedback]` (servo-position feedback) | `ServoPosition` |
 //! | `scheme = "none"` (or `double_lead` with `lead_s = 0`) | `TipNone` |
-//! | `scheme = "double_lead"` | `DoubleLead { a_s: lead_s }` |
-//! | `scheme = "pd_forward"` | `PdForward { a1_s: pd_s, a2_s2: pd2_s2, derivative_filter_rad_s }` |
+//! | `scheme = "double_lead"` | `DoubleLead { lead_s: lead_s }` |
+//! | `scheme = "pd_forward"` | `PdForward { pd_s: pd_s, pd2_s2: pd2_s2, derivative_filter_rad_s }` |
 //! | `scheme = "custom"` | `Custom { forward: C(z), feedback: [h₀, h₁, h₂] }`, `C(s)` discretised by [`Method`], `H(s) = h₀ + h₁ s + h₂ s²` |
 //!
 //! The controller knows one model: [`flexarm_rt::ServoArm`] from the scenario's
@@ -252,10 +252,10 @@ pub fn to_biquad(tf: &Tf, dt_s: f64, method: Method) -> Result<Biquad, Error> {
 /// The design model as flexarm-rt's [`ServoArm`].
 pub fn servo_arm(design_model: &Apparatus) -> ServoArm {
     ServoArm {
-        tau_d_s: design_model.servo.time_constant_s(),
-        gain_1_s: design_model.servo.gain_per_s(),
+        time_constant_s: design_model.servo.time_constant_s(),
+        gain_per_s: design_model.servo.gain_per_s(),
         mass_kg: design_model.arm.mass_kg(),
-        stiffness_n_m: design_model.arm.stiffness_n_per_m(),
+        stiffness_n_per_m: design_model.arm.stiffness_n_per_m(),
         damping_ratio: design_model.arm.damping_ratio(),
     }
 }
@@ -290,12 +290,12 @@ pub fn rt_scheme(
             if *lead_s == 0.0 {
                 Scheme::TipNone
             } else {
-                Scheme::DoubleLead { a_s: *lead_s }
+                Scheme::DoubleLead { lead_s: *lead_s }
             }
         }
         Some(FeedbackScheme::PdForward { pd_s, pd2_s2 }) => Scheme::PdForward {
-            a1_s: *pd_s,
-            a2_s2: *pd2_s2,
+            pd_s: *pd_s,
+            pd2_s2: *pd2_s2,
             derivative_filter_rad_s: hw.derivative_filter_rad_s,
         },
         Some(FeedbackScheme::Custom { forward, feedback }) => {

@@ -88,13 +88,13 @@ fn servo_velocity_lag_is_v_over_g() {
         c0 = c2;
     }
     let lag = c0.reference.position - s[0];
-    let expect = 0.2 / plant.gain_1_s;
+    let expect = 0.2 / plant.gain_per_s;
     assert!(
         (lag - expect).abs() < 1e-6 * expect.max(1.0),
         "{lag} vs {expect}"
     );
     // In degrees at 30 deg/s: 30/3.4 = 8.82.
-    assert!((30.0 / plant.gain_1_s - 8.8235).abs() < 1e-4);
+    assert!((30.0 / plant.gain_per_s - 8.8235).abs() < 1e-4);
 }
 
 #[test]

@@ -100,7 +100,7 @@ fn uncompensated_tip_feedback_is_unstable_above_the_critical_gain() {
             Correction::None,
         );
         cfg.plant = ServoArm {
-            gain_1_s: g,
+            gain_per_s: g,
             ..ServoArm::PAPER
         };
         // Let the unstable loop run into its limit cycle without tripping the watchdog.
@@ -140,7 +140,7 @@ fn custom_with_double_lead_feedback_equals_double_lead() {
         p,
         Correction::None,
     );
-    let dl: Config<0> = Config::paper(Scheme::DoubleLead { a_s: 0.2 }, p, Correction::None);
+    let dl: Config<0> = Config::paper(Scheme::DoubleLead { lead_s: 0.2 }, p, Correction::None);
     let (mut a, mut b) = (Vec::new(), Vec::new());
     closed_loop(custom, 3.0, |_, _, _, u| a.push(u));
     closed_loop(dl, 3.0, |_, _, _, u| b.push(u));

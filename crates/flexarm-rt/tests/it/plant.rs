@@ -9,9 +9,9 @@ use flexarm_rt::ServoArm;
 pub type State = [f64; 4];
 
 fn deriv(p: &ServoArm, s: &State, u: f64) -> (State, f64) {
-    let (m, k) = (p.mass_kg, p.stiffness_n_m);
+    let (m, k) = (p.mass_kg, p.stiffness_n_per_m);
     let c = 2.0 * p.damping_ratio * (k * m).sqrt();
-    let xdd = (u - s[1]) / p.tau_d_s;
+    let xdd = (u - s[1]) / p.time_constant_s;
     let ydd = (c * (s[1] - s[3]) + k * (s[0] - s[2])) / m;
     ([s[1], xdd, s[3], ydd], ydd)
 }
@@ -38,7 +38,7 @@ pub fn step_velocity(p: &ServoArm, s: &mut State, u: f64, h: f64) {
 /// One RK4 step of the position loop `u = G (x_c − x)` with `x_c(t)` given at the step's start,
 /// middle and end.
 pub fn step_position(p: &ServoArm, s: &mut State, xc: [f64; 3], h: f64) {
-    let g = p.gain_1_s;
+    let g = p.gain_per_s;
     let add = |a: &State, b: &State, f: f64| {
         [
             a[0] + f * b[0],

@@ -164,16 +164,16 @@ impl LinearController {
         match self.scheme {
             Scheme::ServoPosition => r,
             Scheme::TipNone => g * (r - y),
-            Scheme::DoubleLead { a_s } => g * (r - y - 2.0 * a_s * v - a_s * a_s * a),
-            Scheme::PdForward { a1_s, a2_s2, .. } => {
+            Scheme::DoubleLead { lead_s } => g * (r - y - 2.0 * lead_s * v - lead_s * lead_s * a),
+            Scheme::PdForward { pd_s, pd2_s2, .. } => {
                 let j = self.jerk_at;
                 let mut s = [self.state[j], self.state[j + 1]];
                 let jerk = self.jerk.process(&mut s, a);
                 self.state[j] = s[0];
                 self.state[j + 1] = s[1];
-                let erp = r - (y + a2_s2 * a);
-                let derp = r_rate - v - a2_s2 * jerk;
-                g * (erp + a1_s * derp)
+                let erp = r - (y + pd2_s2 * a);
+                let derp = r_rate - v - pd2_s2 * jerk;
+                g * (erp + pd_s * derp)
             }
             Scheme::Custom {
                 forward, feedback, ..

@@ -407,7 +407,7 @@ fn controller_uses_the_design_model() {
         flexarm::digital::controller_config(&s.controller_spec(), &HardwareSettings::ideal(1000.0))
             .unwrap();
     assert_eq!(cfg.plant.mass_kg, 0.66);
-    assert_eq!(cfg.plant.gain_1_s, paper::GAIN_PER_S);
+    assert_eq!(cfg.plant.gain_per_s, paper::GAIN_PER_S);
 }
 
 /// The loop opened at the drive command closes into the closed-loop matrix, and its margins
