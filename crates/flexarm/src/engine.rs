@@ -189,7 +189,8 @@ impl Engine {
     /// x (`servo_rad`) and y (`arm_rad`). The step loop does not allocate (module docs).
     /// Finiteness is not checked here (see [`SimResult::check_finite`]).
     pub fn run_into(&self, n_intervals: usize, out: &mut SimResult) {
-        out.resize(n_intervals + 1);
+        // Every sample of every column is written below.
+        out.resize_for_overwrite(n_intervals + 1);
         match &self.maps {
             Maps::S4(s) => self.steps(s, n_intervals, out),
             Maps::S5(s) => self.steps(s, n_intervals, out),
@@ -220,7 +221,9 @@ impl Engine {
         // The state and the scratch vector the step writes into: swapped, never reallocated.
         let mut z = OVector::<f64, D>::zeros_generic(dim, Const::<1>);
         let mut scratch = z.clone();
-        let mut splits = sim.splits.iter().peekable();
+        // The next step that is not whole (`usize::MAX`: none left), compared once per step.
+        let mut next_split = 0;
+        let mut split_k = sim.splits.first().map_or(usize::MAX, |s| s.k);
         let columns = out.columns_mut();
         let pc = &samples.pieces;
         // The command at t_k from the right: piece, time, polynomial part, desired position,
@@ -247,8 +250,10 @@ impl Engine {
             if k == n {
                 break;
             }
-            match splits.next_if(|s| s.k == k) {
+            match (k == split_k).then(|| &sim.splits[next_split]) {
                 Some(s) => {
+                    next_split += 1;
+                    split_k = sim.splits.get(next_split).map_or(usize::MAX, |s| s.k);
                     for (j, m) in s.maps.iter().enumerate() {
                         // 0 ≤ a < b: the command is on a piece at a⁺ and at b⁻.
                         let (a, b) = (s.points[j], s.points[j + 1]);

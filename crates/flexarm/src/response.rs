@@ -191,6 +191,15 @@ impl SimResult {
         self.data.resize(5 * n, 0.0);
         self.len = n;
     }
+
+    /// Makes every column `n` long for a producer that then writes every sample of every
+    /// column: a buffer already of that length is left as it is (no zero fill, which cost a
+    /// sixth of a paper scenario's run when it was done on every run of a sweep).
+    pub(crate) fn resize_for_overwrite(&mut self, n: usize) {
+        if self.len != n || self.data.len() != 5 * n {
+            self.resize(n);
+        }
+    }
 }
 
 impl std::fmt::Debug for SimResult {
