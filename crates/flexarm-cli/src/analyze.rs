@@ -37,14 +37,14 @@ pub struct Args {
 /// # Errors
 /// No `[feedback]` section, or an analysis error.
 pub fn analysis(s: &Scenario) -> anyhow::Result<(TipFeedback, Analysis)> {
-    let scheme = s.feedback().cloned().ok_or_else(|| {
-        anyhow!(
+    if s.feedback().is_none() {
+        return Err(anyhow!(
             "scenario `{}` has no [feedback] section: the stability analysis is for arm-tip \
              feedback (add e.g. [feedback] scheme = \"double_lead\")",
             s.name()
-        )
-    })?;
-    let lp = TipFeedback::new(s.plant(), scheme)?;
+        ));
+    }
+    let lp = flexarm::run::tip_feedback(s)?;
     let a = lp.analyze().context("the frequency analysis failed")?;
     Ok((lp, a))
 }
