@@ -314,22 +314,29 @@ impl LoopModel {
     /// # Errors
     /// As [`LoopModel::controller`], and an invalid sample rate.
     pub fn matrix(&self) -> Result<DMatrix<f64>, Error> {
+        let p = self.parts()?;
+        let mut ctrl = p.ctrl;
+        Ok(closed_loop_matrix(
+            &p.phi, &p.gamma, p.c_acc, &mut ctrl, p.delay,
+        ))
+    }
+
+    /// What the closed and the opened loop are assembled from: the plant's ZOH map over the
+    /// sample period, the controller, the accelerometer row and whether there is a delay.
+    fn parts(&self) -> Result<LoopParts, Error> {
         self.hardware.validate()?;
-        let t = self.hardware.sample_s();
         let (a, b) = match self.feedback {
             None => self.plant.servo_loop_matrices(),
             Some(_) => self.plant.velocity_plant_matrices(),
         };
-        let (phi, gamma) = zoh4(&a, &b, t)?;
-        let mut ctrl = self.controller()?;
-        let c_acc = self.plant.arm_acceleration_row();
-        Ok(closed_loop_matrix(
-            &phi,
-            &gamma,
-            c_acc,
-            &mut ctrl,
-            self.hardware.computation_delay && self.feedback.is_some(),
-        ))
+        let (phi, gamma) = zoh4(&a, &b, self.hardware.sample_s())?;
+        Ok(LoopParts {
+            phi,
+            gamma,
+            ctrl: self.controller()?,
+            c_acc: self.plant.arm_acceleration_row(),
+            delay: self.hardware.computation_delay && self.feedback.is_some(),
+        })
     }
 
     /// The spectral radius ρ of the closed loop: stable iff ρ < 1.
@@ -558,6 +565,15 @@ pub fn continuous_closed_loop(
     StateSpace::<Continuous>::new(a, b, c, DMatrix::zeros(2, 2))
 }
 
+/// The pieces of a sampled loop ([`LoopModel::matrix`], [`LoopModel::open_loop`]).
+struct LoopParts {
+    phi: Matrix4<f64>,
+    gamma: Vector4<f64>,
+    ctrl: LinearController,
+    c_acc: [f64; 4],
+    delay: bool,
+}
+
 /// The sampled loop opened at the drive command: `z[k+1] = A z[k] + B u_in[k]`,
 /// `u_out[k] = C z[k]`, state `[x, ẋ, y, ẏ, c…, (d)]` as [`closed_loop_matrix`]'s, so that
 /// closing it (`u_in = u_out`) gives that matrix, `A + B C`. The return ratio in the negative
@@ -690,16 +706,14 @@ impl LoopModel {
     /// # Errors
     /// As [`LoopModel::matrix`].
     pub fn open_loop(&self) -> Result<DiscreteOpenLoop, Error> {
-        self.hardware.validate()?;
         let t = self.hardware.sample_s();
-        let (a, b) = match self.feedback {
-            None => self.plant.servo_loop_matrices(),
-            Some(_) => self.plant.velocity_plant_matrices(),
-        };
-        let (phi, gamma) = zoh4(&a, &b, t)?;
-        let mut ctrl = self.controller()?;
-        let c_acc = self.plant.arm_acceleration_row();
-        let delay = self.hardware.computation_delay && self.feedback.is_some();
+        let LoopParts {
+            phi,
+            gamma,
+            mut ctrl,
+            c_acc,
+            delay,
+        } = self.parts()?;
         let nc = ctrl.n_states();
         let n = 4 + nc + usize::from(delay);
         let mut am = DMatrix::zeros(n, n);
