@@ -83,6 +83,19 @@ pub enum Error {
         /// Which values made it overflow, and what to change.
         reason: String,
     },
+    /// A measured log (CSV) is invalid at one cell. Row and column are 1-based as a
+    /// spreadsheet shows them: the header is row 1, the first sample row 2.
+    #[error("log row {row}, column {column}{}: {reason}", .column_name.as_ref().map(|n| format!(" (`{n}`)")).unwrap_or_default())]
+    Log {
+        /// The row (1-based; the header is row 1).
+        row: usize,
+        /// The column (1-based).
+        column: usize,
+        /// The column's header, when the header names it.
+        column_name: Option<String>,
+        /// What is wrong there.
+        reason: String,
+    },
     /// A feature is not available (yet) in this build.
     #[error("{what} is not supported: {reason}")]
     Unsupported {

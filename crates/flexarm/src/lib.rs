@@ -10,6 +10,7 @@ pub mod feedback;
 pub mod feedforward;
 pub mod freq;
 pub mod hardware;
+pub mod identify;
 pub mod limits;
 pub mod lti;
 pub mod metrics;

@@ -1,0 +1,145 @@
+use super::model::{self, Active, Physical};
+use super::*;
+
+fn csv(rows: &[&str]) -> String {
+    rows.join("\n") + "\n"
+}
+
+fn good_rows() -> Vec<String> {
+    (0..20)
+        .map(|k| {
+            let t = k as f64 * 0.01;
+            format!("{t},{},{}", (t * 10.0).min(1.0), 0.5 * (t * 10.0).min(1.0))
+        })
+        .collect()
+}
+
+fn located(text: &str) -> (usize, usize, String) {
+    match Log::from_csv_str(text).unwrap_err() {
+        Error::Log {
+            row, column, reason, ..
+        } => (row, column, reason),
+        e => panic!("not a located error: {e}"),
+    }
+}
+
+#[test]
+fn every_bad_log_is_located() {
+    let head = "t_s,command_deg,servo_deg";
+    let mut rows: Vec<String> = vec![head.into()];
+    rows.extend(good_rows());
+    let ok = rows.join("\n");
+    assert_eq!(Log::from_csv_str(&ok).unwrap().len(), 20);
+
+    // Missing column: at the header, one past its last column.
+    let (r, c, m) = located(&ok.replacen("t_s", "time", 1));
+    assert_eq!((r, c), (1, 4), "{m}");
+    assert!(m.contains("t_s"));
+    let (r, c, _) = located(&ok.replacen("command_deg", "cmd", 1));
+    assert_eq!((r, c), (1, 4));
+    // A non-number on the 5th sample (row 6), column 3.
+    let mut bad = rows.clone();
+    bad[5] = "0.04,0.4,abc".into();
+    let (r, c, m) = located(&bad.join("\n"));
+    assert_eq!((r, c), (6, 3), "{m}");
+    assert!(m.contains("abc"));
+    // A NaN.
+    let mut bad = rows.clone();
+    bad[7] = "0.06,NaN,0.3".into();
+    let (r, c, _) = located(&bad.join("\n"));
+    assert_eq!((r, c), (8, 2));
+    // Time going backwards.
+    let mut bad = rows.clone();
+    bad[9] = "0.05,0.8,0.4".into();
+    let (r, c, m) = located(&bad.join("\n"));
+    assert_eq!((r, c), (10, 1), "{m}");
+    // A missing field.
+    let mut bad = rows.clone();
+    bad[3] = "0.02,0.2".into();
+    assert_eq!(located(&bad.join("\n")).0, 4);
+    // Too few samples.
+    let (r, _, m) = located(&csv(&[head, "0,0,0", "0.1,1,0"]));
+    assert_eq!(r, 4, "{m}");
+    // No motion.
+    let still: Vec<String> = std::iter::once(head.to_string())
+        .chain((0..10).map(|k| format!("{},1,1", k as f64 * 0.1)))
+        .collect();
+    let (r, c, m) = located(&still.join("\n"));
+    assert_eq!((r, c), (2, 2), "{m}");
+    assert!(m.contains("never changes"));
+}
+
+#[test]
+fn extra_columns_are_named_and_the_corrected_command_preferred() {
+    let mut rows = vec!["t_s,command_deg,note,corrected_command_deg,servo_deg".to_string()];
+    rows.extend((0..10).map(|k| format!("{},{k},7,{},0", k as f64 * 0.1, 2 * k)));
+    let log = Log::from_csv_str(&rows.join("\n")).unwrap();
+    assert_eq!(log.command_column(), "corrected_command_deg");
+    assert_eq!(log.ignored_columns(), ["note"]);
+    assert!((log.command_rad()[3] - 6.0 * crate::RAD_PER_DEG).abs() < 1e-15);
+}
+
+/// The sensitivity simulation against central differences of the model (a check in a test,
+/// not a method of the product): agree to 1e-6 relative.
+#[test]
+fn sensitivities_match_differences_of_the_model() {
+    let t: Vec<f64> = (0..400).map(|k| k as f64 * 0.005).collect();
+    let u: Vec<f64> = t.iter().map(|&t| 0.5 * (t / 0.8).min(1.0).powi(2)).collect();
+    let log = Log::new(
+        t.clone(),
+        u.clone(),
+        vec![(Channel::Servo, u.clone()), (Channel::Arm, u.clone())],
+    )
+    .unwrap();
+    let (segs, _) = model::segments(&log, Hold::Linear);
+    let chans = Channel::ALL;
+    let active = Active {
+        arm: true,
+        offset: true,
+    };
+    let base = Physical {
+        offset: 0.02,
+        ..Physical::default()
+    };
+    let th = base.to_theta(active);
+    let p = model::predict(&t, &segs, &chans, base, active).unwrap();
+    for i in 0..th.len() {
+        // Large enough that the expm's rounding (~1e-12) does not dominate the difference.
+        let eps = 1e-4;
+        let mut hi = th.clone();
+        hi[i] += eps;
+        let mut lo = th.clone();
+        lo[i] -= eps;
+        let ph = model::predict(&t, &segs, &chans, base.with_theta(active, &hi), active).unwrap();
+        let pl = model::predict(&t, &segs, &chans, base.with_theta(active, &lo), active).unwrap();
+        for c in 0..chans.len() {
+            let scale = p.jacobian.column(i).rows(c * t.len(), t.len()).amax().max(1e-12);
+            for k in 0..t.len() {
+                let fd = (ph.values[c][k] - pl.values[c][k]) / (2.0 * eps);
+                let an = p.jacobian[(c * t.len() + k, i)];
+                assert!(
+                    (fd - an).abs() < 1e-6 * scale,
+                    "param {i} channel {c:?} k {k}: {fd} vs {an}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn auto_hold_finds_a_jump_and_linear_does_not() {
+    let t: Vec<f64> = (0..50).map(|k| k as f64 * 0.01).collect();
+    // A ramp with a jump of 0.1 at t = 0.2 (sample 20 shows the new value).
+    let u: Vec<f64> = t
+        .iter()
+        .map(|&t| t + if t >= 0.2 - 1e-12 { 0.1 } else { 0.0 })
+        .collect();
+    let log = Log::new(t.clone(), u.clone(), vec![(Channel::Servo, u)]).unwrap();
+    let (segs, jumps) = model::segments(&log, Hold::Auto);
+    assert_eq!(jumps, vec![19]);
+    assert!((segs[19].1 - 0.2).abs() < 1e-12, "{:?}", segs[19]);
+    let (_, none) = model::segments(&log, Hold::Linear);
+    assert!(none.is_empty());
+    let (zoh, _) = model::segments(&log, Hold::Zoh);
+    assert_eq!(zoh[5].0, zoh[5].1);
+}
