@@ -15,7 +15,6 @@ pub const MAX_TOML_BYTES: u64 = 16 * 1024 * 1024;
 
 /// The largest table read (CSV logs, command tables): 256 MiB, about ten million rows of a
 /// few columns.
-#[allow(dead_code)] // for the CSV logs and command tables the next subcommands read
 pub const MAX_TABLE_BYTES: u64 = 256 * 1024 * 1024;
 
 /// Reads and validates the scenario at `path`; without a path, the paper's default.
@@ -43,7 +42,6 @@ pub fn toml_text(path: &Path, what: &str) -> anyhow::Result<String> {
 ///
 /// # Errors
 /// As [`read_capped`].
-#[allow(dead_code)] // for the CSV logs and command tables the next subcommands read
 pub fn table_text(path: &Path, what: &str) -> anyhow::Result<String> {
     read_capped(path, what, MAX_TABLE_BYTES, "tables")
 }

@@ -13,6 +13,7 @@ mod analyze;
 mod bode;
 mod console;
 mod hardware;
+mod identify;
 mod interrupt;
 mod io;
 mod load;
@@ -62,6 +63,9 @@ enum Command {
     /// What the digital hardware does to the schemes: stability limit and tracking against
     /// sample rate and converter resolution; write stability/tracking/resolution plots.
     Hardware(hardware::Args),
+    /// Identify the servo and arm from a measured log (CSV); write identification.json,
+    /// identified.toml, fit.svg and fit.png.
+    Identify(identify::Args),
     /// Stability analysis of an arm-tip feedback loop: margins, critical gain, poles, Nyquist.
     Analyze(analyze::Args),
     /// Bode diagram of the open loop's factors and total; write bode.csv/svg/png.
@@ -77,6 +81,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Hardware(a) => hardware::run(a),
+        Command::Identify(a) => identify::run(a),
         Command::Analyze(a) => analyze::run(a),
         Command::Bode(a) => bode::run(a),
         Command::Nyquist(a) => nyquist::run(a),
@@ -91,6 +96,7 @@ fn out_dir(command: &Command) -> Option<&Path> {
         Command::Reproduce(a) => Some(&a.out),
         Command::Sweep(a) => Some(&a.out),
         Command::Hardware(a) => Some(&a.out),
+        Command::Identify(a) => Some(&a.out),
         Command::Bode(a) | Command::Nyquist(a) => Some(&a.out),
     }
 }

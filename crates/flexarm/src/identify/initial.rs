@@ -69,7 +69,11 @@ pub(crate) fn arm(t: &[f64], u: &[f64], d: &[f64]) -> Option<(f64, f64)> {
         .rev()
         .find(|&k| (u[k] - u[k - 1]).abs() > 1e-9 * range.max(1e-300))
         .unwrap_or(0);
-    let start = if n - last_change >= 64 { last_change } else { 0 };
+    let start = if n - last_change >= 64 {
+        last_change
+    } else {
+        0
+    };
     let (ts, ds) = detrend(&t[start..], &d[start..]);
     let m = ts.len();
     if m < 16 {

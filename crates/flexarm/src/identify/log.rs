@@ -183,7 +183,11 @@ impl Log {
                         row,
                         col + 1,
                         name,
-                        format!("the row has {} fields, the header {}", fields.len(), names.len()),
+                        format!(
+                            "the row has {} fields, the header {}",
+                            fields.len(),
+                            names.len()
+                        ),
                     ));
                 };
                 let raw = raw.trim();
@@ -191,7 +195,12 @@ impl Log {
                     .parse()
                     .map_err(|_| err(row, col + 1, name, format!("`{raw}` is not a number")))?;
                 if !v.is_finite() {
-                    return Err(err(row, col + 1, name, format!("`{raw}` is not a finite number")));
+                    return Err(err(
+                        row,
+                        col + 1,
+                        name,
+                        format!("`{raw}` is not a finite number"),
+                    ));
                 }
                 Ok(v)
             };
@@ -217,7 +226,14 @@ impl Log {
             rows.push(row);
         }
         let last_row = rows.last().copied().unwrap_or(header_row);
-        Self::check(&t, &cmd, last_row, rows.first().copied(), cmd_col + 1, cmd_name)?;
+        Self::check(
+            &t,
+            &cmd,
+            last_row,
+            rows.first().copied(),
+            cmd_col + 1,
+            cmd_name,
+        )?;
         Ok(Self {
             t_s: t,
             command_rad: cmd,
@@ -306,7 +322,12 @@ impl Log {
                 .chain(channels.iter().map(|(c, v)| (v[k], c.column_name())));
             for (j, (v, name)) in cols.enumerate() {
                 if !v.is_finite() {
-                    return Err(err(k + 2, j + 1, Some(name), format!("{v} is not a finite number")));
+                    return Err(err(
+                        k + 2,
+                        j + 1,
+                        Some(name),
+                        format!("{v} is not a finite number"),
+                    ));
                 }
             }
             if k > 0 && t_s[k] <= t_s[k - 1] {
@@ -314,7 +335,11 @@ impl Log {
                     k + 2,
                     1,
                     Some("t_s"),
-                    format!("time must increase strictly: {} s follows {} s", t_s[k], t_s[k - 1]),
+                    format!(
+                        "time must increase strictly: {} s follows {} s",
+                        t_s[k],
+                        t_s[k - 1]
+                    ),
                 ));
             }
         }

@@ -225,7 +225,8 @@ pub fn identify(log: &Log, options: Options) -> Result<Identification, Error> {
             log.channel(Channel::Arm)
                 .map(|y| y.iter().zip(&p.values[0]).map(|(y, x)| y - x).collect())
         };
-        arm0 = d.and_then(|d| initial::arm(t, log.command_rad(), &d));
+        let spectral = d.and_then(|d| initial::arm(t, log.command_rad(), &d));
+        arm0 = scan_arm(log, &channels, start, spectral)?;
         match arm0 {
             Some((w, z)) => {
                 start.omega = w;
@@ -249,9 +250,11 @@ pub fn identify(log: &Log, options: Options) -> Result<Identification, Error> {
     let ranges: Vec<f64> = measured
         .iter()
         .map(|v| {
-            let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
             (hi - lo).max(1e-12)
         })
         .collect();
@@ -351,6 +354,92 @@ pub fn identify(log: &Log, options: Options) -> Result<Identification, Error> {
         notes,
     })
 }
+
+/// The arm's starting values: the spectral estimate (peak and decay, [`initial::arm`]) or the
+/// best point of a coarse scan of the output-error cost over `ω_a` (log-spaced, ratio
+/// [`SCAN_RATIO`], from two cycles in the log to a tenth of the Nyquist rate) and `ζ_a` in
+/// [`SCAN_ZETAS`], whichever fits better — the spectrum alone is misled when the command was
+/// designed not to excite the mode (the corrections) and the deflection is mostly
+/// quasi-static. The scan runs on the log decimated to at most [`SCAN_SAMPLES`] samples, read
+/// linearly, with the servo at its starting values.
+fn scan_arm(
+    log: &Log,
+    channels: &[Channel],
+    start: Physical,
+    spectral: Option<(f64, f64)>,
+) -> Result<Option<(f64, f64)>, Error> {
+    let t = log.t_s();
+    let n = t.len();
+    let step = n.div_ceil(SCAN_SAMPLES).max(1);
+    let idx: Vec<usize> = (0..n).step_by(step).collect();
+    let td: Vec<f64> = idx.iter().map(|&k| t[k]).collect();
+    let ud: Vec<f64> = idx.iter().map(|&k| log.command_rad()[k]).collect();
+    let segs: Vec<(f64, f64)> = ud.windows(2).map(|w| (w[0], w[1])).collect();
+    let meas: Vec<Vec<f64>> = log
+        .channels()
+        .iter()
+        .map(|(_, v)| idx.iter().map(|&k| v[k]).collect())
+        .collect();
+    let scale: Vec<f64> = meas
+        .iter()
+        .map(|v| v.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-12))
+        .collect();
+    let fixed = Active {
+        arm: false,
+        offset: false,
+    };
+    let cost = |w: f64, z: f64| -> f64 {
+        let phys = Physical {
+            omega: w,
+            zeta: z,
+            ..start
+        };
+        // The offset is applied by hand: `predict` without the offset active starts at 0.
+        let shifted: Vec<(f64, f64)> = segs
+            .iter()
+            .map(|(a, b)| (a - start.offset, b - start.offset))
+            .collect();
+        match model::predict(&td, &shifted, channels, phys, fixed) {
+            Ok(p) => channels
+                .iter()
+                .enumerate()
+                .map(|(c, ch)| {
+                    let off = if ch.is_position() { start.offset } else { 0.0 };
+                    p.values[c]
+                        .iter()
+                        .zip(&meas[c])
+                        .map(|(a, b)| ((a + off - b) / scale[c]).powi(2))
+                        .sum::<f64>()
+                })
+                .sum(),
+            Err(_) => f64::INFINITY,
+        }
+    };
+    let span = t[n - 1] - t[0];
+    let (w_lo, w_hi) = (
+        2.0 * std::f64::consts::PI * 2.0 / span,
+        std::f64::consts::PI / ((td[1] - td[0]).max(span / n as f64)) / 10.0,
+    );
+    let mut best: Option<(f64, f64, f64)> = spectral.map(|(w, z)| (cost(w, z), w, z));
+    let mut w = w_lo;
+    while w <= w_hi {
+        for z in SCAN_ZETAS {
+            let c = cost(w, z);
+            if best.is_none_or(|b| c < b.0) {
+                best = Some((c, w, z));
+            }
+        }
+        w *= SCAN_RATIO;
+    }
+    Ok(best.filter(|b| b.0.is_finite()).map(|b| (b.1, b.2)))
+}
+
+/// The frequency ratio between points of the arm scan.
+pub const SCAN_RATIO: f64 = 1.05;
+/// The damping ratios of the arm scan.
+pub const SCAN_ZETAS: [f64; 3] = [0.01, 0.05, 0.2];
+/// The most samples the arm scan simulates.
+pub const SCAN_SAMPLES: usize = 400;
 
 #[cfg(test)]
 mod tests;

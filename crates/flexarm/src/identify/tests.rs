@@ -17,7 +17,10 @@ fn good_rows() -> Vec<String> {
 fn located(text: &str) -> (usize, usize, String) {
     match Log::from_csv_str(text).unwrap_err() {
         Error::Log {
-            row, column, reason, ..
+            row,
+            column,
+            reason,
+            ..
         } => (row, column, reason),
         e => panic!("not a located error: {e}"),
     }
@@ -84,7 +87,10 @@ fn extra_columns_are_named_and_the_corrected_command_preferred() {
 #[test]
 fn sensitivities_match_differences_of_the_model() {
     let t: Vec<f64> = (0..400).map(|k| k as f64 * 0.005).collect();
-    let u: Vec<f64> = t.iter().map(|&t| 0.5 * (t / 0.8).min(1.0).powi(2)).collect();
+    let u: Vec<f64> = t
+        .iter()
+        .map(|&t| 0.5 * (t / 0.8).min(1.0).powi(2))
+        .collect();
     let log = Log::new(
         t.clone(),
         u.clone(),
@@ -113,7 +119,12 @@ fn sensitivities_match_differences_of_the_model() {
         let ph = model::predict(&t, &segs, &chans, base.with_theta(active, &hi), active).unwrap();
         let pl = model::predict(&t, &segs, &chans, base.with_theta(active, &lo), active).unwrap();
         for c in 0..chans.len() {
-            let scale = p.jacobian.column(i).rows(c * t.len(), t.len()).amax().max(1e-12);
+            let scale = p
+                .jacobian
+                .column(i)
+                .rows(c * t.len(), t.len())
+                .amax()
+                .max(1e-12);
             for k in 0..t.len() {
                 let fd = (ph.values[c][k] - pl.values[c][k]) / (2.0 * eps);
                 let an = p.jacobian[(c * t.len() + k, i)];
