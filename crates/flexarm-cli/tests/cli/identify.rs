@@ -1,0 +1,169 @@
+//! `flexarm identify` (issue 17): the round trip from files, and one located error per bad log
+//! kind with nothing written.
+
+use super::{example, flexarm, stderr};
+
+/// simulate → response.csv → identify → identified.toml → simulate.
+#[test]
+fn identify_round_trip_from_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        tmp.path().join("A"),
+        tmp.path().join("B"),
+        tmp.path().join("C"),
+    );
+    let o = flexarm(&[
+        "simulate",
+        &example("fig06-spline-simple.toml"),
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let log = a.join("response.csv");
+    let o = flexarm(&[
+        "identify",
+        log.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "identification.json",
+        "identified.toml",
+        "fit.svg",
+        "fit.png",
+    ] {
+        assert!(b.join(f).is_file(), "{f}");
+    }
+    let j: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(b.join("identification.json")).unwrap()).unwrap();
+    let rel = |k: &str, truth: f64| (j[k].as_f64().unwrap() / truth - 1.0).abs();
+    assert!(rel("time_constant_s", 0.005) < 1e-4, "{j}");
+    assert!(rel("gain_per_s", 3.4) < 1e-4);
+    assert!(
+        rel(
+            "natural_frequency_hz",
+            (33.0f64 / 0.6).sqrt() / (2.0 * std::f64::consts::PI)
+        ) < 1e-4
+    );
+    assert!(rel("damping_ratio", 0.01) < 1e-4);
+    assert_eq!(j["samples"], 5001);
+    assert!(j["damping_ratio_ci95"].as_array().unwrap().len() == 2);
+    let toml = b.join("identified.toml");
+    let o = flexarm(&[
+        "simulate",
+        toml.to_str().unwrap(),
+        "--out",
+        c.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// A log of the hub angle alone: the arm is undetermined (null), not invented.
+#[test]
+fn identify_servo_only_log_leaves_the_arm_undetermined() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = tmp.path().join("log.csv");
+    let mut text = String::from("t_s,command_deg,servo_deg,operator\n");
+    // The servo's response to a ramp (τ_d → 0 form is enough for a start; the fit does the rest).
+    for k in 0..400 {
+        let t = k as f64 * 0.005;
+        let u = 20.0 * (t / 0.5).min(1.0);
+        let g: f64 = 3.4;
+        // First-order approximation of the loop's response to the ramp.
+        let x = if t < 0.5 {
+            40.0 * (t - (1.0 - (-g * t).exp()) / g)
+        } else {
+            let x05 = 40.0 * (0.5 - (1.0 - (-g * 0.5f64).exp()) / g);
+            20.0 - (20.0 - x05) * (-g * (t - 0.5)).exp()
+        };
+        text.push_str(&format!("{t},{u},{x},bob\n"));
+    }
+    std::fs::write(&log, text).unwrap();
+    let out = tmp.path().join("B");
+    let o = flexarm(&[
+        "identify",
+        log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("identification.json")).unwrap()).unwrap();
+    assert!(
+        j["natural_frequency_hz"].is_null() && j["damping_ratio"].is_null(),
+        "{j}"
+    );
+    assert!(j["gain_per_s"].as_f64().unwrap() > 0.0);
+    let notes = j["notes"].to_string();
+    assert!(
+        notes.contains("operator") && notes.contains("undetermined"),
+        "{notes}"
+    );
+}
+
+/// Every bad log kind: one error naming the row and column, nothing written.
+#[test]
+fn identify_bad_logs_are_located_and_write_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good: Vec<String> = (0..20)
+        .map(|k| {
+            format!(
+                "{},{},{}",
+                k as f64 * 0.01,
+                k.min(10),
+                0.5 * k.min(10) as f64
+            )
+        })
+        .collect();
+    let with = |row: usize, line: &str| {
+        let mut rows = good.clone();
+        rows[row - 2] = line.to_string();
+        format!("t_s,command_deg,servo_deg\n{}\n", rows.join("\n"))
+    };
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "missing column",
+            format!("t_s,servo_deg\n{}\n", good.join("\n")),
+            "row 1, column 3",
+        ),
+        ("non-number", with(5, "0.03,3,zz"), "row 5, column 3"),
+        ("NaN", with(7, "0.05,NaN,2"), "row 7, column 2"),
+        ("time backwards", with(9, "0.01,7,3"), "row 9, column 1"),
+        (
+            "too few samples",
+            "t_s,command_deg,servo_deg\n0,0,0\n0.1,1,1\n".into(),
+            "row 4",
+        ),
+        (
+            "no motion",
+            format!(
+                "t_s,command_deg,servo_deg\n{}\n",
+                (0..20)
+                    .map(|k| format!("{},2,2", k as f64 * 0.1))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            ),
+            "row 2, column 2",
+        ),
+    ];
+    for (what, text, expect) in cases {
+        let log = tmp.path().join("log.csv");
+        std::fs::write(&log, text).unwrap();
+        let out = tmp.path().join("out");
+        let o = flexarm(&[
+            "identify",
+            log.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(!o.status.success(), "{what}");
+        let e = stderr(&o);
+        assert!(e.contains(expect), "{what}: {e}");
+        assert_eq!(e.trim_end().lines().count(), 1, "{what}: one error: {e}");
+        assert!(
+            !out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(),
+            "{what}: something was written"
+        );
+    }
+}
