@@ -143,10 +143,8 @@ pub(crate) fn arm(t: &[f64], u: &[f64], d: &[f64]) -> Option<(f64, f64)> {
             k1 += 1;
         }
         let cnt = (k1 - k0) as f64;
-        if k1 < m || ts[m - 1] - ts[k0] > 0.9 * period {
-            if cnt >= 4.0 {
-                env.push((tc / cnt, 2.0 * (re * re + im * im).sqrt() / cnt));
-            }
+        if (k1 < m || ts[m - 1] - ts[k0] > 0.9 * period) && cnt >= 4.0 {
+            env.push((tc / cnt, 2.0 * (re * re + im * im).sqrt() / cnt));
         }
         k0 = k1.max(k0 + 1);
     }
