@@ -162,7 +162,8 @@ fn linear_hold_across_jumps_is_biased_and_auto_is_not() {
 
 /// The tolerances at 1 % noise (τ_d, G, ω_a, ζ_a).
 const TOL: [f64; 4] = [0.02, 0.02, 0.002, 0.03];
-/// τ_d of the paper's apparatus: its drive pole (196 rad/s) is far above everything the
+/// τ_d of the paper's apparatus and of the soft plant (1/τ_d = 200 and 100 1/s against
+/// G = 3.4 and 1.5): the drive pole (196 rad/s) is far above everything the
 /// command excites, and at 1 % of 45 deg on the hub, tip and deflection angles the fit's own
 /// 95 % interval is ±4.3 % — the 2 % is not reachable from these channels at this
 /// noise (it would take the accelerometer, or a faster command). Held to 6 % (three of the
@@ -177,7 +178,7 @@ fn noisy_trials(trials: u64) -> ([usize; 4], usize) {
             let id = identify(&log_of(&s, 0.01, 1000 + seed), Options::default()).unwrap();
             for (i, (truth, got, ci)) in compare(&s, &id).into_iter().enumerate() {
                 let rel = (got / truth - 1.0).abs();
-                let tol = if i == 0 && s.name().starts_with("paper") {
+                let tol = if i == 0 && !s.name().starts_with("stiff") {
                     PAPER_TAU_TOL
                 } else {
                     TOL[i]
