@@ -58,5 +58,8 @@ mod simulation;
 pub use realisation::{
     describe_stable_gains, format_poles, ClosedLoop, LoopStability, TipFeedback, STATE_X, STATE_Y,
 };
-pub use schemes::FeedbackScheme;
+pub use schemes::{
+    check_scale, FeedbackScheme, CHARACTERISTIC_FREQUENCY_BAND_RAD_S, GAIN_BAND,
+    MAX_COEFFICIENT_SPREAD,
+};
 pub use simulation::TipLoopSimulator;

@@ -235,6 +235,16 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
     if let Some(what) = non_finite_result(&m, &gs, &poles, ny.winding_unrounded) {
         return Err(overflow(what));
     }
+    if ny.truncated {
+        return Err(Error::Degenerate {
+            what: "the Nyquist contour of the open loop L(s)".into(),
+            reason: format!(
+                "following 1 + L(s) around it took more than {} evaluations \
+                 (nyquist::MAX_CONTOUR_EVALUATIONS), so its winding number is not reliable",
+                nyquist::MAX_CONTOUR_EVALUATIONS
+            ),
+        });
+    }
     Ok(Analysis {
         gain_per_s: ol.gain_per_s,
         factors: ol

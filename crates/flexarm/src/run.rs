@@ -147,7 +147,9 @@ pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
 }
 
 /// The stability of the loop a scenario runs (module docs): for arm-tip feedback the
-/// continuous closed loop's poles and critical gain; with `[hardware]` the sampled loop's
+/// continuous closed loop's poles and critical gain, and for the servo loop its poles, each
+/// judged by the one decision [`crate::freq::stability::verdict`] (stable iff every pole has
+/// `Re p < −10⁻⁹·max|p|`); with `[hardware]` the sampled loop's
 /// spectral radius (`stable` iff ρ < 1; the critical gain scanned up to
 /// [`digital::MAX_SCAN_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`); without
 /// feedback the servo loop of Eq. 11, which is stable for every valid apparatus.
@@ -185,13 +187,13 @@ pub fn stability(s: &Scenario) -> Result<LoopStability, Error> {
         None => {
             let (a, _) = s.plant.servo_loop_matrices();
             let m = nalgebra::DMatrix::from_column_slice(4, 4, a.as_slice());
-            let poles: Vec<[f64; 2]> = crate::lti::eigenvalues(&m)
-                .unwrap_or_default()
-                .iter()
-                .map(|p| [p.re, p.im])
-                .collect();
+            let eig = crate::lti::eigenvalues(&m).ok_or_else(|| Error::Degenerate {
+                what: "servo-loop state matrix".into(),
+                reason: "the eigenvalue iteration did not converge".into(),
+            })?;
+            let poles: Vec<[f64; 2]> = eig.iter().map(|p| [p.re, p.im]).collect();
             Ok(LoopStability {
-                stable: poles.iter().all(|p| p[0] < 0.0),
+                stable: crate::freq::stability::verdict(&eig) == crate::freq::Verdict::Stable,
                 critical_gain_per_s: None,
                 closed_loop_poles: poles,
             })

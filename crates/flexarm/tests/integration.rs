@@ -7,6 +7,7 @@ mod integration {
     mod feedback;
     mod feedforward;
     mod fuzz_regressions;
+    mod issue11;
     mod layers;
     mod metrics;
     mod no_alloc;

@@ -370,7 +370,12 @@ pub fn critical_gain(model: &LoopModel, max_gain: f64) -> Result<Option<f64>, Er
         let g = lo_g * (max_gain / lo_g).powf(i as f64 / n as f64);
         if unstable(g)? {
             let (mut a, mut b) = (prev, g);
-            while (b - a) > 1e-6 * b {
+            // Bisection to 1e-6 relative: about 20 halvings of a 6 % bracket; the bound only
+            // matters for a NaN-free but degenerate bracket (issue 11: no unbounded loop).
+            for _ in 0..200 {
+                if (b - a) <= 1e-6 * b {
+                    break;
+                }
                 let m = 0.5 * (a + b);
                 if unstable(m)? {
                     b = m;
@@ -409,7 +414,10 @@ pub fn lowest_stable_sample_rate(
     while i > 0 {
         if !stable(rate(i - 1))? {
             let (mut a, mut b) = (rate(i - 1), rate(i));
-            while (b - a) > 1e-4 * b {
+            for _ in 0..200 {
+                if (b - a) <= 1e-4 * b {
+                    break;
+                }
                 let m = (a * b).sqrt();
                 if stable(m)? {
                     b = m;

@@ -54,11 +54,13 @@ impl FeedbackScheme {
         }
     }
 
-    /// Checks the coefficients.
+    /// Checks the coefficients: signs, and the scale check of [`check_scale`] on every
+    /// compensator polynomial, before any numerics runs on them.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a negative or non-finite `lead_s`, `pd_s`, `pd2_s2`, or
-    /// a custom compensator with a zero numerator.
+    /// [`Error::InvalidParameter`] for a negative or non-finite `lead_s`, `pd_s`, `pd2_s2`, a
+    /// custom compensator with a zero numerator, or a compensator outside the numerically
+    /// meaningful scale ([`check_scale`]), naming the key at fault.
     pub fn validate(&self) -> Result<(), Error> {
         use crate::error::require_non_negative;
         match self {
@@ -85,7 +87,17 @@ impl FeedbackScheme {
                 }
             }
         }
-        Ok(())
+        let (forward_keys, feedback_keys) = match self {
+            FeedbackScheme::None => return Ok(()),
+            FeedbackScheme::DoubleLead { .. } => (["lead_s"; 2], ["lead_s"; 2]),
+            FeedbackScheme::PdForward { .. } => (["pd_s"; 2], ["pd2_s2"; 2]),
+            FeedbackScheme::Custom { .. } => (
+                ["forward_num", "forward_den"],
+                ["feedback_num", "feedback_den"],
+            ),
+        };
+        check_scale(&self.forward_tf(), forward_keys)?;
+        check_scale(&self.feedback_tf(), feedback_keys)
     }
 
     /// The forward compensator C(s) (acting on the error before G).
@@ -141,4 +153,150 @@ impl FeedbackScheme {
             ],
         }
     }
+}
+
+/// The band of characteristic frequencies a compensator polynomial may have (rad/s):
+/// 10⁻⁸ … 10⁸. The apparatus' own frequencies are 1–1000 rad/s (ω_a ≈ 7.4 rad/s,
+/// 1/τ_d = 200 rad/s); eight decades either side leaves every practical corner (the P-D²
+/// term's `1 + 10⁶ s²` has its zeros at 10⁻³ rad/s) and keeps the loop's products of degree
+/// up to ~12 within f64 with room to spare.
+pub const CHARACTERISTIC_FREQUENCY_BAND_RAD_S: (f64, f64) = (1e-8, 1e8);
+
+/// The largest ratio of a compensator polynomial's largest to its smallest non-zero
+/// coefficient magnitude after normalising by powers of its characteristic frequency
+/// (10¹²): beyond it the polynomial's roots spread over so many decades that the companion
+/// matrix of the loop loses them to rounding.
+pub const MAX_COEFFICIENT_SPREAD: f64 = 1e12;
+
+/// The band of compensator gains `|C|` at its characteristic frequency: 10⁻¹² … 10¹².
+pub const GAIN_BAND: (f64, f64) = (1e-12, 1e12);
+
+/// `Σ |c_k| ω^k`: the size of `p` near `|s| = ω`, never zero for a non-zero `p` (unlike
+/// `|p(jω)|`, which vanishes on an axis zero).
+fn abs_size(p: &Poly, omega: f64) -> f64 {
+    p.coeffs()
+        .iter()
+        .enumerate()
+        .map(|(k, c)| c.abs() * omega.powi(k as i32))
+        .sum()
+}
+
+/// The characteristic frequency of `p`, `ω_p = (|c_lo|/|c_hi|)^{1/(hi − lo)}` over its lowest
+/// and highest non-zero coefficients: by Vieta's formulas the geometric mean of the moduli of
+/// its non-zero roots. `None` for a monomial (no non-zero root).
+fn characteristic_frequency(p: &Poly) -> Option<f64> {
+    let lo = p.zero_roots();
+    let hi = p.degree();
+    if p.is_zero() || hi <= lo {
+        return None;
+    }
+    // In log₂ so that nothing over- or underflows on the way.
+    let l = (p.coeff(lo).abs().log2() - p.coeff(hi).abs().log2()) / (hi - lo) as f64;
+    Some(l.exp2())
+}
+
+/// The scale check every compensator `C = N/D` passes before the numerics, so that no root
+/// finder, grid or contour is asked to resolve what f64 cannot. `keys` names the scenario
+/// keys of `N` and `D` (the same key twice for a coefficient such as `lead_s`).
+///
+/// 1. Every coefficient is finite (the double lead's `(1 + a s)²` squares `a`).
+/// 2. For each of `N` and `D` with a non-zero root, its characteristic frequency `ω_p` (the
+///    geometric mean of its non-zero roots' moduli) lies in
+///    [`CHARACTERISTIC_FREQUENCY_BAND_RAD_S`]. Far above it the **leading coefficient is
+///    negligible** relative to the others (`forward_den = [1e-300, 1]` puts a pole at
+///    10³⁰⁰ rad/s): that is an error, not a silent drop to a lower degree — the user wrote a
+///    degree the numbers do not support, and only they know which they meant. Far below it
+///    the lowest coefficient is negligible: a root at the origin is written as an exact 0.
+/// 3. The coefficients normalised by powers of `ω_p`, `|c_k| ω_p^k`, span at most
+///    [`MAX_COEFFICIENT_SPREAD`].
+/// 4. The gain `Σ|n_k| ω^k / Σ|d_k| ω^k` at `ω` the geometric mean of the characteristic
+///    frequencies (1 rad/s when neither has one) lies in [`GAIN_BAND`]
+///    (`forward_num = [1e300, 1e300]` is a gain of 10³⁰⁰).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming the key of the polynomial at fault.
+pub fn check_scale(tf: &Tf, keys: [&str; 2]) -> Result<(), Error> {
+    let (band_lo, band_hi) = CHARACTERISTIC_FREQUENCY_BAND_RAD_S;
+    let mut freqs = Vec::new();
+    for (p, key) in [tf.num(), tf.den()].into_iter().zip(keys) {
+        if !p.is_finite() {
+            return Err(Error::invalid(
+                key,
+                "the compensator's coefficients overflow f64 (a coefficient, or its square in \
+                 the double lead, is beyond 1.8e308)",
+            ));
+        }
+        let Some(w) = characteristic_frequency(p) else {
+            continue;
+        };
+        if w > band_hi {
+            return Err(Error::invalid(
+                key,
+                format!(
+                    "the leading coefficient {:e} is negligible against the others: the \
+                     polynomial's roots lie near {w:.1e} rad/s, beyond the {band_hi:e} rad/s the \
+                     analysis resolves; drop the highest power if it is not meant, or rescale it",
+                    p.leading()
+                ),
+            ));
+        }
+        if w < band_lo {
+            return Err(Error::invalid(
+                key,
+                format!(
+                    "the lowest non-zero coefficient {:e} is negligible against the others: the \
+                     polynomial's roots lie near {w:.1e} rad/s, below the {band_lo:e} rad/s the \
+                     analysis resolves; write a root at the origin as an exact 0",
+                    p.coeff(p.zero_roots())
+                ),
+            ));
+        }
+        let (mut big, mut small) = (0.0f64, f64::INFINITY);
+        for (k, c) in p.coeffs().iter().enumerate() {
+            if *c != 0.0 {
+                let a = c.abs() * w.powi(k as i32);
+                big = big.max(a);
+                small = small.min(a);
+            }
+        }
+        if big > MAX_COEFFICIENT_SPREAD * small {
+            return Err(Error::invalid(
+                key,
+                format!(
+                    "the coefficients, normalised by powers of the characteristic frequency \
+                     {w:.1e} rad/s, span {:.1} decades, more than the {} decades the analysis resolves: the \
+                     polynomial's roots are spread too far apart",
+                    (big / small).log10(),
+                    MAX_COEFFICIENT_SPREAD.log10()
+                ),
+            ));
+        }
+        freqs.push(w);
+    }
+    let omega = if freqs.is_empty() {
+        1.0
+    } else {
+        (freqs.iter().map(|w| w.ln()).sum::<f64>() / freqs.len() as f64).exp()
+    };
+    let (n_size, d_size) = (abs_size(tf.num(), omega), abs_size(tf.den(), omega));
+    let gain = n_size / d_size;
+    let (g_lo, g_hi) = GAIN_BAND;
+    if !(gain >= g_lo && gain <= g_hi) {
+        // Name the polynomial further from unit size: `[1e300]` over `[1]`, or `[1]` over
+        // `[0, 1e-300]`.
+        let key = if n_size.ln().abs() >= d_size.ln().abs() {
+            keys[0]
+        } else {
+            keys[1]
+        };
+        return Err(Error::invalid(
+            key,
+            format!(
+                "the compensator's gain near {omega:.1e} rad/s is {gain:.1e}, outside the \
+                 {g_lo:e} … {g_hi:e} the analysis resolves (the loop gain is `servo.gain_per_s`; \
+                 a compensator scales it by a physically sensible factor)"
+            ),
+        ));
+    }
+    Ok(())
 }

@@ -43,28 +43,45 @@ impl TipLoopSimulator {
     ///
     /// # Errors
     /// - [`Error::UnstableLoop`] when the closed loop has poles in the right half-plane (the
-    ///   message names them and the critical gain); nothing is simulated.
+    ///   message names them and the critical gain), [`Error::MarginalLoop`] when it has poles
+    ///   on the imaginary axis — the decision of [`freq::stability::verdict`], the same as
+    ///   [`TipFeedback::stability`] and `analyze`; nothing is simulated.
     /// - [`Error::InvalidParameter`] for a non-positive `step_s`; [`Error::Unsupported`] for
     ///   compensators the realisation cannot take, or a forward compensator whose outputs would
     ///   need derivatives of a corrected command; [`Error::NonFinite`] when a map overflows.
     pub fn new(tip: &TipFeedback, command: CorrectedCommand, step_s: f64) -> Result<Self, Error> {
         let cl = tip.realize()?;
-        let poles = cl.poles()?;
-        if freq::stability::rhp_count(&poles) > 0 {
+        // The one stability decision (`freq::stability::verdict`), on the same poles as
+        // `TipFeedback::stability` and `analyze`: the roots of the characteristic polynomial.
+        let poles = tip.closed_loop_poles();
+        let verdict = freq::stability::verdict(&poles);
+        if verdict != freq::Verdict::Stable {
             let ol = tip.open_loop();
             let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
-            let mut unstable: Vec<[f64; 2]> = poles
-                .iter()
-                .filter(|p| p.re > freq::stability::MARGINAL_TOL * p.norm().max(1.0))
-                .map(|p| [p.re, p.im])
-                .collect();
-            unstable.sort_by(|a, b| b[1].total_cmp(&a[1]));
-            return Err(Error::UnstableLoop {
-                scheme: tip.scheme().name().into(),
-                gain_per_s: tip.gain_per_s(),
-                unstable_poles: unstable,
-                critical_gain_per_s: gs.critical_gain_per_s,
-                stable_gains: describe_stable_gains(&gs),
+            let listed = |v: Vec<crate::lti::Complex>| {
+                let mut v: Vec<[f64; 2]> = v.iter().map(|p| [p.re, p.im]).collect();
+                v.sort_by(|a, b| b[1].total_cmp(&a[1]));
+                v
+            };
+            let tol = freq::stability::axis_tolerance(&poles);
+            return Err(if verdict == freq::Verdict::Unstable {
+                Error::UnstableLoop {
+                    scheme: tip.scheme().name().into(),
+                    gain_per_s: tip.gain_per_s(),
+                    unstable_poles: listed(
+                        poles.iter().filter(|p| !(p.re <= tol)).copied().collect(),
+                    ),
+                    critical_gain_per_s: gs.critical_gain_per_s,
+                    stable_gains: describe_stable_gains(&gs),
+                }
+            } else {
+                Error::MarginalLoop {
+                    scheme: tip.scheme().name().into(),
+                    gain_per_s: tip.gain_per_s(),
+                    axis_poles: listed(freq::stability::on_axis(&poles)),
+                    critical_gain_per_s: gs.critical_gain_per_s,
+                    stable_gains: describe_stable_gains(&gs),
+                }
             });
         }
         let engine = Engine::new(&cl.a, &cl.b, &cl.shifts, &command, step_s)?;

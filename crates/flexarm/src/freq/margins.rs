@@ -233,7 +233,7 @@ pub fn margins(l: &Rooted, grid: &[f64]) -> Margins {
 pub fn guard_grid(l: &Rooted, range: (f64, f64)) -> Vec<f64> {
     let (lo, hi) = range;
     let decades = (hi / lo).log10();
-    let n = (decades * 40.0).ceil().max(2.0) as usize;
+    let n = super::response::base_intervals(range, 40.0);
     let mut grid: Vec<f64> = (0..=n)
         .map(|i| lo * 10f64.powf(decades * i as f64 / n as f64))
         .chain(l.characteristic_frequencies())

@@ -19,12 +19,19 @@
 //! puts a zero of `F` on the contour: the count is undefined and the verdict is marginal.
 
 use super::response::Rooted;
-use super::stability::{rhp_count, verdict, Verdict, MARGINAL_TOL};
+use super::stability::{rhp_count, verdict, Verdict};
 use crate::lti::Complex;
 use std::f64::consts::PI;
 
 /// Largest argument step of `1 + L` between contour points (rad).
 pub const MAX_ARG_STEP_RAD: f64 = 0.3;
+
+/// The most evaluations of `1 + L` one walk of the contour may make (10⁶, tens of
+/// milliseconds). The bisection of an interval is also limited to 60 levels, but that alone
+/// allows 2⁶⁰ points; with this budget spent the walk stops refining, marks the result
+/// [`NyquistData::truncated`], and [`super::analyze`] reports an error rather than a count it
+/// cannot vouch for. The paper's loops take a few thousand.
+pub const MAX_CONTOUR_EVALUATIONS: usize = 1_000_000;
 
 /// The Nyquist criterion's ingredients and verdict.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -48,16 +55,23 @@ pub struct NyquistData {
     pub contour_points: usize,
     /// The winding number before rounding (a check: it is an integer to rounding error).
     pub winding_unrounded: f64,
+    /// Whether the walk ran out of [`MAX_CONTOUR_EVALUATIONS`] before every step met its
+    /// thresholds (the count is then not reliable; [`super::analyze`] refuses it).
+    #[serde(skip)]
+    pub truncated: bool,
 }
 
 struct Walker<'a> {
     l: &'a Rooted,
     total: f64,
     points: usize,
+    evaluations: usize,
+    truncated: bool,
 }
 
 impl Walker<'_> {
-    fn f(&self, s: Complex) -> Complex {
+    fn f(&mut self, s: Complex) -> Complex {
+        self.evaluations += 1;
         Complex::new(1.0, 0.0) + self.l.tf.eval(s)
     }
 
@@ -89,7 +103,11 @@ impl Walker<'_> {
         let darg = ratio.arg();
         let dlog = ratio.norm().ln();
         let m = mid(ta, tb);
-        if depth < 60 && (darg.abs() > MAX_ARG_STEP_RAD || dlog.abs() > 0.5) && m > ta && m < tb {
+        let needs = darg.abs() > MAX_ARG_STEP_RAD || dlog.abs() > 0.5;
+        if needs && self.evaluations >= MAX_CONTOUR_EVALUATIONS {
+            self.truncated = true;
+        }
+        if depth < 60 && needs && m > ta && m < tb && !self.truncated {
             let fm = self.f(path(m));
             self.refine(path, mid, ta, fa, m, fm, depth + 1);
             self.refine(path, mid, m, fm, tb, fb, depth + 1);
@@ -140,14 +158,15 @@ pub fn nyquist(l: &Rooted, grid: &[f64], closed_loop_poles: &[Complex]) -> Nyqui
     let max_root = all_roots.iter().map(|z| z.norm()).fold(1.0f64, f64::max);
     let arc_radius = 1e3 * max_root;
 
-    let marginal = closed_loop_poles
-        .iter()
-        .any(|p| p.re.abs() <= MARGINAL_TOL * p.norm().max(1.0));
+    // A closed-loop pole on the contour, by the tolerance of the one decision (`verdict`).
+    let marginal = !super::stability::on_axis(closed_loop_poles).is_empty();
 
     let mut w = Walker {
         l,
         total: 0.0,
         points: 0,
+        evaluations: 0,
+        truncated: false,
     };
     if !marginal {
         // Along the axis, segment by segment, with indentations.
@@ -228,5 +247,6 @@ pub fn nyquist(l: &Rooted, grid: &[f64], closed_loop_poles: &[Complex]) -> Nyqui
         arc_radius,
         contour_points: w.points,
         winding_unrounded: winding,
+        truncated: w.truncated,
     }
 }

@@ -35,6 +35,14 @@ pub const MAX_LOG10_MAG_STEP: f64 = 0.02;
 pub const MAX_POINTS: usize = 40_000;
 /// Base grid density (points per decade).
 pub const POINTS_PER_DECADE: f64 = 24.0;
+/// The most refinement passes of [`adaptive_grid`]. A pass halves (geometrically) every
+/// interval that needs it; from the base grid's 10^(1/24) ≈ 1.10 to the 1e-7 floor takes about
+/// 20, so the bound never stops a refinement that would finish.
+pub const MAX_REFINEMENT_PASSES: usize = 64;
+/// The band every frequency range is clipped to (rad/s): 10⁻¹² … 10¹². Compensators are held
+/// to 10⁻⁸ … 10⁸ rad/s ([`crate::feedback::CHARACTERISTIC_FREQUENCY_BAND_RAD_S`]), so this only
+/// bounds the grid of a loop beyond that (e.g. built in code).
+pub const GRID_BAND_RAD_S: (f64, f64) = (1e-12, 1e12);
 /// A root `a + jb` counts as lying on the imaginary axis when `|a| ≤ AXIS_TOL·|a + jb|`.
 pub const AXIS_TOL: f64 = 1e-7;
 
@@ -235,10 +243,25 @@ pub fn frequency_range(tfs: &[Rooted], extra: &[f64]) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.01, 100.0);
     }
-    (
-        10f64.powf((lo / 10.0).log10().floor()),
-        10f64.powf((hi * 10.0).log10().ceil()),
-    )
+    let (band_lo, band_hi) = GRID_BAND_RAD_S;
+    let lo = 10f64
+        .powf((lo / 10.0).log10().floor())
+        .clamp(band_lo, band_hi / 10.0);
+    let hi = 10f64
+        .powf((hi * 10.0).log10().ceil())
+        .clamp(lo * 10.0, band_hi);
+    (lo, hi)
+}
+
+/// The number of base-grid intervals over `(lo, hi)` at `per_decade` points per decade, at
+/// least 2 and at most [`MAX_POINTS`] (also for a range that is not finite or not positive).
+pub(super) fn base_intervals(range: (f64, f64), per_decade: f64) -> usize {
+    let decades = (range.1 / range.0).log10();
+    if decades.is_finite() && decades > 0.0 {
+        ((decades * per_decade).ceil() as usize).clamp(2, MAX_POINTS)
+    } else {
+        2
+    }
 }
 
 /// The adaptively refined grid of the module docs over `range` for all of `tfs`, including
@@ -246,7 +269,7 @@ pub fn frequency_range(tfs: &[Rooted], extra: &[f64]) -> (f64, f64) {
 pub fn adaptive_grid(tfs: &[Rooted], special: &[f64], range: (f64, f64)) -> Vec<f64> {
     let (lo, hi) = range;
     let decades = (hi / lo).log10();
-    let n = (decades * POINTS_PER_DECADE).ceil().max(2.0) as usize;
+    let n = base_intervals(range, POINTS_PER_DECADE);
     let mut grid: Vec<f64> = (0..=n)
         .map(|i| lo * 10f64.powf(decades * i as f64 / n as f64))
         .collect();
@@ -270,7 +293,7 @@ pub fn adaptive_grid(tfs: &[Rooted], special: &[f64], range: (f64, f64)) -> Vec<
             .collect()
     };
     let mut vals: Vec<Vec<(f64, f64)>> = grid.iter().map(|&w| sample(w)).collect();
-    loop {
+    for _ in 0..MAX_REFINEMENT_PASSES {
         let mut new_grid = Vec::with_capacity(grid.len() * 2);
         let mut new_vals = Vec::with_capacity(grid.len() * 2);
         let mut inserted = 0usize;

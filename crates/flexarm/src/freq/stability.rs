@@ -57,19 +57,54 @@ pub enum Verdict {
     Unstable,
 }
 
-/// A pole counts as on the imaginary axis when `|Re p| ≤ MARGINAL_TOL·max(|p|, 1 rad/s)`.
+/// The relative tolerance of the one stability decision, [`verdict`]: a pole counts as on the
+/// imaginary axis when `|Re p| ≤ MARGINAL_TOL · ρ`, with `ρ = max_j |p_j|` the largest modulus
+/// of the whole set of poles (see [`axis_tolerance`]).
 pub const MARGINAL_TOL: f64 = 1e-9;
 
-/// The verdict of a set of poles (see [`MARGINAL_TOL`]). A pole that is not finite (the roots
-/// of a polynomial beyond f64) counts as unstable: nothing is known about it, and a NaN would
-/// otherwise pass every comparison as "stable".
+/// The absolute tolerance `MARGINAL_TOL · max_j |p_j|` (1/s) of [`verdict`] for a set of poles.
+///
+/// Why this scale: the poles come from the eigenvalues of a balanced companion or state matrix
+/// (backward stable), so each carries an absolute error of a modest multiple of `ε·ρ`
+/// (`ε ≈ 2.2·10⁻¹⁶`), whatever its own size — a slow pole beside a fast one is known only to
+/// the fast one's precision. `10⁻⁹ ρ` leaves six to seven decades for the conditioning of
+/// simple roots, and is invariant under a change of time unit (no absolute floor in 1/s).
+/// A real part that small is also physically a standstill: with the P-D² term
+/// `pd2_s2 = 10⁶` the poles `−1.5·10⁻¹³ ± 10⁻³ j` beside one at −371 would decay over 10⁵
+/// years. Zero for a set of poles all at the origin (they are then on the axis).
+pub fn axis_tolerance(poles: &[Complex]) -> f64 {
+    MARGINAL_TOL * poles.iter().map(|p| p.norm()).fold(0.0, f64::max)
+}
+
+/// **The** stability decision of the library, from a set of closed-loop poles, used by
+/// [`super::analyze`], [`crate::feedback::TipFeedback::stability`],
+/// [`crate::feedback::TipLoopSimulator::new`] and [`crate::run::stability`]: `Stable` iff every
+/// pole has `Re p < −tol`, `Unstable` iff one has `Re p > tol`, `Marginal` otherwise, with
+/// `tol` = [`axis_tolerance`] (`MARGINAL_TOL = 10⁻⁹` times the largest pole modulus). A pole
+/// that is not finite (the roots of a polynomial beyond f64) counts as unstable: nothing is
+/// known about it, and a NaN would otherwise pass every comparison as "stable".
+///
+/// ```
+/// use flexarm::freq::{stability::verdict, Verdict};
+/// use flexarm::lti::Complex;
+/// let c = |re, im| Complex::new(re, im);
+/// assert_eq!(verdict(&[c(-1.0, 0.0), c(-2.0, 3.0)]), Verdict::Stable);
+/// // 10⁻¹³ beside a pole of modulus 371 is on the axis (tolerance 3.7·10⁻⁷) …
+/// assert_eq!(verdict(&[c(-371.0, 0.0), c(1e-13, 1e-3)]), Verdict::Marginal);
+/// // … and the same pair scaled to another time unit gets the same verdict.
+/// assert_eq!(verdict(&[c(-3.71e-4, 0.0), c(1e-19, 1e-9)]), Verdict::Marginal);
+/// assert_eq!(verdict(&[c(-371.0, 0.0), c(1e-3, 1.0)]), Verdict::Unstable);
+/// ```
 pub fn verdict(poles: &[Complex]) -> Verdict {
+    if poles
+        .iter()
+        .any(|p| !(p.re.is_finite() && p.im.is_finite()))
+    {
+        return Verdict::Unstable;
+    }
+    let tol = axis_tolerance(poles);
     let mut v = Verdict::Stable;
     for p in poles {
-        if !(p.re.is_finite() && p.im.is_finite()) {
-            return Verdict::Unstable;
-        }
-        let tol = MARGINAL_TOL * p.norm().max(1.0);
         if p.re > tol {
             return Verdict::Unstable;
         }
@@ -80,12 +115,21 @@ pub fn verdict(poles: &[Complex]) -> Verdict {
     v
 }
 
-/// The number of roots of `p` strictly in the right half-plane (beyond the tolerance).
+/// The number of roots strictly in the right half-plane, beyond the [`axis_tolerance`] of the
+/// same set (the count [`verdict`] is based on).
 pub fn rhp_count(roots: &[Complex]) -> usize {
+    let tol = axis_tolerance(roots);
+    roots.iter().filter(|p| p.re > tol).count()
+}
+
+/// The roots of the set on the imaginary axis, within its [`axis_tolerance`].
+pub fn on_axis(roots: &[Complex]) -> Vec<Complex> {
+    let tol = axis_tolerance(roots);
     roots
         .iter()
-        .filter(|p| p.re > MARGINAL_TOL * p.norm().max(1.0))
-        .count()
+        .filter(|p| p.re.abs() <= tol)
+        .copied()
+        .collect()
 }
 
 /// The characteristic polynomial `D + N` of `L = N/D` under negative unity feedback.

@@ -23,17 +23,69 @@ pub type Complex = nalgebra::Complex<f64>;
 /// The matrix is first scaled by a power of two (exact) so that its largest entry is about 1,
 /// and the eigenvalues scaled back: nalgebra's Parlett–Reinsch balancing squares row and column
 /// norms, and once one of them overflows to `∞` its scaling loop never ends (entries beyond
-/// about 10¹⁵⁴ did that — a finding of the fuzz targets, see `fuzz/README.md`).
+/// about 10¹⁵⁴ did that — a finding of the fuzz targets, see `fuzz/README.md`). The balancing
+/// itself is [`balance`], nalgebra's algorithm with a bound on its sweeps (issue 11): its
+/// `while !converged` loop has none, and on a matrix with subnormal entries a row scaled down
+/// loses the bits a column scaled up needs, so it can cycle.
 pub fn eigenvalues(m: &nalgebra::DMatrix<f64>) -> Option<Vec<Complex>> {
     let n = m.nrows();
     if n == 0 {
         return Some(Vec::new());
     }
     let (mut a, scale) = unit_scaled(m)?;
-    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
+    balance(&mut a);
     nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 200 * n)
         .or_else(|| nalgebra::linalg::Schur::try_new(a, 1e-13, 400 * n))
         .map(|s| s.complex_eigenvalues().iter().map(|z| z * scale).collect())
+}
+
+/// The most sweeps of [`balance`]: Parlett–Reinsch converges in a handful on every ordinary
+/// matrix (each sweep moves a row/column pair by at least a factor 2 towards equal norms).
+pub const MAX_BALANCE_SWEEPS: usize = 64;
+
+/// Parlett–Reinsch balancing in place (radix 2, so exact; 2-norms, as nalgebra's
+/// `balance_parlett_reinsch`, see <https://arxiv.org/pdf/1401.5766.pdf>), with at most
+/// [`MAX_BALANCE_SWEEPS`] sweeps and at most 2 × 1100 radix steps per row (the exponent range
+/// of f64). A similarity transform: the eigenvalues are those of the input whether or not it
+/// converged; balancing only improves their accuracy.
+pub fn balance(a: &mut nalgebra::DMatrix<f64>) {
+    let n = a.nrows();
+    for _ in 0..MAX_BALANCE_SWEEPS {
+        let mut converged = true;
+        for i in 0..n {
+            let (c2, r2) = (a.column(i).norm_squared(), a.row(i).norm_squared());
+            let s = c2 + r2;
+            let (c, r) = (c2.sqrt(), r2.sqrt());
+            if c == 0.0 || r == 0.0 || !s.is_finite() {
+                continue;
+            }
+            let (mut nc, mut nr, mut f) = (c, r, 1.0f64);
+            for _ in 0..1100 {
+                if nc >= nr / 2.0 {
+                    break;
+                }
+                nc *= 2.0;
+                nr /= 2.0;
+                f *= 2.0;
+            }
+            for _ in 0..1100 {
+                if nc < nr * 2.0 {
+                    break;
+                }
+                nc /= 2.0;
+                nr *= 2.0;
+                f /= 2.0;
+            }
+            if nc * nc + nr * nr < 0.95 * s && f.is_finite() && f > 0.0 {
+                converged = false;
+                a.column_mut(i).scale_mut(f);
+                a.row_mut(i).scale_mut(1.0 / f);
+            }
+        }
+        if converged {
+            break;
+        }
+    }
 }
 
 /// `m / 2^e` with `2^e` the power of two nearest above the largest |entry| (1 for a zero

@@ -167,30 +167,25 @@ fn velocity_corner_above_nyquist() {
 
 /// `forward_num = [1e300]`: the analysis never returned (nalgebra's balancing of a companion
 /// matrix with an overflowing norm), then gave NaN poles; the simulation's matrix exponential
-/// never returned either. Now the poles are finite, and what overflows is an error.
+/// never returned either. Since issue 11 the compensator's scale check refuses it at parse,
+/// located at the key (a gain of 10³⁰⁰); `issue11::numerics_are_bounded_past_the_scale_check`
+/// runs the same loop built in code, past the check.
 #[test]
 fn astronomical_custom_compensator() {
-    let s = parse(
+    let e = located(
         "[feedback]\nscheme = \"custom\"\nforward_num = [1e300]\n[simulation]\nduration_s = 0.01\n",
-    )
-    .unwrap();
-    let (sim, analysis) = run_like_the_cli(&s);
-    assert!(matches!(sim, Some(Error::NonFinite { .. })), "{sim:?}");
-    assert!(
-        matches!(analysis, Some(Error::NonFinite { .. })),
-        "{analysis:?}"
     );
+    assert_at(&e, "feedback.forward_num", 3, 15);
+    assert!(e.message().contains("gain"), "{}", e.rendered());
 }
 
 /// `forward_den = [0, 1e-300]` (C = 10³⁰⁰/s): the simulation's matrix exponential never
 /// returned (a finite but huge non-normal matrix made nalgebra's squaring count overflow).
+/// Since issue 11 refused at parse, located at the denominator.
 #[test]
 fn subnormal_custom_integrator() {
-    let s = parse("[feedback]\nscheme = \"custom\"\nforward_den = [0, 1e-300]\n[simulation]\nduration_s = 0.01\n")
-        .unwrap();
-    let (sim, analysis) = run_like_the_cli(&s);
-    assert!(matches!(sim, Some(Error::NonFinite { .. })), "{sim:?}");
-    assert!(analysis.is_some());
+    let e = located("[feedback]\nscheme = \"custom\"\nforward_den = [0, 1e-300]\n[simulation]\nduration_s = 0.01\n");
+    assert_at(&e, "feedback.forward_den", 3, 15);
 }
 
 /// A 10³⁰⁰ s run in 10 steps: the command's samples were infinite, returned as a result.
