@@ -29,8 +29,8 @@ use std::process::ExitCode;
 /// Everything asked for was done (a report cut short because its reader closed the pipe
 /// counts: the reader chose to stop).
 pub const EXIT_SUCCESS: u8 = 0;
-/// An error; the run wrote nothing new (a sweep that failed part-way keeps the CSV of the
-/// combinations it finished, and says so).
+/// An error; the run wrote nothing new (also a sweep whose combination failed to evaluate:
+/// the error is located at the value in the sweep file, and no CSV is kept).
 pub const EXIT_FAILURE: u8 = 1;
 /// The output files are written and complete, but the report on stdout could not be written
 /// (e.g. stdout is a full disk).

@@ -2,7 +2,6 @@
 //! streamed to `DIR/sweep.csv`, with a plot of the chosen metric.
 
 use crate::{interrupt, io, load};
-use anyhow::Context;
 use flexarm::sweep::{PlotData, Sweep, SweepRow, SweepSpec, RESULT_COLUMNS};
 use flexarm_plot::{Heatmap, LinePlot, Scale, Series};
 use rayon::prelude::*;
@@ -28,15 +27,17 @@ pub const OUTPUT_SET: [&str; 3] = ["sweep.csv", "sweep.svg", "sweep.png"];
 
 /// Runs the sweep.
 ///
-/// Rows are streamed into a temporary file beside `DIR/sweep.csv`; at the end (complete,
-/// failed part-way, or stopped by a first Ctrl-C/SIGTERM/SIGHUP) the CSV of the finished rows
-/// and, when complete, the plot are committed as one set. A second signal stops at once and
-/// keeps nothing new.
+/// Rows are streamed into a temporary file beside `DIR/sweep.csv`; at the end (complete, or
+/// stopped by a first Ctrl-C/SIGTERM/SIGHUP) the CSV of the finished rows and, when complete,
+/// the plot are committed as one set. A combination that fails to evaluate stops the sweep
+/// with an error located at its value in the sweep file, and nothing is committed; an
+/// unstable loop is not a failure but a row (`stable = false`). A second signal stops at once
+/// and keeps nothing new.
 ///
 /// # Errors
 /// Unreadable files, an invalid sweep file, base scenario or combination (validated before any
-/// output is written), an I/O error while writing (nothing new is kept then), a failed
-/// combination (the CSV of the rows before it is kept), or an interruption.
+/// output is written), an I/O error while writing, a combination that fails to evaluate
+/// (located at its value; nothing new is kept in either case), or an interruption.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let text = load::toml_text(&args.sweep, "sweep file")?;
     let spec = SweepSpec::from_toml_str(&text, &args.sweep.display().to_string())?;
@@ -72,26 +73,17 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut plot = PlotData::new(&sweep.spec);
     let chunk = args.chunk as usize;
     let mut done = 0usize;
-    let mut failure: Option<anyhow::Error> = None;
     while done < n && !interrupt::requested() {
         let end = (done + chunk).min(n);
         let rows: Vec<anyhow::Result<SweepRow>> = (done..end)
             .into_par_iter()
-            .map(|i| {
-                let s = sweep.scenario(i)?;
-                let row = flexarm::sweep::evaluate(i, &s)
-                    .with_context(|| format!("combination {} of {n}", i + 1))?;
-                Ok(row)
-            })
+            .map(|i| Ok(sweep.evaluate(i)?))
             .collect();
         for row in rows {
-            let row = match row {
-                Ok(r) => r,
-                Err(e) => {
-                    failure = Some(e);
-                    break;
-                }
-            };
+            // A combination that fails to evaluate is an error located at its value in the
+            // sweep file, not a row: nothing is committed (the temporary CSV is removed when
+            // `out` drops), and an earlier run's outputs stay as they were.
+            let row = row?;
             let mut cells: Vec<String> = sweep
                 .spec
                 .values(row.index)
@@ -107,9 +99,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
         out.flush().map_err(cannot_write)?;
         bar.set_position(done as u64);
-        if failure.is_some() {
-            break;
-        }
     }
     bar.finish_and_clear();
     let csv = out.into_inner().map_err(|e| cannot_write(e.into_error()))?;
@@ -119,7 +108,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut files = io::Outputs::new();
     files.add_staged(OUTPUT_SET[0], csv);
     let mut plotted = false;
-    if let (Some(p), true) = (&plot, failure.is_none() && done == n) {
+    if let (Some(p), true) = (&plot, done == n) {
         let (svg, png) = render_plot(p)?;
         if !interrupt::requested() {
             files.add(OUTPUT_SET[1], svg);
@@ -132,12 +121,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         files.remove_stale(OUTPUT_SET[2]);
     }
     files.commit(&args.out)?;
-    if let Some(e) = failure {
-        return Err(e.context(format!(
-            "the sweep stopped after {done} of {n} combinations; `{}` holds them",
-            final_csv.display()
-        )));
-    }
     if interrupt::requested() {
         return Err(interrupt::Interrupted(format!(
             "{done} of {n} combinations written to {}{}",

@@ -5,6 +5,8 @@ use std::process::{Command, Output};
 
 #[path = "cli/core.rs"]
 mod core;
+#[path = "cli/numerics.rs"]
+mod numerics;
 #[path = "cli/reliability.rs"]
 mod reliability;
 

@@ -153,11 +153,27 @@ impl TipFeedback {
     /// The stability of the loop from its closed-loop poles (the roots of the characteristic
     /// polynomial), with the critical gain. Cheap: no frequency grid.
     ///
+    /// The verdict is the library's one stability decision, [`freq::stability::verdict`]
+    /// (stable iff every pole has `Re p < −10⁻⁹·max|p|`).
+    ///
     /// # Errors
-    /// [`Error::Degenerate`] for a loop whose per-unit-gain open loop is degenerate.
+    /// [`Error::Degenerate`] for a loop whose per-unit-gain open loop is degenerate;
+    /// [`Error::NonFinite`] when a closed-loop pole is not finite (coefficients beyond f64):
+    /// that is a failure to compute, not a verdict of "unstable".
     pub fn stability(&self) -> Result<LoopStability, Error> {
         let ol = self.open_loop();
         let poles = freq::closed_loop_poles(&ol.total());
+        if poles
+            .iter()
+            .any(|p| !(p.re.is_finite() && p.im.is_finite()))
+        {
+            return Err(Error::NonFinite {
+                what: "the closed-loop poles of the arm-tip feedback loop".into(),
+                reason: "the loop's gain or compensator coefficients are far outside the \
+                         physical range (the characteristic polynomial overflows f64)"
+                    .into(),
+            });
+        }
         let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
         Ok(LoopStability {
             stable: freq::stability::verdict(&poles) == freq::Verdict::Stable,

@@ -20,6 +20,22 @@ impl Sweep {
     /// # Errors
     /// The base scenario's own parse errors (with its line and column).
     pub fn new(spec: SweepSpec, base_text: &str, base_file: &str) -> Result<Self, Error> {
+        // A sweep file as the base (often the sweep file itself): its `base`/`[vary]` keys would
+        // be reported as unknown scenario keys, with a "did you mean" that misleads.
+        if let Ok(t) = toml::from_str::<toml::Table>(base_text) {
+            if t.contains_key("vary") || t.contains_key("base") {
+                let which = if base_text == spec.source {
+                    "names this sweep file itself".to_string()
+                } else {
+                    format!("names `{base_file}`, which is a sweep file (it has `base`/`[vary]`)")
+                };
+                return Err(spec.base_error(format!(
+                    "`base` {which}, not a scenario: it must name the scenario file the \
+                     sweep varies, e.g. `base = \"fig06-spline-simple.toml\"` (a path relative \
+                     to the sweep file)"
+                )));
+            }
+        }
         // Validate the base on its own first: its errors point into its own file.
         Scenario::from_toml_str(base_text, base_file)?;
         let base_table: toml::Table = toml::from_str(base_text)
@@ -38,16 +54,96 @@ impl Sweep {
     /// combination is invalid (e.g. a negative mass, or a spline too slow for a varied duration).
     pub fn scenario(&self, i: usize) -> Result<Scenario, Error> {
         let idx = self.spec.indices(i);
+        let setting: Vec<(usize, usize)> = idx.iter().copied().enumerate().collect();
+        self.scenario_with(&setting, &format!("sweep combination {}", i + 1))
+            .map_err(|e| self.locate(e, i, &idx))
+    }
+
+    /// The base scenario with axis `a` set to its value `j` for each `(a, j)` of `setting`.
+    fn scenario_with(&self, setting: &[(usize, usize)], what: &str) -> Result<Scenario, Error> {
         let mut table = self.base_table.clone();
-        for (a, &j) in self.spec.axes.iter().zip(&idx) {
-            set_path(&mut table, &a.key, a.values[j].to_toml());
+        for &(a, j) in setting {
+            let axis = &self.spec.axes[a];
+            set_path(&mut table, &axis.key, axis.values[j].to_toml());
         }
-        let text = toml::to_string(&table).map_err(|e| {
-            self.spec
-                .base_error(format!("cannot write combination {i}: {e}"))
-        })?;
-        let label = format!("{} (sweep combination {})", self.base_file, i + 1);
-        Scenario::from_toml_str(&text, &label).map_err(|e| self.locate(e, i, &idx))
+        let text = toml::to_string(&table)
+            .map_err(|e| self.spec.base_error(format!("cannot write {what}: {e}")))?;
+        let label = format!("{} ({what})", self.base_file);
+        Scenario::from_toml_str(&text, &label)
+    }
+
+    /// Combination `i`, validated ([`Sweep::scenario`]) and evaluated through the run layer
+    /// ([`super::evaluate`]). An unstable loop is a verdict (a row with `stable = false`); a
+    /// failure to evaluate is an error, located at the value in the sweep file that causes it.
+    ///
+    /// # Errors
+    /// [`Error::Scenario`]: the combination's invalid value, or — when it is valid but fails to
+    /// evaluate (a result that overflows, a loop that cannot be realised) — the value whose
+    /// change from the base alone makes the base fail (each varied key's value is tried on its
+    /// own; the base itself when it fails unchanged; the combination's first value, "together
+    /// with the others", when only the combination fails).
+    pub fn evaluate(&self, i: usize) -> Result<super::SweepRow, Error> {
+        let s = self.scenario(i)?;
+        super::evaluate(i, &s).map_err(|e| self.locate_failure(e, i))
+    }
+
+    /// Locates an evaluation failure of combination `i` (see [`Sweep::evaluate`]).
+    fn locate_failure(&self, e: Error, i: usize) -> Error {
+        let idx = self.spec.indices(i);
+        let fails = |setting: &[(usize, usize)]| match self.scenario_with(setting, "probe") {
+            Ok(s) => super::evaluate(i, &s).is_err(),
+            Err(_) => true,
+        };
+        let ctx = Ctx {
+            src: &self.spec.source,
+            file: &self.spec.file,
+        };
+        let setting: Vec<String> = self
+            .spec
+            .axes
+            .iter()
+            .zip(&idx)
+            .map(|(a, &j)| match &a.values[j] {
+                // Shortest round-trip form (`1e308`, not 309 digits).
+                SweepValue::Number(x) => format!("{} = {x:?}", a.key),
+                v => format!("{} = {}", a.key, v.to_cell()),
+            })
+            .collect();
+        let message = format!(
+            "combination {} of {} ({}) failed to evaluate: {e}",
+            i + 1,
+            self.spec.len(),
+            setting.join(", ")
+        );
+        if fails(&[]) {
+            return ctx
+                .error(
+                    self.spec.base_span.clone(),
+                    "base",
+                    message,
+                    "the base scenario fails on its own",
+                    None,
+                )
+                .into();
+        }
+        let alone = (0..self.spec.axes.len()).find(|&a| fails(&[(a, idx[a])]));
+        let (a, label) = match alone {
+            Some(a) => (a, "this value"),
+            None => (0, "this value, together with the others"),
+        };
+        let axis = &self.spec.axes[a];
+        ctx.error(
+            axis.spans[idx[a]].clone(),
+            &format!("vary.{}", axis.key),
+            message,
+            label,
+            Some(
+                "this combination cannot be computed, so the sweep stops and writes nothing \
+                 (an unstable loop, by contrast, is a row with stable = false)"
+                    .into(),
+            ),
+        )
+        .into()
     }
 
     /// Re-locates a combination's scenario error at the sweep file's value that caused it.

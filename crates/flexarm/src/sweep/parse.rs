@@ -280,6 +280,20 @@ pub(super) fn parse_axis(
             })
         }
         DeValue::Table(t) => {
+            // `arm.mass_kg = [..]` without quotes is TOML for a table `arm` holding `mass_kg`:
+            // say so, rather than offer a range key as the "nearest" name.
+            if let Some(dotted) = unquoted_dotted_key(key, t) {
+                return Err(ctx.error(
+                    key_span,
+                    &path,
+                    format!(
+                        "`{dotted}` is read as a table `{key}` (TOML splits a dotted key without \
+                         quotes into nested tables); a varied key is one quoted string"
+                    ),
+                    "unquoted dotted key",
+                    Some(format!("write it in quotes: \"{dotted}\" = [...]")),
+                ));
+            }
             check_keys(ctx, t, &path, RANGE_KEYS)?;
             let get = |name: &str| -> R<f64> {
                 match t.get_key_value(name) {
@@ -380,6 +394,33 @@ pub(super) fn parse_axis(
     }
 }
 
+/// The dotted key `key.a.b…` a table value stands for when none of its keys is a range key
+/// (`arm.mass_kg = [..]` unquoted, or `arm = { mass_kg = [..] }`): its first leaf's path.
+fn unquoted_dotted_key(key: &str, t: &DeTable<'_>) -> Option<String> {
+    if t.iter()
+        .any(|(k, _)| RANGE_KEYS.contains(&k.get_ref().as_ref()))
+    {
+        return None;
+    }
+    let mut path = key.to_string();
+    let mut table = t;
+    loop {
+        let (k, v) = table.iter().min_by_key(|(k, _)| k.span().start)?;
+        path.push('.');
+        path.push_str(k.get_ref());
+        match v.get_ref() {
+            DeValue::Table(inner)
+                if !inner
+                    .iter()
+                    .any(|(k, _)| RANGE_KEYS.contains(&k.get_ref().as_ref())) =>
+            {
+                table = inner
+            }
+            _ => return Some(path),
+        }
+    }
+}
+
 pub(super) fn parse_plot(
     ctx: &Ctx<'_>,
     v: &toml::Spanned<DeValue<'_>>,
@@ -447,6 +488,22 @@ pub(super) fn parse_plot(
             "`[plot]` takes `y` (a heatmap) or `series` (lines), not both",
             "both given",
             None,
+        ));
+    }
+    if let (Some(yk), true) = (&y, y.as_ref() == Some(&x)) {
+        let span = t
+            .get_key_value("y")
+            .map(|(_, s)| s.span())
+            .unwrap_or(v.span());
+        return Err(ctx.error(
+            span,
+            "plot.y",
+            format!("`plot.y` is `{yk}`, the same key as `plot.x`: a heatmap needs two different varied keys"),
+            "same as x",
+            Some(match keys.iter().find(|k| **k != x.as_str()) {
+                Some(other) => format!("e.g. y = \"{other}\", or drop `y` for a line plot"),
+                None => "drop `y` for a line plot of one key".into(),
+            }),
         ));
     }
     let numeric = |k: &str| {

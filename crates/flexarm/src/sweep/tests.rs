@@ -200,3 +200,106 @@ fn a_base_that_is_invalid_reports_in_its_own_file() {
     assert_eq!(e.file(), "b.toml");
     assert_eq!(e.line(), 2);
 }
+
+/// Issue 11: a combination that fails to evaluate is an error located at its value in the
+/// sweep file — never a row with `stable = false` and no metrics. (`duration_s = 1e308` is
+/// valid TOML and a positive duration; whether parse or evaluation refuses it, the error
+/// points at the value.) An unstable loop stays a verdict row.
+#[test]
+fn issue11_a_failure_to_evaluate_is_located_at_its_value() {
+    let s =
+        spec("base = \"b.toml\"\n[vary]\n\"command.duration_s\" = [1.75, 1e308, 2.0]\n").unwrap();
+    let sweep = Sweep::new(s, BASE, "b.toml").unwrap();
+    assert!(sweep.evaluate(0).unwrap().metrics.is_some());
+    let e = scenario_error(sweep.evaluate(1).unwrap_err());
+    assert_eq!(e.file(), "sweep.toml");
+    assert_eq!((e.line(), e.column()), (3, 31), "{}", e.rendered());
+    assert!(
+        e.message().contains("command.duration_s = 1e308"),
+        "{}",
+        e.message()
+    );
+
+    // `lead_s = 1e308` was a row `stable = false`: now refused as invalid, at the value.
+    let fb = format!("{BASE}[feedback]\nscheme = \"double_lead\"\nlead_s = 0.2\n");
+    let s = spec("base = \"b.toml\"\n[vary]\n\"feedback.lead_s\" = [0.2, 1e308]\n").unwrap();
+    let sweep = Sweep::new(s, &fb, "b.toml").unwrap();
+    assert!(sweep.evaluate(0).unwrap().stable);
+    let e = scenario_error(sweep.evaluate(1).unwrap_err());
+    assert_eq!((e.line(), e.column()), (3, 27), "{}", e.rendered());
+
+    // An unstable loop is a verdict: a row, stable = false, with its critical gain.
+    // (The uncompensated loop: stable below G_L = 0.148 1/s only.)
+    let none = format!("{BASE}[feedback]\nscheme = \"none\"\n");
+    let s = spec("base = \"b.toml\"\n[vary]\n\"servo.gain_per_s\" = [0.1, 3.4]\n").unwrap();
+    let sweep = Sweep::new(s, &none, "b.toml").unwrap();
+    assert!(sweep.evaluate(0).unwrap().stable);
+    let row = sweep.evaluate(1).unwrap();
+    assert!(!row.stable && row.metrics.is_none());
+    assert!((row.critical_gain_per_s.unwrap() - 0.1484).abs() < 1e-3);
+}
+
+/// Issue 11: a base that is a sweep file (here the sweep file itself), an unquoted dotted key
+/// in `[vary]`, and a heatmap over one key each get a message that says what happened and what
+/// to write, located.
+#[test]
+fn issue11_sweep_file_mistakes_say_what_to_write() {
+    let text = "base = \"s.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3]\n";
+    let e = scenario_error(Sweep::new(spec(text).unwrap(), text, "s.toml").unwrap_err());
+    assert_eq!(
+        (e.key(), e.line(), e.column()),
+        ("base", 1, 8),
+        "{}",
+        e.rendered()
+    );
+    assert!(
+        e.message().contains("names this sweep file itself"),
+        "{}",
+        e.message()
+    );
+    assert!(e.message().contains("scenario file"), "{}", e.message());
+    assert!(e.help().is_none(), "no `did you mean`: {:?}", e.help());
+
+    let e =
+        scenario_error(spec("base = \"b.toml\"\n[vary]\narm.mass_kg = [0.3, 0.6]\n").unwrap_err());
+    assert_eq!((e.line(), e.column()), (3, 1), "{}", e.rendered());
+    assert!(
+        e.message()
+            .contains("`arm.mass_kg` is read as a table `arm`"),
+        "{}",
+        e.message()
+    );
+    assert_eq!(
+        e.help(),
+        Some("write it in quotes: \"arm.mass_kg\" = [...]")
+    );
+    let e = scenario_error(
+        spec(
+            "base = \"b.toml\"\n[vary]\narm.beam.length_m = { from = 0.5, to = 1.0, steps = 3 }\n",
+        )
+        .unwrap_err(),
+    );
+    assert!(
+        e.message().contains("`arm.beam.length_m`"),
+        "{}",
+        e.message()
+    );
+
+    let e = scenario_error(spec("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3, 0.6]\n\"servo.gain_per_s\" = [1.0, 2.0]\n[plot]\nmetric = \"overshoot_deg\"\nx = \"arm.mass_kg\"\ny = \"arm.mass_kg\"\n").unwrap_err());
+    assert_eq!(
+        (e.key(), e.line(), e.column()),
+        ("plot.y", 8, 5),
+        "{}",
+        e.rendered()
+    );
+    assert!(
+        e.message().contains("same key as `plot.x`"),
+        "{}",
+        e.message()
+    );
+    assert!(
+        e.help().unwrap_or("").contains("servo.gain_per_s"),
+        "{:?}",
+        e.help()
+    );
+}
