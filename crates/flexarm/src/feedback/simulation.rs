@@ -54,6 +54,18 @@ impl TipLoopSimulator {
         // The one stability decision (`freq::stability::verdict`), on the same poles as
         // `TipFeedback::stability` and `analyze`: the roots of the characteristic polynomial.
         let poles = tip.closed_loop_poles();
+        if poles
+            .iter()
+            .any(|p| !(p.re.is_finite() && p.im.is_finite()))
+        {
+            // As `TipFeedback::stability`: a failure to compute, not a verdict.
+            return Err(Error::NonFinite {
+                what: "the closed-loop poles of the arm-tip feedback loop".into(),
+                reason: "the loop's gain or compensator coefficients are far outside the \
+                         physical range (the characteristic polynomial overflows f64)"
+                    .into(),
+            });
+        }
         let verdict = freq::stability::verdict(&poles);
         if verdict != freq::Verdict::Stable {
             let ol = tip.open_loop();
@@ -68,9 +80,7 @@ impl TipLoopSimulator {
                 Error::UnstableLoop {
                     scheme: tip.scheme().name().into(),
                     gain_per_s: tip.gain_per_s(),
-                    unstable_poles: listed(
-                        poles.iter().filter(|p| !(p.re <= tol)).copied().collect(),
-                    ),
+                    unstable_poles: listed(poles.iter().filter(|p| p.re > tol).copied().collect()),
                     critical_gain_per_s: gs.critical_gain_per_s,
                     stable_gains: describe_stable_gains(&gs),
                 }
