@@ -170,6 +170,29 @@ mod tests {
     use super::*;
     use nalgebra::{DMatrix, Matrix2};
 
+    /// Issue 11: the balancing has a bound on its sweeps, and on an ordinary matrix it is
+    /// nalgebra's (the same balanced matrix, bit for bit). A companion matrix of entries from
+    /// 10⁻³⁰⁰ to 1 (subnormal after scaling) returns.
+    #[test]
+    fn issue11_balancing_is_bounded_and_unchanged() {
+        let m = DMatrix::from_row_slice(
+            3,
+            3,
+            &[0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -6e3, -1.1e-2, -6.0e-4],
+        );
+        let (mut ours, mut theirs) = (m.clone(), m.clone());
+        balance(&mut ours);
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut theirs);
+        assert_eq!(ours, theirs);
+        let mut tiny = DMatrix::from_row_slice(
+            3,
+            3,
+            &[0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -1e-300, -1e-310, -1.0],
+        );
+        balance(&mut tiny);
+        assert!(eigenvalues(&tiny).is_some());
+    }
+
     /// Found by fuzzing: matrices with entries beyond 10¹⁵⁴ made nalgebra's balancing loop
     /// forever; scaled by a power of two first, their eigenvalues are exact multiples.
     #[test]
