@@ -108,7 +108,7 @@ pub enum Error {
     /// An arm-tip feedback loop is marginal at its gain: closed-loop poles on the imaginary
     /// axis (within the tolerance of `freq::stability::verdict`), none beyond it. Not stable, so
     /// it is not simulated, as `analyze` says.
-    #[error("the arm-tip feedback loop (scheme `{scheme}`) is not stable at G = {gain_per_s} 1/s: closed-loop poles {poles} rad/s lie on the imaginary axis (|Re p| within 1e-9 of the largest pole modulus), so it is marginal — it would oscillate or drift, never settle; {stable_gains}{critical}", poles = format_poles(.axis_poles), critical = match .critical_gain_per_s { Some(k) => format!(" (critical gain G_L = {k:.4} 1/s)"), None => String::new() })]
+    #[error("the arm-tip feedback loop (scheme `{scheme}`) is not stable at G = {gain_per_s} 1/s: closed-loop poles {poles} rad/s lie on the imaginary axis (|Re p| ≤ 1e-9·|p| + 1e-12·max|p|), so it is marginal — it would oscillate or drift, never settle; {stable_gains}{critical}", poles = format_poles(.axis_poles), critical = match .critical_gain_per_s { Some(k) => format!(" (critical gain G_L = {k:.4} 1/s)"), None => String::new() })]
     MarginalLoop {
         /// The scheme's scenario name.
         scheme: String,

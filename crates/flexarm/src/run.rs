@@ -149,7 +149,7 @@ pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
 /// The stability of the loop a scenario runs (module docs): for arm-tip feedback the
 /// continuous closed loop's poles and critical gain, and for the servo loop its poles, each
 /// judged by the one decision [`crate::freq::stability::verdict`] (stable iff every pole has
-/// `Re p < −10⁻⁹·max|p|`); with `[hardware]` the sampled loop's
+/// `Re p < −(10⁻⁹·|p| + 10⁻¹²·max|p|)`); with `[hardware]` the sampled loop's
 /// spectral radius (`stable` iff ρ < 1; the critical gain scanned up to
 /// [`digital::MAX_SCAN_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`); without
 /// feedback the servo loop of Eq. 11, which is stable for every valid apparatus.

@@ -154,7 +154,7 @@ impl TipFeedback {
     /// polynomial), with the critical gain. Cheap: no frequency grid.
     ///
     /// The verdict is the library's one stability decision, [`freq::stability::verdict`]
-    /// (stable iff every pole has `Re p < −10⁻⁹·max|p|`).
+    /// (stable iff every pole has `Re p < −(10⁻⁹·|p| + 10⁻¹²·max|p|)`).
     ///
     /// # Errors
     /// [`Error::Degenerate`] for a loop whose per-unit-gain open loop is degenerate;

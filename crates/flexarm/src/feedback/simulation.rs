@@ -75,12 +75,11 @@ impl TipLoopSimulator {
                 v.sort_by(|a, b| b[1].total_cmp(&a[1]));
                 v
             };
-            let tol = freq::stability::axis_tolerance(&poles);
             return Err(if verdict == freq::Verdict::Unstable {
                 Error::UnstableLoop {
                     scheme: tip.scheme().name().into(),
                     gain_per_s: tip.gain_per_s(),
-                    unstable_poles: listed(poles.iter().filter(|p| p.re > tol).copied().collect()),
+                    unstable_poles: listed(freq::stability::rhp(&poles)),
                     critical_gain_per_s: gs.critical_gain_per_s,
                     stable_gains: describe_stable_gains(&gs),
                 }

@@ -57,43 +57,58 @@ pub enum Verdict {
     Unstable,
 }
 
-/// The relative tolerance of the one stability decision, [`verdict`]: a pole counts as on the
-/// imaginary axis when `|Re p| ≤ MARGINAL_TOL · ρ`, with `ρ = max_j |p_j|` the largest modulus
-/// of the whole set of poles (see [`axis_tolerance`]).
+/// The relative part of the tolerance of the one stability decision, [`verdict`]: a pole with
+/// a damping ratio `|ζ| = |Re p|/|p|` at most 10⁻⁹ is on the imaginary axis.
 pub const MARGINAL_TOL: f64 = 1e-9;
 
-/// The absolute tolerance `MARGINAL_TOL · max_j |p_j|` (1/s) of [`verdict`] for a set of poles.
+/// The rounding part of the tolerance of [`verdict`], relative to the largest pole modulus
+/// `ρ = max_j |p_j|` of the set: 10⁻¹² ≈ 4500 ε (ε ≈ 2.2·10⁻¹⁶).
+pub const ROUNDING_TOL: f64 = 1e-12;
+
+/// The largest modulus `ρ` of a set of poles (0 for an empty set or one at the origin).
+pub fn largest_modulus(poles: &[Complex]) -> f64 {
+    poles.iter().map(|p| p.norm()).fold(0.0, f64::max)
+}
+
+/// The tolerance `MARGINAL_TOL·|p| + ROUNDING_TOL·ρ` (1/s) within which [`verdict`] puts the
+/// pole `p` of a set whose largest modulus is `rho` ([`largest_modulus`]) on the imaginary axis.
 ///
-/// Why this scale: the poles come from the eigenvalues of a balanced companion or state matrix
-/// (backward stable), so each carries an absolute error of a modest multiple of `ε·ρ`
-/// (`ε ≈ 2.2·10⁻¹⁶`), whatever its own size — a slow pole beside a fast one is known only to
-/// the fast one's precision. `10⁻⁹ ρ` leaves six to seven decades for the conditioning of
-/// simple roots, and is invariant under a change of time unit (no absolute floor in 1/s).
-/// A real part that small is also physically a standstill: with the P-D² term
-/// `pd2_s2 = 10⁶` the poles `−1.5·10⁻¹³ ± 10⁻³ j` beside one at −371 would decay over 10⁵
-/// years. Zero for a set of poles all at the origin (they are then on the axis).
-pub fn axis_tolerance(poles: &[Complex]) -> f64 {
-    MARGINAL_TOL * poles.iter().map(|p| p.norm()).fold(0.0, f64::max)
+/// Why these two terms: the poles are the eigenvalues of a balanced companion or state matrix
+/// (backward stable), so each carries an absolute error of a modest multiple of `ε·ρ` whatever
+/// its own size — a slow pole beside a fast one is known only to the fast one's precision;
+/// `10⁻¹² ρ` leaves a factor of about 4500 for the conditioning of simple roots. The relative
+/// term makes a pole with `|ζ| ≤ 10⁻⁹` marginal on its own (it would take 10⁹ periods to
+/// decay by e). Both scale with the poles, so the decision does not depend on the time unit
+/// (there is no absolute floor in 1/s), and a fast pole does not drown a slow, lightly damped
+/// one: beside a pole at −10⁸ the arm mode's −0.074 ± 7.4j (ζ = 0.01) stays stable. With the
+/// P-D² term `pd2_s2 = 10⁶` the poles −1.5·10⁻¹³ ± 10⁻³j beside one at −371 (tolerance
+/// 3.7·10⁻¹⁰) are marginal: they would decay over 10⁵ years.
+pub fn axis_tolerance(p: Complex, rho: f64) -> f64 {
+    MARGINAL_TOL * p.norm() + ROUNDING_TOL * rho
 }
 
 /// **The** stability decision of the library, from a set of closed-loop poles, used by
 /// [`super::analyze`], [`crate::feedback::TipFeedback::stability`],
 /// [`crate::feedback::TipLoopSimulator::new`] and [`crate::run::stability`]: `Stable` iff every
-/// pole has `Re p < −tol`, `Unstable` iff one has `Re p > tol`, `Marginal` otherwise, with
-/// `tol` = [`axis_tolerance`] (`MARGINAL_TOL = 10⁻⁹` times the largest pole modulus). A pole
-/// that is not finite (the roots of a polynomial beyond f64) counts as unstable: nothing is
-/// known about it, and a NaN would otherwise pass every comparison as "stable".
+/// pole has `Re p < −tol(p)`, `Unstable` iff one has `Re p > tol(p)`, `Marginal` otherwise,
+/// with `tol(p) = 10⁻⁹·|p| + 10⁻¹²·max_j |p_j|` ([`axis_tolerance`]). A pole that is not
+/// finite (the roots of a polynomial beyond f64) counts as unstable: nothing is known about
+/// it, and a NaN would otherwise pass every comparison as "stable" (the callers report it as
+/// an error before it gets here).
 ///
 /// ```
 /// use flexarm::freq::{stability::verdict, Verdict};
 /// use flexarm::lti::Complex;
 /// let c = |re, im| Complex::new(re, im);
 /// assert_eq!(verdict(&[c(-1.0, 0.0), c(-2.0, 3.0)]), Verdict::Stable);
-/// // 10⁻¹³ beside a pole of modulus 371 is on the axis (tolerance 3.7·10⁻⁷) …
+/// // 10⁻¹³ beside a pole of modulus 371 is on the axis (tolerance 3.7·10⁻¹⁰) …
 /// assert_eq!(verdict(&[c(-371.0, 0.0), c(1e-13, 1e-3)]), Verdict::Marginal);
-/// // … and the same pair scaled to another time unit gets the same verdict.
+/// // … and the same pair in another time unit gets the same verdict.
 /// assert_eq!(verdict(&[c(-3.71e-4, 0.0), c(1e-19, 1e-9)]), Verdict::Marginal);
 /// assert_eq!(verdict(&[c(-371.0, 0.0), c(1e-3, 1.0)]), Verdict::Unstable);
+/// // A fast pole does not make a lightly damped slow one marginal.
+/// let arm = [c(-1e8, 0.0), c(-0.074, 7.4), c(-0.074, -7.4)];
+/// assert_eq!(verdict(&arm), Verdict::Stable);
 /// ```
 pub fn verdict(poles: &[Complex]) -> Verdict {
     if poles
@@ -102,9 +117,10 @@ pub fn verdict(poles: &[Complex]) -> Verdict {
     {
         return Verdict::Unstable;
     }
-    let tol = axis_tolerance(poles);
+    let rho = largest_modulus(poles);
     let mut v = Verdict::Stable;
-    for p in poles {
+    for &p in poles {
+        let tol = axis_tolerance(p, rho);
         if p.re > tol {
             return Verdict::Unstable;
         }
@@ -118,16 +134,25 @@ pub fn verdict(poles: &[Complex]) -> Verdict {
 /// The number of roots strictly in the right half-plane, beyond the [`axis_tolerance`] of the
 /// same set (the count [`verdict`] is based on).
 pub fn rhp_count(roots: &[Complex]) -> usize {
-    let tol = axis_tolerance(roots);
-    roots.iter().filter(|p| p.re > tol).count()
+    rhp(roots).len()
+}
+
+/// The roots strictly in the right half-plane, beyond the [`axis_tolerance`] of the set.
+pub fn rhp(roots: &[Complex]) -> Vec<Complex> {
+    let rho = largest_modulus(roots);
+    roots
+        .iter()
+        .filter(|p| p.re > axis_tolerance(**p, rho))
+        .copied()
+        .collect()
 }
 
 /// The roots of the set on the imaginary axis, within its [`axis_tolerance`].
 pub fn on_axis(roots: &[Complex]) -> Vec<Complex> {
-    let tol = axis_tolerance(roots);
+    let rho = largest_modulus(roots);
     roots
         .iter()
-        .filter(|p| p.re.abs() <= tol)
+        .filter(|p| p.re.abs() <= axis_tolerance(**p, rho))
         .copied()
         .collect()
 }

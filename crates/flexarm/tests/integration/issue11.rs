@@ -222,3 +222,31 @@ fn issue11_a_huge_pd_forward_is_marginal_everywhere() {
         assert!(tip.stability().unwrap().stable);
     }
 }
+
+/// The tolerance's rounding term scales with the largest pole, its other term with each pole's
+/// own modulus: a fast compensator pole (here 8.3·10⁷ rad/s) does not make the lightly damped arm
+/// mode (Re p ≈ −0.024 1/s at G = 0.1 1/s) "marginal", as a tolerance of 10⁻⁹ times the largest modulus would.
+#[test]
+fn issue11_a_fast_compensator_pole_leaves_the_arm_mode_stable() {
+    let s = Scenario::from_toml_str(
+        &format!("[servo]\ngain_per_s = 0.1\n{RAMP}[feedback]\nscheme = \"custom\"\nforward_den = [1, 1.2e-8]\n[simulation]\nduration_s = 2.0\n"),
+        "s.toml",
+    )
+    .unwrap();
+    assert_eq!(assert_one_decision(&s), Verdict::Stable);
+    let a = flexarm::run::analyze(&s).unwrap();
+    let slow = a
+        .closed_loop_poles
+        .iter()
+        .map(|p| p.re.abs())
+        .fold(f64::INFINITY, f64::min);
+    let fast = a
+        .closed_loop_poles
+        .iter()
+        .map(|p| p.natural_frequency_rad_s)
+        .fold(0.0, f64::max);
+    assert!(
+        slow < 1e-9 * fast,
+        "the case the test is about: {slow} vs {fast}"
+    );
+}
