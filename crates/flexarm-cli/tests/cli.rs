@@ -7,6 +7,8 @@ use std::process::{Command, Output};
 mod core;
 #[path = "cli/identify.rs"]
 mod identify;
+#[path = "cli/numerics.rs"]
+mod numerics;
 #[path = "cli/reliability.rs"]
 mod reliability;
 

@@ -8,6 +8,7 @@ mod integration {
     mod feedforward;
     mod fuzz_regressions;
     mod identify;
+    mod issue11;
     mod layers;
     mod metrics;
     mod no_alloc;
