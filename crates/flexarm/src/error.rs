@@ -1,5 +1,6 @@
 //! The one error type of the `flexarm` library. A leaf of the layers: it formats its own values
-//! and uses no other module but the located diagnostic it carries ([`crate::diagnostic`]).
+//! and uses no other module but the located diagnostic it carries ([`crate::diagnostic`]) and
+//! the ranges of [`crate::limits`].
 
 /// Everything that can go wrong in the library. Each variant names the parameter or object at
 /// fault so the message can be shown to a user as it is.
@@ -123,6 +124,65 @@ impl Error {
     }
 }
 
+/// A number as messages show it: the shorter of the plain form (`{}`) and the exponent form
+/// (`{:e}`), the plain one unless the other saves more than two characters. Both round-trip,
+/// so the user reads back exactly the value at fault — `1e308`, not the 309 digits `{}` prints.
+/// Every message of the library that shows a user's number goes through this.
+///
+/// ```
+/// use flexarm::error::Number;
+/// assert_eq!(Number(1e308).to_string(), "1e308");
+/// assert_eq!(Number(-0.6).to_string(), "-0.6");
+/// assert_eq!(Number(1000.0).to_string(), "1000");
+/// assert_eq!(Number(2.5e-7).to_string(), "2.5e-7");
+/// assert_eq!(Number(f64::INFINITY).to_string(), "inf");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Number(pub f64);
+
+impl std::fmt::Display for Number {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let plain = format!("{}", self.0);
+        let exp = format!("{:e}", self.0);
+        f.write_str(if exp.len() + 2 < plain.len() {
+            &exp
+        } else {
+            &plain
+        })
+    }
+}
+
+/// Checks that `value` lies in `range` (inclusive; NaN never does).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `name`: "must be at most …" or "must be at least …".
+pub fn require_in(name: &str, value: f64, range: crate::limits::Range) -> Result<f64, Error> {
+    if range.contains(value) {
+        Ok(value)
+    } else {
+        Err(Error::invalid(name, range_reason(value, range)))
+    }
+}
+
+/// Why `value` is outside `range`, as every range message words it.
+pub(crate) fn range_reason(value: f64, range: crate::limits::Range) -> String {
+    if !value.is_finite() {
+        format!("must be a finite number (got {})", Number(value))
+    } else if value > range.max {
+        format!(
+            "must be at most {} (got {})",
+            Number(range.max),
+            Number(value)
+        )
+    } else {
+        format!(
+            "must be at least {} (got {})",
+            Number(range.min),
+            Number(value)
+        )
+    }
+}
+
 /// Checks that `value` is finite and strictly positive.
 ///
 /// # Errors
@@ -131,12 +191,12 @@ pub fn require_positive(name: &str, value: f64) -> Result<f64, Error> {
     if !value.is_finite() {
         Err(Error::invalid(
             name,
-            format!("must be a finite number (got {value})"),
+            format!("must be a finite number (got {})", Number(value)),
         ))
     } else if value <= 0.0 {
         Err(Error::invalid(
             name,
-            format!("must be positive (got {value})"),
+            format!("must be positive (got {})", Number(value)),
         ))
     } else {
         Ok(value)
@@ -151,12 +211,12 @@ pub fn require_non_negative(name: &str, value: f64) -> Result<f64, Error> {
     if !value.is_finite() {
         Err(Error::invalid(
             name,
-            format!("must be a finite number (got {value})"),
+            format!("must be a finite number (got {})", Number(value)),
         ))
     } else if value < 0.0 {
         Err(Error::invalid(
             name,
-            format!("must not be negative (got {value})"),
+            format!("must not be negative (got {})", Number(value)),
         ))
     } else {
         Ok(value)
@@ -173,7 +233,7 @@ pub fn require_finite(name: &str, value: f64) -> Result<f64, Error> {
     } else {
         Err(Error::invalid(
             name,
-            format!("must be a finite number (got {value})"),
+            format!("must be a finite number (got {})", Number(value)),
         ))
     }
 }

@@ -23,3 +23,105 @@ pub const MAX_COMBINATIONS: usize = 10_000_000;
 /// state is a fixed `[f64; MAX_FORWARD_ORDER]`; a lower order is padded with inert states at
 /// `z = 0` that neither the input nor the output sees).
 pub const MAX_FORWARD_ORDER: usize = 4;
+
+/// The longest scenario `name`, in characters. A name is a title: it is written into plots,
+/// JSON and CSV files, and a plot shortens a title that does not fit, so a bound keeps that
+/// work small.
+pub const MAX_NAME_CHARS: usize = 200;
+
+/// An inclusive range `min ..= max` of a scenario value, in the unit of its scenario key
+/// (`_deg`, `_s`, …). Every number a scenario takes has one (the constants below): far beyond
+/// any real rig, so that no sensible study is refused, yet small enough that nothing computed
+/// from the values overflows. A value must also be finite and, where the docs say so,
+/// positive; those checks come first and keep their own messages.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    /// The smallest allowed value.
+    pub min: f64,
+    /// The largest allowed value.
+    pub max: f64,
+}
+
+impl Range {
+    /// `min ..= max`.
+    pub const fn new(min: f64, max: f64) -> Self {
+        Self { min, max }
+    }
+
+    /// Whether `value` lies in the range (NaN never does).
+    pub fn contains(&self, value: f64) -> bool {
+        value >= self.min && value <= self.max
+    }
+}
+
+// ---- Plant: `[servo]`, `[arm]`, `[arm.beam]` (and the same keys under `[design_model]`).
+
+/// A time constant of the plant or of a compensator (s): 1 µs to 1000 s.
+pub const TIME_CONSTANT_S: Range = Range::new(1e-6, 1e3);
+/// The servo's overall position-loop gain G (1/s).
+pub const GAIN_PER_S: Range = Range::new(1e-6, 1e6);
+/// A gain of the servo's internals (`amplifier_gain`, `motor_gain_rad_per_v_s`,
+/// `tacho_v_s_per_rad`, `position_gain_v_per_rad`, `transmission_ratio`).
+pub const INTERNAL_GAIN: Range = Range::new(1e-9, 1e9);
+/// A mass (kg): the arm's modal mass; the payload may also be 0.
+pub const MASS_KG: Range = Range::new(1e-6, 1e4);
+/// The arm's stiffness (N/m).
+pub const STIFFNESS_N_PER_M: Range = Range::new(1e-6, 1e9);
+/// The arm's damping ratio ζ_a (a real arm has ≪ 1).
+pub const DAMPING_RATIO: Range = Range::new(0.0, 1e3);
+/// A beam dimension: length, width, thickness (m).
+pub const LENGTH_M: Range = Range::new(1e-6, 1e3);
+/// Young's modulus (Pa): gels (10³) to beyond diamond (10¹²).
+pub const YOUNGS_MODULUS_PA: Range = Range::new(1.0, 1e13);
+/// Density (kg/m³): aerogels to beyond osmium.
+pub const DENSITY_KG_PER_M3: Range = Range::new(1e-3, 1e5);
+/// The beam's tip payload (kg).
+pub const PAYLOAD_KG: Range = Range::new(0.0, 1e4);
+
+// ---- Command, simulation, metrics.
+
+/// An angle (deg): a distance may be negative, a range or backlash is positive.
+pub const ANGLE_DEG: Range = Range::new(-1e4, 1e4);
+/// A duration (s): of the command, of the simulation (at most [`MAX_INTERVALS`] steps of it).
+pub const DURATION_S: Range = Range::new(1e-6, 1e6);
+/// The simulation step (s).
+pub const STEP_S: Range = Range::new(1e-9, 1e3);
+/// An angular acceleration (deg/s²): the spline's, the accelerometer's range, the stop rate.
+pub const ACCELERATION_DEG_S2: Range = Range::new(1e-6, 1e12);
+/// The settling band's half-width (deg): at most half a turn.
+pub const SETTLING_BAND_DEG: Range = Range::new(1e-9, 180.0);
+
+// ---- `[feedback]`.
+
+/// A compensator's time constant, `lead_s` and `pd_s` (s); 0: no lead.
+pub const COMPENSATOR_TIME_CONSTANT_S: Range = Range::new(0.0, 1e3);
+/// The squared time constant `pd2_s2` (s²), the square of [`TIME_CONSTANT_S`]'s bound.
+pub const TIME_CONSTANT_SQUARED_S2: Range = Range::new(0.0, 1e6);
+/// The magnitude of a custom compensator's coefficient (`forward_num`, …): at most 10¹², and
+/// a non-zero one at least 10⁻²⁴ (`(1 + 10⁻⁶ s)⁴` has 10⁻²⁴; 10⁻³⁰⁰ is not a coefficient
+/// but a typo or an attack on the root finder).
+pub const COEFFICIENT: Range = Range::new(1e-24, 1e12);
+/// The most the largest coefficient of a custom compensator's polynomial may exceed its
+/// leading (highest-power) coefficient: 10²⁴, which bounds its roots by about 10²⁴ rad/s
+/// (Cauchy's bound `1 + max |c_i/c_n|`).
+pub const MAX_LEADING_RATIO: f64 = 1e24;
+
+// ---- `[hardware]`.
+
+/// The controller's sample rate (Hz).
+pub const SAMPLE_RATE_HZ: Range = Range::new(1e-3, 1e9);
+/// A sensor's or the D/A's full-scale ±range (deg).
+pub const ANGLE_RANGE_DEG: Range = Range::new(1e-6, 1e4);
+/// An angular velocity (deg/s): the D/A's velocity range, a velocity limit, a friction.
+pub const VELOCITY_DEG_S: Range = Range::new(1e-6, 1e8);
+/// The backlash (deg).
+pub const BACKLASH_DEG: Range = Range::new(0.0, 1e4);
+/// The plant substep of a nonlinear drive (s).
+pub const SUBSTEP_S: Range = Range::new(1e-12, 1e3);
+/// A frequency of the controller (rad/s): the velocity corner, the jerk filter, the prewarp
+/// and match frequencies (these must also lie below Nyquist).
+pub const FREQUENCY_RAD_S: Range = Range::new(1e-9, 1e10);
+/// A friction, as the velocity command it cancels (deg/s); 0: none.
+pub const FRICTION_DEG_S: Range = Range::new(0.0, 1e8);
+/// The matched pole–zero discretisation's match frequency (rad/s); 0: at DC.
+pub const MATCH_RAD_S: Range = Range::new(0.0, 1e10);

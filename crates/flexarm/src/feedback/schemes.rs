@@ -58,19 +58,35 @@ impl FeedbackScheme {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite `lead_s`, `pd_s`, `pd2_s2`, or
-    /// a custom compensator with a zero numerator.
+    /// one above its range ([`COMPENSATOR_TIME_CONSTANT_S`], [`TIME_CONSTANT_SQUARED_S2`]); a
+    /// custom compensator with a coefficient outside [`COEFFICIENT`] (named by its list,
+    /// `forward_den`), a leading coefficient more than [`MAX_LEADING_RATIO`] below the largest,
+    /// or a zero numerator.
+    ///
+    /// [`COMPENSATOR_TIME_CONSTANT_S`]: crate::limits::COMPENSATOR_TIME_CONSTANT_S
+    /// [`TIME_CONSTANT_SQUARED_S2`]: crate::limits::TIME_CONSTANT_SQUARED_S2
+    /// [`COEFFICIENT`]: crate::limits::COEFFICIENT
+    /// [`MAX_LEADING_RATIO`]: crate::limits::MAX_LEADING_RATIO
     pub fn validate(&self) -> Result<(), Error> {
-        use crate::error::require_non_negative;
+        use crate::error::{require_in, require_non_negative};
+        use crate::limits::{COMPENSATOR_TIME_CONSTANT_S, TIME_CONSTANT_SQUARED_S2};
+        let ranged = |name: &str, v: f64, range| -> Result<f64, Error> {
+            require_in(name, require_non_negative(name, v)?, range)
+        };
         match self {
             FeedbackScheme::None => {}
             FeedbackScheme::DoubleLead { lead_s } => {
-                require_non_negative("lead_s", *lead_s)?;
+                ranged("lead_s", *lead_s, COMPENSATOR_TIME_CONSTANT_S)?;
             }
             FeedbackScheme::PdForward { pd_s, pd2_s2 } => {
-                require_non_negative("pd_s", *pd_s)?;
-                require_non_negative("pd2_s2", *pd2_s2)?;
+                ranged("pd_s", *pd_s, COMPENSATOR_TIME_CONSTANT_S)?;
+                ranged("pd2_s2", *pd2_s2, TIME_CONSTANT_SQUARED_S2)?;
             }
             FeedbackScheme::Custom { forward, feedback } => {
+                coefficients("forward_num", forward.num().coeffs())?;
+                coefficients("forward_den", forward.den().coeffs())?;
+                coefficients("feedback_num", feedback.num().coeffs())?;
+                coefficients("feedback_den", feedback.den().coeffs())?;
                 if forward.num().is_zero() {
                     return Err(Error::invalid(
                         "forward_num",
@@ -141,4 +157,44 @@ impl FeedbackScheme {
             ],
         }
     }
+}
+
+/// The raw bounds of one coefficient list of a custom compensator (ascending powers of s; a
+/// polynomial's trailing zeros are already dropped, so the last is the leading coefficient):
+/// each non-zero `|c|` in [`crate::limits::COEFFICIENT`], and the largest at most
+/// [`crate::limits::MAX_LEADING_RATIO`] times the leading one. Scale-aware checks of the loop
+/// they make belong to the numerics; these refuse what no compensator has.
+fn coefficients(name: &str, c: &[f64]) -> Result<(), Error> {
+    use crate::error::Number;
+    use crate::limits::{COEFFICIENT, MAX_LEADING_RATIO};
+    for (i, &x) in c.iter().enumerate() {
+        if x != 0.0 && !COEFFICIENT.contains(x.abs()) {
+            return Err(Error::invalid(
+                name,
+                format!(
+                    "coefficient {i} (of s^{i}) must be 0 or of magnitude {} to {} (got {})",
+                    Number(COEFFICIENT.min),
+                    Number(COEFFICIENT.max),
+                    Number(x)
+                ),
+            ));
+        }
+    }
+    if let Some(&lead) = c.last() {
+        let largest = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if largest > MAX_LEADING_RATIO * lead.abs() {
+            return Err(Error::invalid(
+                name,
+                format!(
+                    "the leading coefficient (of s^{}) = {} is more than {} times smaller than \
+                     the largest, {}: the polynomial's roots would lie beyond any frequency",
+                    c.len() - 1,
+                    Number(lead),
+                    Number(MAX_LEADING_RATIO),
+                    Number(largest)
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -1,4 +1,8 @@
-use crate::error::{require_non_negative, require_positive};
+use crate::error::{require_in, require_non_negative, require_positive, Number};
+use crate::limits::{
+    DAMPING_RATIO, DENSITY_KG_PER_M3, LENGTH_M, MASS_KG, PAYLOAD_KG, STIFFNESS_N_PER_M,
+    YOUNGS_MODULUS_PA,
+};
 use crate::lti::{Poly, Tf};
 use crate::Error;
 
@@ -27,13 +31,21 @@ impl Arm {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-positive mass or stiffness, a negative damping ratio,
-    /// or non-finite values; a natural frequency `ω_a = √(k/m)` (named as `mass_kg`) or a
-    /// damping rate `2ζ_aω_a` (`damping_ratio`) above [`super::MAX_RATE_PER_S`].
+    /// non-finite values, or a value outside its range ([`MASS_KG`], [`STIFFNESS_N_PER_M`],
+    /// [`DAMPING_RATIO`]). The ranges keep `ω_a = √(k/m)` and `2ζ_aω_a` far below
+    /// [`super::MAX_RATE_PER_S`] (still checked, naming `mass_kg` and `damping_ratio`).
     pub fn new(mass_kg: f64, stiffness_n_per_m: f64, damping_ratio: f64) -> Result<Self, Error> {
+        let mass_kg = require_positive("mass_kg", mass_kg)?;
+        let stiffness_n_per_m = require_positive("stiffness_n_per_m", stiffness_n_per_m)?;
+        let damping_ratio = require_non_negative("damping_ratio", damping_ratio)?;
         let arm = Self {
-            mass_kg: require_positive("mass_kg", mass_kg)?,
-            stiffness_n_per_m: require_positive("stiffness_n_per_m", stiffness_n_per_m)?,
-            damping_ratio: require_non_negative("damping_ratio", damping_ratio)?,
+            mass_kg: require_in("mass_kg", mass_kg, MASS_KG)?,
+            stiffness_n_per_m: require_in(
+                "stiffness_n_per_m",
+                stiffness_n_per_m,
+                STIFFNESS_N_PER_M,
+            )?,
+            damping_ratio: require_in("damping_ratio", damping_ratio, DAMPING_RATIO)?,
         };
         let w = arm.omega_a_rad_s();
         super::require_rate("mass_kg", "ω_a = √(k/m)", w)?;
@@ -143,14 +155,32 @@ impl Beam {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the first bad field.
+    /// [`Error::InvalidParameter`] naming the first bad field: not finite, not positive (the
+    /// payload: negative), or outside its range ([`LENGTH_M`] for the three dimensions,
+    /// [`YOUNGS_MODULUS_PA`], [`DENSITY_KG_PER_M3`], [`PAYLOAD_KG`]).
     pub fn validate(&self) -> Result<(), Error> {
-        require_positive("length_m", self.length_m)?;
-        require_positive("width_m", self.width_m)?;
-        require_positive("thickness_m", self.thickness_m)?;
-        require_positive("youngs_modulus_pa", self.youngs_modulus_pa)?;
-        require_positive("density_kg_per_m3", self.density_kg_per_m3)?;
-        require_non_negative("payload_kg", self.payload_kg)?;
+        for (name, v, range) in [
+            ("length_m", self.length_m, LENGTH_M),
+            ("width_m", self.width_m, LENGTH_M),
+            ("thickness_m", self.thickness_m, LENGTH_M),
+            (
+                "youngs_modulus_pa",
+                self.youngs_modulus_pa,
+                YOUNGS_MODULUS_PA,
+            ),
+            (
+                "density_kg_per_m3",
+                self.density_kg_per_m3,
+                DENSITY_KG_PER_M3,
+            ),
+        ] {
+            require_in(name, require_positive(name, v)?, range)?;
+        }
+        require_in(
+            "payload_kg",
+            require_non_negative("payload_kg", self.payload_kg)?,
+            PAYLOAD_KG,
+        )?;
         Ok(())
     }
 
@@ -204,8 +234,10 @@ impl Beam {
             Error::invalid(
                 "beam",
                 format!(
-                    "its dimensions give the arm m = {m:e} kg, k = {k:e} N/m, which is not \
-                     valid: {reason}"
+                    "its dimensions give the arm m = {} kg, k = {} N/m, which is not valid: \
+                     {reason}",
+                    Number(m),
+                    Number(k)
                 ),
             )
         })

@@ -1,4 +1,5 @@
-use crate::error::require_positive;
+use crate::error::{require_in, require_positive};
+use crate::limits::{GAIN_PER_S, INTERNAL_GAIN, TIME_CONSTANT_S};
 use crate::lti::{Complex, Poly, Tf};
 use crate::Error;
 
@@ -42,11 +43,14 @@ impl Servo {
     /// A servo from the closed-loop drive time constant τ_d (s) and overall gain G (1/s).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for non-positive or non-finite values, or a rate `1/τ_d` or
-    /// `G` above [`super::MAX_RATE_PER_S`].
+    /// [`Error::InvalidParameter`] for non-positive or non-finite values, a time constant
+    /// outside [`TIME_CONSTANT_S`] or a gain outside [`GAIN_PER_S`] (which keep the rates
+    /// `1/τ_d` and `G` far below [`super::MAX_RATE_PER_S`], still checked).
     pub fn new(time_constant_s: f64, gain_per_s: f64) -> Result<Self, Error> {
         let time_constant_s = require_positive("time_constant_s", time_constant_s)?;
         let gain_per_s = require_positive("gain_per_s", gain_per_s)?;
+        require_in("time_constant_s", time_constant_s, TIME_CONSTANT_S)?;
+        require_in("gain_per_s", gain_per_s, GAIN_PER_S)?;
         super::require_rate("time_constant_s", "1/τ_d", 1.0 / time_constant_s)?;
         super::require_rate("gain_per_s", "G", gain_per_s)?;
         Ok(Self {
@@ -58,18 +62,51 @@ impl Servo {
     /// A servo from the drive's internal parameters (Eq. 1).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the first non-positive or non-finite parameter.
+    /// [`Error::InvalidParameter`] naming the first non-positive, non-finite or out-of-range
+    /// parameter (the motor's time constant in [`TIME_CONSTANT_S`], the gains and the ratio in
+    /// [`INTERNAL_GAIN`]); naming `servo` when each is valid but the τ_d or G they give is not
+    /// ([`Servo::new`]).
     pub fn from_internals(p: &ServoInternals) -> Result<Self, Error> {
-        let tm = require_positive("motor_time_constant_s", p.motor_time_constant_s)?;
-        let ka = require_positive("amplifier_gain", p.amplifier_gain)?;
-        let km = require_positive("motor_gain_rad_per_v_s", p.motor_gain_rad_per_v_s)?;
-        let h = require_positive("tacho_v_s_per_rad", p.tacho_v_s_per_rad)?;
-        let kp = require_positive("position_gain_v_per_rad", p.position_gain_v_per_rad)?;
-        let r = require_positive("transmission_ratio", p.transmission_ratio)?;
+        let ranged = |name: &str, v: f64, range| -> Result<f64, Error> {
+            require_in(name, require_positive(name, v)?, range)
+        };
+        let tm = ranged(
+            "motor_time_constant_s",
+            p.motor_time_constant_s,
+            TIME_CONSTANT_S,
+        )?;
+        let ka = ranged("amplifier_gain", p.amplifier_gain, INTERNAL_GAIN)?;
+        let km = ranged(
+            "motor_gain_rad_per_v_s",
+            p.motor_gain_rad_per_v_s,
+            INTERNAL_GAIN,
+        )?;
+        let h = ranged("tacho_v_s_per_rad", p.tacho_v_s_per_rad, INTERNAL_GAIN)?;
+        let kp = ranged(
+            "position_gain_v_per_rad",
+            p.position_gain_v_per_rad,
+            INTERNAL_GAIN,
+        )?;
+        let r = ranged("transmission_ratio", p.transmission_ratio, INTERNAL_GAIN)?;
         let loop_gain = 1.0 + ka * km * h;
         let tau_d = tm / loop_gain;
         let k_d = ka * km / loop_gain;
-        Self::new(tau_d, kp * k_d * r)
+        let g = kp * k_d * r;
+        Self::new(tau_d, g).map_err(|e| {
+            let reason = match e {
+                Error::InvalidParameter { name, reason } => format!("`{name}` {reason}"),
+                other => other.to_string(),
+            };
+            Error::invalid(
+                "servo",
+                format!(
+                    "the internal parameters give τ_d = {} s and G = {} 1/s, which is not \
+                     valid: {reason}",
+                    crate::error::Number(tau_d),
+                    crate::error::Number(g)
+                ),
+            )
+        })
     }
 
     /// τ_d (s).

@@ -137,29 +137,40 @@ impl ScenarioBuilder {
     ///   `step_s` or `settling_band_rad` (named `simulation.duration_s`, …), a beam
     ///   ([`Beam::validate`]), a feedback scheme ([`FeedbackScheme::validate`]), hardware
     ///   settings ([`HardwareSettings::validate`]);
-    /// - [`Error::InvalidScenario`] naming the scenario key for an inconsistent combination: a
-    ///   correction the profile cannot take, a step longer than the run, more than
+    /// - [`Error::InvalidScenario`] naming the scenario key (in the file's units: degrees) for
+    ///   a value outside its range ([`crate::limits`]): the command's distance, duration and
+    ///   acceleration, the run's duration and step, the settling band, a hardware setting (a
+    ///   noise or bias beyond its channel's range included); a `name` longer than
+    ///   [`crate::limits::MAX_NAME_CHARS`] or with a control character; for an inconsistent
+    ///   combination: a correction the profile cannot take, a simple or full correction with
+    ///   arm-tip feedback, a step longer than the run, more than
     ///   [`crate::limits::MAX_INTERVALS`] intervals or ticks, a hardware frequency not below
     ///   Nyquist, more than [`crate::limits::MAX_SUBSTEPS`] plant substeps, a digital
     ///   controller that cannot be built.
     pub fn build(self) -> Result<Scenario, Error> {
+        checks::name(&self.name).map_err(Violation::into_error)?;
         let mut plant = self.plant;
         if let Some(b) = &self.beam {
             b.validate()?;
             plant.arm = b.arm(plant.arm.damping_ratio())?;
         }
         let design_model = self.design_model.unwrap_or(plant);
+        checks::command(&self.command).map_err(Violation::into_error)?;
         checks::correction(self.command, self.correction, &design_model)
             .map_err(Violation::into_error)?;
         if let Some(fb) = &self.feedback {
             fb.validate()?;
         }
+        checks::correction_with_feedback(self.correction, self.feedback.is_some())
+            .map_err(Violation::into_error)?;
         require_positive("simulation.duration_s", self.simulation.duration_s)?;
         require_positive("simulation.step_s", self.simulation.step_s)?;
         checks::simulation(&self.simulation, true).map_err(Violation::into_error)?;
         require_positive("metrics.settling_band_rad", self.metrics.settling_band_rad)?;
+        checks::metrics(&self.metrics).map_err(Violation::into_error)?;
         if let Some(hw) = &self.hardware {
             hw.validate()?;
+            checks::hardware_ranges(hw).map_err(Violation::into_error)?;
             let spec = crate::digital::ControllerSpec {
                 design_model: &design_model,
                 command: self.command,

@@ -6,16 +6,17 @@
 //! the types' own constructors and `validate` methods, which both paths call too.
 
 use super::reader::Section;
-use super::SimulationSettings;
+use super::{MetricSettings, SimulationSettings};
 use crate::diagnostic::ScenarioError;
 use crate::digital::{controller_config, ControllerSpec};
+use crate::error::{range_reason, Number};
 use crate::feedforward::{CorrectedCommand, Correction};
 use crate::hardware::{HardwareSettings, Method};
-use crate::limits::{MAX_INTERVALS, MAX_SUBSTEPS};
+use crate::limits::{self, Range, MAX_INTERVALS, MAX_NAME_CHARS, MAX_SUBSTEPS};
 use crate::plant::Apparatus;
-use crate::Error;
+use crate::{Error, RAD_PER_DEG};
 use flexarm_rt::signal::VelocityEstimate;
-use flexarm_rt::Profile;
+use flexarm_rt::{Profile, ProfileKind};
 
 /// A broken rule: where (section and key) and what.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,6 +38,8 @@ impl Violation {
     fn path(&self) -> String {
         if self.key.is_empty() {
             self.section.to_string()
+        } else if self.section.is_empty() {
+            self.key.to_string()
         } else {
             format!("{}.{}", self.section, self.key)
         }
@@ -69,6 +72,122 @@ impl Violation {
 
 type Result<T> = std::result::Result<T, Violation>;
 
+/// A value must lie in its range (`value` in the unit of the key, as the file writes it).
+pub(crate) fn in_range(
+    section: &'static str,
+    key: &'static str,
+    value: f64,
+    range: Range,
+) -> Result<()> {
+    if range.contains(value) {
+        return Ok(());
+    }
+    let path = if section.is_empty() {
+        key.to_string()
+    } else {
+        format!("{section}.{key}")
+    };
+    Err(Violation {
+        section,
+        key,
+        message: format!("`{path}` {}", range_reason(value, range)),
+        label: "out of range",
+        help: Some(format!(
+            "`{key}` may range from {} to {}",
+            Number(range.min),
+            Number(range.max)
+        )),
+    })
+}
+
+/// The scenario's `name`: at most [`MAX_NAME_CHARS`] characters, none of them a control
+/// character (it is written into plot titles, JSON and CSV files).
+pub(crate) fn name(name: &str) -> Result<()> {
+    let n = name.chars().count();
+    if n > MAX_NAME_CHARS {
+        return Err(Violation {
+            section: "",
+            key: "name",
+            message: format!("`name` has {n} characters; at most {MAX_NAME_CHARS} are allowed"),
+            label: "too long",
+            help: Some("a name is a title: shorten it".into()),
+        });
+    }
+    if let Some((i, c)) = name.chars().enumerate().find(|(_, c)| c.is_control()) {
+        return Err(Violation {
+            section: "",
+            key: "name",
+            message: format!(
+                "`name` contains the control character U+{:04X} at character {}",
+                c as u32,
+                i + 1
+            ),
+            label: "control character",
+            help: Some("a name is one line of printable text".into()),
+        });
+    }
+    Ok(())
+}
+
+/// The command's distance, duration and (for the spline) acceleration in their ranges, in the
+/// file's units (deg). The parser checks the values as written; the builder the profile's.
+pub(crate) fn command(profile: &Profile) -> Result<()> {
+    in_range(
+        "command",
+        "distance_deg",
+        profile.distance_rad() / RAD_PER_DEG,
+        limits::ANGLE_DEG,
+    )?;
+    if profile.kind() != ProfileKind::Step {
+        in_range(
+            "command",
+            "duration_s",
+            profile.duration_s(),
+            limits::DURATION_S,
+        )?;
+    }
+    if profile.kind() == ProfileKind::QuadraticSpline {
+        in_range(
+            "command",
+            "acceleration_deg_s2",
+            profile.acceleration_rad_s2() / RAD_PER_DEG,
+            limits::ACCELERATION_DEG_S2,
+        )?;
+    }
+    Ok(())
+}
+
+/// The settling band in its range (in degrees, as the file writes it).
+pub(crate) fn metrics(metrics: &MetricSettings) -> Result<()> {
+    in_range(
+        "metrics",
+        "settling_band_deg",
+        metrics.settling_band_rad / RAD_PER_DEG,
+        limits::SETTLING_BAND_DEG,
+    )
+}
+
+/// The simple and full corrections invert the servo-position arrangement (Eq. 13: the servo's
+/// position loop driving the arm); under arm-tip feedback the command enters another loop, for
+/// which they are not designed — refused rather than run as a silent mix.
+pub(crate) fn correction_with_feedback(correction: Correction, tip_feedback: bool) -> Result<()> {
+    if !tip_feedback || correction == Correction::None {
+        return Ok(());
+    }
+    Err(Violation {
+        section: "feedforward",
+        key: "correction",
+        message: format!(
+            "`feedforward.correction` = \"{}\" cannot be combined with [feedback]: the simple \
+             and full corrections invert the servo-position arrangement (Eq. 13), not an arm-tip \
+             feedback loop",
+            correction.name()
+        ),
+        label: "not designed for arm-tip feedback",
+        help: Some("use correction = \"none\" with [feedback], or remove [feedback]".into()),
+    })
+}
+
 /// The correction must be applicable to the profile (no impulses in the command), with the
 /// design model it is computed from.
 pub(crate) fn correction(
@@ -91,14 +210,17 @@ pub(crate) fn correction(
 /// `step_given`: blame `step_s` (else `duration_s`, the key the file gave).
 pub(crate) fn simulation(sim: &SimulationSettings, step_given: bool) -> Result<()> {
     let SimulationSettings { duration_s, step_s } = *sim;
+    in_range("simulation", "duration_s", duration_s, limits::DURATION_S)?;
+    in_range("simulation", "step_s", step_s, limits::STEP_S)?;
     let key = if step_given { "step_s" } else { "duration_s" };
+    let (duration_n, step_n) = (Number(duration_s), Number(step_s));
     if step_s > duration_s {
         return Err(Violation {
             section: "simulation",
             key,
             message: format!(
-                "`simulation.step_s` = {step_s} s is longer than `simulation.duration_s` = \
-                 {duration_s} s"
+                "`simulation.step_s` = {step_n} s is longer than `simulation.duration_s` = \
+                 {duration_n} s"
             ),
             label: "step longer than the run",
             help: Some("the step must not exceed the simulated duration".into()),
@@ -110,8 +232,9 @@ pub(crate) fn simulation(sim: &SimulationSettings, step_given: bool) -> Result<(
             section: "simulation",
             key,
             message: format!(
-                "`simulation.duration_s` = {duration_s} s at `simulation.step_s` = {step_s} s is \
-                 {n:.0} steps; at most {MAX_INTERVALS} are allowed"
+                "`simulation.duration_s` = {duration_n} s at `simulation.step_s` = {step_n} s is \
+                 {} steps; at most {MAX_INTERVALS} are allowed",
+                Number(n)
             ),
             label: "too many steps",
             help: Some("lengthen `step_s` or shorten `duration_s`".into()),
@@ -136,9 +259,11 @@ pub(crate) fn hardware(
             section: "hardware",
             key: "sample_rate_hz",
             message: format!(
-                "`hardware.sample_rate_hz` = {} Hz over the {} s run is {ticks:.0} ticks; between \
-                 1 and {MAX_INTERVALS} are allowed",
-                hw.sample_rate_hz, sim.duration_s,
+                "`hardware.sample_rate_hz` = {} Hz over the {} s run is {} ticks; between 1 and \
+                 {MAX_INTERVALS} are allowed",
+                Number(hw.sample_rate_hz),
+                Number(sim.duration_s),
+                Number(ticks)
             ),
             label: "too many or too few ticks",
             help: Some("change `sample_rate_hz` or [simulation] `duration_s`".into()),
@@ -159,6 +284,136 @@ pub(crate) fn hardware(
     Ok(())
 }
 
+/// Every `[hardware]` number in its range, in the file's units (deg), by its scenario key —
+/// the builder's check; the parser checks each value as written ([`in_range`] on the same
+/// ranges, [`hardware_noise`] after).
+pub(crate) fn hardware_ranges(hw: &HardwareSettings) -> Result<()> {
+    use limits::*;
+    let d = RAD_PER_DEG;
+    let (VelocityEstimate::Complementary { corner_rad_s }
+    | VelocityEstimate::Leaky { corner_rad_s }) = hw.velocity_estimate;
+    let mut values: Vec<(&'static str, f64, Range)> = vec![
+        ("sample_rate_hz", hw.sample_rate_hz, SAMPLE_RATE_HZ),
+        ("hub_range_deg", hw.hub_range_rad / d, ANGLE_RANGE_DEG),
+        (
+            "deflection_range_deg",
+            hw.deflection_range_rad / d,
+            ANGLE_RANGE_DEG,
+        ),
+        (
+            "accel_range_deg_s2",
+            hw.accel_range_rad_s2 / d,
+            ACCELERATION_DEG_S2,
+        ),
+        (
+            "dac_velocity_range_deg_s",
+            hw.dac_velocity_range_rad_s / d,
+            VELOCITY_DEG_S,
+        ),
+        (
+            "dac_position_range_deg",
+            hw.dac_position_range_rad / d,
+            ANGLE_RANGE_DEG,
+        ),
+        ("backlash_deg", hw.backlash_rad / d, BACKLASH_DEG),
+        (
+            "coulomb_friction_deg_s",
+            hw.coulomb_friction_rad_s / d,
+            FRICTION_DEG_S,
+        ),
+        (
+            "static_friction_deg_s",
+            hw.static_friction_rad_s / d,
+            FRICTION_DEG_S,
+        ),
+        ("substep_s", hw.substep_s, SUBSTEP_S),
+        ("velocity_corner_rad_s", corner_rad_s, FREQUENCY_RAD_S),
+        (
+            "derivative_filter_rad_s",
+            hw.derivative_filter_rad_s,
+            FREQUENCY_RAD_S,
+        ),
+        (
+            "stop_rate_deg_s2",
+            hw.stop_rate_rad_s2 / d,
+            ACCELERATION_DEG_S2,
+        ),
+    ];
+    if let Some(v) = hw.velocity_limit_rad_s {
+        values.push(("velocity_limit_deg_s", v / d, VELOCITY_DEG_S));
+    }
+    match hw.discretization {
+        Method::Tustin {
+            prewarp_rad_s: Some(w),
+        } => values.push(("prewarp_rad_s", w, FREQUENCY_RAD_S)),
+        Method::MatchedPoleZero { match_rad_s } => {
+            values.push(("match_rad_s", match_rad_s, MATCH_RAD_S))
+        }
+        _ => {}
+    }
+    for (key, v, range) in values {
+        in_range("hardware", key, v, range)?;
+    }
+    hardware_noise(hw)
+}
+
+/// A sensor's noise (its standard deviation) and the accelerometer's bias are at most the
+/// channel's full-scale range: beyond it every reading is clipped noise.
+pub(crate) fn hardware_noise(hw: &HardwareSettings) -> Result<()> {
+    let d = RAD_PER_DEG;
+    for (key, v, range_key, range) in [
+        (
+            "hub_noise_deg",
+            hw.hub_noise_rad,
+            "hub_range_deg",
+            hw.hub_range_rad,
+        ),
+        (
+            "deflection_noise_deg",
+            hw.deflection_noise_rad,
+            "deflection_range_deg",
+            hw.deflection_range_rad,
+        ),
+        (
+            "accel_noise_deg_s2",
+            hw.accel_noise_rad_s2,
+            "accel_range_deg_s2",
+            hw.accel_range_rad_s2,
+        ),
+        (
+            "accel_bias_deg_s2",
+            hw.accel_bias_rad_s2.abs(),
+            "accel_range_deg_s2",
+            hw.accel_range_rad_s2,
+        ),
+    ] {
+        if v > range {
+            let what = if key == "accel_bias_deg_s2" {
+                "its magnitude"
+            } else {
+                "a noise's standard deviation"
+            };
+            return Err(Violation {
+                section: "hardware",
+                key,
+                message: format!(
+                    "`hardware.{key}` must be at most the channel's range `hardware.{range_key}` \
+                     = {} ({what}; got {})",
+                    Number(range / d),
+                    Number(if key == "accel_bias_deg_s2" {
+                        hw.accel_bias_rad_s2 / d
+                    } else {
+                        v / d
+                    })
+                ),
+                label: "beyond the channel's range",
+                help: Some(format!("lower `{key}` or raise `{range_key}`")),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// The velocity estimator's corner and the discretisation's prewarp or match frequency must lie
 /// below the Nyquist frequency π·f_s.
 fn below_nyquist(hw: &HardwareSettings) -> Result<()> {
@@ -169,8 +424,10 @@ fn below_nyquist(hw: &HardwareSettings) -> Result<()> {
                 section: "hardware",
                 key,
                 message: format!(
-                    "`hardware.{key}` = {w} rad/s is not below the Nyquist frequency π·f_s = \
-                     {nyquist} rad/s"
+                    "`hardware.{key}` = {} rad/s is not below the Nyquist frequency π·f_s = \
+                     {} rad/s",
+                    Number(w),
+                    Number(nyquist)
                 ),
                 label: "above the Nyquist frequency",
                 help: Some("lower it or raise `sample_rate_hz`".into()),
@@ -214,12 +471,12 @@ fn substeps(
     .find(|k| given(k))
     .unwrap_or("substep_s");
     let what = if key == "substep_s" {
-        format!("`hardware.{key}` = {:e} s", hw.substep_s)
+        format!("`hardware.{key}` = {} s", Number(hw.substep_s))
     } else {
         format!(
             "`hardware.{key}` (a nonlinear drive, simulated in substeps of `hardware.substep_s` \
-             = {:e} s, the default)",
-            hw.substep_s
+             = {} s, the default)",
+            Number(hw.substep_s)
         )
     };
     Err(Violation {
@@ -228,7 +485,8 @@ fn substeps(
         message: format!(
             "{what} over the {} s run at {} Hz is {substeps:.3e} plant substeps; at most \
              {MAX_SUBSTEPS} are allowed",
-            sim.duration_s, hw.sample_rate_hz
+            Number(sim.duration_s),
+            Number(hw.sample_rate_hz)
         ),
         label: "too many substeps",
         help: Some("lengthen `substep_s` or shorten [simulation] `duration_s`".into()),

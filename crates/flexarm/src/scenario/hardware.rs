@@ -9,7 +9,7 @@ use crate::diagnostic::ScenarioError;
 use crate::digital::ControllerSpec;
 use crate::hardware::HardwareSettings;
 use crate::hardware::Method;
-use crate::limits::MAX_BITS;
+use crate::limits::{self, Range, MAX_BITS};
 use crate::RAD_PER_DEG;
 use flexarm_rt::signal::VelocityEstimate;
 
@@ -48,15 +48,12 @@ pub(crate) const HARDWARE_KEYS: &[&str] = &[
 /// The default sample rate (Hz).
 pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 1000.0;
 
-/// The largest seed (2⁵³, so that every seed is an exact TOML integer read through `f64`).
-const MAX_SEED: f64 = 9_007_199_254_740_992.0;
-
-/// An integer in `lo ..= hi`, if given.
-fn integer(sec: &Section<'_, '_>, key: &str, lo: f64, hi: f64) -> Result<Option<f64>> {
-    let Some(v) = sec.number(key)? else {
+/// An integer in `lo ..= hi`, if given (read exactly: a TOML integer, not a float).
+fn integer(sec: &Section<'_, '_>, key: &str, lo: i64, hi: i64) -> Result<Option<i64>> {
+    let Some(v) = sec.integer(key)? else {
         return Ok(None);
     };
-    if v.fract() != 0.0 || v < lo || v > hi {
+    if v < lo || v > hi {
         return Err(sec.error_at_value(
             key,
             format!(
@@ -68,6 +65,19 @@ fn integer(sec: &Section<'_, '_>, key: &str, lo: f64, hi: f64) -> Result<Option<
         ));
     }
     Ok(Some(v))
+}
+
+/// A value checked against its range as written (in the file's units), if given.
+fn ranged(
+    sec: &Section<'_, '_>,
+    key: &'static str,
+    v: Option<f64>,
+    range: Range,
+) -> Result<Option<f64>> {
+    if let Some(x) = v {
+        checks::in_range("hardware", key, x, range).map_err(|e| e.locate(sec))?;
+    }
+    Ok(v)
 }
 
 /// `[hardware]` → [`HardwareSettings`]; `None` if the section is absent. `simulation` bounds the
@@ -84,52 +94,101 @@ pub(crate) fn hardware(
     sec.check_keys(HARDWARE_KEYS)?;
     let d = RAD_PER_DEG;
     let mut hw = HardwareSettings::ideal(DEFAULT_SAMPLE_RATE_HZ);
-    if let Some(f) = sec.positive("sample_rate_hz")? {
+    use limits::{
+        ACCELERATION_DEG_S2, ANGLE_RANGE_DEG, BACKLASH_DEG, FREQUENCY_RAD_S, FRICTION_DEG_S,
+        MATCH_RAD_S, SAMPLE_RATE_HZ, SUBSTEP_S, VELOCITY_DEG_S,
+    };
+    // Each value is checked against its range as the file writes it (in degrees), so the
+    // message shows what the user wrote.
+    let positive = |key: &'static str, range: Range| -> Result<Option<f64>> {
+        ranged(sec, key, sec.positive(key)?, range)
+    };
+    let non_negative = |key: &'static str, range: Range| -> Result<Option<f64>> {
+        ranged(sec, key, sec.non_negative(key)?, range)
+    };
+    if let Some(f) = positive("sample_rate_hz", SAMPLE_RATE_HZ)? {
         hw.sample_rate_hz = f;
     }
-    if let Some(v) = integer(sec, "computation_delay_ticks", 0.0, 1.0)? {
-        hw.computation_delay = v == 1.0;
+    if let Some(v) = integer(sec, "computation_delay_ticks", 0, 1)? {
+        hw.computation_delay = v == 1;
     }
-    let max_bits = MAX_BITS as f64;
-    hw.adc_bits = integer(sec, "adc_bits", 1.0, max_bits)?.map(|b| b as u32);
-    hw.dac_bits = integer(sec, "dac_bits", 1.0, max_bits)?.map(|b| b as u32);
-    let pos = |key: &str, slot: &mut f64, scale: f64| -> Result<()> {
-        if let Some(v) = sec.positive(key)? {
+    let max_bits = i64::from(MAX_BITS);
+    // In 1 ..= MAX_BITS, so the conversions are exact.
+    hw.adc_bits = integer(sec, "adc_bits", 1, max_bits)?.map(|b| b as u32);
+    hw.dac_bits = integer(sec, "dac_bits", 1, max_bits)?.map(|b| b as u32);
+    let pos = |key: &'static str, slot: &mut f64, scale: f64, range: Range| -> Result<()> {
+        if let Some(v) = positive(key, range)? {
             *slot = v * scale;
         }
         Ok(())
     };
-    pos("hub_range_deg", &mut hw.hub_range_rad, d)?;
-    pos("deflection_range_deg", &mut hw.deflection_range_rad, d)?;
-    pos("accel_range_deg_s2", &mut hw.accel_range_rad_s2, d)?;
+    pos("hub_range_deg", &mut hw.hub_range_rad, d, ANGLE_RANGE_DEG)?;
+    pos(
+        "deflection_range_deg",
+        &mut hw.deflection_range_rad,
+        d,
+        ANGLE_RANGE_DEG,
+    )?;
+    pos(
+        "accel_range_deg_s2",
+        &mut hw.accel_range_rad_s2,
+        d,
+        ACCELERATION_DEG_S2,
+    )?;
     pos(
         "dac_velocity_range_deg_s",
         &mut hw.dac_velocity_range_rad_s,
         d,
+        VELOCITY_DEG_S,
     )?;
-    pos("dac_position_range_deg", &mut hw.dac_position_range_rad, d)?;
-    pos("substep_s", &mut hw.substep_s, 1.0)?;
+    pos(
+        "dac_position_range_deg",
+        &mut hw.dac_position_range_rad,
+        d,
+        ANGLE_RANGE_DEG,
+    )?;
+    pos("substep_s", &mut hw.substep_s, 1.0, SUBSTEP_S)?;
     pos(
         "derivative_filter_rad_s",
         &mut hw.derivative_filter_rad_s,
         1.0,
+        FREQUENCY_RAD_S,
     )?;
-    pos("stop_rate_deg_s2", &mut hw.stop_rate_rad_s2, d)?;
-    let nonneg = |key: &str| -> Result<f64> { Ok(sec.non_negative(key)?.unwrap_or(0.0) * d) };
-    hw.hub_noise_rad = nonneg("hub_noise_deg")?;
-    hw.deflection_noise_rad = nonneg("deflection_noise_deg")?;
-    hw.accel_noise_rad_s2 = nonneg("accel_noise_deg_s2")?;
-    hw.backlash_rad = nonneg("backlash_deg")?;
-    hw.coulomb_friction_rad_s = nonneg("coulomb_friction_deg_s")?;
-    hw.static_friction_rad_s = match sec.non_negative("static_friction_deg_s")? {
+    pos(
+        "stop_rate_deg_s2",
+        &mut hw.stop_rate_rad_s2,
+        d,
+        ACCELERATION_DEG_S2,
+    )?;
+    // A noise is bounded by its channel's range (checked below, once the ranges are read);
+    // its own range here only keeps the value finite in radians.
+    let noise = |key: &'static str, range: Range| -> Result<f64> {
+        Ok(non_negative(key, Range::new(0.0, range.max))?.unwrap_or(0.0) * d)
+    };
+    hw.hub_noise_rad = noise("hub_noise_deg", ANGLE_RANGE_DEG)?;
+    hw.deflection_noise_rad = noise("deflection_noise_deg", ANGLE_RANGE_DEG)?;
+    hw.accel_noise_rad_s2 = noise("accel_noise_deg_s2", ACCELERATION_DEG_S2)?;
+    hw.backlash_rad = non_negative("backlash_deg", BACKLASH_DEG)?.unwrap_or(0.0) * d;
+    hw.coulomb_friction_rad_s =
+        non_negative("coulomb_friction_deg_s", FRICTION_DEG_S)?.unwrap_or(0.0) * d;
+    hw.static_friction_rad_s = match non_negative("static_friction_deg_s", FRICTION_DEG_S)? {
         Some(v) => v * d,
         None => hw.coulomb_friction_rad_s,
     };
-    hw.accel_bias_rad_s2 = sec.number("accel_bias_deg_s2")?.unwrap_or(0.0) * d;
-    hw.seed = integer(sec, "seed", 0.0, MAX_SEED)?.unwrap_or(0.0) as u64;
-    hw.velocity_limit_rad_s = sec.positive("velocity_limit_deg_s")?.map(|v| v * d);
+    let bias_range = Range::new(-ACCELERATION_DEG_S2.max, ACCELERATION_DEG_S2.max);
+    hw.accel_bias_rad_s2 = ranged(
+        sec,
+        "accel_bias_deg_s2",
+        sec.number("accel_bias_deg_s2")?,
+        bias_range,
+    )?
+    .unwrap_or(0.0)
+        * d;
+    // TOML integers are i64: every one from 0 up is an exact u64 seed.
+    hw.seed = integer(sec, "seed", 0, i64::MAX)?.map_or(0, |s| s.unsigned_abs());
+    hw.velocity_limit_rad_s = positive("velocity_limit_deg_s", VELOCITY_DEG_S)?.map(|v| v * d);
 
-    let corner = sec.positive("velocity_corner_rad_s")?.unwrap_or(0.5);
+    let corner = positive("velocity_corner_rad_s", FREQUENCY_RAD_S)?.unwrap_or(0.5);
     hw.velocity_estimate = match sec.choice("velocity_estimate", &["complementary", "leaky"])? {
         None | Some(0) => VelocityEstimate::Complementary {
             corner_rad_s: corner,
@@ -140,8 +199,8 @@ pub(crate) fn hardware(
     };
 
     let method = sec.choice("discretization", &["tustin", "zoh", "matched"])?;
-    let prewarp = sec.positive("prewarp_rad_s")?;
-    let matched = sec.non_negative("match_rad_s")?;
+    let prewarp = positive("prewarp_rad_s", FREQUENCY_RAD_S)?;
+    let matched = non_negative("match_rad_s", MATCH_RAD_S)?;
     let misplaced = |key: &str, method_name: &str| {
         sec.error_at_key(
             key,
@@ -186,6 +245,7 @@ pub(crate) fn hardware(
     // Each field on its own (the ranges and limits above were read as positive, so this finds
     // what only the combination breaks: static friction below the Coulomb friction).
     hw.validate().map_err(|e| field_error(sec, e))?;
+    checks::hardware_noise(&hw).map_err(|v| v.locate(sec))?;
     checks::hardware(&hw, simulation, spec, &|k| sec.has(k)).map_err(|v| v.locate(sec))?;
     Ok(Some(hw))
 }

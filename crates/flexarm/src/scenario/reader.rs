@@ -5,6 +5,7 @@
 //! short list of `sec.positive("mass_kg")?`-style reads.
 
 use crate::diagnostic::ScenarioError;
+use crate::error::Number;
 use std::ops::Range;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
@@ -59,6 +60,11 @@ impl<'a, 's> Section<'a, 's> {
     /// The context (for errors that are not about one key).
     pub(crate) fn ctx(&self) -> Ctx<'s> {
         self.ctx
+    }
+
+    /// The table's dotted path (`"arm.beam"`; empty for the root).
+    pub(crate) fn path(&self) -> &str {
+        &self.path
     }
 
     /// Whether the table appears in the file.
@@ -250,12 +256,46 @@ impl<'a, 's> Section<'a, 's> {
         if !value.is_finite() {
             return Err(self.error_at_value(
                 key,
-                format!("`{path}` must be a finite number (got {value})"),
+                format!("`{path}` must be a finite number (got {})", Number(value)),
                 "not finite",
                 None,
             ));
         }
         Ok(Some(value))
+    }
+
+    /// An integer, read exactly (TOML integers are `i64`; a float is refused, not rounded), if
+    /// given.
+    ///
+    /// # Errors
+    /// A value of another type (a float included).
+    pub(crate) fn integer(&self, key: &str) -> Result<Option<i64>, ScenarioError> {
+        let Some((_, v)) = self.entry(key) else {
+            return Ok(None);
+        };
+        let path = self.key_path(key);
+        match v.get_ref() {
+            DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
+                .map(Some)
+                .map_err(|_| {
+                    self.error_at_value(
+                        key,
+                        format!(
+                            "`{path}` is not a representable integer (at most {})",
+                            i64::MAX
+                        ),
+                        "out of range",
+                        None,
+                    )
+                }),
+            other => Err(self.error_at_value(
+                key,
+                format!("`{path}` must be an integer, found {}", type_name(other)),
+                "expected an integer",
+                matches!(other, DeValue::Float(_))
+                    .then(|| "write it without a decimal point or exponent".to_string()),
+            )),
+        }
     }
 
     /// A finite number that must be strictly positive, if given.
@@ -268,7 +308,11 @@ impl<'a, 's> Section<'a, 's> {
             if n <= 0.0 {
                 return Err(self.error_at_value(
                     key,
-                    format!("`{}` must be positive (got {})", self.key_path(key), n),
+                    format!(
+                        "`{}` must be positive (got {})",
+                        self.key_path(key),
+                        Number(n)
+                    ),
                     "not positive",
                     None,
                 ));
@@ -287,7 +331,11 @@ impl<'a, 's> Section<'a, 's> {
             if n < 0.0 {
                 return Err(self.error_at_value(
                     key,
-                    format!("`{}` must not be negative (got {})", self.key_path(key), n),
+                    format!(
+                        "`{}` must not be negative (got {})",
+                        self.key_path(key),
+                        Number(n)
+                    ),
                     "negative",
                     None,
                 ));

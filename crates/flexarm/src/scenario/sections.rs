@@ -10,6 +10,7 @@ use super::checks;
 use super::reader::{list, Ctx, Section};
 use super::{MetricSettings, Scenario, SimulationSettings};
 use crate::diagnostic::ScenarioError;
+use crate::error::Number;
 use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
 use crate::lti::Tf;
@@ -63,8 +64,15 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
     let defaults = Scenario::paper_default();
 
     let name = match root.string("name")? {
-        Some(n) => n.to_string(),
-        None => default_name(file).unwrap_or(defaults.name),
+        Some(n) => {
+            checks::name(n).map_err(|v| v.locate(&root))?;
+            n.to_string()
+        }
+        // A file stem that is no valid name (too long, a control character) falls back to the
+        // paper's.
+        None => default_name(file)
+            .filter(|n| checks::name(n).is_ok())
+            .unwrap_or(defaults.name),
     };
     let servo_sec = root.table("servo")?;
     let servo = servo(&servo_sec, defaults.plant.servo)?;
@@ -86,23 +94,7 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
     // located at `correction`, rather than a failure later in the simulation.
     checks::correction(command, correction, &design_model).map_err(|v| v.locate(&ff))?;
     let feedback = feedback(&root.table("feedback")?)?;
-    // The corrections invert the servo-position arrangement (Eq. 13: the servo's position loop
-    // driving the arm); under arm-tip feedback the command enters another loop, for which they
-    // are not designed — refused rather than run as a silent mix.
-    if feedback.is_some() && correction != Correction::None {
-        return Err(ff.error_at_value(
-            "correction",
-            format!(
-                "`{}` = \"{}\" cannot be combined with [feedback]: the simple and full \
-                 corrections invert the servo-position arrangement (Eq. 13), not an arm-tip \
-                 feedback loop",
-                ff.key_path("correction"),
-                correction.name()
-            ),
-            "not designed for arm-tip feedback",
-            Some("use correction = \"none\" with [feedback], or remove [feedback]".into()),
-        ));
-    }
+    checks::correction_with_feedback(correction, feedback.is_some()).map_err(|v| v.locate(&ff))?;
     let simulation = simulation(&root.table("simulation")?)?;
     let metrics = metrics(&root.table("metrics")?)?;
     let spec = crate::digital::ControllerSpec {
@@ -136,11 +128,27 @@ fn value(n: Option<f64>, default: f64) -> f64 {
     n.unwrap_or(default)
 }
 
-/// Turns a library validation error that slipped past the per-key checks into a located error.
+/// A value checked against its range as written, if given.
+fn ranged(
+    sec: &Section<'_, '_>,
+    section: &'static str,
+    key: &'static str,
+    v: Option<f64>,
+    range: crate::limits::Range,
+) -> Result<Option<f64>> {
+    if let Some(x) = v {
+        checks::in_range(section, key, x, range).map_err(|e| e.locate(sec))?;
+    }
+    Ok(v)
+}
+
+/// Turns a library validation error (a type's own check, naming its field as the scenario key
+/// does) into an error located at that key — or at the table when the field is not a key the
+/// table has (a value derived from several, e.g. the servo's τ_d from its internals).
 fn located(sec: &Section<'_, '_>, e: crate::Error) -> ScenarioError {
     use flexarm_rt::Error as Rt;
     let key = match &e {
-        crate::Error::InvalidParameter { name, .. } => name.clone(),
+        crate::Error::InvalidParameter { name, .. } if sec.has(name) => name.clone(),
         // flexarm-rt names its parameters as the scenario does where the unit is the same
         // (`duration_s`); a name the section does not have (`distance_rad`) is not a key.
         crate::Error::Rt(
@@ -157,7 +165,7 @@ fn located(sec: &Section<'_, '_>, e: crate::Error) -> ScenarioError {
         sec.value_span(&key)
     };
     let path = if key.is_empty() {
-        String::new()
+        sec.path().to_string()
     } else {
         sec.key_path(&key)
     };
@@ -349,9 +357,23 @@ fn command(sec: &Section<'_, '_>) -> Result<Profile> {
             Some("remove it".into()),
         ));
     }
-    let distance_deg = value(sec.number("distance_deg")?, DEFAULT_DISTANCE_DEG);
+    use crate::limits::{ACCELERATION_DEG_S2, ANGLE_DEG, DURATION_S};
+    let distance_n = ranged(
+        sec,
+        "command",
+        "distance_deg",
+        sec.number("distance_deg")?,
+        ANGLE_DEG,
+    )?;
+    let distance_deg = value(distance_n, DEFAULT_DISTANCE_DEG);
     let d = distance_deg * RAD_PER_DEG;
-    let duration_n = sec.positive("duration_s")?;
+    let duration_n = ranged(
+        sec,
+        "command",
+        "duration_s",
+        sec.positive("duration_s")?,
+        DURATION_S,
+    )?;
     let t = value(duration_n, DEFAULT_COMMAND_DURATION_S);
     let fail = |e: flexarm_rt::Error| located(sec, crate::Error::from(e));
     match name {
@@ -360,7 +382,13 @@ fn command(sec: &Section<'_, '_>) -> Result<Profile> {
         "quintic" => Profile::quintic(d, t).map_err(fail),
         "septic" => Profile::septic(d, t).map_err(fail),
         _ => {
-            let acc_n = sec.positive("acceleration_deg_s2")?;
+            let acc_n = ranged(
+                sec,
+                "command",
+                "acceleration_deg_s2",
+                sec.positive("acceleration_deg_s2")?,
+                ACCELERATION_DEG_S2,
+            )?;
             let a_deg = value(acc_n, DEFAULT_ACCELERATION_DEG_S2);
             match Profile::quadratic_spline(d, t, a_deg * RAD_PER_DEG) {
                 Ok(p) => Ok(p),
@@ -378,12 +406,15 @@ fn command(sec: &Section<'_, '_>) -> Result<Profile> {
                     Err(sec.error_at_value(
                         key,
                         format!(
-                            "the quadratic spline cannot cover `{}` = {distance_deg} deg in \
-                             `{}` = {t} s with `{}` = {a_deg} deg/s^2{given}: it needs at least \
-                             {:.6} deg/s^2 (4·|distance|/duration²)",
+                            "the quadratic spline cannot cover `{}` = {} deg in `{}` = {} s \
+                             with `{}` = {} deg/s^2{given}: it needs at least {:.6} deg/s^2 \
+                             (4·|distance|/duration²)",
                             sec.key_path("distance_deg"),
+                            Number(distance_deg),
                             sec.key_path("duration_s"),
+                            Number(t),
                             sec.key_path("acceleration_deg_s2"),
+                            Number(a_deg),
                             minimum_rad_s2 / RAD_PER_DEG
                         ),
                         "spline too slow",
@@ -535,7 +566,14 @@ fn simulation(sec: &Section<'_, '_>) -> Result<SimulationSettings> {
 /// `[metrics]`: metric definitions (the settling band in degrees, converted to radians).
 fn metrics(sec: &Section<'_, '_>) -> Result<MetricSettings> {
     sec.check_keys(&["settling_band_deg"])?;
+    let band = ranged(
+        sec,
+        "metrics",
+        "settling_band_deg",
+        sec.positive("settling_band_deg")?,
+        crate::limits::SETTLING_BAND_DEG,
+    )?;
     Ok(MetricSettings {
-        settling_band_rad: value(sec.positive("settling_band_deg")?, 0.5) * RAD_PER_DEG,
+        settling_band_rad: value(band, 0.5) * RAD_PER_DEG,
     })
 }

@@ -352,7 +352,7 @@ fn spline_too_slow_names_the_minimum() {
 fn step_longer_than_duration() {
     let e = err("[simulation]\nduration_s = 1\nstep_s = 2\n");
     assert_at(&e, "simulation.step_s", 3, 10);
-    let e = err("[simulation]\nduration_s = 1e9\nstep_s = 1e-6\n");
+    let e = err("[simulation]\nduration_s = 1e5\nstep_s = 1e-6\n");
     assert_at(&e, "simulation.step_s", 3, 10);
     assert!(e.message().contains("at most"));
 }
@@ -439,16 +439,15 @@ fn profile_too_short_for_its_derivatives() {
 /// nonlinearity when the default substep over a very long run is what is too fine.
 #[test]
 fn substeps_beyond_the_bound_are_located() {
-    let e = err(
-        "[simulation]\nduration_s = 0.01\n[hardware]\nbacklash_deg = 0.1\nsubstep_s = 1e-300\n",
-    );
+    let e =
+        err("[simulation]\nduration_s = 0.01\n[hardware]\nbacklash_deg = 0.1\nsubstep_s = 1e-11\n");
     assert_at(&e, "hardware.substep_s", 5, 13);
     assert!(e.message().contains("plant substeps"), "{}", e.message());
     // 3000 s at 10 Hz with the default 10 µs substep: 3·10⁴ ticks × 10⁴ substeps.
     let e = err("[simulation]\nduration_s = 3000.0\nstep_s = 0.01\n[hardware]\nsample_rate_hz = 10.0\ncoulomb_friction_deg_s = 0.3\n");
     assert_at(&e, "hardware.coulomb_friction_deg_s", 6, 26);
     // Without a nonlinearity there are no substeps, and the same run is fine.
-    parse("[simulation]\nduration_s = 3000.0\nstep_s = 0.01\n[hardware]\nsample_rate_hz = 10.0\nsubstep_s = 1e-300\n").unwrap();
+    parse("[simulation]\nduration_s = 3000.0\nstep_s = 0.01\n[hardware]\nsample_rate_hz = 10.0\nsubstep_s = 1e-11\n").unwrap();
 }
 
 proptest! {

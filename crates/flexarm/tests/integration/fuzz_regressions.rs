@@ -110,22 +110,29 @@ fn run_ends_before_the_cruise() {
 }
 
 /// `step_s = 1e-300`: a breakpoint's interval index overflowed (`attempt to add with overflow`
-/// with debug assertions, a wrapped index without).
+/// with debug assertions, a wrapped index without). Fixed in the engine; since issue 11 such a
+/// run is also outside the ranges, refused at its key.
 #[test]
 fn subnormal_step() {
-    let s = parse("[simulation]\nduration_s = 1e-300\nstep_s = 1e-300\n").unwrap();
-    assert!(matches!(run_like_the_cli(&s), (None, None)));
+    let e = located("[simulation]\nduration_s = 1e-300\nstep_s = 1e-300\n");
+    assert_at(&e, "simulation.duration_s", 2, 14);
+    assert!(e.message().contains("(got 1e-300)"), "{}", e.message());
 }
 
 /// The libFuzzer crash `crash-4d3f83d…` (Fig. 10's scenario with `gain_per_s = 0.121e308`):
-/// the analysis reported `min_phase_deg = inf`. Plant rates are now bounded at parse time.
+/// the analysis reported `min_phase_deg = inf`. Plant rates are now bounded at parse time (and
+/// since issue 11 every value has its range, shown in the shortest form).
 #[test]
 fn astronomical_servo_gain() {
     let text = "[servo]\ngain_per_s = 0.121e308\n[command]\nprofile = \"ramp\"\n\
                 [feedback]\nscheme = \"none\"\n";
     let e = located(text);
     assert_at(&e, "servo.gain_per_s", 2, 14);
-    assert!(e.message().contains("1e12"), "{}", e.message());
+    assert!(
+        e.message().contains("at most 1e6 (got 1.21e307)"),
+        "{}",
+        e.message()
+    );
     // The other rates of the plant, each at its key.
     assert_at(
         &located("[servo]\ntime_constant_s = 1e-300\n"),
@@ -143,10 +150,13 @@ fn astronomical_servo_gain() {
 }
 
 /// A 10³⁰⁰ m beam made the arm's mass NaN; the error named `mass_kg`, a key the file does not
-/// have. It now names the beam and points at its table.
+/// have. It named the beam's table; since issue 11 the length has a range, and the error is at
+/// the key. An arm that valid dimensions cannot make still names the beam, at its table.
 #[test]
 fn astronomical_beam() {
     let e = located("[arm.beam]\nlength_m = 1e300\n");
+    assert_at(&e, "arm.beam.length_m", 2, 12);
+    let e = located("[arm.beam]\nlength_m = 1000\nthickness_m = 1e-6\n");
     assert_at(&e, "arm.beam", 1, 1);
     assert!(e.message().contains("beam"), "{}", e.message());
 }
@@ -167,36 +177,30 @@ fn velocity_corner_above_nyquist() {
 
 /// `forward_num = [1e300]`: the analysis never returned (nalgebra's balancing of a companion
 /// matrix with an overflowing norm), then gave NaN poles; the simulation's matrix exponential
-/// never returned either. Now the poles are finite, and what overflows is an error.
+/// never returned either. The poles became finite and what overflows an error; since issue 11
+/// the coefficient is outside its range, refused at its key.
 #[test]
 fn astronomical_custom_compensator() {
-    let s = parse(
+    let e = located(
         "[feedback]\nscheme = \"custom\"\nforward_num = [1e300]\n[simulation]\nduration_s = 0.01\n",
-    )
-    .unwrap();
-    let (sim, analysis) = run_like_the_cli(&s);
-    assert!(matches!(sim, Some(Error::NonFinite { .. })), "{sim:?}");
-    assert!(
-        matches!(analysis, Some(Error::NonFinite { .. })),
-        "{analysis:?}"
     );
+    assert_at(&e, "feedback.forward_num", 3, 15);
+    assert!(e.message().contains("(got 1e300)"), "{}", e.message());
 }
 
 /// `forward_den = [0, 1e-300]` (C = 10³⁰⁰/s): the simulation's matrix exponential never
 /// returned (a finite but huge non-normal matrix made nalgebra's squaring count overflow).
+/// Since issue 11 the coefficient is outside its range, refused at its key.
 #[test]
 fn subnormal_custom_integrator() {
-    let s = parse("[feedback]\nscheme = \"custom\"\nforward_den = [0, 1e-300]\n[simulation]\nduration_s = 0.01\n")
-        .unwrap();
-    let (sim, analysis) = run_like_the_cli(&s);
-    assert!(matches!(sim, Some(Error::NonFinite { .. })), "{sim:?}");
-    assert!(analysis.is_some());
+    let e = located("[feedback]\nscheme = \"custom\"\nforward_den = [0, 1e-300]\n[simulation]\nduration_s = 0.01\n");
+    assert_at(&e, "feedback.forward_den", 3, 15);
 }
 
 /// A 10³⁰⁰ s run in 10 steps: the command's samples were infinite, returned as a result.
+/// Since issue 11 the duration is outside its range, refused at its key.
 #[test]
 fn astronomical_run() {
-    let s = parse("[simulation]\nduration_s = 1e300\nstep_s = 1e299\n").unwrap();
-    let (sim, _) = run_like_the_cli(&s);
-    assert!(matches!(sim, Some(Error::NonFinite { .. })), "{sim:?}");
+    let e = located("[simulation]\nduration_s = 1e300\nstep_s = 1e299\n");
+    assert_at(&e, "simulation.duration_s", 2, 14);
 }

@@ -2,7 +2,7 @@
 //! the loops, after one warm-up run has sized the reused output buffers.
 
 use flexarm::command::Profile;
-use flexarm::feedback::FeedbackScheme;
+use flexarm::feedback::{FeedbackScheme, TipFeedback, TipLoopSimulator};
 use flexarm::feedforward::{CorrectedCommand, Correction};
 use flexarm::lti::{Continuous, StateSpace, Tf};
 use flexarm::paper;
@@ -128,7 +128,7 @@ fn the_tip_feedback_simulation_does_not_allocate_per_step() {
     // Building the loop (realisation, poles, the interval maps) allocates a fixed amount; the
     // steps must add nothing: a run twice as long allocates exactly as often, and all of it
     // together is less than one output buffer (which is reused, not replaced).
-    let mut scenarios: Vec<(&str, Scenario)> = ["fig11-double-lead.toml", "fig13-pd-forward.toml"]
+    let scenarios: Vec<(&str, Scenario)> = ["fig11-double-lead.toml", "fig13-pd-forward.toml"]
         .into_iter()
         .map(|name| {
             let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -156,15 +156,39 @@ fn the_tip_feedback_simulation_does_not_allocate_per_step() {
             ),
         ),
     ] {
-        let s = scenarios[0]
-            .1
-            .to_builder()
-            .command(Profile::quintic(45.0 * DEG, 1.755).unwrap())
-            .correction(Correction::Full)
-            .feedback(FeedbackScheme::Custom { forward, feedback })
-            .build()
-            .unwrap();
-        scenarios.push((name, s));
+        // A corrected command with a tip loop is no scenario (the corrections are designed for
+        // servo-position feedback, and a scenario refuses the mix), but the engine takes it:
+        // the simulator is built directly from the loop and the corrected command.
+        let app = scenarios[0].1.plant();
+        let tip = TipFeedback::new(app, FeedbackScheme::Custom { forward, feedback }).unwrap();
+        let command = CorrectedCommand::new(
+            Profile::quintic(45.0 * DEG, 1.755).unwrap(),
+            Correction::Full,
+            &app,
+        )
+        .unwrap();
+        for step_s in [0.001, 0.0007] {
+            let sim = TipLoopSimulator::new(&tip, command, step_s).unwrap();
+            let intervals = |duration_s: f64| (duration_s / step_s).round() as usize;
+            let (short, long) = (intervals(2.0), intervals(4.0));
+            let mut out = SimResult::default();
+            sim.run_into(long, &mut out).unwrap();
+            let buffer_bytes = 5 * 8 * out.len() as u64;
+            let few = allocation_counter::measure(|| sim.run_into(short, &mut out).unwrap());
+            let many = allocation_counter::measure(|| sim.run_into(long, &mut out).unwrap());
+            assert_eq!(
+                few.count_total, many.count_total,
+                "TipLoopSimulator::run_into ({name}, h = {step_s} s): {} allocations for \
+                 {short} steps, {} for {long}",
+                few.count_total, many.count_total
+            );
+            assert!(
+                many.bytes_total < buffer_bytes,
+                "TipLoopSimulator::run_into ({name}, h = {step_s} s) allocated {} bytes, an \
+                 output buffer is {buffer_bytes}",
+                many.bytes_total
+            );
+        }
     }
     for (name, s) in scenarios {
         // At 1 ms the ramp's end (1.5 s) is a sample instant; 0.7 ms puts it (and the
