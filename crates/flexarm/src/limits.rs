@@ -1,6 +1,8 @@
-//! Every size limit of the library, in one leaf module: what a scenario, a sweep or a run may
-//! ask for. Each is checked where input enters (the scenario and sweep parsers, the builders),
-//! with a located error, and again by the engines that rely on it.
+//! Every size limit and every value range of the library, in one leaf module: what a scenario,
+//! a sweep or a run may ask for. Each is checked where input enters (the scenario and sweep
+//! parsers, the builders), with a located error, and the size limits again by the engines that
+//! rely on them. The ranges ([`Range`]) are in the unit of the scenario key they bound
+//! (degrees where the file has degrees); docs/reliability.md has them as a table.
 
 /// The most simulation intervals a scenario may ask for (`round(duration_s/step_s)`): 2·10⁶,
 /// e.g. 2000 s at 1 ms, which keeps one run's memory to a few hundred MB.

@@ -558,3 +558,71 @@ fn a_locked_directory_is_released_after_a_run() {
     }
     assert_clean(&out);
 }
+
+/// Issue 11: values far beyond any rig (which put `inf` into response.csv, drew a NaN tick, or
+/// were reported at the wrong key or none) are refused at parse time, located at the key the
+/// file gave, the value shown as written; nothing is written.
+#[test]
+fn out_of_range_values_are_refused_at_their_key() {
+    for (text, key, line, column) in [
+        (
+            "[hardware]\nhub_noise_deg = 1e308\n",
+            "hardware.hub_noise_deg",
+            2,
+            17,
+        ),
+        (
+            "[hardware]\naccel_noise_deg_s2 = 1e308\n",
+            "hardware.accel_noise_deg_s2",
+            2,
+            22,
+        ),
+        (
+            "[metrics]\nsettling_band_deg = 1e308\n",
+            "metrics.settling_band_deg",
+            2,
+            21,
+        ),
+        (
+            "[arm]\nstiffness_n_per_m = 1e308\n",
+            "arm.stiffness_n_per_m",
+            2,
+            21,
+        ),
+        (
+            "[arm.beam]\nlength_m = 1e-320\n",
+            "arm.beam.length_m",
+            2,
+            12,
+        ),
+        (
+            "[simulation]\nduration_s = 1e308\n",
+            "simulation.duration_s",
+            2,
+            14,
+        ),
+        (
+            "[feedback]\nscheme = \"double_lead\"\nlead_s = 1e308\n",
+            "feedback.lead_s",
+            3,
+            10,
+        ),
+        ("name = \"a\\u001b[31mred\"\n", "name", 1, 8),
+        ("[hardware]\nseed = -1\n", "hardware.seed", 2, 8),
+    ] {
+        super::assert_rejected(text, key, line, column);
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join("bad.toml");
+        fs::write(&file, text).unwrap();
+        let o = super::flexarm(&["params", file.to_str().unwrap()]);
+        let err = stderr(&o);
+        assert!(
+            !err.contains("0000000000"),
+            "{key}: a long number in\n{err}"
+        );
+        assert!(
+            !err.contains("NaN") && !err.contains("inf"),
+            "{key}:\n{err}"
+        );
+    }
+}

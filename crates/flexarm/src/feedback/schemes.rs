@@ -182,7 +182,9 @@ fn coefficients(name: &str, c: &[f64]) -> Result<(), Error> {
     }
     if let Some(&lead) = c.last() {
         let largest = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        if largest > MAX_LEADING_RATIO * lead.abs() {
+        // A few ulps of slack, so that a bound met exactly ((1 + 10⁻⁶ s)⁴) is not refused by
+        // the rounding of its product.
+        if largest > MAX_LEADING_RATIO * lead.abs() * (1.0 + 4.0 * f64::EPSILON) {
             return Err(Error::invalid(
                 name,
                 format!(

@@ -33,7 +33,11 @@ fn require_rate(name: &str, what: &str, rate: f64) -> Result<(), Error> {
     } else {
         Err(Error::invalid(
             name,
-            format!("{what} = {rate:e} 1/s is above the {MAX_RATE_PER_S:e} 1/s a plant may have"),
+            format!(
+                "{what} = {} 1/s is above the {} 1/s a plant may have",
+                crate::error::Number(rate),
+                crate::error::Number(MAX_RATE_PER_S)
+            ),
         ))
     }
 }

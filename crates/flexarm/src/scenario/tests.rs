@@ -507,3 +507,227 @@ fn corrections_are_refused_with_tip_feedback() {
     // `none` is fine.
     parse("[command]\nprofile = \"ramp\"\n[feedforward]\ncorrection = \"none\"\n[feedback]\nscheme = \"double_lead\"\n").unwrap();
 }
+
+/// Issue 11: every key has a range, checked at parse time at the key the file gave, with the
+/// value as written in the shortest form. One value beyond each key's bound (the key, its
+/// line, its column); the line is the last of the text.
+#[test]
+fn issue_11_every_value_has_a_range() {
+    let cases: &[(&str, &str, usize)] = &[
+        ("[servo]\ntime_constant_s = 1e4\n", "servo.time_constant_s", 19),
+        ("[servo]\ngain_per_s = 1e308\n", "servo.gain_per_s", 14),
+        ("[servo]\nmotor_time_constant_s = 0.1\namplifier_gain = 1\nmotor_gain_rad_per_v_s = 1\ntacho_v_s_per_rad = 1\nposition_gain_v_per_rad = 1\ntransmission_ratio = 1e308\n", "servo.transmission_ratio", 22),
+        ("[arm]\nmass_kg = 1e308\n", "arm.mass_kg", 11),
+        ("[arm]\nstiffness_n_per_m = 1e308\n", "arm.stiffness_n_per_m", 21),
+        ("[arm]\ndamping_ratio = 1e308\n", "arm.damping_ratio", 17),
+        ("[design_model.arm]\nmass_kg = 1e-9\n", "design_model.arm.mass_kg", 11),
+        ("[arm.beam]\nlength_m = 1e-320\n", "arm.beam.length_m", 12),
+        ("[arm.beam]\nwidth_m = 1e308\n", "arm.beam.width_m", 11),
+        ("[arm.beam]\nthickness_m = 1e308\n", "arm.beam.thickness_m", 15),
+        ("[arm.beam]\nyoungs_modulus_pa = 1e308\n", "arm.beam.youngs_modulus_pa", 21),
+        ("[arm.beam]\ndensity_kg_per_m3 = 1e308\n", "arm.beam.density_kg_per_m3", 21),
+        ("[arm.beam]\npayload_kg = 1e308\n", "arm.beam.payload_kg", 14),
+        ("[command]\ndistance_deg = -1e308\n", "command.distance_deg", 16),
+        ("[command]\nprofile = \"quintic\"\nduration_s = 1e308\n", "command.duration_s", 14),
+        ("[command]\nacceleration_deg_s2 = 1e308\n", "command.acceleration_deg_s2", 23),
+        ("[feedback]\nscheme = \"double_lead\"\nlead_s = 1e308\n", "feedback.lead_s", 10),
+        ("[feedback]\nscheme = \"pd_forward\"\npd_s = 1e308\n", "feedback.pd_s", 8),
+        ("[feedback]\nscheme = \"pd_forward\"\npd2_s2 = 1e308\n", "feedback.pd2_s2", 10),
+        ("[feedback]\nscheme = \"custom\"\nforward_num = [1, 1e308]\n", "feedback.forward_num", 15),
+        ("[feedback]\nscheme = \"custom\"\nforward_den = [1e-300, 1]\n", "feedback.forward_den", 15),
+        ("[feedback]\nscheme = \"custom\"\nfeedback_num = [1e13]\n", "feedback.feedback_num", 16),
+        ("[feedback]\nscheme = \"custom\"\nfeedback_den = [1e12, 1e-13]\n", "feedback.feedback_den", 16),
+        ("[simulation]\nduration_s = 1e308\n", "simulation.duration_s", 14),
+        ("[simulation]\nstep_s = 1e-308\n", "simulation.step_s", 10),
+        ("[metrics]\nsettling_band_deg = 1e308\n", "metrics.settling_band_deg", 21),
+        ("[hardware]\nsample_rate_hz = 1e308\n", "hardware.sample_rate_hz", 18),
+        ("[hardware]\nhub_range_deg = 1e308\n", "hardware.hub_range_deg", 17),
+        ("[hardware]\ndeflection_range_deg = 1e308\n", "hardware.deflection_range_deg", 24),
+        ("[hardware]\naccel_range_deg_s2 = 1e308\n", "hardware.accel_range_deg_s2", 22),
+        ("[hardware]\ndac_velocity_range_deg_s = 1e308\n", "hardware.dac_velocity_range_deg_s", 28),
+        ("[hardware]\ndac_position_range_deg = 1e308\n", "hardware.dac_position_range_deg", 26),
+        ("[hardware]\nhub_noise_deg = 1e308\n", "hardware.hub_noise_deg", 17),
+        ("[hardware]\ndeflection_noise_deg = 11\n", "hardware.deflection_noise_deg", 24),
+        ("[hardware]\naccel_noise_deg_s2 = 1e308\n", "hardware.accel_noise_deg_s2", 22),
+        ("[hardware]\naccel_bias_deg_s2 = -1e308\n", "hardware.accel_bias_deg_s2", 21),
+        ("[hardware]\nvelocity_limit_deg_s = 1e308\n", "hardware.velocity_limit_deg_s", 24),
+        ("[hardware]\nbacklash_deg = 1e308\n", "hardware.backlash_deg", 16),
+        ("[hardware]\ncoulomb_friction_deg_s = 1e308\n", "hardware.coulomb_friction_deg_s", 26),
+        ("[hardware]\nstatic_friction_deg_s = 1e308\n", "hardware.static_friction_deg_s", 25),
+        ("[hardware]\nsubstep_s = 1e308\n", "hardware.substep_s", 13),
+        ("[hardware]\nvelocity_corner_rad_s = 1e-308\n", "hardware.velocity_corner_rad_s", 25),
+        ("[hardware]\nderivative_filter_rad_s = 1e308\n", "hardware.derivative_filter_rad_s", 27),
+        ("[hardware]\nprewarp_rad_s = 1e308\n", "hardware.prewarp_rad_s", 17),
+        ("[hardware]\ndiscretization = \"matched\"\nmatch_rad_s = 1e308\n", "hardware.match_rad_s", 15),
+        ("[hardware]\nstop_rate_deg_s2 = 1e308\n", "hardware.stop_rate_deg_s2", 20),
+    ];
+    for (text, key, column) in cases {
+        let e = err(text);
+        let line = text.lines().count();
+        assert_at(&e, key, line, *column);
+        // The value as written, never hundreds of digits.
+        assert!(
+            !e.message().contains("0000000000"),
+            "{key}: {}",
+            e.message()
+        );
+    }
+    // What issue 11 found: `inf` in response.csv, a NaN tick, the wrong key, no key at all.
+    for (text, key, shown) in [
+        (
+            "[hardware]\nhub_noise_deg = 1e308\n",
+            "hardware.hub_noise_deg",
+            "1e308",
+        ),
+        (
+            "[hardware]\naccel_noise_deg_s2 = 1e308\n",
+            "hardware.accel_noise_deg_s2",
+            "1e308",
+        ),
+        (
+            "[metrics]\nsettling_band_deg = 1e308\n",
+            "metrics.settling_band_deg",
+            "at most 180 (got 1e308)",
+        ),
+        (
+            "[arm]\nstiffness_n_per_m = 1e308\n",
+            "arm.stiffness_n_per_m",
+            "at most 1e9 (got 1e308)",
+        ),
+        (
+            "[arm.beam]\nlength_m = 1e-320\n",
+            "arm.beam.length_m",
+            "at least 1e-6 (got 1e-320)",
+        ),
+        (
+            "[simulation]\nduration_s = 1e308\n",
+            "simulation.duration_s",
+            "at most 1e6 (got 1e308)",
+        ),
+        (
+            "[feedback]\nscheme = \"double_lead\"\nlead_s = 1e308\n",
+            "feedback.lead_s",
+            "at most 1000 (got 1e308)",
+        ),
+    ] {
+        let e = err(text);
+        assert_eq!(e.key(), key);
+        assert!(e.message().contains(shown), "{key}: {}", e.message());
+        assert!(!e.message().contains("mass_kg") || key.ends_with("mass_kg"));
+        assert!(!e.message().contains("NaN"), "{}", e.message());
+    }
+}
+
+/// Issue 11: the ranges refuse no sensible study — every bound itself is accepted.
+#[test]
+fn issue_11_the_bounds_themselves_are_accepted() {
+    for text in [
+        "[servo]\ntime_constant_s = 1e-6\ngain_per_s = 1e6\n",
+        "[servo]\ntime_constant_s = 1000\ngain_per_s = 1e-6\n",
+        "[arm]\nmass_kg = 1e4\nstiffness_n_per_m = 1e9\ndamping_ratio = 1000\n",
+        "[arm]\nmass_kg = 1e-6\nstiffness_n_per_m = 1e-6\ndamping_ratio = 0\n",
+        "[command]\nprofile = \"quintic\"\ndistance_deg = -1e4\nduration_s = 1e6\n[simulation]\nduration_s = 1e6\nstep_s = 1\n",
+        "[feedback]\nscheme = \"pd_forward\"\npd_s = 1000\npd2_s2 = 0\n",
+        "[feedback]\nscheme = \"custom\"\nforward_num = [1e12, 0, 1e-12]\nforward_den = [1, 4e-6, 6e-12, 4e-18, 1e-24]\n",
+        "[metrics]\nsettling_band_deg = 180\n",
+        "[hardware]\nhub_range_deg = 1e4\nhub_noise_deg = 1e4\naccel_bias_deg_s2 = -3000\nseed = 9223372036854775807\n",
+    ] {
+        parse(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+    }
+}
+
+/// Issue 11: a `name` is at most `MAX_NAME_CHARS` characters of printable text.
+#[test]
+fn issue_11_names_are_bounded() {
+    use crate::limits::MAX_NAME_CHARS;
+    let ok = format!("name = \"{}\"\n", "é".repeat(MAX_NAME_CHARS));
+    assert_eq!(parse(&ok).unwrap().name().chars().count(), MAX_NAME_CHARS);
+    let long = format!(
+        "# a comment\nname = \"{}\"\n",
+        "x".repeat(MAX_NAME_CHARS + 1)
+    );
+    let e = err(&long);
+    assert_at(&e, "name", 2, 8);
+    assert!(e.message().contains("201 characters"), "{}", e.message());
+    for name in ["a\\u0007b", "two\\nlines", "tab\\there", "del\\u007f"] {
+        let e = err(&format!("name = \"{name}\"\n"));
+        assert_at(&e, "name", 1, 8);
+        assert!(e.message().contains("control character"), "{}", e.message());
+    }
+    // A file stem that is no valid name is not taken as one.
+    let s = Scenario::from_toml_str("", &format!("{}.toml", "x".repeat(300))).unwrap();
+    assert_eq!(s.name(), Scenario::paper_default().name());
+}
+
+/// Issue 11: `seed` is read as the integer it is (TOML integers are i64); every one from 0 to
+/// 2⁶³ − 1 is an exact seed, anything else is refused at the key.
+#[test]
+fn issue_11_seed_is_an_exact_integer() {
+    let seed = |text: &str| parse(text).unwrap().hardware().unwrap().seed;
+    assert_eq!(
+        seed("[hardware]\nseed = 9223372036854775807\n"),
+        i64::MAX as u64
+    );
+    assert_eq!(
+        seed("[hardware]\nseed = 9007199254740993\n"),
+        9_007_199_254_740_993
+    );
+    assert_eq!(seed("[hardware]\nseed = 0x10\n"), 16);
+    for (text, what) in [
+        (
+            "[hardware]\nseed = -1\n",
+            "from 0 to 9223372036854775807 (got -1)",
+        ),
+        ("[hardware]\nseed = 1.0\n", "must be an integer"),
+        ("[hardware]\nseed = 1e3\n", "must be an integer"),
+        ("[hardware]\nseed = \"7\"\n", "must be an integer"),
+    ] {
+        let e = err(text);
+        assert_at(&e, "hardware.seed", 2, 8);
+        assert!(e.message().contains(what), "{}", e.message());
+    }
+    let e = err("[hardware]\nadc_bits = 12.0\n");
+    assert_at(&e, "hardware.adc_bits", 2, 12);
+}
+
+/// Issue 11: the parser's rule for a correction with arm-tip feedback, and its message, are
+/// the builder's (one function in `checks`).
+#[test]
+fn issue_11_builder_refuses_corrections_with_tip_feedback() {
+    let text = "[command]\nprofile = \"septic\"\n[feedforward]\ncorrection = \"full\"\n\
+                [feedback]\nscheme = \"double_lead\"\n";
+    let parsed = err(text);
+    assert_at(&parsed, "feedforward.correction", 4, 14);
+    for correction in [Correction::Simple, Correction::Full] {
+        let built = Scenario::builder()
+            .command(flexarm_rt::Profile::septic(45.0 * DEG, 1.75).unwrap())
+            .correction(correction)
+            .feedback(FeedbackScheme::PAPER_DOUBLE_LEAD)
+            .build()
+            .unwrap_err();
+        let Error::InvalidScenario { key, message, help } = &built else {
+            panic!("{built:?}")
+        };
+        assert_eq!(key, "feedforward.correction");
+        assert!(
+            message.contains("cannot be combined with [feedback]"),
+            "{message}"
+        );
+        if correction == Correction::Full {
+            assert_eq!(message, parsed.message());
+            assert_eq!(help.as_deref(), parsed.help());
+        }
+    }
+}
+
+proptest! {
+    /// Issue 11: a number in a message reads back as exactly the value (the shortest form).
+    #[test]
+    fn issue_11_numbers_in_messages_round_trip(bits in any::<u64>()) {
+        let x = f64::from_bits(bits);
+        prop_assume!(x.is_finite());
+        let shown = crate::error::Number(x).to_string();
+        prop_assert_eq!(shown.parse::<f64>().unwrap().to_bits(), x.to_bits());
+        prop_assert!(shown.len() <= 24, "{}", shown);
+    }
+}

@@ -144,3 +144,75 @@ fn static_friction_below_coulomb_is_located() {
     assert_eq!((e.key(), e.line()), ("hardware.static_friction_deg_s", 3));
     assert!(e.message().contains("Coulomb"), "{}", e.message());
 }
+
+/// Issue 11: the builder checks the ranges of the parser, with the same key and message (the
+/// value shown in the file's units, degrees).
+#[test]
+fn issue_11_builder_and_parser_share_the_ranges() {
+    use flexarm::command::Profile;
+    use flexarm::hardware::HardwareSettings;
+    use flexarm::scenario::Scenario;
+    let deg = flexarm::RAD_PER_DEG;
+    let noisy = HardwareSettings {
+        hub_noise_rad: 200.0 * deg,
+        ..HardwareSettings::ideal(1000.0)
+    };
+    let fast = HardwareSettings {
+        derivative_filter_rad_s: 1e300,
+        ..HardwareSettings::ideal(1000.0)
+    };
+    let long_name = "x".repeat(201);
+    let cases: Vec<(String, flexarm::scenario::ScenarioBuilder)> = vec![
+        (
+            "[metrics]\nsettling_band_deg = 200\n".into(),
+            Scenario::builder().settling_band_rad(200.0 * deg),
+        ),
+        (
+            "[simulation]\nduration_s = 1e308\n".into(),
+            Scenario::builder().duration_s(1e308),
+        ),
+        (
+            "[command]\nprofile = \"quintic\"\ndistance_deg = 2e4\n".into(),
+            Scenario::builder().command(Profile::quintic(2e4 * deg, 1.75).unwrap()),
+        ),
+        (
+            "[command]\nprofile = \"ramp\"\nduration_s = 1e7\n".into(),
+            Scenario::builder().command(Profile::ramp(45.0 * deg, 1e7).unwrap()),
+        ),
+        (
+            "[hardware]\nhub_noise_deg = 200\n".into(),
+            Scenario::builder().hardware(noisy),
+        ),
+        (
+            "[hardware]\nderivative_filter_rad_s = 1e300\n".into(),
+            Scenario::builder().hardware(fast),
+        ),
+        (
+            format!("name = \"{long_name}\"\n"),
+            Scenario::builder().name(long_name.clone()),
+        ),
+        (
+            "name = \"a\\u0000b\"\n".into(),
+            Scenario::builder().name("a\u{0}b"),
+        ),
+    ];
+    for (text, builder) in cases {
+        let parsed = Scenario::from_toml_str(&text, "t.toml").unwrap_err();
+        let flexarm::Error::Scenario(p) = &parsed else {
+            panic!("{parsed:?}")
+        };
+        let built = builder.build().unwrap_err();
+        let flexarm::Error::InvalidScenario { key, message, help } = &built else {
+            panic!("{text}: {built:?}")
+        };
+        assert_eq!(key, p.key(), "{text}");
+        assert_eq!(p.message(), message, "{text}");
+        assert_eq!(p.help(), help.as_deref(), "{text}");
+    }
+    // The plant's own types refuse what is out of range, naming the field as the file does.
+    let e = flexarm::plant::Arm::new(0.6, 1e308, 0.01).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "invalid `stiffness_n_per_m`: must be at most 1e9 (got 1e308)"
+    );
+}
