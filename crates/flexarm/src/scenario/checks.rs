@@ -361,57 +361,57 @@ pub(crate) fn hardware_ranges(hw: &HardwareSettings) -> Result<()> {
 /// channel's full-scale range: beyond it every reading is clipped noise.
 pub(crate) fn hardware_noise(hw: &HardwareSettings) -> Result<()> {
     let d = RAD_PER_DEG;
-    for (key, v, range_key, range) in [
-        (
-            "hub_noise_deg",
-            hw.hub_noise_rad,
-            "hub_range_deg",
-            hw.hub_range_rad,
-        ),
+    for (key, v, range) in noise_keys(hw) {
+        noise_within(key, v / d, range / d)?;
+    }
+    Ok(())
+}
+
+/// The noise and bias keys, their values and their channels' ranges (SI).
+pub(crate) fn noise_keys(hw: &HardwareSettings) -> [(&'static str, f64, f64); 4] {
+    [
+        ("hub_noise_deg", hw.hub_noise_rad, hw.hub_range_rad),
         (
             "deflection_noise_deg",
             hw.deflection_noise_rad,
-            "deflection_range_deg",
             hw.deflection_range_rad,
         ),
         (
             "accel_noise_deg_s2",
             hw.accel_noise_rad_s2,
-            "accel_range_deg_s2",
             hw.accel_range_rad_s2,
         ),
         (
             "accel_bias_deg_s2",
-            hw.accel_bias_rad_s2.abs(),
-            "accel_range_deg_s2",
+            hw.accel_bias_rad_s2,
             hw.accel_range_rad_s2,
         ),
-    ] {
-        if v > range {
-            let what = if key == "accel_bias_deg_s2" {
-                "its magnitude"
-            } else {
-                "a noise's standard deviation"
-            };
-            return Err(Violation {
-                section: "hardware",
-                key,
-                message: format!(
-                    "`hardware.{key}` must be at most the channel's range `hardware.{range_key}` \
-                     = {} ({what}; got {})",
-                    Number(range / d),
-                    Number(if key == "accel_bias_deg_s2" {
-                        hw.accel_bias_rad_s2 / d
-                    } else {
-                        v / d
-                    })
-                ),
-                label: "beyond the channel's range",
-                help: Some(format!("lower `{key}` or raise `{range_key}`")),
-            });
-        }
+    ]
+}
+
+/// One noise or bias (`value` and the channel's `range` in the file's units) within the range.
+pub(crate) fn noise_within(key: &'static str, value: f64, range: f64) -> Result<()> {
+    if value.abs() <= range {
+        return Ok(());
     }
-    Ok(())
+    let (range_key, what) = match key {
+        "hub_noise_deg" => ("hub_range_deg", "a noise's standard deviation"),
+        "deflection_noise_deg" => ("deflection_range_deg", "a noise's standard deviation"),
+        "accel_noise_deg_s2" => ("accel_range_deg_s2", "a noise's standard deviation"),
+        _ => ("accel_range_deg_s2", "in magnitude"),
+    };
+    Err(Violation {
+        section: "hardware",
+        key,
+        message: format!(
+            "`hardware.{key}` must be at most the channel's range `hardware.{range_key}` = {} \
+             ({what}; got {})",
+            Number(range),
+            Number(value)
+        ),
+        label: "beyond the channel's range",
+        help: Some(format!("lower `{key}` or raise `{range_key}`")),
+    })
 }
 
 /// The velocity estimator's corner and the discretisation's prewarp or match frequency must lie

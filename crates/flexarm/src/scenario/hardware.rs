@@ -160,14 +160,12 @@ pub(crate) fn hardware(
         d,
         ACCELERATION_DEG_S2,
     )?;
-    // A noise is bounded by its channel's range (checked below, once the ranges are read);
-    // its own range here only keeps the value finite in radians.
-    let noise = |key: &'static str, range: Range| -> Result<f64> {
-        Ok(non_negative(key, Range::new(0.0, range.max))?.unwrap_or(0.0) * d)
-    };
-    hw.hub_noise_rad = noise("hub_noise_deg", ANGLE_RANGE_DEG)?;
-    hw.deflection_noise_rad = noise("deflection_noise_deg", ANGLE_RANGE_DEG)?;
-    hw.accel_noise_rad_s2 = noise("accel_noise_deg_s2", ACCELERATION_DEG_S2)?;
+    // A noise (and the bias) is bounded by its channel's range: checked below, once the
+    // ranges are read, on the value as written.
+    let noise = |key: &str| -> Result<f64> { Ok(sec.non_negative(key)?.unwrap_or(0.0) * d) };
+    hw.hub_noise_rad = noise("hub_noise_deg")?;
+    hw.deflection_noise_rad = noise("deflection_noise_deg")?;
+    hw.accel_noise_rad_s2 = noise("accel_noise_deg_s2")?;
     hw.backlash_rad = non_negative("backlash_deg", BACKLASH_DEG)?.unwrap_or(0.0) * d;
     hw.coulomb_friction_rad_s =
         non_negative("coulomb_friction_deg_s", FRICTION_DEG_S)?.unwrap_or(0.0) * d;
@@ -175,15 +173,7 @@ pub(crate) fn hardware(
         Some(v) => v * d,
         None => hw.coulomb_friction_rad_s,
     };
-    let bias_range = Range::new(-ACCELERATION_DEG_S2.max, ACCELERATION_DEG_S2.max);
-    hw.accel_bias_rad_s2 = ranged(
-        sec,
-        "accel_bias_deg_s2",
-        sec.number("accel_bias_deg_s2")?,
-        bias_range,
-    )?
-    .unwrap_or(0.0)
-        * d;
+    hw.accel_bias_rad_s2 = sec.number("accel_bias_deg_s2")?.unwrap_or(0.0) * d;
     // TOML integers are i64: every one from 0 up is an exact u64 seed.
     hw.seed = integer(sec, "seed", 0, i64::MAX)?.map_or(0, |s| s.unsigned_abs());
     hw.velocity_limit_rad_s = positive("velocity_limit_deg_s", VELOCITY_DEG_S)?.map(|v| v * d);
@@ -245,7 +235,11 @@ pub(crate) fn hardware(
     // Each field on its own (the ranges and limits above were read as positive, so this finds
     // what only the combination breaks: static friction below the Coulomb friction).
     hw.validate().map_err(|e| field_error(sec, e))?;
-    checks::hardware_noise(&hw).map_err(|v| v.locate(sec))?;
+    for (key, _, range_rad) in checks::noise_keys(&hw) {
+        if let Some(v) = sec.number(key)? {
+            checks::noise_within(key, v, range_rad / d).map_err(|v| v.locate(sec))?;
+        }
+    }
     checks::hardware(&hw, simulation, spec, &|k| sec.has(k)).map_err(|v| v.locate(sec))?;
     Ok(Some(hw))
 }

@@ -172,7 +172,18 @@ fn located(sec: &Section<'_, '_>, e: crate::Error) -> ScenarioError {
     sec.ctx().error(
         span,
         &path,
-        format!("in {}: {e}", sec.display_name()),
+        match &e {
+            // A field the table has: named by its path, as every range message is.
+            crate::Error::InvalidParameter { reason, .. } if !key.is_empty() => {
+                let sep = if reason.starts_with("must") {
+                    " "
+                } else {
+                    ": "
+                };
+                format!("`{path}`{sep}{reason}")
+            }
+            _ => format!("in {}: {e}", sec.display_name()),
+        },
         "here",
         None,
     )
