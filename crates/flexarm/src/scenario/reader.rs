@@ -264,11 +264,13 @@ impl<'a, 's> Section<'a, 's> {
         Ok(Some(value))
     }
 
-    /// An integer, read exactly (TOML integers are `i64`; a float is refused, not rounded), if
-    /// given.
+    /// An integer, read exactly, if given: a TOML integer (`i64`), or a float that is a whole
+    /// number of magnitude at most 2⁵³, where every whole float is the integer it shows (a
+    /// sweep writes its values as floats). A larger float is refused rather than rounded
+    /// (`9007199254740993.0` is read as …992).
     ///
     /// # Errors
-    /// A value of another type (a float included).
+    /// A value of another type, a fraction, or a float above 2⁵³.
     pub(crate) fn integer(&self, key: &str) -> Result<Option<i64>, ScenarioError> {
         let Some((_, v)) = self.entry(key) else {
             return Ok(None);
@@ -288,12 +290,31 @@ impl<'a, 's> Section<'a, 's> {
                         None,
                     )
                 }),
+            DeValue::Float(f) => {
+                const EXACT: f64 = 9_007_199_254_740_992.0; // 2⁵³
+                match f.as_str().parse::<f64>() {
+                    // Whole and within ±2⁵³, so the conversion is exact.
+                    Ok(x) if x.fract() == 0.0 && x.abs() <= EXACT => Ok(Some(x as i64)),
+                    _ => Err(self.error_at_value(
+                        key,
+                        format!(
+                            "`{path}` must be an integer, found the float {}",
+                            f.as_str()
+                        ),
+                        "expected an integer",
+                        Some(
+                            "write a whole number without a decimal point or exponent (a float \
+                             is exact only up to 2^53)"
+                                .into(),
+                        ),
+                    )),
+                }
+            }
             other => Err(self.error_at_value(
                 key,
                 format!("`{path}` must be an integer, found {}", type_name(other)),
                 "expected an integer",
-                matches!(other, DeValue::Float(_))
-                    .then(|| "write it without a decimal point or exponent".to_string()),
+                None,
             )),
         }
     }

@@ -673,20 +673,29 @@ fn issue_11_seed_is_an_exact_integer() {
         9_007_199_254_740_993
     );
     assert_eq!(seed("[hardware]\nseed = 0x10\n"), 16);
+    // A whole float is exact up to 2⁵³ (a sweep writes floats).
+    assert_eq!(seed("[hardware]\nseed = 1e3\n"), 1000);
+    assert_eq!(seed("[hardware]\nseed = 9007199254740992.0\n"), 1 << 53);
     for (text, what) in [
         (
             "[hardware]\nseed = -1\n",
             "from 0 to 9223372036854775807 (got -1)",
         ),
-        ("[hardware]\nseed = 1.0\n", "must be an integer"),
-        ("[hardware]\nseed = 1e3\n", "must be an integer"),
+        ("[hardware]\nseed = 1.5\n", "must be an integer"),
+        (
+            "[hardware]\nseed = 9007199254740994.0\n",
+            "must be an integer",
+        ),
+        ("[hardware]\nseed = 1e300\n", "must be an integer"),
         ("[hardware]\nseed = \"7\"\n", "must be an integer"),
     ] {
         let e = err(text);
         assert_at(&e, "hardware.seed", 2, 8);
         assert!(e.message().contains(what), "{}", e.message());
     }
-    let e = err("[hardware]\nadc_bits = 12.0\n");
+    let bits = parse("[hardware]\nadc_bits = 12.0\n").unwrap();
+    assert_eq!(bits.hardware().unwrap().adc_bits, Some(12));
+    let e = err("[hardware]\nadc_bits = 12.5\n");
     assert_at(&e, "hardware.adc_bits", 2, 12);
 }
 
