@@ -5,6 +5,7 @@
 //! short list of `sec.positive("mass_kg")?`-style reads.
 
 use crate::diagnostic::ScenarioError;
+use crate::error::Number;
 use std::ops::Range;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
@@ -59,6 +60,11 @@ impl<'a, 's> Section<'a, 's> {
     /// The context (for errors that are not about one key).
     pub(crate) fn ctx(&self) -> Ctx<'s> {
         self.ctx
+    }
+
+    /// The table's dotted path (`"arm.beam"`; empty for the root).
+    pub(crate) fn path(&self) -> &str {
+        &self.path
     }
 
     /// Whether the table appears in the file.
@@ -250,12 +256,67 @@ impl<'a, 's> Section<'a, 's> {
         if !value.is_finite() {
             return Err(self.error_at_value(
                 key,
-                format!("`{path}` must be a finite number (got {value})"),
+                format!("`{path}` must be a finite number (got {})", Number(value)),
                 "not finite",
                 None,
             ));
         }
         Ok(Some(value))
+    }
+
+    /// An integer, read exactly, if given: a TOML integer (`i64`), or a float that is a whole
+    /// number of magnitude at most 2⁵³, where every whole float is the integer it shows (a
+    /// sweep writes its values as floats). A larger float is refused rather than rounded
+    /// (`9007199254740993.0` is read as …992).
+    ///
+    /// # Errors
+    /// A value of another type, a fraction, or a float above 2⁵³.
+    pub(crate) fn integer(&self, key: &str) -> Result<Option<i64>, ScenarioError> {
+        let Some((_, v)) = self.entry(key) else {
+            return Ok(None);
+        };
+        let path = self.key_path(key);
+        match v.get_ref() {
+            DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
+                .map(Some)
+                .map_err(|_| {
+                    self.error_at_value(
+                        key,
+                        format!(
+                            "`{path}` is not a representable integer (at most {})",
+                            i64::MAX
+                        ),
+                        "out of range",
+                        None,
+                    )
+                }),
+            DeValue::Float(f) => {
+                const EXACT: f64 = 9_007_199_254_740_992.0; // 2⁵³
+                match f.as_str().parse::<f64>() {
+                    // Whole and within ±2⁵³, so the conversion is exact.
+                    Ok(x) if x.fract() == 0.0 && x.abs() <= EXACT => Ok(Some(x as i64)),
+                    _ => Err(self.error_at_value(
+                        key,
+                        format!(
+                            "`{path}` must be an integer, found the float {}",
+                            f.as_str()
+                        ),
+                        "expected an integer",
+                        Some(
+                            "write a whole number without a decimal point or exponent (a float \
+                             is exact only up to 2^53)"
+                                .into(),
+                        ),
+                    )),
+                }
+            }
+            other => Err(self.error_at_value(
+                key,
+                format!("`{path}` must be an integer, found {}", type_name(other)),
+                "expected an integer",
+                None,
+            )),
+        }
     }
 
     /// A finite number that must be strictly positive, if given.
@@ -268,7 +329,11 @@ impl<'a, 's> Section<'a, 's> {
             if n <= 0.0 {
                 return Err(self.error_at_value(
                     key,
-                    format!("`{}` must be positive (got {})", self.key_path(key), n),
+                    format!(
+                        "`{}` must be positive (got {})",
+                        self.key_path(key),
+                        Number(n)
+                    ),
                     "not positive",
                     None,
                 ));
@@ -287,7 +352,11 @@ impl<'a, 's> Section<'a, 's> {
             if n < 0.0 {
                 return Err(self.error_at_value(
                     key,
-                    format!("`{}` must not be negative (got {})", self.key_path(key), n),
+                    format!(
+                        "`{}` must not be negative (got {})",
+                        self.key_path(key),
+                        Number(n)
+                    ),
                     "negative",
                     None,
                 ));
