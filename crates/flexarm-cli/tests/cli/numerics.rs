@@ -80,7 +80,7 @@ fn issue11_extreme_compensators_are_located_errors_not_hangs() {
             let (code, _, err) = bounded(&cmd);
             assert_eq!(code, Some(1), "{cmd:?}: {err}");
             assert!(
-                err.contains(&format!("invalid `{key}`")) && err.contains("c.toml:7:"),
+                err.contains(&format!("feedback.{key}")) && err.contains("c.toml:7:"),
                 "{cmd:?}: {err}"
             );
             assert!(!out.exists(), "{cmd:?} wrote {}", out.display());
@@ -88,25 +88,19 @@ fn issue11_extreme_compensators_are_located_errors_not_hangs() {
     }
 }
 
-/// With `pd_s = pd2_s2 = 1e6`, `analyze` said marginal and `simulate` reported poles
-/// "0.0000 ± 0.0010j in the right half-plane"; at the exact critical gain `analyze` said not
-/// stable and `simulate` ran. Now both judge once: marginal, not simulated.
+/// At the exact critical gain `analyze` said not stable and `simulate` ran. Now both judge
+/// once: marginal, not simulated. (The issue's other case, `pd_s = pd2_s2 = 1e6`, is now
+/// refused at its key by the input ranges.)
 #[test]
 fn issue11_analyze_and_simulate_judge_a_marginal_loop_alike() {
     let dir = tempfile::tempdir().unwrap();
     let (_, json, err) = bounded(&["analyze", &example("fig09-uncompensated.toml"), "--json"]);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap_or_else(|_| panic!("{err}"));
     let gc = v["critical_gain_per_s"].as_f64().unwrap();
-    for (name, text) in [
-        (
-            "pd.toml",
-            format!("{RAMP}[feedback]\nscheme = \"pd_forward\"\npd_s = 1e6\npd2_s2 = 1e6\n"),
-        ),
-        (
-            "critical.toml",
-            format!("[servo]\ngain_per_s = {gc:?}\n{RAMP}[feedback]\nscheme = \"none\"\n"),
-        ),
-    ] {
+    for (name, text) in [(
+        "critical.toml",
+        format!("[servo]\ngain_per_s = {gc:?}\n{RAMP}[feedback]\nscheme = \"none\"\n"),
+    )] {
         let file = dir.path().join(name);
         fs::write(&file, text).unwrap();
         let (code, json, err) = bounded(&["analyze", s(&file), "--json"]);

@@ -628,7 +628,7 @@ fn issue_11_the_bounds_themselves_are_accepted() {
         "[arm]\nmass_kg = 1e-6\nstiffness_n_per_m = 1e-6\ndamping_ratio = 0\n",
         "[command]\nprofile = \"quintic\"\ndistance_deg = -1e4\nduration_s = 1e6\n[simulation]\nduration_s = 1e6\nstep_s = 1\n",
         "[feedback]\nscheme = \"pd_forward\"\npd_s = 1000\npd2_s2 = 0\n",
-        "[feedback]\nscheme = \"custom\"\nforward_num = [1e12, 0, 1e-12]\nforward_den = [1, 4e-6, 6e-12, 4e-18, 1e-24]\n",
+        "[feedback]\nscheme = \"custom\"\nforward_num = [1e12, 1e5]\nforward_den = [1, 4e-6, 6e-12, 4e-18, 1e-24]\n",
         "[metrics]\nsettling_band_deg = 180\n",
         "[hardware]\nhub_range_deg = 1e4\nhub_noise_deg = 1e4\naccel_bias_deg_s2 = -3000\nseed = 9223372036854775807\n",
     ] {

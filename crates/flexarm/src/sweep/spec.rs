@@ -24,7 +24,7 @@ impl SweepValue {
     /// As a CSV/JSON cell.
     pub fn to_cell(&self) -> String {
         match self {
-            SweepValue::Number(x) => format!("{x}"),
+            SweepValue::Number(x) => crate::error::Number(*x).to_string(),
             SweepValue::Text(s) => s.clone(),
         }
     }

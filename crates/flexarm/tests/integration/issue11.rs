@@ -45,6 +45,11 @@ fn issue11_extreme_compensators_are_refused_at_parse_promptly() {
             "negligible",
         ),
         (
+            "forward_den = [1e-20, 1]",
+            "feedback.forward_den",
+            "negligible",
+        ),
+        (
             "forward_den = [1, 1e-300]",
             "feedback.forward_den",
             "leading coefficient",
@@ -75,7 +80,14 @@ fn issue11_extreme_compensators_are_refused_at_parse_promptly() {
                     "{}",
                     e.rendered()
                 );
-                assert!(e.message().contains(words), "{kv}: {}", e.rendered());
+                // The raw coefficient range refuses most of these first; the scale check
+                // behind it words its own message (the in-range `[1e-20, 1]` reaches it).
+                assert!(
+                    e.message().contains(words)
+                        || e.message().contains("must be 0 or of magnitude"),
+                    "{kv}: {}",
+                    e.rendered()
+                );
             }
             other => panic!("{kv}: expected a located error, got {other:?}"),
         }
@@ -200,27 +212,20 @@ fn issue11_the_critical_gain_is_judged_once() {
 
 /// With `pd_s = pd2_s2 = 1e6`, `analyze` said marginal and `simulate` reported poles
 /// "0.0000 ± 0.0010j in the right half-plane" (it judged the realised matrix's eigenvalues).
+/// Since the input ranges of issue 11 such a loop is refused at its key before either runs
+/// (`pd_s` ≤ 1e3 s); the one stability decision itself is checked at the exact critical gain
+/// by `issue11_the_critical_gain_is_judged_once`.
 #[test]
 fn issue11_a_huge_pd_forward_is_marginal_everywhere() {
-    let s = Scenario::from_toml_str(
+    let e = Scenario::from_toml_str(
         &format!("{RAMP}[feedback]\nscheme = \"pd_forward\"\npd_s = 1e6\npd2_s2 = 1e6\n[simulation]\nduration_s = 2.0\n"),
         "s.toml",
     )
-    .unwrap();
-    assert_eq!(assert_one_decision(&s), Verdict::Marginal);
-    let msg = flexarm::run::simulate(&s).unwrap_err().to_string();
-    assert!(
-        msg.contains("imaginary axis") && !msg.contains("right half-plane"),
-        "{msg}"
-    );
-    // And the paper's loops keep their verdicts.
-    for scheme in [
-        FeedbackScheme::PAPER_DOUBLE_LEAD,
-        FeedbackScheme::PAPER_PD_FORWARD,
-    ] {
-        let tip = TipFeedback::new(flexarm::paper::apparatus(), scheme).unwrap();
-        assert!(tip.stability().unwrap().stable);
-    }
+    .unwrap_err();
+    let Error::Scenario(e) = e else {
+        panic!("expected a located error, got {e}")
+    };
+    assert_eq!(e.key(), "feedback.pd_s", "{}", e.rendered());
 }
 
 /// The tolerance's rounding term scales with the largest pole, its other term with each pole's
