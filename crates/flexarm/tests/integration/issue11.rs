@@ -1,7 +1,7 @@
 //! Issue 11 (hardening), the numerics: no hang on a compensator far outside the scale f64
 //! resolves, and one stability decision shared by the analysis and the simulation.
 
-use flexarm::feedback::{FeedbackScheme, TipFeedback};
+use flexarm::feedback::TipFeedback;
 use flexarm::freq::{self, LoopFactor, OpenLoop, Verdict};
 use flexarm::lti::Tf;
 use flexarm::scenario::Scenario;
