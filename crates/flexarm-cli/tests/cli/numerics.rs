@@ -97,10 +97,11 @@ fn issue11_analyze_and_simulate_judge_a_marginal_loop_alike() {
     let (_, json, err) = bounded(&["analyze", &example("fig09-uncompensated.toml"), "--json"]);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap_or_else(|_| panic!("{err}"));
     let gc = v["critical_gain_per_s"].as_f64().unwrap();
-    for (name, text) in [(
-        "critical.toml",
-        format!("[servo]\ngain_per_s = {gc:?}\n{RAMP}[feedback]\nscheme = \"none\"\n"),
-    )] {
+    {
+        let (name, text) = (
+            "critical.toml",
+            format!("[servo]\ngain_per_s = {gc:?}\n{RAMP}[feedback]\nscheme = \"none\"\n"),
+        );
         let file = dir.path().join(name);
         fs::write(&file, text).unwrap();
         let (code, json, err) = bounded(&["analyze", s(&file), "--json"]);
