@@ -21,6 +21,7 @@ pub mod response;
 pub mod run;
 pub mod sampled;
 pub mod scenario;
+pub mod shaper;
 pub mod sim;
 pub mod study;
 pub mod sweep;
