@@ -43,7 +43,9 @@
 //! construction) and nalgebra's dynamic ones, in place, above. The step loop does not
 //! allocate (for `n > 8` only its two state vectors, before the first step).
 
-use crate::feedforward::{CommandPieces, CorrectedCommand, Correction, Side};
+use crate::feedforward::{
+    CommandPieces, CorrectedCommand, Correction, Side, MAX_BREAKPOINTS, MAX_PIECES,
+};
 use crate::lti::{Continuous, StateSpace};
 use crate::response::SimResult;
 use crate::Error;
@@ -348,12 +350,12 @@ impl Grid {
     /// How the step from `t_k` to `t_{k+1}` is taken: `None` for a whole step — no breakpoint
     /// strictly inside, and neither end moved by snapping (beyond rounding, `10⁻¹² h`) — which
     /// takes the map of `h`; otherwise the points `t_k`, the distinct breakpoints strictly
-    /// inside, `t_{k+1}` (at most 6: a profile has at most 4 breakpoints) and their count.
-    fn split(&self, k: usize, command: &CorrectedCommand) -> Option<([f64; 6], usize)> {
+    /// inside, `t_{k+1}` (at most [`MAX_BREAKPOINTS`] + 2) and their count.
+    fn split(&self, k: usize, command: &CorrectedCommand) -> Option<([f64; MAX_BREAKPOINTS + 2], usize)> {
         let (g0, g1) = (k as f64 * self.h, (k + 1) as f64 * self.h);
         let (t0, t1) = (self.sample(k, command), self.sample(k + 1, command));
         let (bps, nb) = command.breakpoints();
-        let mut points = [0.0; 6];
+        let mut points = [0.0; MAX_BREAKPOINTS + 2];
         points[0] = t0;
         let mut count = 1;
         for &b in &bps[..nb] {
@@ -375,8 +377,8 @@ impl Grid {
     /// steps next to a breakpoint can be: a step is split by a breakpoint strictly inside it,
     /// or has an end snapped onto one, so `t_b` lies within `[t_k − 10⁻⁶ h, t_{k+1} + 10⁻⁶ h]`;
     /// the candidates searched reach one step further on each side.
-    fn split_steps(&self, n: usize, command: &CorrectedCommand) -> Vec<(usize, [f64; 6], usize)> {
-        let mut steps: Vec<(usize, [f64; 6], usize)> = Vec::new();
+    fn split_steps(&self, n: usize, command: &CorrectedCommand) -> Vec<(usize, [f64; MAX_BREAKPOINTS + 2], usize)> {
+        let mut steps: Vec<(usize, [f64; MAX_BREAKPOINTS + 2], usize)> = Vec::new();
         if n == 0 {
             return steps;
         }
@@ -539,7 +541,7 @@ where
 {
     k: usize,
     /// `t_k`, the breakpoints inside, `t_{k+1}` (`maps.len() + 1` of them used).
-    points: [f64; 6],
+    points: [f64; MAX_BREAKPOINTS + 2],
     maps: Vec<IntervalMap<D>>,
 }
 
@@ -610,7 +612,7 @@ struct SampledCommand {
     output_shifts: Vec<[f64; 2]>,
     /// For derivative order `i ≥ 1` of `output_shifts`, at index `i − 1`: the ascending
     /// coefficients of `y_c^{(i)}` on each piece (the position's, differentiated `i` times).
-    derivatives: Vec<[[f64; 8]; 5]>,
+    derivatives: Vec<[[f64; 8]; MAX_PIECES]>,
 }
 
 impl SampledCommand {
@@ -622,7 +624,7 @@ impl SampledCommand {
             .take(order + 1)
             .map(|b| [b[STATE_X], b[STATE_Y]])
             .collect();
-        let mut derivatives = vec![[[0.0; 8]; 5]; output_shifts.len().saturating_sub(1)];
+        let mut derivatives = vec![[[0.0; 8]; MAX_PIECES]; output_shifts.len().saturating_sub(1)];
         for (d, coefficients) in derivatives.iter_mut().enumerate() {
             let i = d + 1;
             for (piece, position) in coefficients.iter_mut().zip(&pieces.position) {

@@ -43,6 +43,22 @@
 //! With `ζ_a = 0` (no dashpot, `p = ∞`) `H = 1` and `y_cor = D_s(s)(1 + s²/ω_a²) y_c` is a pure
 //! combination of derivatives up to snap, which needs a continuous jerk.
 //!
+//! ## Shaped commands
+//! With an input shaper ([`crate::shaper`], impulses `A_i` at `t_i`) the desired motion is the
+//! convolution `y_s(t) = Σ_i A_i y_c(t − t_i)`, and the correction is applied to it. Every
+//! correction is linear and time-invariant, so `y_cor = Σ_i A_i y_cor,c(t − t_i)`: a sum of
+//! shifted, scaled corrected profiles, evaluated exactly as above at each shift. Its breakpoints
+//! are the union of the shifted breakpoints (at most [`MAX_BREAKPOINTS`]); the lead transient
+//! stays one exponential of rate p (the sum of transients of one rate restarted at each shifted
+//! breakpoint). What the combinations mean: a shaper alone removes the residual vibration of
+//! the mode it is designed for (the arm, or the loop's pair); the simple correction of a shaped
+//! profile is Eq. 13 applied to `y_s` — the servo is asked to lead the shaped motion by the
+//! arm's static deflection `(m/k) ÿ_s`, which the shaper made smaller and slower; the full
+//! correction of a shaped profile inverts servo and arm for the shaped motion, so the arm
+//! follows `y_s` itself (the shaper then only shapes the motion; it has nothing left to cancel
+//! on the design model, and acts only on the model's errors). The same continuity rules apply
+//! as to the profile, since shifting and summing do not change it.
+//!
 //! ## Refused corrections
 //! A correction whose result would contain impulses (Dirac deltas) cannot be sent to a servo and
 //! is refused with [`Error::CorrectionNeedsImpulses`]: the simple correction adds ÿ_c, which has
@@ -51,7 +67,14 @@
 
 use crate::command::{Profile, ProfileKind};
 use crate::plant::Apparatus;
+use crate::shaper::{Impulses, MAX_IMPULSES};
 use crate::Error;
+
+/// The most breakpoints a (shaped) command has: 4 per profile copy, [`MAX_IMPULSES`] copies.
+pub const MAX_BREAKPOINTS: usize = 4 * MAX_IMPULSES;
+
+/// The most polynomial pieces of a command ([`CommandPieces`]): one per breakpoint.
+pub const MAX_PIECES: usize = MAX_BREAKPOINTS;
 
 /// How the command sent to the servo is conditioned (`[feedforward] correction = …`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -112,21 +135,21 @@ impl CommandParts {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CommandPieces {
     /// Piece start times (s), increasing; `count` of them are used.
-    pub starts: [f64; 5],
+    pub starts: [f64; MAX_PIECES],
     /// The number of pieces.
     pub count: usize,
     /// Ascending coefficients of the polynomial part on each piece (rad/sᵏ).
-    pub polynomial: [[f64; 8]; 5],
+    pub polynomial: [[f64; 8]; MAX_PIECES],
     /// Ascending coefficients of the desired position on each piece (rad/sᵏ).
-    pub position: [[f64; 8]; 5],
+    pub position: [[f64; 8]; MAX_PIECES],
     /// The highest non-zero coefficient of either polynomial on each piece.
-    pub degree: [usize; 5],
+    pub degree: [usize; MAX_PIECES],
     /// The transient's decay rate p (rad/s); 0 without a transient.
     pub transient_rate_rad_s: f64,
     /// κ (s²).
     pub transient_gain: f64,
     /// ε at the start of each piece (right limit, rad/s²).
-    pub epsilon_after: [f64; 5],
+    pub epsilon_after: [f64; MAX_PIECES],
 }
 
 impl CommandPieces {
@@ -229,6 +252,11 @@ pub struct CorrectedCommand {
     correction: Correction,
     coefficients: [f64; 8],
     lead: Option<LeadTransient>,
+    /// The input shaper (the unit impulse at 0 without one).
+    impulses: Impulses,
+    /// The union of the shifted breakpoints, increasing, without repeats.
+    breakpoints: [f64; MAX_BREAKPOINTS],
+    n_breakpoints: usize,
 }
 
 impl CorrectedCommand {
@@ -243,6 +271,34 @@ impl CorrectedCommand {
         profile: Profile,
         correction: Correction,
         design_model: &Apparatus,
+    ) -> Result<Self, Error> {
+        Self::shaped(profile, correction, design_model, Impulses::identity())
+    }
+
+    /// The profile shaped by `impulses` (`y_s = Σ A_i y_c(t − t_i)`), then conditioned with
+    /// `correction` designed from `design_model` (module docs: "Shaped commands").
+    ///
+    /// ```
+    /// use flexarm::command::Profile;
+    /// use flexarm::feedforward::{CorrectedCommand, Correction};
+    /// use flexarm::shaper::{design, ShaperKind};
+    /// let app = flexarm::paper::apparatus();
+    /// let q = Profile::quintic(0.5, 1.0).unwrap();
+    /// let zv = design(ShaperKind::Zv, app.arm.omega_a_rad_s(), 0.0, 0.05).unwrap();
+    /// let c = CorrectedCommand::shaped(q, Correction::None, &app, zv).unwrap();
+    /// let t2 = zv.times_s()[1];
+    /// let direct = 0.5 * q.eval(0.7).position + 0.5 * q.eval(0.7 - t2).position;
+    /// assert!((c.eval(0.7) - direct).abs() < 1e-15);
+    /// assert_eq!(c.breakpoints().1, 4); // 0, t₂, 1, 1 + t₂
+    /// ```
+    ///
+    /// # Errors
+    /// As [`CorrectedCommand::new`].
+    pub fn shaped(
+        profile: Profile,
+        correction: Correction,
+        design_model: &Apparatus,
+        impulses: Impulses,
     ) -> Result<Self, Error> {
         let arm = &design_model.arm;
         let servo = &design_model.servo;
@@ -341,12 +397,83 @@ impl CorrectedCommand {
                 }
             }
         }
+        let (bps, nb) = profile.breakpoints();
+        let mut all = [0.0; MAX_BREAKPOINTS];
+        let mut count = 0;
+        for (ti, _) in impulses.iter() {
+            for &b in &bps[..nb] {
+                all[count] = ti + b;
+                count += 1;
+            }
+        }
+        all[..count].sort_by(f64::total_cmp);
+        let mut breakpoints = [0.0; MAX_BREAKPOINTS];
+        let mut n_breakpoints = 0;
+        for &b in &all[..count] {
+            if n_breakpoints == 0 || b > breakpoints[n_breakpoints - 1] {
+                breakpoints[n_breakpoints] = b;
+                n_breakpoints += 1;
+            }
+        }
         Ok(Self {
             profile,
             correction,
             coefficients,
             lead,
+            impulses,
+            breakpoints,
+            n_breakpoints,
         })
+    }
+
+    /// The input shaper's impulses (the unit impulse at 0 without shaping).
+    pub fn impulses(&self) -> &Impulses {
+        &self.impulses
+    }
+
+    /// `t − t_i` as the profile's own time: snapped onto the profile's breakpoint it equals up
+    /// to rounding (`(t_i + b) − t_i` may miss `b` by an ulp, which would put a one-sided limit
+    /// on the wrong side of a jump). Exact (no snapping) for the impulse at 0.
+    fn shifted_time(&self, t_s: f64, ti: f64) -> f64 {
+        let tau = t_s - ti;
+        if ti == 0.0 {
+            return tau;
+        }
+        let tol = 4.0 * f64::EPSILON * (t_s.abs() + ti.abs());
+        let (bps, nb) = self.profile.breakpoints();
+        for &b in &bps[..nb] {
+            if (tau - b).abs() <= tol {
+                return b;
+            }
+        }
+        tau
+    }
+
+    /// The desired motion's derivatives 0…7 at `t_s` on `side`: `Σ A_i y_c^{(n)}(t − t_i)`.
+    fn desired_all(&self, t_s: f64, side: Side) -> [f64; 8] {
+        let mut out = [0.0; 8];
+        for (ti, ai) in self.impulses.iter() {
+            let tau = self.shifted_time(t_s, ti);
+            let d = match side {
+                Side::Right => self.profile.eval_all(tau),
+                Side::Left => self.profile.eval_all_left(tau),
+            };
+            if self.impulses.is_identity() {
+                return d;
+            }
+            for (o, v) in out.iter_mut().zip(d) {
+                *o += ai * v;
+            }
+        }
+        out
+    }
+
+    /// `ε(t)` of the shaped command: `Σ A_i ε_c(t − t_i)`.
+    fn epsilon(&self, l: &LeadTransient, t_s: f64, side: Side) -> f64 {
+        self.impulses
+            .iter()
+            .map(|(ti, ai)| ai * l.epsilon(self.shifted_time(t_s, ti), side))
+            .sum()
     }
 
     /// The desired motion y_c.
@@ -371,9 +498,10 @@ impl CorrectedCommand {
     }
 
     /// The instants where the command (or one of its derivatives) may jump: the profile's
-    /// breakpoints, and their count.
-    pub fn breakpoints(&self) -> ([f64; 4], usize) {
-        self.profile.breakpoints()
+    /// breakpoints shifted by every impulse of the shaper, increasing and without repeats, and
+    /// their count.
+    pub fn breakpoints(&self) -> ([f64; MAX_BREAKPOINTS], usize) {
+        (self.breakpoints, self.n_breakpoints)
     }
 
     /// The two parts of `y_cor` at `t_s` (s) on the chosen side of a jump (rad).
@@ -384,16 +512,13 @@ impl CorrectedCommand {
     /// [`CorrectedCommand::parts`] together with the desired position `y_c(t)` on the same side
     /// (rad), from one evaluation of the profile.
     pub fn parts_and_position(&self, t_s: f64, side: Side) -> (CommandParts, f64) {
-        let d = match side {
-            Side::Right => self.profile.eval_all(t_s),
-            Side::Left => self.profile.eval_all_left(t_s),
-        };
+        let d = self.desired_all(t_s, side);
         let mut polynomial_rad = 0.0;
         for (c, y) in self.coefficients.iter().zip(d.iter()) {
             polynomial_rad += c * y;
         }
         let transient_rad = match &self.lead {
-            Some(l) => l.gain * l.epsilon(t_s, side),
+            Some(l) => l.gain * self.epsilon(l, t_s, side),
             None => 0.0,
         };
         (
@@ -408,21 +533,14 @@ impl CorrectedCommand {
     /// The command as polynomial pieces between its breakpoints (for fast sampled evaluation;
     /// see [`CommandPieces`]).
     pub fn pieces(&self) -> CommandPieces {
-        let (bps, n) = self.profile.breakpoints();
-        let mut starts = [0.0; 5];
-        let mut count = 0;
-        for &b in &bps[..n] {
-            if count == 0 || b > starts[count - 1] {
-                starts[count] = b;
-                count += 1;
-            }
-        }
-        let mut polynomial = [[0.0; 8]; 5];
-        let mut position = [[0.0; 8]; 5];
+        let (starts, count) = (self.breakpoints, self.n_breakpoints);
+        let mut polynomial = [[0.0; 8]; MAX_PIECES];
+        let mut position = [[0.0; 8]; MAX_PIECES];
         for i in 0..count {
             // Taylor expansion about the piece's start (right limits): exact for polynomials of
-            // degree ≤ 7, which every profile is on each piece.
-            let d = self.profile.eval_all(starts[i]);
+            // degree ≤ 7, which every profile — and so every sum of shifted profiles — is on
+            // each piece.
+            let d = self.desired_all(starts[i], Side::Right);
             let mut fact = 1.0;
             for k in 0..8 {
                 if k > 0 {
@@ -440,15 +558,15 @@ impl CorrectedCommand {
         }
         let (rate, gain, after) = match &self.lead {
             Some(l) => {
-                let mut after = [0.0; 5];
+                let mut after = [0.0; MAX_PIECES];
                 for i in 0..count {
-                    after[i] = l.epsilon(starts[i], Side::Right);
+                    after[i] = self.epsilon(l, starts[i], Side::Right);
                 }
                 (l.rate_rad_s, l.gain, after)
             }
-            None => (0.0, 0.0, [0.0; 5]),
+            None => (0.0, 0.0, [0.0; MAX_PIECES]),
         };
-        let mut degree = [0; 5];
+        let mut degree = [0; MAX_PIECES];
         for i in 0..count {
             degree[i] = (0..8)
                 .rev()
@@ -481,8 +599,7 @@ impl CorrectedCommand {
     /// A sample instant computed as `k·h` may miss a breakpoint by rounding (1750·0.001 vs 1.75);
     /// snapping makes the one-sided limits refer to the intended side of the jump.
     pub fn snap(&self, t_s: f64, tolerance_s: f64) -> f64 {
-        let (b, n) = self.profile.breakpoints();
-        for &tb in &b[..n] {
+        for &tb in &self.breakpoints[..self.n_breakpoints] {
             if (t_s - tb).abs() <= tolerance_s {
                 return tb;
             }
@@ -601,6 +718,85 @@ mod tests {
             let (l, r) = (c.parts(t, Side::Left), c.parts(t, Side::Right));
             assert!((l.total_rad() - r.total_rad()).abs() < 1e-14);
             assert!((l.transient_rad - r.transient_rad).abs() > 1e-5); // each part does jump
+        }
+    }
+
+    /// A shaped command is the convolution: at random times (and at every breakpoint, from
+    /// both sides) it equals `Σ A_i y_cor,c(t − t_i)` of the unshaped corrected command, for
+    /// every shaper, correction and a profile each correction takes; its polynomial pieces
+    /// agree with the evaluation.
+    #[test]
+    fn shaped_command_is_the_sum_of_shifted_commands() {
+        use crate::shaper::{design, ShaperKind};
+        const TOL: f64 = 1e-12;
+        let app = paper::apparatus();
+        let w = app.arm.omega_a_rad_s();
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let spline = Profile::quadratic_spline(45.0 * DEG, 1.75, 120.0 * DEG).unwrap();
+        let septic = Profile::septic(45.0 * DEG, 1.75).unwrap();
+        let cases = [
+            (spline, Correction::None),
+            (spline, Correction::Simple),
+            (quintic(), Correction::Simple),
+            (quintic(), Correction::Full),
+            (septic, Correction::Full),
+        ];
+        for kind in ShaperKind::ALL {
+            if kind == ShaperKind::Custom {
+                continue;
+            }
+            let imp = design(kind, w, 0.05, 0.05).unwrap();
+            for (p, corr) in cases {
+                let plain = CorrectedCommand::new(p, corr, &app).unwrap();
+                let shaped = CorrectedCommand::shaped(p, corr, &app, imp).unwrap();
+                let direct = |t: f64, side: Side| -> (f64, f64) {
+                    let mut sum = (0.0, 0.0);
+                    for (ti, ai) in imp.iter() {
+                        // `(t_i + b) − t_i` may miss the breakpoint b by an ulp: put it back,
+                        // so that the one-sided limit is taken on the intended side.
+                        let (bp, nbp) = p.breakpoints();
+                        let tau = bp[..nbp]
+                            .iter()
+                            .copied()
+                            .find(|b| (t - ti - b).abs() < 1e-12)
+                            .unwrap_or(t - ti);
+                        let (parts, y) = plain.parts_and_position(tau, side);
+                        sum.0 += ai * parts.total_rad();
+                        sum.1 += ai * y;
+                    }
+                    sum
+                };
+                let pieces = shaped.pieces();
+                let end = p.duration_s() + imp.duration_s() + 0.5;
+                for _ in 0..200 {
+                    let t = end * uniform();
+                    let (parts, y) = shaped.parts_and_position(t, Side::Right);
+                    let (r, yd) = direct(t, Side::Right);
+                    assert!((parts.total_rad() - r).abs() < TOL, "{kind:?} {corr:?} t={t}");
+                    assert!((y - yd).abs() < TOL);
+                    let i = pieces.piece(t, Side::Right).unwrap();
+                    let (poly, pos) = pieces.eval(i, t);
+                    let tr = pieces.transient_gain
+                        * pieces.epsilon_after[i]
+                        * (-pieces.transient_rate_rad_s * (t - pieces.starts[i])).exp();
+                    assert!((poly + tr - r).abs() < 1e-10, "{kind:?} {corr:?} piece at {t}");
+                    assert!((pos - yd).abs() < 1e-10);
+                }
+                let (bps, nb) = shaped.breakpoints();
+                assert_eq!(nb, pieces.count);
+                for &tb in &bps[..nb] {
+                    for side in [Side::Left, Side::Right] {
+                        let got = shaped.parts(tb, side).total_rad();
+                        // The direct sum at a shifted breakpoint: each copy on its own side.
+                        let (r, _) = direct(tb, side);
+                        assert!((got - r).abs() < 1e-9, "{kind:?} {corr:?} {side:?} at {tb}: {got} vs {r}");
+                    }
+                }
+            }
         }
     }
 
