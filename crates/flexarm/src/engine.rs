@@ -351,7 +351,11 @@ impl Grid {
     /// strictly inside, and neither end moved by snapping (beyond rounding, `10⁻¹² h`) — which
     /// takes the map of `h`; otherwise the points `t_k`, the distinct breakpoints strictly
     /// inside, `t_{k+1}` (at most [`MAX_BREAKPOINTS`] + 2) and their count.
-    fn split(&self, k: usize, command: &CorrectedCommand) -> Option<([f64; MAX_BREAKPOINTS + 2], usize)> {
+    fn split(
+        &self,
+        k: usize,
+        command: &CorrectedCommand,
+    ) -> Option<([f64; MAX_BREAKPOINTS + 2], usize)> {
         let (g0, g1) = (k as f64 * self.h, (k + 1) as f64 * self.h);
         let (t0, t1) = (self.sample(k, command), self.sample(k + 1, command));
         let (bps, nb) = command.breakpoints();
@@ -377,7 +381,11 @@ impl Grid {
     /// steps next to a breakpoint can be: a step is split by a breakpoint strictly inside it,
     /// or has an end snapped onto one, so `t_b` lies within `[t_k − 10⁻⁶ h, t_{k+1} + 10⁻⁶ h]`;
     /// the candidates searched reach one step further on each side.
-    fn split_steps(&self, n: usize, command: &CorrectedCommand) -> Vec<(usize, [f64; MAX_BREAKPOINTS + 2], usize)> {
+    fn split_steps(
+        &self,
+        n: usize,
+        command: &CorrectedCommand,
+    ) -> Vec<(usize, [f64; MAX_BREAKPOINTS + 2], usize)> {
         let mut steps: Vec<(usize, [f64; MAX_BREAKPOINTS + 2], usize)> = Vec::new();
         if n == 0 {
             return steps;

@@ -733,7 +733,9 @@ mod tests {
         let w = app.arm.omega_a_rad_s();
         let mut seed = 0x2545_f491_4f6c_dd1du64;
         let mut uniform = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
         let spline = Profile::quadratic_spline(45.0 * DEG, 1.75, 120.0 * DEG).unwrap();
@@ -776,14 +778,20 @@ mod tests {
                     let t = end * uniform();
                     let (parts, y) = shaped.parts_and_position(t, Side::Right);
                     let (r, yd) = direct(t, Side::Right);
-                    assert!((parts.total_rad() - r).abs() < TOL, "{kind:?} {corr:?} t={t}");
+                    assert!(
+                        (parts.total_rad() - r).abs() < TOL,
+                        "{kind:?} {corr:?} t={t}"
+                    );
                     assert!((y - yd).abs() < TOL);
                     let i = pieces.piece(t, Side::Right).unwrap();
                     let (poly, pos) = pieces.eval(i, t);
                     let tr = pieces.transient_gain
                         * pieces.epsilon_after[i]
                         * (-pieces.transient_rate_rad_s * (t - pieces.starts[i])).exp();
-                    assert!((poly + tr - r).abs() < 1e-10, "{kind:?} {corr:?} piece at {t}");
+                    assert!(
+                        (poly + tr - r).abs() < 1e-10,
+                        "{kind:?} {corr:?} piece at {t}"
+                    );
                     assert!((pos - yd).abs() < 1e-10);
                 }
                 let (bps, nb) = shaped.breakpoints();
@@ -793,7 +801,10 @@ mod tests {
                         let got = shaped.parts(tb, side).total_rad();
                         // The direct sum at a shifted breakpoint: each copy on its own side.
                         let (r, _) = direct(tb, side);
-                        assert!((got - r).abs() < 1e-9, "{kind:?} {corr:?} {side:?} at {tb}: {got} vs {r}");
+                        assert!(
+                            (got - r).abs() < 1e-9,
+                            "{kind:?} {corr:?} {side:?} at {tb}: {got} vs {r}"
+                        );
                     }
                 }
             }

@@ -23,7 +23,6 @@
 
 use crate::digital::{self, LoopModel};
 use crate::feedback::{LoopStability, TipFeedback, TipLoopSimulator};
-use crate::feedforward::CorrectedCommand;
 use crate::freq::Analysis;
 use crate::hardware::HardwareSettings;
 use crate::metrics::{self, Metrics};
@@ -99,7 +98,7 @@ pub fn simulate_into(s: &Scenario, out: &mut SimResult) -> Result<(), Error> {
         *out = r.response;
         return out.check_finite();
     }
-    let command = CorrectedCommand::new(s.command, s.correction, &s.design_model)?;
+    let command = s.corrected_command()?;
     match &s.feedback {
         None => {
             let sim = ServoLoopSimulator::new(&s.plant, command, s.simulation.step_s)?;
@@ -283,6 +282,7 @@ pub fn loop_model(s: &Scenario) -> Option<LoopModel> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::feedforward::CorrectedCommand;
 
     #[test]
     fn feedback_is_dispatched() {

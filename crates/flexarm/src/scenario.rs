@@ -30,6 +30,7 @@ mod checks;
 mod hardware;
 pub(crate) mod reader;
 mod sections;
+mod shaper;
 #[cfg(test)]
 mod tests;
 
@@ -71,6 +72,23 @@ pub struct Scenario {
     pub(crate) simulation: SimulationSettings,
     /// Metric definitions.
     pub(crate) metrics: MetricSettings,
+    /// `[shaper]`: the input shaper the command is convolved with, and its resolved impulses.
+    pub(crate) shaper: Option<Shaping>,
+}
+
+/// A scenario's input shaper: as stated, and its impulses with the design point resolved
+/// (from the file, the design model's arm, or the loop's lightly damped pair).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shaping {
+    /// The shaper as stated.
+    pub spec: crate::shaper::ShaperSpec,
+    /// The design point it resolved to: natural frequency (rad/s) and damping ratio (0 for a
+    /// custom shaper).
+    pub omega_rad_s: f64,
+    /// The design point's damping ratio.
+    pub damping_ratio: f64,
+    /// The impulses the command is convolved with.
+    pub impulses: crate::shaper::Impulses,
 }
 
 /// `[simulation]`.
@@ -110,6 +128,7 @@ impl Scenario {
             metrics: MetricSettings {
                 settling_band_rad: 0.5 * deg,
             },
+            shaper: None,
         }
     }
 
@@ -198,6 +217,30 @@ impl Scenario {
     /// Metric definitions.
     pub fn metrics(&self) -> MetricSettings {
         self.metrics
+    }
+
+    /// `[shaper]`: the input shaper, if any.
+    pub fn shaper(&self) -> Option<&Shaping> {
+        self.shaper.as_ref()
+    }
+
+    /// The impulses the command is convolved with (the unit impulse at 0 without a shaper).
+    pub fn impulses(&self) -> crate::shaper::Impulses {
+        self.shaper
+            .map_or_else(crate::shaper::Impulses::identity, |s| s.impulses)
+    }
+
+    /// The command sent to the loop: the profile, shaped, then corrected.
+    ///
+    /// # Errors
+    /// Those of [`crate::feedforward::CorrectedCommand::shaped`].
+    pub fn corrected_command(&self) -> Result<crate::feedforward::CorrectedCommand, crate::Error> {
+        crate::feedforward::CorrectedCommand::shaped(
+            self.command,
+            self.correction,
+            &self.design_model,
+            self.impulses(),
+        )
     }
 
     /// The parts of the scenario its digital controller is built from.

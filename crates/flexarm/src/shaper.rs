@@ -270,7 +270,10 @@ impl Impulses {
 
     /// `(t_i, A_i)` pairs.
     pub fn iter(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
-        self.times_s().iter().copied().zip(self.amplitudes().iter().copied())
+        self.times_s()
+            .iter()
+            .copied()
+            .zip(self.amplitudes().iter().copied())
     }
 
     /// The time of the last impulse (s): how much the shaper lengthens a move.
@@ -385,7 +388,9 @@ pub fn design(
 ) -> Result<Impulses, Error> {
     design_point(omega_rad_s, damping_ratio)?;
     if kind.uses_tolerance()
-        && !(vibration_tolerance.is_finite() && vibration_tolerance > 0.0 && vibration_tolerance < 1.0)
+        && !(vibration_tolerance.is_finite()
+            && vibration_tolerance > 0.0
+            && vibration_tolerance < 1.0)
     {
         return Err(Error::invalid(
             "vibration_tolerance",
@@ -418,11 +423,7 @@ pub fn design(
             let x = (v2 * ((1.0 - v2).sqrt() + 1.0)).cbrt();
             let a1 = (3.0 * x * x + 2.0 * x + 3.0 * v2) / (16.0 * x);
             let a2 = (0.5 - a1) * k;
-            Impulses::closed_form(
-                &[a1, a2, a2 * k, a1 * k * k * k],
-                &[0.0, 0.5, 1.0, 1.5],
-                td,
-            )
+            Impulses::closed_form(&[a1, a2, a2 * k, a1 * k * k * k], &[0.0, 0.5, 1.0, 1.5], td)
         }
         ShaperKind::ThreeHumpEi => {
             let k2 = k * k;
@@ -531,8 +532,14 @@ mod tests {
         let sum: f64 = amps.iter().sum();
         assert_eq!(s.len(), amps.len(), "{kind:?}");
         for i in 0..amps.len() {
-            assert!((s.amplitudes()[i] - amps[i] / sum).abs() < CLOSED_FORM_TOL, "{kind:?} A{i}");
-            assert!((s.times_s()[i] - fractions[i] * td).abs() < CLOSED_FORM_TOL, "{kind:?} t{i}");
+            assert!(
+                (s.amplitudes()[i] - amps[i] / sum).abs() < CLOSED_FORM_TOL,
+                "{kind:?} A{i}"
+            );
+            assert!(
+                (s.times_s()[i] - fractions[i] * td).abs() < CLOSED_FORM_TOL,
+                "{kind:?} t{i}"
+            );
         }
         assert!((s.amplitudes().iter().sum::<f64>() - 1.0).abs() < 1e-15);
         assert_eq!(s.times_s()[0], 0.0);
@@ -564,7 +571,11 @@ mod tests {
             check(
                 ShaperKind::Ei,
                 z,
-                &[(1.0 + v) / 4.0, (1.0 - v) / 2.0 * k, (1.0 + v) / 4.0 * k * k],
+                &[
+                    (1.0 + v) / 4.0,
+                    (1.0 - v) / 2.0 * k,
+                    (1.0 + v) / 4.0 * k * k,
+                ],
                 &[0.0, 0.5, 1.0],
             );
             let x = (v * v * ((1.0 - v * v).sqrt() + 1.0)).powf(1.0 / 3.0);
@@ -597,7 +608,12 @@ mod tests {
     #[test]
     fn residual_at_the_design_point() {
         for z in [0.0, 0.01, 0.079, 0.3] {
-            for kind in [ShaperKind::Zv, ShaperKind::Zvd, ShaperKind::Zvdd, ShaperKind::Mzv] {
+            for kind in [
+                ShaperKind::Zv,
+                ShaperKind::Zvd,
+                ShaperKind::Zvdd,
+                ShaperKind::Mzv,
+            ] {
                 let r = design(kind, W, z, 0.05).unwrap().residual_vibration(W, z);
                 assert!(r < 1e-14, "{kind:?} ζ={z}: {r}");
             }
@@ -617,7 +633,10 @@ mod tests {
                 i += 1;
             }
             let peak = r(i);
-            assert!((peak - v).abs() < 1e-6 * (1.0 + v), "2-hump peak {peak} vs {v}");
+            assert!(
+                (peak - v).abs() < 1e-6 * (1.0 + v),
+                "2-hump peak {peak} vs {v}"
+            );
         }
         let (z, v) = (0.05, 0.05);
         let k = (-z * PI / (1.0 - z * z).sqrt()).exp();
@@ -679,11 +698,26 @@ mod tests {
             Err(Error::InvalidParameter { name, .. }) => name,
             other => panic!("{other:?}"),
         };
-        assert_eq!(name(Impulses::new(&[0.0, 0.2, 0.2], &[0.3, 0.3, 0.4], false)), "times_s");
-        assert_eq!(name(Impulses::new(&[0.1, 0.2], &[0.5, 0.5], false)), "times_s");
-        assert_eq!(name(Impulses::new(&[0.0, -0.2], &[0.5, 0.5], false)), "times_s");
-        assert_eq!(name(Impulses::new(&[0.0, 0.2], &[0.5, 0.6], false)), "amplitudes");
-        assert_eq!(name(Impulses::new(&[0.0, 0.2, 0.4], &[1.0, -0.5, 0.5], false)), "amplitudes");
+        assert_eq!(
+            name(Impulses::new(&[0.0, 0.2, 0.2], &[0.3, 0.3, 0.4], false)),
+            "times_s"
+        );
+        assert_eq!(
+            name(Impulses::new(&[0.1, 0.2], &[0.5, 0.5], false)),
+            "times_s"
+        );
+        assert_eq!(
+            name(Impulses::new(&[0.0, -0.2], &[0.5, 0.5], false)),
+            "times_s"
+        );
+        assert_eq!(
+            name(Impulses::new(&[0.0, 0.2], &[0.5, 0.6], false)),
+            "amplitudes"
+        );
+        assert_eq!(
+            name(Impulses::new(&[0.0, 0.2, 0.4], &[1.0, -0.5, 0.5], false)),
+            "amplitudes"
+        );
         assert!(Impulses::new(&[0.0, 0.2, 0.4], &[1.0, -0.5, 0.5], true).is_ok());
         assert!(Impulses::new(&[0.0, 0.2], &[0.5, 0.5 + 1e-10], false).is_ok());
     }

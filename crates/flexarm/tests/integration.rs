@@ -13,6 +13,7 @@ mod integration {
     mod no_alloc;
     mod sampled;
     mod scenario;
+    mod shaping;
     mod simulation;
     mod sweep;
 }

@@ -7,6 +7,7 @@ use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
 use crate::hardware::HardwareSettings;
 use crate::plant::{Apparatus, Beam};
+use crate::shaper::ShaperSpec;
 use crate::Error;
 use flexarm_rt::Profile;
 
@@ -42,6 +43,7 @@ pub struct ScenarioBuilder {
     hardware: Option<HardwareSettings>,
     simulation: SimulationSettings,
     metrics: MetricSettings,
+    shaper: Option<ShaperSpec>,
 }
 
 impl ScenarioBuilder {
@@ -57,6 +59,7 @@ impl ScenarioBuilder {
             hardware: s.hardware.clone(),
             simulation: s.simulation,
             metrics: s.metrics,
+            shaper: s.shaper.map(|sh| sh.spec),
         }
     }
 
@@ -111,6 +114,13 @@ impl ScenarioBuilder {
         self
     }
 
+    /// The input shaper the command is convolved with (`[shaper]`); `None`: no shaping (the
+    /// default). Checked and designed by [`ScenarioBuilder::build`], as the parser does.
+    pub fn shaper(mut self, shaper: impl Into<Option<ShaperSpec>>) -> Self {
+        self.shaper = shaper.into();
+        self
+    }
+
     /// Simulated time (s); the run covers `0 ..= duration_s`. Default 5 s.
     pub fn duration_s(mut self, duration_s: f64) -> Self {
         self.simulation.duration_s = duration_s;
@@ -141,7 +151,8 @@ impl ScenarioBuilder {
     ///   correction the profile cannot take, a step longer than the run, more than
     ///   [`crate::limits::MAX_INTERVALS`] intervals or ticks, a hardware frequency not below
     ///   Nyquist, more than [`crate::limits::MAX_SUBSTEPS`] plant substeps, a digital
-    ///   controller that cannot be built.
+    ///   controller that cannot be built, a shaper that cannot be designed (`shaper.…`, the
+    ///   key at fault) or a shaper with hardware.
     pub fn build(self) -> Result<Scenario, Error> {
         let mut plant = self.plant;
         if let Some(b) = &self.beam {
@@ -169,7 +180,20 @@ impl ScenarioBuilder {
             checks::hardware(hw, &self.simulation, &spec, &|_| false)
                 .map_err(Violation::into_error)?;
         }
+        let shaper = match &self.shaper {
+            Some(spec) => Some(
+                checks::shaper(
+                    spec,
+                    &design_model,
+                    self.feedback.as_ref(),
+                    self.hardware.is_some(),
+                )
+                .map_err(Violation::into_error)?,
+            ),
+            None => None,
+        };
         Ok(Scenario {
+            shaper,
             name: self.name,
             plant,
             beam: self.beam,

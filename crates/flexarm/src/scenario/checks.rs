@@ -9,10 +9,12 @@ use super::reader::Section;
 use super::SimulationSettings;
 use crate::diagnostic::ScenarioError;
 use crate::digital::{controller_config, ControllerSpec};
+use crate::feedback::{FeedbackScheme, TipFeedback};
 use crate::feedforward::{CorrectedCommand, Correction};
 use crate::hardware::{HardwareSettings, Method};
 use crate::limits::{MAX_INTERVALS, MAX_SUBSTEPS};
 use crate::plant::Apparatus;
+use crate::shaper::{DesignPoint, ShaperSpec};
 use crate::Error;
 use flexarm_rt::signal::VelocityEstimate;
 use flexarm_rt::Profile;
@@ -85,6 +87,107 @@ pub(crate) fn correction(
             label: "cannot be applied to this profile",
             help: None,
         })
+}
+
+/// The shaper's design point resolved and its impulses designed: `Given` as stated, `Arm` the
+/// design model's `ω_a`, `ζ_a`; `ClosedLoop` the arm again for servo-position feedback (the
+/// servo loop is linear and in series with the arm, so a shaper before it commutes with it and
+/// the only lightly damped mode the command excites is the arm's), and for arm-tip feedback
+/// the closed-loop pole pair of the design model with the lowest damping ratio. A shaper is
+/// refused with `[hardware]` (the tick-by-tick shaper stage does not exist yet).
+pub(crate) fn shaper(
+    spec: &ShaperSpec,
+    design_model: &Apparatus,
+    feedback: Option<&FeedbackScheme>,
+    hardware: bool,
+) -> Result<super::Shaping> {
+    let violation = |key: &'static str, message: String, label: &'static str| Violation {
+        section: "shaper",
+        key,
+        message,
+        label,
+        help: None,
+    };
+    if hardware {
+        return Err(Violation {
+            help: Some("remove [shaper] or [hardware]".into()),
+            ..violation(
+                "",
+                "[shaper] cannot be combined with [hardware] yet: the controller's tick-by-tick \
+                 shaper stage is not implemented"
+                    .into(),
+                "not with [hardware]",
+            )
+        });
+    }
+    let arm = (
+        design_model.arm.omega_a_rad_s(),
+        design_model.arm.damping_ratio(),
+    );
+    let (omega_rad_s, damping_ratio) = match (spec.design, feedback) {
+        (
+            DesignPoint::Given {
+                omega_rad_s,
+                damping_ratio,
+            },
+            _,
+        ) => (omega_rad_s, damping_ratio),
+        (DesignPoint::Arm, _) | (DesignPoint::ClosedLoop, None) => arm,
+        (DesignPoint::ClosedLoop, Some(scheme)) => {
+            let poles = TipFeedback::new(*design_model, scheme.clone())
+                .map(|t| t.closed_loop_poles())
+                .map_err(|e| {
+                    violation(
+                        "design",
+                        format!("`shaper.design` = \"closed_loop\": the loop cannot be built: {e}"),
+                        "no closed loop",
+                    )
+                })?;
+            poles
+                .iter()
+                .filter(|p| p.im > 0.0 && p.re < 0.0)
+                .map(|p| (p.norm(), -p.re / p.norm()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .ok_or_else(|| {
+                    violation(
+                        "design",
+                        "`shaper.design` = \"closed_loop\": the closed loop has no stable \
+                         oscillatory pole pair to shape for"
+                            .into(),
+                        "no lightly damped pair",
+                    )
+                })?
+        }
+    };
+    let impulses = spec.impulses(omega_rad_s, damping_ratio).map_err(|e| {
+        let key = match &e {
+            Error::InvalidParameter { name, .. } => match name.as_str() {
+                "frequency_hz" => "frequency_hz",
+                "damping_ratio" => "damping_ratio",
+                "vibration_tolerance" => "vibration_tolerance",
+                "times_s" => "times_s",
+                _ => "amplitudes",
+            },
+            _ => "",
+        };
+        let given = matches!(spec.design, DesignPoint::Given { .. });
+        let key = if !given && (key == "frequency_hz" || key == "damping_ratio") {
+            "design"
+        } else {
+            key
+        };
+        violation(
+            key,
+            format!("in [shaper]: {e}"),
+            "cannot design this shaper",
+        )
+    })?;
+    Ok(super::Shaping {
+        spec: *spec,
+        omega_rad_s,
+        damping_ratio,
+        impulses,
+    })
 }
 
 /// The step must not exceed the run, and the run must have at most [`MAX_INTERVALS`] steps.

@@ -319,6 +319,29 @@ impl<'a, 's> Section<'a, 's> {
         }
     }
 
+    /// A boolean, if given.
+    ///
+    /// # Errors
+    /// A value of another type.
+    pub(crate) fn boolean(&self, key: &str) -> Result<Option<bool>, ScenarioError> {
+        let Some((_, v)) = self.entry(key) else {
+            return Ok(None);
+        };
+        match v.get_ref() {
+            DeValue::Boolean(b) => Ok(Some(*b)),
+            other => Err(self.error_at_value(
+                key,
+                format!(
+                    "`{}` must be true or false, found {}",
+                    self.key_path(key),
+                    type_name(other)
+                ),
+                "expected a boolean",
+                None,
+            )),
+        }
+    }
+
     /// One of `names` (a string), as its index, if given.
     ///
     /// # Errors

@@ -32,6 +32,7 @@ pub(crate) const TOP_LEVEL_KEYS: &[&str] = &[
     "simulation",
     "metrics",
     "hardware",
+    "shaper",
 ];
 
 pub use crate::limits::MAX_INTERVALS;
@@ -112,6 +113,12 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         feedback: feedback.as_ref(),
     };
     let hardware = super::hardware::hardware(&root.table("hardware")?, &simulation, &spec)?;
+    let shaper = super::shaper::shaper(
+        &root.table("shaper")?,
+        &design_model,
+        feedback.as_ref(),
+        hardware.is_some(),
+    )?;
     Ok(Scenario {
         name,
         plant,
@@ -123,6 +130,7 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         simulation,
         metrics,
         hardware,
+        shaper,
     })
 }
 

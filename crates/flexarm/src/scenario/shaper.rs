@@ -1,0 +1,166 @@
+//! `[shaper]`: the input shaper the command is convolved with (see `docs/scenario.md` and
+//! [`crate::shaper`]). The design point is the file's `frequency_hz`/`damping_ratio` (each
+//! defaulting to the design model's arm), or `design = "arm" | "closed_loop"`, which takes it
+//! from the model; a `custom` shaper gives its `amplitudes` and `times_s`.
+
+use super::checks;
+use super::reader::{list, Section};
+use super::Shaping;
+use crate::diagnostic::ScenarioError;
+use crate::feedback::FeedbackScheme;
+use crate::plant::Apparatus;
+use crate::shaper::{DesignPoint, Impulses, ShaperKind, ShaperSpec, DEFAULT_VIBRATION_TOLERANCE};
+
+type Result<T> = std::result::Result<T, ScenarioError>;
+
+/// The keys of `[shaper]`.
+const SHAPER_KEYS: &[&str] = &[
+    "type",
+    "design",
+    "frequency_hz",
+    "damping_ratio",
+    "vibration_tolerance",
+    "amplitudes",
+    "times_s",
+    "allow_negative",
+];
+
+/// The names of `design`.
+const DESIGN_NAMES: &[&str] = &["arm", "closed_loop"];
+
+/// `[shaper]`, validated and resolved against the design model and the loop; `None` when the
+/// table is absent.
+pub(crate) fn shaper(
+    sec: &Section<'_, '_>,
+    design_model: &Apparatus,
+    feedback: Option<&FeedbackScheme>,
+    hardware: bool,
+) -> Result<Option<Shaping>> {
+    if !sec.is_present() {
+        return Ok(None);
+    }
+    sec.check_keys(SHAPER_KEYS)?;
+    let Some(i) = sec.choice("type", &ShaperKind::NAMES)? else {
+        return Err(sec.ctx().error(
+            sec.span(),
+            &sec.key_path("type"),
+            format!("{} needs a `type`", sec.display_name()),
+            "no `type` in this table",
+            Some(format!("add type = one of {}", list(&ShaperKind::NAMES))),
+        ));
+    };
+    let kind = ShaperKind::ALL[i];
+    let not_for = |key: &str, why: &str| {
+        sec.error_at_key(
+            key,
+            format!(
+                "`{}` does not apply to type = \"{}\" ({why})",
+                sec.key_path(key),
+                kind.name()
+            ),
+            "not used by this shaper",
+            Some("remove it".into()),
+        )
+    };
+    let custom = kind == ShaperKind::Custom;
+    if !kind.uses_tolerance() && sec.has("vibration_tolerance") {
+        return Err(not_for(
+            "vibration_tolerance",
+            "only the EI family, ei, 2hump_ei and 3hump_ei, has a tolerance",
+        ));
+    }
+    for key in ["amplitudes", "times_s", "allow_negative"] {
+        if !custom && sec.has(key) {
+            return Err(not_for(key, "only a custom shaper gives its impulses"));
+        }
+    }
+    if custom {
+        for key in ["design", "frequency_hz", "damping_ratio"] {
+            if sec.has(key) {
+                return Err(not_for(
+                    key,
+                    "a custom shaper's impulses are given, not designed",
+                ));
+            }
+        }
+    }
+    let design = sec.choice("design", DESIGN_NAMES)?;
+    if design.is_some() {
+        for key in ["frequency_hz", "damping_ratio"] {
+            if sec.has(key) {
+                return Err(sec.error_at_key(
+                    key,
+                    format!(
+                        "`{}` cannot be combined with `{}`: the design point then comes from the \
+                         model",
+                        sec.key_path(key),
+                        sec.key_path("design")
+                    ),
+                    "conflicts with `design`",
+                    Some("remove it, or remove `design` to give the design point".into()),
+                ));
+            }
+        }
+    }
+    let freq = sec.positive("frequency_hz")?;
+    let zeta = sec.non_negative("damping_ratio")?;
+    let design = match design {
+        Some(0) => DesignPoint::Arm,
+        Some(_) => DesignPoint::ClosedLoop,
+        None if freq.is_some() || zeta.is_some() => DesignPoint::Given {
+            omega_rad_s: freq.map_or(design_model.arm.omega_a_rad_s(), |f| {
+                2.0 * std::f64::consts::PI * f
+            }),
+            damping_ratio: zeta.unwrap_or(design_model.arm.damping_ratio()),
+        },
+        None => DesignPoint::Arm,
+    };
+    let vibration_tolerance = sec
+        .positive("vibration_tolerance")?
+        .unwrap_or(DEFAULT_VIBRATION_TOLERANCE);
+    let custom_impulses = if custom {
+        let (Some(a), Some(t)) = (sec.number_list("amplitudes")?, sec.number_list("times_s")?)
+        else {
+            let missing = if sec.has("amplitudes") {
+                "times_s"
+            } else {
+                "amplitudes"
+            };
+            return Err(sec.ctx().error(
+                sec.span(),
+                &sec.key_path(missing),
+                format!(
+                    "type = \"custom\" needs `{}` and `{}`",
+                    sec.key_path("amplitudes"),
+                    sec.key_path("times_s")
+                ),
+                "in this table",
+                Some("give the impulses' amplitudes (summing to 1) and times (from 0 s)".into()),
+            ));
+        };
+        let allow_negative = sec.boolean("allow_negative")?.unwrap_or(false);
+        Some(Impulses::new(&t, &a, allow_negative).map_err(|e| {
+            let key = match &e {
+                crate::Error::InvalidParameter { name, .. } if name == "times_s" => "times_s",
+                _ => "amplitudes",
+            };
+            sec.error_at_value(
+                key,
+                format!("in {}: {e}", sec.display_name()),
+                "invalid impulses",
+                None,
+            )
+        })?)
+    } else {
+        None
+    };
+    let spec = ShaperSpec {
+        kind,
+        design,
+        vibration_tolerance,
+        custom: custom_impulses,
+    };
+    checks::shaper(&spec, design_model, feedback, hardware)
+        .map(Some)
+        .map_err(|v| v.locate(sec))
+}

@@ -1,0 +1,213 @@
+//! Input shaping through the scenario and the run layer (issue 16): `[shaper]` parsed, located
+//! errors, the builder's checks, the closed-loop design point, and the exact simulation of a
+//! shaped command.
+
+use flexarm::feedback::{FeedbackScheme, TipFeedback};
+use flexarm::scenario::Scenario;
+use flexarm::shaper::{design, DesignPoint, Impulses, ShaperKind, ShaperSpec};
+use flexarm::Error;
+
+const QUINTIC: &str = "[command]\nprofile = \"quintic\"\n[simulation]\nduration_s = 15.0\n";
+
+fn parse(extra: &str) -> Result<Scenario, Error> {
+    Scenario::from_toml_str(&format!("{QUINTIC}{extra}"), "shaped.toml")
+}
+
+fn located(extra: &str) -> (String, usize, usize, String) {
+    match parse(extra) {
+        Err(Error::Scenario(e)) => (e.key().to_string(), e.line(), e.column(), e.to_string()),
+        other => panic!("expected a scenario error, got {other:?}"),
+    }
+}
+
+/// The residual arm vibration after the move: the largest |y − D| over the last 2 s of a long
+/// run, when the servo's slow real pole (−3.5 1/s) has decayed below 10⁻¹⁵ and only the arm
+/// mode (ζ_a ω_a = 0.074 1/s, the same decay for every command) is left.
+fn residual_rad(s: &Scenario) -> f64 {
+    let sim = flexarm::run::simulate(s).unwrap();
+    let r = sim.response();
+    let d = s.command().distance_rad();
+    let n = r.len();
+    let last = (2.0 / s.simulation().step_s) as usize;
+    r.arm_rad()[n - last..]
+        .iter()
+        .map(|y| (y - d).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Issue 16: a ZV shaper designed on the plant's exact arm mode leaves below 10⁻³ of the
+/// unshaped quintic's residual vibration on the paper's plant (servo-position feedback).
+#[test]
+fn issue_16_zv_on_the_exact_arm_mode_removes_the_residual() {
+    let plain = parse("").unwrap();
+    let shaped = parse("[shaper]\ntype = \"zv\"\n").unwrap();
+    let sh = shaped.shaper().unwrap();
+    assert_eq!(sh.omega_rad_s, plain.plant().arm.omega_a_rad_s());
+    assert_eq!(sh.damping_ratio, plain.plant().arm.damping_ratio());
+    let (r0, r1) = (residual_rad(&plain), residual_rad(&shaped));
+    assert!(r0 > 1e-3, "unshaped residual {r0}");
+    eprintln!(
+        "unshaped residual {r0:e} rad, ZV-shaped {r1:e} rad, ratio {:e}",
+        r1 / r0
+    );
+    assert!(
+        r1 < 1e-3 * r0,
+        "shaped {r1:e} vs unshaped {r0:e} (ratio {:e})",
+        r1 / r0
+    );
+    // ZVD and the full correction too: each leaves far less than the unshaped move.
+    for extra in [
+        "[shaper]\ntype = \"zvd\"\n",
+        "[shaper]\ntype = \"mzv\"\n",
+        "[shaper]\ntype = \"zv\"\n[feedforward]\ncorrection = \"simple\"\n",
+        "[shaper]\ntype = \"zv\"\n[feedforward]\ncorrection = \"full\"\n",
+    ] {
+        let r = residual_rad(&parse(extra).unwrap());
+        assert!(r < 1e-3 * r0, "{extra}: {r:e} vs {r0:e}");
+    }
+}
+
+/// The simulated command column is the convolution, evaluated directly: `Σ A_i y_c(t − t_i)`
+/// at random sample times, to 10⁻¹².
+#[test]
+fn simulated_command_is_the_convolution() {
+    let s = parse("[shaper]\ntype = \"zvd\"\n").unwrap();
+    let imp = s.shaper().unwrap().impulses;
+    let r = flexarm::run::simulate(&s).unwrap().into_response();
+    let p = s.command();
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    for _ in 0..500 {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let k = (seed >> 33) as usize % r.len();
+        let t = r.t_s()[k];
+        let direct: f64 = imp
+            .iter()
+            .map(|(ti, ai)| ai * p.eval(t - ti).position)
+            .sum();
+        assert!(
+            (r.corrected_command_rad()[k] - direct).abs() < 1e-12,
+            "t = {t}: {} vs {direct}",
+            r.corrected_command_rad()[k]
+        );
+        assert!((r.command_rad()[k] - direct).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn every_type_parses_and_simulates() {
+    for name in ShaperKind::NAMES {
+        let extra = if name == "custom" {
+            "[shaper]\ntype = \"custom\"\namplitudes = [0.25, 0.5, 0.25]\ntimes_s = [0.0, 0.4, 0.8]\n"
+                .to_string()
+        } else {
+            format!("[shaper]\ntype = \"{name}\"\n")
+        };
+        let s = parse(&extra).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let imp = s.shaper().unwrap().impulses;
+        assert!((imp.amplitudes().iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        flexarm::run::simulate(&s).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    // The file's own design point: 1.5 Hz, ζ = 0.1, V = 0.1.
+    let s = parse("[shaper]\ntype = \"ei\"\nfrequency_hz = 1.5\ndamping_ratio = 0.1\nvibration_tolerance = 0.1\n")
+        .unwrap();
+    let w = 2.0 * std::f64::consts::PI * 1.5;
+    assert_eq!(
+        s.shaper().unwrap().impulses,
+        design(ShaperKind::Ei, w, 0.1, 0.1).unwrap()
+    );
+}
+
+#[test]
+fn custom_errors_are_located() {
+    let (key, line, col, msg) =
+        located("[shaper]\ntype = \"custom\"\namplitudes = [0.5, 0.5]\ntimes_s = [0.0, -0.1]\n");
+    assert_eq!(
+        (key.as_str(), line, col),
+        ("shaper.times_s", 8, 11),
+        "{msg}"
+    );
+    let (key, _, _, msg) = located(
+        "[shaper]\ntype = \"custom\"\namplitudes = [0.3, 0.3, 0.4]\ntimes_s = [0.0, 0.2, 0.2]\n",
+    );
+    assert_eq!(key, "shaper.times_s");
+    assert!(msg.contains("increase"), "{msg}");
+    let (key, line, _, msg) =
+        located("[shaper]\ntype = \"custom\"\namplitudes = [0.5, 0.6]\ntimes_s = [0.0, 0.2]\n");
+    assert_eq!((key.as_str(), line), ("shaper.amplitudes", 7));
+    assert!(msg.contains("sum"), "{msg}");
+    let negative =
+        "[shaper]\ntype = \"custom\"\namplitudes = [1.0, -0.5, 0.5]\ntimes_s = [0.0, 0.2, 0.4]\n";
+    let (key, _, _, msg) = located(negative);
+    assert_eq!(key, "shaper.amplitudes");
+    assert!(msg.contains("allow_negative"), "{msg}");
+    assert!(parse(&format!("{negative}allow_negative = true\n")).is_ok());
+    // Keys of other types, and a design point given twice.
+    let (key, ..) = located("[shaper]\ntype = \"zv\"\nvibration_tolerance = 0.1\n");
+    assert_eq!(key, "shaper.vibration_tolerance");
+    let (key, ..) = located("[shaper]\ntype = \"zv\"\ndesign = \"arm\"\nfrequency_hz = 1.0\n");
+    assert_eq!(key, "shaper.frequency_hz");
+    let (key, ..) = located("[shaper]\ntype = \"zv\"\ndamping_ratio = 1.5\n");
+    assert_eq!(key, "shaper.damping_ratio");
+    let (key, ..) = located("[shaper]\ntype = \"zw\"\n");
+    assert_eq!(key, "shaper.type");
+    let (key, ..) = located("[shaper]\ntype = \"zv\"\n[hardware]\nsample_rate_hz = 1000.0\n");
+    assert_eq!(key, "shaper");
+}
+
+/// `design = "closed_loop"`: the arm again for servo-position feedback; for arm-tip feedback
+/// the closed-loop pair with the lowest damping ratio (the paper's P-D/P-D² loop: 5.9 rad/s,
+/// ζ = 0.079, per issue 16).
+#[test]
+fn closed_loop_design_point() {
+    let s = parse("[shaper]\ntype = \"zv\"\ndesign = \"closed_loop\"\n").unwrap();
+    let sh = s.shaper().unwrap();
+    assert_eq!(sh.omega_rad_s, s.design_model().arm.omega_a_rad_s());
+    let tip = parse(
+        "[shaper]\ntype = \"zv\"\ndesign = \"closed_loop\"\n[feedback]\nscheme = \"pd_forward\"\n",
+    )
+    .unwrap();
+    let sh = tip.shaper().unwrap();
+    assert!((sh.omega_rad_s - 5.9).abs() < 0.05, "{}", sh.omega_rad_s);
+    assert!(
+        (sh.damping_ratio - 0.079).abs() < 0.002,
+        "{}",
+        sh.damping_ratio
+    );
+    let poles = TipFeedback::new(tip.design_model(), FeedbackScheme::PAPER_PD_FORWARD)
+        .map(|t| t.closed_loop_poles());
+    assert!(poles.is_ok());
+    // It simulates, and leaves less residual than the arm design on this loop.
+    let arm = parse("[shaper]\ntype = \"zv\"\n[feedback]\nscheme = \"pd_forward\"\n").unwrap();
+    let (r_cl, r_arm) = (residual_rad(&tip), residual_rad(&arm));
+    eprintln!("P-D/P-D² loop: closed-loop design {r_cl:e} rad, arm design {r_arm:e} rad");
+    assert!(
+        r_cl < r_arm,
+        "closed-loop design {r_cl:e} vs arm design {r_arm:e}"
+    );
+}
+
+#[test]
+fn builder_makes_the_same_checks() {
+    let from_file = parse("[shaper]\ntype = \"zvd\"\n").unwrap();
+    let built = from_file
+        .to_builder()
+        .shaper(None)
+        .shaper(ShaperSpec::new(ShaperKind::Zvd))
+        .build()
+        .unwrap();
+    assert_eq!(built, from_file);
+    let bad = ShaperSpec {
+        design: DesignPoint::Given {
+            omega_rad_s: -1.0,
+            damping_ratio: 0.0,
+        },
+        ..ShaperSpec::new(ShaperKind::Zv)
+    };
+    match Scenario::builder().shaper(bad).build() {
+        Err(Error::InvalidScenario { key, .. }) => assert_eq!(key, "shaper.frequency_hz"),
+        other => panic!("{other:?}"),
+    }
+    assert!(Impulses::new(&[0.0, 0.1], &[0.5, 0.5], false).is_ok());
+}
