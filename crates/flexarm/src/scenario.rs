@@ -72,8 +72,9 @@ pub struct Scenario {
     pub(crate) simulation: SimulationSettings,
     /// Metric definitions.
     pub(crate) metrics: MetricSettings,
-    /// `[shaper]`: the input shaper the command is convolved with, and its resolved impulses.
-    pub(crate) shaper: Option<Shaping>,
+    /// `[shaper]`: the input shaper the command is convolved with, and its resolved impulses
+    /// (boxed: it is large, and most scenarios have none).
+    pub(crate) shaper: Option<Box<Shaping>>,
 }
 
 /// A scenario's input shaper: as stated, and its impulses with the design point resolved
@@ -221,12 +222,13 @@ impl Scenario {
 
     /// `[shaper]`: the input shaper, if any.
     pub fn shaper(&self) -> Option<&Shaping> {
-        self.shaper.as_ref()
+        self.shaper.as_deref()
     }
 
     /// The impulses the command is convolved with (the unit impulse at 0 without a shaper).
     pub fn impulses(&self) -> crate::shaper::Impulses {
         self.shaper
+            .as_ref()
             .map_or_else(crate::shaper::Impulses::identity, |s| s.impulses)
     }
 

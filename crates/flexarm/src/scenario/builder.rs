@@ -59,7 +59,7 @@ impl ScenarioBuilder {
             hardware: s.hardware.clone(),
             simulation: s.simulation,
             metrics: s.metrics,
-            shaper: s.shaper.map(|sh| sh.spec),
+            shaper: s.shaper.as_ref().map(|sh| sh.spec),
         }
     }
 
@@ -193,7 +193,7 @@ impl ScenarioBuilder {
             None => None,
         };
         Ok(Scenario {
-            shaper,
+            shaper: shaper.map(Box::new),
             name: self.name,
             plant,
             beam: self.beam,

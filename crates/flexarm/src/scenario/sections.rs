@@ -130,7 +130,7 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         simulation,
         metrics,
         hardware,
-        shaper,
+        shaper: shaper.map(Box::new),
     })
 }
 
