@@ -14,6 +14,7 @@ mod integration {
     mod no_alloc;
     mod sampled;
     mod scenario;
+    mod shaping;
     mod simulation;
     mod sweep;
 }
