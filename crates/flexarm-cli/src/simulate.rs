@@ -3,10 +3,12 @@
 use crate::io::{self, Outputs};
 use crate::load;
 use anyhow::Context;
+use flexarm::compare::{ChannelComparison, Comparison};
+use flexarm::identify::{Channel, Log};
 use flexarm::scenario::Scenario;
 use flexarm::sim::SimResult;
 use flexarm::DEG_PER_RAD;
-use flexarm_plot::{Band, LinePlot, RefLine, Series, PALETTE};
+use flexarm_plot::{Band, Figure, LinePlot, RefLine, Series, PALETTE};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `flexarm simulate`.
@@ -17,6 +19,10 @@ pub struct Args {
     /// Output directory (created if needed; written only when everything succeeded).
     #[arg(long, short)]
     pub out: PathBuf,
+    /// A measured log (CSV, as `flexarm identify` reads it) to compare the simulation with:
+    /// overlaid in response.svg/png, compare.csv, and the errors in metrics.json.
+    #[arg(long)]
+    pub compare: Option<PathBuf>,
 }
 
 /// The header of `response.csv`.
@@ -35,6 +41,9 @@ pub const RESPONSE_HEADER: [&str; 5] = [
 /// unless everything was computed.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
+    if let Some(path) = &args.compare {
+        return run_compare(args, &s, path);
+    }
     // With [hardware]: the sampled-data simulation of the digital controller (helper-hardware).
     let sampled = match s.hardware() {
         Some(_) => Some(flexarm::run::sampled(&s).context("sampled-data simulation failed")?),
@@ -72,6 +81,152 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     print_metrics(&m)?;
     crate::outln!("wrote {}", files(&args.out, &out.names()));
     Ok(())
+}
+
+/// `--compare LOG`: the simulation with the log's channels beside it.
+fn run_compare(args: &Args, s: &Scenario, path: &Path) -> anyhow::Result<()> {
+    let text = load::table_text(path, "log")?;
+    let log =
+        Log::from_csv_str(&text).with_context(|| format!("invalid log `{}`", path.display()))?;
+    let c = flexarm::compare::compare(s, &log)
+        .with_context(|| format!("cannot compare with the log `{}`", path.display()))?;
+    let r = c.simulation.response();
+    let m = flexarm::run::metrics(r, s).context("computing the metrics failed")?;
+    let mut metrics = serde_json::to_value(m).context("internal: metrics to JSON")?;
+    let per = |f: fn(&ChannelComparison) -> f64| -> serde_json::Value {
+        c.channels
+            .iter()
+            .map(|ch| {
+                (
+                    ch.channel.column_name().to_string(),
+                    serde_json::json!(f(ch) * DEG_PER_RAD),
+                )
+            })
+            .collect::<serde_json::Map<_, _>>()
+            .into()
+    };
+    if let serde_json::Value::Object(o) = &mut metrics {
+        o.insert("compare_rms_error_deg".into(), per(|ch| ch.rms_error));
+        o.insert("compare_max_error_deg".into(), per(|ch| ch.max_error));
+        o.insert(
+            "compare_interpolated".into(),
+            serde_json::Value::Bool(c.interpolated),
+        );
+        o.insert("compare_notes".into(), serde_json::json!(c.notes));
+    }
+    let mut out = Outputs::new();
+    match c.simulation.sampled() {
+        Some(x) => out.add("response.csv", crate::hardware::sampled_csv(x)?),
+        None => out.add("response.csv", response_csv(r)?),
+    }
+    out.add("compare.csv", compare_csv(&c)?);
+    let fig = compare_figure(s, r, &c);
+    out.add(
+        "response.svg",
+        fig.to_svg().context("cannot draw response.svg")?,
+    );
+    out.add(
+        "response.png",
+        fig.to_png().context("cannot draw response.png")?,
+    );
+    out.add("metrics.json", io::json_pretty(&metrics)?);
+    out.commit(&args.out)?;
+
+    crate::outln!("{}", s.name());
+    print_metrics(&m)?;
+    crate::outln!("compared with {} ({} samples)", path.display(), log.len());
+    for ch in &c.channels {
+        crate::outln!(
+            "  {:<16} RMS error {:.6} {}, max {:.6}",
+            ch.channel.column_name(),
+            ch.rms_error * DEG_PER_RAD,
+            unit(ch.channel),
+            ch.max_error * DEG_PER_RAD
+        );
+    }
+    for n in &c.notes {
+        crate::outln!("  note: {n}");
+    }
+    crate::outln!("wrote {}", files(&args.out, &out.names()));
+    Ok(())
+}
+
+fn unit(c: Channel) -> &'static str {
+    if c == Channel::Accel {
+        "deg/s²"
+    } else {
+        "deg"
+    }
+}
+
+/// compare.csv: `t_s`, then per channel `<name>_measured`, `<name>_simulated`, `<name>_error`
+/// (measured − simulated), at the log's times, in the channel's unit (deg or deg/s²).
+pub fn compare_csv(c: &Comparison) -> anyhow::Result<String> {
+    let mut header = vec!["t_s".to_string()];
+    let mut cols: Vec<Vec<f64>> = vec![c.t_s.clone()];
+    for ch in &c.channels {
+        // `servo_deg` → `servo_measured_deg`, `accel_deg_s2` → `accel_measured_deg_s2`.
+        let name = ch.channel.column_name();
+        let (base, u) = name.split_at(name.find("_deg").unwrap_or(name.len()));
+        for (what, v) in [
+            ("measured", &ch.measured),
+            ("simulated", &ch.simulated),
+            ("error", &ch.error),
+        ] {
+            header.push(format!("{base}_{what}{u}"));
+            cols.push(deg(v));
+        }
+    }
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    let c: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
+    io::csv_columns(&h, &c)
+}
+
+/// response.svg/png with a log: the response plot with the measured hub and tip overlaid,
+/// and one panel per other channel (deflection, acceleration), measured against simulated.
+fn compare_figure(s: &Scenario, r: &SimResult, c: &Comparison) -> Figure {
+    let t = c.t_s.clone();
+    let mut main = response_plot(s, r);
+    for ch in &c.channels {
+        let (label, color) = match ch.channel {
+            Channel::Servo => ("servo (measured)", PALETTE[5]),
+            Channel::Arm => ("arm tip (measured)", PALETTE[6]),
+            _ => continue,
+        };
+        main = main.with_series(
+            Series::new(label, t.clone(), deg(&ch.measured))
+                .dashed()
+                .with_color(color),
+        );
+    }
+    let mut fig = Figure::new(format!("{}: simulated and measured", s.name())).with_columns(1);
+    fig = fig.with_panel(main);
+    let mut weights = vec![2.0];
+    for ch in &c.channels {
+        let name = match ch.channel {
+            Channel::Deflection => "deflection (arm − servo)",
+            Channel::Accel => "tip acceleration",
+            _ => continue,
+        };
+        fig = fig.with_panel(
+            LinePlot::new(
+                name,
+                "time [s]",
+                format!("{} [{}]", ch.channel.column_name(), unit(ch.channel)),
+            )
+            .with_series(
+                Series::new("simulated", t.clone(), deg(&ch.simulated)).with_color(PALETTE[3]),
+            )
+            .with_series(
+                Series::new("measured", t.clone(), deg(&ch.measured))
+                    .dashed()
+                    .with_color(PALETTE[0]),
+            ),
+        );
+        weights.push(1.0);
+    }
+    let h = 300 * weights.len() as u32 + 300;
+    fig.with_row_weights(weights).with_size(1200, h)
 }
 
 fn files(dir: &Path, names: &[&str]) -> String {

@@ -2,6 +2,7 @@
 #![forbid(unsafe_code)]
 
 pub mod command;
+pub mod compare;
 pub mod diagnostic;
 pub mod digital;
 pub mod engine;

@@ -167,3 +167,135 @@ fn identify_bad_logs_are_located_and_write_nothing() {
         );
     }
 }
+
+/// `simulate --compare` of a scenario with its own response: zero error on every channel,
+/// read at the simulation's own samples (no interpolation).
+#[test]
+fn compare_with_own_response_gives_zero_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("A"), tmp.path().join("B"));
+    let scenario = example("fig06-spline-simple.toml");
+    let o = flexarm(&["simulate", &scenario, "--out", a.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The response with a deflection column added (what a strain gauge would log).
+    let text = std::fs::read_to_string(a.join("response.csv")).unwrap();
+    let mut lines = text.lines();
+    let mut log = format!("{},deflection_deg\n", lines.next().unwrap());
+    for l in lines {
+        let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+        log.push_str(&format!("{l},{}\n", f[4] - f[3]));
+    }
+    let log_path = tmp.path().join("log.csv");
+    std::fs::write(&log_path, log).unwrap();
+    let o = flexarm(&[
+        "simulate",
+        &scenario,
+        "--compare",
+        log_path.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "response.csv",
+        "compare.csv",
+        "response.svg",
+        "response.png",
+        "metrics.json",
+    ] {
+        assert!(b.join(f).is_file(), "{f}");
+    }
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(b.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(m["compare_interpolated"], false, "{m}");
+    for ch in ["servo_deg", "arm_deg", "deflection_deg"] {
+        let rms = m["compare_rms_error_deg"][ch].as_f64().unwrap();
+        let max = m["compare_max_error_deg"][ch].as_f64().unwrap();
+        // The CSV's printed digits are all the error there is.
+        assert!(rms < 1e-9 && max < 1e-9, "{ch}: {rms} {max}");
+    }
+    let csv = std::fs::read_to_string(b.join("compare.csv")).unwrap();
+    assert!(csv.starts_with(
+        "t_s,servo_measured_deg,servo_simulated_deg,servo_error_deg,arm_measured_deg,"
+    ));
+    assert_eq!(csv.lines().count(), 5002);
+}
+
+/// A log from a different plant (a stiffer arm) compared with the paper's uncorrected
+/// scenario: an error on the tip, none on the hub (with no correction the command does not
+/// depend on the arm, and the hub does not see the arm in this model).
+#[test]
+fn compare_with_a_different_plant_gives_an_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("A"), tmp.path().join("B"));
+    let base = std::fs::read_to_string(example("fig04-spline-none.toml")).unwrap();
+    assert!(base.contains("stiffness_n_per_m = 33.0"));
+    let other = tmp.path().join("other.toml");
+    std::fs::write(
+        &other,
+        base.replace("stiffness_n_per_m = 33.0", "stiffness_n_per_m = 60.0"),
+    )
+    .unwrap();
+    let o = flexarm(&[
+        "simulate",
+        other.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = flexarm(&[
+        "simulate",
+        &example("fig04-spline-none.toml"),
+        "--compare",
+        a.join("response.csv").to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(b.join("metrics.json")).unwrap()).unwrap();
+    let arm = m["compare_max_error_deg"]["arm_deg"].as_f64().unwrap();
+    let servo = m["compare_max_error_deg"]["servo_deg"].as_f64().unwrap();
+    assert!(arm > 0.1, "{m}");
+    assert!(
+        servo < 1e-9,
+        "uncorrected, the servo does not see the arm in this model: {servo}"
+    );
+}
+
+/// A bad log for --compare: the identify module's located error, nothing written.
+#[test]
+fn compare_bad_log_is_located_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    for (text, expect) in [
+        (
+            "t_s,command_deg,arm_deg\n0,0,0\n0.1,1,zz\n0.2,2,0\n0.3,3,0\n0.4,3,0\n0.5,3,0\n0.6,3,0\n0.7,3,0\n",
+            "row 3, column 3",
+        ),
+        (
+            // Inside the log's rules, but past the simulation's 5 s.
+            "t_s,command_deg,arm_deg\n0,0,0\n1,1,0\n2,2,0\n3,3,0\n4,3,0\n5,3,0\n6,3,0\n7,3,0\n",
+            "row 8, column 1",
+        ),
+    ] {
+        let log = tmp.path().join("log.csv");
+        std::fs::write(&log, text).unwrap();
+        let o = flexarm(&[
+            "simulate",
+            &example("fig04-spline-none.toml"),
+            "--compare",
+            log.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(!o.status.success());
+        let e = stderr(&o);
+        assert!(e.contains(expect), "{e}");
+        assert_eq!(e.trim_end().lines().count(), 1, "one error: {e}");
+        assert!(
+            !out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(),
+            "something was written"
+        );
+    }
+}

@@ -65,6 +65,8 @@ pub struct Log {
     command_column: &'static str,
     channels: Vec<(Channel, Vec<f64>)>,
     ignored_columns: Vec<String>,
+    /// The CSV row of each sample (blank lines are skipped, so not always `k + 2`).
+    rows: Vec<usize>,
 }
 
 fn err(row: usize, column: usize, name: Option<&str>, reason: impl Into<String>) -> Error {
@@ -244,6 +246,7 @@ impl Log {
                 .map(|(&(c, _), v)| (c, v))
                 .collect(),
             ignored_columns,
+            rows,
         })
     }
 
@@ -350,6 +353,7 @@ impl Log {
             command_column: "command_deg",
             channels,
             ignored_columns: Vec::new(),
+            rows: (2..n + 2).collect(),
         })
     }
 
@@ -390,6 +394,12 @@ impl Log {
             .iter()
             .find(|(k, _)| *k == c)
             .map(|(_, v)| v.as_slice())
+    }
+
+    /// The row (as a spreadsheet counts them, header = row 1) of sample `k`, for errors about
+    /// it found later. `None` past the last sample.
+    pub fn row(&self, k: usize) -> Option<usize> {
+        self.rows.get(k).copied()
     }
 
     /// Header names the fit does not use (not `command_deg` when the corrected command is the
