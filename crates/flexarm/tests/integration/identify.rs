@@ -216,3 +216,18 @@ fn one_percent_noise_coverage_of_100_trials() {
         assert!(c * 100 >= 90 * n, "{covered:?} of {n}");
     }
 }
+
+/// Issue 17: the committed sampled-data log of examples/identify (the paper's apparatus on a
+/// 12-bit board at 500 Hz with hub and strain-gauge noise, 0.1 deg backlash and 0.3 deg/s
+/// Coulomb friction; `examples/identify/rig.toml`) gives ω_a within 1 % of the plant's.
+/// Measured: 1.180659 Hz against 1.180325 Hz (+0.03 %).
+#[test]
+fn examples_identify_log_gives_omega_a_within_one_percent() {
+    let text = include_str!("../../../../examples/identify/log.csv");
+    let log = Log::from_csv_str(text).unwrap();
+    assert_eq!(log.len(), 3001);
+    let id = identify(&log, Options::default()).unwrap();
+    let truth = Scenario::paper_default().plant().arm.omega_a_rad_s();
+    let w = id.omega_a_rad_s.unwrap().value;
+    assert!((w / truth - 1.0).abs() < 0.01, "{w} vs {truth}");
+}
