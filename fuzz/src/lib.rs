@@ -135,45 +135,51 @@ pub struct Ran {
     pub analyzed: bool,
 }
 
-/// Runs what the CLI runs on a valid scenario — `flexarm simulate` (the exact simulation, or the
+/// Runs what the CLI runs on a valid scenario, through the run layer only (`flexarm::run`, the
+/// one place that picks an engine) — `flexarm simulate` (the exact simulation, or the
 /// sampled-data one for `[hardware]`, and the metrics), and for `[feedback]` `flexarm analyze`
-/// (the frequency-domain analysis) and the sweep's stability — checking every reported number
-/// is finite. Errors are fine; scenarios with more than [`MAX_SAMPLES`] samples or
-/// [`MAX_SUBSTEPS`] plant substeps are not simulated (only analysed).
+/// (the continuous analysis and, with `[hardware]`, the sampled loop's) and the sweep's
+/// stability — checking every reported number is finite. Errors are fine; scenarios with more
+/// than [`MAX_SAMPLES`] samples or [`MAX_SUBSTEPS`] plant substeps are not simulated (only
+/// analysed), except that a run above the library's own bound
+/// ([`flexarm::sampled::MAX_SUBSTEPS`]) must be refused (an error, at once).
 ///
 /// # Panics
-/// On a broken contract (non-finite results without an error) — or whatever the library does.
+/// On a broken contract (non-finite results without an error, an unbounded run accepted) — or
+/// whatever the library does.
 pub fn run(s: &Scenario) -> Ran {
     let mut ran = Ran::default();
-    if let Some(scheme) = s.feedback() {
-        if let Ok(lp) = flexarm::feedback::TipFeedback::new(s.plant(), scheme.clone()) {
-            if let Ok(a) = lp.analyze() {
-                check_analysis(&a);
-                ran.analyzed = true;
-            }
+    if s.feedback().is_some() {
+        if let Ok(a) = flexarm::run::analyze(s) {
+            check_analysis(&a);
+            ran.analyzed = true;
         }
-        if let Ok(st) = flexarm::run::stability(s) {
-            check_finite("feedback::stability", &st);
+        if let Ok(Some(a)) = flexarm::run::analyze_sampled(s) {
+            check_finite("run::analyze_sampled", &a);
         }
+    }
+    if let Ok(st) = flexarm::run::stability(s) {
+        check_finite("run::stability", &st);
     }
     match s.hardware() {
         Some(hw) => {
-            let Ok(sim) = flexarm::sampled::SampledSimulator::new(&s.controller_spec(), &s.plant(), s.simulation().duration_s, hw) else {
-                return ran;
-            };
-            // The library's own bound on the work of one run.
-            let work = sim.n_ticks().saturating_mul(sim.substeps());
-            assert!(
-                work <= flexarm::sampled::MAX_SUBSTEPS,
-                "{} ticks × {} substeps accepted",
-                sim.n_ticks(),
-                sim.substeps()
-            );
-            let ticks = sim.n_ticks() + 1;
-            if ticks > MAX_SAMPLES || work > MAX_SUBSTEPS {
+            // The work of the run, as `SampledSimulator::new` counts it: ticks × substeps per
+            // tick (the drive is in position mode for servo-position feedback).
+            let ticks = (s.simulation().duration_s * hw.sample_rate_hz).round();
+            let work = ticks * hw.substeps_per_tick(s.feedback().is_none());
+            if work > flexarm::sampled::MAX_SUBSTEPS as f64 {
+                assert!(
+                    flexarm::run::sampled(s).is_err(),
+                    "{ticks} ticks, {work:e} plant substeps accepted"
+                );
                 return ran;
             }
-            let r = sim.run();
+            if ticks + 1.0 > MAX_SAMPLES as f64 || work > MAX_SUBSTEPS as f64 {
+                return ran;
+            }
+            let Ok(r) = flexarm::run::sampled(s) else {
+                return ran;
+            };
             ran.sampled = true;
             check_sampled(&r);
             // A controller fault stops the run in a controlled way; the metrics still describe
@@ -186,7 +192,8 @@ pub fn run(s: &Scenario) -> Ran {
             if s.n_intervals() + 1 > MAX_SAMPLES {
                 return ran;
             }
-            let Ok(r) = flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response) else {
+            let Ok(r) = flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response)
+            else {
                 return ran;
             };
             ran.simulated = true;
@@ -200,7 +207,7 @@ pub fn run(s: &Scenario) -> Ran {
 
 /// The analysis' reported numbers: margins, crossovers, gain stability, poles, Nyquist. The
 /// sampled responses are checked where they are drawn (finite magnitude and phase).
-fn check_analysis(a: &flexarm::freq::Analysis) {
+pub fn check_analysis(a: &flexarm::freq::Analysis) {
     check_finite("analysis.margins", &a.margins);
     check_finite("analysis.gain_stability", &a.gain_stability);
     check_finite("analysis.closed_loop_poles", &a.closed_loop_poles);
@@ -219,6 +226,92 @@ fn check_sampled(r: &flexarm::sampled::SampledResult) {
         "simulate_sampled.velocity_estimate_rad_s",
         &r.velocity_estimate_rad_s,
     );
+}
+
+/// The most coefficients of one polynomial of a generated compensator (`compensator_analyze`):
+/// one more than a fourth-order polynomial has, so that orders above the digital controller's
+/// [`flexarm::limits::MAX_FORWARD_ORDER`] are tried too. It bounds the work of one input: the
+/// analysis' cost grows with the loop's order.
+pub const MAX_COEFFICIENTS: usize = 6;
+
+/// Reads a fuzzer's bytes as numbers; past the end every read is zero.
+pub struct Bytes<'a> {
+    data: &'a [u8],
+}
+
+impl<'a> Bytes<'a> {
+    /// A reader over `data`.
+    pub fn new(data: &'a [u8]) -> Self {
+        Self { data }
+    }
+
+    /// The next byte (0 past the end).
+    pub fn byte(&mut self) -> u8 {
+        match self.data.split_first() {
+            Some((&b, rest)) => {
+                self.data = rest;
+                b
+            }
+            None => 0,
+        }
+    }
+
+    /// One coefficient, chosen by a tag byte so that every scale is as likely as any other:
+    /// `0`, a small integer `±0 ..= 127`, a decimal `±m·10^e` (`m` 1–255, `e` −340 ..= 310,
+    /// so subnormals, underflow to 0 and overflow to ∞ occur), or any 8-byte `f64` (NaN and ∞
+    /// included; the constructors must refuse them).
+    pub fn coefficient(&mut self) -> f64 {
+        let tag = self.byte();
+        let sign = if tag & 0x80 == 0 { 1.0 } else { -1.0 };
+        match tag & 3 {
+            0 => 0.0,
+            1 => sign * f64::from(self.byte() & 0x7f),
+            2 => {
+                let m = self.byte().max(1);
+                let e = i32::from(u16::from_le_bytes([self.byte(), self.byte()]) % 651) - 340;
+                sign * format!("{m}e{e}")
+                    .parse::<f64>()
+                    .expect("a decimal literal")
+            }
+            _ => {
+                let mut raw = [0u8; 8];
+                raw.iter_mut().for_each(|r| *r = self.byte());
+                f64::from_le_bytes(raw)
+            }
+        }
+    }
+
+    /// Ascending polynomial coefficients: a length byte (`0 ..= max`), then the coefficients.
+    pub fn coefficients(&mut self, max: usize) -> Vec<f64> {
+        let n = usize::from(self.byte()) % (max + 1);
+        (0..n).map(|_| self.coefficient()).collect()
+    }
+}
+
+/// The sampled frequency responses of an analysis (what `flexarm bode` and `nyquist` write and
+/// draw): every factor's and the total's frequency, magnitude, phase, real and imaginary part
+/// finite.
+///
+/// # Panics
+/// Naming the response, the column and the first bad index.
+pub fn check_responses(a: &flexarm::freq::Analysis) {
+    for r in a.factors.iter().chain(std::iter::once(&a.total)) {
+        let cols: [(&str, &[f64]); 5] = [
+            ("omega_rad_s", &r.omega_rad_s),
+            ("magnitude", &r.magnitude),
+            ("phase_deg", &r.phase_deg),
+            ("re", &r.re),
+            ("im", &r.im),
+        ];
+        for (name, v) in cols {
+            check_finite_slice(&format!("response `{}`.{name}", r.label), v);
+        }
+        assert!(
+            r.omega_rad_s.windows(2).all(|w| w[0] < w[1]),
+            "response `{}`: frequencies not ascending",
+            r.label
+        );
+    }
 }
 
 #[cfg(test)]
