@@ -359,6 +359,29 @@ mod tests {
     }
 
     #[test]
+    fn bytes_decode_as_compensator_input_py_encodes() {
+        // `python3 compensator_input.py F '1' '1e200,1' '' '-2.5'`: lengths, tag 3, LE f64.
+        let mut data = vec![1, 3];
+        data.extend(1.0f64.to_le_bytes());
+        data.extend([2, 3]);
+        data.extend(1e200f64.to_le_bytes());
+        data.push(3);
+        data.extend(1.0f64.to_le_bytes());
+        data.extend([0, 1, 3]);
+        data.extend((-2.5f64).to_le_bytes());
+        let mut b = Bytes::new(&data);
+        assert_eq!(b.coefficients(MAX_COEFFICIENTS), [1.0]);
+        assert_eq!(b.coefficients(MAX_COEFFICIENTS), [1e200, 1.0]);
+        assert!(b.coefficients(MAX_COEFFICIENTS).is_empty());
+        assert_eq!(b.coefficients(MAX_COEFFICIENTS), [-2.5]);
+        // Past the end: empty polynomials. A decimal tag: sign, m, e = 400 % 651 − 340 = 60.
+        assert!(b.coefficients(MAX_COEFFICIENTS).is_empty());
+        let e = 400u16.to_le_bytes();
+        assert_eq!(Bytes::new(&[0x82, 7, e[0], e[1]]).coefficient(), -7e60);
+        assert_eq!(Bytes::new(&[0x81, 0xff]).coefficient(), -127.0);
+    }
+
+    #[test]
     fn lines_and_columns() {
         let e = flexarm::scenario::Scenario::from_toml_str("[arm]\nmass_kg = -1\n", "t.toml")
             .unwrap_err();
