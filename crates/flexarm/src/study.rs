@@ -242,6 +242,26 @@ pub fn hardware_study(s: &Scenario) -> Result<HardwareStudy, Error> {
         .clone()
         .unwrap_or_else(|| HardwareSettings::paper_board(1000.0));
     let gain = s.design_model.servo.gain_per_s();
+    // The study runs every scheme at its own sample rates, up to the tracking scan's top: a
+    // run too long for that is the file's duration, named as such (not a rate it never wrote).
+    let run_s = s.simulation.duration_s.max(MIN_STUDY_S);
+    let top_hz = TRACKING_RATES_HZ.1.max(RESOLUTION_RATES_HZ.1);
+    let longest_s = crate::limits::MAX_INTERVALS as f64 / top_hz;
+    if run_s > longest_s {
+        return Err(Error::invalid(
+            "simulation.duration_s",
+            format!(
+                "the hardware study simulates each scheme for {} s at sample rates up to {} Hz, \
+                 {} ticks, more than the {} a run may have; shorten the scenario's run to at \
+                 most {} s",
+                crate::error::Number(run_s),
+                crate::error::Number(top_hz),
+                crate::error::Number((run_s * top_hz).round()),
+                crate::limits::MAX_INTERVALS,
+                crate::error::Number(longest_s)
+            ),
+        ));
+    }
     let schemes = schemes(s);
     let rates = logspace(STABILITY_RATES_HZ);
 
@@ -376,6 +396,20 @@ pub fn hardware_study(s: &Scenario) -> Result<HardwareStudy, Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 11: a run too long for the study's top sample rate names the scenario's
+    /// duration, not a sample rate the user never wrote.
+    #[test]
+    fn a_run_too_long_for_the_study_names_the_duration() {
+        let s = Scenario::builder().duration_s(2000.0).build().unwrap();
+        match hardware_study(&s) {
+            Err(Error::InvalidParameter { name, reason }) => {
+                assert_eq!(name, "simulation.duration_s");
+                assert!(reason.contains("at most 1000 s"), "{reason}");
+            }
+            other => panic!("expected an error naming the duration, got {other:?}"),
+        }
+    }
 
     #[test]
     fn the_scenarios_own_coefficients_are_studied() {
