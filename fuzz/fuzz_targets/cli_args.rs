@@ -76,7 +76,7 @@ fn sandbox(cli: &mut Cli, out: &Path) -> bool {
         Command::Analyze(a) => input(&mut a.scenario),
         Command::Simulate(a) => {
             a.out = out.to_path_buf();
-            input(&mut a.scenario)
+            input(&mut a.scenario) && a.compare.as_mut().is_none_or(input)
         }
         Command::Bode(a) | Command::Nyquist(a) => {
             a.out = out.to_path_buf();
@@ -86,7 +86,9 @@ fn sandbox(cli: &mut Cli, out: &Path) -> bool {
             a.out = out.to_path_buf();
             input(&mut a.sweep) && small_sweep(&a.sweep)
         }
-        Command::Reproduce(_) | Command::Hardware(_) => false,
+        // Whole studies and fits (seconds each in this build, past the per-input timeout):
+        // parsed only.
+        Command::Reproduce(_) | Command::Hardware(_) | Command::Identify(_) => false,
     }
 }
 
