@@ -24,6 +24,7 @@ mod load;
 mod nyquist;
 mod params;
 mod reproduce;
+mod shaper;
 mod simulate;
 mod sweep;
 
@@ -77,6 +78,9 @@ pub enum Command {
     Bode(bode::Args),
     /// Nyquist diagram of the open loop (and a zoom near −1); write nyquist.csv/svg/png.
     Nyquist(nyquist::Args),
+    /// Robustness of the scenario's input shaper and of the corrections against the arm's
+    /// frequency and damping; write sensitivity.csv/svg/png and shaper.json.
+    Shaper(shaper::Args),
 }
 
 /// Runs the parsed command line (without the output directory's lock, which [`main`] takes).
@@ -94,6 +98,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Analyze(a) => analyze::run(a),
         Command::Bode(a) => bode::run(a),
         Command::Nyquist(a) => nyquist::run(a),
+        Command::Shaper(a) => shaper::run(a),
     }
 }
 
@@ -107,6 +112,7 @@ pub fn out_dir(command: &Command) -> Option<&Path> {
         Command::Hardware(a) => Some(&a.out),
         Command::Identify(a) => Some(&a.out),
         Command::Bode(a) | Command::Nyquist(a) => Some(&a.out),
+        Command::Shaper(a) => Some(&a.out),
     }
 }
 

@@ -11,6 +11,8 @@ mod identify;
 mod numerics;
 #[path = "cli/reliability.rs"]
 mod reliability;
+#[path = "cli/shaping.rs"]
+mod shaping;
 
 fn flexarm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_flexarm"))

@@ -22,6 +22,7 @@ pub mod response;
 pub mod run;
 pub mod sampled;
 pub mod scenario;
+pub mod sensitivity;
 pub mod shaper;
 pub mod sim;
 pub mod study;

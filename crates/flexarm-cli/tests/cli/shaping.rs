@@ -1,0 +1,73 @@
+//! Issue 16: `flexarm shaper` (the sensitivity of a shaper and of the corrections) and
+//! several `[[shaper]]` tables.
+
+use super::{example, flexarm, stderr};
+use std::fs;
+
+fn shaper_json(name: &str, dir: &std::path::Path) -> serde_json::Value {
+    let o = flexarm(&["shaper", &example(name), "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = fs::read_to_string(dir.join("shaper.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn width(v: &serde_json::Value, key: &str) -> f64 {
+    let b = v[key]
+        .as_array()
+        .unwrap_or_else(|| panic!("no {key} in {v}"));
+    b[1].as_f64().unwrap() - b[0].as_f64().unwrap()
+}
+
+#[test]
+fn issue_16_shaper_writes_the_sensitivity_and_zv_is_narrower_than_zvd() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (zv_dir, zvd_dir) = (tmp.path().join("zv"), tmp.path().join("zvd"));
+    let zv = shaper_json("shaping/quintic-zv.toml", &zv_dir);
+    let zvd = shaper_json("shaping/quintic-zvd.toml", &zvd_dir);
+    for dir in [&zv_dir, &zvd_dir] {
+        for f in [
+            "sensitivity.csv",
+            "sensitivity.svg",
+            "sensitivity.png",
+            "shaper.json",
+        ] {
+            assert!(fs::metadata(dir.join(f)).unwrap().len() > 0, "{f}");
+        }
+    }
+    for v in [&zv, &zvd] {
+        let sum: f64 = v["impulses"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p[1].as_f64().unwrap())
+            .sum();
+        assert!((sum - 1.0).abs() < 1e-12, "{sum}");
+        assert!(v["duration_s"].as_f64().unwrap() > 0.0);
+    }
+    // ζ = 0.01 (the paper's arm): ZV's 5 % band is a few per cent of ω wide, ZVD's several
+    // times wider (Singer & Seering 1990: ZV 0.06, ZVD 0.29 at ζ = 0 in the impulse model).
+    let (w_zv, w_zvd) = (width(&zv, "band_5pct"), width(&zvd, "band_5pct"));
+    assert!(w_zv < w_zvd, "ZV {w_zv} vs ZVD {w_zvd}");
+    assert!(width(&zv, "band_10pct") < width(&zvd, "band_10pct"));
+}
+
+#[test]
+fn issue_16_an_invalid_shaper_scenario_is_located_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.toml");
+    fs::write(&bad, "[shaper]\ntype = \"zv\"\nfrequency_hz = -1.0\n").unwrap();
+    let out = tmp.path().join("out");
+    let o = flexarm(&[
+        "shaper",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("shaper.frequency_hz") && e.contains("bad.toml:3"),
+        "{e}"
+    );
+    assert!(!out.exists() || fs::read_dir(&out).unwrap().next().is_none());
+}
