@@ -72,9 +72,12 @@ pub struct Scenario {
     pub(crate) simulation: SimulationSettings,
     /// Metric definitions.
     pub(crate) metrics: MetricSettings,
-    /// `[shaper]`: the input shaper the command is convolved with, and its resolved impulses
-    /// (boxed: it is large, and most scenarios have none).
-    pub(crate) shaper: Option<Box<Shaping>>,
+    /// `[shaper]` or `[[shaper]]`: the input shapers the command is convolved with (empty:
+    /// none), each with its resolved impulses.
+    pub(crate) shapers: Vec<Shaping>,
+    /// The shapers' impulses convolved (the unit impulse at 0 without a shaper); within
+    /// [`crate::shaper::MAX_IMPULSES`], checked when the scenario is built.
+    pub(crate) impulses: crate::shaper::Impulses,
 }
 
 /// A scenario's input shaper: as stated, and its impulses with the design point resolved
@@ -129,7 +132,8 @@ impl Scenario {
             metrics: MetricSettings {
                 settling_band_rad: 0.5 * deg,
             },
-            shaper: None,
+            shapers: Vec::new(),
+            impulses: crate::shaper::Impulses::identity(),
         }
     }
 
@@ -220,16 +224,22 @@ impl Scenario {
         self.metrics
     }
 
-    /// `[shaper]`: the input shaper, if any.
+    /// `[shaper]`: the input shaper, if any (with several `[[shaper]]` tables, the first:
+    /// [`Scenario::shapers`] has them all).
     pub fn shaper(&self) -> Option<&Shaping> {
-        self.shaper.as_deref()
+        self.shapers.first()
     }
 
-    /// The impulses the command is convolved with (the unit impulse at 0 without a shaper).
+    /// Every input shaper, in the file's order (one `[[shaper]]` table per mode; empty without
+    /// a shaper). Their impulses convolve: [`Scenario::impulses`].
+    pub fn shapers(&self) -> &[Shaping] {
+        &self.shapers
+    }
+
+    /// The impulses the command is convolved with: the shapers' impulses convolved
+    /// ([`crate::shaper::Impulses::convolve`]); the unit impulse at 0 without a shaper.
     pub fn impulses(&self) -> crate::shaper::Impulses {
-        self.shaper
-            .as_ref()
-            .map_or_else(crate::shaper::Impulses::identity, |s| s.impulses)
+        self.impulses
     }
 
     /// The command sent to the loop: the profile, shaped, then corrected.

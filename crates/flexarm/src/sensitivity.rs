@@ -286,14 +286,21 @@ pub fn sensitivity(s: &Scenario) -> Result<Sensitivity, Error> {
         let band_5pct = band(s, method, zeta_plant, &ratio, &vs_ratio_pct, 5.0)?;
         let band_10pct = band(s, method, zeta_plant, &ratio, &vs_ratio_pct, 10.0)?;
         let label = match method {
-            Method::Scenario => match s.shaper() {
-                Some(sh) => format!(
+            Method::Scenario if s.shapers().is_empty() => {
+                format!("no shaper, {}", correction_label(s.correction()))
+            }
+            Method::Scenario => {
+                let kinds: Vec<String> = s
+                    .shapers()
+                    .iter()
+                    .map(|sh| sh.spec.kind.name().to_uppercase())
+                    .collect();
+                format!(
                     "{} shaper, {}",
-                    sh.spec.kind.name().to_uppercase(),
+                    kinds.join(" * "),
                     correction_label(s.correction())
-                ),
-                None => format!("no shaper, {}", correction_label(s.correction())),
-            },
+                )
+            }
             Method::Simple => "simple correction".into(),
             Method::Full => "full correction".into(),
         };

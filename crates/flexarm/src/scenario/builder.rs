@@ -43,7 +43,7 @@ pub struct ScenarioBuilder {
     hardware: Option<HardwareSettings>,
     simulation: SimulationSettings,
     metrics: MetricSettings,
-    shaper: Option<ShaperSpec>,
+    shapers: Vec<ShaperSpec>,
 }
 
 impl ScenarioBuilder {
@@ -59,7 +59,7 @@ impl ScenarioBuilder {
             hardware: s.hardware.clone(),
             simulation: s.simulation,
             metrics: s.metrics,
-            shaper: s.shaper.as_ref().map(|sh| sh.spec),
+            shapers: s.shapers.iter().map(|sh| sh.spec).collect(),
         }
     }
 
@@ -117,7 +117,15 @@ impl ScenarioBuilder {
     /// The input shaper the command is convolved with (`[shaper]`); `None`: no shaping (the
     /// default). Checked and designed by [`ScenarioBuilder::build`], as the parser does.
     pub fn shaper(mut self, shaper: impl Into<Option<ShaperSpec>>) -> Self {
-        self.shaper = shaper.into();
+        self.shapers = shaper.into().into_iter().collect();
+        self
+    }
+
+    /// Several input shapers, convolved (`[[shaper]]`, one per mode); empty: no shaping.
+    /// [`ScenarioBuilder::build`] checks each and the bound on the convolution's impulses
+    /// ([`crate::shaper::MAX_IMPULSES`]).
+    pub fn shapers(mut self, shapers: impl IntoIterator<Item = ShaperSpec>) -> Self {
+        self.shapers = shapers.into_iter().collect();
         self
     }
 
@@ -157,7 +165,8 @@ impl ScenarioBuilder {
     ///   [`crate::limits::MAX_INTERVALS`] intervals or ticks, a hardware frequency not below
     ///   Nyquist, more than [`crate::limits::MAX_SUBSTEPS`] plant substeps, a digital
     ///   controller that cannot be built, a shaper that cannot be designed (`shaper.…`, the
-    ///   key at fault) or a shaper with hardware.
+    ///   key at fault), shapers whose convolution has too many impulses (`shaper`) or a shaper
+    ///   with hardware.
     pub fn build(self) -> Result<Scenario, Error> {
         checks::name(&self.name).map_err(Violation::into_error)?;
         let mut plant = self.plant;
@@ -191,20 +200,23 @@ impl ScenarioBuilder {
             checks::hardware(hw, &self.simulation, &spec, &|_| false)
                 .map_err(Violation::into_error)?;
         }
-        let shaper = match &self.shaper {
-            Some(spec) => Some(
+        let shapers = self
+            .shapers
+            .iter()
+            .map(|spec| {
                 checks::shaper(
                     spec,
                     &design_model,
                     self.feedback.as_ref(),
                     self.hardware.is_some(),
                 )
-                .map_err(Violation::into_error)?,
-            ),
-            None => None,
-        };
+                .map_err(Violation::into_error)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let impulses = checks::convolve_shapers(&shapers).map_err(Violation::into_error)?;
         Ok(Scenario {
-            shaper: shaper.map(Box::new),
+            shapers,
+            impulses,
             name: self.name,
             plant,
             beam: self.beam,

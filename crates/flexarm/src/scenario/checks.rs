@@ -595,3 +595,22 @@ fn substeps(
         help: Some("lengthen `substep_s` or shorten [simulation] `duration_s`".into()),
     })
 }
+
+/// The impulses of several shapers (one `[[shaper]]` table per mode), convolved; the unit
+/// impulse for none. Refused past [`crate::shaper::MAX_IMPULSES`] impulses.
+pub(crate) fn convolve_shapers(list: &[super::Shaping]) -> Result<crate::shaper::Impulses> {
+    let mut total = crate::shaper::Impulses::identity();
+    for sh in list {
+        total = total.convolve(&sh.impulses).map_err(|e| Violation {
+            section: "shaper",
+            key: "",
+            message: format!("the {} shapers cannot be convolved: {e}", list.len()),
+            label: "too many impulses in all",
+            help: Some(format!(
+                "use shapers with fewer impulses (ZV has 2, ZVD and MZV 3); at most {} in all",
+                crate::shaper::MAX_IMPULSES
+            )),
+        })?;
+    }
+    Ok(total)
+}

@@ -86,10 +86,14 @@ impl<'a, 's> Section<'a, 's> {
         }
     }
 
-    /// The table's name for messages: `[arm.beam]`, or `the top level`.
+    /// The table's name for messages: `[arm.beam]`, `[[shaper]] #2` (an array of tables'
+    /// second), or `the top level`.
     pub(crate) fn display_name(&self) -> String {
         if self.path.is_empty() {
             "the top level".to_string()
+        } else if let Some((name, index)) = self.path.split_once('[') {
+            let i: usize = index.trim_end_matches(']').parse().unwrap_or(0);
+            format!("[[{name}]] #{}", i + 1)
         } else {
             format!("[{}]", self.path)
         }
@@ -218,6 +222,52 @@ impl<'a, 's> Section<'a, 's> {
                     None,
                 )),
             },
+        }
+    }
+
+    /// The tables of `key`: none if it is not given, one for a table (`[shaper]`), each of an
+    /// array of tables (`[[shaper]]`, paths `shaper[0]`, `shaper[1]`, …).
+    ///
+    /// # Errors
+    /// If `key` is neither a table nor an array of tables.
+    pub(crate) fn tables(&self, key: &str) -> Result<Vec<Section<'a, 's>>, ScenarioError> {
+        let path = self.key_path(key);
+        let Some((_, v)) = self.entry(key) else {
+            return Ok(Vec::new());
+        };
+        match v.get_ref() {
+            DeValue::Array(items) if !items.is_empty() => items
+                .iter()
+                .enumerate()
+                .map(|(i, item)| match item.get_ref() {
+                    DeValue::Table(t) => Ok(Section {
+                        ctx: self.ctx,
+                        path: format!("{path}[{i}]"),
+                        span: item.span(),
+                        table: Some(t),
+                    }),
+                    other => Err(self.ctx.error(
+                        item.span(),
+                        &path,
+                        format!(
+                            "`{path}` must be tables ([[{path}]]), found {}",
+                            type_name(other)
+                        ),
+                        "expected a table",
+                        None,
+                    )),
+                })
+                .collect(),
+            DeValue::Table(_) => Ok(vec![self.table(key)?]),
+            other => Err(self.error_at_value(
+                key,
+                format!(
+                    "`{path}` must be a table ([{path}]) or tables ([[{path}]]), found {}",
+                    type_name(other)
+                ),
+                "expected a table",
+                None,
+            )),
         }
     }
 

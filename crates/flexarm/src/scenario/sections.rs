@@ -105,12 +105,8 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         feedback: feedback.as_ref(),
     };
     let hardware = super::hardware::hardware(&root.table("hardware")?, &simulation, &spec)?;
-    let shaper = super::shaper::shaper(
-        &root.table("shaper")?,
-        &design_model,
-        feedback.as_ref(),
-        hardware.is_some(),
-    )?;
+    let (shapers, impulses) =
+        super::shaper::shapers(&root, &design_model, feedback.as_ref(), hardware.is_some())?;
     Ok(Scenario {
         name,
         plant,
@@ -122,7 +118,8 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         simulation,
         metrics,
         hardware,
-        shaper: shaper.map(Box::new),
+        shapers,
+        impulses,
     })
 }
 

@@ -28,9 +28,31 @@ const SHAPER_KEYS: &[&str] = &[
 /// The names of `design`.
 const DESIGN_NAMES: &[&str] = &["arm", "closed_loop"];
 
-/// `[shaper]`, validated and resolved against the design model and the loop; `None` when the
-/// table is absent.
-pub(crate) fn shaper(
+/// `[shaper]` or every `[[shaper]]` table, each validated and resolved against the design model
+/// and the loop, and their impulses convolved (the unit impulse when there is none).
+pub(crate) fn shapers(
+    root: &Section<'_, '_>,
+    design_model: &Apparatus,
+    feedback: Option<&FeedbackScheme>,
+    hardware: bool,
+) -> Result<(Vec<Shaping>, crate::shaper::Impulses)> {
+    let tables = root.tables("shaper")?;
+    let mut list = Vec::with_capacity(tables.len());
+    for sec in &tables {
+        if let Some(sh) = shaper(sec, design_model, feedback, hardware)? {
+            list.push(sh);
+        }
+    }
+    let impulses = match tables.last() {
+        Some(last) => checks::convolve_shapers(&list).map_err(|v| v.locate(last))?,
+        None => crate::shaper::Impulses::identity(),
+    };
+    Ok((list, impulses))
+}
+
+/// One `[shaper]` table, validated and resolved against the design model and the loop; `None`
+/// when the table is absent.
+fn shaper(
     sec: &Section<'_, '_>,
     design_model: &Apparatus,
     feedback: Option<&FeedbackScheme>,

@@ -211,3 +211,91 @@ fn builder_makes_the_same_checks() {
     }
     assert!(Impulses::new(&[0.0, 0.1], &[0.5, 0.5], false).is_ok());
 }
+
+/// Issue 16: several `[[shaper]]` tables (one per mode) convolve; the single `[shaper]` table
+/// is the one-element case; the builder gives the same.
+#[test]
+fn issue_16_several_shaper_tables_convolve() {
+    let s = parse(
+        "[[shaper]]\ntype = \"zv\"\n[[shaper]]\ntype = \"zv\"\nfrequency_hz = 3.0\ndamping_ratio = 0.05\n",
+    )
+    .unwrap();
+    assert_eq!(s.shapers().len(), 2);
+    let w = s.design_model().arm.omega_a_rad_s();
+    let z = s.design_model().arm.damping_ratio();
+    let a = design(ShaperKind::Zv, w, z, 0.05).unwrap();
+    let b = design(ShaperKind::Zv, 2.0 * std::f64::consts::PI * 3.0, 0.05, 0.05).unwrap();
+    let expected = a.convolve(&b).unwrap();
+    assert_eq!(s.impulses(), expected);
+    assert_eq!(s.impulses().len(), 4);
+    assert!((s.impulses().amplitudes().iter().sum::<f64>() - 1.0).abs() < 1e-15);
+    // Each mode is cancelled by the product (the residual of a convolution is the product
+    // of the residuals).
+    assert!(s.impulses().residual_vibration(w, z) < 1e-14);
+    assert!(
+        s.impulses()
+            .residual_vibration(6.0 * std::f64::consts::PI, 0.05)
+            < 1e-14
+    );
+    // The builder: the same impulses.
+    let built = Scenario::builder()
+        .command(s.command())
+        .duration_s(15.0)
+        .shapers([
+            ShaperSpec::new(ShaperKind::Zv),
+            ShaperSpec {
+                design: DesignPoint::Given {
+                    omega_rad_s: 6.0 * std::f64::consts::PI,
+                    damping_ratio: 0.05,
+                },
+                ..ShaperSpec::new(ShaperKind::Zv)
+            },
+        ])
+        .build()
+        .unwrap();
+    assert_eq!(built.impulses(), expected);
+    // The shaped, convolved command simulates.
+    assert!(residual_rad(&s) < 1e-3 * residual_rad(&parse("").unwrap()));
+    // One table is the single-table case.
+    let one = parse("[[shaper]]\ntype = \"zvd\"\n").unwrap();
+    assert_eq!(
+        one.impulses(),
+        parse("[shaper]\ntype = \"zvd\"\n").unwrap().impulses()
+    );
+}
+
+/// Issue 16: the convolution past `MAX_IMPULSES` is an error located at the last `[[shaper]]`
+/// table (and the builder's names `shaper`); an error inside the second table names it.
+#[test]
+fn issue_16_too_many_convolved_impulses_is_a_located_error() {
+    // ZVD (3) * ZVD at another frequency (3) = 9 > 8.
+    let extra = "[[shaper]]\ntype = \"zvd\"\n[[shaper]]\ntype = \"zvd\"\nfrequency_hz = 3.0\n";
+    let (key, line, _, msg) = located(extra);
+    assert_eq!(key, "shaper");
+    assert_eq!(line, 7, "{msg}");
+    assert!(msg.contains("at most 8"), "{msg}");
+    let e = Scenario::builder()
+        .shapers([
+            ShaperSpec::new(ShaperKind::Zvd),
+            ShaperSpec {
+                design: DesignPoint::Given {
+                    omega_rad_s: 6.0 * std::f64::consts::PI,
+                    damping_ratio: 0.0,
+                },
+                ..ShaperSpec::new(ShaperKind::Zvd)
+            },
+        ])
+        .build()
+        .unwrap_err();
+    let Error::InvalidScenario { key, .. } = &e else {
+        panic!("{e}")
+    };
+    assert_eq!(key, "shaper");
+    let (key, line, _, msg) =
+        located("[[shaper]]\ntype = \"zv\"\n[[shaper]]\ntype = \"zv\"\nfrequency_hz = -2.0\n");
+    assert_eq!((key.as_str(), line), ("shaper[1].frequency_hz", 9), "{msg}");
+    let Err(Error::Scenario(e)) = Scenario::from_toml_str("shaper = 3\n", "bad.toml") else {
+        panic!("`shaper = 3` accepted")
+    };
+    assert_eq!((e.key(), e.line()), ("shaper", 1), "{e}");
+}
