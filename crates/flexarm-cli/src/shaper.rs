@@ -179,7 +179,7 @@ fn figure(name: &str, a: &Sensitivity) -> Figure {
     let mut by_ratio = LinePlot::new(
         "residual against the plant's arm frequency (design model fixed)",
         "ω_a / ω_design",
-        "residual [% of unshaped]",
+        "residual [% of unshaped, floored at 0.1]",
     )
     .with_scales(Scale::Linear, Scale::Log)
     .with_x_range(0.5, 2.0)
@@ -187,7 +187,7 @@ fn figure(name: &str, a: &Sensitivity) -> Figure {
     let mut by_damping = LinePlot::new(
         "residual against the plant's damping ratio (ω_a = ω_design)",
         "ζ",
-        "residual [% of unshaped]",
+        "residual [% of unshaped, floored at 0.1]",
     )
     .with_scales(Scale::Linear, Scale::Log)
     .with_y_range(FLOOR_PCT, 1000.0);

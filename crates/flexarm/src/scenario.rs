@@ -72,12 +72,10 @@ pub struct Scenario {
     pub(crate) simulation: SimulationSettings,
     /// Metric definitions.
     pub(crate) metrics: MetricSettings,
-    /// `[shaper]` or `[[shaper]]`: the input shapers the command is convolved with (empty:
-    /// none), each with its resolved impulses.
-    pub(crate) shapers: Vec<Shaping>,
-    /// The shapers' impulses convolved (the unit impulse at 0 without a shaper); within
-    /// [`crate::shaper::MAX_IMPULSES`], checked when the scenario is built.
-    pub(crate) impulses: crate::shaper::Impulses,
+    /// `[shaper]` or `[[shaper]]`: the input shapers the command is convolved with and their
+    /// convolved impulses; `None` without a shaper (boxed: it is large, and most scenarios
+    /// have none).
+    pub(crate) shaper: Option<Box<ShaperStack>>,
 }
 
 /// A scenario's input shaper: as stated, and its impulses with the design point resolved
@@ -93,6 +91,24 @@ pub struct Shaping {
     pub damping_ratio: f64,
     /// The impulses the command is convolved with.
     pub impulses: crate::shaper::Impulses,
+}
+
+/// Every shaper of a scenario, in the file's order, and their impulses convolved (within
+/// [`crate::shaper::MAX_IMPULSES`], checked when the scenario is built).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct ShaperStack {
+    pub(crate) list: Vec<Shaping>,
+    pub(crate) impulses: crate::shaper::Impulses,
+}
+
+impl ShaperStack {
+    /// `None` for an empty list.
+    pub(crate) fn boxed(
+        list: Vec<Shaping>,
+        impulses: crate::shaper::Impulses,
+    ) -> Option<Box<Self>> {
+        (!list.is_empty()).then(|| Box::new(Self { list, impulses }))
+    }
 }
 
 /// `[simulation]`.
@@ -132,8 +148,7 @@ impl Scenario {
             metrics: MetricSettings {
                 settling_band_rad: 0.5 * deg,
             },
-            shapers: Vec::new(),
-            impulses: crate::shaper::Impulses::identity(),
+            shaper: None,
         }
     }
 
@@ -227,19 +242,21 @@ impl Scenario {
     /// `[shaper]`: the input shaper, if any (with several `[[shaper]]` tables, the first:
     /// [`Scenario::shapers`] has them all).
     pub fn shaper(&self) -> Option<&Shaping> {
-        self.shapers.first()
+        self.shapers().first()
     }
 
     /// Every input shaper, in the file's order (one `[[shaper]]` table per mode; empty without
     /// a shaper). Their impulses convolve: [`Scenario::impulses`].
     pub fn shapers(&self) -> &[Shaping] {
-        &self.shapers
+        self.shaper.as_ref().map_or(&[], |s| &s.list)
     }
 
     /// The impulses the command is convolved with: the shapers' impulses convolved
     /// ([`crate::shaper::Impulses::convolve`]); the unit impulse at 0 without a shaper.
     pub fn impulses(&self) -> crate::shaper::Impulses {
-        self.impulses
+        self.shaper
+            .as_ref()
+            .map_or_else(crate::shaper::Impulses::identity, |s| s.impulses)
     }
 
     /// The command sent to the loop: the profile, shaped, then corrected.

@@ -59,7 +59,7 @@ impl ScenarioBuilder {
             hardware: s.hardware.clone(),
             simulation: s.simulation,
             metrics: s.metrics,
-            shapers: s.shapers.iter().map(|sh| sh.spec).collect(),
+            shapers: s.shapers().iter().map(|sh| sh.spec).collect(),
         }
     }
 
@@ -215,8 +215,7 @@ impl ScenarioBuilder {
             .collect::<Result<Vec<_>, _>>()?;
         let impulses = checks::convolve_shapers(&shapers).map_err(Violation::into_error)?;
         Ok(Scenario {
-            shapers,
-            impulses,
+            shaper: super::ShaperStack::boxed(shapers, impulses),
             name: self.name,
             plant,
             beam: self.beam,

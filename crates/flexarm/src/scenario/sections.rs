@@ -118,8 +118,7 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         simulation,
         metrics,
         hardware,
-        shapers,
-        impulses,
+        shaper: super::ShaperStack::boxed(shapers, impulses),
     })
 }
 
