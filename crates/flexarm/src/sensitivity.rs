@@ -17,6 +17,12 @@
 //! its correction) and, without the shaper, the simple and the full corrections (where the
 //! profile admits them and the loop is servo-position feedback).
 //!
+//! The metric is the arm's spread in the window, drift included. Where the loop is still
+//! converging in that window — arm-tip feedback with a long velocity lag, e.g. the double lead
+//! of `examples/fig11-double-lead.toml` with a closed-loop ZVD, which reads 137 % at every
+//! ratio — the number measures the delay the shaper adds to the convergence, not the ringing;
+//! lengthen `[simulation] duration_s` until the unshaped run has settled.
+//!
 //! This differs from Singer & Seering's `V(ω, ζ)` ([`crate::shaper::Impulses::residual_vibration`])
 //! in that the loop is the real one: the servo lag, the profile's own spectrum and the metric's
 //! window are in it. For servo-position feedback the servo loop is linear and in series, so the
