@@ -72,9 +72,10 @@ pub struct Scenario {
     pub(crate) simulation: SimulationSettings,
     /// Metric definitions.
     pub(crate) metrics: MetricSettings,
-    /// `[shaper]`: the input shaper the command is convolved with, and its resolved impulses
-    /// (boxed: it is large, and most scenarios have none).
-    pub(crate) shaper: Option<Box<Shaping>>,
+    /// `[shaper]` or `[[shaper]]`: the input shapers the command is convolved with and their
+    /// convolved impulses; `None` without a shaper (boxed: it is large, and most scenarios
+    /// have none).
+    pub(crate) shaper: Option<Box<ShaperStack>>,
 }
 
 /// A scenario's input shaper: as stated, and its impulses with the design point resolved
@@ -90,6 +91,24 @@ pub struct Shaping {
     pub damping_ratio: f64,
     /// The impulses the command is convolved with.
     pub impulses: crate::shaper::Impulses,
+}
+
+/// Every shaper of a scenario, in the file's order, and their impulses convolved (within
+/// [`crate::shaper::MAX_IMPULSES`], checked when the scenario is built).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct ShaperStack {
+    pub(crate) list: Vec<Shaping>,
+    pub(crate) impulses: crate::shaper::Impulses,
+}
+
+impl ShaperStack {
+    /// `None` for an empty list.
+    pub(crate) fn boxed(
+        list: Vec<Shaping>,
+        impulses: crate::shaper::Impulses,
+    ) -> Option<Box<Self>> {
+        (!list.is_empty()).then(|| Box::new(Self { list, impulses }))
+    }
 }
 
 /// `[simulation]`.
@@ -220,12 +239,20 @@ impl Scenario {
         self.metrics
     }
 
-    /// `[shaper]`: the input shaper, if any.
+    /// `[shaper]`: the input shaper, if any (with several `[[shaper]]` tables, the first:
+    /// [`Scenario::shapers`] has them all).
     pub fn shaper(&self) -> Option<&Shaping> {
-        self.shaper.as_deref()
+        self.shapers().first()
     }
 
-    /// The impulses the command is convolved with (the unit impulse at 0 without a shaper).
+    /// Every input shaper, in the file's order (one `[[shaper]]` table per mode; empty without
+    /// a shaper). Their impulses convolve: [`Scenario::impulses`].
+    pub fn shapers(&self) -> &[Shaping] {
+        self.shaper.as_ref().map_or(&[], |s| &s.list)
+    }
+
+    /// The impulses the command is convolved with: the shapers' impulses convolved
+    /// ([`crate::shaper::Impulses::convolve`]); the unit impulse at 0 without a shaper.
     pub fn impulses(&self) -> crate::shaper::Impulses {
         self.shaper
             .as_ref()
