@@ -86,9 +86,12 @@ fn sandbox(cli: &mut Cli, out: &Path) -> bool {
             a.out = out.to_path_buf();
             input(&mut a.sweep) && small_sweep(&a.sweep)
         }
-        // Whole studies and fits (seconds each in this build, past the per-input timeout):
+        // Whole studies, fits and sensitivity scans (seconds each in this build, past the
+        // per-input timeout):
         // parsed only.
-        Command::Reproduce(_) | Command::Hardware(_) | Command::Identify(_) => false,
+        Command::Reproduce(_) | Command::Hardware(_) | Command::Identify(_) | Command::Shaper(_) => {
+            false
+        }
     }
 }
 
