@@ -21,10 +21,12 @@ pub mod jw;
 pub mod margins;
 pub mod nyquist;
 pub mod response;
+pub mod robustness;
 pub mod stability;
 
 pub use margins::{margins, GainCrossover, Margins, PhaseCrossover};
 pub use nyquist::{nyquist, NyquistData};
+pub use robustness::{robustness, Coefficients, DiskGainInterval, Peak, Robustness};
 pub use response::{adaptive_grid, frequency_range, FrequencyResponse, Rooted};
 pub use stability::{
     closed_loop_poles, gain_stability, BoundaryGain, GainInterval, GainStability, Pole, Verdict,
@@ -33,6 +35,7 @@ pub use stability::{
 use crate::lti::Tf;
 use crate::plant::Apparatus;
 use crate::Error;
+use crate::DEG_PER_RAD;
 
 /// One named factor of an open loop.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,6 +125,9 @@ pub struct Analysis {
     pub nyquist: NyquistData,
     /// Whether the Nyquist verdict equals the poles' verdict.
     pub verdicts_agree: bool,
+    /// Delay margins, sensitivity peaks, disk margins, bandwidth, and the loop's coefficients
+    /// ([`robustness`]).
+    pub robustness: Robustness,
 }
 
 /// The first of the analysis' reported numbers that is not finite, by name.
@@ -222,7 +228,14 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
     let range = frequency_range(&all, &[]);
     // First pass: crossovers and stationary points of the total (on its guard grid), then the
     // plotting grid includes them.
-    let m = margins(&total, &margins::guard_grid(&total, range));
+    let guard = margins::guard_grid(&total, range);
+    let m = margins(&total, &guard);
+    let pm: Vec<(f64, f64)> = m
+        .gain_crossovers
+        .iter()
+        .map(|c| (c.omega_rad_s, c.phase_margin_deg / DEG_PER_RAD))
+        .collect();
+    let rob = robustness(&l, &pm, &guard);
     let gs = gain_stability(&l1, ol.gain_per_s);
     let mut special: Vec<f64> = m.gain_crossovers.iter().map(|c| c.omega_rad_s).collect();
     special.extend(m.phase_crossovers.iter().map(|c| c.omega_rad_s));
@@ -261,5 +274,6 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
         stable: v == Verdict::Stable,
         verdicts_agree: ny.verdict == v,
         nyquist: ny,
+        robustness: rob,
     })
 }
