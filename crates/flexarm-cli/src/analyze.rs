@@ -7,7 +7,14 @@
 //! `gain_margins`, `gain_margins_db`, `phase_crossovers_rad_s`, `phase_margins_deg`,
 //! `gain_crossovers_rad_s`, `min_phase_deg`, `min_phase_rad_s`, `min_phase_is_stationary`,
 //! `imaginary_axis_zeros_rad_s`, `closed_loop_poles` ([re, im]), `closed_loop_pole_details`
-//! (with ω_n and ζ), `nyquist` (P, N, Z, verdict) and `verdicts_agree` — all of the continuous
+//! (with ω_n and ζ), `nyquist` (P, N, Z, verdict) and `verdicts_agree`; robustness
+//! ([`flexarm::freq::robustness`]): `delay_margins_s` (one per gain crossover),
+//! `min_delay_margin_s` (null = +∞: no gain crossover, `delay_margin_note` says so),
+//! `sensitivity_peak` (Ms), `sensitivity_peak_rad_s`, `complementary_sensitivity_peak` (Mt),
+//! `complementary_sensitivity_peak_rad_s` (null = the supremum is the limit ω → ∞),
+//! `disk_gain_margin` ([Ms/(Ms+1), Ms/(Ms−1)], null upper end = every larger gain),
+//! `disk_phase_margin_deg`, `bandwidth_rad_s` (null when T(0) = 0), `resonant_peak_db`,
+//! `open_loop` and `closed_loop` (`num`, `den`, ascending powers of s) — all of the continuous
 //! design. With `[hardware]`, `sampled` adds the sampled loop the scenario runs
 //! ([`flexarm::digital::SampledAnalysis`]): `sample_rate_hz`, `computation_delay`,
 //! `spectral_radius`, `stable`, `decay_rate_per_s`, `lowest_stable_sample_rate_hz`,
@@ -131,6 +138,7 @@ fn sampled_text(d: &flexarm::digital::SampledAnalysis) -> String {
 pub fn json_value(scheme: &str, a: &Analysis) -> serde_json::Value {
     let m = &a.margins;
     let g = &a.gain_stability;
+    let r = &a.robustness;
     serde_json::json!({
         "scheme": scheme,
         "gain_per_s": a.gain_per_s,
@@ -162,7 +170,26 @@ pub fn json_value(scheme: &str, a: &Analysis) -> serde_json::Value {
             "indented_zeros": a.nyquist.indented_zeros,
         },
         "verdicts_agree": a.verdicts_agree,
+        "delay_margins_s": r.delay_margins_s,
+        "min_delay_margin_s": r.min_delay_margin_s,
+        "delay_margin_note": r.min_delay_margin_s.is_none()
+            .then_some("no gain crossover: no delay puts L on -1 (+inf)"),
+        "sensitivity_peak": finite(r.sensitivity_peak.value),
+        "sensitivity_peak_rad_s": finite(r.sensitivity_peak.omega_rad_s),
+        "complementary_sensitivity_peak": finite(r.complementary_sensitivity_peak.value),
+        "complementary_sensitivity_peak_rad_s": finite(r.complementary_sensitivity_peak.omega_rad_s),
+        "disk_gain_margin": [Some(r.disk_gain_margin.lo), r.disk_gain_margin.hi],
+        "disk_phase_margin_deg": r.disk_phase_margin_rad.to_degrees(),
+        "bandwidth_rad_s": r.bandwidth_rad_s,
+        "resonant_peak_db": finite(r.resonant_peak_db),
+        "open_loop": r.open_loop,
+        "closed_loop": r.closed_loop,
     })
+}
+
+/// `Some(v)` for a finite `v`, else `None` (JSON `null`).
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 fn opt(v: Option<f64>, unit: &str) -> String {
@@ -224,6 +251,7 @@ pub fn text(name: &str, scheme: &str, a: &Analysis) -> String {
             " (end of the analysed range: the phase keeps approaching its asymptote)"
         }
     );
+    o.push_str(&robustness_text(&a.robustness));
     let _ = writeln!(o, "\nStability against the loop gain (from D(s) + K N(s)):");
     if g.stable_intervals.is_empty() {
         let _ = writeln!(o, "  no positive gain is stable");
@@ -270,6 +298,60 @@ pub fn text(name: &str, scheme: &str, a: &Analysis) -> String {
         } else {
             ", DISAGREE"
         }
+    );
+    o
+}
+
+fn at_omega(w: f64) -> String {
+    if w.is_finite() {
+        format!("at {w:.6} rad/s")
+    } else {
+        "as ω → ∞".to_string()
+    }
+}
+
+/// The robustness section of the text report.
+fn robustness_text(r: &flexarm::freq::Robustness) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "\nRobustness:");
+    if r.delay_margins_s.is_empty() {
+        let _ = writeln!(o, "  delay margin +∞ (no gain crossover)");
+    }
+    for d in &r.delay_margins_s {
+        let _ = writeln!(o, "  delay margin {:>12.6} ms at a gain crossover", d * 1e3);
+    }
+    if let Some(d) = r.min_delay_margin_s {
+        let _ = writeln!(o, "  smallest delay margin {:.6} ms", d * 1e3);
+    }
+    let (ms, mt) = (&r.sensitivity_peak, &r.complementary_sensitivity_peak);
+    let _ = writeln!(
+        o,
+        "  sensitivity peak Ms = {:.6} ({:.3} dB) {}",
+        ms.value,
+        20.0 * ms.value.log10(),
+        at_omega(ms.omega_rad_s)
+    );
+    let _ = writeln!(
+        o,
+        "  complementary sensitivity peak Mt = {:.6} ({:.3} dB) {}",
+        mt.value,
+        r.resonant_peak_db,
+        at_omega(mt.omega_rad_s)
+    );
+    let _ = writeln!(
+        o,
+        "  disk margins from Ms: gain [{:.5}, {}], phase ±{:.3} deg",
+        r.disk_gain_margin.lo,
+        r.disk_gain_margin
+            .hi
+            .map_or("∞".to_string(), |h| format!("{h:.5}")),
+        r.disk_phase_margin_rad.to_degrees()
+    );
+    let _ = writeln!(
+        o,
+        "  closed-loop bandwidth (−3 dB from |T(0)| = {:.6}) {}",
+        r.closed_loop_dc_gain,
+        opt(r.bandwidth_rad_s, "rad/s")
     );
     o
 }

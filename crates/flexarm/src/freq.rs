@@ -26,8 +26,8 @@ pub mod stability;
 
 pub use margins::{margins, GainCrossover, Margins, PhaseCrossover};
 pub use nyquist::{nyquist, NyquistData};
-pub use robustness::{robustness, Coefficients, DiskGainInterval, Peak, Robustness};
 pub use response::{adaptive_grid, frequency_range, FrequencyResponse, Rooted};
+pub use robustness::{robustness, Coefficients, DiskGainInterval, Peak, Robustness};
 pub use stability::{
     closed_loop_poles, gain_stability, BoundaryGain, GainInterval, GainStability, Pole, Verdict,
 };

@@ -2,6 +2,7 @@
 //! each owned by whoever owns the topic. This file holds only `mod` lines.
 
 mod integration {
+    mod analysis;
     mod digital;
     mod examples;
     mod feedback;

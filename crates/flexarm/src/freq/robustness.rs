@@ -31,12 +31,18 @@
 //! - **Disk margins from Ms**: `|1 + L| ≥ 1/Ms` everywhere, so a gain `k` on the loop keeps
 //!   the Nyquist curve off −1 for `k ∈ [Ms/(Ms+1), Ms/(Ms−1)]`, and a phase rotation `φ` for
 //!   `|φ| ≤ 2 asin(1/(2Ms))`.
-//! - **Bandwidth**: the first ω > 0 where `|T(jω)|` falls to `|T(0)|/√2` (−3 dB from its
-//!   low-frequency value), the smallest positive root of `N̂(x) − |T(0)|²/2 · χ̂(x)`; `None` when
-//!   `T(0) = 0` or `|T|` never falls that far. The resonant peak is `20 log₁₀ Mt` (dB).
+//! - **Bandwidth**: the first ω > 0 where `|T(jω)|` falls to `r |T(0)|` with
+//!   `r = 10^(−3/20)` ([`BANDWIDTH_DROP_DB`] = −3 dB exactly, as MATLAB's and python-control's
+//!   `bandwidth` define it; the half-power point 1/√2 is −3.0103 dB and lies about 0.4 %
+//!   higher in ω on the paper's loops), the smallest positive root of `N̂(x) − r²|T(0)|² χ̂(x)`
+//!   where `|T|` falls through the level; `None` when `T(0) = 0` or `|T|` never falls that far.
+//!   The resonant peak is `20 log₁₀ Mt` (dB).
 
 use super::jw;
 use crate::lti::{Poly, Tf};
+
+/// The drop of `|T|` from its low-frequency value that defines the bandwidth (dB).
+pub const BANDWIDTH_DROP_DB: f64 = -3.0;
 
 /// A peak of a closed-loop magnitude.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -216,7 +222,7 @@ pub fn robustness(l: &Tf, crossovers: &[(f64, f64)], grid: &[f64]) -> Robustness
         f64::NAN
     };
     let bandwidth_rad_s = (t0.is_finite() && t0 > 0.0)
-        .then(|| first_fall_to(n, &chi, t0 * std::f64::consts::FRAC_1_SQRT_2, grid))
+        .then(|| first_fall_to(n, &chi, t0 * 10f64.powf(BANDWIDTH_DROP_DB / 20.0), grid))
         .flatten();
     let closed = Tf::from_polys(n.clone(), chi.clone())
         .map(|t| Coefficients::from(&t))
@@ -254,7 +260,8 @@ mod tests {
     }
 
     /// The closed forms of the integrator loop `K/s`: PM = 90° at ω_c = K, so the delay margin
-    /// is π/(2K); `S = s/(s + K)` rises to 1 at ∞, `T = K/(s + K)` falls from 1, bandwidth K.
+    /// is π/(2K); `S = s/(s + K)` rises to 1 at ∞, `T = K/(s + K)` falls from 1, bandwidth
+    /// `K √(10^0.3 − 1)` (−3 dB exactly).
     #[test]
     fn integrator_loop_closed_forms() {
         for k in [0.3, 3.4, 50.0] {
@@ -266,14 +273,16 @@ mod tests {
             assert_eq!(r.complementary_sensitivity_peak.value, 1.0);
             assert_eq!(r.complementary_sensitivity_peak.omega_rad_s, 0.0);
             let bw = r.bandwidth_rad_s.unwrap();
-            assert!((bw - k).abs() <= 1e-12 * k, "{bw} vs {k}");
+            let exact = k * (10f64.powf(0.3) - 1.0).sqrt();
+            assert!((bw - exact).abs() <= 1e-12 * k, "{bw} vs {exact}");
             assert_eq!(r.disk_gain_margin.hi, None);
             assert!((r.disk_phase_margin_rad - PI / 3.0).abs() < 1e-15);
         }
     }
 
     /// First-order loops `K/(s + a)`: stable (a > 0) `|S|² = (ω² + a²)/(ω² + (a+K)²)` rises to
-    /// Ms = 1 at ∞, `T = K/(s + a + K)` has Mt = K/(a+K) at 0 and bandwidth a + K; unstable
+    /// Ms = 1 at ∞, `T = K/(s + a + K)` has Mt = K/(a+K) at 0 and bandwidth
+    /// `(a + K) √(10^0.3 − 1)`; unstable
     /// open loop `K/(s − a)` with a < K < 2a: `|S|² = (ω² + a²)/(ω² + (K−a)²)` falls from
     /// Ms = a/(K − a) at ω = 0.
     #[test]
@@ -283,7 +292,8 @@ mod tests {
         let r = robustness(&l, &[], &grid(1e-3, 1e4));
         assert_eq!(r.sensitivity_peak.value, 1.0);
         assert!((r.complementary_sensitivity_peak.value - k / (a + k)).abs() < 1e-15);
-        assert!((r.bandwidth_rad_s.unwrap() - (a + k)).abs() < 1e-12 * (a + k));
+        let exact = (a + k) * (10f64.powf(0.3) - 1.0).sqrt();
+        assert!((r.bandwidth_rad_s.unwrap() - exact).abs() < 1e-12 * (a + k));
         assert_eq!(r.min_delay_margin_s, None);
         let (k, a) = (3.0, 2.0);
         let l = Tf::new(vec![k], vec![-a, 1.0]).unwrap();
