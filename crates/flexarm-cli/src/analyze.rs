@@ -251,7 +251,7 @@ pub fn text(name: &str, scheme: &str, a: &Analysis) -> String {
             " (end of the analysed range: the phase keeps approaching its asymptote)"
         }
     );
-    o.push_str(&robustness_text(&a.robustness));
+    o.push_str(&robustness_text(a));
     let _ = writeln!(o, "\nStability against the loop gain (from D(s) + K N(s)):");
     if g.stable_intervals.is_empty() {
         let _ = writeln!(o, "  no positive gain is stable");
@@ -311,14 +311,20 @@ fn at_omega(w: f64) -> String {
 }
 
 /// The robustness section of the text report.
-fn robustness_text(r: &flexarm::freq::Robustness) -> String {
+fn robustness_text(a: &Analysis) -> String {
+    let r = &a.robustness;
     let mut o = String::new();
     let _ = writeln!(o, "\nRobustness:");
     if r.delay_margins_s.is_empty() {
         let _ = writeln!(o, "  delay margin +∞ (no gain crossover)");
     }
-    for d in &r.delay_margins_s {
-        let _ = writeln!(o, "  delay margin {:>12.6} ms at a gain crossover", d * 1e3);
+    for (d, c) in r.delay_margins_s.iter().zip(&a.margins.gain_crossovers) {
+        let _ = writeln!(
+            o,
+            "  delay margin {:>12.6} ms at the gain crossover ω = {:.6} rad/s",
+            d * 1e3,
+            c.omega_rad_s
+        );
     }
     if let Some(d) = r.min_delay_margin_s {
         let _ = writeln!(o, "  smallest delay margin {:.6} ms", d * 1e3);

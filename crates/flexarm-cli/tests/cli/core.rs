@@ -163,3 +163,65 @@ fn the_hardware_study_uses_the_scenarios_own_compensator() {
         .lines()
         .any(|l| l.starts_with("2,") && l.ends_with(",unstable")));
 }
+
+/// Issue 13: `analyze --json` carries the robustness keys, with the P-D² loop's numbers
+/// (python-control agrees, `tests/data/analysis`), and the text report shows them.
+#[test]
+fn issue13_analyze_reports_robustness() {
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("fig13-pd-forward.toml"),
+        "--json",
+    ]));
+    for key in [
+        "delay_margins_s",
+        "min_delay_margin_s",
+        "sensitivity_peak",
+        "sensitivity_peak_rad_s",
+        "complementary_sensitivity_peak",
+        "complementary_sensitivity_peak_rad_s",
+        "disk_gain_margin",
+        "disk_phase_margin_deg",
+        "bandwidth_rad_s",
+        "resonant_peak_db",
+    ] {
+        assert!(!v[key].is_null(), "no `{key}` in {v}");
+    }
+    assert_eq!(v["delay_margins_s"].as_array().unwrap().len(), 3);
+    let dm = v["min_delay_margin_s"].as_f64().unwrap();
+    assert!((dm - 7.5289e-3).abs() < 1e-6, "{dm}");
+    let ms = v["sensitivity_peak"].as_f64().unwrap();
+    assert!((ms - 1.4398528).abs() < 1e-6, "{ms}");
+    let g = &v["disk_gain_margin"];
+    assert!((g[0].as_f64().unwrap() - ms / (ms + 1.0)).abs() < 1e-12);
+    assert!((g[1].as_f64().unwrap() - ms / (ms - 1.0)).abs() < 1e-12);
+    let bw = v["bandwidth_rad_s"].as_f64().unwrap();
+    assert!((bw - 2.22272).abs() < 1e-4, "{bw}");
+    // L and T as ascending coefficients: T = N/(D + N).
+    let c = |o: &serde_json::Value| -> Vec<f64> {
+        o.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (n, d) = (c(&v["open_loop"]["num"]), c(&v["open_loop"]["den"]));
+    let (tn, td) = (c(&v["closed_loop"]["num"]), c(&v["closed_loop"]["den"]));
+    assert_eq!(n, tn);
+    assert_eq!(td.len(), d.len());
+    for (i, t) in td.iter().enumerate() {
+        let sum = d[i] + n.get(i).copied().unwrap_or(0.0);
+        assert!((t - sum).abs() <= 1e-15 * sum.abs(), "{t} vs {sum}");
+    }
+    // The uncompensated loop's Ms is the limit at ∞: null frequency, still a value.
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("fig09-uncompensated.toml"),
+        "--json",
+    ]));
+    assert_eq!(v["sensitivity_peak"].as_f64(), Some(1.0));
+    assert!(v["sensitivity_peak_rad_s"].is_null());
+    let t = stdout(&flexarm(&["analyze", &example("fig13-pd-forward.toml")]));
+    assert!(t.contains("sensitivity peak Ms = 1.439853"), "{t}");
+    assert!(t.contains("smallest delay margin 7.528891 ms"), "{t}");
+}

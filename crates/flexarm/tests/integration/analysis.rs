@@ -27,13 +27,14 @@ const MARGIN_REL: f64 = 1e-9;
 /// dense grid's best; at a maximum the value is flat, so a location error δ changes it by
 /// O(δ²) — both values agree to rounding, 1e-9 leaves room for the optimiser's stopping rule.
 const PEAK_REL: f64 = 1e-9;
-/// Peak locations: at a flat maximum the optimiser can place it only to ~√ε relative
-/// (the objective cannot distinguish points closer than that), so 1e-6.
-const PEAK_OMEGA_REL: f64 = 1e-6;
-/// Bandwidth: `control.bandwidth` finds the −3 dB point with scipy's root finder on the
-/// frequency response (its default tolerances, ~1e-8 relative in practice); ours is a
-/// polynomial root polished by bisection. 1e-6.
-const BANDWIDTH_REL: f64 = 1e-6;
+/// Peak locations: at a flat maximum the objective cannot tell apart points closer than
+/// ~√ε ≈ 1.5e-8 relative, so the optimiser places it no better than that (observed: ≤ 9e-10
+/// on these loops); 1e-7.
+const PEAK_OMEGA_REL: f64 = 1e-7;
+/// Bandwidth: `control.bandwidth` finds the −3 dB point (exactly −3 dB, as we do) with scipy's
+/// root finder on the frequency response, where the slope is steep, so it is root-accurate
+/// (observed ≤ 2.2e-13); ours is a polynomial root polished by bisection. 1e-9.
+const BANDWIDTH_REL: f64 = 1e-9;
 
 fn reference() -> Value {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -200,4 +201,88 @@ fn robustness_matches_python_control() {
             close(rb.disk_gain_margin.hi.unwrap(), m / (m - 1.0), 1e-15, name);
         }
     }
+}
+
+/// What python-control gets wrong on the P-D² loop (Fig. 13), whose zeros at ±5j put `L(j5)`
+/// through the origin:
+/// 1. with `a₂` one rounding below 0.04 (0.039999999999999994) its `stability_margins` reports
+///    a **phase crossover at 5 rad/s with a gain margin of 6.1e14** — `L` passes through 0
+///    there, not through −1 — because the root of its real-crossing polynomial is kept or
+///    dropped on the sign of the rounding error in `Re L(j5)`. We exclude axis zeros by
+///    construction: no phase crossover for either value of `a₂`;
+/// 2. its summary margins pick the crossover with the least |PM|, −43.5° at 5.93 rad/s, for a
+///    loop that is stable; `pm/wgc` from that summary (0.93 s with PM taken mod 360°) is not the
+///    delay margin: the 377 rad/s crossover with PM 162.7° has only 7.53 ms. Our
+///    `min_delay_margin_s` is that one.
+#[test]
+fn python_control_on_the_pd2_loop() {
+    let v = reference();
+    let nudged = &v["pd_forward_a2_nudged"];
+    let a2 = nudged["a2_s2"].as_f64().unwrap();
+    assert!(a2 != paper::PD2_S2 && (a2 - paper::PD2_S2).abs() < 1e-17);
+    assert_eq!(
+        floats(&nudged["wpc_rad_s"]).len(),
+        1,
+        "python-control's spurious crossover"
+    );
+    assert!(nudged["gm"][0].as_f64().unwrap() > 1e14);
+    for pd2_s2 in [paper::PD2_S2, a2] {
+        let scheme = FeedbackScheme::PdForward {
+            pd_s: paper::PD_S,
+            pd2_s2,
+        };
+        let a = TipFeedback::new(paper::apparatus(), scheme)
+            .unwrap()
+            .analyze()
+            .unwrap();
+        assert!(a.margins.phase_crossovers.is_empty(), "a2 = {pd2_s2}");
+        assert_eq!(a.margins.axis_zeros_rad_s.len(), 1);
+        assert!(a.stable);
+        let gc = &a.margins.gain_crossovers;
+        assert_eq!(gc.len(), 3);
+        let rb = &a.robustness;
+        let min = rb.min_delay_margin_s.unwrap();
+        assert_eq!(min, rb.delay_margins_s[2]);
+        assert!((min - 7.5289e-3).abs() < 1e-6, "{min}");
+        // The negative-PM crossover's delay margin is a full turn less the overshoot.
+        let c = &gc[1];
+        let expect = (c.phase_margin_deg + 360.0).to_radians() / c.omega_rad_s;
+        assert!((rb.delay_margins_s[1] - expect).abs() < 1e-15);
+    }
+    let summary = &v["loops"]["pd_forward"]["stability_margins"];
+    assert!(summary["pm_deg"].as_f64().unwrap() < 0.0);
+}
+
+/// The closed forms through the whole analysis (`freq::analyze`): an integrator loop `K/s`
+/// has the delay margin π/(2K) at its one crossover ω = K; `K/(s + a)` has Ms = 1 (at ∞) and
+/// Mt = K/(K + a) (at 0).
+#[test]
+fn closed_forms_through_analyze() {
+    let one = |num: Vec<f64>, den: Vec<f64>| {
+        freq::analyze(&OpenLoop {
+            factors: vec![LoopFactor {
+                label: "L".into(),
+                tf: Tf::new(num, den).unwrap(),
+            }],
+            gain_per_s: 1.0,
+        })
+        .unwrap()
+    };
+    for k in [0.5, 3.4, 40.0] {
+        let a = one(vec![k], vec![0.0, 1.0]);
+        let dm = a.robustness.min_delay_margin_s.unwrap();
+        let exact = std::f64::consts::PI / (2.0 * k);
+        assert!((dm - exact).abs() <= 1e-14 * exact, "{dm} vs {exact}");
+        assert_eq!(a.robustness.delay_margins_s.len(), 1);
+    }
+    let (k, a) = (2.0, 3.0);
+    let r = one(vec![k], vec![a, 1.0]).robustness;
+    assert_eq!(r.sensitivity_peak.value, 1.0);
+    assert_eq!(r.sensitivity_peak.omega_rad_s, f64::INFINITY);
+    assert!((r.complementary_sensitivity_peak.value - k / (k + a)).abs() < 1e-15);
+    assert_eq!(r.complementary_sensitivity_peak.omega_rad_s, 0.0);
+    assert_eq!(
+        r.min_delay_margin_s, None,
+        "|L| < 1 everywhere: no crossover"
+    );
 }
