@@ -22,12 +22,14 @@ pub mod margins;
 pub mod nyquist;
 pub mod response;
 pub mod robustness;
+pub mod rootlocus;
 pub mod stability;
 
 pub use margins::{margins, GainCrossover, Margins, PhaseCrossover};
 pub use nyquist::{nyquist, NyquistData};
 pub use response::{adaptive_grid, frequency_range, FrequencyResponse, Rooted};
 pub use robustness::{robustness, Coefficients, DiskGainInterval, Peak, Robustness};
+pub use rootlocus::{root_locus, RootLocus};
 pub use stability::{
     closed_loop_poles, gain_stability, BoundaryGain, GainInterval, GainStability, Pole, Verdict,
 };
