@@ -24,6 +24,7 @@ mod load;
 mod nyquist;
 mod params;
 mod reproduce;
+mod rootlocus;
 mod simulate;
 mod sweep;
 
@@ -77,6 +78,8 @@ pub enum Command {
     Bode(bode::Args),
     /// Nyquist diagram of the open loop (and a zoom near −1); write nyquist.csv/svg/png.
     Nyquist(nyquist::Args),
+    /// Root locus of the arm-tip feedback loop against G; write rootlocus.csv/svg/png.
+    Rootlocus(rootlocus::Args),
 }
 
 /// Runs the parsed command line (without the output directory's lock, which [`main`] takes).
@@ -94,6 +97,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Analyze(a) => analyze::run(a),
         Command::Bode(a) => bode::run(a),
         Command::Nyquist(a) => nyquist::run(a),
+        Command::Rootlocus(a) => rootlocus::run(a),
     }
 }
 
@@ -106,7 +110,7 @@ pub fn out_dir(command: &Command) -> Option<&Path> {
         Command::Sweep(a) => Some(&a.out),
         Command::Hardware(a) => Some(&a.out),
         Command::Identify(a) => Some(&a.out),
-        Command::Bode(a) | Command::Nyquist(a) => Some(&a.out),
+        Command::Bode(a) | Command::Nyquist(a) | Command::Rootlocus(a) => Some(&a.out),
     }
 }
 

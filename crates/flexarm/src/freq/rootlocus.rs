@@ -4,7 +4,7 @@
 //! The gains are log-spaced over `[K₀/10³, 10² K₀]` around the design gain K₀, with K₀ and
 //! every boundary gain (where a root crosses the imaginary axis, [`super::gain_stability`])
 //! inserted exactly. Between neighbouring gains the interval is bisected (in log K) while some
-//! root moves by more than [`MAX_STEP`] of its modulus plus the locus' scale, so the lightly damped
+//! root moves by more than [`MAX_STEP`] (1 %) of its modulus plus the locus' scale, so the lightly damped
 //! branch near ω_a stays smooth. Branches are continued by matching: the roots at each gain are
 //! assigned to the branches' previous points by the permutation of least total squared
 //! distance (exhaustive up to 7 roots, greedy nearest pair beyond), not by sorting, so a branch
@@ -16,7 +16,7 @@ use crate::lti::{Complex, Tf};
 
 /// The largest step of a root between neighbouring locus points, relative to
 /// `|p| + 0.01·scale` (scale: the largest open-loop root modulus).
-pub const MAX_STEP: f64 = 0.02;
+pub const MAX_STEP: f64 = 0.01;
 /// The most locus points.
 pub const MAX_POINTS: usize = 20_000;
 
