@@ -225,3 +225,59 @@ fn issue13_analyze_reports_robustness() {
     assert!(t.contains("sensitivity peak Ms = 1.439853"), "{t}");
     assert!(t.contains("smallest delay margin 7.528891 ms"), "{t}");
 }
+
+/// Issue 13: `rootlocus` writes the CSV and both figures; the uncompensated loop's crossing at
+/// the critical gain G_L ≈ 0.1484 1/s is a row with a pole on the axis at ±7.415j, the design
+/// gain a row of its own, and every branch moves continuously.
+#[test]
+fn issue13_rootlocus_writes_the_locus() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("rl");
+    let o = flexarm(&[
+        "rootlocus",
+        &example("fig09-uncompensated.toml"),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "rootlocus.svg",
+        "rootlocus.png",
+        "rootlocus_full.svg",
+        "rootlocus_full.png",
+    ] {
+        assert!(fs::metadata(out.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    let csv = fs::read_to_string(out.join("rootlocus.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "gain_per_s,mark,re_1,im_1,re_2,im_2,re_3,im_3,re_4,im_4"
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let f = |r: &[String], i: usize| r[i].parse::<f64>().unwrap();
+    let crossing = rows.iter().find(|r| r[1] == "crossing").unwrap();
+    assert!((f(crossing, 0) - 0.1484).abs() < 1e-3);
+    assert!((2..10)
+        .step_by(2)
+        .any(|i| f(crossing, i).abs() < 1e-9 && (f(crossing, i + 1).abs() - 7.4149).abs() < 1e-3));
+    let design = rows.iter().find(|r| r[1] == "design").unwrap();
+    assert_eq!(f(design, 0), 3.4);
+    for w in rows.windows(2) {
+        for i in (2..10).step_by(2) {
+            let (a, b) = (
+                (f(&w[0], i), f(&w[0], i + 1)),
+                (f(&w[1], i), f(&w[1], i + 1)),
+            );
+            let step = (a.0 - b.0).hypot(a.1 - b.1);
+            let size = a.0.hypot(a.1);
+            assert!(
+                step <= 0.011 * size + 0.1,
+                "branch {} jumps: {a:?} → {b:?}",
+                i / 2
+            );
+        }
+    }
+}
