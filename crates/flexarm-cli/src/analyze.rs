@@ -19,7 +19,7 @@
 //! ([`flexarm::digital::SampledAnalysis`]): `sample_rate_hz`, `computation_delay`,
 //! `spectral_radius`, `stable`, `decay_rate_per_s`, `lowest_stable_sample_rate_hz`,
 //! `critical_gain_per_s`, `gain_crossovers_rad_s`, `phase_margins_deg`,
-//! `phase_crossovers_rad_s`, `gain_margins`.
+//! `phase_crossovers_rad_s`, `gain_margins`, `delay_margins_ticks` (per gain crossover, fractional).
 
 use crate::load;
 use anyhow::{anyhow, Context};
@@ -105,6 +105,9 @@ fn sampled_text(d: &flexarm::digital::SampledAnalysis) -> String {
     }
     for (w, pm) in m.gain_crossovers_rad_s.iter().zip(&m.phase_margins_deg) {
         let _ = writeln!(o, "    ω = {w:>12.6} rad/s   phase margin {pm:>8.3} deg");
+    }
+    for k in &d.delay_margins_ticks {
+        let _ = writeln!(o, "    delay margin {k:.4} ticks");
     }
     let _ = writeln!(o, "  phase crossovers ∠L(e^jωT) = −180°:");
     if m.phase_crossovers_rad_s.is_empty() {

@@ -281,3 +281,22 @@ fn issue13_rootlocus_writes_the_locus() {
         }
     }
 }
+
+/// Issue 13: the sampled loop's delay margin in ticks, `PM/(ω_c T)`, at the board's 50 Hz.
+#[test]
+fn issue13_sampled_delay_margin_in_ticks() {
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("hw-double-lead-board.toml"),
+        "--json",
+    ]));
+    let d = &v["sampled"];
+    let pm = d["phase_margins_deg"][0].as_f64().unwrap();
+    let w = d["gain_crossovers_rad_s"][0].as_f64().unwrap();
+    let ticks = d["delay_margins_ticks"][0].as_f64().unwrap();
+    assert!(pm > 0.0);
+    assert!(
+        (ticks - pm.to_radians() / (w / 50.0)).abs() < 1e-12 * ticks,
+        "{ticks}"
+    );
+}

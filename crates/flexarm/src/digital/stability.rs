@@ -802,6 +802,10 @@ pub struct SampledAnalysis {
     /// The discrete loop's crossovers and margins.
     #[serde(flatten)]
     pub margins: DiscreteMargins,
+    /// The delay margin at each gain crossover in ticks: an extra delay of `d` ticks multiplies
+    /// the loop by `z^{−d}`, turning `L(e^{jωT})` by `−ωT d`, so `d = (PM mod 2π)/(ωT)`
+    /// (fractional; a whole-tick delay below it keeps that crossover off −1).
+    pub delay_margins_ticks: Vec<f64>,
 }
 
 impl LoopModel {
@@ -821,6 +825,15 @@ impl LoopModel {
             decay_rate_per_s: rho.ln() * self.hardware.sample_rate_hz,
             lowest_stable_sample_rate_hz: lowest_stable_sample_rate(self, lo, hi)?,
             critical_gain_per_s: critical_gain(self, MAX_SCAN_GAIN_PER_S)?,
+            delay_margins_ticks: {
+                let m = open.margins();
+                let t = 1.0 / self.hardware.sample_rate_hz;
+                m.gain_crossovers_rad_s
+                    .iter()
+                    .zip(&m.phase_margins_deg)
+                    .map(|(w, pm)| pm.to_radians().rem_euclid(std::f64::consts::TAU) / (w * t))
+                    .collect()
+            },
             margins: open.margins(),
         })
     }
