@@ -37,6 +37,16 @@
 //!   higher in ω on the paper's loops), the smallest positive root of `N̂(x) − r²|T(0)|² χ̂(x)`
 //!   where `|T|` falls through the level; `None` when `T(0) = 0` or `|T|` never falls that far.
 //!   The resonant peak is `20 log₁₀ Mt` (dB).
+//!
+//! ```
+//! use flexarm::feedback::{FeedbackScheme, TipFeedback};
+//! // The paper's double lead (Fig. 11): PM 46.8° at 12.87 rad/s, so 63.5 ms of delay.
+//! let lp = TipFeedback::new(flexarm::paper::apparatus(), FeedbackScheme::PAPER_DOUBLE_LEAD).unwrap();
+//! let r = lp.analyze().unwrap().robustness;
+//! assert!((r.min_delay_margin_s.unwrap() - 0.063511).abs() < 1e-6);
+//! assert!((r.sensitivity_peak.value - 1.273802).abs() < 1e-6); // python-control: 1.2738024
+//! assert!((r.bandwidth_rad_s.unwrap() - 2.261625).abs() < 1e-6);
+//! ```
 
 use super::jw;
 use crate::lti::{Poly, Tf};
