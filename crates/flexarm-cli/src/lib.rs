@@ -24,6 +24,7 @@ mod load;
 mod nyquist;
 mod params;
 mod reproduce;
+mod rootlocus;
 mod shaper;
 mod simulate;
 mod sweep;
@@ -81,6 +82,8 @@ pub enum Command {
     /// Robustness of the scenario's input shaper and of the corrections against the arm's
     /// frequency and damping; write sensitivity.csv/svg/png and shaper.json.
     Shaper(shaper::Args),
+    /// Root locus of the arm-tip feedback loop against G; write rootlocus.csv/svg/png.
+    Rootlocus(rootlocus::Args),
 }
 
 /// Runs the parsed command line (without the output directory's lock, which [`main`] takes).
@@ -99,6 +102,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Bode(a) => bode::run(a),
         Command::Nyquist(a) => nyquist::run(a),
         Command::Shaper(a) => shaper::run(a),
+        Command::Rootlocus(a) => rootlocus::run(a),
     }
 }
 
@@ -111,7 +115,7 @@ pub fn out_dir(command: &Command) -> Option<&Path> {
         Command::Sweep(a) => Some(&a.out),
         Command::Hardware(a) => Some(&a.out),
         Command::Identify(a) => Some(&a.out),
-        Command::Bode(a) | Command::Nyquist(a) => Some(&a.out),
+        Command::Bode(a) | Command::Nyquist(a) | Command::Rootlocus(a) => Some(&a.out),
         Command::Shaper(a) => Some(&a.out),
     }
 }

@@ -163,3 +163,140 @@ fn the_hardware_study_uses_the_scenarios_own_compensator() {
         .lines()
         .any(|l| l.starts_with("2,") && l.ends_with(",unstable")));
 }
+
+/// Issue 13: `analyze --json` carries the robustness keys, with the P-D² loop's numbers
+/// (python-control agrees, `tests/data/analysis`), and the text report shows them.
+#[test]
+fn issue13_analyze_reports_robustness() {
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("fig13-pd-forward.toml"),
+        "--json",
+    ]));
+    for key in [
+        "delay_margins_s",
+        "min_delay_margin_s",
+        "sensitivity_peak",
+        "sensitivity_peak_rad_s",
+        "complementary_sensitivity_peak",
+        "complementary_sensitivity_peak_rad_s",
+        "disk_gain_margin",
+        "disk_phase_margin_deg",
+        "bandwidth_rad_s",
+        "resonant_peak_db",
+    ] {
+        assert!(!v[key].is_null(), "no `{key}` in {v}");
+    }
+    assert_eq!(v["delay_margins_s"].as_array().unwrap().len(), 3);
+    let dm = v["min_delay_margin_s"].as_f64().unwrap();
+    assert!((dm - 7.5289e-3).abs() < 1e-6, "{dm}");
+    let ms = v["sensitivity_peak"].as_f64().unwrap();
+    assert!((ms - 1.4398528).abs() < 1e-6, "{ms}");
+    let g = &v["disk_gain_margin"];
+    assert!((g[0].as_f64().unwrap() - ms / (ms + 1.0)).abs() < 1e-12);
+    assert!((g[1].as_f64().unwrap() - ms / (ms - 1.0)).abs() < 1e-12);
+    let bw = v["bandwidth_rad_s"].as_f64().unwrap();
+    assert!((bw - 2.22272).abs() < 1e-4, "{bw}");
+    // L and T as ascending coefficients: T = N/(D + N).
+    let c = |o: &serde_json::Value| -> Vec<f64> {
+        o.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (n, d) = (c(&v["open_loop"]["num"]), c(&v["open_loop"]["den"]));
+    let (tn, td) = (c(&v["closed_loop"]["num"]), c(&v["closed_loop"]["den"]));
+    assert_eq!(n, tn);
+    assert_eq!(td.len(), d.len());
+    for (i, t) in td.iter().enumerate() {
+        let sum = d[i] + n.get(i).copied().unwrap_or(0.0);
+        assert!((t - sum).abs() <= 1e-15 * sum.abs(), "{t} vs {sum}");
+    }
+    // The uncompensated loop's Ms is the limit at ∞: null frequency, still a value.
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("fig09-uncompensated.toml"),
+        "--json",
+    ]));
+    assert_eq!(v["sensitivity_peak"].as_f64(), Some(1.0));
+    assert!(v["sensitivity_peak_rad_s"].is_null());
+    let t = stdout(&flexarm(&["analyze", &example("fig13-pd-forward.toml")]));
+    assert!(t.contains("sensitivity peak Ms = 1.439853"), "{t}");
+    assert!(t.contains("smallest delay margin 7.528891 ms"), "{t}");
+}
+
+/// Issue 13: `rootlocus` writes the CSV and both figures; the uncompensated loop's crossing at
+/// the critical gain G_L ≈ 0.1484 1/s is a row with a pole on the axis at ±7.415j, the design
+/// gain a row of its own, and every branch moves continuously.
+#[test]
+fn issue13_rootlocus_writes_the_locus() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("rl");
+    let o = flexarm(&[
+        "rootlocus",
+        &example("fig09-uncompensated.toml"),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "rootlocus.svg",
+        "rootlocus.png",
+        "rootlocus_full.svg",
+        "rootlocus_full.png",
+    ] {
+        assert!(fs::metadata(out.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    let csv = fs::read_to_string(out.join("rootlocus.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "gain_per_s,mark,re_1,im_1,re_2,im_2,re_3,im_3,re_4,im_4"
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let f = |r: &[String], i: usize| r[i].parse::<f64>().unwrap();
+    let crossing = rows.iter().find(|r| r[1] == "crossing").unwrap();
+    assert!((f(crossing, 0) - 0.1484).abs() < 1e-3);
+    assert!((2..10)
+        .step_by(2)
+        .any(|i| f(crossing, i).abs() < 1e-9 && (f(crossing, i + 1).abs() - 7.4149).abs() < 1e-3));
+    let design = rows.iter().find(|r| r[1] == "design").unwrap();
+    assert_eq!(f(design, 0), 3.4);
+    for w in rows.windows(2) {
+        for i in (2..10).step_by(2) {
+            let (a, b) = (
+                (f(&w[0], i), f(&w[0], i + 1)),
+                (f(&w[1], i), f(&w[1], i + 1)),
+            );
+            let step = (a.0 - b.0).hypot(a.1 - b.1);
+            let size = a.0.hypot(a.1);
+            assert!(
+                step <= 0.011 * size + 0.1,
+                "branch {} jumps: {a:?} → {b:?}",
+                i / 2
+            );
+        }
+    }
+}
+
+/// Issue 13: the sampled loop's delay margin in ticks, `PM/(ω_c T)`, at the board's 50 Hz.
+#[test]
+fn issue13_sampled_delay_margin_in_ticks() {
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("hw-double-lead-board.toml"),
+        "--json",
+    ]));
+    let d = &v["sampled"];
+    let pm = d["phase_margins_deg"][0].as_f64().unwrap();
+    let w = d["gain_crossovers_rad_s"][0].as_f64().unwrap();
+    let ticks = d["delay_margins_ticks"][0].as_f64().unwrap();
+    assert!(pm > 0.0);
+    assert!(
+        (ticks - pm.to_radians() / (w / 50.0)).abs() < 1e-12 * ticks,
+        "{ticks}"
+    );
+}
