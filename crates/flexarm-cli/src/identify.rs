@@ -209,19 +209,17 @@ fn identified_toml(
         "# Written by `flexarm identify`: the servo and the arm identified from a log.\n",
     );
     if let (Some(w), Some(z)) = (id.omega_a_rad_s, id.damping_ratio) {
+        let f_hz = w.value / (2.0 * PI);
         let mut arm = toml::Table::new();
-        arm.insert("mass_kg".into(), mass.into());
-        arm.insert(
-            "stiffness_n_per_m".into(),
-            (mass * w.value * w.value).into(),
-        );
+        arm.insert("natural_frequency_hz".into(), f_hz.into());
         arm.insert("damping_ratio".into(), z.value.into());
+        arm.insert("mass_kg".into(), mass.into());
         doc.insert("arm".into(), toml::Value::Table(arm));
         header.push_str(&format!(
-            "# The log determines the arm's natural frequency ({:.6} Hz) and damping ratio, not \
-             its mass:\n# [arm] keeps the base scenario's mass_kg = {mass} and sets \
-             stiffness_n_per_m = mass_kg * omega_a^2.\n",
-            w.value / (2.0 * PI)
+            "# [arm] in the modal form: the log determines the arm's natural frequency \
+             ({f_hz:.6} Hz) and damping ratio.\n# mass_kg = {mass} is the base scenario's, not \
+             identified: it only scales k = mass_kg * (2 pi f)^2 and c;\n# the response to the \
+             command depends on omega_a and zeta_a alone.\n"
         ));
     } else {
         header.push_str(

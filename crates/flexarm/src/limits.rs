@@ -69,6 +69,10 @@ pub const INTERNAL_GAIN: Range = Range::new(1e-9, 1e9);
 pub const MASS_KG: Range = Range::new(1e-6, 1e4);
 /// The arm's stiffness (N/m).
 pub const STIFFNESS_N_PER_M: Range = Range::new(1e-6, 1e9);
+/// The arm's natural frequency f_a = ω_a/2π (Hz) in the modal form of `[arm]`: 1 µHz to
+/// 1 MHz (ω_a ≤ 6.3·10⁶ rad/s, below the engines' rate limit; k = m·(2πf_a)² must still lie in
+/// [`STIFFNESS_N_PER_M`]).
+pub const NATURAL_FREQUENCY_HZ: Range = Range::new(1e-6, 1e6);
 /// The arm's damping ratio ζ_a (a real arm has ≪ 1).
 pub const DAMPING_RATIO: Range = Range::new(0.0, 1e3);
 /// A beam dimension: length, width, thickness (m).

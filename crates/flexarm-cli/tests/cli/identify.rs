@@ -3,7 +3,8 @@
 
 use super::{example, flexarm, stderr};
 
-/// simulate → response.csv → identify → identified.toml → simulate.
+/// simulate → response.csv → identify → identified.toml (the modal `[arm]`, the same ω_a) →
+/// simulate.
 #[test]
 fn identify_round_trip_from_files() {
     let tmp = tempfile::tempdir().unwrap();
@@ -50,6 +51,18 @@ fn identify_round_trip_from_files() {
     assert_eq!(j["samples"], 5001);
     assert!(j["damping_ratio_ci95"].as_array().unwrap().len() == 2);
     let toml = b.join("identified.toml");
+    // identified.toml writes the arm in the modal form and reads back the same ω_a.
+    let text = std::fs::read_to_string(&toml).unwrap();
+    assert!(text.contains("natural_frequency_hz"), "{text}");
+    assert!(!text.contains("stiffness_n_per_m"), "{text}");
+    let s = flexarm::scenario::Scenario::from_toml_str(&text, "identified.toml").unwrap();
+    let f = j["natural_frequency_hz"].as_f64().unwrap();
+    let w = s.plant().arm.omega_a_rad_s();
+    assert!(
+        (w / (2.0 * std::f64::consts::PI * f) - 1.0).abs() < 1e-12,
+        "{w} {f}"
+    );
+    assert_eq!(s.plant().arm.mass_kg(), 0.6);
     let o = flexarm(&[
         "simulate",
         toml.to_str().unwrap(),

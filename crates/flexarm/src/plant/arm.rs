@@ -1,7 +1,7 @@
 use crate::error::{require_in, require_non_negative, require_positive, Number};
 use crate::limits::{
-    DAMPING_RATIO, DENSITY_KG_PER_M3, LENGTH_M, MASS_KG, PAYLOAD_KG, STIFFNESS_N_PER_M,
-    YOUNGS_MODULUS_PA,
+    DAMPING_RATIO, DENSITY_KG_PER_M3, LENGTH_M, MASS_KG, NATURAL_FREQUENCY_HZ, PAYLOAD_KG,
+    STIFFNESS_N_PER_M, YOUNGS_MODULUS_PA,
 };
 use crate::lti::{Poly, Tf};
 use crate::Error;
@@ -51,6 +51,48 @@ impl Arm {
         super::require_rate("mass_kg", "ω_a = √(k/m)", w)?;
         super::require_rate("damping_ratio", "2ζ_a·ω_a", 2.0 * damping_ratio * w)?;
         Ok(arm)
+    }
+
+    /// An arm in the modal form (the scenario's `[arm] natural_frequency_hz`): its mass m (kg),
+    /// natural frequency `f_a = ω_a/2π` (Hz) and damping ratio ζ_a, with `k = m·(2π f_a)²`.
+    /// The response to the servo's motion (Eq. 10) depends on ω_a and ζ_a alone; m only scales
+    /// k and c (the reaction force on the hub, which this model does not feed back).
+    ///
+    /// ```
+    /// use flexarm::plant::Arm;
+    /// let a = Arm::from_natural_frequency(0.60, 1.2, 0.01).unwrap();
+    /// assert!((a.omega_a_rad_s() / (2.0 * std::f64::consts::PI * 1.2) - 1.0).abs() < 1e-15);
+    /// assert!((a.stiffness_n_per_m() - 0.60 * (2.0 * std::f64::consts::PI * 1.2f64).powi(2)).abs() < 1e-12);
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Arm::new`]; a non-positive or non-finite frequency, or one outside
+    /// [`NATURAL_FREQUENCY_HZ`], names `natural_frequency_hz`, and so does a k it gives outside
+    /// [`STIFFNESS_N_PER_M`].
+    pub fn from_natural_frequency(
+        mass_kg: f64,
+        natural_frequency_hz: f64,
+        damping_ratio: f64,
+    ) -> Result<Self, Error> {
+        let f = require_positive("natural_frequency_hz", natural_frequency_hz)?;
+        let f = require_in("natural_frequency_hz", f, NATURAL_FREQUENCY_HZ)?;
+        let mass_kg = require_positive("mass_kg", mass_kg)?;
+        let mass_kg = require_in("mass_kg", mass_kg, MASS_KG)?;
+        let w = 2.0 * std::f64::consts::PI * f;
+        let k = mass_kg * w * w;
+        if !STIFFNESS_N_PER_M.contains(k) {
+            return Err(Error::invalid(
+                "natural_frequency_hz",
+                format!(
+                    "gives k = m·(2π f_a)² = {} N/m with mass_kg = {}, outside {} … {} N/m",
+                    Number(k),
+                    Number(mass_kg),
+                    Number(STIFFNESS_N_PER_M.min),
+                    Number(STIFFNESS_N_PER_M.max)
+                ),
+            ));
+        }
+        Self::new(mass_kg, k, damping_ratio)
     }
 
     /// m (kg): reflected beam mass plus payload.

@@ -282,23 +282,59 @@ const BEAM_KEYS: [&str; 6] = [
     "payload_kg",
 ];
 
-/// `[arm]`: `mass_kg`, `stiffness_n_per_m`, `damping_ratio`, or `damping_ratio` with an
-/// `[arm.beam]` table. Missing values default to `base` (and the beam's to `base_beam`, or the
-/// paper's beam).
+/// `[arm]` in one of three forms: `mass_kg`, `stiffness_n_per_m`, `damping_ratio` (the
+/// stiffness form); `natural_frequency_hz`, `damping_ratio` and optionally `mass_kg` (the modal
+/// form, `k = m·(2π f_a)²`; [`Arm::from_natural_frequency`]); or `damping_ratio` with an
+/// `[arm.beam]` table. `natural_frequency_hz` and `stiffness_n_per_m` are mutually exclusive
+/// (the error is at whichever comes second in the file). Missing values default to `base` (and
+/// the beam's to `base_beam`, or the paper's beam).
 pub(crate) fn arm(
     sec: &Section<'_, '_>,
     base: Arm,
     base_beam: Option<Beam>,
 ) -> Result<(Arm, Option<Beam>)> {
-    sec.check_keys(&["mass_kg", "stiffness_n_per_m", "damping_ratio", "beam"])?;
+    sec.check_keys(&[
+        "mass_kg",
+        "stiffness_n_per_m",
+        "natural_frequency_hz",
+        "damping_ratio",
+        "beam",
+    ])?;
+    if sec.has("natural_frequency_hz") && sec.has("stiffness_n_per_m") {
+        let (first, second) = if sec.key_span("natural_frequency_hz").start
+            < sec.key_span("stiffness_n_per_m").start
+        {
+            ("natural_frequency_hz", "stiffness_n_per_m")
+        } else {
+            ("stiffness_n_per_m", "natural_frequency_hz")
+        };
+        return Err(sec.error_at_key(
+            second,
+            format!(
+                "`{}` cannot be combined with `{}`: both determine the arm's stiffness",
+                sec.key_path(second),
+                sec.key_path(first)
+            ),
+            "conflicts with the other form",
+            Some(
+                "give either `natural_frequency_hz` (k = mass_kg·(2π f)²) or \
+                 `stiffness_n_per_m`, not both"
+                    .into(),
+            ),
+        ));
+    }
     let zeta = value(sec.non_negative("damping_ratio")?, base.damping_ratio());
     let beam_sec = sec.table("beam")?;
     if !beam_sec.is_present() {
         let m = value(sec.positive("mass_kg")?, base.mass_kg());
+        if let Some(f) = sec.positive("natural_frequency_hz")? {
+            let arm = Arm::from_natural_frequency(m, f, zeta).map_err(|e| located(sec, e))?;
+            return Ok((arm, None));
+        }
         let k = value(sec.positive("stiffness_n_per_m")?, base.stiffness_n_per_m());
         return Ok((Arm::new(m, k, zeta).map_err(|e| located(sec, e))?, None));
     }
-    for key in ["mass_kg", "stiffness_n_per_m"] {
+    for key in ["mass_kg", "stiffness_n_per_m", "natural_frequency_hz"] {
         if sec.has(key) {
             return Err(sec.error_at_key(
                 key,

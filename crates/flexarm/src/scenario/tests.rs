@@ -125,6 +125,102 @@ fn beam_form_gives_the_tables_arm() {
     assert_eq!(s.design_model, s.plant);
 }
 
+/// Issue 17: the modal form `[arm] natural_frequency_hz`, `damping_ratio`, optional `mass_kg`.
+#[test]
+fn modal_arm_form_parses() {
+    let s = parse("[arm]\nnatural_frequency_hz = 2.5\ndamping_ratio = 0.03\n").unwrap();
+    let a = s.plant.arm;
+    let w = 2.0 * std::f64::consts::PI * 2.5;
+    assert!((a.omega_a_rad_s() / w - 1.0).abs() < 1e-15);
+    assert_eq!(a.damping_ratio(), 0.03);
+    // `mass_kg` defaults to the paper's 0.60 kg.
+    assert_eq!(a.mass_kg(), 0.60);
+    assert!((a.stiffness_n_per_m() / (0.60 * w * w) - 1.0).abs() < 1e-15);
+    let heavy = parse("[arm]\nmass_kg = 2\nnatural_frequency_hz = 2.5\n").unwrap();
+    assert_eq!(heavy.plant.arm.mass_kg(), 2.0);
+    assert!((heavy.plant.arm.omega_a_rad_s() / w - 1.0).abs() < 1e-15);
+    // Also under [design_model.arm] (the mass defaults to the plant's there).
+    let d = parse("[design_model.arm]\nnatural_frequency_hz = 1\n").unwrap();
+    assert!(
+        (d.design_model.arm.omega_a_rad_s() / (2.0 * std::f64::consts::PI) - 1.0).abs() < 1e-15
+    );
+    assert_eq!(d.plant, Scenario::paper_default().plant);
+}
+
+/// The modal form and the stiffness form of the same arm give the same apparatus (1e-12).
+#[test]
+fn modal_arm_form_equals_the_stiffness_form() {
+    for (m, k, z) in [
+        (0.60, 33.0, 0.01),
+        (2.0, 19.7392088, 0.005),
+        (0.6, 213.18, 0.03),
+    ] {
+        let f = (k / m as f64).sqrt() / (2.0 * std::f64::consts::PI);
+        let modal = parse(&format!(
+            "[arm]\nmass_kg = {m}\nnatural_frequency_hz = {f:e}\ndamping_ratio = {z}\n"
+        ))
+        .unwrap();
+        let stiff = parse(&format!(
+            "[arm]\nmass_kg = {m}\nstiffness_n_per_m = {k}\ndamping_ratio = {z}\n"
+        ))
+        .unwrap();
+        let (a, b) = (modal.plant, stiff.plant);
+        assert_eq!(a.servo, b.servo);
+        let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+        assert_eq!(a.arm.mass_kg(), b.arm.mass_kg());
+        assert_eq!(a.arm.damping_ratio(), b.arm.damping_ratio());
+        assert!(rel(a.arm.stiffness_n_per_m(), b.arm.stiffness_n_per_m()) < 1e-12);
+        assert!(rel(a.arm.omega_a_rad_s(), b.arm.omega_a_rad_s()) < 1e-12);
+        assert!(rel(a.arm.damping_n_s_per_m(), b.arm.damping_n_s_per_m()) < 1e-12);
+    }
+}
+
+/// Both `natural_frequency_hz` and `stiffness_n_per_m`: one error, at the second of the two;
+/// with a beam, at the frequency; out of range, at the frequency.
+#[test]
+fn modal_arm_form_conflicts_are_located() {
+    assert_at(
+        &err("[arm]\nnatural_frequency_hz = 1.2\nstiffness_n_per_m = 33\n"),
+        "arm.stiffness_n_per_m",
+        3,
+        1,
+    );
+    assert_at(
+        &err("[arm]\nstiffness_n_per_m = 33\nmass_kg = 1\nnatural_frequency_hz = 1.2\n"),
+        "arm.natural_frequency_hz",
+        4,
+        1,
+    );
+    assert_at(
+        &err("[design_model.arm]\nstiffness_n_per_m = 33\nnatural_frequency_hz = 1.2\n"),
+        "design_model.arm.natural_frequency_hz",
+        3,
+        1,
+    );
+    assert_at(
+        &err("[arm]\nnatural_frequency_hz = 1.2\n[arm.beam]\nlength_m = 0.7\n"),
+        "arm.natural_frequency_hz",
+        2,
+        1,
+    );
+    assert_at(
+        &err("[arm]\nnatural_frequency_hz = 2e6\n"),
+        "arm.natural_frequency_hz",
+        2,
+        24,
+    );
+    assert_at(
+        &err("[arm]\nnatural_frequency_hz = 0\n"),
+        "arm.natural_frequency_hz",
+        2,
+        24,
+    );
+    // k = m·(2πf)² beyond its range: at the frequency, naming k.
+    let e = err("[arm]\nmass_kg = 1e4\nnatural_frequency_hz = 1e3\n");
+    assert_at(&e, "arm.natural_frequency_hz", 3, 24);
+    assert!(e.message().contains("k = m"), "{}", e.message());
+}
+
 #[test]
 fn servo_internals() {
     let text = "[servo]\nmotor_time_constant_s = 0.05\namplifier_gain = 10\nmotor_gain_rad_per_v_s = 3\ntacho_v_s_per_rad = 0.3\nposition_gain_v_per_rad = 2\ntransmission_ratio = 0.01\n";
