@@ -155,7 +155,7 @@ fn modal_arm_form_equals_the_stiffness_form() {
         (2.0, 19.7392088, 0.005),
         (0.6, 213.18, 0.03),
     ] {
-        let f = (k / m as f64).sqrt() / (2.0 * std::f64::consts::PI);
+        let f = f64::sqrt(k / m) / (2.0 * std::f64::consts::PI);
         let modal = parse(&format!(
             "[arm]\nmass_kg = {m}\nnatural_frequency_hz = {f:e}\ndamping_ratio = {z}\n"
         ))
