@@ -32,6 +32,7 @@ mod lm;
 mod log;
 mod model;
 
+pub use initial::{half_power_bandwidth, log_decrement, ModalEstimate};
 pub use lm::Termination;
 pub use log::{Channel, Log, COMMAND_COLUMNS, MIN_SAMPLES};
 pub use model::Hold;
