@@ -154,3 +154,27 @@ fn auto_hold_finds_a_jump_and_linear_does_not() {
     let (zoh, _) = model::segments(&log, Hold::Zoh);
     assert_eq!(zoh[5].0, zoh[5].1);
 }
+
+/// The classical estimators on a synthetic free decay `e^{−σt} sin(ω_d t)` (ω_a = 2π rad/s,
+/// ζ_a = 0.02, 20 s at 1 ms, noise-free): the log decrement gives both to 1 %; the half-power
+/// bandwidth gives ω_a to 1 % and ζ_a only within a factor 2 (the Hann window widens the peak).
+#[test]
+fn log_decrement_and_half_power_on_a_free_decay() {
+    let (w, z) = (2.0 * std::f64::consts::PI, 0.02);
+    let (sigma, wd) = (z * w, w * (1.0 - z * z).sqrt());
+    let t: Vec<f64> = (0..20_001).map(|k| k as f64 * 1e-3).collect();
+    let u: Vec<f64> = t.iter().map(|&t| if t > 0.0 { 1.0 } else { 0.0 }).collect();
+    let d: Vec<f64> = t
+        .iter()
+        .map(|&t| (-sigma * t).exp() * (wd * t).sin())
+        .collect();
+    let ld = log_decrement(&t, &u, &d).unwrap();
+    assert!((ld.omega_a_rad_s / w - 1.0).abs() < 0.01, "{ld:?}");
+    assert!((ld.damping_ratio / z - 1.0).abs() < 0.01, "{ld:?}");
+    let hp = half_power_bandwidth(&t, &u, &d).unwrap();
+    assert!((hp.omega_a_rad_s / w - 1.0).abs() < 0.01, "{hp:?}");
+    assert!(
+        hp.damping_ratio > 0.5 * z && hp.damping_ratio < 2.0 * z,
+        "{hp:?}"
+    );
+}
