@@ -24,11 +24,11 @@ use flexarm::identify::{
 use flexarm::sampled::GaussianNoise;
 use flexarm::scenario::Scenario;
 use flexarm::RAD_PER_DEG;
-use flexarm_plot::{Figure, LinePlot, Scale, Series, PALETTE};
+use flexarm_plot::{Figure, LinePlot, RefLine, Scale, Series, PALETTE};
 use std::fmt::Write as _;
 
 /// Seeds per setting.
-const SEEDS: u64 = 5;
+const SEEDS: u64 = 10;
 /// Noise levels (fraction of each channel's peak).
 const NOISE: [f64; 4] = [0.001, 0.003, 0.01, 0.03];
 /// Log lengths (s); the move takes 1.75 s.
@@ -140,7 +140,11 @@ fn rms_pct(v: &[f64]) -> f64 {
     100.0 * (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
 }
 
+/// The largest |relative error| in % (NaN if any is missing).
 fn max_pct(v: &[f64]) -> f64 {
+    if v.iter().any(|x| x.is_nan()) {
+        return f64::NAN;
+    }
     100.0 * v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
 }
 
@@ -273,13 +277,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &fit,
         false,
     ))
-    .with_panel(panel(
-        "Fit vs excitation (1 % noise, 5 s): 1 spline, 2 quintic, 3 ramp",
-        "excitation",
-        &exc,
-        &fit,
-        false,
-    ))
+    .with_panel(
+        panel(
+            "Fit vs excitation (1 % noise, 5 s log, 45 deg in 1.75 s)",
+            "excitation: 1 spline, 2 quintic, 3 ramp",
+            &exc,
+            &fit,
+            false,
+        )
+        .with_x_range(0.7, 3.3)
+        .with_v_line(RefLine::new(1.0).with_label("spline"))
+        .with_v_line(RefLine::new(2.0).with_label("quintic"))
+        .with_v_line(RefLine::new(3.0).with_label("ramp")),
+    )
     .with_size(1600, 1100);
 
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/identification");
