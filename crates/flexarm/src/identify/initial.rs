@@ -90,8 +90,8 @@ pub fn log_decrement(t: &[f64], u: &[f64], d: &[f64]) -> Option<ModalEstimate> {
 
 /// The classical half-power-bandwidth estimate of the arm's mode: the spectral peak of `d` on
 /// its free decay (Hann-windowed DFT at the sample times), `ζ_a ≈ Δω/(2ω_a)` with `Δω` the width
-/// where the magnitude is above `1/√2` of the peak. The window's own main lobe (about
-/// `4·2π/T` wide for a record of length T) widens the peak: for a lightly damped arm on a
+/// where the magnitude is above `1/√2` of the peak. The window's own main lobe (its half-power
+/// width about `1.44·2π/T` for a record of length T) widens the peak: for a lightly damped arm on a
 /// record shorter than its decay time this overestimates ζ_a many times (docs/identification.md).
 /// Arguments as [`log_decrement`].
 pub fn half_power_bandwidth(t: &[f64], u: &[f64], d: &[f64]) -> Option<ModalEstimate> {
