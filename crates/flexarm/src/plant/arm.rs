@@ -212,6 +212,18 @@ impl Beam {
         self.stiffness_n_per_m() / self.bare_omega_1_rad_s().powi(2)
     }
 
+    /// The beam's plain numbers for the modal model ([`super::ModalBeam`]): `EI`, `ρbh`, the
+    /// payload as the tip mass, and the payload's rotary inertia `tip_inertia_kg_m2`.
+    pub fn section(&self, tip_inertia_kg_m2: f64) -> super::BeamSection {
+        super::BeamSection {
+            length_m: self.length_m,
+            flexural_rigidity_n_m2: self.youngs_modulus_pa * self.second_moment_m4(),
+            mass_per_length_kg_per_m: self.mass_per_length_kg_per_m(),
+            tip_mass_kg: self.payload_kg,
+            tip_inertia_kg_m2,
+        }
+    }
+
     /// The SDOF arm: m = m_r + M, k = 3EI/L³, with damping ratio `damping_ratio`.
     ///
     /// # Errors

@@ -13,10 +13,14 @@
 
 mod apparatus;
 mod arm;
+mod modal;
 mod servo;
 
 pub use apparatus::{Apparatus, ServoLoopState};
 pub use arm::{Arm, Beam};
+pub use modal::{
+    frequency_function, frequency_roots, BeamSection, ModalBeam, Mode, MAX_MODES as MAX_BEAM_MODES,
+};
 pub use servo::{Servo, ServoInternals};
 
 /// The fastest rate a plant may have: 10¹² 1/s (a picosecond time constant, a terahertz arm
