@@ -7,6 +7,8 @@
 //!   ż = A z + b r,        r = y_cor, the corrected command (CorrectedCommand)
 //!   x = z[STATE_X] + Σ_i β_i[x] y_c^{(i)},   y = z[STATE_Y] + Σ_i β_i[y] y_c^{(i)}
 //! ```
+//! or, with an output row `c_y` ([`Engine::with_tip_row`]; the beam in N modes, whose state
+//! `[x, ẋ, q₁, q̇₁, …]` has no tip angle in it), `y = c_y·z + Σ_i β_i[y] y_c^{(i)}`.
 //! with the output shifts `β_0 … β_m` (empty for the servo loop, whose state is `[x, ẋ, y, ẏ]`
 //! itself; for the tip loop the shifts of [`crate::feedback::ClosedLoop`]: `β_0` multiplies
 //! the corrected command, `β_i`, `i ≥ 1`, the desired motion's derivatives, which only an
@@ -100,6 +102,9 @@ pub struct Engine {
     grid: Grid,
     maps: Maps,
     samples: SampledCommand,
+    /// `c_y`: the tip output as a row over the state; `None`: `z[STATE_Y]` (exactly, so the
+    /// lumped loops' outputs are unchanged to the bit).
+    tip_row: Option<DVector<f64>>,
 }
 
 impl Engine {
@@ -166,7 +171,30 @@ impl Engine {
             grid,
             maps,
             samples,
+            tip_row: None,
         })
+    }
+
+    /// As [`Engine::new`], with the tip output `y = c_y·z` (plus its shifts) instead of
+    /// `z[STATE_Y]`.
+    ///
+    /// # Errors
+    /// As [`Engine::new`].
+    ///
+    /// # Panics
+    /// As [`Engine::new`], and when `tip_row` does not match `a`.
+    pub fn with_tip_row(
+        a: &DMatrix<f64>,
+        b: &DVector<f64>,
+        shifts: &[DVector<f64>],
+        command: &CorrectedCommand,
+        step_s: f64,
+        tip_row: DVector<f64>,
+    ) -> Result<Self, Error> {
+        assert_eq!(tip_row.len(), a.nrows());
+        let mut engine = Self::new(a, b, shifts, command, step_s)?;
+        engine.tip_row = Some(tip_row);
+        Ok(engine)
     }
 
     /// The step size (s).
@@ -234,7 +262,11 @@ impl Engine {
         let (mut begin, mut position, mut transient) = samples.right(0, 0.0);
         for k in 0..=n {
             let r = begin + transient;
-            let (mut x, mut y) = (z[STATE_X], z[STATE_Y]);
+            let mut x = z[STATE_X];
+            let mut y = match &self.tip_row {
+                None => z[STATE_Y],
+                Some(row) => row.iter().zip(z.iter()).map(|(c, v)| c * v).sum(),
+            };
             for (i, w) in samples.output_shifts.iter().enumerate() {
                 let v = if i == 0 {
                     r

@@ -6,6 +6,7 @@
 //! |---|---|---|---|
 //! | no `[feedback]`, no `[hardware]` | [`ServoLoopSimulator`] (Eq. 11, exact) | always stable (the servo loop of Eq. 11 has its poles in the left half-plane for every valid apparatus) | refused: no loop through the tip |
 //! | `[feedback]` | [`TipLoopSimulator`] (exact) | the closed-loop poles | the continuous open loop |
+//! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact; tip feedback and `[hardware]` with modes are refused) | as the servo loop (the lumped arm's poles) | refused (no loop through the tip) |
 //! | `[hardware]` | [`SampledSimulator`]: the plant exactly between ticks, the `flexarm-rt` controller at the sample rate | the sampled loop's spectral radius | the continuous design and the sampled loop side by side |
 //!
 //! ```
@@ -29,7 +30,7 @@ use crate::metrics::{self, Metrics};
 use crate::response::SimResult;
 use crate::sampled::{SampledResult, SampledSimulator};
 use crate::scenario::Scenario;
-use crate::sim::ServoLoopSimulator;
+use crate::sim::{ModalServoLoopSimulator, ServoLoopSimulator};
 use crate::Error;
 
 /// What [`simulate`] ran: the continuous design, exactly, or the digital controller on its
@@ -77,7 +78,10 @@ impl Simulation {
 /// returned.
 pub fn simulate(s: &Scenario) -> Result<Simulation, Error> {
     match &s.hardware {
-        Some(hw) => Ok(Simulation::Sampled(simulate_sampled(s, hw)?)),
+        Some(hw) => {
+            refuse_modes_with_hardware(s)?;
+            Ok(Simulation::Sampled(simulate_sampled(s, hw)?))
+        }
         None => {
             let mut out = SimResult::default();
             simulate_into(s, &mut out)?;
@@ -94,11 +98,25 @@ pub fn simulate(s: &Scenario) -> Result<Simulation, Error> {
 /// As [`simulate`].
 pub fn simulate_into(s: &Scenario, out: &mut SimResult) -> Result<(), Error> {
     if let Some(hw) = &s.hardware {
+        refuse_modes_with_hardware(s)?;
         let r = simulate_sampled(s, hw)?;
         *out = r.response;
         return out.check_finite();
     }
     let command = s.corrected_command()?;
+    if let Some(beam) = s.modal_beam() {
+        if s.feedback.is_some() {
+            return Err(Error::Unsupported {
+                what: "arm-tip feedback with the beam's modal model (`[arm.beam] modes`)".into(),
+                reason: "the loop through the tip is not yet closed through the modes; remove \
+                         `modes` to use the lumped arm, or [feedback] for servo-position feedback"
+                    .into(),
+            });
+        }
+        ModalServoLoopSimulator::new(&s.plant.servo, beam, command, s.simulation.step_s)?
+            .run_into(s.n_intervals(), out);
+        return out.check_finite();
+    }
     match &s.feedback {
         None => {
             let sim = ServoLoopSimulator::new(&s.plant, command, s.simulation.step_s)?;
@@ -111,6 +129,18 @@ pub fn simulate_into(s: &Scenario, out: &mut SimResult) -> Result<(), Error> {
         }
     }
     out.check_finite()
+}
+
+/// The sampled-data run does not have the modal model yet: refused rather than run on the
+/// lumped arm.
+fn refuse_modes_with_hardware(s: &Scenario) -> Result<(), Error> {
+    match s.modal_beam() {
+        Some(_) => Err(Error::Unsupported {
+            what: "[hardware] with the beam's modal model (`[arm.beam] modes`)".into(),
+            reason: "the sampled-data run simulates the lumped arm only; remove `modes`".into(),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The sampled-data simulation of a scenario with `[hardware]`, with every column of it.

@@ -42,7 +42,7 @@ use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
 use crate::hardware::HardwareSettings;
 use crate::paper;
-use crate::plant::{Apparatus, Beam};
+use crate::plant::{Apparatus, Beam, BeamModes, ModalBeam};
 use flexarm_rt::Profile;
 
 /// A validated scenario. Built from a TOML file by the parser in this module
@@ -57,6 +57,11 @@ pub struct Scenario {
     pub(crate) plant: Apparatus,
     /// The beam the plant's arm was derived from, if it was given as `[arm.beam]`.
     pub(crate) beam: Option<Beam>,
+    /// `[arm.beam] modes = N` and its options: the plant's arm is then the beam in N modes
+    /// ([`crate::plant::ModalBeam`], in `modal`) rather than the lumped single mode.
+    pub(crate) beam_modes: Option<BeamModes>,
+    /// The modal model `beam_modes` gives for `beam` (present with it).
+    pub(crate) modal: Option<ModalBeam>,
     /// The model the feedforward correction is designed from (by default the plant).
     pub(crate) design_model: Apparatus,
     /// The desired motion of the arm (rad).
@@ -112,6 +117,8 @@ impl Scenario {
             name: "Quadratic spline, no correction (Fig. 4)".into(),
             plant: paper::apparatus(),
             beam: None,
+            beam_modes: None,
+            modal: None,
             design_model: paper::apparatus(),
             command: Profile::quadratic_spline(
                 paper::DISTANCE_RAD,
@@ -182,6 +189,17 @@ impl Scenario {
     /// The beam the plant's arm was derived from, if it was given (`[arm.beam]`).
     pub fn beam(&self) -> Option<Beam> {
         self.beam
+    }
+
+    /// `[arm.beam] modes = N` and its options, if given.
+    pub fn beam_modes(&self) -> Option<&BeamModes> {
+        self.beam_modes.as_ref()
+    }
+
+    /// The plant's beam in N modes, if `[arm.beam] modes` was given (otherwise the plant's arm
+    /// is the paper's lumped single mode).
+    pub fn modal_beam(&self) -> Option<&ModalBeam> {
+        self.modal.as_ref()
     }
 
     /// The model the feedforward correction is designed from (by default the plant).

@@ -16,7 +16,7 @@
 
 use crate::engine::Engine;
 use crate::feedforward::CorrectedCommand;
-use crate::plant::Apparatus;
+use crate::plant::{Apparatus, ModalBeam, Servo};
 use crate::Error;
 use nalgebra::{DMatrix, DVector};
 
@@ -77,6 +77,49 @@ impl ServoLoopSimulator {
     }
 
     /// As [`ServoLoopSimulator::run_into`], into a new [`SimResult`].
+    pub fn run(&self, n_intervals: usize) -> SimResult {
+        self.engine.run(n_intervals)
+    }
+}
+
+/// The servo-position loop with the arm as a beam in N modes ([`ModalBeam`]): state
+/// `[x, ẋ, q₁, q̇₁, …, q_N, q̇_N]` ([`ModalBeam::servo_loop_matrices`]), the servo as in Eq. 11
+/// and each mode base-excited by the hub, `q̈_i + 2ζ_iω_i q̇_i + ω_i² q_i = −Γ_i ẍ`; outputs
+/// the hub angle x and the tip angle `y = x + w(L)/L` ([`ModalBeam::tip_angle_row`]).
+/// Simulated exactly by the [`crate::engine`] (fixed sizes up to 3 modes, dynamic above).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalServoLoopSimulator {
+    command: CorrectedCommand,
+    engine: Engine,
+}
+
+impl ModalServoLoopSimulator {
+    /// Discretises the loop of `servo` with `beam` for `step_s` (s).
+    ///
+    /// # Errors
+    /// As [`ServoLoopSimulator::new`].
+    pub fn new(
+        servo: &Servo,
+        beam: &ModalBeam,
+        command: CorrectedCommand,
+        step_s: f64,
+    ) -> Result<Self, Error> {
+        let (a, b) = beam.servo_loop_matrices(servo);
+        let engine = Engine::with_tip_row(&a, &b, &[], &command, step_s, beam.tip_angle_row())?;
+        Ok(Self { command, engine })
+    }
+
+    /// The command being simulated.
+    pub fn command(&self) -> &CorrectedCommand {
+        &self.command
+    }
+
+    /// As [`ServoLoopSimulator::run_into`].
+    pub fn run_into(&self, n_intervals: usize, out: &mut SimResult) {
+        self.engine.run_into(n_intervals, out);
+    }
+
+    /// As [`ServoLoopSimulator::run`].
     pub fn run(&self, n_intervals: usize) -> SimResult {
         self.engine.run(n_intervals)
     }

@@ -9,6 +9,7 @@ mod integration {
     mod fuzz_regressions;
     mod identify;
     mod issue11;
+    mod issue12;
     mod layers;
     mod metrics;
     mod no_alloc;

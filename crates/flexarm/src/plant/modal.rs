@@ -261,6 +261,35 @@ fn integrate(g: impl Fn(f64) -> f64) -> f64 {
     0.5 * h * sum
 }
 
+/// `[arm.beam] modes = N` with its options: the number of modes, the payload's rotary inertia
+/// about its centre and the modal damping ratios (the rest: the arm's `damping_ratio`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BeamModes {
+    /// N, 1–[`MAX_MODES`].
+    pub modes: usize,
+    /// J_t (kg·m²), 0 for a point mass.
+    pub payload_inertia_kg_m2: f64,
+    /// ζ_1, ζ_2, … (at most N; the modes beyond take the arm's damping ratio).
+    pub damping_ratios: Vec<f64>,
+}
+
+impl BeamModes {
+    /// The modal model of `beam` with these options, the modes not in `damping_ratios` damped
+    /// by `damping_ratio`.
+    ///
+    /// # Errors
+    /// As [`Beam::validate`](super::Beam::validate) and [`ModalBeam::new`].
+    pub fn model(&self, beam: &super::Beam, damping_ratio: f64) -> Result<ModalBeam, Error> {
+        beam.validate()?;
+        ModalBeam::new(
+            beam.section(self.payload_inertia_kg_m2),
+            self.modes,
+            &self.damping_ratios,
+            damping_ratio,
+        )
+    }
+}
+
 /// A clamped beam with a tip body in its first N bending modes (module docs).
 ///
 /// ```

@@ -6,7 +6,7 @@ use crate::error::require_positive;
 use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
 use crate::hardware::HardwareSettings;
-use crate::plant::{Apparatus, Beam};
+use crate::plant::{Apparatus, Beam, BeamModes};
 use crate::shaper::ShaperSpec;
 use crate::Error;
 use flexarm_rt::Profile;
@@ -35,6 +35,7 @@ pub struct ScenarioBuilder {
     name: String,
     plant: Apparatus,
     beam: Option<Beam>,
+    beam_modes: Option<BeamModes>,
     /// `None`: the plant.
     design_model: Option<Apparatus>,
     command: Profile,
@@ -52,6 +53,7 @@ impl ScenarioBuilder {
             name: s.name.clone(),
             plant: s.plant,
             beam: s.beam,
+            beam_modes: s.beam_modes.clone(),
             design_model: (s.design_model != s.plant).then_some(s.design_model),
             command: s.command,
             correction: s.correction,
@@ -73,6 +75,7 @@ impl ScenarioBuilder {
     pub fn plant(mut self, plant: Apparatus) -> Self {
         self.plant = plant;
         self.beam = None;
+        self.beam_modes = None;
         self
     }
 
@@ -80,6 +83,13 @@ impl ScenarioBuilder {
     /// plant's arm; `None` keeps the arm as it is.
     pub fn beam(mut self, beam: impl Into<Option<Beam>>) -> Self {
         self.beam = beam.into();
+        self
+    }
+
+    /// The beam's modal model (`[arm.beam] modes = N`): the plant's arm is simulated as the
+    /// beam in N modes; needs a [`ScenarioBuilder::beam`]. `None`: the lumped single mode.
+    pub fn beam_modes(mut self, modes: impl Into<Option<BeamModes>>) -> Self {
+        self.beam_modes = modes.into();
         self
     }
 
@@ -165,6 +175,16 @@ impl ScenarioBuilder {
             b.validate()?;
             plant.arm = b.arm(plant.arm.damping_ratio())?;
         }
+        let modal = match (&self.beam_modes, &self.beam) {
+            (None, _) => None,
+            (Some(m), Some(b)) => Some(m.model(b, plant.arm.damping_ratio())?),
+            (Some(_), None) => {
+                return Err(Error::invalid(
+                    "arm.beam.modes",
+                    "the modal model needs the beam's dimensions (`beam`)",
+                ))
+            }
+        };
         let design_model = self.design_model.unwrap_or(plant);
         checks::command(&self.command).map_err(Violation::into_error)?;
         checks::correction(self.command, self.correction, &design_model)
@@ -208,6 +228,8 @@ impl ScenarioBuilder {
             name: self.name,
             plant,
             beam: self.beam,
+            beam_modes: self.beam_modes,
+            modal,
             design_model,
             command: self.command,
             correction: self.correction,

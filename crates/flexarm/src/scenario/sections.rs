@@ -14,7 +14,9 @@ use crate::error::Number;
 use crate::feedback::FeedbackScheme;
 use crate::feedforward::Correction;
 use crate::lti::Tf;
-use crate::plant::{Apparatus, Arm, Beam, Servo, ServoInternals};
+use crate::plant::{
+    Apparatus, Arm, Beam, BeamModes, ModalBeam, Servo, ServoInternals, MAX_BEAM_MODES,
+};
 use crate::{paper, RAD_PER_DEG};
 use flexarm_rt::Profile;
 use toml::de::DeTable;
@@ -78,14 +80,30 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
     let servo_sec = root.table("servo")?;
     let servo = servo(&servo_sec, defaults.plant.servo)?;
     let arm_sec = root.table("arm")?;
-    let (arm, beam) = arm(&arm_sec, defaults.plant.arm, None)?;
+    let (arm, beam, modal) = arm(&arm_sec, defaults.plant.arm, None)?;
+    let (beam_modes, modal) = modal.unzip();
     let plant = Apparatus { servo, arm };
 
     let dm = root.table("design_model")?;
     dm.check_keys(&["servo", "arm"])?;
+    let dm_arm = dm.table("arm")?;
+    let (dm_arm_model, _, dm_modal) = self::arm(&dm_arm, plant.arm, beam)?;
+    if dm_modal.is_some() {
+        let b = dm_arm.table("beam")?;
+        return Err(b.error_at_key(
+            "modes",
+            format!(
+                "`{}`: the design model is the lumped single mode the corrections are \
+                 designed on; the modal model is only for the plant",
+                b.key_path("modes")
+            ),
+            "not for the design model",
+            Some("move `modes` to [arm.beam]".into()),
+        ));
+    }
     let design_model = Apparatus {
         servo: self::servo(&dm.table("servo")?, plant.servo)?,
-        arm: self::arm(&dm.table("arm")?, plant.arm, beam)?.0,
+        arm: dm_arm_model,
     };
 
     let command = command(&root.table("command")?)?;
@@ -115,6 +133,8 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         name,
         plant,
         beam,
+        beam_modes,
+        modal,
         design_model,
         command,
         correction,
@@ -289,14 +309,18 @@ pub(crate) fn arm(
     sec: &Section<'_, '_>,
     base: Arm,
     base_beam: Option<Beam>,
-) -> Result<(Arm, Option<Beam>)> {
+) -> Result<(Arm, Option<Beam>, Option<(BeamModes, ModalBeam)>)> {
     sec.check_keys(&["mass_kg", "stiffness_n_per_m", "damping_ratio", "beam"])?;
     let zeta = value(sec.non_negative("damping_ratio")?, base.damping_ratio());
     let beam_sec = sec.table("beam")?;
     if !beam_sec.is_present() {
         let m = value(sec.positive("mass_kg")?, base.mass_kg());
         let k = value(sec.positive("stiffness_n_per_m")?, base.stiffness_n_per_m());
-        return Ok((Arm::new(m, k, zeta).map_err(|e| located(sec, e))?, None));
+        return Ok((
+            Arm::new(m, k, zeta).map_err(|e| located(sec, e))?,
+            None,
+            None,
+        ));
     }
     for key in ["mass_kg", "stiffness_n_per_m"] {
         if sec.has(key) {
@@ -319,12 +343,77 @@ pub(crate) fn arm(
     // Errors about the derived arm (`beam`) point at the [arm.beam] table, `damping_ratio` at
     // its key in [arm].
     let arm = b.arm(zeta).map_err(|e| located(sec, e))?;
-    Ok((arm, Some(b)))
+    let modal = match beam_modes(&beam_sec)? {
+        Some(m) => {
+            let model = m.model(&b, zeta).map_err(|e| located(&beam_sec, e))?;
+            Some((m, model))
+        }
+        None => None,
+    };
+    Ok((arm, Some(b), modal))
+}
+
+/// The keys of `[arm.beam]` that select the modal model (issue 12).
+const MODAL_KEYS: [&str; 3] = ["modes", "payload_inertia_kg_m2", "mode_damping_ratios"];
+
+/// `modes = N` (1–8), `payload_inertia_kg_m2` (default 0), `mode_damping_ratios` (default:
+/// the arm's `damping_ratio` for every mode) in `[arm.beam]`; `None` without `modes`.
+fn beam_modes(sec: &Section<'_, '_>) -> Result<Option<BeamModes>> {
+    let Some(n) = sec.integer("modes")? else {
+        for key in ["payload_inertia_kg_m2", "mode_damping_ratios"] {
+            if sec.has(key) {
+                return Err(sec.error_at_key(
+                    key,
+                    format!(
+                        "`{}` belongs to the modal model, which needs `{}`",
+                        sec.key_path(key),
+                        sec.key_path("modes")
+                    ),
+                    "without `modes`",
+                    Some(format!(
+                        "add `modes = N` (1–{MAX_BEAM_MODES}) or remove `{key}`"
+                    )),
+                ));
+            }
+        }
+        return Ok(None);
+    };
+    if !(1..=MAX_BEAM_MODES as i64).contains(&n) {
+        return Err(sec.error_at_value(
+            "modes",
+            format!(
+                "`{}` must be 1–{MAX_BEAM_MODES}, found {n}",
+                sec.key_path("modes")
+            ),
+            "out of range",
+            None,
+        ));
+    }
+    let modes = n as usize;
+    let damping_ratios = sec.number_list("mode_damping_ratios")?.unwrap_or_default();
+    if damping_ratios.len() > modes {
+        return Err(sec.error_at_value(
+            "mode_damping_ratios",
+            format!(
+                "`{}` has {} ratios for {modes} modes",
+                sec.key_path("mode_damping_ratios"),
+                damping_ratios.len()
+            ),
+            "too many",
+            None,
+        ));
+    }
+    Ok(Some(BeamModes {
+        modes,
+        payload_inertia_kg_m2: value(sec.non_negative("payload_inertia_kg_m2")?, 0.0),
+        damping_ratios,
+    }))
 }
 
 /// `[arm.beam]`: the cantilever of Eqs. 6–8; missing values default to `base`.
 fn beam(sec: &Section<'_, '_>, base: Beam) -> Result<Beam> {
-    sec.check_keys(&BEAM_KEYS)?;
+    let keys: Vec<&str> = BEAM_KEYS.iter().chain(&MODAL_KEYS).copied().collect();
+    sec.check_keys(&keys)?;
     let b = Beam {
         length_m: value(sec.positive("length_m")?, base.length_m),
         width_m: value(sec.positive("width_m")?, base.width_m),

@@ -1,0 +1,186 @@
+//! Issue 12: the beam in several bending modes. The higher mode in the arm's response under the
+//! full correction, the modal model against the lumped one, and scenarios without `modes`
+//! unchanged.
+
+use flexarm::plant::frequency_roots;
+use flexarm::run;
+use flexarm::scenario::Scenario;
+
+/// Fig. 8 (the quintic with the full correction) on the paper's beam (`[arm.beam]` defaults:
+/// the notes' 6061-T6 strip, 743 mm, 0.56 kg payload), with `modes` lines `extra`.
+fn fig8_on_the_beam(extra: &str) -> Scenario {
+    let text = format!(
+        "name = \"Fig. 8 on the beam\"\n\
+         [arm]\ndamping_ratio = 0.01\n\
+         [arm.beam]\n{extra}\n\
+         [command]\nprofile = \"quintic\"\ndistance_deg = 45.0\nduration_s = 1.75\n\
+         [feedforward]\ncorrection = \"full\"\n\
+         [simulation]\nduration_s = 5.0\nstep_s = 0.001\n"
+    );
+    Scenario::from_toml_str(&text, "issue12.toml").unwrap()
+}
+
+/// `|Σ w_k d_k e^{−iω t_k}|` with a Hann window `w` over the samples `d` at times `t`.
+fn spectrum(t: &[f64], d: &[f64], omega: f64) -> f64 {
+    let n = d.len() as f64;
+    let (mut re, mut im) = (0.0, 0.0);
+    for (k, (&tk, &dk)) in t.iter().zip(d).enumerate() {
+        let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (n - 1.0)).cos();
+        let (s, c) = (omega * tk).sin_cos();
+        re += w * dk * c;
+        im -= w * dk * s;
+    }
+    re.hypot(im)
+}
+
+/// The issue's test: with `modes = 3` the second mode shows in the arm's response — the
+/// spectrum of the difference to the `modes = 1` run (the first mode is the same exact mode in
+/// both, so the difference is modes 2 and 3 alone) peaks within 0.5 % of the frequency
+/// equation's second root. The spectrum is taken after the motion (t ≥ 1.8 s: the free decay
+/// the full correction's jump at 1.75 s leaves), scanned in steps of 0.05 rad/s from 20 to
+/// 300 rad/s and refined by golden section.
+#[test]
+fn issue12_the_second_mode_is_evident_under_the_full_correction() {
+    let one = fig8_on_the_beam("modes = 1");
+    let three = fig8_on_the_beam("modes = 3");
+    let r1 = run::simulate(&one).unwrap().into_response();
+    let r3 = run::simulate(&three).unwrap().into_response();
+    let start = 1800;
+    let t = &r3.t_s()[start..];
+    let d: Vec<f64> = r3.arm_rad()[start..]
+        .iter()
+        .zip(&r1.arm_rad()[start..])
+        .map(|(a, b)| a - b)
+        .collect();
+    let peak_deg = d.iter().fold(0.0f64, |m, v| m.max(v.abs())).to_degrees();
+    // Obtained: 7.7e-4 deg (10 µm at the tip) — small: the hub's acceleration jumps by
+    // Δẍ at 1.75 s, and mode 2 answers with `Γ₂ Δẍ/ω₂²`, ω₂ ≈ 17 ω₁.
+    assert!(
+        peak_deg > 1e-4,
+        "the higher modes are not visible: {peak_deg} deg"
+    );
+
+    let mut best = (0.0, 0.0);
+    let mut w = 20.0;
+    while w < 300.0 {
+        let a = spectrum(t, &d, w);
+        if a > best.1 {
+            best = (w, a);
+        }
+        w += 0.05;
+    }
+    let (mut lo, mut hi) = (best.0 - 0.05, best.0 + 0.05);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..40 {
+        let (a, b) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if spectrum(t, &d, a) > spectrum(t, &d, b) {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    let peak = 0.5 * (lo + hi);
+
+    // The frequency equation's second root, independently of the scenario's model.
+    let beam = three.beam().unwrap();
+    let s = beam.section(0.0);
+    let mu = s.tip_mass_kg / (s.mass_per_length_kg_per_m * s.length_m);
+    let l2 = frequency_roots(mu, 0.0, 2).unwrap()[1];
+    let omega2 = l2
+        * l2
+        * (s.flexural_rigidity_n_m2 / (s.mass_per_length_kg_per_m * s.length_m.powi(4))).sqrt();
+    let model = three.modal_beam().unwrap();
+    assert!((model.modes()[1].omega_rad_s / omega2 - 1.0).abs() < 1e-12);
+    let err = (peak / omega2 - 1.0).abs();
+    eprintln!(
+        "peak {peak:.4} rad/s vs ω₂ = {omega2:.4} rad/s ({:.3} Hz), error {:.4} %, \
+         difference up to {peak_deg:.4} deg",
+        omega2 / (2.0 * std::f64::consts::PI),
+        100.0 * err
+    );
+    assert!(err < 0.005, "peak {peak} rad/s vs ω₂ = {omega2} rad/s");
+}
+
+/// `modes = 1` against the paper's lumped `k = 3EI/L³`, `m = m_r + M` arm on the same beam:
+/// the exact first mode of the beam with its tip mass is 0.088 % above the lumped `ω_a` here
+/// (docs/beam.md says why: the lumped arm's reflected mass, 0.2427 ρAL from the bare beam's
+/// mode, is too much for a mode shaped like the static deflection under a heavy tip mass,
+/// about 33/140 = 0.2357 ρAL).
+#[test]
+fn issue12_one_mode_against_the_lumped_arm() {
+    let one = fig8_on_the_beam("modes = 1");
+    let omega1 = one.modal_beam().unwrap().modes()[0].omega_rad_s;
+    let omega_a = one.plant().arm.omega_a_rad_s();
+    let rel = omega1 / omega_a - 1.0;
+    eprintln!(
+        "ω₁ = {omega1:.5} rad/s, lumped ω_a = {omega_a:.5} rad/s: {:+.3} %",
+        100.0 * rel
+    );
+    assert!(rel > 0.0005 && rel < 0.0012, "{rel}");
+}
+
+/// Without `modes` a beam scenario is the lumped arm exactly as before: the same result, to
+/// the bit, as the scenario with the beam's lumped arm given by mass and stiffness.
+#[test]
+fn issue12_without_modes_the_arm_is_the_lumped_one_bit_for_bit() {
+    let beam = fig8_on_the_beam("");
+    assert!(beam.modal_beam().is_none());
+    let arm = beam.plant().arm;
+    let lumped = Scenario::from_toml_str(
+        &format!(
+            "[arm]\nmass_kg = {:?}\nstiffness_n_per_m = {:?}\ndamping_ratio = 0.01\n\
+             [command]\nprofile = \"quintic\"\ndistance_deg = 45.0\nduration_s = 1.75\n\
+             [feedforward]\ncorrection = \"full\"\n\
+             [simulation]\nduration_s = 5.0\nstep_s = 0.001\n",
+            arm.mass_kg(),
+            arm.stiffness_n_per_m()
+        ),
+        "lumped.toml",
+    )
+    .unwrap();
+    let a = run::simulate(&beam).unwrap().into_response();
+    let b = run::simulate(&lumped).unwrap().into_response();
+    assert_eq!(a.arm_rad(), b.arm_rad());
+    assert_eq!(a.servo_rad(), b.servo_rad());
+}
+
+/// Tip feedback and `[hardware]` are refused with the modal model (not yet done), and the
+/// modal keys are checked where they are written.
+#[test]
+fn issue12_what_the_modal_model_refuses() {
+    let text = "[arm.beam]\nmodes = 2\n[feedback]\nscheme = \"double_lead\"\n";
+    let s = Scenario::from_toml_str(text, "fb.toml").unwrap();
+    let e = run::simulate(&s).unwrap_err().to_string();
+    assert!(e.contains("modes"), "{e}");
+    for (text, key) in [
+        ("[arm.beam]\nmodes = 9\n", "modes"),
+        ("[arm.beam]\nmodes = 0\n", "modes"),
+        (
+            "[arm.beam]\npayload_inertia_kg_m2 = 0.001\n",
+            "payload_inertia_kg_m2",
+        ),
+        (
+            "[arm.beam]\nmodes = 1\nmode_damping_ratios = [0.01, 0.02]\n",
+            "mode_damping_ratios",
+        ),
+        ("[design_model.arm.beam]\nmodes = 2\n", "modes"),
+    ] {
+        let e = Scenario::from_toml_str(text, "bad.toml").unwrap_err();
+        assert!(e.to_string().contains(key), "{text}: {e}");
+    }
+    let s = Scenario::from_toml_str(
+        "[arm.beam]\nmodes = 3\npayload_inertia_kg_m2 = 0.001\nmode_damping_ratios = [0.02]\n",
+        "ok.toml",
+    )
+    .unwrap();
+    let m = s.modal_beam().unwrap();
+    let z: Vec<f64> = m.modes().iter().map(|m| m.damping_ratio).collect();
+    assert_eq!(
+        z,
+        [
+            0.02,
+            s.plant().arm.damping_ratio(),
+            s.plant().arm.damping_ratio()
+        ]
+    );
+}
