@@ -79,6 +79,8 @@ pub const YOUNGS_MODULUS_PA: Range = Range::new(1.0, 1e13);
 pub const DENSITY_KG_PER_M3: Range = Range::new(1e-3, 1e5);
 /// The beam's tip payload (kg).
 pub const PAYLOAD_KG: Range = Range::new(0.0, 1e4);
+/// The payload's rotary inertia about its centre (kg·m², `[arm.beam] payload_inertia_kg_m2`).
+pub const PAYLOAD_INERTIA_KG_M2: Range = Range::new(0.0, 1e4);
 
 // ---- Command, simulation, metrics.
 

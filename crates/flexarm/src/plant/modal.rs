@@ -39,7 +39,7 @@
 //! — no initial guesses from a table.
 
 use crate::error::{require_in, require_non_negative, require_positive, Number};
-use crate::limits::DAMPING_RATIO;
+use crate::limits::{DAMPING_RATIO, PAYLOAD_INERTIA_KG_M2};
 use crate::Error;
 use nalgebra::{DMatrix, DVector};
 
@@ -313,7 +313,7 @@ impl ModalBeam {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-positive length, rigidity or mass per length, a
-    /// negative tip mass or inertia, a damping ratio outside [`DAMPING_RATIO`]
+    /// negative tip mass or inertia (the inertia: above [`PAYLOAD_INERTIA_KG_M2`]), a damping ratio outside [`DAMPING_RATIO`]
     /// (`mode_damping_ratios`, `damping_ratio`), more ratios than modes, or `n_modes` outside
     /// 1–[`MAX_MODES`]; [`Error::Degenerate`] if a mode cannot be normalised.
     pub fn new(
@@ -326,7 +326,11 @@ impl ModalBeam {
         let ei = require_positive("flexural_rigidity_n_m2", section.flexural_rigidity_n_m2)?;
         let rho_a = require_positive("mass_per_length_kg_per_m", section.mass_per_length_kg_per_m)?;
         let m_tip = require_non_negative("tip_mass_kg", section.tip_mass_kg)?;
-        let j_tip = require_non_negative("payload_inertia_kg_m2", section.tip_inertia_kg_m2)?;
+        let j_tip = require_in(
+            "payload_inertia_kg_m2",
+            require_non_negative("payload_inertia_kg_m2", section.tip_inertia_kg_m2)?,
+            PAYLOAD_INERTIA_KG_M2,
+        )?;
         require_modes(n_modes)?;
         if damping_ratios.len() > n_modes {
             return Err(Error::invalid(

@@ -302,6 +302,9 @@ const BEAM_KEYS: [&str; 6] = [
     "payload_kg",
 ];
 
+/// `[arm.beam] modes` as stated, and the modal model it gives.
+type ModalArm = (BeamModes, ModalBeam);
+
 /// `[arm]`: `mass_kg`, `stiffness_n_per_m`, `damping_ratio`, or `damping_ratio` with an
 /// `[arm.beam]` table. Missing values default to `base` (and the beam's to `base_beam`, or the
 /// paper's beam).
@@ -309,7 +312,7 @@ pub(crate) fn arm(
     sec: &Section<'_, '_>,
     base: Arm,
     base_beam: Option<Beam>,
-) -> Result<(Arm, Option<Beam>, Option<(BeamModes, ModalBeam)>)> {
+) -> Result<(Arm, Option<Beam>, Option<ModalArm>)> {
     sec.check_keys(&["mass_kg", "stiffness_n_per_m", "damping_ratio", "beam"])?;
     let zeta = value(sec.non_negative("damping_ratio")?, base.damping_ratio());
     let beam_sec = sec.table("beam")?;
