@@ -64,6 +64,20 @@ struct Report {
     plant: ApparatusParams,
     #[serde(skip_serializing_if = "Option::is_none")]
     beam: Option<BeamParams>,
+    /// `[arm.beam] modes`: every mode's frequency (Hz, ascending).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mode_frequencies_hz: Option<Vec<f64>>,
+    /// Every mode's damping ratio.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mode_damping_ratios: Option<Vec<f64>>,
+    /// Every mode's participation factor of the hub's angular acceleration, `Γ_i` of the
+    /// mass-normalised mode (√kg·m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mode_participation: Option<Vec<f64>>,
+    /// Every mode's share of the quasi-static tip deflection under a constant hub acceleration,
+    /// `Γ_i φ_i(L)/ω_i²` over the cantilever's exact deflection (dimensionless).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mode_static_tip_share: Option<Vec<f64>>,
     /// Present only when the design model differs from the plant.
     #[serde(skip_serializing_if = "Option::is_none")]
     design_model: Option<ApparatusParams>,
@@ -115,10 +129,28 @@ fn beam_params(b: &Beam) -> BeamParams {
 /// An unreadable or invalid scenario.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(args.scenario.as_deref())?;
+    let modes = s.modal_beam().map(|m| m.modes());
+    let per_mode = |f: &dyn Fn(&flexarm::plant::Mode) -> f64| {
+        modes.map(|ms| ms.iter().map(f).collect::<Vec<f64>>())
+    };
+    let exact_static = s.modal_beam().map(|m| {
+        // The cantilever under its inertial load per rad/s² (plant::modal's derivation).
+        let b = m.section();
+        let (l, ei) = (b.length_m, b.flexural_rigidity_n_m2);
+        11.0 * b.mass_per_length_kg_per_m * l.powi(5) / (120.0 * ei)
+            + b.tip_mass_kg * l.powi(4) / (3.0 * ei)
+            + b.tip_inertia_kg_m2 * l * l / (2.0 * ei)
+    });
     let report = Report {
         scenario: s.name().to_string(),
         plant: apparatus_params(&s.plant()),
         beam: s.beam().as_ref().map(beam_params),
+        mode_frequencies_hz: per_mode(&|m| m.omega_rad_s / (2.0 * PI)),
+        mode_damping_ratios: per_mode(&|m| m.damping_ratio),
+        mode_participation: per_mode(&|m| m.participation),
+        mode_static_tip_share: per_mode(&|m| {
+            m.static_tip_m_per_rad_s2 / exact_static.unwrap_or(f64::NAN)
+        }),
         design_model: (s.design_model() != s.plant()).then(|| apparatus_params(&s.design_model())),
     };
     if args.json {
@@ -246,6 +278,33 @@ fn table(r: &Report) -> String {
             "    reflected mass k/w_1^2 m_r  = {:.4} kg",
             b.reflected_mass_kg
         );
+    }
+    if let (Some(f), Some(z), Some(g), Some(share)) = (
+        &r.mode_frequencies_hz,
+        &r.mode_damping_ratios,
+        &r.mode_participation,
+        &r.mode_static_tip_share,
+    ) {
+        let _ = writeln!(
+            out,
+            "  Beam modes (Euler-Bernoulli, tip mass; simulated instead of the first mode above)"
+        );
+        let _ = writeln!(
+            out,
+            "    mode  frequency (rad/s)  (Hz)      damping  participation  static tip share"
+        );
+        for (i, (((f, z), g), sh)) in f.iter().zip(z).zip(g).zip(share).enumerate() {
+            let _ = writeln!(
+                out,
+                "    {:>4}  {:>17.3}  {:>8.3}  {:>7.4}  {:>13.5}  {:>16.3e}",
+                i + 1,
+                2.0 * PI * f,
+                f,
+                z,
+                g,
+                sh
+            );
+        }
     }
     if let Some(d) = &r.design_model {
         let _ = writeln!(out, "Design model (what the correction assumes)");

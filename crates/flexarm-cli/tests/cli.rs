@@ -109,6 +109,47 @@ fn params_beam_form() {
     );
 }
 
+/// Issue 12: with `[arm.beam] modes = 3`, `params` prints every mode's frequency, damping and
+/// participation, and `--json` adds `mode_frequencies_hz` (ascending) and `mode_participation`;
+/// without `modes` neither appears.
+#[test]
+fn issue12_params_lists_the_beams_modes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("modes.toml");
+    std::fs::write(
+        &file,
+        "[arm]\ndamping_ratio = 0.01\n[arm.beam]\nmodes = 3\nmode_damping_ratios = [0.01, 0.02]\n",
+    )
+    .unwrap();
+    let v = json(&flexarm(&["params", file.to_str().unwrap(), "--json"]));
+    let f: Vec<f64> = v["mode_frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(f.len(), 3);
+    assert!(f.windows(2).all(|w| w[0] < w[1]), "{f:?}");
+    // Mode 1 near the lumped arm's 1.20 Hz, mode 2 at 20.93 Hz (docs/beam.md).
+    assert!(
+        (f[0] - 1.2023).abs() < 1e-3 && (f[1] - 20.931).abs() < 1e-2,
+        "{f:?}"
+    );
+    assert_eq!(v["mode_participation"].as_array().unwrap().len(), 3);
+    assert_eq!(v["mode_damping_ratios"][1].as_f64(), Some(0.02));
+    let t = stdout(&flexarm(&["params", file.to_str().unwrap()]));
+    assert!(
+        t.contains("Beam modes") && t.contains("participation"),
+        "{t}"
+    );
+    let plain = json(&flexarm(&[
+        "params",
+        &example("beam-payload.toml"),
+        "--json",
+    ]));
+    assert!(plain.get("mode_frequencies_hz").is_none());
+}
+
 #[test]
 fn simulate_writes_the_outputs() {
     let tmp = tempfile::tempdir().unwrap();

@@ -61,6 +61,38 @@ fn the_servo_loop_simulation_does_not_allocate() {
     }
 }
 
+/// The servo loop with the beam in N modes (issue 12): fixed sizes (1–3 modes) and dynamic
+/// (4 and 8 modes, whose two state vectors are made before the first step, so a run of a
+/// given length allocates exactly twice).
+#[test]
+fn the_modal_servo_loop_does_not_allocate_per_step() {
+    let app = paper::apparatus();
+    let cmd = CorrectedCommand::new(
+        Profile::quintic(45.0 * DEG, 1.75).unwrap(),
+        Correction::Full,
+        &app,
+    )
+    .unwrap();
+    for n in [1, 2, 3, 4, 8] {
+        let beam = flexarm::plant::BeamModes {
+            modes: n,
+            payload_inertia_kg_m2: 0.0,
+            damping_ratios: vec![],
+        }
+        .model(&paper::beam(), 0.01)
+        .unwrap();
+        let sim =
+            flexarm::sim::ModalServoLoopSimulator::new(&app.servo, &beam, cmd, 0.0003).unwrap();
+        let mut out = SimResult::default();
+        sim.run_into(10_000, &mut out);
+        let short = allocation_counter::measure(|| sim.run_into(1_000, &mut out)).count_total;
+        let long = allocation_counter::measure(|| sim.run_into(10_000, &mut out)).count_total;
+        let fixed = 2 * n + 2 <= 8;
+        assert_eq!(short, if fixed { 0 } else { 2 }, "{n} modes");
+        assert_eq!(long, short, "{n} modes: allocations grow with the run");
+    }
+}
+
 #[test]
 fn the_batched_lanes_do_not_allocate() {
     let ss = paper::apparatus().servo_loop_ss();
