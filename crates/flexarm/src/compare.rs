@@ -197,12 +197,13 @@ pub fn compare(s: &Scenario, log: &Log) -> Result<Comparison, Error> {
 }
 
 /// The tip acceleration ÿ at the simulation's samples (module docs); `None` for arm-tip
-/// feedback.
+/// feedback and for the beam's modal model (`[arm.beam] modes`, not derived yet: the lumped
+/// arm's would not be the simulated one's).
 fn tip_acceleration(s: &Scenario, sim: &Simulation) -> Result<Option<Vec<f64>>, Error> {
     if let Simulation::Sampled(x) = sim {
         return Ok(Some(x.accel_measured_rad_s2.clone()));
     }
-    if s.feedback.is_some() {
+    if s.feedback.is_some() || s.modal_beam().is_some() {
         return Ok(None);
     }
     let (a, b) = s.plant.servo_loop_matrices();

@@ -184,3 +184,27 @@ fn issue12_what_the_modal_model_refuses() {
         ]
     );
 }
+
+/// The builder takes the modal model as the parser does, and needs the beam for it.
+#[test]
+fn issue12_the_builder_takes_beam_modes() {
+    use flexarm::plant::BeamModes;
+    let modes = BeamModes {
+        modes: 2,
+        payload_inertia_kg_m2: 0.0,
+        damping_ratios: vec![],
+    };
+    let parsed = Scenario::from_toml_str("[arm.beam]\nmodes = 2\n", "two.toml").unwrap();
+    let built = Scenario::builder()
+        .beam(flexarm::paper::beam())
+        .beam_modes(modes.clone())
+        .build()
+        .unwrap();
+    assert_eq!(built.modal_beam(), parsed.modal_beam());
+    assert_eq!(
+        built.to_builder().build().unwrap().modal_beam(),
+        parsed.modal_beam()
+    );
+    let e = Scenario::builder().beam_modes(modes).build().unwrap_err();
+    assert!(e.to_string().contains("arm.beam.modes"), "{e}");
+}
