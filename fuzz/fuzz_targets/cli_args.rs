@@ -89,9 +89,11 @@ fn sandbox(cli: &mut Cli, out: &Path) -> bool {
         // Whole studies, fits and sensitivity scans (seconds each in this build, past the
         // per-input timeout):
         // parsed only.
-        Command::Reproduce(_) | Command::Hardware(_) | Command::Identify(_) | Command::Shaper(_) => {
-            false
-        }
+        Command::Reproduce(_)
+        | Command::Hardware(_)
+        | Command::Identify(_)
+        | Command::Shaper(_)
+        | Command::Rootlocus(_) => false,
     }
 }
 
