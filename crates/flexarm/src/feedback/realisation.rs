@@ -150,6 +150,28 @@ impl TipFeedback {
         freq::analyze(&self.open_loop())
     }
 
+    /// The closed-loop poles (the roots of the characteristic polynomial), all finite: the
+    /// poles every stability decision is taken on.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] when a pole is not finite (coefficients beyond f64): a failure to
+    /// compute, not a verdict of "unstable".
+    pub fn finite_closed_loop_poles(&self) -> Result<Vec<Complex>, Error> {
+        let poles = self.closed_loop_poles();
+        if poles
+            .iter()
+            .any(|p| !(p.re.is_finite() && p.im.is_finite()))
+        {
+            return Err(Error::NonFinite {
+                what: "the closed-loop poles of the arm-tip feedback loop".into(),
+                reason: "the loop's gain or compensator coefficients are far outside the \
+                         physical range (the characteristic polynomial overflows f64)"
+                    .into(),
+            });
+        }
+        Ok(poles)
+    }
+
     /// The stability of the loop from its closed-loop poles (the roots of the characteristic
     /// polynomial), with the critical gain. Cheap: no frequency grid.
     ///
@@ -162,18 +184,7 @@ impl TipFeedback {
     /// that is a failure to compute, not a verdict of "unstable".
     pub fn stability(&self) -> Result<LoopStability, Error> {
         let ol = self.open_loop();
-        let poles = freq::closed_loop_poles(&ol.total());
-        if poles
-            .iter()
-            .any(|p| !(p.re.is_finite() && p.im.is_finite()))
-        {
-            return Err(Error::NonFinite {
-                what: "the closed-loop poles of the arm-tip feedback loop".into(),
-                reason: "the loop's gain or compensator coefficients are far outside the \
-                         physical range (the characteristic polynomial overflows f64)"
-                    .into(),
-            });
-        }
+        let poles = self.finite_closed_loop_poles()?;
         let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
         Ok(LoopStability {
             stable: freq::stability::verdict(&poles) == freq::Verdict::Stable,

@@ -53,19 +53,7 @@ impl TipLoopSimulator {
         let cl = tip.realize()?;
         // The one stability decision (`freq::stability::verdict`), on the same poles as
         // `TipFeedback::stability` and `analyze`: the roots of the characteristic polynomial.
-        let poles = tip.closed_loop_poles();
-        if poles
-            .iter()
-            .any(|p| !(p.re.is_finite() && p.im.is_finite()))
-        {
-            // As `TipFeedback::stability`: a failure to compute, not a verdict.
-            return Err(Error::NonFinite {
-                what: "the closed-loop poles of the arm-tip feedback loop".into(),
-                reason: "the loop's gain or compensator coefficients are far outside the \
-                         physical range (the characteristic polynomial overflows f64)"
-                    .into(),
-            });
-        }
+        let poles = tip.finite_closed_loop_poles()?;
         let verdict = freq::stability::verdict(&poles);
         if verdict != freq::Verdict::Stable {
             let ol = tip.open_loop();
