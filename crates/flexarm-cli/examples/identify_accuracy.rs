@@ -21,7 +21,6 @@ use flexarm::feedforward::Correction;
 use flexarm::identify::{
     half_power_bandwidth, identify, log_decrement, Channel, Log, ModalEstimate, Options,
 };
-use flexarm::sampled::GaussianNoise;
 use flexarm::scenario::Scenario;
 use flexarm::RAD_PER_DEG;
 use flexarm_plot::{Figure, LinePlot, RefLine, Scale, Series, PALETTE};
@@ -50,31 +49,12 @@ fn excitation(name: &str) -> Profile {
 
 /// One log: the scenario's exact run with noise on the hub, tip and deflection (seeded).
 fn log_of(s: &Scenario, noise: f64, seed: u64) -> Log {
-    let r = flexarm::run::simulate(s)
-        .expect("simulates")
-        .into_response();
-    let defl: Vec<f64> = r
-        .arm_rad()
-        .iter()
-        .zip(r.servo_rad())
-        .map(|(y, x)| y - x)
-        .collect();
-    let mut channels = vec![
-        (Channel::Servo, r.servo_rad().to_vec()),
-        (Channel::Arm, r.arm_rad().to_vec()),
-        (Channel::Deflection, defl),
-    ];
-    for (i, (_, v)) in channels.iter_mut().enumerate() {
-        let peak = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        let mut g = GaussianNoise::new(seed.wrapping_mul(4).wrapping_add(i as u64), noise * peak);
-        for x in v.iter_mut() {
-            *x += g.sample();
-        }
-    }
-    Log::new(
-        r.t_s().to_vec(),
-        r.corrected_command_rad().to_vec(),
-        channels,
+    Log::synthetic(
+        &flexarm::run::simulate(s)
+            .expect("simulates")
+            .into_response(),
+        noise,
+        seed,
     )
     .expect("a valid log")
 }

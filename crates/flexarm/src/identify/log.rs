@@ -2,6 +2,8 @@
 //! row and column as a spreadsheet shows them (header = row 1, first sample = row 2, columns
 //! from 1).
 
+use crate::response::SimResult;
+use crate::sampled::GaussianNoise;
 use crate::{Error, RAD_PER_DEG};
 
 /// A measured channel the fit can use, with its CSV column name (degrees at the edge, radians
@@ -355,6 +357,44 @@ impl Log {
             ignored_columns: Vec::new(),
             rows: (2..n + 2).collect(),
         })
+    }
+
+    /// The log a rig with a hub sensor, a tip sensor and a strain gauge would record of the
+    /// response `r` (a simulation's): the corrected command and the hub, tip and deflection
+    /// (tip − hub) angles, each with seeded Gaussian noise of standard deviation
+    /// `noise_fraction` times the channel's largest magnitude (0 for none; the hub, tip and
+    /// deflection streams are seeded `4·seed`, `4·seed + 1`, `4·seed + 2`). What the
+    /// identification tests and the accuracy study fit.
+    ///
+    /// # Errors
+    /// As [`Log::new`] (a response with non-finite or non-increasing samples).
+    pub fn synthetic(r: &SimResult, noise_fraction: f64, seed: u64) -> Result<Self, Error> {
+        let deflection: Vec<f64> = r
+            .arm_rad()
+            .iter()
+            .zip(r.servo_rad())
+            .map(|(y, x)| y - x)
+            .collect();
+        let mut channels = vec![
+            (Channel::Servo, r.servo_rad().to_vec()),
+            (Channel::Arm, r.arm_rad().to_vec()),
+            (Channel::Deflection, deflection),
+        ];
+        for (i, (_, v)) in channels.iter_mut().enumerate() {
+            let peak = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            let mut g = GaussianNoise::new(
+                seed.wrapping_mul(4).wrapping_add(i as u64),
+                noise_fraction * peak,
+            );
+            for x in v.iter_mut() {
+                *x += g.sample();
+            }
+        }
+        Self::new(
+            r.t_s().to_vec(),
+            r.corrected_command_rad().to_vec(),
+            channels,
+        )
     }
 
     /// The number of samples.

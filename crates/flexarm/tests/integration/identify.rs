@@ -4,9 +4,8 @@
 
 use flexarm::command::Profile;
 use flexarm::feedforward::Correction;
-use flexarm::identify::{identify, Channel, Hold, Identification, Log, Options};
+use flexarm::identify::{identify, Hold, Identification, Log, Options};
 use flexarm::plant::{Apparatus, Arm, Servo};
-use flexarm::sampled::GaussianNoise;
 use flexarm::scenario::Scenario;
 use flexarm::RAD_PER_DEG;
 
@@ -62,29 +61,10 @@ fn scenarios() -> Vec<Scenario> {
 /// The log of a scenario's exact run: the corrected command, the hub, tip and deflection
 /// angles, each with Gaussian noise of `noise` times its largest magnitude (seeded).
 fn log_of(s: &Scenario, noise: f64, seed: u64) -> Log {
-    let r = flexarm::run::simulate(s).unwrap().into_response();
-    let defl: Vec<f64> = r
-        .arm_rad()
-        .iter()
-        .zip(r.servo_rad())
-        .map(|(y, x)| y - x)
-        .collect();
-    let mut channels = vec![
-        (Channel::Servo, r.servo_rad().to_vec()),
-        (Channel::Arm, r.arm_rad().to_vec()),
-        (Channel::Deflection, defl),
-    ];
-    for (i, (_, v)) in channels.iter_mut().enumerate() {
-        let peak = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        let mut g = GaussianNoise::new(seed.wrapping_mul(4).wrapping_add(i as u64), noise * peak);
-        for x in v.iter_mut() {
-            *x += g.sample();
-        }
-    }
-    Log::new(
-        r.t_s().to_vec(),
-        r.corrected_command_rad().to_vec(),
-        channels,
+    Log::synthetic(
+        &flexarm::run::simulate(s).unwrap().into_response(),
+        noise,
+        seed,
     )
     .unwrap()
 }
