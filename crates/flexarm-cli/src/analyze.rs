@@ -1,25 +1,8 @@
 //! `flexarm analyze SCENARIO [--json]`: the stability analysis of an arm-tip feedback loop —
 //! crossovers and margins, least phase, critical gain, closed-loop poles, Nyquist count.
 //!
-//! JSON keys (all angles in degrees, frequencies rad/s, gains 1/s): `scheme`, `gain_per_s`,
-//! `stable`, `verdict`, `critical_gain_per_s` (null when stable for every larger gain),
-//! `critical_omega_rad_s`, `magnitude_per_unit_gain_at_critical`, `stable_gain_intervals_per_s`,
-//! `gain_margins`, `gain_margins_db`, `phase_crossovers_rad_s`, `phase_margins_deg`,
-//! `gain_crossovers_rad_s`, `min_phase_deg`, `min_phase_rad_s`, `min_phase_is_stationary`,
-//! `imaginary_axis_zeros_rad_s`, `closed_loop_poles` ([re, im]), `closed_loop_pole_details`
-//! (with ω_n and ζ), `nyquist` (P, N, Z, verdict) and `verdicts_agree`; robustness
-//! ([`flexarm::freq::robustness`]): `delay_margins_s` (one per gain crossover),
-//! `min_delay_margin_s` (null = +∞: no gain crossover, `delay_margin_note` says so),
-//! `sensitivity_peak` (Ms), `sensitivity_peak_rad_s`, `complementary_sensitivity_peak` (Mt),
-//! `complementary_sensitivity_peak_rad_s` (null = the supremum is the limit ω → ∞),
-//! `disk_gain_margin` ([Ms/(Ms+1), Ms/(Ms−1)], null upper end = every larger gain),
-//! `disk_phase_margin_deg`, `bandwidth_rad_s` (null when T(0) = 0), `resonant_peak_db`,
-//! `open_loop` and `closed_loop` (`num`, `den`, ascending powers of s) — all of the continuous
-//! design. With `[hardware]`, `sampled` adds the sampled loop the scenario runs
-//! ([`flexarm::digital::SampledAnalysis`]): `sample_rate_hz`, `computation_delay`,
-//! `spectral_radius`, `stable`, `decay_rate_per_s`, `lowest_stable_sample_rate_hz`,
-//! `critical_gain_per_s`, `gain_crossovers_rad_s`, `phase_margins_deg`,
-//! `phase_crossovers_rad_s`, `gain_margins`, `delay_margins_ticks` (per gain crossover, fractional).
+//! The JSON object is built by [`flexarm::json::analysis`] (its docs list the keys);
+//! `sampled` is added by [`flexarm::json::scenario_analysis`].
 
 use crate::load;
 use anyhow::{anyhow, Context};
@@ -65,10 +48,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let (lp, a) = analysis(&s)?;
     let sampled = flexarm::run::analyze_sampled(&s).context("the sampled-loop analysis failed")?;
     if args.json {
-        let mut v = json_value(lp.scheme().name(), &a);
-        if let Some(d) = &sampled {
-            v["sampled"] = serde_json::to_value(d)?;
-        }
+        let v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
         crate::outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         let mut t = text(s.name(), lp.scheme().name(), &a);
@@ -135,64 +115,6 @@ fn sampled_text(d: &flexarm::digital::SampledAnalysis) -> String {
         opt(d.critical_gain_per_s, "1/s")
     );
     o
-}
-
-/// The JSON report (module docs).
-pub fn json_value(scheme: &str, a: &Analysis) -> serde_json::Value {
-    let m = &a.margins;
-    let g = &a.gain_stability;
-    let r = &a.robustness;
-    serde_json::json!({
-        "scheme": scheme,
-        "gain_per_s": a.gain_per_s,
-        "stable": a.stable,
-        "verdict": a.verdict,
-        "critical_gain_per_s": g.critical_gain_per_s,
-        "critical_omega_rad_s": g.critical_omega_rad_s,
-        "magnitude_per_unit_gain_at_critical": g.magnitude_per_unit_gain_at_critical,
-        "stable_gain_intervals_per_s": g.stable_intervals.iter()
-            .map(|iv| [Some(iv.lo_per_s), iv.hi_per_s]).collect::<Vec<_>>(),
-        "gain_margins": m.phase_crossovers.iter().map(|c| c.gain_margin).collect::<Vec<_>>(),
-        "gain_margins_db": m.phase_crossovers.iter().map(|c| c.gain_margin_db).collect::<Vec<_>>(),
-        "phase_crossovers_rad_s": m.phase_crossovers.iter().map(|c| c.omega_rad_s).collect::<Vec<_>>(),
-        "phase_margins_deg": m.gain_crossovers.iter().map(|c| c.phase_margin_deg).collect::<Vec<_>>(),
-        "gain_crossovers_rad_s": m.gain_crossovers.iter().map(|c| c.omega_rad_s).collect::<Vec<_>>(),
-        "min_phase_deg": m.min_phase_deg,
-        "min_phase_rad_s": m.min_phase_rad_s,
-        "min_phase_is_stationary": m.min_phase_is_stationary,
-        "imaginary_axis_zeros_rad_s": m.axis_zeros_rad_s,
-        "imaginary_axis_poles_rad_s": m.axis_poles_rad_s,
-        "closed_loop_poles": a.closed_loop_poles.iter().map(|p| [p.re, p.im]).collect::<Vec<_>>(),
-        "closed_loop_pole_details": a.closed_loop_poles,
-        "nyquist": {
-            "open_loop_rhp_poles": a.nyquist.open_loop_rhp_poles,
-            "encirclements_cw": a.nyquist.encirclements_cw,
-            "closed_loop_rhp_poles": a.nyquist.closed_loop_rhp_poles,
-            "verdict": a.nyquist.verdict,
-            "indented_poles": a.nyquist.indented_poles,
-            "indented_zeros": a.nyquist.indented_zeros,
-        },
-        "verdicts_agree": a.verdicts_agree,
-        "delay_margins_s": r.delay_margins_s,
-        "min_delay_margin_s": r.min_delay_margin_s,
-        "delay_margin_note": r.min_delay_margin_s.is_none()
-            .then_some("no gain crossover: no delay puts L on -1 (+inf)"),
-        "sensitivity_peak": finite(r.sensitivity_peak.value),
-        "sensitivity_peak_rad_s": finite(r.sensitivity_peak.omega_rad_s),
-        "complementary_sensitivity_peak": finite(r.complementary_sensitivity_peak.value),
-        "complementary_sensitivity_peak_rad_s": finite(r.complementary_sensitivity_peak.omega_rad_s),
-        "disk_gain_margin": [Some(r.disk_gain_margin.lo), r.disk_gain_margin.hi],
-        "disk_phase_margin_deg": r.disk_phase_margin_rad.to_degrees(),
-        "bandwidth_rad_s": r.bandwidth_rad_s,
-        "resonant_peak_db": finite(r.resonant_peak_db),
-        "open_loop": r.open_loop,
-        "closed_loop": r.closed_loop,
-    })
-}
-
-/// `Some(v)` for a finite `v`, else `None` (JSON `null`).
-fn finite(v: f64) -> Option<f64> {
-    v.is_finite().then_some(v)
 }
 
 fn opt(v: Option<f64>, unit: &str) -> String {

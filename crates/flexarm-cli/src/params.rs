@@ -1,8 +1,7 @@
 //! `flexarm params [SCENARIO] [--json]`: the apparatus's parameters and what follows from them.
 
 use crate::load;
-use flexarm::plant::{Apparatus, Beam};
-use serde::Serialize;
+use flexarm::json::{ApparatusParams, Report};
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -17,142 +16,13 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Everything `params` reports about an apparatus (SI units and Hz, names with unit suffixes).
-#[derive(Debug, Serialize)]
-struct ApparatusParams {
-    time_constant_s: f64,
-    gain_per_s: f64,
-    omega_d_rad_s: f64,
-    omega_d_hz: f64,
-    zeta_d: f64,
-    /// Position-loop poles as `[re, im]` (rad/s).
-    servo_poles_rad_s: [[f64; 2]; 2],
-    /// Steady lag behind a constant-speed command per unit speed, `1/G` (deg per deg/s = s).
-    velocity_lag_deg_per_deg_s: f64,
-    mass_kg: f64,
-    stiffness_n_per_m: f64,
-    zeta_a: f64,
-    damping_n_s_per_m: f64,
-    omega_a_rad_s: f64,
-    omega_a_hz: f64,
-    inertia_over_stiffness_s2: f64,
-    /// `ω_a/(2ζ_a)`; `null` without damping (infinite).
-    lead_corner_rad_s: Option<f64>,
-}
-
-/// The beam the arm was derived from.
-#[derive(Debug, Serialize)]
-struct BeamParams {
-    length_m: f64,
-    width_m: f64,
-    thickness_m: f64,
-    youngs_modulus_pa: f64,
-    density_kg_per_m3: f64,
-    payload_kg: f64,
-    second_moment_m4: f64,
-    mass_per_length_kg_per_m: f64,
-    beam_stiffness_n_per_m: f64,
-    bare_omega_1_rad_s: f64,
-    bare_omega_1_hz: f64,
-    reflected_mass_kg: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct Report {
-    scenario: String,
-    #[serde(flatten)]
-    plant: ApparatusParams,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    beam: Option<BeamParams>,
-    /// `[arm.beam] modes`: every mode's frequency (Hz, ascending).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    mode_frequencies_hz: Option<Vec<f64>>,
-    /// Every mode's damping ratio.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    mode_damping_ratios: Option<Vec<f64>>,
-    /// Every mode's participation factor of the hub's angular acceleration, `Γ_i` of the
-    /// mass-normalised mode (√kg·m).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    mode_participation: Option<Vec<f64>>,
-    /// Every mode's share of the quasi-static tip deflection under a constant hub acceleration,
-    /// `Γ_i φ_i(L)/ω_i²` over the cantilever's exact deflection (dimensionless).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    mode_static_tip_share: Option<Vec<f64>>,
-    /// Present only when the design model differs from the plant.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    design_model: Option<ApparatusParams>,
-}
-
-fn apparatus_params(a: &Apparatus) -> ApparatusParams {
-    let (s, arm) = (&a.servo, &a.arm);
-    let p = s.poles();
-    let corner = arm.lead_corner_rad_s();
-    ApparatusParams {
-        time_constant_s: s.time_constant_s(),
-        gain_per_s: s.gain_per_s(),
-        omega_d_rad_s: s.omega_d_rad_s(),
-        omega_d_hz: s.omega_d_rad_s() / (2.0 * PI),
-        zeta_d: s.zeta_d(),
-        servo_poles_rad_s: [[p[0].re, p[0].im], [p[1].re, p[1].im]],
-        velocity_lag_deg_per_deg_s: s.velocity_lag_s(),
-        mass_kg: arm.mass_kg(),
-        stiffness_n_per_m: arm.stiffness_n_per_m(),
-        zeta_a: arm.damping_ratio(),
-        damping_n_s_per_m: arm.damping_n_s_per_m(),
-        omega_a_rad_s: arm.omega_a_rad_s(),
-        omega_a_hz: arm.omega_a_rad_s() / (2.0 * PI),
-        inertia_over_stiffness_s2: arm.inertia_over_stiffness_s2(),
-        lead_corner_rad_s: corner.is_finite().then_some(corner),
-    }
-}
-
-fn beam_params(b: &Beam) -> BeamParams {
-    BeamParams {
-        length_m: b.length_m,
-        width_m: b.width_m,
-        thickness_m: b.thickness_m,
-        youngs_modulus_pa: b.youngs_modulus_pa,
-        density_kg_per_m3: b.density_kg_per_m3,
-        payload_kg: b.payload_kg,
-        second_moment_m4: b.second_moment_m4(),
-        mass_per_length_kg_per_m: b.mass_per_length_kg_per_m(),
-        beam_stiffness_n_per_m: b.stiffness_n_per_m(),
-        bare_omega_1_rad_s: b.bare_omega_1_rad_s(),
-        bare_omega_1_hz: b.bare_omega_1_rad_s() / (2.0 * PI),
-        reflected_mass_kg: b.reflected_mass_kg(),
-    }
-}
-
 /// Runs `flexarm params`.
 ///
 /// # Errors
 /// An unreadable or invalid scenario.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(args.scenario.as_deref())?;
-    let modes = s.modal_beam().map(|m| m.modes());
-    let per_mode = |f: &dyn Fn(&flexarm::plant::Mode) -> f64| {
-        modes.map(|ms| ms.iter().map(f).collect::<Vec<f64>>())
-    };
-    let exact_static = s.modal_beam().map(|m| {
-        // The cantilever under its inertial load per rad/s² (plant::modal's derivation).
-        let b = m.section();
-        let (l, ei) = (b.length_m, b.flexural_rigidity_n_m2);
-        11.0 * b.mass_per_length_kg_per_m * l.powi(5) / (120.0 * ei)
-            + b.tip_mass_kg * l.powi(4) / (3.0 * ei)
-            + b.tip_inertia_kg_m2 * l * l / (2.0 * ei)
-    });
-    let report = Report {
-        scenario: s.name().to_string(),
-        plant: apparatus_params(&s.plant()),
-        beam: s.beam().as_ref().map(beam_params),
-        mode_frequencies_hz: per_mode(&|m| m.omega_rad_s / (2.0 * PI)),
-        mode_damping_ratios: per_mode(&|m| m.damping_ratio),
-        mode_participation: per_mode(&|m| m.participation),
-        mode_static_tip_share: per_mode(&|m| {
-            m.static_tip_m_per_rad_s2 / exact_static.unwrap_or(f64::NAN)
-        }),
-        design_model: (s.design_model() != s.plant()).then(|| apparatus_params(&s.design_model())),
-    };
+    let report = flexarm::json::params(&s);
     if args.json {
         let bytes = crate::io::json_pretty(&report)?;
         crate::console::print(&String::from_utf8_lossy(&bytes))?;

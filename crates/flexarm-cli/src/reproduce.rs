@@ -72,7 +72,7 @@ fn claims_json(rep: &Reproduction) -> serde_json::Value {
             }),
             FigureData::Frequency(f) => serde_json::json!({
                 "id": f.id, "title": f.title, "note": f.note,
-                "analysis": crate::analyze::json_value("none", &f.analysis),
+                "analysis": flexarm::json::analysis("none", &f.analysis),
             }),
             other => serde_json::json!({ "id": other.id() }),
         })

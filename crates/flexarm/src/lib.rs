@@ -12,6 +12,7 @@ pub mod feedforward;
 pub mod freq;
 pub mod hardware;
 pub mod identify;
+pub mod json;
 pub mod limits;
 pub mod lti;
 pub mod metrics;

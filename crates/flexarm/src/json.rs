@@ -1,0 +1,286 @@
+//! The JSON objects of the reports — `params --json` and `analyze --json` — built in one place,
+//! so the CLI, the Python package and the web server hand out the same keys (SI units, Hz and
+//! degrees at the edge, unit suffixes in the names; docs/analysis.md lists the analysis keys).
+//!
+//! JSON keys of [`analysis`] (all angles in degrees, frequencies rad/s, gains 1/s): `scheme`,
+//! `gain_per_s`, `stable`, `verdict`, `critical_gain_per_s` (null when stable for every larger
+//! gain), `critical_omega_rad_s`, `magnitude_per_unit_gain_at_critical`,
+//! `stable_gain_intervals_per_s`, `gain_margins`, `gain_margins_db`, `phase_crossovers_rad_s`,
+//! `phase_margins_deg`, `gain_crossovers_rad_s`, `min_phase_deg`, `min_phase_rad_s`,
+//! `min_phase_is_stationary`, `imaginary_axis_zeros_rad_s`, `closed_loop_poles` ([re, im]),
+//! `closed_loop_pole_details` (with ω_n and ζ), `nyquist` (P, N, Z, verdict) and `verdicts_agree`;
+//! robustness ([`crate::freq::robustness`]): `delay_margins_s` (one per gain crossover),
+//! `min_delay_margin_s` (null = +∞: no gain crossover, `delay_margin_note` says so),
+//! `sensitivity_peak` (Ms), `sensitivity_peak_rad_s`, `complementary_sensitivity_peak` (Mt),
+//! `complementary_sensitivity_peak_rad_s` (null = the supremum is the limit ω → ∞),
+//! `disk_gain_margin` ([Ms/(Ms+1), Ms/(Ms−1)], null upper end = every larger gain),
+//! `disk_phase_margin_deg`, `bandwidth_rad_s` (null when T(0) = 0), `resonant_peak_db`,
+//! `open_loop` and `closed_loop` (`num`, `den`, ascending powers of s) — all of the continuous
+//! design. [`scenario_analysis`] adds, with `[hardware]`, `sampled`: the sampled loop the
+//! scenario runs ([`crate::digital::SampledAnalysis`]): `sample_rate_hz`, `computation_delay`,
+//! `spectral_radius`, `stable`, `decay_rate_per_s`, `lowest_stable_sample_rate_hz`,
+//! `critical_gain_per_s`, `gain_crossovers_rad_s`, `phase_margins_deg`,
+//! `phase_crossovers_rad_s`, `gain_margins`, `delay_margins_ticks` (per gain crossover, fractional).
+
+use crate::error::Error;
+use crate::freq::Analysis;
+use crate::plant::{Apparatus, Beam};
+use crate::scenario::Scenario;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Everything `params` reports about an apparatus (SI units and Hz, names with unit suffixes).
+#[derive(Debug, Serialize)]
+pub struct ApparatusParams {
+    /// Drive time constant τ_d (s).
+    pub time_constant_s: f64,
+    /// Overall gain G (1/s).
+    pub gain_per_s: f64,
+    /// Servo natural frequency ω_d (rad/s).
+    pub omega_d_rad_s: f64,
+    /// ω_d in Hz.
+    pub omega_d_hz: f64,
+    /// Servo damping ratio ζ_d.
+    pub zeta_d: f64,
+    /// Position-loop poles as `[re, im]` (rad/s).
+    pub servo_poles_rad_s: [[f64; 2]; 2],
+    /// Steady lag behind a constant-speed command per unit speed, `1/G` (deg per deg/s = s).
+    pub velocity_lag_deg_per_deg_s: f64,
+    /// Arm mass m (kg).
+    pub mass_kg: f64,
+    /// Arm stiffness k (N/m).
+    pub stiffness_n_per_m: f64,
+    /// Arm damping ratio ζ_a.
+    pub zeta_a: f64,
+    /// Dashpot c (N·s/m).
+    pub damping_n_s_per_m: f64,
+    /// Arm natural frequency ω_a (rad/s).
+    pub omega_a_rad_s: f64,
+    /// ω_a in Hz.
+    pub omega_a_hz: f64,
+    /// m/k = 1/ω_a² (s²).
+    pub inertia_over_stiffness_s2: f64,
+    /// `ω_a/(2ζ_a)`; `null` without damping (infinite).
+    pub lead_corner_rad_s: Option<f64>,
+}
+
+/// The beam the arm was derived from.
+#[derive(Debug, Serialize)]
+pub struct BeamParams {
+    /// Beam length L (m).
+    pub length_m: f64,
+    /// Width b (m).
+    pub width_m: f64,
+    /// Thickness h (m).
+    pub thickness_m: f64,
+    /// Young's modulus E (Pa).
+    pub youngs_modulus_pa: f64,
+    /// Density ρ (kg/m³).
+    pub density_kg_per_m3: f64,
+    /// Tip payload M (kg).
+    pub payload_kg: f64,
+    /// Second moment of area I (m⁴).
+    pub second_moment_m4: f64,
+    /// ρA (kg/m).
+    pub mass_per_length_kg_per_m: f64,
+    /// Tip stiffness 3EI/L³ (N/m).
+    pub beam_stiffness_n_per_m: f64,
+    /// Bare beam first mode ω₁ (rad/s).
+    pub bare_omega_1_rad_s: f64,
+    /// ω₁ in Hz.
+    pub bare_omega_1_hz: f64,
+    /// Reflected mass k/ω₁² (kg).
+    pub reflected_mass_kg: f64,
+}
+
+/// The `params --json` object.
+#[derive(Debug, Serialize)]
+pub struct Report {
+    /// The scenario name.
+    pub scenario: String,
+    /// The plant (flattened into the object).
+    #[serde(flatten)]
+    pub plant: ApparatusParams,
+    /// The beam the arm was derived from, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beam: Option<BeamParams>,
+    /// `[arm.beam] modes`: every mode's frequency (Hz, ascending).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mode_frequencies_hz: Option<Vec<f64>>,
+    /// Every mode's damping ratio.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mode_damping_ratios: Option<Vec<f64>>,
+    /// Every mode's participation factor of the hub's angular acceleration, `Γ_i` of the
+    /// mass-normalised mode (√kg·m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mode_participation: Option<Vec<f64>>,
+    /// Every mode's share of the quasi-static tip deflection under a constant hub acceleration,
+    /// `Γ_i φ_i(L)/ω_i²` over the cantilever's exact deflection (dimensionless).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mode_static_tip_share: Option<Vec<f64>>,
+    /// Present only when the design model differs from the plant.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub design_model: Option<ApparatusParams>,
+}
+
+/// The `params` of an apparatus.
+pub fn apparatus_params(a: &Apparatus) -> ApparatusParams {
+    let (s, arm) = (&a.servo, &a.arm);
+    let p = s.poles();
+    let corner = arm.lead_corner_rad_s();
+    ApparatusParams {
+        time_constant_s: s.time_constant_s(),
+        gain_per_s: s.gain_per_s(),
+        omega_d_rad_s: s.omega_d_rad_s(),
+        omega_d_hz: s.omega_d_rad_s() / (2.0 * PI),
+        zeta_d: s.zeta_d(),
+        servo_poles_rad_s: [[p[0].re, p[0].im], [p[1].re, p[1].im]],
+        velocity_lag_deg_per_deg_s: s.velocity_lag_s(),
+        mass_kg: arm.mass_kg(),
+        stiffness_n_per_m: arm.stiffness_n_per_m(),
+        zeta_a: arm.damping_ratio(),
+        damping_n_s_per_m: arm.damping_n_s_per_m(),
+        omega_a_rad_s: arm.omega_a_rad_s(),
+        omega_a_hz: arm.omega_a_rad_s() / (2.0 * PI),
+        inertia_over_stiffness_s2: arm.inertia_over_stiffness_s2(),
+        lead_corner_rad_s: corner.is_finite().then_some(corner),
+    }
+}
+
+/// The `params` of a beam.
+pub fn beam_params(b: &Beam) -> BeamParams {
+    BeamParams {
+        length_m: b.length_m,
+        width_m: b.width_m,
+        thickness_m: b.thickness_m,
+        youngs_modulus_pa: b.youngs_modulus_pa,
+        density_kg_per_m3: b.density_kg_per_m3,
+        payload_kg: b.payload_kg,
+        second_moment_m4: b.second_moment_m4(),
+        mass_per_length_kg_per_m: b.mass_per_length_kg_per_m(),
+        beam_stiffness_n_per_m: b.stiffness_n_per_m(),
+        bare_omega_1_rad_s: b.bare_omega_1_rad_s(),
+        bare_omega_1_hz: b.bare_omega_1_rad_s() / (2.0 * PI),
+        reflected_mass_kg: b.reflected_mass_kg(),
+    }
+}
+
+/// The `params --json` object of a scenario: its plant, the beam it was derived from, every mode
+/// of a modal beam and the design model where it differs.
+pub fn params(s: &Scenario) -> Report {
+    let modes = s.modal_beam().map(|m| m.modes());
+    let per_mode = |f: &dyn Fn(&crate::plant::Mode) -> f64| {
+        modes.map(|ms| ms.iter().map(f).collect::<Vec<f64>>())
+    };
+    let exact_static = s.modal_beam().map(|m| {
+        // The cantilever under its inertial load per rad/s² (plant::modal's derivation).
+        let b = m.section();
+        let (l, ei) = (b.length_m, b.flexural_rigidity_n_m2);
+        11.0 * b.mass_per_length_kg_per_m * l.powi(5) / (120.0 * ei)
+            + b.tip_mass_kg * l.powi(4) / (3.0 * ei)
+            + b.tip_inertia_kg_m2 * l * l / (2.0 * ei)
+    });
+    Report {
+        scenario: s.name().to_string(),
+        plant: apparatus_params(&s.plant()),
+        beam: s.beam().as_ref().map(beam_params),
+        mode_frequencies_hz: per_mode(&|m| m.omega_rad_s / (2.0 * PI)),
+        mode_damping_ratios: per_mode(&|m| m.damping_ratio),
+        mode_participation: per_mode(&|m| m.participation),
+        mode_static_tip_share: per_mode(&|m| {
+            m.static_tip_m_per_rad_s2 / exact_static.unwrap_or(f64::NAN)
+        }),
+        design_model: (s.design_model() != s.plant()).then(|| apparatus_params(&s.design_model())),
+    }
+}
+
+/// The `analyze --json` object of a continuous-time analysis (module docs), `scheme` naming the
+/// feedback scheme.
+pub fn analysis(scheme: &str, a: &Analysis) -> serde_json::Value {
+    let m = &a.margins;
+    let g = &a.gain_stability;
+    let r = &a.robustness;
+    serde_json::json!({
+        "scheme": scheme,
+        "gain_per_s": a.gain_per_s,
+        "stable": a.stable,
+        "verdict": a.verdict,
+        "critical_gain_per_s": g.critical_gain_per_s,
+        "critical_omega_rad_s": g.critical_omega_rad_s,
+        "magnitude_per_unit_gain_at_critical": g.magnitude_per_unit_gain_at_critical,
+        "stable_gain_intervals_per_s": g.stable_intervals.iter()
+            .map(|iv| [Some(iv.lo_per_s), iv.hi_per_s]).collect::<Vec<_>>(),
+        "gain_margins": m.phase_crossovers.iter().map(|c| c.gain_margin).collect::<Vec<_>>(),
+        "gain_margins_db": m.phase_crossovers.iter().map(|c| c.gain_margin_db).collect::<Vec<_>>(),
+        "phase_crossovers_rad_s": m.phase_crossovers.iter().map(|c| c.omega_rad_s).collect::<Vec<_>>(),
+        "phase_margins_deg": m.gain_crossovers.iter().map(|c| c.phase_margin_deg).collect::<Vec<_>>(),
+        "gain_crossovers_rad_s": m.gain_crossovers.iter().map(|c| c.omega_rad_s).collect::<Vec<_>>(),
+        "min_phase_deg": m.min_phase_deg,
+        "min_phase_rad_s": m.min_phase_rad_s,
+        "min_phase_is_stationary": m.min_phase_is_stationary,
+        "imaginary_axis_zeros_rad_s": m.axis_zeros_rad_s,
+        "imaginary_axis_poles_rad_s": m.axis_poles_rad_s,
+        "closed_loop_poles": a.closed_loop_poles.iter().map(|p| [p.re, p.im]).collect::<Vec<_>>(),
+        "closed_loop_pole_details": a.closed_loop_poles,
+        "nyquist": {
+            "open_loop_rhp_poles": a.nyquist.open_loop_rhp_poles,
+            "encirclements_cw": a.nyquist.encirclements_cw,
+            "closed_loop_rhp_poles": a.nyquist.closed_loop_rhp_poles,
+            "verdict": a.nyquist.verdict,
+            "indented_poles": a.nyquist.indented_poles,
+            "indented_zeros": a.nyquist.indented_zeros,
+        },
+        "verdicts_agree": a.verdicts_agree,
+        "delay_margins_s": r.delay_margins_s,
+        "min_delay_margin_s": r.min_delay_margin_s,
+        "delay_margin_note": r.min_delay_margin_s.is_none()
+            .then_some("no gain crossover: no delay puts L on -1 (+inf)"),
+        "sensitivity_peak": finite(r.sensitivity_peak.value),
+        "sensitivity_peak_rad_s": finite(r.sensitivity_peak.omega_rad_s),
+        "complementary_sensitivity_peak": finite(r.complementary_sensitivity_peak.value),
+        "complementary_sensitivity_peak_rad_s": finite(r.complementary_sensitivity_peak.omega_rad_s),
+        "disk_gain_margin": [Some(r.disk_gain_margin.lo), r.disk_gain_margin.hi],
+        "disk_phase_margin_deg": r.disk_phase_margin_rad.to_degrees(),
+        "bandwidth_rad_s": r.bandwidth_rad_s,
+        "resonant_peak_db": finite(r.resonant_peak_db),
+        "open_loop": r.open_loop,
+        "closed_loop": r.closed_loop,
+    })
+}
+
+/// `Some(v)` for a finite `v`, else `None` (JSON `null`).
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+/// The `analyze --json` object: [`analysis`] and, when there is one, the sampled loop under
+/// `sampled`.
+///
+/// # Errors
+/// [`Error::Unsupported`] if the sampled analysis cannot be written as JSON (an internal fault).
+pub fn analysis_with_sampled(
+    scheme: &str,
+    a: &Analysis,
+    sampled: Option<&crate::digital::SampledAnalysis>,
+) -> Result<serde_json::Value, Error> {
+    let mut v = analysis(scheme, a);
+    if let Some(d) = sampled {
+        v["sampled"] = serde_json::to_value(d).map_err(|e| Error::Unsupported {
+            what: "the sampled analysis as JSON".into(),
+            reason: e.to_string(),
+        })?;
+    }
+    Ok(v)
+}
+
+/// The whole `analyze --json` object of a scenario with `[feedback]`: the continuous design's
+/// analysis and, with `[hardware]`, the sampled loop under `sampled`.
+///
+/// # Errors
+/// No `[feedback]` section ([`Error::InvalidParameter`] naming `feedback`), or an analysis error.
+pub fn scenario_analysis(s: &Scenario) -> Result<serde_json::Value, Error> {
+    let lp = crate::run::tip_feedback(s)?;
+    let a = lp.analyze()?;
+    let sampled = crate::run::analyze_sampled(s)?;
+    analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())
+}
