@@ -10,7 +10,8 @@
 //! - `--out` is replaced by a fresh directory under the system's temporary directory, removed
 //!   after each input, so nothing is written anywhere else;
 //! - `hardware` (minutes of scans) and `reproduce` (every figure of the paper, seconds) are only
-//!   parsed, and so is a `sweep` of more than `SWEEP_COMBINATIONS` combinations.
+//!   parsed, and so is a `sweep` of more than `SWEEP_COMBINATIONS` combinations;
+//! - `serve` (a server runs until stopped) is only parsed, never started.
 //!
 //! Run with stdout sent to `/dev/null`: `params` and `analyze` print their reports.
 #![no_main]
@@ -94,6 +95,8 @@ fn sandbox(cli: &mut Cli, out: &Path) -> bool {
         | Command::Identify(_)
         | Command::Shaper(_)
         | Command::Rootlocus(_) => false,
+        // A server runs until stopped: parsed only, never started.
+        Command::Serve(_) => false,
     }
 }
 

@@ -25,6 +25,7 @@ mod nyquist;
 mod params;
 mod reproduce;
 mod rootlocus;
+mod serve;
 mod shaper;
 mod simulate;
 mod sweep;
@@ -84,6 +85,8 @@ pub enum Command {
     Shaper(shaper::Args),
     /// Root locus of the arm-tip feedback loop against G; write rootlocus.csv/svg/png.
     Rootlocus(rootlocus::Args),
+    /// The designer in the browser: serve the page and its JSON API on loopback.
+    Serve(serve::Args),
 }
 
 /// Runs the parsed command line (without the output directory's lock, which [`main`] takes).
@@ -103,13 +106,14 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Nyquist(a) => nyquist::run(a),
         Command::Shaper(a) => shaper::run(a),
         Command::Rootlocus(a) => rootlocus::run(a),
+        Command::Serve(a) => serve::run(a),
     }
 }
 
 /// The output directory a subcommand writes, locked for the whole run.
 pub fn out_dir(command: &Command) -> Option<&Path> {
     match command {
-        Command::Params(_) | Command::Analyze(_) => None,
+        Command::Params(_) | Command::Analyze(_) | Command::Serve(_) => None,
         Command::Simulate(a) => Some(&a.out),
         Command::Reproduce(a) => Some(&a.out),
         Command::Sweep(a) => Some(&a.out),

@@ -1,0 +1,211 @@
+//! What the endpoints compute, as plain functions of a validated scenario (no HTTP here):
+//! each calls only the run layer (`flexarm::run`) and the library's JSON objects
+//! (`flexarm::json`), so the server answers what the CLI prints.
+
+use crate::figures;
+use crate::input::ApiError;
+use axum::http::StatusCode;
+use flexarm::feedback::LoopStability;
+use flexarm::scenario::Scenario;
+use flexarm::sim::SimResult;
+use flexarm::DEG_PER_RAD;
+use serde_json::{json, Value};
+
+/// Why a scenario has no loop analysis: the text of `note` in [`analysis`].
+pub const NEEDS_FEEDBACK: &str = "the loop analysis (margins, Bode, Nyquist) is of the arm-tip \
+    feedback loop: add a [feedback] section (a scheme) to analyse one; the servo-position loop \
+    of this scenario is stable for every valid apparatus";
+
+fn deg(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|x| x * DEG_PER_RAD).collect()
+}
+
+/// A library error of a valid scenario that cannot be run (an unstable loop, a correction the
+/// profile cannot take): HTTP 422 with the library's message and, where it has one, its key.
+fn unprocessable(e: &flexarm::Error) -> ApiError {
+    ApiError {
+        status: StatusCode::UNPROCESSABLE_ENTITY,
+        ..ApiError::from_library(e, false)
+    }
+}
+
+/// The response and its metrics: `{t_s, command_deg, corrected_command_deg, servo_deg,
+/// arm_deg, metrics}` — the columns of `response.csv` and `metrics.json`.
+///
+/// # Errors
+/// HTTP 422 when the run layer refuses to simulate (an unstable loop, …).
+pub fn simulate(s: &Scenario) -> Result<Value, ApiError> {
+    let r = flexarm::run::simulate(s)
+        .map_err(|e| unprocessable(&e))?
+        .into_response();
+    let m = flexarm::run::metrics(&r, s).map_err(|e| unprocessable(&e))?;
+    Ok(json!({
+        "scenario": s.name(),
+        "t_s": r.t_s(),
+        "command_deg": deg(r.command_rad()),
+        "corrected_command_deg": deg(r.corrected_command_rad()),
+        "servo_deg": deg(r.servo_rad()),
+        "arm_deg": deg(r.arm_rad()),
+        "metrics": m,
+    }))
+}
+
+/// The stability of the loop the scenario runs, with the verdict as a word.
+fn stability(s: &Scenario) -> Result<(LoopStability, Value), ApiError> {
+    let st = flexarm::run::stability(s).map_err(|e| unprocessable(&e))?;
+    let v = json!({
+        "stable": st.stable,
+        "verdict": if st.stable { "stable" } else { "unstable" },
+        "loop": loop_name(s),
+        "critical_gain_per_s": st.critical_gain_per_s,
+        "closed_loop_poles": st.closed_loop_poles,
+    });
+    Ok((st, v))
+}
+
+fn loop_name(s: &Scenario) -> &'static str {
+    match (s.feedback().is_some(), s.hardware().is_some()) {
+        (true, true) => "arm-tip feedback, sampled (hardware)",
+        (true, false) => "arm-tip feedback (continuous)",
+        (false, true) => "servo-position feedback, sampled (hardware)",
+        (false, false) => "servo-position feedback (continuous)",
+    }
+}
+
+/// The `analyze --json` object for a scenario with `[feedback]` (`flexarm::json::scenario_analysis`);
+/// without it, what exists: `{scenario, params, stability, loop_analysis: null, note}`.
+///
+/// # Errors
+/// HTTP 422 when the analysis fails.
+pub fn analysis(s: &Scenario) -> Result<Value, ApiError> {
+    if s.feedback().is_some() {
+        return flexarm::json::scenario_analysis(s).map_err(|e| unprocessable(&e));
+    }
+    let (_, st) = stability(s)?;
+    Ok(json!({
+        "scenario": s.name(),
+        "params": flexarm::json::params(s),
+        "stability": st,
+        "loop_analysis": null,
+        "note": NEEDS_FEEDBACK,
+    }))
+}
+
+/// Everything one slider move needs, in one answer: `scenario`, `stability` (`stable`,
+/// `verdict`, `loop`, `critical_gain_per_s`, `closed_loop_poles`), `metrics` (null when not
+/// simulated), `simulation_error` (why not), `analysis` (the `analyze --json` object, null
+/// without `[feedback]`), `analysis_note`, `params`, and `figures` (`response_svg`,
+/// `bode_svg` — null without `[feedback]` — and `poles_svg`).
+///
+/// # Errors
+/// HTTP 422 when even the stability cannot be computed; a refused simulation or analysis is
+/// reported inside the answer instead, beside what could be computed.
+pub fn design(s: &Scenario) -> Result<Value, ApiError> {
+    let (st, stability) = stability(s)?;
+    let (metrics, simulation_error, response) = if st.stable {
+        match flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response) {
+            Ok(r) => response_parts(s, &r),
+            Err(e) => unsimulated(s, &e.to_string()),
+        }
+    } else {
+        unsimulated(
+            s,
+            "the loop is unstable (closed-loop poles in the right half-plane)",
+        )
+    };
+    let (analysis, analysis_note, bode) = match s.feedback() {
+        None => (Value::Null, Some(NEEDS_FEEDBACK.to_string()), Value::Null),
+        Some(_) => match flexarm::run::tip_feedback(s).and_then(|lp| {
+            let a = lp.analyze()?;
+            let sampled = flexarm::run::analyze_sampled(s)?;
+            let v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
+            Ok((a, v))
+        }) {
+            Ok((a, v)) => {
+                let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a)
+                    .to_svg()
+                    .map_err(|e| ApiError::internal(format!("cannot draw the Bode diagram: {e}")))?;
+                (v, None, Value::String(svg))
+            }
+            Err(e) => (Value::Null, Some(e.to_string()), Value::Null),
+        },
+    };
+    let poles = figures::pole_plot(
+        &format!("closed-loop poles — {}", loop_name(s)),
+        &st.closed_loop_poles,
+        st.stable,
+    )
+    .to_svg()
+    .map_err(|e| ApiError::internal(format!("cannot draw the pole map: {e}")))?;
+    Ok(json!({
+        "scenario": s.name(),
+        "stability": stability,
+        "metrics": metrics,
+        "simulation_error": simulation_error,
+        "analysis": analysis,
+        "analysis_note": analysis_note,
+        "params": flexarm::json::params(s),
+        "figures": {
+            "response_svg": response?,
+            "bode_svg": bode,
+            "poles_svg": poles,
+        },
+    }))
+}
+
+type Parts = (Value, Option<String>, Result<String, ApiError>);
+
+fn response_parts(s: &Scenario, r: &SimResult) -> Parts {
+    let svg = figures::response_plot(s, r)
+        .to_svg()
+        .map_err(|e| ApiError::internal(format!("cannot draw the response: {e}")));
+    match flexarm::run::metrics(r, s) {
+        Ok(m) => (json!(m), None, svg),
+        Err(e) => (Value::Null, Some(e.to_string()), svg),
+    }
+}
+
+fn unsimulated(s: &Scenario, reason: &str) -> Parts {
+    let svg = figures::unsimulated_plot(s, reason)
+        .to_svg()
+        .map_err(|e| ApiError::internal(format!("cannot draw the command: {e}")));
+    (Value::Null, Some(reason.to_string()), svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_scenario_has_no_loop_analysis_but_says_why() {
+        let s = Scenario::paper_default();
+        let a = analysis(&s).unwrap();
+        assert!(a["loop_analysis"].is_null());
+        assert_eq!(a["stability"]["stable"], true);
+        assert!(a["params"]["omega_a_hz"].as_f64().unwrap() > 1.0);
+        let d = design(&s).unwrap();
+        assert!(d["figures"]["bode_svg"].is_null());
+        assert!(d["figures"]["response_svg"]
+            .as_str()
+            .unwrap()
+            .starts_with("<svg"));
+        let lag = d["metrics"]["velocity_lag_deg"].as_f64().unwrap();
+        assert!((lag - 8.745).abs() < 1e-3, "{lag}");
+    }
+
+    #[test]
+    fn an_unstable_design_is_drawn_and_said() {
+        // Fig. 10's loop above its critical gain (about 1.6 1/s for unity tip feedback).
+        let text = "[servo]\ngain_per_s = 20.0\n[command]\nprofile = \"ramp\"\nduration_s = 1.5\n\
+                    [feedback]\nscheme = \"none\"\n";
+        let s = Scenario::from_toml_str(text, "u.toml").unwrap();
+        let d = design(&s).unwrap();
+        assert_eq!(d["stability"]["verdict"], "unstable");
+        assert!(d["metrics"].is_null());
+        let svg = d["figures"]["response_svg"].as_str().unwrap();
+        assert!(svg.contains("NOT SIMULATED"));
+        assert!(d["figures"]["bode_svg"].is_string());
+        assert_eq!(d["analysis"]["stable"], false);
+        assert!(simulate(&s).unwrap_err().status == StatusCode::UNPROCESSABLE_ENTITY);
+    }
+}

@@ -1,0 +1,202 @@
+//! The page's figures, drawn by `flexarm-plot` as SVG with the CLI's look: the time response
+//! (`flexarm simulate`'s `response.svg`), the Bode diagram with the crossovers marked
+//! (`flexarm bode`), and the closed-loop pole map.
+//!
+//! The CLI's builders live in its binary crate, which this crate cannot depend on (the CLI
+//! depends on it), so the same series, colours and labels are set up here; a change of look
+//! belongs in both.
+
+use flexarm::freq::Analysis;
+use flexarm::scenario::Scenario;
+use flexarm::sim::SimResult;
+use flexarm::DEG_PER_RAD;
+use flexarm_plot::{
+    Band, BodeCurve, BodeMarker, BodePlot, Color, LegendPosition, LinePlot, LineStyle, Marker,
+    MarkerShape, RefLine, Series, PALETTE,
+};
+
+/// The most points a drawn series keeps: a figure 900 px wide shows no more, and drawing
+/// 5001-sample series four times is most of a slider move's time. Every `n`-th sample is kept,
+/// and the last; the response's arrays (`/api/simulate`, the CSV) are never thinned.
+pub const MAX_DRAWN_POINTS: usize = 1500;
+
+/// The figure sizes (px).
+const WIDTH: u32 = 900;
+const HEIGHT: u32 = 420;
+
+fn thin(v: &[f64], stride: usize) -> Vec<f64> {
+    let mut out: Vec<f64> = v.iter().step_by(stride).copied().collect();
+    if let Some(&last) = v.last() {
+        if (v.len() - 1) % stride != 0 {
+            out.push(last);
+        }
+    }
+    out
+}
+
+fn deg_thin(v: &[f64], stride: usize) -> Vec<f64> {
+    thin(v, stride).into_iter().map(|x| x * DEG_PER_RAD).collect()
+}
+
+/// The response figure: corrected command (when it differs), servo, arm tip and the command
+/// (dashed, last), with the target and the settling band — `flexarm simulate`'s figure.
+pub fn response_plot(s: &Scenario, r: &SimResult) -> LinePlot {
+    let stride = r.t_s().len().div_ceil(MAX_DRAWN_POINTS).max(1);
+    let t = thin(r.t_s(), stride);
+    let corrected_differs = r
+        .command_rad()
+        .iter()
+        .zip(r.corrected_command_rad())
+        .any(|(a, b)| a != b);
+    let mut plot = LinePlot::new(s.name(), "time [s]", "angle [deg]").with_size(WIDTH, HEIGHT);
+    if corrected_differs {
+        plot = plot.with_series(
+            Series::new(
+                format!("corrected command ({})", s.correction().name()),
+                t.clone(),
+                deg_thin(r.corrected_command_rad(), stride),
+            )
+            .with_color(PALETTE[4]),
+        );
+    }
+    let command_label = if corrected_differs {
+        "desired command"
+    } else {
+        "command"
+    };
+    let plot = plot
+        .with_series(
+            Series::new("servo", t.clone(), deg_thin(r.servo_rad(), stride)).with_color(PALETTE[1]),
+        )
+        .with_series(
+            Series::new("arm tip", t.clone(), deg_thin(r.arm_rad(), stride))
+                .with_color(PALETTE[2]),
+        )
+        .with_series(
+            Series::new(command_label, t, deg_thin(r.command_rad(), stride))
+                .dashed()
+                .with_color(PALETTE[0]),
+        );
+    with_target(plot, s)
+}
+
+fn with_target(plot: LinePlot, s: &Scenario) -> LinePlot {
+    let target = s.command().distance_rad() * DEG_PER_RAD;
+    let band = s.metrics().settling_band_rad * DEG_PER_RAD;
+    plot.with_band(Band::around(target, band).with_label(format!("settling band ±{band} deg")))
+        .with_h_line(RefLine::new(target).with_label(format!("target {target} deg")))
+}
+
+/// The response figure of a design that is not simulated (an unstable or marginal loop): the
+/// command alone, under a title that says why — an unstable design is shown as such, never as
+/// a blank plot.
+pub fn unsimulated_plot(s: &Scenario, reason: &str) -> LinePlot {
+    let p = s.command();
+    let duration_s = s.simulation().duration_s;
+    let n = MAX_DRAWN_POINTS.min(s.n_intervals() + 1).max(2);
+    let t: Vec<f64> = (0..n)
+        .map(|i| duration_s * i as f64 / (n - 1) as f64)
+        .collect();
+    let y: Vec<f64> = t.iter().map(|&t| p.eval(t).position * DEG_PER_RAD).collect();
+    let plot = LinePlot::new(
+        format!("{} — NOT SIMULATED: {reason}", s.name()),
+        "time [s]",
+        "angle [deg]",
+    )
+    .with_size(WIDTH, HEIGHT)
+    .with_series(Series::new("command", t, y).dashed().with_color(PALETTE[0]));
+    with_target(plot, s)
+}
+
+/// The Bode diagram of the open loop's factors (thin) and total (thick, black), gain
+/// crossovers (blue) and phase crossovers (red) marked with their margins — `flexarm bode`'s
+/// figure.
+pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
+    let mut p = BodePlot::new(title).with_size(WIDTH, 560);
+    for (i, f) in a.factors.iter().enumerate() {
+        p = p.with_curve(
+            BodeCurve::new(
+                f.label.clone(),
+                f.omega_rad_s.clone(),
+                f.magnitude.clone(),
+                f.phase_deg.clone(),
+            )
+            .with_style([LineStyle::Dashed, LineStyle::Dotted][i % 2])
+            .with_width(1.5),
+        );
+    }
+    p = p.with_curve(
+        BodeCurve::new(
+            format!("total L (G = {} 1/s)", a.gain_per_s),
+            a.total.omega_rad_s.clone(),
+            a.total.magnitude.clone(),
+            a.total.phase_deg.clone(),
+        )
+        .with_color(Color::BLACK)
+        .with_width(2.5),
+    );
+    for c in &a.margins.gain_crossovers {
+        p = p.with_marker(
+            BodeMarker::new(
+                c.omega_rad_s,
+                format!("ω_gc {:.3}, PM {:.1}°", c.omega_rad_s, c.phase_margin_deg),
+            )
+            .with_magnitude(1.0)
+            .with_phase(c.phase_deg)
+            .with_color(Color::hex(0x0072B2)),
+        );
+    }
+    for c in &a.margins.phase_crossovers {
+        p = p.with_marker(
+            BodeMarker::new(
+                c.omega_rad_s,
+                format!("ω_pc {:.3}, GM {:.2}", c.omega_rad_s, c.gain_margin),
+            )
+            .with_magnitude(c.magnitude)
+            .with_phase(c.phase_deg)
+            .with_color(Color::RED),
+        );
+    }
+    p
+}
+
+/// The pole map: every closed-loop pole `[re, im]` (rad/s) as a cross, red in the closed
+/// right half-plane, with the imaginary axis drawn.
+pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
+    let extent = poles
+        .iter()
+        .flat_map(|p| [p[0].abs(), p[1].abs()])
+        .fold(1.0_f64, f64::max)
+        * 1.15;
+    let re_max = poles.iter().map(|p| p[0]).fold(0.0_f64, f64::max);
+    let re_min = poles.iter().map(|p| p[0]).fold(0.0_f64, f64::min);
+    let pad = 0.1 * (re_max - re_min).max(1.0);
+    let mut p = LinePlot::new(title, "Re s [rad/s]", "Im s [rad/s]")
+        .with_size(WIDTH / 2, HEIGHT)
+        .with_x_range(re_min - pad, re_max + pad)
+        .with_y_range(-extent, extent)
+        .with_legend(LegendPosition::UpperLeft)
+        .with_v_line(RefLine::new(0.0).with_label("jω axis"))
+        .with_h_line(RefLine::new(0.0))
+        .with_series(
+            Series::new(
+                if stable { "stable" } else { "UNSTABLE" },
+                vec![re_min - pad, re_min - pad],
+                vec![0.0, 0.0],
+            )
+            .with_color(if stable { PALETTE[2] } else { Color::RED }),
+        );
+    for q in poles {
+        let color = if q[0] >= 0.0 {
+            Color::RED
+        } else {
+            Color::BLACK
+        };
+        p = p.with_marker(
+            Marker::new(q[0], q[1], "")
+                .with_shape(MarkerShape::Cross)
+                .with_color(color),
+        );
+    }
+    p
+}

@@ -1,0 +1,281 @@
+//! The API through the router itself (`tower::ServiceExt::oneshot`, no socket): answers, the
+//! located 400s, the 413 of a large body, the 503 of a run past its time, and the page's assets.
+
+use axum::body::Body;
+use axum::http::{header, Request, StatusCode};
+use flexarm::scenario::Scenario;
+use flexarm_serve::{router, AppState, Limits};
+use http_body_util::BodyExt;
+use serde_json::Value;
+use std::time::Duration;
+use tower::ServiceExt;
+
+const FIG11: &str = include_str!("../../../../examples/fig11-double-lead.toml");
+
+fn app(limits: Limits) -> axum::Router {
+    router(AppState::new(limits, ""))
+}
+
+async fn call(app: axum::Router, path: &str, ct: Option<&str>, body: &str) -> (StatusCode, Value) {
+    let mut req = Request::post(path);
+    if let Some(ct) = ct {
+        req = req.header(header::CONTENT_TYPE, ct);
+    }
+    let res = app
+        .oneshot(req.body(Body::from(body.to_string())).unwrap())
+        .await
+        .unwrap();
+    let status = res.status();
+    let bytes = res.into_body().collect().await.unwrap().to_bytes();
+    let v = serde_json::from_slice(&bytes).unwrap_or(Value::String(
+        String::from_utf8_lossy(&bytes).into_owned(),
+    ));
+    (status, v)
+}
+
+async fn post(path: &str, ct: Option<&str>, body: &str) -> (StatusCode, Value) {
+    call(app(Limits::default()), path, ct, body).await
+}
+
+#[tokio::test]
+async fn simulate_answers_the_response_columns_and_the_metrics() {
+    let (status, v) = post("/api/simulate", Some("application/toml"), "").await;
+    assert_eq!(status, StatusCode::OK, "{v}");
+    for k in [
+        "t_s",
+        "command_deg",
+        "corrected_command_deg",
+        "servo_deg",
+        "arm_deg",
+    ] {
+        assert_eq!(v[k].as_array().unwrap().len(), 5001, "{k}");
+    }
+    // The library's own numbers for the paper's Fig. 4.
+    let s = Scenario::paper_default();
+    let r = flexarm::run::simulate(&s).unwrap().into_response();
+    let m = flexarm::run::metrics(&r, &s).unwrap();
+    assert_eq!(
+        v["metrics"]["velocity_lag_deg"].as_f64(),
+        m.velocity_lag_deg
+    );
+    let (got, want) = (v["arm_deg"][5000].as_f64().unwrap(), r.arm_rad()[5000].to_degrees());
+    assert!((got - want).abs() <= 1e-13 * want.abs(), "{got} vs {want}");
+}
+
+#[tokio::test]
+async fn json_and_toml_give_the_same_answer() {
+    let toml = "[arm]\nmass_kg = 0.5\n[feedback]\nscheme = \"double_lead\"\nlead_s = 0.25\n";
+    let json = r#"{"arm": {"mass_kg": 0.5}, "feedback": {"scheme": "double_lead", "lead_s": 0.25}}"#;
+    let (a, x) = post("/api/simulate", Some("application/toml"), toml).await;
+    let (b, y) = post("/api/simulate", Some("application/json"), json).await;
+    assert_eq!((a, b), (StatusCode::OK, StatusCode::OK));
+    assert_eq!(x["metrics"], y["metrics"]);
+    assert_eq!(x["arm_deg"], y["arm_deg"]);
+}
+
+#[tokio::test]
+async fn analyze_is_the_cli_s_json_object() {
+    let (status, v) = post("/api/analyze", Some("application/toml"), FIG11).await;
+    assert_eq!(status, StatusCode::OK, "{v}");
+    let s = Scenario::from_toml_str(FIG11, "fig11").unwrap();
+    let want = flexarm::json::scenario_analysis(&s).unwrap();
+    // Through the same text (serde_json's parse of a float is not always the nearest double).
+    let want: Value = serde_json::from_str(&want.to_string()).unwrap();
+    assert_eq!(v, want);
+    // The paper: least phase about −148 deg at 8.3 rad/s for Fig. 11's loop.
+    assert!((v["min_phase_deg"].as_f64().unwrap() + 148.0).abs() < 2.0);
+}
+
+#[tokio::test]
+async fn analyze_without_feedback_says_what_it_needs() {
+    let (status, v) = post("/api/analyze", None, "").await;
+    assert_eq!(status, StatusCode::OK, "{v}");
+    assert!(v["loop_analysis"].is_null());
+    assert_eq!(v["stability"]["verdict"], "stable");
+    assert_eq!(v["stability"]["closed_loop_poles"].as_array().unwrap().len(), 4);
+    assert!(v["note"].as_str().unwrap().contains("[feedback]"));
+    assert!(v["params"]["zeta_d"].as_f64().unwrap() > 3.0);
+}
+
+#[tokio::test]
+async fn a_bad_toml_scenario_is_400_with_key_line_and_column() {
+    let text = "name = \"bad\"\n[arm]\nmass_kg = -0.6\n";
+    let (status, v) = post("/api/simulate", Some("application/toml"), text).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(v["key"], "arm.mass_kg");
+    assert_eq!((v["line"].as_u64(), v["column"].as_u64()), (Some(3), Some(11)));
+    assert!(v["error"].as_str().unwrap().contains("positive"), "{v}");
+    // An unknown key, with the parser's hint.
+    let (status, v) = post("/api/analyze", None, "[arm]\nmas_kg = 0.6\n").await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(v["key"], "arm.mas_kg");
+    assert_eq!((v["line"].as_u64(), v["column"].as_u64()), (Some(2), Some(1)));
+    assert!(v["help"].as_str().unwrap().contains("mass_kg"), "{v}");
+    // A TOML syntax error is located too.
+    let (status, v) = post("/api/design", None, "[arm\n").await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(v["line"].as_u64(), Some(1));
+}
+
+#[tokio::test]
+async fn a_bad_json_scenario_is_400_naming_the_key() {
+    let (status, v) = post(
+        "/api/design",
+        Some("application/json"),
+        r#"{"feedback": {"scheme": "double_lead", "lead_s": -1}}"#,
+    )
+    .await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(v["key"], "feedback.lead_s");
+    assert!(v["line"].is_null());
+    let (status, v) = post("/api/design", Some("application/json"), "{\"arm\": ").await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert!(v["error"].as_str().unwrap().starts_with("invalid JSON"));
+    let (status, _) = post("/api/design", Some("image/png"), "x").await;
+    assert_eq!(status, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    let (status, v) = post("/api/design", None, "name = \"\u{0}\"").await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{v}");
+}
+
+#[tokio::test]
+async fn a_body_over_the_cap_is_413() {
+    let limits = Limits {
+        max_body_bytes: 1000,
+        ..Limits::default()
+    };
+    let body = format!("# {}\n", "x".repeat(2000));
+    let (status, v) = call(app(limits), "/api/simulate", None, &body).await;
+    assert_eq!(status, StatusCode::PAYLOAD_TOO_LARGE, "{v}");
+    assert!(v["error"].as_str().unwrap().contains("1000 bytes"));
+    // The default cap is 1 MB.
+    let body = format!("# {}\n", "x".repeat(1 << 20));
+    let (status, _) = post("/api/simulate", None, &body).await;
+    assert_eq!(status, StatusCode::PAYLOAD_TOO_LARGE);
+}
+
+#[tokio::test]
+async fn a_run_longer_than_the_cap_is_refused_at_its_key() {
+    let text = "[simulation]\nduration_s = 1000.0\nstep_s = 0.001\n";
+    let (status, v) = post("/api/simulate", None, text).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(v["key"], "simulation.duration_s");
+    // 10⁶ ticks: within the library's 2·10⁶, beyond this server's 2·10⁵.
+    let text = "[simulation]\nduration_s = 100.0\n[hardware]\nsample_rate_hz = 1e4\n";
+    let (status, v) = post("/api/simulate", None, text).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(v["key"], "simulation.duration_s", "{v}");
+}
+
+#[tokio::test]
+async fn a_run_past_the_timeout_is_503_and_the_server_still_answers() {
+    let limits = Limits {
+        timeout: Duration::from_millis(1),
+        max_concurrent_runs: 1,
+        ..Limits::default()
+    };
+    let a = app(limits);
+    // 200 000 steps take far longer than 1 ms.
+    let text = "[simulation]\nduration_s = 200.0\n";
+    let (status, v) = call(a.clone(), "/api/design", None, text).await;
+    assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE, "{v}");
+    assert!(v["error"].as_str().unwrap().contains("did not finish"));
+    // The page and the limits still answer at once (they need no worker).
+    let res = a
+        .clone()
+        .oneshot(Request::get("/api/limits").body(Body::empty()).unwrap())
+        .await
+        .unwrap();
+    assert_eq!(res.status(), StatusCode::OK);
+    // And once the cancelled run's permit is back, a run within the limits is served again.
+    let limits = Limits {
+        timeout: Duration::from_secs(30),
+        max_concurrent_runs: 1,
+        ..Limits::default()
+    };
+    let (status, _) = call(app(limits), "/api/design", None, "").await;
+    assert_eq!(status, StatusCode::OK);
+}
+
+#[tokio::test]
+async fn waiting_for_a_busy_worker_past_the_timeout_is_503() {
+    let limits = Limits {
+        timeout: Duration::from_millis(300),
+        max_concurrent_runs: 1,
+        ..Limits::default()
+    };
+    let a = app(limits);
+    let long = "[simulation]\nduration_s = 200.0\n";
+    let slow = tokio::spawn(call(a.clone(), "/api/design", None, long));
+    tokio::time::sleep(Duration::from_millis(50)).await;
+    let (status, _) = call(a.clone(), "/api/design", None, "").await;
+    assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
+    let (status, _) = slow.await.unwrap();
+    assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
+}
+
+#[tokio::test]
+async fn design_has_verdict_metrics_and_figures() {
+    let (status, v) = post("/api/design", Some("application/toml"), FIG11).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(v["stability"]["verdict"], "stable");
+    for f in ["response_svg", "bode_svg", "poles_svg"] {
+        assert!(v["figures"][f].as_str().unwrap().starts_with("<svg"), "{f}");
+    }
+    assert!(v["analysis"]["phase_margins_deg"].is_array());
+    // Without the lead (a = 0: unity tip feedback, critical gain about 1.6 1/s) the loop at
+    // G = 3.4 1/s is unstable: the verdict turns and nothing is blank.
+    assert!(v["stability"]["critical_gain_per_s"].is_null());
+    let text = FIG11.replace("lead_s = 0.2", "lead_s = 0.0");
+    let (status, v) = post("/api/design", None, &text).await;
+    assert_eq!(status, StatusCode::OK, "{v}");
+    assert_eq!(v["stability"]["verdict"], "unstable");
+    assert!(v["metrics"].is_null());
+    assert!(v["figures"]["response_svg"].as_str().unwrap().contains("NOT SIMULATED"));
+}
+
+#[tokio::test]
+async fn toml_download_is_accepted_by_the_parser() {
+    let json = r#"{"name": "from the page", "arm": {"beam": {"payload_kg": 0.3}}, "hardware": {"sample_rate_hz": 200, "adc_bits": 12}, "feedback": {"scheme": "pd_forward", "pd_s": 0.2, "pd2_s2": 0.04}}"#;
+    let res = app(Limits::default())
+        .oneshot(
+            Request::post("/api/toml")
+                .header(header::CONTENT_TYPE, "application/json")
+                .body(Body::from(json))
+                .unwrap(),
+        )
+        .await
+        .unwrap();
+    assert_eq!(res.status(), StatusCode::OK);
+    let text = String::from_utf8(res.into_body().collect().await.unwrap().to_bytes().to_vec())
+        .unwrap();
+    let s = Scenario::from_toml_str(&text, "download.toml").unwrap();
+    assert_eq!(s.name(), "from the page");
+    assert_eq!(s.hardware().unwrap().adc_bits, Some(12));
+    assert!(s.beam().is_some());
+}
+
+#[tokio::test]
+async fn the_page_and_its_assets_are_served() {
+    for (path, ct) in [
+        ("/", "text/html"),
+        ("/app.js", "text/javascript"),
+        ("/style.css", "text/css"),
+    ] {
+        let res = app(Limits::default())
+            .oneshot(Request::get(path).body(Body::empty()).unwrap())
+            .await
+            .unwrap();
+        assert_eq!(res.status(), StatusCode::OK, "{path}");
+        let got = res.headers()[header::CONTENT_TYPE].to_str().unwrap().to_string();
+        assert!(got.starts_with(ct), "{path}: {got}");
+        let body = res.into_body().collect().await.unwrap().to_bytes();
+        // Offline: nothing is fetched from elsewhere.
+        let text = String::from_utf8_lossy(&body);
+        assert!(!text.contains("http://") && !text.contains("https://"), "{path}");
+    }
+    let res = app(Limits::default())
+        .oneshot(Request::get("/nope").body(Body::empty()).unwrap())
+        .await
+        .unwrap();
+    assert_eq!(res.status(), StatusCode::NOT_FOUND);
+}
