@@ -62,6 +62,20 @@ async fn api(state: &AppState, path: &str, body: &Value) -> (StatusCode, Value) 
     (status, serde_json::from_slice(&bytes).unwrap())
 }
 
+/// `a == b` with every number compared as an `f64` (JavaScript writes `45.0` as `45`).
+fn same(a: &Value, b: &Value) -> bool {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => x.as_f64() == y.as_f64(),
+        (Value::Array(x), Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| same(x, y))
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| same(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
 async fn wait_idle(c: &Client) {
     let start = Instant::now();
     loop {
@@ -107,8 +121,13 @@ async fn page_matches_api(c: &Client, state: &AppState) -> Value {
         .execute("return window.flexarm.state.last.answer;", vec![])
         .await
         .unwrap();
-    assert_eq!(shown["metrics"], want["metrics"], "page and API differ for {doc}");
-    assert_eq!(shown["stability"], want["stability"]);
+    assert!(
+        same(&shown["metrics"], &want["metrics"]),
+        "page and API differ for {doc}: {} vs {}",
+        shown["metrics"],
+        want["metrics"]
+    );
+    assert!(same(&shown["stability"], &want["stability"]));
     if let Some(v) = want["metrics"]["overshoot_deg"].as_f64() {
         let cell = text(c, "#metrics tr[data-key=overshoot_deg] td.v").await;
         assert_eq!(cell, format!("{v:.4} deg"));
@@ -233,7 +252,10 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
     let gain = doc["servo"]["gain_per_s"].as_f64().expect("the slider set G");
     assert!(gain > 3.4, "G = {gain}");
     let moved = page_matches_api(c, state).await;
-    assert_ne!(moved["metrics"], first["metrics"], "the response did not change");
+    assert!(
+        !same(&moved["metrics"], &first["metrics"]),
+        "the response did not change"
+    );
     let sent = c
         .execute("return window.flexarm.state.seq;", vec![])
         .await
@@ -247,7 +269,7 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         .await
         .map_err(|e| e.to_string())?;
     wait_idle(c).await;
-    assert_eq!(page_doc(c).await["feedback"]["lead_s"], json!(0.0));
+    assert_eq!(page_doc(c).await["feedback"]["lead_s"].as_f64(), Some(0.0));
     let unstable = page_matches_api(c, state).await;
     assert_eq!(unstable["stability"]["verdict"], "unstable");
     let cls = c
@@ -288,7 +310,7 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
     assert_eq!(s.plant().servo.gain_per_s(), gain);
     let r = flexarm::run::simulate(&s).map_err(|e| e.to_string())?;
     let m = flexarm::run::metrics(r.response(), &s).unwrap();
-    assert_eq!(json!(m), back["metrics"]);
+    assert!(same(&json!(m), &back["metrics"]));
     // And the CSV download has one row per sample.
     let csv = c
         .execute_async(
