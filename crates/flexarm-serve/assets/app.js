@@ -429,7 +429,7 @@ function table(id, rows) {
     a.textContent = label;
     const b = document.createElement("td");
     b.className = "v";
-    b.textContent = unit ? `${value} ${unit}` : value;
+    b.textContent = unit && !/^(none|—|never|∞)/.test(value) ? `${value} ${unit}` : value;
     tr.append(a, b);
     tb.appendChild(tr);
   }
@@ -452,12 +452,12 @@ function metricsTable(m) {
 }
 function marginsTable(a) {
   const st = a.stability;
+  const x = a.analysis;
   const poles = st.closed_loop_poles.map(([re, im]) => `${re.toFixed(3)}${im >= 0 ? "+" : "−"}${Math.abs(im).toFixed(3)}j`);
   const rows = [
     ["verdict", "verdict", st.verdict, ""],
-    ["critical_gain_per_s", "critical gain G_L", fmt(st.critical_gain_per_s), "1/s"],
+    ["critical_gain_per_s", "critical gain G_L", st.critical_gain_per_s == null ? (x ? "none: stable for every larger G" : "—") : fmt(st.critical_gain_per_s), st.critical_gain_per_s == null ? "" : "1/s"],
   ];
-  const x = a.analysis;
   if (x) {
     const list = (v, d = 3) => (v && v.length ? v.map((y) => fmt(y, d)).join(", ") : "none");
     rows.push(

@@ -137,12 +137,17 @@ async fn sequential(host: &str, what: &str, bodies: &[String]) -> std::io::Resul
 async fn main() -> std::io::Result<()> {
     let args: Vec<String> = std::env::args().collect();
     let url = args.get(1).map_or("http://127.0.0.1:8080", String::as_str);
-    let host = url.trim_start_matches("http://").trim_end_matches('/').to_string();
+    let host = url
+        .trim_start_matches("http://")
+        .trim_end_matches('/')
+        .to_string();
     let n_moves: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(500);
     let n_requests: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(10_000);
     let clients: usize = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(8);
     if !(host.starts_with("127.") || host.starts_with("localhost") || host.starts_with("[::1]")) {
-        return Err(std::io::Error::other("loopback only: give http://127.0.0.1:PORT"));
+        return Err(std::io::Error::other(
+            "loopback only: give http://127.0.0.1:PORT",
+        ));
     }
 
     // Neither scenario has a [servo] table: the moves append theirs.
@@ -159,7 +164,10 @@ async fn main() -> std::io::Result<()> {
                 let mut c = Conn::open(&host).await?;
                 let mut lat = Vec::with_capacity(per);
                 let mut errors = 0usize;
-                for b in bodies.iter().take(per.min(n_requests.saturating_sub(k * per))) {
+                for b in bodies
+                    .iter()
+                    .take(per.min(n_requests.saturating_sub(k * per)))
+                {
                     let t = Instant::now();
                     match c.post("/api/design", "application/toml", b).await {
                         Ok((200, _)) => {}

@@ -238,5 +238,7 @@ pub async fn parse(
 ) -> Result<Json<Value>, ApiError> {
     let p = parsed(&st, &headers, body).await?;
     let doc = input::document_of_toml(&p.toml).unwrap_or_else(|| json!({}));
-    Ok(Json(json!({ "scenario": p.scenario.name(), "document": doc })))
+    Ok(Json(
+        json!({ "scenario": p.scenario.name(), "document": doc }),
+    ))
 }

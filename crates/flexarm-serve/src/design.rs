@@ -23,10 +23,7 @@ fn deg(v: &[f64]) -> Vec<f64> {
 /// A library error of a valid scenario that cannot be run (an unstable loop, a correction the
 /// profile cannot take): HTTP 422 with the library's message and, where it has one, its key.
 fn unprocessable(e: &flexarm::Error) -> ApiError {
-    ApiError {
-        status: StatusCode::UNPROCESSABLE_ENTITY,
-        ..ApiError::from_library(e, false)
-    }
+    ApiError::from_library(e, false).with_status(StatusCode::UNPROCESSABLE_ENTITY)
 }
 
 /// The response and its metrics: `{t_s, command_deg, corrected_command_deg, servo_deg,
@@ -124,7 +121,9 @@ pub fn design(s: &Scenario) -> Result<Value, ApiError> {
             Ok((a, v)) => {
                 let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a)
                     .to_svg()
-                    .map_err(|e| ApiError::internal(format!("cannot draw the Bode diagram: {e}")))?;
+                    .map_err(|e| {
+                        ApiError::internal(format!("cannot draw the Bode diagram: {e}"))
+                    })?;
                 (v, None, Value::String(svg))
             }
             Err(e) => (Value::Null, Some(e.to_string()), Value::Null),

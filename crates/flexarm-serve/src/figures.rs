@@ -27,7 +27,7 @@ const HEIGHT: u32 = 420;
 fn thin(v: &[f64], stride: usize) -> Vec<f64> {
     let mut out: Vec<f64> = v.iter().step_by(stride).copied().collect();
     if let Some(&last) = v.last() {
-        if (v.len() - 1) % stride != 0 {
+        if !(v.len() - 1).is_multiple_of(stride) {
             out.push(last);
         }
     }
@@ -35,7 +35,10 @@ fn thin(v: &[f64], stride: usize) -> Vec<f64> {
 }
 
 fn deg_thin(v: &[f64], stride: usize) -> Vec<f64> {
-    thin(v, stride).into_iter().map(|x| x * DEG_PER_RAD).collect()
+    thin(v, stride)
+        .into_iter()
+        .map(|x| x * DEG_PER_RAD)
+        .collect()
 }
 
 /// The response figure: corrected command (when it differs), servo, arm tip and the command
@@ -69,8 +72,7 @@ pub fn response_plot(s: &Scenario, r: &SimResult) -> LinePlot {
             Series::new("servo", t.clone(), deg_thin(r.servo_rad(), stride)).with_color(PALETTE[1]),
         )
         .with_series(
-            Series::new("arm tip", t.clone(), deg_thin(r.arm_rad(), stride))
-                .with_color(PALETTE[2]),
+            Series::new("arm tip", t.clone(), deg_thin(r.arm_rad(), stride)).with_color(PALETTE[2]),
         )
         .with_series(
             Series::new(command_label, t, deg_thin(r.command_rad(), stride))
@@ -97,7 +99,10 @@ pub fn unsimulated_plot(s: &Scenario, reason: &str) -> LinePlot {
     let t: Vec<f64> = (0..n)
         .map(|i| duration_s * i as f64 / (n - 1) as f64)
         .collect();
-    let y: Vec<f64> = t.iter().map(|&t| p.eval(t).position * DEG_PER_RAD).collect();
+    let y: Vec<f64> = t
+        .iter()
+        .map(|&t| p.eval(t).position * DEG_PER_RAD)
+        .collect();
     let plot = LinePlot::new(
         format!("{} — NOT SIMULATED: {reason}", s.name()),
         "time [s]",
@@ -160,20 +165,41 @@ pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
     p
 }
 
+/// Poles farther than this many times the slowest pole's distance from the origin are left
+/// out of the pole map's view (the servo's fast real pole, −197 rad/s on the paper's
+/// apparatus, would squeeze the arm's poles near the origin into one point); the legend lists
+/// them.
+pub const POLE_VIEW_RATIO: f64 = 30.0;
+
 /// The pole map: every closed-loop pole `[re, im]` (rad/s) as a cross, red in the closed
-/// right half-plane, with the imaginary axis drawn.
+/// right half-plane, with the imaginary axis drawn. The view spans the poles within
+/// [`POLE_VIEW_RATIO`] times the slowest one's modulus; any farther are named in the legend.
 pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
-    let extent = poles
+    let modulus = |p: &[f64; 2]| p[0].hypot(p[1]);
+    let slowest = poles
+        .iter()
+        .map(modulus)
+        .filter(|m| *m > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let reach = if slowest.is_finite() {
+        slowest * POLE_VIEW_RATIO
+    } else {
+        f64::INFINITY
+    };
+    let (near, far): (Vec<[f64; 2]>, Vec<[f64; 2]>) =
+        poles.iter().partition(|p| modulus(p) <= reach);
+    let extent = near
         .iter()
         .flat_map(|p| [p[0].abs(), p[1].abs()])
         .fold(1.0_f64, f64::max)
         * 1.15;
-    let re_max = poles.iter().map(|p| p[0]).fold(0.0_f64, f64::max);
-    let re_min = poles.iter().map(|p| p[0]).fold(0.0_f64, f64::min);
-    let pad = 0.1 * (re_max - re_min).max(1.0);
+    let re_max = near.iter().map(|p| p[0]).fold(0.0_f64, f64::max);
+    let re_min = near.iter().map(|p| p[0]).fold(0.0_f64, f64::min);
+    let pad = 0.15 * (re_max - re_min).max(1.0);
+    let (x0, x1) = (re_min - pad, re_max + pad);
     let mut p = LinePlot::new(title, "Re s [rad/s]", "Im s [rad/s]")
         .with_size(WIDTH / 2, HEIGHT)
-        .with_x_range(re_min - pad, re_max + pad)
+        .with_x_range(x0, x1)
         .with_y_range(-extent, extent)
         .with_legend(LegendPosition::UpperLeft)
         .with_v_line(RefLine::new(0.0).with_label("jω axis"))
@@ -181,12 +207,23 @@ pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
         .with_series(
             Series::new(
                 if stable { "stable" } else { "UNSTABLE" },
-                vec![re_min - pad, re_min - pad],
+                vec![x0, x0],
                 vec![0.0, 0.0],
             )
             .with_color(if stable { PALETTE[2] } else { Color::RED }),
         );
-    for q in poles {
+    if !far.is_empty() {
+        let list: Vec<String> = far.iter().map(|q| format_pole(*q)).collect();
+        p = p.with_series(
+            Series::new(
+                format!("off the view: {}", list.join(", ")),
+                vec![x0, x0],
+                vec![0.0, 0.0],
+            )
+            .with_color(Color::BLACK),
+        );
+    }
+    for q in &near {
         let color = if q[0] >= 0.0 {
             Color::RED
         } else {
@@ -199,4 +236,12 @@ pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
         );
     }
     p
+}
+
+fn format_pole(p: [f64; 2]) -> String {
+    if p[1] == 0.0 {
+        format!("{:.1}", p[0])
+    } else {
+        format!("{:.1}{:+.1}j", p[0], p[1])
+    }
 }

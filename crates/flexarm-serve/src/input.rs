@@ -11,12 +11,20 @@ use axum::response::{IntoResponse, Response};
 use flexarm::scenario::Scenario;
 use serde::Serialize;
 
-/// An API error: the HTTP status and the JSON body `{"error", "key", "line", "column"}`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// An API error: the HTTP status and the JSON body [`ErrorBody`] (boxed, so that a
+/// `Result<_, ApiError>` stays small).
+#[derive(Clone, Debug, PartialEq)]
 pub struct ApiError {
-    /// The HTTP status (400, 413, 415, 503, …).
-    #[serde(skip)]
+    /// The HTTP status (400, 413, 415, 422, 503, …).
     pub status: StatusCode,
+    /// What the client is told.
+    pub body: Box<ErrorBody>,
+}
+
+/// The JSON body of an error: `{"error", "key", "line", "column"}` (and `help`, `document`
+/// where there are).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ErrorBody {
     /// What is wrong, one sentence.
     pub error: String,
     /// The dotted scenario key at fault (`"arm.mass_kg"`), or `null`.
@@ -35,17 +43,23 @@ pub struct ApiError {
 }
 
 impl ApiError {
-    /// An error of `status` with a message and no location.
-    pub fn new(status: StatusCode, error: impl Into<String>) -> Self {
+    /// An error of `status` with a body.
+    pub fn with_body(status: StatusCode, body: ErrorBody) -> Self {
         Self {
             status,
-            error: error.into(),
-            key: None,
-            line: None,
-            column: None,
-            help: None,
-            document: None,
+            body: Box::new(body),
         }
+    }
+
+    /// An error of `status` with a message and no location.
+    pub fn new(status: StatusCode, error: impl Into<String>) -> Self {
+        Self::with_body(
+            status,
+            ErrorBody {
+                error: error.into(),
+                ..ErrorBody::default()
+            },
+        )
     }
 
     /// HTTP 400 with a message.
@@ -55,10 +69,9 @@ impl ApiError {
 
     /// HTTP 400 located at `key`.
     pub fn at_key(key: &str, error: impl Into<String>) -> Self {
-        Self {
-            key: Some(key.to_string()),
-            ..Self::bad_request(error)
-        }
+        let mut e = Self::bad_request(error);
+        e.body.key = Some(key.to_string());
+        e
     }
 
     /// HTTP 503: the server is busy or the run took too long.
@@ -71,20 +84,28 @@ impl ApiError {
         Self::new(StatusCode::INTERNAL_SERVER_ERROR, error)
     }
 
+    /// The same error with another status.
+    pub fn with_status(mut self, status: StatusCode) -> Self {
+        self.status = status;
+        self
+    }
+
     /// A library error as HTTP 400: a scenario diagnostic keeps its key, line and column (line
     /// and column only when `located`, i.e. the client wrote the TOML); an `InvalidParameter`
     /// names its key.
     pub fn from_library(e: &flexarm::Error, located: bool) -> Self {
         match e {
-            flexarm::Error::Scenario(d) => Self {
-                status: StatusCode::BAD_REQUEST,
-                error: d.message().to_string(),
-                key: Some(d.key().to_string()).filter(|k| !k.is_empty()),
-                line: located.then_some(d.line()),
-                column: located.then_some(d.column()),
-                help: d.help().map(str::to_string),
-                document: None,
-            },
+            flexarm::Error::Scenario(d) => Self::with_body(
+                StatusCode::BAD_REQUEST,
+                ErrorBody {
+                    error: d.message().to_string(),
+                    key: Some(d.key().to_string()).filter(|k| !k.is_empty()),
+                    line: located.then_some(d.line()),
+                    column: located.then_some(d.column()),
+                    help: d.help().map(str::to_string),
+                    document: None,
+                },
+            ),
             flexarm::Error::InvalidParameter { name, .. } => Self::at_key(name, e.to_string()),
             other => Self::bad_request(other.to_string()),
         }
@@ -93,8 +114,7 @@ impl ApiError {
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        let status = self.status;
-        (status, axum::Json(self)).into_response()
+        (self.status, axum::Json(*self.body)).into_response()
     }
 }
 
@@ -122,7 +142,9 @@ pub fn format(headers: &HeaderMap) -> Result<Format, ApiError> {
         "application/json" => Ok(Format::Json),
         other => Err(ApiError::new(
             StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            format!("unsupported Content-Type `{other}`: send application/toml or application/json"),
+            format!(
+                "unsupported Content-Type `{other}`: send application/toml or application/json"
+            ),
         )),
     }
 }
@@ -151,7 +173,7 @@ pub fn scenario(format: Format, body: &[u8]) -> Result<Parsed, ApiError> {
             }),
             Err(e) => {
                 let mut err = ApiError::from_library(&e, true);
-                err.document = document_of_toml(text);
+                err.body.document = document_of_toml(text);
                 Err(err)
             }
         },
@@ -176,10 +198,10 @@ pub fn document_of_toml(text: &str) -> Option<serde_json::Value> {
 /// # Errors
 /// HTTP 400: not JSON, not an object, a `null`, or a value TOML cannot hold.
 pub fn json_to_toml(text: &str) -> Result<String, ApiError> {
-    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| ApiError {
-        line: Some(e.line()),
-        column: Some(e.column()),
-        ..ApiError::bad_request(format!("invalid JSON: {e}"))
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+        let mut err = ApiError::bad_request(format!("invalid JSON: {e}"));
+        (err.body.line, err.body.column) = (Some(e.line()), Some(e.column()));
+        err
     })?;
     if !v.is_object() {
         return Err(ApiError::bad_request(
@@ -269,7 +291,8 @@ mod tests {
 
     #[test]
     fn json_becomes_the_same_scenario_as_toml() {
-        let json = r#"{"arm": {"mass_kg": 0.5}, "feedback": {"scheme": "double_lead", "lead_s": 0.3}}"#;
+        let json =
+            r#"{"arm": {"mass_kg": 0.5}, "feedback": {"scheme": "double_lead", "lead_s": 0.3}}"#;
         let a = scenario(Format::Json, json.as_bytes()).unwrap().scenario;
         let toml = "[arm]\nmass_kg = 0.5\n[feedback]\nscheme = \"double_lead\"\nlead_s = 0.3\n";
         let b = scenario(Format::Toml, toml.as_bytes()).unwrap().scenario;
@@ -281,18 +304,18 @@ mod tests {
     fn a_toml_error_is_located() {
         let e = scenario(Format::Toml, b"[arm]\nmass_kg = -0.6\n").unwrap_err();
         assert_eq!(e.status, StatusCode::BAD_REQUEST);
-        assert_eq!(e.key.as_deref(), Some("arm.mass_kg"));
-        assert_eq!((e.line, e.column), (Some(2), Some(11)));
-        assert!(e.document.is_some());
+        assert_eq!(e.body.key.as_deref(), Some("arm.mass_kg"));
+        assert_eq!((e.body.line, e.body.column), (Some(2), Some(11)));
+        assert!(e.body.document.is_some());
     }
 
     #[test]
     fn a_json_error_names_its_key() {
         let e = scenario(Format::Json, br#"{"arm": {"mass_kg": -0.6}}"#).unwrap_err();
-        assert_eq!(e.key.as_deref(), Some("arm.mass_kg"));
-        assert_eq!((e.line, e.column), (None, None));
+        assert_eq!(e.body.key.as_deref(), Some("arm.mass_kg"));
+        assert_eq!((e.body.line, e.body.column), (None, None));
         let e = scenario(Format::Json, br#"{"arm": {"mass_kg": null}}"#).unwrap_err();
-        assert_eq!(e.key.as_deref(), Some("arm.mass_kg"));
+        assert_eq!(e.body.key.as_deref(), Some("arm.mass_kg"));
         let e = scenario(Format::Json, b"[1]").unwrap_err();
         assert_eq!(e.status, StatusCode::BAD_REQUEST);
     }

@@ -27,9 +27,8 @@ async fn call(app: axum::Router, path: &str, ct: Option<&str>, body: &str) -> (S
         .unwrap();
     let status = res.status();
     let bytes = res.into_body().collect().await.unwrap().to_bytes();
-    let v = serde_json::from_slice(&bytes).unwrap_or(Value::String(
-        String::from_utf8_lossy(&bytes).into_owned(),
-    ));
+    let v = serde_json::from_slice(&bytes)
+        .unwrap_or(Value::String(String::from_utf8_lossy(&bytes).into_owned()));
     (status, v)
 }
 
@@ -58,14 +57,18 @@ async fn simulate_answers_the_response_columns_and_the_metrics() {
         v["metrics"]["velocity_lag_deg"].as_f64(),
         m.velocity_lag_deg
     );
-    let (got, want) = (v["arm_deg"][5000].as_f64().unwrap(), r.arm_rad()[5000].to_degrees());
+    let (got, want) = (
+        v["arm_deg"][5000].as_f64().unwrap(),
+        r.arm_rad()[5000].to_degrees(),
+    );
     assert!((got - want).abs() <= 1e-13 * want.abs(), "{got} vs {want}");
 }
 
 #[tokio::test]
 async fn json_and_toml_give_the_same_answer() {
     let toml = "[arm]\nmass_kg = 0.5\n[feedback]\nscheme = \"double_lead\"\nlead_s = 0.25\n";
-    let json = r#"{"arm": {"mass_kg": 0.5}, "feedback": {"scheme": "double_lead", "lead_s": 0.25}}"#;
+    let json =
+        r#"{"arm": {"mass_kg": 0.5}, "feedback": {"scheme": "double_lead", "lead_s": 0.25}}"#;
     let (a, x) = post("/api/simulate", Some("application/toml"), toml).await;
     let (b, y) = post("/api/simulate", Some("application/json"), json).await;
     assert_eq!((a, b), (StatusCode::OK, StatusCode::OK));
@@ -92,7 +95,13 @@ async fn analyze_without_feedback_says_what_it_needs() {
     assert_eq!(status, StatusCode::OK, "{v}");
     assert!(v["loop_analysis"].is_null());
     assert_eq!(v["stability"]["verdict"], "stable");
-    assert_eq!(v["stability"]["closed_loop_poles"].as_array().unwrap().len(), 4);
+    assert_eq!(
+        v["stability"]["closed_loop_poles"]
+            .as_array()
+            .unwrap()
+            .len(),
+        4
+    );
     assert!(v["note"].as_str().unwrap().contains("[feedback]"));
     assert!(v["params"]["zeta_d"].as_f64().unwrap() > 3.0);
 }
@@ -103,13 +112,19 @@ async fn a_bad_toml_scenario_is_400_with_key_line_and_column() {
     let (status, v) = post("/api/simulate", Some("application/toml"), text).await;
     assert_eq!(status, StatusCode::BAD_REQUEST);
     assert_eq!(v["key"], "arm.mass_kg");
-    assert_eq!((v["line"].as_u64(), v["column"].as_u64()), (Some(3), Some(11)));
+    assert_eq!(
+        (v["line"].as_u64(), v["column"].as_u64()),
+        (Some(3), Some(11))
+    );
     assert!(v["error"].as_str().unwrap().contains("positive"), "{v}");
     // An unknown key, with the parser's hint.
     let (status, v) = post("/api/analyze", None, "[arm]\nmas_kg = 0.6\n").await;
     assert_eq!(status, StatusCode::BAD_REQUEST);
     assert_eq!(v["key"], "arm.mas_kg");
-    assert_eq!((v["line"].as_u64(), v["column"].as_u64()), (Some(2), Some(1)));
+    assert_eq!(
+        (v["line"].as_u64(), v["column"].as_u64()),
+        (Some(2), Some(1))
+    );
     assert!(v["help"].as_str().unwrap().contains("mass_kg"), "{v}");
     // A TOML syntax error is located too.
     let (status, v) = post("/api/design", None, "[arm\n").await;
@@ -230,7 +245,10 @@ async fn design_has_verdict_metrics_and_figures() {
     assert_eq!(status, StatusCode::OK, "{v}");
     assert_eq!(v["stability"]["verdict"], "unstable");
     assert!(v["metrics"].is_null());
-    assert!(v["figures"]["response_svg"].as_str().unwrap().contains("NOT SIMULATED"));
+    assert!(v["figures"]["response_svg"]
+        .as_str()
+        .unwrap()
+        .contains("NOT SIMULATED"));
 }
 
 #[tokio::test]
@@ -246,8 +264,8 @@ async fn toml_download_is_accepted_by_the_parser() {
         .await
         .unwrap();
     assert_eq!(res.status(), StatusCode::OK);
-    let text = String::from_utf8(res.into_body().collect().await.unwrap().to_bytes().to_vec())
-        .unwrap();
+    let text =
+        String::from_utf8(res.into_body().collect().await.unwrap().to_bytes().to_vec()).unwrap();
     let s = Scenario::from_toml_str(&text, "download.toml").unwrap();
     assert_eq!(s.name(), "from the page");
     assert_eq!(s.hardware().unwrap().adc_bits, Some(12));
@@ -266,12 +284,18 @@ async fn the_page_and_its_assets_are_served() {
             .await
             .unwrap();
         assert_eq!(res.status(), StatusCode::OK, "{path}");
-        let got = res.headers()[header::CONTENT_TYPE].to_str().unwrap().to_string();
+        let got = res.headers()[header::CONTENT_TYPE]
+            .to_str()
+            .unwrap()
+            .to_string();
         assert!(got.starts_with(ct), "{path}: {got}");
         let body = res.into_body().collect().await.unwrap().to_bytes();
         // Offline: nothing is fetched from elsewhere.
         let text = String::from_utf8_lossy(&body);
-        assert!(!text.contains("http://") && !text.contains("https://"), "{path}");
+        assert!(
+            !text.contains("http://") && !text.contains("https://"),
+            "{path}"
+        );
     }
     let res = app(Limits::default())
         .oneshot(Request::get("/nope").body(Body::empty()).unwrap())

@@ -101,7 +101,12 @@ async fn page_doc(c: &Client) -> Value {
 }
 
 async fn text(c: &Client, css: &str) -> String {
-    c.find(Locator::Css(css)).await.unwrap().text().await.unwrap()
+    c.find(Locator::Css(css))
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap()
 }
 
 /// Checks that what the page shows is the API's answer for the design the page holds.
@@ -137,7 +142,12 @@ async fn page_matches_api(c: &Client, state: &AppState) -> Value {
         assert!(cell.starts_with(&format!("{pm:.2}")), "{cell} vs {pm}");
     }
     let banner = text(c, "#verdict").await;
-    assert!(banner.starts_with(&want["stability"]["verdict"].as_str().unwrap().to_uppercase()));
+    assert!(banner.starts_with(
+        &want["stability"]["verdict"]
+            .as_str()
+            .unwrap()
+            .to_uppercase()
+    ));
     want
 }
 
@@ -195,7 +205,8 @@ async fn the_designer_in_chromium() {
             .spawn()
             .expect("start chromedriver"),
     );
-    let profile = std::env::temp_dir().join(format!("flexarm-serve-chromium-{}", std::process::id()));
+    let profile =
+        std::env::temp_dir().join(format!("flexarm-serve-chromium-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&profile);
     let mut caps = serde_json::Map::new();
     caps.insert(
@@ -220,7 +231,10 @@ async fn the_designer_in_chromium() {
         {
             Ok(c) => break c,
             Err(e) => {
-                assert!(start.elapsed() < Duration::from_secs(30), "no WebDriver session: {e}");
+                assert!(
+                    start.elapsed() < Duration::from_secs(30),
+                    "no WebDriver session: {e}"
+                );
                 tokio::time::sleep(Duration::from_millis(200)).await;
             }
         }
@@ -239,7 +253,10 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
     wait_idle(c).await;
     let first = page_matches_api(c, state).await;
     assert_eq!(first["stability"]["verdict"], "stable");
-    assert_eq!(text(c, "#scenario-name").await, "Tip feedback, double lead a = 0.2 s (Fig. 11)");
+    assert_eq!(
+        text(c, "#scenario-name").await,
+        "Tip feedback, double lead a = 0.2 s (Fig. 11)"
+    );
 
     // The gain slider: ten steps right (each key press is one input event: a drag's worth of
     // requests, coalesced).
@@ -249,7 +266,9 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
     g.send_keys(&right).await.map_err(|e| e.to_string())?;
     wait_idle(c).await;
     let doc = page_doc(c).await;
-    let gain = doc["servo"]["gain_per_s"].as_f64().expect("the slider set G");
+    let gain = doc["servo"]["gain_per_s"]
+        .as_f64()
+        .expect("the slider set G");
     assert!(gain > 3.4, "G = {gain}");
     let moved = page_matches_api(c, state).await;
     assert!(
@@ -358,7 +377,9 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         "{err}"
     );
     let value = c
-        .find(Locator::Css(".ctl[data-key=\"arm.mass_kg\"] input[type=number]"))
+        .find(Locator::Css(
+            ".ctl[data-key=\"arm.mass_kg\"] input[type=number]",
+        ))
         .await
         .unwrap()
         .prop("value")
