@@ -5,7 +5,8 @@
 # the server. Usage: bench/serve/run.sh [MOVES] [REQUESTS] [CLIENTS]   (500 10000 8)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-cargo build --release -p flexarm-cli -p flexarm-serve --example loadtest
+# One build for both (two would rebuild the library: their features differ).
+cargo build --release -p flexarm-cli -p flexarm-serve --bins --example loadtest
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
 target=${CARGO_TARGET_DIR:-target}
 "$target/release/flexarm" serve --port "$port" 2>/dev/null &

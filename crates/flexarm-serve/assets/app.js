@@ -61,7 +61,7 @@ const SECTIONS = [
   { title: "Simulation and metrics", controls: [
     { key: "simulation.duration_s", label: "run", unit: "s", def: 5, scale: "log", range: 10 },
     { key: "simulation.step_s", label: "step", unit: "s", def: 0.001, scale: "log", range: 10 },
-    { key: "metrics.settling_band_deg", label: "settling band", unit: "±deg", def: 0.5, scale: "log", range: 10 },
+    { key: "metrics.settling_band_deg", label: "settling ±", unit: "deg", def: 0.5, scale: "log", range: 10 },
   ] },
 ];
 

@@ -10,7 +10,7 @@
 //!    no feedback: simulation, metrics, stability, response and pole figures) and for Fig. 13's
 //!    P-D forward loop (also the loop analysis and the Bode figure). Prints the latency
 //!    distribution as seen by the client (request written → whole answer read).
-//! 2. *Load*: `REQUESTS` (10 000) `POST /api/design` of Fig. 13's loop, from `CLIENTS` (8)
+//! 2. *Load*: `REQUESTS` (10 000) `POST /api/design` of the paper's scenario, from `CLIENTS` (8)
 //!    concurrent keep-alive connections; every answer must be 200. Prints the distribution and
 //!    the throughput; exits non-zero on any error.
 //!
@@ -159,7 +159,7 @@ async fn main() -> std::io::Result<()> {
     let tasks: Vec<_> = (0..clients)
         .map(|k| {
             let host = host.clone();
-            let bodies = moves(FIG13, per);
+            let bodies = moves("", per);
             tokio::spawn(async move {
                 let mut c = Conn::open(&host).await?;
                 let mut lat = Vec::with_capacity(per);
@@ -188,7 +188,7 @@ async fn main() -> std::io::Result<()> {
     }
     let wall = start.elapsed().as_secs_f64();
     let n = all.len();
-    report(&format!("load, {clients} concurrent clients, Fig. 13"), all);
+    report(&format!("load, {clients} concurrent clients, paper scenario"), all);
     println!(
         "load: {n} requests in {wall:.1} s ({:.0} requests/s), {errors} errors",
         n as f64 / wall

@@ -94,10 +94,76 @@ pub fn analysis(s: &Scenario) -> Result<Value, ApiError> {
 /// without `[feedback]`), `analysis_note`, `params`, and `figures` (`response_svg`,
 /// `bode_svg` — null without `[feedback]` — and `poles_svg`).
 ///
+/// ```
+/// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4: no feedback
+/// let d = flexarm_serve::design::design(&s).unwrap();
+/// assert_eq!(d["stability"]["verdict"], "stable");
+/// let lag = d["metrics"]["velocity_lag_deg"].as_f64().unwrap();
+/// assert!((lag - 8.745).abs() < 1e-3); // 30 deg/s over G = 3.4 1/s
+/// assert!(d["figures"]["bode_svg"].is_null()); // the loop analysis needs [feedback]
+/// ```
+///
 /// # Errors
 /// HTTP 422 when even the stability cannot be computed; a refused simulation or analysis is
 /// reported inside the answer instead, beside what could be computed.
 pub fn design(s: &Scenario) -> Result<Value, ApiError> {
+    // The loop analysis and its Bode diagram (the larger half of the work with [feedback])
+    // on a second thread, beside the stability, the simulation and the other figures.
+    // (Without [feedback] there is no loop analysis and nothing to share.)
+    let (loop_part, time_part) = if s.feedback().is_none() {
+        (Ok(loop_analysis(s)), time_domain(s))
+    } else {
+        std::thread::scope(|scope| {
+            let loop_part = scope.spawn(|| loop_analysis(s));
+            let time_part = time_domain(s);
+            (loop_part.join(), time_part)
+        })
+    };
+    let (analysis, analysis_note, bode) =
+        loop_part.map_err(|_| ApiError::internal("internal error: the loop analysis failed"))??;
+    let (stability, metrics, simulation_error, response, poles) = time_part?;
+    Ok(json!({
+        "scenario": s.name(),
+        "stability": stability,
+        "metrics": metrics,
+        "simulation_error": simulation_error,
+        "analysis": analysis,
+        "analysis_note": analysis_note,
+        "params": flexarm::json::params(s),
+        "figures": {
+            "response_svg": response,
+            "bode_svg": bode,
+            "poles_svg": poles,
+        },
+    }))
+}
+
+/// The `analyze --json` object, why there is none, and the Bode diagram.
+fn loop_analysis(s: &Scenario) -> Result<(Value, Option<String>, Value), ApiError> {
+    if s.feedback().is_none() {
+        return Ok((Value::Null, Some(NEEDS_FEEDBACK.to_string()), Value::Null));
+    }
+    let analysed = flexarm::run::tip_feedback(s).and_then(|lp| {
+        let a = lp.analyze()?;
+        let sampled = flexarm::run::analyze_sampled(s)?;
+        let v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
+        Ok((a, v))
+    });
+    match analysed {
+        Ok((a, v)) => {
+            let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a)
+                .to_svg()
+                .map_err(|e| ApiError::internal(format!("cannot draw the Bode diagram: {e}")))?;
+            Ok((v, None, Value::String(svg)))
+        }
+        Err(e) => Ok((Value::Null, Some(e.to_string()), Value::Null)),
+    }
+}
+
+type TimeDomain = (Value, Value, Option<String>, String, String);
+
+/// The stability, the metrics (or why there are none), the response figure and the pole map.
+fn time_domain(s: &Scenario) -> Result<TimeDomain, ApiError> {
     let (st, stability) = stability(s)?;
     let (metrics, simulation_error, response) = if st.stable {
         match flexarm::run::simulate(s).map(flexarm::run::Simulation::into_response) {
@@ -110,46 +176,10 @@ pub fn design(s: &Scenario) -> Result<Value, ApiError> {
             "the loop is unstable (closed-loop poles in the right half-plane)",
         )
     };
-    let (analysis, analysis_note, bode) = match s.feedback() {
-        None => (Value::Null, Some(NEEDS_FEEDBACK.to_string()), Value::Null),
-        Some(_) => match flexarm::run::tip_feedback(s).and_then(|lp| {
-            let a = lp.analyze()?;
-            let sampled = flexarm::run::analyze_sampled(s)?;
-            let v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
-            Ok((a, v))
-        }) {
-            Ok((a, v)) => {
-                let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a)
-                    .to_svg()
-                    .map_err(|e| {
-                        ApiError::internal(format!("cannot draw the Bode diagram: {e}"))
-                    })?;
-                (v, None, Value::String(svg))
-            }
-            Err(e) => (Value::Null, Some(e.to_string()), Value::Null),
-        },
-    };
-    let poles = figures::pole_plot(
-        &format!("closed-loop poles — {}", loop_name(s)),
-        &st.closed_loop_poles,
-        st.stable,
-    )
-    .to_svg()
-    .map_err(|e| ApiError::internal(format!("cannot draw the pole map: {e}")))?;
-    Ok(json!({
-        "scenario": s.name(),
-        "stability": stability,
-        "metrics": metrics,
-        "simulation_error": simulation_error,
-        "analysis": analysis,
-        "analysis_note": analysis_note,
-        "params": flexarm::json::params(s),
-        "figures": {
-            "response_svg": response?,
-            "bode_svg": bode,
-            "poles_svg": poles,
-        },
-    }))
+    let poles = figures::pole_plot("closed-loop poles", &st.closed_loop_poles, st.stable)
+        .to_svg()
+        .map_err(|e| ApiError::internal(format!("cannot draw the pole map: {e}")))?;
+    Ok((stability, metrics, simulation_error, response?, poles))
 }
 
 type Parts = (Value, Option<String>, Result<String, ApiError>);

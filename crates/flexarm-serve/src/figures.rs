@@ -113,32 +113,52 @@ pub fn unsimulated_plot(s: &Scenario, reason: &str) -> LinePlot {
     with_target(plot, s)
 }
 
+/// The most points a drawn Bode curve keeps (the analysis's grid has about 1800, dense at
+/// the resonances; drawing them all is most of a slider move's time).
+pub const MAX_BODE_POINTS: usize = 400;
+
+/// The indices of a frequency response to draw: every `stride`-th point, the last, and every
+/// local extremum of the magnitude or the phase (so a resonance peak or a phase notch that
+/// falls between kept points is kept).
+fn bode_indices(magnitude: &[f64], phase_deg: &[f64]) -> Vec<usize> {
+    let n = magnitude.len().min(phase_deg.len());
+    let stride = n.div_ceil(MAX_BODE_POINTS).max(1);
+    let extremum =
+        |v: &[f64], i: usize| i > 0 && i + 1 < n && (v[i] - v[i - 1]) * (v[i + 1] - v[i]) < 0.0;
+    (0..n)
+        .filter(|&i| {
+            i % stride == 0 || i + 1 == n || extremum(magnitude, i) || extremum(phase_deg, i)
+        })
+        .collect()
+}
+
+fn bode_curve(label: String, r: &flexarm::freq::FrequencyResponse) -> BodeCurve {
+    let idx = bode_indices(&r.magnitude, &r.phase_deg);
+    let pick = |v: &[f64]| idx.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    BodeCurve::new(
+        label,
+        pick(&r.omega_rad_s),
+        pick(&r.magnitude),
+        pick(&r.phase_deg),
+    )
+}
+
 /// The Bode diagram of the open loop's factors (thin) and total (thick, black), gain
 /// crossovers (blue) and phase crossovers (red) marked with their margins — `flexarm bode`'s
-/// figure.
+/// figure, its curves thinned to about [`MAX_BODE_POINTS`] points.
 pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
     let mut p = BodePlot::new(title).with_size(WIDTH, 560);
     for (i, f) in a.factors.iter().enumerate() {
         p = p.with_curve(
-            BodeCurve::new(
-                f.label.clone(),
-                f.omega_rad_s.clone(),
-                f.magnitude.clone(),
-                f.phase_deg.clone(),
-            )
-            .with_style([LineStyle::Dashed, LineStyle::Dotted][i % 2])
-            .with_width(1.5),
+            bode_curve(f.label.clone(), f)
+                .with_style([LineStyle::Dashed, LineStyle::Dotted][i % 2])
+                .with_width(1.5),
         );
     }
     p = p.with_curve(
-        BodeCurve::new(
-            format!("total L (G = {} 1/s)", a.gain_per_s),
-            a.total.omega_rad_s.clone(),
-            a.total.magnitude.clone(),
-            a.total.phase_deg.clone(),
-        )
-        .with_color(Color::BLACK)
-        .with_width(2.5),
+        bode_curve(format!("total L (G = {} 1/s)", a.gain_per_s), &a.total)
+            .with_color(Color::BLACK)
+            .with_width(2.5),
     );
     for c in &a.margins.gain_crossovers {
         p = p.with_marker(
@@ -197,32 +217,28 @@ pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
     let re_min = near.iter().map(|p| p[0]).fold(0.0_f64, f64::min);
     let pad = 0.15 * (re_max - re_min).max(1.0);
     let (x0, x1) = (re_min - pad, re_max + pad);
-    let mut p = LinePlot::new(title, "Re s [rad/s]", "Im s [rad/s]")
+    // The verdict in the title and the far poles under the axis: a legend would hide poles.
+    let x_label = if far.is_empty() {
+        "Re s [rad/s]".to_string()
+    } else {
+        let list: Vec<String> = far.iter().map(|q| format_pole(*q)).collect();
+        format!("Re s [rad/s]; off the view: {}", list.join(", "))
+    };
+    let verdict = if stable { "stable" } else { "UNSTABLE" };
+    let mut p = LinePlot::new(format!("{title}: {verdict}"), x_label, "Im s [rad/s]")
         .with_size(WIDTH / 2, HEIGHT)
         .with_x_range(x0, x1)
         .with_y_range(-extent, extent)
-        .with_legend(LegendPosition::UpperLeft)
+        .with_legend(LegendPosition::Hidden)
         .with_v_line(RefLine::new(0.0).with_label("jω axis"))
         .with_h_line(RefLine::new(0.0))
         .with_series(
-            Series::new(
-                if stable { "stable" } else { "UNSTABLE" },
-                vec![x0, x0],
-                vec![0.0, 0.0],
-            )
-            .with_color(if stable { PALETTE[2] } else { Color::RED }),
+            Series::new(verdict, vec![x0, x0], vec![0.0, 0.0]).with_color(if stable {
+                PALETTE[2]
+            } else {
+                Color::RED
+            }),
         );
-    if !far.is_empty() {
-        let list: Vec<String> = far.iter().map(|q| format_pole(*q)).collect();
-        p = p.with_series(
-            Series::new(
-                format!("off the view: {}", list.join(", ")),
-                vec![x0, x0],
-                vec![0.0, 0.0],
-            )
-            .with_color(Color::BLACK),
-        );
-    }
     for q in &near {
         let color = if q[0] >= 0.0 {
             Color::RED

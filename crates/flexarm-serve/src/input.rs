@@ -195,6 +195,13 @@ pub fn document_of_toml(text: &str) -> Option<serde_json::Value> {
 /// A JSON scenario written as TOML text (the top level must be an object; JSON `null` has no
 /// TOML form and is refused — leave the key out for its default).
 ///
+/// ```
+/// let t = flexarm_serve::input::json_to_toml(r#"{"arm": {"mass_kg": 0.5}}"#).unwrap();
+/// assert_eq!(t, "[arm]\nmass_kg = 0.5\n");
+/// let e = flexarm_serve::input::json_to_toml(r#"{"arm": {"mass_kg": null}}"#).unwrap_err();
+/// assert_eq!(e.body.key.as_deref(), Some("arm.mass_kg"));
+/// ```
+///
 /// # Errors
 /// HTTP 400: not JSON, not an object, a `null`, or a value TOML cannot hold.
 pub fn json_to_toml(text: &str) -> Result<String, ApiError> {

@@ -189,9 +189,8 @@ async fn a_run_past_the_timeout_is_503_and_the_server_still_answers() {
         ..Limits::default()
     };
     let a = app(limits);
-    // 200 000 steps take far longer than 1 ms.
-    let text = "[simulation]\nduration_s = 200.0\n";
-    let (status, v) = call(a.clone(), "/api/design", None, text).await;
+    // The paper's 5000 steps, their metrics and figures take far longer than 1 ms.
+    let (status, v) = call(a.clone(), "/api/design", None, "").await;
     assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE, "{v}");
     assert!(v["error"].as_str().unwrap().contains("did not finish"));
     // The page and the limits still answer at once (they need no worker).
@@ -214,12 +213,13 @@ async fn a_run_past_the_timeout_is_503_and_the_server_still_answers() {
 #[tokio::test]
 async fn waiting_for_a_busy_worker_past_the_timeout_is_503() {
     let limits = Limits {
-        timeout: Duration::from_millis(300),
+        timeout: Duration::from_millis(200),
         max_concurrent_runs: 1,
         ..Limits::default()
     };
     let a = app(limits);
-    let long = "[simulation]\nduration_s = 200.0\n";
+    // 60 000 steps: seconds in the (unoptimised) test build.
+    let long = "[simulation]\nduration_s = 60.0\n";
     let slow = tokio::spawn(call(a.clone(), "/api/design", None, long));
     tokio::time::sleep(Duration::from_millis(50)).await;
     let (status, _) = call(a.clone(), "/api/design", None, "").await;
