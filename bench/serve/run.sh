@@ -18,4 +18,4 @@ for _ in $(seq 100); do
 done
 printf 'machine: %s, %s cores, load average %s\n' "$(uname -m)" "$(nproc)" "$(cut -d' ' -f1-3 /proc/loadavg)"
 printf 'versions: %s; %s\n' "$(rustc --version)" "$("$target/release/flexarm" --version)"
-"$target/release/examples/loadtest" "http://127.0.0.1:$port" "${1:-500}" "${2:-10000}" "${3:-8}"
+FLEXARM_SERVE_PID=$server "$target/release/examples/loadtest" "http://127.0.0.1:$port" "${1:-500}" "${2:-10000}" "${3:-8}"

@@ -83,6 +83,28 @@ impl Conn {
     }
 }
 
+/// The server's CPU time so far (user + system, s), if `FLEXARM_SERVE_PID` names it (Linux
+/// `/proc/PID/stat`, clock ticks of 1/100 s): the work a request costs, which the machine's
+/// load does not inflate as it does the latency.
+fn server_cpu_s() -> Option<f64> {
+    let pid = std::env::var("FLEXARM_SERVE_PID").ok()?;
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The fields after the command name (in parentheses, which may hold spaces).
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+fn cpu_line(what: &str, before: Option<f64>, n: usize) {
+    if let (Some(a), Some(b)) = (before, server_cpu_s()) {
+        println!(
+            "{what}: server CPU {:.2} ms per request (user + system, all threads)",
+            (b - a) * 1e3 / n as f64
+        );
+    }
+}
+
 fn percentile(sorted: &[Duration], p: f64) -> f64 {
     let i = ((p / 100.0) * (sorted.len() - 1) as f64).round() as usize;
     sorted[i].as_secs_f64() * 1e3
@@ -120,6 +142,7 @@ async fn sequential(host: &str, what: &str, bodies: &[String]) -> std::io::Resul
     }
     let mut lat = Vec::with_capacity(bodies.len());
     let mut bytes = 0;
+    let cpu = server_cpu_s();
     for b in bodies {
         let t = Instant::now();
         let (status, len) = c.post("/api/design", "application/toml", b).await?;
@@ -129,6 +152,7 @@ async fn sequential(host: &str, what: &str, bodies: &[String]) -> std::io::Resul
         }
         bytes = len;
     }
+    cpu_line(&format!("slider move, {what}"), cpu, lat.len());
     report(&format!("slider move, {what} ({bytes} B answer)"), lat);
     Ok(())
 }
@@ -155,6 +179,7 @@ async fn main() -> std::io::Result<()> {
     sequential(&host, "Fig. 13 P-D forward loop", &moves(FIG13, n_moves)).await?;
 
     let per = n_requests.div_ceil(clients);
+    let cpu = server_cpu_s();
     let start = Instant::now();
     let tasks: Vec<_> = (0..clients)
         .map(|k| {
@@ -188,7 +213,11 @@ async fn main() -> std::io::Result<()> {
     }
     let wall = start.elapsed().as_secs_f64();
     let n = all.len();
-    report(&format!("load, {clients} concurrent clients, paper scenario"), all);
+    cpu_line("load", cpu, n);
+    report(
+        &format!("load, {clients} concurrent clients, paper scenario"),
+        all,
+    );
     println!(
         "load: {n} requests in {wall:.1} s ({:.0} requests/s), {errors} errors",
         n as f64 / wall
