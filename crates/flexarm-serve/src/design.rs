@@ -13,8 +13,8 @@ use serde_json::{json, Value};
 
 /// Why a scenario has no loop analysis: the text of `note` in [`analysis`].
 pub const NEEDS_FEEDBACK: &str = "the loop analysis (margins, Bode, Nyquist) is of the arm-tip \
-    feedback loop: add a [feedback] section (a scheme) to analyse one; the servo-position loop \
-    of this scenario is stable for every valid apparatus";
+    feedback loop: add a [feedback] section (a scheme) to analyse one; `stability` has the \
+    verdict and the poles of the servo-position loop this scenario runs";
 
 fn deg(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x * DEG_PER_RAD).collect()
