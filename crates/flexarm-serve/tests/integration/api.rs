@@ -303,3 +303,33 @@ async fn the_page_and_its_assets_are_served() {
         .unwrap();
     assert_eq!(res.status(), StatusCode::NOT_FOUND);
 }
+
+/// Every shipped scenario, and each cut off in the middle (mostly a TOML or scenario error),
+/// is answered by `/api/design` without a server error: 200 with a verdict, or a located 4xx.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_example_and_its_broken_half_is_answered_without_a_server_error() {
+    let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples"));
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 15);
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let (status, v) = post("/api/design", None, &text).await;
+        assert_eq!(status, StatusCode::OK, "{}: {v}", f.display());
+        assert!(v["stability"]["verdict"].is_string());
+        let cut = text.char_indices().nth(text.chars().count() / 2).unwrap().0;
+        let (status, v) = post("/api/design", None, &text[..cut]).await;
+        assert!(
+            status == StatusCode::OK || status.is_client_error(),
+            "{} cut at {cut}: {status} {v}",
+            f.display()
+        );
+        if status.is_client_error() {
+            assert!(v["error"].is_string(), "{v}");
+        }
+    }
+}
