@@ -104,8 +104,31 @@ impl ModalServoLoopSimulator {
         command: CorrectedCommand,
         step_s: f64,
     ) -> Result<Self, Error> {
+        Self::with_output_row(servo, beam, command, step_s, beam.tip_angle_row())
+    }
+
+    /// As [`Self::new`], with the arm column the output `row · z` instead of the tip angle:
+    /// e.g. [`ModalBeam::strain_gauge_tip_angle_row`] (what the paper's rig measured) or one
+    /// mode's share ([`ModalBeam::mode_row`]).
+    ///
+    /// # Errors
+    /// As [`ServoLoopSimulator::new`]; [`Error::InvalidParameter`] naming `row` when its length
+    /// is not the state's.
+    pub fn with_output_row(
+        servo: &Servo,
+        beam: &ModalBeam,
+        command: CorrectedCommand,
+        step_s: f64,
+        row: nalgebra::DVector<f64>,
+    ) -> Result<Self, Error> {
         let (a, b) = beam.servo_loop_matrices(servo);
-        let engine = Engine::with_tip_row(&a, &b, &[], &command, step_s, beam.tip_angle_row())?;
+        if row.len() != a.nrows() {
+            return Err(Error::invalid(
+                "row",
+                format!("{} entries for a state of {}", row.len(), a.nrows()),
+            ));
+        }
+        let engine = Engine::with_tip_row(&a, &b, &[], &command, step_s, row)?;
         Ok(Self { command, engine })
     }
 

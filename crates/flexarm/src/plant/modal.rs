@@ -184,6 +184,9 @@ pub struct Mode {
     pub tip_shape: f64,
     /// φ_i'(L), its slope at the tip (1/(√kg·m)).
     pub tip_slope: f64,
+    /// φ_i''(0), its curvature at the root (1/(√kg·m²)): the root bending moment, which a strain
+    /// gauge at the hub reads, is `EI Σ φ_i''(0) q_i` ([`ModalBeam::strain_gauge_tip_angle_row`]).
+    pub root_curvature: f64,
     /// The mode's share of the quasi-static tip deflection under a constant hub acceleration,
     /// `Γ_i φ_i(L)/ω_i²` (m per rad/s²; the deflection is minus the sum, see
     /// [`ModalBeam::static_tip_deflection_m`]).
@@ -220,6 +223,11 @@ impl Shape {
             b: -a2,
             a_plus_b,
         }
+    }
+
+    /// `W''(0)/λ² = A(ch 0 + c 0) + B(sh 0 + s 0) = 2A` (unnormalised).
+    fn root_curvature_over_lambda2(&self) -> f64 {
+        2.0 * self.a
     }
 
     /// `(W, W'/λ)` at ξ (unnormalised).
@@ -389,6 +397,9 @@ impl ModalBeam {
                 participation,
                 tip_shape,
                 tip_slope: kappa * slope1,
+                // In ξ: φ''(s) = κ λ² (W''/λ²)(s/L) / L².
+                root_curvature: kappa * lambda * lambda * shape.root_curvature_over_lambda2()
+                    / (l * l),
                 static_tip_m_per_rad_s2: participation * tip_shape / (omega * omega),
             });
         }
@@ -450,6 +461,52 @@ impl ModalBeam {
             b[qd] = -m.participation * b[1];
         }
         (a, b)
+    }
+
+    /// The quasi-static root curvature `w''(0)` (1/m) under a constant hub acceleration
+    /// `alpha_rad_s2` in these N modes: `−α Σ Γ_i φ_i''(0)/ω_i²`. The exact value is the root
+    /// bending moment of the inertial load over EI, `−α (ρA L³/3 + M L² + J_t)/EI` (the
+    /// distributed load `−ρA s α` with lever arm s, the tip force `−M L α` at L and the tip
+    /// couple `−J_t α`); the modal sum converges to it as N grows, more slowly than the tip
+    /// deflection (a test shows both).
+    pub fn static_root_curvature_per_m(&self, alpha_rad_s2: f64) -> f64 {
+        -alpha_rad_s2
+            * self
+                .modes
+                .iter()
+                .map(|m| m.participation * m.root_curvature / (m.omega_rad_s * m.omega_rad_s))
+                .sum::<f64>()
+    }
+
+    /// The tip angle as the paper's rig measured it, as a row over the state: the hub angle plus
+    /// the strain gauge at the root, scaled to a tip deflection by a static calibration with a
+    /// load at the tip (under a tip force P, `w''(0) = PL/EI` and `w(L) = PL³/(3EI)`, so the
+    /// deflection the gauge reports is `w''(0) L²/3`):
+    /// `y_sg = x + (L/3) Σ φ_i''(0) q_i`. It equals the true tip angle for a beam bent like the
+    /// static tip-load shape; a higher mode, whose tip barely moves under a heavy payload but
+    /// whose root curvature is large, shows in `y_sg` many times larger than at the tip.
+    pub fn strain_gauge_tip_angle_row(&self) -> DVector<f64> {
+        let n = 2 * self.modes.len() + 2;
+        let mut r = DVector::zeros(n);
+        r[0] = 1.0;
+        for (i, m) in self.modes.iter().enumerate() {
+            r[2 + 2 * i] = m.root_curvature * self.section.length_m / 3.0;
+        }
+        r
+    }
+
+    /// Mode `i`'s (0-based) contribution to the tip angle, `φ_i(L) q_i / L`, as a row over the
+    /// state ([`None`] beyond the modes); with `strain_gauge`, its contribution to
+    /// [`Self::strain_gauge_tip_angle_row`] instead, `(L/3) φ_i''(0) q_i`.
+    pub fn mode_row(&self, i: usize, strain_gauge: bool) -> Option<DVector<f64>> {
+        let m = self.modes.get(i)?;
+        let mut r = DVector::zeros(2 * self.modes.len() + 2);
+        r[2 + 2 * i] = if strain_gauge {
+            m.root_curvature * self.section.length_m / 3.0
+        } else {
+            m.tip_shape / self.section.length_m
+        };
+        Some(r)
     }
 
     /// The tip angle as a row over the state: `y = x + Σ φ_i(L) q_i / L`.
@@ -608,6 +665,53 @@ mod tests {
             // Obtained at N = 1, 8: 3.9e-3, 8.0e-8 (bare); 3.9e-5, 5.8e-11 (μ = 3.46, the
             // paper's payload); 2.6e-3, 1.4e-9 (μ = 1, j = 0.1).
             assert!(last < 1e-6, "μ = {mu}, j = {j}, N = 8: {last:e}");
+        }
+    }
+
+    /// The quasi-static root curvature under a constant hub acceleration converges, as N grows,
+    /// to the root bending moment of the inertial load over EI,
+    /// `w''(0) = −α (ρA L³/3 + M L² + J_t)/EI` (the same loads as above, each times its lever
+    /// arm about the root: `∫₀^L ρA α s · s ds`, `M L α · L`, and the couple `J_t α`). A
+    /// curvature converges more slowly than a deflection (each mode's share falls as 1/λ_i²,
+    /// not 1/λ_i⁴), so the bound at N = 8 is looser; the error falls with every added mode.
+    /// With the static tip-load calibration of [`ModalBeam::strain_gauge_tip_angle_row`], the
+    /// gauge's deflection `w''(0) L²/3` reads the paper's payload case within 2 % of the true
+    /// tip deflection (the static shape is close to the tip-load shape when μ is large).
+    #[test]
+    fn static_root_curvature_converges_to_the_root_moment() {
+        for (mu, j) in [(0.0, 0.0), (3.46, 0.0), (1.0, 0.1)] {
+            let b = BeamSection {
+                length_m: 0.743,
+                flexural_rigidity_n_m2: 68.9e9 * 6.775e-11,
+                mass_per_length_kg_per_m: 0.2177,
+                tip_mass_kg: mu * 0.2177 * 0.743,
+                tip_inertia_kg_m2: j * 0.2177 * 0.743f64.powi(3),
+            };
+            let (l, ei, ra) = (
+                b.length_m,
+                b.flexural_rigidity_n_m2,
+                b.mass_per_length_kg_per_m,
+            );
+            let exact = -(ra * l.powi(3) / 3.0 + b.tip_mass_kg * l * l + b.tip_inertia_kg_m2) / ei;
+            let mut last = f64::INFINITY;
+            let mut errs = Vec::new();
+            for n in 1..=MAX_MODES {
+                let m = ModalBeam::new(b, n, &[], 0.01).unwrap();
+                let err = (m.static_root_curvature_per_m(1.0) / exact - 1.0).abs();
+                assert!(err <= last * 1.0001, "μ = {mu}, j = {j}, N = {n}: {err:e}");
+                last = err;
+                errs.push(err);
+            }
+            eprintln!("μ = {mu}, j = {j}: {errs:?}");
+            // Obtained at N = 1, 8: 2.9e-2, 8.0e-5 (bare); 4.8e-3, 7.7e-6 (μ = 3.46).
+            assert!(last < 1e-3, "μ = {mu}, j = {j}, N = 8: {last:e}");
+            if mu > 3.0 {
+                let m = ModalBeam::new(b, MAX_MODES, &[], 0.01).unwrap();
+                let gauge = m.static_root_curvature_per_m(1.0) * l * l / 3.0;
+                let tip = m.static_tip_deflection_m(1.0);
+                // Obtained: the gauge reads 1.56 % more than the true tip deflection.
+                assert!((gauge / tip - 1.0).abs() < 0.02, "{gauge} vs {tip}");
+            }
         }
     }
 }

@@ -374,16 +374,6 @@ pub fn run() -> Result<Reproduction, Error> {
             f7.metrics.max_tracking_error_deg
         ),
     ));
-    claims.push(criterion(
-        "fig08_higher_mode",
-        "Fig. 8",
-        "excitation of a higher mode",
-        "a higher mode is evident (real arm)",
-        None,
-        "",
-        None,
-        "Not reproducible: the model has only the arm's first mode (the paper's SDOF model). The corrected command jumps by about 5 deg at 0 and 1.75 s (where the quintic's jerk jumps), a broadband excitation that would reach higher modes of the real beam; the septic profile (examples/fig08-septic-full.toml) has a continuous full correction. Source: experiment (Fig. 8).".into(),
-    ));
     Ok(Reproduction { figures, claims })
 }
 
@@ -417,7 +407,6 @@ mod tests {
             "fig08_command_raised",
             "fig08_reaches_at_1_75",
             "fig08_follows_profile",
-            "fig08_higher_mode",
         ] {
             assert!(ids.contains(&id), "missing {id}");
         }

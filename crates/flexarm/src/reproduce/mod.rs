@@ -2,13 +2,17 @@
 //! Numerics only; the CLI renders and writes.
 //!
 //! Each part of the paper has a submodule whose `run()` returns a [`Reproduction`]:
-//! [`feedforward::run`] (Figs. 4–8). [`run_all`] concatenates them in the paper's order.
+//! [`feedforward::run`] (Figs. 4–8 on the paper's single-mode model), [`beam::run`] (Figs. 7 and 8
+//! again on the beam in three modes, for the claims one mode cannot decide) and
+//! [`feedback::run`] (Figs. 9–13). [`run_all`] concatenates them in the paper's order. Each
+//! claim's `figure` names the model when it is not the single-mode one (`Fig. 8 (beam, 3 modes)`).
 //!
 //! Extension point for the feedback part (Figs. 9–13): add `pub mod feedback;` here with a
 //! `feedback::run() -> Result<Reproduction, Error>`, call it in [`run_all`], and add a
 //! [`FigureData`] variant for any figure that is not a time response (e.g. Bode or Nyquist data);
 //! the CLI (`crates/flexarm-cli/src/reproduce.rs`) matches on [`FigureData`] to render it.
 
+pub mod beam;
 pub mod feedback;
 pub mod feedforward;
 
@@ -117,6 +121,7 @@ impl Reproduction {
 pub fn run_all() -> Result<Reproduction, Error> {
     #[allow(unused_mut)]
     let mut all = feedforward::run()?;
+    all.extend(beam::run()?);
     all.extend(feedback::run()?);
     Ok(all)
 }
