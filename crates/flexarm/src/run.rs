@@ -181,7 +181,8 @@ pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
 /// `Re p < −(10⁻⁹·|p| + 10⁻¹²·max|p|)`); with `[hardware]` the sampled loop's
 /// spectral radius (`stable` iff ρ < 1; the critical gain scanned up to
 /// [`digital::MAX_SCAN_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`); without
-/// feedback the servo loop of Eq. 11, which is stable for every valid apparatus.
+/// feedback the servo loop of Eq. 11 (with `[arm.beam] modes`, the servo with the beam's N
+/// modes: 2N + 2 poles), which is stable for every valid apparatus.
 ///
 /// # Errors
 /// Those of the loop's construction (an invalid scheme, a degenerate loop, a controller the
@@ -214,8 +215,14 @@ pub fn stability(s: &Scenario) -> Result<LoopStability, Error> {
     match &s.feedback {
         Some(scheme) => TipFeedback::new(s.plant, scheme.clone())?.stability(),
         None => {
-            let (a, _) = s.plant.servo_loop_matrices();
-            let m = nalgebra::DMatrix::from_column_slice(4, 4, a.as_slice());
+            // The beam in N modes has its own loop (2N + 2 poles), not the lumped arm's.
+            let m = match s.modal_beam() {
+                Some(beam) => beam.servo_loop_matrices(&s.plant.servo).0,
+                None => {
+                    let (a, _) = s.plant.servo_loop_matrices();
+                    nalgebra::DMatrix::from_column_slice(4, 4, a.as_slice())
+                }
+            };
             let eig = crate::lti::eigenvalues(&m).ok_or_else(|| Error::Degenerate {
                 what: "servo-loop state matrix".into(),
                 reason: "the eigenvalue iteration did not converge".into(),

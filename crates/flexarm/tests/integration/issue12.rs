@@ -208,3 +208,27 @@ fn issue12_the_builder_takes_beam_modes() {
     let e = Scenario::builder().beam_modes(modes).build().unwrap_err();
     assert!(e.to_string().contains("arm.beam.modes"), "{e}");
 }
+
+/// `run::stability` of a modal servo-position scenario gives the modal loop's 2N + 2 poles —
+/// the servo's two and each mode's pair at `−ζ_iω_i ± jω_i√(1 − ζ_i²)` (the modes are driven by
+/// the hub, not fed back, so the loop's matrix is block-triangular) — not the lumped arm's.
+#[test]
+fn issue12_stability_of_the_modal_loop_has_every_mode() {
+    let three = fig8_on_the_beam("modes = 3");
+    let st = run::stability(&three).unwrap();
+    assert!(st.stable);
+    assert_eq!(st.closed_loop_poles.len(), 8);
+    for m in three.modal_beam().unwrap().modes() {
+        let (w, z) = (m.omega_rad_s, m.damping_ratio);
+        let want = [-z * w, w * (1.0 - z * z).sqrt()];
+        let found = st
+            .closed_loop_poles
+            .iter()
+            .any(|p| (p[0] - want[0]).abs() < 1e-9 * w && (p[1] - want[1]).abs() < 1e-9 * w);
+        assert!(
+            found,
+            "mode at {w} rad/s missing in {:?}",
+            st.closed_loop_poles
+        );
+    }
+}
