@@ -82,6 +82,10 @@ fn sandbox(cli: &mut Cli, out: &Path) -> bool {
             a.out = out.to_path_buf();
             input(&mut a.scenario)
         }
+        Command::Report(a) => {
+            a.out = out.to_path_buf();
+            input(&mut a.scenario)
+        }
         Command::Sweep(a) => {
             a.out = out.to_path_buf();
             input(&mut a.sweep) && small_sweep(&a.sweep)

@@ -213,14 +213,15 @@ pub fn phase_plot(title: &str, a: &Analysis) -> LinePlot {
 }
 
 /// Adds a reproduced frequency figure (Fig. 9 magnitudes or Fig. 10 phases) to `out`:
-/// `<id>.csv` (the full Bode data), `<id>.json` (its columns) and `<id>.svg`/`.png` (its panel).
+/// `<id>.csv` (the full Bode data), `<id>.json` (its columns) and `<id>.svg`/`.png` (its panel);
+/// returns the SVG.
 ///
 /// # Errors
 /// A plot or CSV error.
 pub fn add_reproduced(
     out: &mut Outputs,
     f: &flexarm::reproduce::feedback::FrequencyFigure,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<String> {
     use flexarm::reproduce::feedback::BodePanel;
     let id = &f.id;
     let plot = match f.panel {
@@ -232,15 +233,14 @@ pub fn add_reproduced(
         format!("{id}.json"),
         io::json_pretty(&bode_columns(&f.analysis))?,
     );
-    out.add(
-        format!("{id}.svg"),
-        plot.to_svg()
-            .with_context(|| format!("cannot draw {id}.svg"))?,
-    );
+    let svg = plot
+        .to_svg()
+        .with_context(|| format!("cannot draw {id}.svg"))?;
+    out.add(format!("{id}.svg"), svg.clone());
     out.add(
         format!("{id}.png"),
         plot.to_png()
             .with_context(|| format!("cannot draw {id}.png"))?,
     );
-    Ok(())
+    Ok(svg)
 }

@@ -23,6 +23,7 @@ mod io;
 mod load;
 mod nyquist;
 mod params;
+mod report;
 mod reproduce;
 mod rootlocus;
 mod shaper;
@@ -84,6 +85,9 @@ pub enum Command {
     Shaper(shaper::Args),
     /// Root locus of the arm-tip feedback loop against G; write rootlocus.csv/svg/png.
     Rootlocus(rootlocus::Args),
+    /// One self-contained HTML page of a scenario (its keys, parameters, metrics, analysis
+    /// and every figure, inline SVG); write DIR/report.html.
+    Report(report::Args),
 }
 
 /// Runs the parsed command line (without the output directory's lock, which [`main`] takes).
@@ -103,6 +107,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Nyquist(a) => nyquist::run(a),
         Command::Shaper(a) => shaper::run(a),
         Command::Rootlocus(a) => rootlocus::run(a),
+        Command::Report(a) => report::run(a),
     }
 }
 
@@ -117,6 +122,7 @@ pub fn out_dir(command: &Command) -> Option<&Path> {
         Command::Identify(a) => Some(&a.out),
         Command::Bode(a) | Command::Nyquist(a) | Command::Rootlocus(a) => Some(&a.out),
         Command::Shaper(a) => Some(&a.out),
+        Command::Report(a) => Some(&a.out),
     }
 }
 

@@ -2,7 +2,9 @@
 //!
 //! Writes `DIR/figNN.csv` (columns as `response.csv`), `DIR/figNN.svg`, `DIR/figNN.png` per
 //! figure, and `DIR/claims.md` (printed too) and `DIR/claims.json`: one row per quantitative
-//! claim of the paper with the paper's value, the simulated value and the verdict.
+//! claim of the paper with the paper's value, the simulated value and the verdict; and
+//! `DIR/report.html`, one self-contained page with the claims, their notes, every figure
+//! (inline SVG) and the numbers behind each ([`crate::report::reproduction_page`]).
 
 use crate::io::{self, Outputs};
 use crate::simulate::{response_csv, response_plot};
@@ -26,6 +28,8 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let rep = flexarm::reproduce::run_all().context("reproducing the paper failed")?;
     let mut out = Outputs::new();
+    // Each figure's SVG, for report.html as well.
+    let mut svgs = Vec::with_capacity(rep.figures.len());
     for fig in &rep.figures {
         match fig {
             FigureData::Time(f) => {
@@ -33,24 +37,28 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 out.add(format!("{id}.csv"), response_csv(&f.result)?);
                 let titled = f.scenario.to_builder().name(f.title.clone()).build()?;
                 let plot = response_plot(&titled, &f.result);
-                out.add(
-                    format!("{id}.svg"),
-                    plot.to_svg()
-                        .with_context(|| format!("cannot draw {id}.svg"))?,
-                );
+                let svg = plot
+                    .to_svg()
+                    .with_context(|| format!("cannot draw {id}.svg"))?;
+                out.add(format!("{id}.svg"), svg.clone());
+                svgs.push(svg);
                 out.add(
                     format!("{id}.png"),
                     plot.to_png()
                         .with_context(|| format!("cannot draw {id}.png"))?,
                 );
             }
-            FigureData::Frequency(f) => crate::bode::add_reproduced(&mut out, f)?,
+            FigureData::Frequency(f) => svgs.push(crate::bode::add_reproduced(&mut out, f)?),
             other => bail!("internal: no renderer for figure `{}`", other.id()),
         }
     }
     let md = claims_markdown(&rep);
     out.add("claims.md", md.clone());
     out.add("claims.json", io::json_pretty(&claims_json(&rep))?);
+    out.add(
+        "report.html",
+        crate::report::reproduction_page(&rep, MODEL, &svgs)?,
+    );
     out.commit(&args.out)?;
     crate::console::print(&md)?;
     crate::outln!(
@@ -80,7 +88,12 @@ fn claims_json(rep: &Reproduction) -> serde_json::Value {
     serde_json::json!({ "claims": rep.claims, "figures": figures })
 }
 
-fn value(v: Option<f64>, unit: &str) -> String {
+/// The model and simulation behind every claim (claims.md's and report.html's first lines).
+const MODEL: &str = "Model: the paper's Table (servo τ_d = 0.005 s, G = 3.4 1/s; arm m = 0.60 kg, k = 33 N/m, ζ_a = 0.01), \
+         one arm mode, linear, never tuned. Simulations: 5 s at 1 ms, exact (matrix exponential).";
+
+/// A claim's value with its unit, as claims.md shows it.
+pub fn value(v: Option<f64>, unit: &str) -> String {
     match v {
         None => "—".into(),
         Some(x) if x.is_nan() => "—".into(),
@@ -104,11 +117,7 @@ fn verdict(c: &Claim) -> &'static str {
 pub fn claims_markdown(rep: &Reproduction) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# The paper's claims against the simulation\n");
-    let _ = writeln!(
-        s,
-        "Model: the paper's Table (servo τ_d = 0.005 s, G = 3.4 1/s; arm m = 0.60 kg, k = 33 N/m, ζ_a = 0.01), \
-         one arm mode, linear, never tuned. Simulations: 5 s at 1 ms, exact (matrix exponential).\n"
-    );
+    let _ = writeln!(s, "{MODEL}\n");
     let _ = writeln!(
         s,
         "| # | Figure | Claim | Paper | Simulated | Tolerance | Verdict |"

@@ -24,12 +24,7 @@ pub use crate::bode::Args;
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     let (lp, _) = crate::analyze::analysis(&s)?;
-    let ol = lp.open_loop();
-    let l1 = ol.per_unit_gain().context("the loop per unit gain")?;
-    let rl = root_locus(&l1, ol.gain_per_s);
-    let title = format!("Root locus against G — {}", s.name());
-    let zoom = plot(&title, &rl, window(&rl));
-    let full = plot(&format!("{title} (whole locus)"), &rl, full_window(&rl));
+    let (rl, zoom, full) = plots(&format!("Root locus against G — {}", s.name()), &lp)?;
     let mut out = Outputs::new();
     out.add("rootlocus.csv", csv(&rl));
     for (name, p) in [("rootlocus", &zoom), ("rootlocus_full", &full)] {
@@ -47,6 +42,23 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.commit(&args.out)?;
     crate::outln!("wrote {} to {}", out.names().join(", "), args.out.display());
     Ok(())
+}
+
+/// The root locus of a loop and its two views: around the slow part, and the whole locus
+/// (titled `title` and `title (whole locus)`); `flexarm report` draws the same.
+///
+/// # Errors
+/// A loop whose open loop per unit gain cannot be formed.
+pub fn plots(
+    title: &str,
+    lp: &flexarm::feedback::TipFeedback,
+) -> anyhow::Result<(RootLocus, LinePlot, LinePlot)> {
+    let ol = lp.open_loop();
+    let l1 = ol.per_unit_gain().context("the loop per unit gain")?;
+    let rl = root_locus(&l1, ol.gain_per_s);
+    let zoom = plot(title, &rl, window(&rl));
+    let full = plot(&format!("{title} (whole locus)"), &rl, full_window(&rl));
+    Ok((rl, zoom, full))
 }
 
 /// The CSV (module docs).

@@ -11,6 +11,8 @@ mod identify;
 mod numerics;
 #[path = "cli/reliability.rs"]
 mod reliability;
+#[path = "cli/report.rs"]
+mod report;
 #[path = "cli/shaping.rs"]
 mod shaping;
 
