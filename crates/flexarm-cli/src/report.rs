@@ -1222,15 +1222,20 @@ pub fn reproduction_page(
 
     let count = |a: Agreement| rep.claims.iter().filter(|c| c.agreement == a).count();
     let mut sec = Section::new("Claims");
-    sec.push(Block::Verdict {
-        ok: count(Agreement::Disagrees) == 0,
-        text: format!(
-            "{} claims: {} agree, {} disagree (the notes say why), {} not testable.",
-            rep.claims.len(),
-            count(Agreement::Agrees),
-            count(Agreement::Disagrees),
-            count(Agreement::Qualitative)
-        ),
+    let tally = format!(
+        "{} claims: {} agree, {} disagree (the notes say why), {} not testable.",
+        rep.claims.len(),
+        count(Agreement::Agrees),
+        count(Agreement::Disagrees),
+        count(Agreement::Qualitative)
+    );
+    sec.push(if count(Agreement::Disagrees) == 0 {
+        Block::Verdict {
+            ok: true,
+            text: tally,
+        }
+    } else {
+        Block::Notice(tally)
     });
     let mut t = Table::new(
         "claims",

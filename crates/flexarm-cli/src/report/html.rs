@@ -190,6 +190,8 @@ pub enum Block {
         /// What it says.
         text: String,
     },
+    /// A notice: an amber box (mixed news that the text explains).
+    Notice(String),
     /// A numbered list of notes, each with an anchor id and a code-formatted label.
     Notes(Vec<(String, String, String)>),
     /// An SVG figure (the text of an SVG document, as flexarm-plot renders it) with a caption.
@@ -324,6 +326,9 @@ fn render_block(o: &mut String, b: &Block) {
                 prose(text)
             );
         }
+        Block::Notice(text) => {
+            let _ = writeln!(o, "<p class=\"verdict note\">{}</p>", prose(text));
+        }
         Block::Notes(notes) => {
             o.push_str("<ol class=\"notes\">\n");
             for (id, label, text) in notes {
@@ -387,6 +392,7 @@ td.muted { color: var(--muted); }
 .verdict { display: inline-block; padding: .45em .9em; border-radius: 4px; font-weight: 700; font-size: 1.05em; }
 .verdict.ok { color: var(--ok); background: var(--ok-bg); border: 1px solid var(--ok); }
 .verdict.fail { color: var(--fail); background: var(--fail-bg); border: 1px solid var(--fail); }
+.verdict.note { color: #7a4a00; background: #fdf3dc; border: 1px solid #b07d1a; }
 .notes li { margin: .35em 0; max-width: 75em; }
 figure { margin: 1em 0 1.6em; }
 figure svg { display: block; width: 100%; max-width: 1200px; height: auto; border: 1px solid var(--rule); }

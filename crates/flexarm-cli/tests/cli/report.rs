@@ -105,7 +105,16 @@ fn assert_same_number(page: &BTreeMap<String, String>, key: &str, json: &serde_j
         .get(key)
         .unwrap_or_else(|| panic!("no `{key}` on the page"));
     match json.as_f64() {
-        Some(x) => assert_eq!(shown.parse::<f64>().ok(), Some(x), "{key}"),
+        // The page's number is the shortest round-trip form of the f64 (as the JSON file's
+        // text is); serde_json's default parser may land one ulp off when reading the file,
+        // hence the 4-ulp tolerance, not a looser one.
+        Some(x) => {
+            let y: f64 = shown.parse().unwrap_or(f64::NAN);
+            assert!(
+                (y - x).abs() <= 4.0 * f64::EPSILON * x.abs(),
+                "{key}: page {shown}, JSON {x}"
+            );
+        }
         None => assert_eq!(shown, "null", "{key}"),
     }
 }
@@ -196,9 +205,13 @@ fn issue15_report_for_feedforward_feedback_and_hardware_scenarios() {
             assert!(html.contains(&html_escape(m)), "{file}: no `{m}`");
         }
         assert!(html.contains("@media print") && html.contains("size: A4"));
-        // Every key the file sets is in the scenario table, with its unit.
+        // Keys the file sets and defaults it leaves, in the scenario table with their units.
         assert!(
-            html.contains("<td><code>duration_s</code></td><td>1.5</td><td>s</td>"),
+            html.contains("<td><code>[simulation]</code></td><td><code>duration_s</code></td>"),
+            "{file}"
+        );
+        assert!(
+            html.contains("<td><code>gain_per_s</code></td><td>3.4</td><td>1/s</td><td class=\"muted\">default</td>"),
             "{file}"
         );
         let page = data_values(&html);
@@ -241,6 +254,25 @@ fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
         .replace('"', "&quot;")
         .replace('\'', "&#39;")
+}
+
+/// What the page makes of a note: escaped text with its `` `…` `` spans as code.
+fn prose(s: &str) -> String {
+    let parts: Vec<&str> = s.split('`').collect();
+    if parts.len() % 2 == 0 {
+        return html_escape(s);
+    }
+    parts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if i % 2 == 1 {
+                format!("<code>{}</code>", html_escape(p))
+            } else {
+                html_escape(p)
+            }
+        })
+        .collect()
 }
 
 /// A name with markup characters is text everywhere on the page (the HTML and the SVG titles),
@@ -311,7 +343,7 @@ fn issue15_reproduce_writes_a_report() {
     for c in rows {
         let id = c["id"].as_str().unwrap();
         assert_same_number(&page, id, &c["simulated_value"]);
-        let note = html_escape(c["explanation"].as_str().unwrap());
+        let note = prose(c["explanation"].as_str().unwrap());
         assert!(html.contains(&note), "no note for {id}");
     }
     let figures = claims["figures"].as_array().unwrap();
@@ -414,7 +446,7 @@ impl Driver {
         use std::io::{Read, Write};
         let body = body.to_string();
         let mut s = std::net::TcpStream::connect(("127.0.0.1", self.port)).unwrap();
-        s.set_read_timeout(Some(std::time::Duration::from_secs(60)))
+        s.set_read_timeout(Some(std::time::Duration::from_secs(180)))
             .unwrap();
         write!(
             s,
@@ -424,26 +456,52 @@ impl Driver {
             body.len()
         )
         .unwrap();
+        // Read the head, then exactly Content-Length bytes (chromedriver keeps the
+        // connection open), or chunks to the last one.
         let mut raw = Vec::new();
-        s.read_to_end(&mut raw).unwrap();
-        let raw = String::from_utf8_lossy(&raw);
-        let (head, mut payload) = raw.split_once("\r\n\r\n").expect("an HTTP response");
-        let mut decoded = String::new();
-        if head
-            .to_ascii_lowercase()
-            .contains("transfer-encoding: chunked")
-        {
-            while let Some((size, rest)) = payload.split_once("\r\n") {
+        let mut buf = [0u8; 65536];
+        let head_end = loop {
+            if let Some(i) = raw.windows(4).position(|w| w == b"\r\n\r\n") {
+                break i + 4;
+            }
+            let n = s.read(&mut buf).expect("chromedriver answers");
+            assert!(n > 0, "chromedriver closed the connection");
+            raw.extend_from_slice(&buf[..n]);
+        };
+        let head = String::from_utf8_lossy(&raw[..head_end]).to_ascii_lowercase();
+        let length = head
+            .lines()
+            .find_map(|l| l.strip_prefix("content-length:"))
+            .and_then(|v| v.trim().parse::<usize>().ok());
+        let chunked = head.contains("transfer-encoding: chunked");
+        let complete = |b: &[u8]| match length {
+            Some(n) => b.len() >= head_end + n,
+            None if chunked => b.ends_with(b"0\r\n\r\n"),
+            None => false,
+        };
+        while !complete(&raw) {
+            let n = s.read(&mut buf).expect("chromedriver answers");
+            if n == 0 {
+                break;
+            }
+            raw.extend_from_slice(&buf[..n]);
+        }
+        let body = String::from_utf8_lossy(&raw[head_end..]).into_owned();
+        let decoded = if chunked {
+            let mut out = String::new();
+            let mut rest = body.as_str();
+            while let Some((size, tail)) = rest.split_once("\r\n") {
                 let n = usize::from_str_radix(size.trim(), 16).unwrap_or(0);
-                if n == 0 {
+                if n == 0 || tail.len() < n {
                     break;
                 }
-                decoded.push_str(&rest[..n]);
-                payload = &rest[n..].trim_start_matches("\r\n");
+                out.push_str(&tail[..n]);
+                rest = tail[n..].trim_start_matches("\r\n");
             }
+            out
         } else {
-            decoded.push_str(payload);
-        }
+            body
+        };
         serde_json::from_str(&decoded).unwrap_or_else(|e| panic!("{e}: {head}\n{decoded}"))
     }
 
@@ -476,6 +534,11 @@ impl Drop for Driver {
 /// page made is the page itself, none failed, and every inline figure is drawn with a size.
 fn check_in_browser(d: &Driver, page: &Path, figures: usize) {
     let url = format!("file://{}", page.display());
+    // The browser's own start page is in the logs so far: read (and so drop) them first.
+    d.session_call("POST", "/url", serde_json::json!({ "url": "about:blank" }));
+    for log in ["browser", "performance"] {
+        d.session_call("POST", "/se/log", serde_json::json!({ "type": log }));
+    }
     d.session_call("POST", "/url", serde_json::json!({ "url": url }));
     let state = d.session_call(
         "POST",
