@@ -1252,7 +1252,7 @@ pub fn reproduction_page(
     for (i, c) in rep.claims.iter().enumerate() {
         t.row(vec![
             Cell::num((i + 1).to_string()),
-            Cell::text(c.figure.clone()),
+            Cell::text(c.figure.clone()).with_class("nowrap"),
             Cell::text(c.quantity.clone()),
             Cell::text(c.paper.clone()),
             Cell::num(crate::reproduce::value(c.simulated_value, &c.unit))

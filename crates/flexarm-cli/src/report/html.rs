@@ -26,7 +26,7 @@ pub fn escape(s: &str) -> String {
 /// commands (an unpaired backtick stays a backtick).
 pub fn prose(s: &str) -> String {
     let parts: Vec<&str> = s.split('`').collect();
-    if parts.len() % 2 == 0 {
+    if parts.len().is_multiple_of(2) {
         return escape(s);
     }
     let mut o = String::with_capacity(s.len() + 16);
@@ -95,7 +95,7 @@ impl Cell {
         Self::text(text).with_class("num")
     }
 
-    /// With a CSS class (`num`, `good`, `bad`, `muted`).
+    /// With a CSS class (`num`, `good`, `bad`, `muted`, `nowrap`).
     pub fn with_class(mut self, class: &'static str) -> Self {
         self.class = Some(class);
         self
@@ -389,6 +389,7 @@ td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: now
 td.good { color: var(--ok); font-weight: 600; }
 td.bad { color: var(--fail); font-weight: 700; }
 td.muted { color: var(--muted); }
+td.nowrap { white-space: nowrap; }
 .verdict { display: inline-block; padding: .45em .9em; border-radius: 4px; font-weight: 700; font-size: 1.05em; }
 .verdict.ok { color: var(--ok); background: var(--ok-bg); border: 1px solid var(--ok); }
 .verdict.fail { color: var(--fail); background: var(--fail-bg); border: 1px solid var(--fail); }

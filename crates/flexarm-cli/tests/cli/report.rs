@@ -259,7 +259,7 @@ fn html_escape(s: &str) -> String {
 /// What the page makes of a note: escaped text with its `` `…` `` spans as code.
 fn prose(s: &str) -> String {
     let parts: Vec<&str> = s.split('`').collect();
-    if parts.len() % 2 == 0 {
+    if parts.len().is_multiple_of(2) {
         return html_escape(s);
     }
     parts
