@@ -1187,6 +1187,20 @@ pub fn scenario_page(s: &Scenario, text: &str, file: &str) -> anyhow::Result<Str
 // ---------------------------------------------------------------------------------------------
 // The reproduction's page
 
+/// A claim's value with its unit, as claims.md and report.html show it. It lives here so that
+/// `reproduce` imports `report` and not the reverse too: the CLI's modules have no import
+/// cycle (crates/flexarm/tests/integration/layers.rs).
+pub fn claim_value(v: Option<f64>, unit: &str) -> String {
+    match v {
+        None => "—".into(),
+        Some(x) if x.is_nan() => "—".into(),
+        Some(x) if x != 0.0 && x.abs() < 1e-3 => format!("{x:.1e} {unit}"),
+        Some(x) => format!("{x:.3} {unit}"),
+    }
+    .trim_end()
+    .to_string()
+}
+
 fn verdict_cell(a: Agreement) -> Cell {
     match a {
         Agreement::Agrees => Cell::text("agrees").with_class("good"),
@@ -1255,11 +1269,11 @@ pub fn reproduction_page(
             Cell::text(c.figure.clone()).with_class("nowrap"),
             Cell::text(c.quantity.clone()),
             Cell::text(c.paper.clone()),
-            Cell::num(crate::reproduce::value(c.simulated_value, &c.unit))
+            Cell::num(claim_value(c.simulated_value, &c.unit))
                 .with_data(c.id.clone(), exact(c.simulated_value)),
             Cell::num(
                 c.tolerance
-                    .map_or("—".into(), |x| crate::reproduce::value(Some(x), &c.unit)),
+                    .map_or("—".into(), |x| claim_value(Some(x), &c.unit)),
             ),
             verdict_cell(c.agreement),
         ]);

@@ -7,6 +7,7 @@
 //! (inline SVG) and the numbers behind each ([`crate::report::reproduction_page`]).
 
 use crate::io::{self, Outputs};
+use crate::report::claim_value as value;
 use crate::simulate::{response_csv, response_plot};
 use anyhow::{bail, Context};
 use flexarm::reproduce::{Agreement, Claim, FigureData, Reproduction};
@@ -91,18 +92,6 @@ fn claims_json(rep: &Reproduction) -> serde_json::Value {
 /// The model and simulation behind every claim (claims.md's and report.html's first lines).
 const MODEL: &str = "Model: the paper's Table (servo τ_d = 0.005 s, G = 3.4 1/s; arm m = 0.60 kg, k = 33 N/m, ζ_a = 0.01), \
          one arm mode, linear, never tuned. Simulations: 5 s at 1 ms, exact (matrix exponential).";
-
-/// A claim's value with its unit, as claims.md shows it.
-pub fn value(v: Option<f64>, unit: &str) -> String {
-    match v {
-        None => "—".into(),
-        Some(x) if x.is_nan() => "—".into(),
-        Some(x) if x != 0.0 && x.abs() < 1e-3 => format!("{x:.1e} {unit}"),
-        Some(x) => format!("{x:.3} {unit}"),
-    }
-    .trim_end()
-    .to_string()
-}
 
 fn verdict(c: &Claim) -> &'static str {
     match c.agreement {
