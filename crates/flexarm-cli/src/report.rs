@@ -1025,8 +1025,8 @@ pub fn scenario_page(s: &Scenario, text: &str, file: &str) -> anyhow::Result<Str
     match &metrics {
         Some(m) => {
             msec.text(format!(
-                "Of the {} (docs/metrics.md gives the definitions; `flexarm simulate` writes the \
-                 same numbers to metrics.json). Settling band ±{} deg around the target {} deg.",
+                "The metrics of the {}: `flexarm simulate` writes the same numbers to metrics.json, \
+                 docs/metrics.md defines them. Settling band ±{} deg around the target {} deg.",
                 if s.hardware().is_some() {
                     "sampled-data simulation of the digital controller (the plant exact between ticks)"
                 } else {
