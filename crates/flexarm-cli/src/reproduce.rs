@@ -91,7 +91,9 @@ fn claims_json(rep: &Reproduction) -> serde_json::Value {
 
 /// The model and simulation behind every claim (claims.md's and report.html's first lines).
 const MODEL: &str = "Model: the paper's Table (servo τ_d = 0.005 s, G = 3.4 1/s; arm m = 0.60 kg, k = 33 N/m, ζ_a = 0.01), \
-         one arm mode, linear, never tuned. Simulations: 5 s at 1 ms, exact (matrix exponential).";
+         one arm mode, linear, never tuned; rows marked \"beam, 3 modes\" use the paper's aluminium strip and payload \
+         in three bending modes instead, read through the root strain gauge as the rig measured (docs/beam.md). \
+         Simulations: 5 s at 1 ms, exact (matrix exponential).";
 
 fn verdict(c: &Claim) -> &'static str {
     match c.agreement {
