@@ -67,6 +67,26 @@ impl<const N: usize, const M: usize> StateSpace<N, M> {
         Ok(Self { a, b, c, d })
     }
 
+    /// The state matrix `A` (row-major).
+    pub fn a(&self) -> &[[f64; N]; N] {
+        &self.a
+    }
+
+    /// The input matrix `B` (`b[i][m]`: state i, input m).
+    pub fn b(&self) -> &[[f64; M]; N] {
+        &self.b
+    }
+
+    /// The output row `C`.
+    pub fn c(&self) -> &[f64; N] {
+        &self.c
+    }
+
+    /// The feedthrough `D`.
+    pub fn d(&self) -> &[f64; M] {
+        &self.d
+    }
+
     /// The output `y = C x + D u` for the current state, without advancing it.
     pub fn output(&self, x: &[f64; N], u: &[f64; M]) -> f64 {
         let mut y = 0.0;

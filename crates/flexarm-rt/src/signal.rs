@@ -64,6 +64,16 @@ impl AdcChannel {
         (counts as f64 - self.zero_counts) * self.units_per_count
     }
 
+    /// The scale (physical units per count).
+    pub fn units_per_count(&self) -> f64 {
+        self.units_per_count
+    }
+
+    /// The code that reads as 0.
+    pub fn zero_counts(&self) -> f64 {
+        self.zero_counts
+    }
+
     /// Whether a code is a valid 12-bit reading (`≤ 4095`).
     #[inline]
     pub fn in_range(&self, counts: u16) -> bool {
