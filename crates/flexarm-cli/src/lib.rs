@@ -16,6 +16,7 @@
 mod analyze;
 mod bode;
 mod console;
+mod export;
 mod hardware;
 mod identify;
 mod interrupt;
@@ -84,6 +85,9 @@ pub enum Command {
     Shaper(shaper::Args),
     /// Root locus of the arm-tip feedback loop against G; write rootlocus.csv/svg/png.
     Rootlocus(rootlocus::Args),
+    /// Export the digital controller of a scenario with [hardware] for C firmware; write
+    /// controller.h, controller.json and plant.h.
+    Export(export::Args),
 }
 
 /// Runs the parsed command line (without the output directory's lock, which [`main`] takes).
@@ -103,6 +107,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Nyquist(a) => nyquist::run(a),
         Command::Shaper(a) => shaper::run(a),
         Command::Rootlocus(a) => rootlocus::run(a),
+        Command::Export(a) => export::run(a),
     }
 }
 
@@ -117,6 +122,7 @@ pub fn out_dir(command: &Command) -> Option<&Path> {
         Command::Identify(a) => Some(&a.out),
         Command::Bode(a) | Command::Nyquist(a) | Command::Rootlocus(a) => Some(&a.out),
         Command::Shaper(a) => Some(&a.out),
+        Command::Export(a) => Some(&a.out),
     }
 }
 

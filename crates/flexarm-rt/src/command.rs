@@ -256,9 +256,9 @@ impl CommandGenerator {
         self.k = 0;
         // e(0⁻) = 0 (at rest); apply the jumps at breakpoints exactly at 0.
         self.e = 0.0;
-        for i in 0..self.n_breaks {
-            if self.breaks[i] <= 0.0 {
-                self.e -= self.jumps[i];
+        for (&b, &jump) in self.breaks.iter().zip(&self.jumps).take(self.n_breaks) {
+            if b <= 0.0 {
+                self.e -= jump;
             }
         }
     }
@@ -325,22 +325,18 @@ impl CommandGenerator {
     /// Propagates `e` from `t_k⁺` to `t_{k+1}⁺`, splitting at breakpoints in `(t_k, t_{k+1}]`.
     fn advance(&mut self, t0: f64) {
         let t1 = (self.k.saturating_add(1)) as f64 * self.sample_s;
-        let mut inside = false;
-        for i in 0..self.n_breaks {
-            let b = self.breaks[i];
-            if b > t0 && b <= t1 {
-                inside = true;
-            }
-        }
+        // Iterators, not `self.breaks[i]` for `i < n_breaks`: no bounds check, so no panic
+        // path on the tick (the firmware example's symbol check).
+        let n = self.n_breaks;
+        let inside = self.breaks.iter().take(n).any(|&b| b > t0 && b <= t1);
         if !inside {
             self.e *= self.phi;
             return;
         }
         let mut tp = t0;
-        for i in 0..self.n_breaks {
-            let b = self.breaks[i];
+        for (&b, &jump) in self.breaks.iter().zip(&self.jumps).take(n) {
             if b > t0 && b <= t1 {
-                self.e = self.e * libm::exp(-self.p * (b - tp)) - self.jumps[i];
+                self.e = self.e * libm::exp(-self.p * (b - tp)) - jump;
                 tp = b;
             }
         }

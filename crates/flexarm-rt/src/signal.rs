@@ -122,7 +122,10 @@ impl Dac {
     #[inline]
     pub fn quantise(&self, value: f64) -> (u16, bool) {
         let (v, clamped) = if value.is_nan() {
-            (0.0_f64.clamp(self.min, self.max), true)
+            // Not `f64::clamp`: its `min > max` assertion (never true here, `try_new` checked
+            // `min < max`) would link panic and float-formatting code into the tick path (found
+            // by the firmware example's symbol check, crates/flexarm-cli/tests/cli/firmware.rs).
+            (self.min.max(0.0).min(self.max), true)
         } else if value > self.max {
             (self.max, true)
         } else if value < self.min {

@@ -157,6 +157,29 @@ pub fn fault_code(f: Option<Fault>) -> f64 {
     }
 }
 
+/// The plant's exact map over one tick of a linear drive ([`SampledSimulator::tick_map`]), on
+/// the state `s = [x_m, ẋ_m, y, ẏ]` (the hub is `x_m`):
+///
+/// ```text
+/// w      = input_gain_per_s · u / time_constant_s      (u: velocity limit applied; servo-position
+///                                                       mode: u = x_c, the drive's loop is in Φ)
+/// s[k+1] = Φ s[k] + psi_drive · w                      (Φ = e^{AT}, psi_drive = column 1 of ∫₀ᵀ e^{Aσ} dσ)
+/// ÿ      = accel_row · s                               (the accelerometer's true reading)
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TickMap {
+    /// `Φ = e^{AT}`, row-major.
+    pub phi: [[f64; 4]; 4],
+    /// The column of `Ψ = ∫₀ᵀ e^{Aσ} dσ` that the drive's input enters.
+    pub psi_drive: [f64; 4],
+    /// `1` for a velocity command; `G` (1/s) for a position command (servo-position mode).
+    pub input_gain_per_s: f64,
+    /// The drive's time constant τ_d (s).
+    pub time_constant_s: f64,
+    /// `ÿ = accel_row · s`.
+    pub accel_row: [f64; 4],
+}
+
 /// The exact maps of one mode over one substep: `Φ = e^{Ah}`, `Ψ = ∫₀ʰ e^{Aσ} dσ`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct ModeMap {
@@ -313,6 +336,46 @@ impl SampledSimulator {
     /// Substeps per tick (1 when the drive is linear).
     pub fn substeps(&self) -> usize {
         self.substeps
+    }
+
+    /// The plant's exact map over one tick when the drive is linear (no backlash, no friction,
+    /// and in servo-position mode no velocity limit: one substep per tick), as
+    /// [`SampledSimulator::run_into`] applies it; `None` when the tick is divided into substeps.
+    /// `flexarm export` writes it into `plant.h` for the C firmware example, which then steps
+    /// the plant exactly as this simulation does.
+    pub fn tick_map(&self) -> Option<TickMap> {
+        if self.substeps != 1 || self.hw.backlash_rad != 0.0 || self.friction {
+            return None;
+        }
+        let closed = self.mode == DriveMode::Position;
+        if closed && self.hw.velocity_limit_rad_s.is_some() {
+            return None;
+        }
+        let m = &self.maps[usize::from(closed)][1][0];
+        let mut phi = [[0.0; 4]; 4];
+        let mut psi_drive = [0.0; 4];
+        for i in 0..4 {
+            for j in 0..4 {
+                phi[i][j] = m.phi[(i, j)];
+            }
+            psi_drive[i] = m.psi[(i, 1)];
+        }
+        Some(TickMap {
+            phi,
+            psi_drive,
+            input_gain_per_s: if closed {
+                self.plant.servo.gain_per_s()
+            } else {
+                1.0
+            },
+            time_constant_s: self.plant.servo.time_constant_s(),
+            accel_row: self.plant.arm_acceleration_row(),
+        })
+    }
+
+    /// The hardware being simulated.
+    pub fn hardware(&self) -> &HardwareSettings {
+        &self.hw
     }
 
     /// Runs from rest into a new result.
