@@ -5,6 +5,8 @@ use std::process::{Command, Output};
 
 #[path = "cli/core.rs"]
 mod core;
+#[path = "cli/firmware.rs"]
+mod firmware;
 #[path = "cli/identify.rs"]
 mod identify;
 #[path = "cli/numerics.rs"]
