@@ -69,7 +69,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     };
     let mut out = Outputs::new();
     out.add("controller.h", controller_h(&meta, &c)?);
-    out.add("controller.json", crate::io::json_pretty(&controller_json(&meta, &c))?);
+    out.add(
+        "controller.json",
+        crate::io::json_pretty(&controller_json(&meta, &c))?,
+    );
     let plant = plant_h(&meta, &sim);
     match &plant {
         Ok(text) => out.add("plant.h", text.clone()),
@@ -213,8 +216,7 @@ fn plant_h(meta: &Meta, sim: &SampledSimulator) -> Result<String, String> {
                 .into(),
         );
     };
-    if hw.hub_noise_rad != 0.0 || hw.deflection_noise_rad != 0.0 || hw.accel_noise_rad_s2 != 0.0
-    {
+    if hw.hub_noise_rad != 0.0 || hw.deflection_noise_rad != 0.0 || hw.accel_noise_rad_s2 != 0.0 {
         return Err("the sensors are noisy: the C plant model has no noise streams".into());
     }
     let d = |v: f64| c_double(v).map_err(|e| e.to_string());

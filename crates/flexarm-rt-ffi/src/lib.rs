@@ -507,21 +507,22 @@ impl FlexarmRtConfig {
             },
             FLEXARM_RT_SCHEME_CUSTOM => {
                 let b = self.forward_b.map(|v| [v]);
-                let forward = StateSpace::try_new(self.forward_a, b, self.forward_c, [self.forward_d])
-                    .map_err(|e| {
-                        let mut err = ConfigError::from_rt(e, |n| match n {
-                            "a" => "forward_a",
-                            "b" => "forward_b",
-                            "c" => "forward_c",
-                            "d" => "forward_d",
-                            other => other,
-                        });
-                        // `b` is a column and `d` a scalar in C: the entry is the vector index.
-                        if err.field == c"forward_b" {
-                            err.entry = (0, err.entry.0);
-                        }
-                        err
-                    })?;
+                let forward =
+                    StateSpace::try_new(self.forward_a, b, self.forward_c, [self.forward_d])
+                        .map_err(|e| {
+                            let mut err = ConfigError::from_rt(e, |n| match n {
+                                "a" => "forward_a",
+                                "b" => "forward_b",
+                                "c" => "forward_c",
+                                "d" => "forward_d",
+                                other => other,
+                            });
+                            // `b` is a column and `d` a scalar in C: the entry is the vector index.
+                            if err.field == c"forward_b" {
+                                err.entry = (0, err.entry.0);
+                            }
+                            err
+                        })?;
                 let anti_windup = match self.anti_windup {
                     FLEXARM_RT_ANTI_WINDUP_NONE => AntiWindup::None,
                     FLEXARM_RT_ANTI_WINDUP_CLAMP => AntiWindup::Clamp,
@@ -569,7 +570,11 @@ impl FlexarmRtConfig {
         };
         let scaling = SensorScaling {
             hub: channel("hub", self.hub_units_per_count, self.hub_zero_counts)?,
-            strain: channel("strain", self.strain_units_per_count, self.strain_zero_counts)?,
+            strain: channel(
+                "strain",
+                self.strain_units_per_count,
+                self.strain_zero_counts,
+            )?,
             accel: channel("accel", self.accel_units_per_count, self.accel_zero_counts)?,
         };
         let config = RtConfig {
@@ -790,7 +795,10 @@ impl FlexarmRtConfig {
                 "FLEXARM_RT_VELOCITY_LEAKY",
                 "FLEXARM_RT_VELOCITY_COMPLEMENTARY",
             ],
-            "anti_windup" => &["FLEXARM_RT_ANTI_WINDUP_NONE", "FLEXARM_RT_ANTI_WINDUP_CLAMP"],
+            "anti_windup" => &[
+                "FLEXARM_RT_ANTI_WINDUP_NONE",
+                "FLEXARM_RT_ANTI_WINDUP_CLAMP",
+            ],
             _ => &[],
         };
         names.get(value as usize).copied()
@@ -1083,12 +1091,11 @@ pub extern "C" fn flexarm_rt_version() -> *const c_char {
     VERSION.as_ptr()
 }
 
-const VERSION: &CStr = match CStr::from_bytes_with_nul(
-    concat!(env!("CARGO_PKG_VERSION"), "\0").as_bytes(),
-) {
-    Ok(v) => v,
-    Err(_) => panic!("the package version contains a NUL byte"),
-};
+const VERSION: &CStr =
+    match CStr::from_bytes_with_nul(concat!(env!("CARGO_PKG_VERSION"), "\0").as_bytes()) {
+        Ok(v) => v,
+        Err(_) => panic!("the package version contains a NUL byte"),
+    };
 
 /// The bytes of [`FlexarmRtController`] the controller uses (at most
 /// `8 * FLEXARM_RT_CONTROLLER_WORDS`).

@@ -63,7 +63,12 @@ fn firmware_lib() -> &'static Path {
 }
 
 fn export(scenario: &str, out: &Path) {
-    let o = flexarm(&["export", &example(scenario), "--out", &out.display().to_string()]);
+    let o = flexarm(&[
+        "export",
+        &example(scenario),
+        "--out",
+        &out.display().to_string(),
+    ]);
     assert!(o.status.success(), "export {scenario}: {}", stderr(&o));
 }
 
@@ -77,7 +82,14 @@ fn cc(args: &[&str], what: &str) {
     );
 }
 
-const C_FLAGS: [&str; 6] = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"];
+const C_FLAGS: [&str; 6] = [
+    "-std=c99",
+    "-Wall",
+    "-Wextra",
+    "-Werror",
+    "-pedantic",
+    "-O2",
+];
 
 #[test]
 fn export_needs_hardware() {
@@ -90,7 +102,11 @@ fn export_needs_hardware() {
         &out.display().to_string(),
     ]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("no [hardware] section"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no [hardware] section"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!out.exists(), "an erroneous run writes nothing");
 }
 
@@ -184,7 +200,10 @@ fn run_and_compare(lib: &Path, dir: &Path, scenario: &str) {
     let exe = dir.join("firmware");
     let inc = format!("-I{}", ffi_include().display());
     let inc_out = format!("-I{}", exported.display());
-    let src = root().join("examples/firmware/firmware.c").display().to_string();
+    let src = root()
+        .join("examples/firmware/firmware.c")
+        .display()
+        .to_string();
     let (lib_s, exe_s) = (lib.display().to_string(), exe.display().to_string());
     let mut args: Vec<&str> = C_FLAGS.to_vec();
     args.extend([
@@ -212,15 +231,28 @@ fn run_and_compare(lib: &Path, dir: &Path, scenario: &str) {
     let bad: Vec<&str> = symbols
         .lines()
         .filter(|l| {
-            ["core::fmt", "panic", "rust_begin_unwind", "_Unwind_", "eh_personality"]
-                .iter()
-                .any(|p| l.contains(p))
+            [
+                "core::fmt",
+                "panic",
+                "rust_begin_unwind",
+                "_Unwind_",
+                "eh_personality",
+            ]
+            .iter()
+            .any(|p| l.contains(p))
         })
         .collect();
-    assert!(bad.is_empty(), "the firmware links panic/format/unwind code: {bad:#?}");
+    assert!(
+        bad.is_empty(),
+        "the firmware links panic/format/unwind code: {bad:#?}"
+    );
 
     let run = Command::new(&exe).output().expect("the firmware runs");
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let c_csv = dir.join("c.csv");
     std::fs::write(&c_csv, &run.stdout).unwrap();
 
