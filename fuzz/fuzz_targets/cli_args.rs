@@ -86,6 +86,11 @@ fn sandbox(cli: &mut Cli, out: &Path) -> bool {
             a.out = out.to_path_buf();
             input(&mut a.sweep) && small_sweep(&a.sweep)
         }
+        // Builds the sampled simulator (no run) and writes three small files: bounded.
+        Command::Export(a) => {
+            a.out = out.to_path_buf();
+            input(&mut a.scenario)
+        }
         // Whole studies, fits and sensitivity scans (seconds each in this build, past the
         // per-input timeout):
         // parsed only.

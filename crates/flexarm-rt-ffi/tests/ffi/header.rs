@@ -1,6 +1,6 @@
 //! `include/flexarm_rt.h` is what cbindgen 0.29 generates from `src/lib.rs` with `cbindgen.toml`:
 //! regenerated in memory and compared, so a stale header fails `cargo test --workspace` (and so
-//! CI). `FLEXARM_BLESS=1 cargo test -p flexarm-rt-ffi --test header` rewrites it.
+//! CI). `FLEXARM_BLESS=1 cargo test -p flexarm-rt-ffi --test ffi header` rewrites it.
 
 use std::path::Path;
 
@@ -22,7 +22,7 @@ fn committed_header_is_what_cbindgen_generates() {
     let committed = std::fs::read(&path).unwrap_or_default();
     assert!(
         committed == generated,
-        "{} is stale: regenerate it with `FLEXARM_BLESS=1 cargo test -p flexarm-rt-ffi --test header` and commit it",
+        "{} is stale: regenerate it with `FLEXARM_BLESS=1 cargo test -p flexarm-rt-ffi --test ffi header` and commit it",
         path.display()
     );
 }
