@@ -320,3 +320,32 @@ fn plant_h(meta: &Meta, sim: &SampledSimulator) -> Result<String, String> {
     out.push_str("\n#endif /* FLEXARM_PLANT_H */\n");
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn c_doubles_read_back_exactly() {
+        for v in [
+            0.0,
+            1.0,
+            -std::f64::consts::PI,
+            0.001,
+            8.522115488253562e-5,
+            1e-300,
+            f64::MAX,
+        ] {
+            let text = c_double(v).unwrap();
+            // A C double literal: a '.' or an exponent, so `1` is never an int.
+            assert!(text.contains('.') || text.contains('e'), "{text}");
+            assert_eq!(text.parse::<f64>().unwrap(), v);
+        }
+        assert!(c_double(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn comments_cannot_be_closed_early() {
+        assert_eq!(comment_text("a */ b\nc"), "a * / b c");
+    }
+}
