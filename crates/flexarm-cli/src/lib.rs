@@ -16,6 +16,7 @@
 mod analyze;
 mod bode;
 mod console;
+mod export;
 mod hardware;
 mod identify;
 mod interrupt;
@@ -88,6 +89,9 @@ pub enum Command {
     /// One self-contained HTML page of a scenario (its keys, parameters, metrics, analysis
     /// and every figure, inline SVG); write DIR/report.html.
     Report(report::Args),
+    /// Export the digital controller of a scenario with [hardware] for C firmware; write
+    /// controller.h, controller.json and plant.h.
+    Export(export::Args),
 }
 
 /// Runs the parsed command line (without the output directory's lock, which [`main`] takes).
@@ -108,6 +112,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Shaper(a) => shaper::run(a),
         Command::Rootlocus(a) => rootlocus::run(a),
         Command::Report(a) => report::run(a),
+        Command::Export(a) => export::run(a),
     }
 }
 
@@ -123,6 +128,7 @@ pub fn out_dir(command: &Command) -> Option<&Path> {
         Command::Bode(a) | Command::Nyquist(a) | Command::Rootlocus(a) => Some(&a.out),
         Command::Shaper(a) => Some(&a.out),
         Command::Report(a) => Some(&a.out),
+        Command::Export(a) => Some(&a.out),
     }
 }
 

@@ -64,6 +64,16 @@ impl AdcChannel {
         (counts as f64 - self.zero_counts) * self.units_per_count
     }
 
+    /// The scale (physical units per count).
+    pub fn units_per_count(&self) -> f64 {
+        self.units_per_count
+    }
+
+    /// The code that reads as 0.
+    pub fn zero_counts(&self) -> f64 {
+        self.zero_counts
+    }
+
     /// Whether a code is a valid 12-bit reading (`≤ 4095`).
     #[inline]
     pub fn in_range(&self, counts: u16) -> bool {
@@ -112,7 +122,10 @@ impl Dac {
     #[inline]
     pub fn quantise(&self, value: f64) -> (u16, bool) {
         let (v, clamped) = if value.is_nan() {
-            (0.0_f64.clamp(self.min, self.max), true)
+            // Not `f64::clamp`: its `min > max` assertion (never true here, `try_new` checked
+            // `min < max`) would link panic and float-formatting code into the tick path (found
+            // by the firmware example's symbol check, crates/flexarm-cli/tests/cli/firmware.rs).
+            (self.min.max(0.0).min(self.max), true)
         } else if value > self.max {
             (self.max, true)
         } else if value < self.min {
