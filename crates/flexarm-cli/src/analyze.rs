@@ -1,8 +1,10 @@
-//! `flexarm analyze SCENARIO [--json]`: the stability analysis of an arm-tip feedback loop —
-//! crossovers and margins, least phase, critical gain, closed-loop poles, Nyquist count.
+//! `flexarm analyze SCENARIO [--json]`: the stability analysis of the loop a scenario closes —
+//! crossovers and margins, least phase, critical gain, closed-loop poles, Nyquist count; for
+//! arm-tip feedback the loop through the tip, for a servo-position scenario (no `[feedback]`)
+//! the servo's position loop and the response from command to tip with the correction and
+//! shaper.
 //!
-//! The JSON object is built by [`flexarm::json::analysis`] (its docs list the keys);
-//! `sampled` is added by [`flexarm::json::scenario_analysis`].
+//! The JSON object is built by [`flexarm::json::scenario_analysis`] (its docs list the keys).
 
 use crate::load;
 use anyhow::{anyhow, Context};
@@ -15,7 +17,7 @@ use std::path::PathBuf;
 /// Arguments of `flexarm analyze`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The scenario file; it must have a `[feedback]` section.
+    /// The scenario file.
     pub scenario: PathBuf,
     /// Print JSON instead of text.
     #[arg(long)]
@@ -45,10 +47,22 @@ pub fn analysis(s: &Scenario) -> anyhow::Result<(TipFeedback, Analysis)> {
 /// An unreadable or invalid scenario, no `[feedback]`, or an analysis error.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
+    if s.feedback().is_none() {
+        let a = flexarm::run::analyze_servo_position(&s)
+            .context("the servo-position analysis failed")?;
+        if args.json {
+            let v = flexarm::json::servo_position_analysis(&a);
+            crate::outln!("{}", serde_json::to_string_pretty(&v)?);
+        } else {
+            crate::console::print(&servo_text(s.name(), &a))?;
+        }
+        return Ok(());
+    }
     let (lp, a) = analysis(&s)?;
     let sampled = flexarm::run::analyze_sampled(&s).context("the sampled-loop analysis failed")?;
     if args.json {
-        let v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
+        let mut v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
+        v["loop"] = "tip_feedback".into();
         crate::outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         let mut t = text(s.name(), lp.scheme().name(), &a);
@@ -63,6 +77,80 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         crate::console::print(&t)?;
     }
     Ok(())
+}
+
+/// The text report of a servo-position scenario.
+pub fn servo_text(name: &str, a: &flexarm::freq::servo_position::ServoPositionAnalysis) -> String {
+    let l = &a.position_loop;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{name}\n  servo-position loop (no [feedback]), G = {} 1/s",
+        l.gain_per_s
+    );
+    let _ = writeln!(
+        o,
+        "\nPosition loop L(s) = (a) servo G/(1 + τ_d s) · (b) integrator 1/s"
+    );
+    for c in &l.margins.gain_crossovers {
+        let _ = writeln!(
+            o,
+            "  gain crossover ω = {:.6} rad/s   phase margin {:.3} deg",
+            c.omega_rad_s, c.phase_margin_deg
+        );
+    }
+    if l.margins.phase_crossovers.is_empty() {
+        let _ = writeln!(o, "  no phase crossover: the gain margin is infinite");
+    }
+    o.push_str(&robustness_text(l));
+    let _ = writeln!(o, "\nPoles of servo and arm (Eq. 11):");
+    for p in &a.apparatus_poles {
+        let _ = writeln!(
+            o,
+            "  {:>14.6} {:+14.6}j   ω_n {:>12.6} rad/s   ζ {:>9.5}",
+            p.re, p.im, p.natural_frequency_rad_s, p.damping_ratio
+        );
+    }
+    let c = &a.command_to_tip;
+    let shaped = c.shaper_times_s.len() > 1;
+    let _ = writeln!(
+        o,
+        "\nCommand to tip Y/Y_c = P(s)·C(s){}, correction `{}`{}:",
+        if shaped { "·Sh(jω)" } else { "" },
+        c.correction,
+        if shaped {
+            format!(", shaper of {} impulses", c.shaper_times_s.len())
+        } else {
+            String::new()
+        }
+    );
+    let db = |v: f64| 20.0 * v.log10();
+    let _ = writeln!(
+        o,
+        "  at ω_a = {:.6} rad/s: |Y/Y_c| = {:.6} ({:.3} dB); uncorrected {:.6} ({:.3} dB)",
+        c.omega_a_rad_s,
+        c.magnitude_at_omega_a,
+        db(c.magnitude_at_omega_a),
+        c.uncorrected_magnitude_at_omega_a,
+        db(c.uncorrected_magnitude_at_omega_a)
+    );
+    let _ = writeln!(
+        o,
+        "  peak {:.6} ({:.3} dB) {}{}; uncorrected {:.6} ({:.3} dB) {}",
+        c.peak.value,
+        db(c.peak.value),
+        at_omega(c.peak.omega_rad_s),
+        if c.peak_is_exact {
+            ""
+        } else {
+            " (grid-guarded search up to the range's top)"
+        },
+        c.uncorrected_peak.value,
+        db(c.uncorrected_peak.value),
+        at_omega(c.uncorrected_peak.omega_rad_s)
+    );
+    let _ = writeln!(o, "  static gain {:.6}", c.dc_gain);
+    o
 }
 
 /// The sampled loop's section of the text report.

@@ -2,7 +2,9 @@
 //! total, like the paper's Figs. 9 (magnitude, log–log) and 10 (phase, semilog), crossovers
 //! marked. Writes `DIR/bode.csv` (ω, then |·| and phase in degrees per curve: a plain CSV,
 //! header first), `DIR/bode.json` (what each column is: the factors' labels and the loop
-//! gain), `bode.svg`, `bode.png`.
+//! gain), `bode.svg`, `bode.png`. On a servo-position scenario (no `[feedback]`) the curves
+//! are the response from the desired motion to the tip, `P(s)` alone and `P·C·Sh` with the
+//! scenario's correction and shaper, ω_a and the peaks marked.
 
 use crate::analyze::analysis;
 use crate::io::{self, Outputs};
@@ -18,7 +20,8 @@ use std::path::PathBuf;
 /// Arguments of `flexarm bode` (and of `flexarm nyquist`).
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The scenario file; it must have a `[feedback]` section.
+    /// The scenario file (`nyquist` and `nichols` need a `[feedback]` section or analyse the
+    /// servo's position loop; `bode` of a servo-position scenario plots command → tip).
     pub scenario: PathBuf,
     /// Output directory (created if needed; written only when everything succeeded).
     #[arg(long, short)]
@@ -31,6 +34,9 @@ pub struct Args {
 /// An invalid scenario, no `[feedback]`, an analysis, plot or write error.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
+    if s.feedback().is_none() {
+        return run_servo_position(&s, args);
+    }
     let (_, a) = analysis(&s)?;
     let plot = bode_plot(&format!("Bode diagram — {}", s.name()), &a);
     let mut out = Outputs::new();
@@ -38,6 +44,88 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.add("bode.json", io::json_pretty(&bode_columns(&a))?);
     out.add("bode.svg", plot.to_svg().context("cannot draw bode.svg")?);
     out.add("bode.png", plot.to_png().context("cannot draw bode.png")?);
+    out.commit(&args.out)?;
+    crate::outln!("wrote {} to {}", out.names().join(", "), args.out.display());
+    Ok(())
+}
+
+/// `flexarm bode` of a servo-position scenario: command → tip with and without the
+/// correction and shaper.
+fn run_servo_position(s: &flexarm::scenario::Scenario, args: &Args) -> anyhow::Result<()> {
+    let a =
+        flexarm::run::analyze_servo_position(s).context("the servo-position analysis failed")?;
+    let c = &a.command_to_tip;
+    let (u, r) = (&c.uncorrected_response, &c.response);
+    let label = if c.shaper_times_s.len() > 1 {
+        format!("with correction `{}` and the shaper", c.correction)
+    } else {
+        format!("with correction `{}`", c.correction)
+    };
+    let mut p = BodePlot::new(&format!("Command → tip — {}", s.name()))
+        .with_curve(
+            BodeCurve::new(
+                "P(s) = Y/Y_c, uncorrected",
+                u.omega_rad_s.clone(),
+                u.magnitude.clone(),
+                u.phase_deg.clone(),
+            )
+            .with_style(LineStyle::Dashed)
+            .with_width(1.5),
+        )
+        .with_curve(
+            BodeCurve::new(
+                label,
+                r.omega_rad_s.clone(),
+                r.magnitude.clone(),
+                r.phase_deg.clone(),
+            )
+            .with_color(Color::BLACK)
+            .with_width(2.5),
+        );
+    p = p.with_marker(
+        BodeMarker::new(c.omega_a_rad_s, format!("ω_a {:.3}", c.omega_a_rad_s))
+            .with_magnitude(c.magnitude_at_omega_a)
+            .with_color(Color::RED),
+    );
+    if c.peak.omega_rad_s.is_finite() && c.peak.omega_rad_s > 0.0 {
+        p = p.with_marker(
+            BodeMarker::new(c.peak.omega_rad_s, format!("peak {:.3}", c.peak.value))
+                .with_magnitude(c.peak.value)
+                .with_color(Color::hex(0x0072B2)),
+        );
+    }
+    let mut out = Outputs::new();
+    out.add(
+        "bode.csv",
+        io::csv_columns(
+            &[
+                "omega_rad_s",
+                "uncorrected_magnitude",
+                "uncorrected_phase_deg",
+                "command_to_tip_magnitude",
+                "command_to_tip_phase_deg",
+            ],
+            &[
+                &r.omega_rad_s,
+                &u.magnitude,
+                &u.phase_deg,
+                &r.magnitude,
+                &r.phase_deg,
+            ],
+        )?,
+    );
+    out.add(
+        "bode.json",
+        io::json_pretty(&serde_json::json!({
+            "csv": "omega_rad_s, then the uncorrected P(s) = Y/Y_c and the command to tip P·C·Sh with the scenario's correction and shaper",
+            "loop": "servo_position",
+            "correction": c.correction,
+            "shaper_times_s": c.shaper_times_s,
+            "shaper_amplitudes": c.shaper_amplitudes,
+        }))?,
+    );
+    out.add("bode.svg", p.to_svg().context("cannot draw bode.svg")?);
+    out.add("bode.png", p.to_png().context("cannot draw bode.png")?);
     out.commit(&args.out)?;
     crate::outln!("wrote {} to {}", out.names().join(", "), args.out.display());
     Ok(())

@@ -23,6 +23,7 @@ pub mod nyquist;
 pub mod response;
 pub mod robustness;
 pub mod rootlocus;
+pub mod servo_position;
 pub mod stability;
 
 pub use margins::{margins, GainCrossover, Margins, PhaseCrossover};

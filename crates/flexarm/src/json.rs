@@ -21,6 +21,8 @@
 //! `spectral_radius`, `stable`, `decay_rate_per_s`, `lowest_stable_sample_rate_hz`,
 //! `critical_gain_per_s`, `gain_crossovers_rad_s`, `phase_margins_deg`,
 //! `phase_crossovers_rad_s`, `gain_margins`, `delay_margins_ticks` (per gain crossover, fractional).
+//! [`scenario_analysis`] adds `loop` (`"tip_feedback"` or `"servo_position"`); a servo-position
+//! scenario's object is [`servo_position_analysis`].
 
 use crate::error::Error;
 use crate::freq::Analysis;
@@ -273,14 +275,65 @@ pub fn analysis_with_sampled(
     Ok(v)
 }
 
-/// The whole `analyze --json` object of a scenario with `[feedback]`: the continuous design's
-/// analysis and, with `[hardware]`, the sampled loop under `sampled`.
+/// The whole `analyze --json` object of a scenario, with `loop` saying which loop it is
+/// ([`crate::run::AnalyzedLoop`]): `"tip_feedback"` — the continuous design's analysis and,
+/// with `[hardware]`, the sampled loop under `sampled`; `"servo_position"` (no `[feedback]`) —
+/// [`servo_position_analysis`].
 ///
 /// # Errors
-/// No `[feedback]` section ([`Error::InvalidParameter`] naming `feedback`), or an analysis error.
+/// An analysis error.
 pub fn scenario_analysis(s: &Scenario) -> Result<serde_json::Value, Error> {
+    if s.feedback().is_none() {
+        return Ok(servo_position_analysis(
+            &crate::run::analyze_servo_position(s)?,
+        ));
+    }
     let lp = crate::run::tip_feedback(s)?;
     let a = lp.analyze()?;
     let sampled = crate::run::analyze_sampled(s)?;
-    analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())
+    let mut v = analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
+    v["loop"] = "tip_feedback".into();
+    Ok(v)
+}
+
+/// The `analyze --json` object of a servo-position scenario: `loop` = `"servo_position"`,
+/// `scheme` = `"servo_position"`, every key of [`analysis`] for the position loop
+/// `L = G/(s(1 + τ_d s))` (margins, delay margins, Ms/Mt, bandwidth, its two closed-loop
+/// poles, `open_loop`, `closed_loop`), `apparatus_poles` (servo and arm, `[re, im]`) and
+/// `command_to_tip`: `correction`, `shaper_times_s`, `shaper_amplitudes`, `plant` and
+/// `correction_filter` (`num`, `den` ascending), `omega_a_rad_s`, `magnitude_at_omega_a`,
+/// `magnitude_at_omega_a_db`, `uncorrected_magnitude_at_omega_a`, `dc_gain`, `peak`,
+/// `peak_rad_s`, `peak_db`, `uncorrected_peak`, `uncorrected_peak_rad_s`, `peak_is_exact`,
+/// `search_range_rad_s` (see [`crate::freq::servo_position`]).
+pub fn servo_position_analysis(
+    a: &crate::freq::servo_position::ServoPositionAnalysis,
+) -> serde_json::Value {
+    let mut v = analysis("servo_position", &a.position_loop);
+    let c = &a.command_to_tip;
+    v["loop"] = "servo_position".into();
+    v["apparatus_poles"] = serde_json::json!(a
+        .apparatus_poles
+        .iter()
+        .map(|p| [p.re, p.im])
+        .collect::<Vec<_>>());
+    v["command_to_tip"] = serde_json::json!({
+        "correction": c.correction,
+        "shaper_times_s": c.shaper_times_s,
+        "shaper_amplitudes": c.shaper_amplitudes,
+        "plant": c.plant,
+        "correction_filter": c.correction_filter,
+        "omega_a_rad_s": c.omega_a_rad_s,
+        "magnitude_at_omega_a": c.magnitude_at_omega_a,
+        "magnitude_at_omega_a_db": finite(20.0 * c.magnitude_at_omega_a.log10()),
+        "uncorrected_magnitude_at_omega_a": c.uncorrected_magnitude_at_omega_a,
+        "dc_gain": c.dc_gain,
+        "peak": c.peak.value,
+        "peak_rad_s": finite(c.peak.omega_rad_s),
+        "peak_db": finite(20.0 * c.peak.value.log10()),
+        "uncorrected_peak": c.uncorrected_peak.value,
+        "uncorrected_peak_rad_s": finite(c.uncorrected_peak.omega_rad_s),
+        "peak_is_exact": c.peak_is_exact,
+        "search_range_rad_s": c.search_range_rad_s,
+    });
+    v
 }

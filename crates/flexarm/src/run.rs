@@ -4,9 +4,9 @@
 //!
 //! | scenario | [`simulate`] runs | [`stability`] judges | [`analyze`] analyses |
 //! |---|---|---|---|
-//! | no `[feedback]`, no `[hardware]` | [`ServoLoopSimulator`] (Eq. 11, exact) | always stable (the servo loop of Eq. 11 has its poles in the left half-plane for every valid apparatus) | refused: no loop through the tip |
+//! | no `[feedback]`, no `[hardware]` | [`ServoLoopSimulator`] (Eq. 11, exact) | always stable (the servo loop of Eq. 11 has its poles in the left half-plane for every valid apparatus) | the servo's position loop `G/(s(1 + τ_d s))` and the command-to-tip response with the correction and shaper ([`analyze_servo_position`]) |
 //! | `[feedback]` | [`TipLoopSimulator`] (exact) | the closed-loop poles | the continuous open loop |
-//! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact; tip feedback and `[hardware]` with modes are refused) | as the servo loop (the lumped arm's poles) | refused (no loop through the tip) |
+//! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact; tip feedback and `[hardware]` with modes are refused) | as the servo loop (the lumped arm's poles) | as the servo loop, on the lumped arm (the first mode) |
 //! | `[hardware]` | [`SampledSimulator`]: the plant exactly between ticks, the `flexarm-rt` controller at the sample rate | the sampled loop's spectral radius | the continuous design and the sampled loop side by side |
 //!
 //! ```
@@ -269,13 +269,56 @@ pub fn evaluate(s: &Scenario, out: &mut SimResult) -> Result<Evaluation, Error> 
     })
 }
 
-/// The continuous frequency-domain analysis of a scenario's arm-tip feedback loop.
+/// The continuous frequency-domain analysis of the loop a scenario closes: with `[feedback]`
+/// the arm-tip loop (the design's `L = G·C·H·P`), without it the servo's position loop
+/// `L = G/(s(1 + τ_d s))` ([`crate::freq::servo_position`]; [`analyze_servo_position`] adds
+/// the command-to-tip response).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming `feedback` when the scenario has no `[feedback]`; those
-/// of [`TipFeedback::analyze`].
+/// Those of [`TipFeedback::analyze`] and [`crate::freq::analyze`].
 pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
-    tip_feedback(s)?.analyze()
+    match s.feedback {
+        Some(_) => tip_feedback(s)?.analyze(),
+        None => Ok(analyze_servo_position(s)?.position_loop),
+    }
+}
+
+/// Which loop [`analyze`] analyses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AnalyzedLoop {
+    /// `[feedback]`: the loop through the arm tip.
+    TipFeedback,
+    /// No `[feedback]`: the servo's position loop.
+    ServoPosition,
+}
+
+/// The loop [`analyze`] analyses for `s`.
+pub fn analyzed_loop(s: &Scenario) -> AnalyzedLoop {
+    match s.feedback {
+        Some(_) => AnalyzedLoop::TipFeedback,
+        None => AnalyzedLoop::ServoPosition,
+    }
+}
+
+/// The analysis of a servo-position scenario (no `[feedback]`): the position loop, the poles of
+/// servo and arm, and the command-to-tip response with the scenario's correction (from its
+/// design model) and shaper ([`crate::freq::servo_position`]). With `[arm.beam] modes` the
+/// lumped arm (the first mode) is analysed.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `feedback` when the scenario has arm-tip feedback; those
+/// of [`crate::freq::servo_position::analyze`].
+pub fn analyze_servo_position(
+    s: &Scenario,
+) -> Result<crate::freq::servo_position::ServoPositionAnalysis, Error> {
+    if s.feedback.is_some() {
+        return Err(Error::invalid(
+            "feedback",
+            "the servo-position analysis is for a scenario without [feedback]",
+        ));
+    }
+    crate::freq::servo_position::analyze(&s.plant, &s.design_model, s.correction, &s.impulses())
 }
 
 /// The analysis of the sampled loop a `[hardware]` scenario runs with arm-tip feedback
