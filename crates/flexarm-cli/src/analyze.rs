@@ -174,8 +174,8 @@ fn sampled_text(d: &flexarm::digital::SampledAnalysis) -> String {
     for (w, pm) in m.gain_crossovers_rad_s.iter().zip(&m.phase_margins_deg) {
         let _ = writeln!(o, "    ω = {w:>12.6} rad/s   phase margin {pm:>8.3} deg");
     }
-    for k in &d.delay_margins_ticks {
-        let _ = writeln!(o, "    delay margin {k:.4} ticks");
+    for (k, t) in d.delay_margins_ticks.iter().zip(&d.delay_margins_s) {
+        let _ = writeln!(o, "    delay margin {k:.4} ticks ({:.6} ms)", t * 1e3);
     }
     let _ = writeln!(o, "  phase crossovers ∠L(e^jωT) = −180°:");
     if m.phase_crossovers_rad_s.is_empty() {
@@ -184,6 +184,26 @@ fn sampled_text(d: &flexarm::digital::SampledAnalysis) -> String {
     for (w, gm) in m.phase_crossovers_rad_s.iter().zip(&m.gain_margins) {
         let _ = writeln!(o, "    ω = {w:>12.6} rad/s   gain margin {gm:>10.5}");
     }
+    match (d.sensitivity_peak, d.sensitivity_peak_rad_s) {
+        (Some(ms), Some(w)) => {
+            let _ = writeln!(
+                o,
+                "  sensitivity peak Ms = {ms:.6} ({:.3} dB) at {w:.6} rad/s",
+                20.0 * ms.log10()
+            );
+        }
+        _ => {
+            let _ = writeln!(
+                o,
+                "  sensitivity peak: a closed-loop pole on the unit circle"
+            );
+        }
+    }
+    let _ = writeln!(
+        o,
+        "  closed-loop bandwidth (−3 dB of |T|) {}",
+        opt(d.bandwidth_rad_s, "rad/s")
+    );
     let _ = writeln!(
         o,
         "  spectral radius ρ = {:.6} (decay rate {:.4} 1/s): {}",

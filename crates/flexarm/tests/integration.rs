@@ -16,6 +16,7 @@ mod integration {
     mod no_alloc;
     mod sampled;
     mod scenario;
+    mod servo_analysis;
     mod shaping;
     mod simulation;
     mod sweep;

@@ -708,6 +708,192 @@ impl DiscreteOpenLoop {
     }
 }
 
+/// The sampled loop's sensitivity peak and bandwidth ([`DiscreteOpenLoop::sensitivity`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiscreteSensitivity {
+    /// `(Ms, ω)` (ω in rad/s); `None` when a closed-loop pole is on the unit circle.
+    pub peak: Option<(f64, f64)>,
+    /// The −3 dB bandwidth of `T` (rad/s).
+    pub bandwidth_rad_s: Option<f64>,
+}
+
+/// `|p(e^{jθ})|²` as a polynomial in `x = cos θ`: with the autocorrelation
+/// `r_k = Σ_i p_i p_{i+k}`, `|p|² = r_0 + 2 Σ_{k≥1} r_k cos kθ = r_0 + 2 Σ r_k T_k(x)`
+/// (Chebyshev polynomials, `T_{k+1} = 2x T_k − T_{k−1}`).
+pub fn unit_circle_magnitude_squared(p: &crate::lti::Poly) -> crate::lti::Poly {
+    use crate::lti::Poly;
+    let c = p.coeffs();
+    let n = c.len();
+    let mut out = Poly::constant(0.0);
+    let (mut t_prev, mut t) = (Poly::constant(1.0), Poly::new(vec![0.0, 1.0]));
+    for k in 0..n {
+        let r: f64 = (0..n - k).map(|i| c[i] * c[i + k]).sum();
+        let term = match k {
+            0 => Poly::constant(r),
+            1 => t.scale(2.0 * r),
+            _ => {
+                let next = &(&Poly::new(vec![0.0, 2.0]) * &t) - &t_prev;
+                t_prev = t;
+                t = next;
+                t.scale(2.0 * r)
+            }
+        };
+        out = &out + &term;
+    }
+    out
+}
+
+impl DiscreteOpenLoop {
+    /// The sensitivity peak and the bandwidth of the sampled loop on `0 ≤ ω ≤ π/T`.
+    ///
+    /// With `D(z) = det(zI − A)` and `χ(z) = det(zI − A − BC)` (the matrix determinant lemma:
+    /// `1 + L = 1 − C(zI − A)⁻¹B = χ/D`), `S = D/χ` and on the unit circle `|S|² = D̂(x)/χ̂(x)`,
+    /// polynomials in `x = cos ωT` ([`unit_circle_magnitude_squared`]). As `dx/dθ = −sin θ`
+    /// vanishes only at the ends, the interior stationary points of `|S|` are the real roots in
+    /// `(−1, 1)` of `D̂'χ̂ − D̂χ̂'`; they, and the ends ω = 0 and π/T, are the candidates (the
+    /// polynomials from the matrices' eigenvalues). A sign scan of `d ln|S|/dω` on a log grid
+    /// of the frequency axis (40 points per decade, bisected) guards the polynomial roots as in
+    /// the continuous analysis, and every value is `1/|1 + L(e^{jωT})|` from
+    /// [`DiscreteOpenLoop::response`] (the state-space solve, not the polynomials). The value
+    /// at a stationary point is insensitive to its location to first order.
+    ///
+    /// The bandwidth is the first ω where `|T| = |L/(1 + L)|` falls to `10^{−3/20} |T(1)|`: the
+    /// smallest crossing from above among the roots in x of `N̂ − r²|T(1)|²χ̂` (`N = χ − D`) and
+    /// the sign changes on the same grid, bisected on `ln|T|`.
+    pub fn sensitivity(&self) -> DiscreteSensitivity {
+        use crate::lti::Poly;
+        let t = self.sample_s;
+        let nyq = std::f64::consts::PI / t;
+        let none = DiscreteSensitivity {
+            peak: None,
+            bandwidth_rad_s: None,
+        };
+        let (Some(open_eig), Some(closed_eig)) = (
+            crate::lti::eigenvalues(&self.a),
+            crate::lti::eigenvalues(&self.closed()),
+        ) else {
+            return none;
+        };
+        if closed_eig.iter().any(|z| (z.norm() - 1.0).abs() <= 1e-12) {
+            return none;
+        }
+        let (d, chi) = (Poly::from_roots(&open_eig), Poly::from_roots(&closed_eig));
+        let (dx, cx) = (
+            unit_circle_magnitude_squared(&d),
+            unit_circle_magnitude_squared(&chi),
+        );
+        let s_mag = |w: f64| self.response(w).map(|l| 1.0 / (1.0 + l).norm());
+        let t_mag = |w: f64| self.response(w).map(|l| (l / (1.0 + l)).norm());
+        let lo = 1e-3f64.min(nyq / 10.0);
+        let n = ((40.0 * (nyq / lo).log10()).ceil() as usize).clamp(400, 4000);
+        let grid: Vec<f64> = (0..=n)
+            .map(|i| lo * (nyq / lo).powf(i as f64 / n as f64))
+            .map(|w| w.min(nyq * (1.0 - 1e-12)))
+            .collect();
+        let in_axis = |x: f64| -> Option<f64> { (x > -1.0 && x < 1.0).then(|| x.acos() / t) };
+        let real_roots = |p: &Poly| -> Vec<f64> {
+            if p.degree() == 0 || !p.is_finite() {
+                return Vec::new();
+            }
+            crate::freq::jw::roots(p)
+                .into_iter()
+                .filter(|r| r.im.abs() <= 1e-7 * (1.0 + r.re.abs()))
+                .filter_map(|r| in_axis(r.re))
+                .collect()
+        };
+        // Polish a candidate by bisection of a function on the neighbouring grid cell.
+        let bisect = |f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64| -> f64 {
+            let fa0 = f(a);
+            for _ in 0..200 {
+                if b - a <= 1e-14 * b {
+                    break;
+                }
+                let m = 0.5 * (a + b);
+                if (f(m) > 0.0) == (fa0 > 0.0) {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            0.5 * (a + b)
+        };
+        // d ln|S|²/dω from the eigenvalues (accurate where the polynomial in cos ωT is not:
+        // with fast sampling the roots cluster near z = 1, and a polynomial in z or x holds
+        // them only to √ε or worse): Σ_open − Σ_closed of 2T·Re(j z/(z − z_i)), z = e^{jωT}.
+        let slope = |w: f64| {
+            let z = crate::lti::Complex::new(0.0, w * t).exp();
+            let jz = crate::lti::Complex::new(0.0, 1.0) * z;
+            let term = |zi: &crate::lti::Complex| (jz / (z - zi)).re;
+            open_eig.iter().map(term).sum::<f64>() - closed_eig.iter().map(term).sum::<f64>()
+        };
+        let (ddx, dcx) = (dx.derivative(), cx.derivative());
+        let stat = &(&ddx * &cx) - &(&dx * &dcx);
+        let mut cands: Vec<f64> = vec![0.0, nyq];
+        for w in real_roots(&stat) {
+            // Polish on the accurate slope where it brackets the root.
+            let (a, b) = (w * (1.0 - 1e-3), (w * (1.0 + 1e-3)).min(nyq));
+            let (fa, fb) = (slope(a), slope(b));
+            cands.push(
+                if fa.is_finite() && fb.is_finite() && fa.signum() != fb.signum() {
+                    bisect(&slope, a, b)
+                } else {
+                    w
+                },
+            );
+        }
+        for g in grid.windows(2) {
+            let (fa, fb) = (slope(g[0]), slope(g[1]));
+            if fa.is_finite()
+                && fb.is_finite()
+                && fa != 0.0
+                && fb != 0.0
+                && fa.signum() != fb.signum()
+            {
+                cands.push(bisect(&slope, g[0], g[1]));
+            }
+        }
+        let mut best: Option<(f64, f64)> = None;
+        for w in cands {
+            // At ω = 0 an integrator makes L infinite: |S| = 0 there (not a peak).
+            let v = s_mag(w).unwrap_or(0.0);
+            if v.is_finite() && best.is_none_or(|b| v > b.0) {
+                best = Some((v, w));
+            }
+        }
+        // Bandwidth.
+        let t0 = t_mag(0.0).unwrap_or(1.0);
+        let level = t0 * 10f64.powf(crate::freq::robustness::BANDWIDTH_DROP_DB / 20.0);
+        let f = |w: f64| t_mag(w).map_or(f64::NAN, |m| m.ln() - level.ln());
+        let nn = &chi - &d;
+        let nx = unit_circle_magnitude_squared(&nn);
+        let mut bw: Vec<f64> = real_roots(&(&nx - &cx.scale(level * level)));
+        for g in grid.windows(2) {
+            let (fa, fb) = (f(g[0]), f(g[1]));
+            if fa > 0.0 && fb < 0.0 {
+                bw.push(bisect(&f, g[0], g[1]));
+                break;
+            }
+        }
+        let bandwidth_rad_s = bw
+            .into_iter()
+            .map(|w| {
+                // Polish the polynomial root on ln|T| in its neighbourhood.
+                let (a, b) = (w * (1.0 - 1e-4), (w * (1.0 + 1e-4)).min(nyq));
+                if f(a) > 0.0 && f(b) < 0.0 {
+                    bisect(&f, a, b)
+                } else {
+                    w
+                }
+            })
+            .filter(|&w| f(w * (1.0 - 1e-6)) > 0.0 && f(w * (1.0 + 1e-6)) <= 0.0)
+            .min_by(f64::total_cmp);
+        DiscreteSensitivity {
+            peak: best,
+            bandwidth_rad_s,
+        }
+    }
+}
+
 impl LoopModel {
     /// The loop opened at the drive command ([`DiscreteOpenLoop`]).
     ///
@@ -806,6 +992,17 @@ pub struct SampledAnalysis {
     /// the loop by `z^{−d}`, turning `L(e^{jωT})` by `−ωT d`, so `d = (PM mod 2π)/(ωT)`
     /// (fractional; a whole-tick delay below it keeps that crossover off −1).
     pub delay_margins_ticks: Vec<f64>,
+    /// The same delay margins in seconds, `ticks · T`.
+    pub delay_margins_s: Vec<f64>,
+    /// The sampled loop's sensitivity peak `Ms = sup |1/(1 + L(e^{jωT}))|` over `0 ≤ ω ≤ π/T`
+    /// ([`DiscreteOpenLoop::sensitivity`]); `None` when a closed-loop pole lies on the unit
+    /// circle.
+    pub sensitivity_peak: Option<f64>,
+    /// Where it is attained (rad/s; 0 or π/T at an end).
+    pub sensitivity_peak_rad_s: Option<f64>,
+    /// The first ω where `|T| = |L/(1 + L)|` falls 3 dB below `|T(1)|` (rad/s); `None` when it
+    /// does not below π/T.
+    pub bandwidth_rad_s: Option<f64>,
 }
 
 impl LoopModel {
@@ -816,6 +1013,7 @@ impl LoopModel {
     pub fn analyze(&self) -> Result<SampledAnalysis, Error> {
         let open = self.open_loop()?;
         let rho = spectral_radius(&open.closed());
+        let sens = open.sensitivity();
         let (lo, hi) = SAMPLE_RATE_SCAN_HZ;
         Ok(SampledAnalysis {
             sample_rate_hz: self.hardware.sample_rate_hz,
@@ -834,7 +1032,86 @@ impl LoopModel {
                     .map(|(w, pm)| pm.to_radians().rem_euclid(std::f64::consts::TAU) / (w * t))
                     .collect()
             },
+            delay_margins_s: {
+                let m = open.margins();
+                m.gain_crossovers_rad_s
+                    .iter()
+                    .zip(&m.phase_margins_deg)
+                    .map(|(w, pm)| pm.to_radians().rem_euclid(std::f64::consts::TAU) / w)
+                    .collect()
+            },
+            sensitivity_peak: sens.peak.map(|p| p.0),
+            sensitivity_peak_rad_s: sens.peak.map(|p| p.1),
+            bandwidth_rad_s: sens.bandwidth_rad_s,
             margins: open.margins(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The discrete integrator loop `L(z) = KT/(z − 1)` (A = 1, B = 1, C = −KT): with
+    /// `a = 1 − KT`, `|S|² = (2 − 2x)/(1 − 2ax + a²)` falls with `x = cos ωT` (its derivative
+    /// in x is `−2(1 − a)²/(…)²`), so Ms = `2/(1 + a)` at the Nyquist frequency; `T = KT/(z − a)`,
+    /// `T(1) = 1`, and `|T| = r` at `x = (1 + a² − (KT)²/r²)/(2a)`.
+    #[test]
+    fn integrator_loop_closed_forms() {
+        for (k, t) in [(3.4, 1e-3), (50.0, 1e-2), (300.0, 2e-3)] {
+            let ol = DiscreteOpenLoop {
+                a: DMatrix::from_element(1, 1, 1.0),
+                b: nalgebra::DVector::from_element(1, 1.0),
+                c: nalgebra::RowDVector::from_element(1, -k * t),
+                sample_s: t,
+            };
+            let a = 1.0 - k * t;
+            let s = ol.sensitivity();
+            let (ms, w) = s.peak.unwrap();
+            assert!((ms - 2.0 / (1.0 + a)).abs() < 1e-13, "{ms}");
+            assert!((w - std::f64::consts::PI / t).abs() < 1e-9 / t);
+            let r2 = 10f64.powf(-0.3);
+            let x = (1.0 + a * a - (k * t) * (k * t) / r2) / (2.0 * a);
+            let bw = x.acos() / t;
+            let ours = s.bandwidth_rad_s.unwrap();
+            assert!((ours - bw).abs() < 1e-10 * bw, "{ours} vs {bw}");
+        }
+    }
+
+    /// The unit-circle magnitude polynomial against a direct evaluation.
+    #[test]
+    fn unit_circle_polynomial() {
+        let p = crate::lti::Poly::new(vec![0.3, -1.2, 0.5, 2.0, -0.7]);
+        let px = unit_circle_magnitude_squared(&p);
+        for th in [0.0, 0.3, 1.0, 2.5, std::f64::consts::PI] {
+            let z = crate::lti::Complex::new(0.0, th).exp();
+            let direct = p.eval_complex(z).norm_sqr();
+            assert!((px.eval(th.cos()) - direct).abs() < 1e-12 * (1.0 + direct));
+        }
+    }
+
+    /// The paper's double lead on the 1 kHz board: Ms against a dense scan of
+    /// `1/|1 + L(e^{jωT})|` (never below it, above by no more than the scan's resolution), and
+    /// close to the continuous design's 1.2738 (the sampled loop adds about half a tick of lag).
+    #[test]
+    fn double_lead_at_1khz_against_a_scan() {
+        let mut s = crate::scenario::Scenario::paper_default();
+        s.feedback = Some(crate::feedback::FeedbackScheme::PAPER_DOUBLE_LEAD);
+        let hw = crate::hardware::HardwareSettings::paper_board(1000.0);
+        let ol = s.loop_model(&hw).open_loop().unwrap();
+        let sens = ol.sensitivity();
+        let (ms, w) = sens.peak.unwrap();
+        let nyq = std::f64::consts::PI / 1e-3;
+        let scan = (0..200_000)
+            .map(|i| 1e-2 * (nyq / 1e-2).powf(i as f64 / 200_000.0))
+            .filter_map(|w| ol.response(w).map(|l| 1.0 / (1.0 + l).norm()))
+            .fold(0.0f64, f64::max);
+        assert!(
+            ms >= scan * (1.0 - 1e-12) && ms - scan < 1e-6 * scan,
+            "{ms} vs {scan} at {w}"
+        );
+        assert!((ms - 1.2738).abs() < 0.05, "{ms}");
+        let bw = sens.bandwidth_rad_s.unwrap();
+        assert!((bw - 2.2616).abs() < 0.05, "{bw}");
     }
 }
