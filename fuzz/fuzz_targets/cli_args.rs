@@ -78,7 +78,7 @@ fn sandbox(cli: &mut Cli, out: &Path) -> bool {
             a.out = out.to_path_buf();
             input(&mut a.scenario) && a.compare.as_mut().is_none_or(input)
         }
-        Command::Bode(a) | Command::Nyquist(a) => {
+        Command::Bode(a) | Command::Nyquist(a) | Command::Nichols(a) => {
             a.out = out.to_path_buf();
             input(&mut a.scenario)
         }

@@ -82,6 +82,18 @@ fn run_servo_position(s: &flexarm::scenario::Scenario, args: &Args) -> anyhow::R
             .with_color(Color::BLACK)
             .with_width(2.5),
         );
+    p.magnitude_label = "magnitude |Y/Y_c(jω)|".into();
+    p.phase_label = "phase ∠Y/Y_c [deg]".into();
+    p.minus_180_line = false;
+    p.unity_line = false;
+    // Down to 10⁻⁴ of the static gain: below it the shaper's notches and the roll-off only
+    // stretch the axis.
+    let top = u
+        .magnitude
+        .iter()
+        .chain(&r.magnitude)
+        .fold(1.0f64, |m, &v| if v.is_finite() { m.max(v) } else { m });
+    p.magnitude_range = Some((1e-4, 2.0 * top));
     p = p.with_marker(
         BodeMarker::new(c.omega_a_rad_s, format!("ω_a {:.3}", c.omega_a_rad_s))
             .with_magnitude(c.magnitude_at_omega_a)

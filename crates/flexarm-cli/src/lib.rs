@@ -21,6 +21,7 @@ mod identify;
 mod interrupt;
 mod io;
 mod load;
+mod nichols;
 mod nyquist;
 mod params;
 mod reproduce;
@@ -73,7 +74,8 @@ pub enum Command {
     /// Identify the servo and arm from a measured log (CSV); write identification.json,
     /// identified.toml, fit.svg and fit.png.
     Identify(identify::Args),
-    /// Stability analysis of an arm-tip feedback loop: margins, critical gain, poles, Nyquist.
+    /// Stability analysis of the scenario's loop (arm-tip feedback, or the servo position loop
+    /// and command → tip): margins, critical gain, poles, Nyquist.
     Analyze(analyze::Args),
     /// Bode diagram of the open loop's factors and total; write bode.csv/svg/png.
     Bode(bode::Args),
@@ -84,6 +86,8 @@ pub enum Command {
     Shaper(shaper::Args),
     /// Root locus of the arm-tip feedback loop against G; write rootlocus.csv/svg/png.
     Rootlocus(rootlocus::Args),
+    /// Nichols chart of the open loop with the Ms contour; write nichols.csv/svg/png.
+    Nichols(nichols::Args),
 }
 
 /// Runs the parsed command line (without the output directory's lock, which [`main`] takes).
@@ -103,6 +107,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Nyquist(a) => nyquist::run(a),
         Command::Shaper(a) => shaper::run(a),
         Command::Rootlocus(a) => rootlocus::run(a),
+        Command::Nichols(a) => nichols::run(a),
     }
 }
 
@@ -115,7 +120,9 @@ pub fn out_dir(command: &Command) -> Option<&Path> {
         Command::Sweep(a) => Some(&a.out),
         Command::Hardware(a) => Some(&a.out),
         Command::Identify(a) => Some(&a.out),
-        Command::Bode(a) | Command::Nyquist(a) | Command::Rootlocus(a) => Some(&a.out),
+        Command::Bode(a) | Command::Nyquist(a) | Command::Rootlocus(a) | Command::Nichols(a) => {
+            Some(&a.out)
+        }
         Command::Shaper(a) => Some(&a.out),
     }
 }

@@ -19,6 +19,7 @@
 
 pub mod jw;
 pub mod margins;
+pub mod nichols;
 pub mod nyquist;
 pub mod response;
 pub mod robustness;

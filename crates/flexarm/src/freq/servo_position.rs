@@ -37,9 +37,13 @@
 //! use flexarm::shaper::Impulses;
 //! let app = flexarm::paper::apparatus();
 //! let a = analyze(&app, &app, Correction::None, &Impulses::identity()).unwrap();
-//! // L = 3.4/(s(1 + 0.005 s)): one gain crossover just above G, PM ≈ 89°.
+//! // L = 3.4/(s(1 + 0.005 s)): one gain crossover just below G, PM 89.03° (python-control:
+//! // 3.399509 rad/s, 89.026206°), so 457 ms of delay; Ms = 1.0144 at 63.6 rad/s.
 //! let c = &a.position_loop.margins.gain_crossovers[0];
-//! assert!((c.omega_rad_s - 3.398).abs() < 1e-3 && (c.phase_margin_deg - 89.03).abs() < 0.01);
+//! assert!((c.omega_rad_s - 3.399509).abs() < 1e-6 && (c.phase_margin_deg - 89.026206).abs() < 1e-6);
+//! let r = &a.position_loop.robustness;
+//! assert!((r.min_delay_margin_s.unwrap() - 0.457066).abs() < 1e-6);
+//! assert!((r.sensitivity_peak.value - 1.014448).abs() < 1e-6);
 //! // Uncorrected, the move reaches the tip through the arm's resonance: |Y/Y_c(jω_a)| ≈ 1/(2ζ_a)·|servo|.
 //! assert!(a.command_to_tip.magnitude_at_omega_a > 1.0);
 //! // The full correction on the exact model makes the path from command to tip 1.
