@@ -118,18 +118,30 @@ fn full_window(rl: &RootLocus) -> f64 {
         * 1.1
 }
 
+/// `a+bj` with four significant figures.
+fn complex(z: flexarm::lti::Complex) -> String {
+    if z.im.abs() <= 1e-9 * z.norm() {
+        format!("{:.4}", z.re)
+    } else {
+        format!("{:.4}{:+.4}j", z.re, z.im)
+    }
+}
+
 /// The root-locus figure (module docs).
 pub fn plot(title: &str, rl: &RootLocus, r: f64) -> LinePlot {
     let mut p = LinePlot::new(title, "Re s [1/s]", "Im s [rad/s]")
         .with_x_range(-1.6 * r, 0.6 * r)
         .with_y_range(-r, r)
         .with_legend(LegendPosition::Auto);
-    for zeta in [0.05f64, 0.2, 0.5] {
+    let (x_lo, y_hi) = (-1.6 * r, r);
+    for (n, zeta) in [0.05f64, 0.2, 0.5].into_iter().enumerate() {
         let (c, s) = (zeta, (1.0 - zeta * zeta).sqrt());
         let len = 3.0 * r;
         for sign in [1.0, -1.0] {
-            let label = if sign > 0.0 {
-                format!("ζ = {zeta}")
+            // One legend entry for all the rays; each ray is labelled where it leaves the
+            // window's upper half (the top edge, or the left edge for the steep ones).
+            let label = if sign > 0.0 && n == 0 {
+                "ζ = const (0.05, 0.2, 0.5)".to_string()
             } else {
                 String::new()
             };
@@ -140,13 +152,42 @@ pub fn plot(title: &str, rl: &RootLocus, r: f64) -> LinePlot {
                     .with_width(0.8),
             );
         }
+        let t = (y_hi / s).min(x_lo.abs() / c) * 0.88;
+        p = p.with_marker(
+            Marker::new(-c * t, s * t, format!("ζ = {zeta}"))
+                .with_shape(MarkerShape::Plus)
+                .with_color(Color::GREY),
+        );
     }
     for (i, b) in rl.branches.iter().enumerate() {
+        let start = b.first().copied().unwrap_or_default();
         p = p.with_series(Series::new(
-            format!("branch {}", i + 1),
+            format!("branch {} from {}", i + 1, complex(start)),
             b.iter().map(|z| z.re).collect(),
             b.iter().map(|z| z.im).collect(),
         ));
+    }
+    // A key for the symbols (the legend lists lines only), in the upper-left corner.
+    let key = [
+        (MarkerShape::Cross, Color::BLACK, "open-loop poles (K → 0)"),
+        (MarkerShape::Circle, Color::BLACK, "open-loop zeros (K → ∞)"),
+        (
+            MarkerShape::Square,
+            Color::hex(0x1F618D),
+            "closed-loop poles at the scenario's G",
+        ),
+        (
+            MarkerShape::Diamond,
+            Color::RED,
+            "imaginary-axis crossings (critical gains)",
+        ),
+    ];
+    for (n, (shape, color, text)) in key.into_iter().enumerate() {
+        p = p.with_marker(
+            Marker::new(x_lo + 0.06 * r, y_hi * (0.92 - 0.15 * n as f64), text)
+                .with_shape(shape)
+                .with_color(color),
+        );
     }
     for z in &rl.open_loop_poles {
         p = p.with_marker(Marker::new(z.re, z.im, "").with_shape(MarkerShape::Cross));
