@@ -300,3 +300,87 @@ fn issue13_sampled_delay_margin_in_ticks() {
         "{ticks}"
     );
 }
+
+/// Issue 13: `analyze` on a servo-position scenario analyses the position loop and the command
+/// to tip (it used to refuse); tip-feedback scenarios say which loop they are; the sampled loop
+/// has Ms, bandwidth and delay margins in seconds; `nichols` and `bode` write their figures.
+#[test]
+fn issue13_servo_position_analysis_nichols_and_sampled_sensitivity() {
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("fig07-quintic-simple.toml"),
+        "--json",
+    ]));
+    assert_eq!(v["loop"], "servo_position");
+    let w = v["gain_crossovers_rad_s"][0].as_f64().unwrap();
+    assert!((w - 3.399509).abs() < 1e-6, "{w}");
+    assert!((v["min_delay_margin_s"].as_f64().unwrap() - 0.457066).abs() < 1e-6);
+    assert!((v["bandwidth_rad_s"].as_f64().unwrap() - 3.450581).abs() < 1e-6);
+    assert_eq!(v["apparatus_poles"].as_array().unwrap().len(), 4);
+    let c = &v["command_to_tip"];
+    assert_eq!(c["correction"], "simple");
+    // Eq. 13's correction has zeros at ±jω_a.
+    assert!(c["magnitude_at_omega_a"].as_f64().unwrap() < 1e-9, "{c}");
+    let u = c["uncorrected_magnitude_at_omega_a"].as_f64().unwrap();
+    assert!((u - 21.128248).abs() < 1e-5, "{u}");
+    let t = stdout(&flexarm(&["analyze", &example("shaping/quintic-zv.toml")]));
+    assert!(
+        t.contains("servo-position loop") && t.contains("shaper of 2 impulses"),
+        "{t}"
+    );
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("fig11-double-lead.toml"),
+        "--json",
+    ]));
+    assert_eq!(v["loop"], "tip_feedback");
+    let v = json(&flexarm(&[
+        "analyze",
+        &example("hw-double-lead-board.toml"),
+        "--json",
+    ]));
+    let d = &v["sampled"];
+    let ticks = d["delay_margins_ticks"][0].as_f64().unwrap();
+    let secs = d["delay_margins_s"][0].as_f64().unwrap();
+    assert!((secs - ticks / 50.0).abs() < 1e-12, "{secs} {ticks}");
+    let ms = d["sensitivity_peak"].as_f64().unwrap();
+    let ms_continuous = v["sensitivity_peak"].as_f64().unwrap();
+    assert!(ms > ms_continuous && ms < 3.0, "{ms} vs {ms_continuous}");
+    assert!(d["bandwidth_rad_s"].as_f64().unwrap() > 0.0);
+    let dir = tempfile::tempdir().unwrap();
+    for (cmd, file, names) in [
+        (
+            "nichols",
+            "fig13-pd-forward.toml",
+            &["nichols.csv", "nichols.svg", "nichols.png"][..],
+        ),
+        ("nichols", "fig07-quintic-none.toml", &["nichols.csv"][..]),
+        (
+            "bode",
+            "shaping/quintic-zv.toml",
+            &["bode.csv", "bode.json", "bode.png"][..],
+        ),
+    ] {
+        let out = dir.path().join(format!("{cmd}-{}", file.replace('/', "-")));
+        stdout(&flexarm(&[
+            cmd,
+            &example(file),
+            "--out",
+            out.to_str().unwrap(),
+        ]));
+        for n in names {
+            assert!(out.join(n).exists(), "{cmd} {file}: no {n}");
+        }
+    }
+    let csv = fs::read_to_string(
+        dir.path()
+            .join("bode-shaping-quintic-zv.toml")
+            .join("bode.csv"),
+    )
+    .unwrap();
+    assert!(
+        csv.starts_with("omega_rad_s,uncorrected_magnitude"),
+        "{}",
+        &csv[..80]
+    );
+}
