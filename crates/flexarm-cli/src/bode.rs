@@ -61,7 +61,7 @@ fn run_servo_position(s: &flexarm::scenario::Scenario, args: &Args) -> anyhow::R
     } else {
         format!("with correction `{}`", c.correction)
     };
-    let mut p = BodePlot::new(&format!("Command → tip — {}", s.name()))
+    let mut p = BodePlot::new(format!("Command → tip — {}", s.name()))
         .with_curve(
             BodeCurve::new(
                 "P(s) = Y/Y_c, uncorrected",
