@@ -138,7 +138,8 @@ pub struct Ran {
 /// Runs what the CLI runs on a valid scenario, through the run layer only (`flexarm::run`, the
 /// one place that picks an engine) — `flexarm simulate` (the exact simulation, or the
 /// sampled-data one for `[hardware]`, and the metrics), and for `[feedback]` `flexarm analyze`
-/// (the continuous analysis and, with `[hardware]`, the sampled loop's) and the sweep's
+/// (the continuous analysis and, with `[hardware]`, the sampled loop's; without `[feedback]`
+/// the servo-position analysis) and the sweep's
 /// stability — checking every reported number is finite. Errors are fine; scenarios with more
 /// than [`MAX_SAMPLES`] samples or [`MAX_SUBSTEPS`] plant substeps are not simulated (only
 /// analysed), except that a run above the library's own bound
@@ -157,6 +158,21 @@ pub fn run(s: &Scenario) -> Ran {
         if let Ok(Some(a)) = flexarm::run::analyze_sampled(s) {
             check_finite("run::analyze_sampled", &a);
         }
+    } else if let Ok(a) = flexarm::run::analyze_servo_position(s) {
+        // Issue 13: `analyze` on a servo-position scenario.
+        check_analysis(&a.position_loop);
+        let c = &a.command_to_tip;
+        check_finite_slice(
+            "run::analyze_servo_position.command_to_tip",
+            &[
+                c.magnitude_at_omega_a,
+                c.uncorrected_magnitude_at_omega_a,
+                c.dc_gain,
+                c.peak.value,
+                c.uncorrected_peak.value,
+            ],
+        );
+        check_finite_slice("command_to_tip.magnitude", &c.response.magnitude);
     }
     if let Ok(st) = flexarm::run::stability(s) {
         check_finite("run::stability", &st);
