@@ -1,8 +1,11 @@
-//! `flexarm sweep SWEEP.toml --out DIR`: every combination of the varied keys, on all cores,
-//! streamed to `DIR/sweep.csv`, with a plot of the chosen metric.
+//! `flexarm sweep SWEEP.toml --out DIR [--shard K/N]`: every combination of the varied keys (or
+//! shard K of N of them: combinations K, K+N, …), on all cores, streamed to `DIR/sweep.csv`
+//! with each row's combination index, with a plot of the chosen metric (whole sweeps only).
 
 use crate::{interrupt, io, load};
-use flexarm::sweep::{PlotData, Sweep, SweepRow, SweepSpec, RESULT_COLUMNS};
+use flexarm::sweep::{
+    PlotData, Shard, Sweep, SweepRow, SweepSpec, COMBINATION_COLUMN, RESULT_COLUMNS,
+};
 use flexarm_plot::{Heatmap, LinePlot, Scale, Series};
 use rayon::prelude::*;
 use std::io::{BufWriter, Write};
@@ -19,6 +22,11 @@ pub struct Args {
     /// Combinations per streamed chunk (rows are written in order, a chunk at a time).
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub chunk: u32,
+    /// Run only shard K of N (0-based K < N): combinations K, K+N, K+2N, … The N shards' rows
+    /// together, sorted by their `combination` column, are exactly the whole sweep's rows. A
+    /// shard writes no plot.
+    #[arg(long, value_name = "K/N", value_parser = clap::value_parser!(Shard))]
+    pub shard: Option<Shard>,
 }
 
 /// The files of one sweep's output set: a run replaces all of them together (an interrupted
@@ -49,10 +57,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let base_text = load::toml_text(&base_path, "the base scenario")
         .map_err(|e| anyhow::Error::from(spec.base_error(format!("{e:#}"))))?;
     let sweep = Sweep::new(spec, &base_text, &base_path.display().to_string())?;
-    let n = sweep.spec.len();
+    let total = sweep.spec.len();
+    let shard = args.shard.unwrap_or(Shard::WHOLE);
+    let combinations: Vec<usize> = shard.combinations(total).collect();
+    let n = combinations.len();
 
-    // Validate every combination before writing anything (in parallel; nothing is kept).
-    (0..n)
+    // Validate every combination — all of the sweep's, also for a shard, so that a shard fails
+    // exactly when the whole sweep would — before writing anything (in parallel; nothing is kept).
+    (0..total)
         .into_par_iter()
         .try_for_each(|i| sweep.scenario(i).map(|_| ()))?;
 
@@ -68,16 +80,18 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut out = BufWriter::new(io::TempFile::create(&final_csv)?);
     let mut header: Vec<String> = sweep.spec.axes.iter().map(|a| csv_field(&a.key)).collect();
     header.extend(RESULT_COLUMNS.iter().map(|c| c.to_string()));
+    header.push(COMBINATION_COLUMN.to_string());
     writeln!(out, "{}", header.join(",")).map_err(cannot_write)?;
 
-    let mut plot = PlotData::new(&sweep.spec);
+    // A shard's rows are not the whole sweep: no plot of them.
+    let mut plot = PlotData::new(&sweep.spec).filter(|_| shard == Shard::WHOLE);
     let chunk = args.chunk as usize;
     let mut done = 0usize;
     while done < n && !interrupt::requested() {
         let end = (done + chunk).min(n);
-        let rows: Vec<anyhow::Result<SweepRow>> = (done..end)
-            .into_par_iter()
-            .map(|i| Ok(sweep.evaluate(i)?))
+        let rows: Vec<anyhow::Result<SweepRow>> = combinations[done..end]
+            .par_iter()
+            .map(|&i| Ok(sweep.evaluate(i)?))
             .collect();
         for row in rows {
             // A combination that fails to evaluate is an error located at its value in the
@@ -91,6 +105,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 .map(|v| csv_field(&v.to_cell()))
                 .collect();
             cells.extend(row.cells());
+            cells.push(row.index.to_string());
             writeln!(out, "{}", cells.join(",")).map_err(cannot_write)?;
             if let Some(p) = &mut plot {
                 p.add(&sweep.spec, &row);
@@ -129,7 +144,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         ))
         .into());
     }
-    crate::outln!("{n} combinations written to {}", final_csv.display());
+    if shard == Shard::WHOLE {
+        crate::outln!("{n} combinations written to {}", final_csv.display());
+    } else {
+        crate::outln!(
+            "shard {shard}: {n} of {total} combinations written to {}",
+            final_csv.display()
+        );
+    }
     if plotted {
         crate::outln!("plot: {}", args.out.join(OUTPUT_SET[2]).display());
     }

@@ -19,16 +19,23 @@
 //! validated by [`Scenario::from_toml_str`] — so any scenario key can be varied, and every value
 //! gets the scenario's own validation. An invalid combination is reported at the varied key's
 //! value in the sweep file. The library reads no files: the caller hands it both texts.
+//!
+//! Combinations are numbered from 0 in grid (last key fastest) or zip order; a [`Shard`] `K/N`
+//! is combinations `K, K+N, …`, and [`Sweep::run`] evaluates one on all cores. Every row of
+//! `sweep.csv` carries its index in the [`COMBINATION_COLUMN`], so shards' rows put together
+//! are the whole sweep's.
 
 mod expand;
 mod parse;
 mod plot;
 mod row;
+mod shard;
 mod spec;
 #[cfg(test)]
 mod tests;
 
 pub use expand::Sweep;
 pub use plot::PlotData;
-pub use row::{evaluate, ResultColumn, SweepRow, RESULT_COLUMNS};
+pub use row::{evaluate, ResultColumn, SweepRow, COMBINATION_COLUMN, RESULT_COLUMNS};
+pub use shard::Shard;
 pub use spec::*;

@@ -71,7 +71,12 @@ impl ResultColumn {
     }
 }
 
-/// The column names that follow the varied keys in `sweep.csv`, in order.
+/// The last column of `sweep.csv`: the combination's 0-based index (grid or zip order), the
+/// same whichever [`super::Shard`] computed the row.
+pub const COMBINATION_COLUMN: &str = "combination";
+
+/// The column names that follow the varied keys in `sweep.csv`, in order (then
+/// [`COMBINATION_COLUMN`]).
 pub const RESULT_COLUMNS: [&str; 8] = {
     let mut names = [""; 8];
     let mut i = 0;
