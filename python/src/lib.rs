@@ -211,9 +211,9 @@ fn py_to_toml(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
     if let Ok(d) = v.cast::<PyDict>() {
         let mut t = toml::Table::new();
         for (k, val) in d.iter() {
-            let key: String = k.extract().map_err(|_| {
-                PyTypeError::new_err(format!("dict keys must be strings{}", at()))
-            })?;
+            let key: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("dict keys must be strings{}", at())))?;
             let sub = if path.is_empty() {
                 key.clone()
             } else {
@@ -239,10 +239,8 @@ fn py_to_toml(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
         return Ok(toml::Value::String(v.extract()?));
     }
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-        let items: PyResult<Vec<toml::Value>> = v
-            .try_iter()?
-            .map(|x| py_to_toml(&x?, path))
-            .collect();
+        let items: PyResult<Vec<toml::Value>> =
+            v.try_iter()?.map(|x| py_to_toml(&x?, path)).collect();
         return Ok(toml::Value::Array(items?));
     }
     // numpy arrays and scalars (np.float64 is a float; np.int64, np.bool_ and arrays are not).
@@ -301,7 +299,10 @@ fn simulate<'py>(
     columns.set_item("arm_deg", deg(r.arm_rad()).into_pyarray(py))?;
     if let Simulation::Sampled(x) = &sim {
         columns.set_item("motor_deg", deg(&x.motor_rad).into_pyarray(py))?;
-        columns.set_item("tip_measured_deg", deg(&x.tip_measured_rad).into_pyarray(py))?;
+        columns.set_item(
+            "tip_measured_deg",
+            deg(&x.tip_measured_rad).into_pyarray(py),
+        )?;
         columns.set_item(
             "accel_measured_deg_s2",
             deg(&x.accel_measured_rad_s2).into_pyarray(py),
@@ -365,9 +366,7 @@ fn sweep<'py>(
             Sweep::new(spec, &b.text, &b.file)
         })
         .map_err(|e| py_err(py, e))?;
-    let rows = py
-        .detach(|| sweep.run(shard))
-        .map_err(|e| py_err(py, e))?;
+    let rows = py.detach(|| sweep.run(shard)).map_err(|e| py_err(py, e))?;
     sweep_columns(py, &sweep, &rows)
 }
 
@@ -420,10 +419,7 @@ fn sweep_columns<'py>(
     let out = PyDict::new(py);
     let np_array = py.import("numpy")?.getattr("array")?;
     for (a, axis) in sweep.spec.axes.iter().enumerate() {
-        let values: Vec<&SweepValue> = rows
-            .iter()
-            .map(|r| sweep.spec.values(r.index)[a])
-            .collect();
+        let values: Vec<&SweepValue> = rows.iter().map(|r| sweep.spec.values(r.index)[a]).collect();
         let numbers: Option<Vec<f64>> = values.iter().map(|v| v.as_number()).collect();
         match numbers {
             Some(x) => out.set_item(&axis.key, x.into_pyarray(py))?,

@@ -19,7 +19,11 @@ fn index(row: &str) -> usize {
 #[test]
 fn issue14_shards_together_are_the_whole_sweep() {
     let dir = tempfile::tempdir().unwrap();
-    fs::copy(example("fig08-quintic-full.toml"), dir.path().join("base.toml")).unwrap();
+    fs::copy(
+        example("fig08-quintic-full.toml"),
+        dir.path().join("base.toml"),
+    )
+    .unwrap();
     let sweep = dir.path().join("s.toml");
     // 4 × 3 = 12 combinations in 5 shards: shard 4 has 2 rows, the others 3 or 2.
     fs::write(
@@ -30,7 +34,12 @@ fn issue14_shards_together_are_the_whole_sweep() {
     )
     .unwrap();
     let run = |out: &std::path::Path, shard: Option<&str>| {
-        let mut args = vec!["sweep", sweep.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        let mut args = vec![
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
         if let Some(s) = shard {
             args.extend(["--shard", s]);
         }
@@ -41,7 +50,10 @@ fn issue14_shards_together_are_the_whole_sweep() {
     let whole_dir = dir.path().join("whole");
     run(&whole_dir, None);
     let (header, whole) = rows(&whole_dir);
-    assert!(header.ends_with(",critical_gain_per_s,combination"), "{header}");
+    assert!(
+        header.ends_with(",critical_gain_per_s,combination"),
+        "{header}"
+    );
     assert_eq!(whole.len(), 12);
     assert!(whole.iter().enumerate().all(|(i, r)| index(r) == i));
     assert!(whole_dir.join("sweep.png").is_file());
@@ -50,7 +62,11 @@ fn issue14_shards_together_are_the_whole_sweep() {
     for k in 0..5 {
         let out = dir.path().join(format!("shard{k}"));
         let o = run(&out, Some(&format!("{k}/5")));
-        assert!(stdout(&o).contains(&format!("shard {k}/5:")), "{}", stdout(&o));
+        assert!(
+            stdout(&o).contains(&format!("shard {k}/5:")),
+            "{}",
+            stdout(&o)
+        );
         let (h, r) = rows(&out);
         assert_eq!(h, header);
         let idx: Vec<usize> = r.iter().map(|r| index(r)).collect();

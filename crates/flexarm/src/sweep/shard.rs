@@ -167,11 +167,19 @@ mod tests {
         assert_eq!((s.index(), s.count()), (2, 5));
         assert_eq!(s.to_string(), "2/5");
         assert_eq!(" 0 / 1 ".trim().parse::<Shard>().unwrap(), Shard::WHOLE);
-        for bad in ["", "1", "/", "1/", "/2", "2/2", "3/2", "0/0", "-1/2", "+1/2", "a/b", "1/2/3", "1.0/2"] {
+        for bad in [
+            "", "1", "/", "1/", "/2", "2/2", "3/2", "0/0", "-1/2", "+1/2", "a/b", "1/2/3", "1.0/2",
+        ] {
             let e = bad.parse::<Shard>().unwrap_err();
-            assert!(matches!(&e, Error::InvalidParameter { name, .. } if name == "shard"), "{bad}: {e}");
+            assert!(
+                matches!(&e, Error::InvalidParameter { name, .. } if name == "shard"),
+                "{bad}: {e}"
+            );
         }
-        assert!(Shard::new(4, 4).unwrap_err().to_string().contains("0 <= K < N"));
+        assert!(Shard::new(4, 4)
+            .unwrap_err()
+            .to_string()
+            .contains("0 <= K < N"));
     }
 
     /// The shards' rows, put together, are the whole sweep's rows (index, metrics, verdict).
