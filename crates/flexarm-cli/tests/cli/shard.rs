@@ -88,11 +88,14 @@ fn issue14_a_bad_shard_is_an_argument_error() {
             &example("sweeps/payload-robustness.toml"),
             "--out",
             out.to_str().unwrap(),
-            "--shard",
-            bad,
+            &format!("--shard={bad}"),
         ]);
         assert_eq!(o.status.code(), Some(2), "{bad}: {}", stderr(&o));
-        assert!(stderr(&o).contains("--shard"), "{bad}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains("invalid value") && err.contains("--shard"),
+            "{bad}: {err}"
+        );
         assert!(!out.exists(), "nothing written for {bad}");
     }
 }
