@@ -513,8 +513,8 @@ fn identify<'py>(
     identification(py, &id)
 }
 
-/// As [`identify`], from the text of a CSV log in the format `flexarm identify` reads
-/// (degrees, as logged).
+/// As [`identify`], from the CSV log file at `path` in the format `flexarm identify` reads
+/// (degrees, as logged; a regular file of at most 256 MiB, as the CLI reads).
 #[pyfunction]
 #[pyo3(signature = (path, hold = "auto", max_iterations = 200))]
 fn identify_csv<'py>(
