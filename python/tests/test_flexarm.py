@@ -2,6 +2,7 @@
 import csv
 import json
 import math
+import sys
 import threading
 import time
 
@@ -66,6 +67,15 @@ def test_to_pandas():
     assert isinstance(df, pd.DataFrame)
     assert list(df.columns) == ["command_deg", "corrected_command_deg", "servo_deg", "arm_deg"]
     assert df.index.name == "t_s" and len(df) == 5001
+
+
+def test_conversions_say_what_to_install(monkeypatch, example):
+    monkeypatch.setitem(sys.modules, "pandas", None)  # `import pandas` raises ImportError
+    monkeypatch.setitem(sys.modules, "control", None)
+    with pytest.raises(ImportError, match="pip install pandas"):
+        flexarm.simulate(flexarm.paper()).to_pandas()
+    with pytest.raises(ImportError, match="pip install control"):
+        flexarm.analyze(flexarm.Scenario.from_file(example("fig11-double-lead.toml"))).to_control()
 
 
 # --- scenarios: errors with key and line; dicts as TOML --------------------------------------
