@@ -16,13 +16,16 @@
 mod analyze;
 mod bode;
 mod console;
+mod export;
 mod hardware;
 mod identify;
 mod interrupt;
 mod io;
 mod load;
+mod nichols;
 mod nyquist;
 mod params;
+mod report;
 mod reproduce;
 mod rootlocus;
 mod serve;
@@ -74,7 +77,8 @@ pub enum Command {
     /// Identify the servo and arm from a measured log (CSV); write identification.json,
     /// identified.toml, fit.svg and fit.png.
     Identify(identify::Args),
-    /// Stability analysis of an arm-tip feedback loop: margins, critical gain, poles, Nyquist.
+    /// Stability analysis of the scenario's loop (arm-tip feedback, or the servo position loop
+    /// and command → tip): margins, critical gain, poles, Nyquist.
     Analyze(analyze::Args),
     /// Bode diagram of the open loop's factors and total; write bode.csv/svg/png.
     Bode(bode::Args),
@@ -85,6 +89,14 @@ pub enum Command {
     Shaper(shaper::Args),
     /// Root locus of the arm-tip feedback loop against G; write rootlocus.csv/svg/png.
     Rootlocus(rootlocus::Args),
+    /// One self-contained HTML page of a scenario (its keys, parameters, metrics, analysis
+    /// and every figure, inline SVG); write DIR/report.html.
+    Report(report::Args),
+    /// Export the digital controller of a scenario with [hardware] for C firmware; write
+    /// controller.h, controller.json and plant.h.
+    Export(export::Args),
+    /// Nichols chart of the open loop with the Ms contour; write nichols.csv/svg/png.
+    Nichols(nichols::Args),
     /// The designer in the browser: serve the page and its JSON API on loopback.
     Serve(serve::Args),
 }
@@ -106,6 +118,9 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Nyquist(a) => nyquist::run(a),
         Command::Shaper(a) => shaper::run(a),
         Command::Rootlocus(a) => rootlocus::run(a),
+        Command::Report(a) => report::run(a),
+        Command::Export(a) => export::run(a),
+        Command::Nichols(a) => nichols::run(a),
         Command::Serve(a) => serve::run(a),
     }
 }
@@ -119,8 +134,12 @@ pub fn out_dir(command: &Command) -> Option<&Path> {
         Command::Sweep(a) => Some(&a.out),
         Command::Hardware(a) => Some(&a.out),
         Command::Identify(a) => Some(&a.out),
-        Command::Bode(a) | Command::Nyquist(a) | Command::Rootlocus(a) => Some(&a.out),
+        Command::Bode(a) | Command::Nyquist(a) | Command::Rootlocus(a) | Command::Nichols(a) => {
+            Some(&a.out)
+        }
         Command::Shaper(a) => Some(&a.out),
+        Command::Report(a) => Some(&a.out),
+        Command::Export(a) => Some(&a.out),
     }
 }
 

@@ -24,12 +24,7 @@ pub use crate::bode::Args;
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     let (lp, _) = crate::analyze::analysis(&s)?;
-    let ol = lp.open_loop();
-    let l1 = ol.per_unit_gain().context("the loop per unit gain")?;
-    let rl = root_locus(&l1, ol.gain_per_s);
-    let title = format!("Root locus against G — {}", s.name());
-    let zoom = plot(&title, &rl, window(&rl));
-    let full = plot(&format!("{title} (whole locus)"), &rl, full_window(&rl));
+    let (rl, zoom, full) = plots(&format!("Root locus against G — {}", s.name()), &lp)?;
     let mut out = Outputs::new();
     out.add("rootlocus.csv", csv(&rl));
     for (name, p) in [("rootlocus", &zoom), ("rootlocus_full", &full)] {
@@ -47,6 +42,23 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     out.commit(&args.out)?;
     crate::outln!("wrote {} to {}", out.names().join(", "), args.out.display());
     Ok(())
+}
+
+/// The root locus of a loop and its two views: around the slow part, and the whole locus
+/// (titled `title` and `title (whole locus)`); `flexarm report` draws the same.
+///
+/// # Errors
+/// A loop whose open loop per unit gain cannot be formed.
+pub fn plots(
+    title: &str,
+    lp: &flexarm::feedback::TipFeedback,
+) -> anyhow::Result<(RootLocus, LinePlot, LinePlot)> {
+    let ol = lp.open_loop();
+    let l1 = ol.per_unit_gain().context("the loop per unit gain")?;
+    let rl = root_locus(&l1, ol.gain_per_s);
+    let zoom = plot(title, &rl, window(&rl));
+    let full = plot(&format!("{title} (whole locus)"), &rl, full_window(&rl));
+    Ok((rl, zoom, full))
 }
 
 /// The CSV (module docs).
@@ -118,18 +130,30 @@ fn full_window(rl: &RootLocus) -> f64 {
         * 1.1
 }
 
+/// `a+bj` with four significant figures.
+fn complex(z: flexarm::lti::Complex) -> String {
+    if z.im.abs() <= 1e-9 * z.norm() {
+        format!("{:.4}", z.re)
+    } else {
+        format!("{:.4}{:+.4}j", z.re, z.im)
+    }
+}
+
 /// The root-locus figure (module docs).
 pub fn plot(title: &str, rl: &RootLocus, r: f64) -> LinePlot {
     let mut p = LinePlot::new(title, "Re s [1/s]", "Im s [rad/s]")
         .with_x_range(-1.6 * r, 0.6 * r)
         .with_y_range(-r, r)
         .with_legend(LegendPosition::Auto);
-    for zeta in [0.05f64, 0.2, 0.5] {
+    let (x_lo, y_hi) = (-1.6 * r, r);
+    for (n, zeta) in [0.05f64, 0.2, 0.5].into_iter().enumerate() {
         let (c, s) = (zeta, (1.0 - zeta * zeta).sqrt());
         let len = 3.0 * r;
         for sign in [1.0, -1.0] {
-            let label = if sign > 0.0 {
-                format!("ζ = {zeta}")
+            // One legend entry for all the rays; each ray is labelled where it leaves the
+            // window's upper half (the top edge, or the left edge for the steep ones).
+            let label = if sign > 0.0 && n == 0 {
+                "ζ = const (0.05, 0.2, 0.5)".to_string()
             } else {
                 String::new()
             };
@@ -140,13 +164,42 @@ pub fn plot(title: &str, rl: &RootLocus, r: f64) -> LinePlot {
                     .with_width(0.8),
             );
         }
+        let t = (y_hi / s).min(x_lo.abs() / c) * 0.88;
+        p = p.with_marker(
+            Marker::new(-c * t, s * t, format!("ζ = {zeta}"))
+                .with_shape(MarkerShape::Plus)
+                .with_color(Color::GREY),
+        );
     }
     for (i, b) in rl.branches.iter().enumerate() {
+        let start = b.first().copied().unwrap_or_default();
         p = p.with_series(Series::new(
-            format!("branch {}", i + 1),
+            format!("branch {} from {}", i + 1, complex(start)),
             b.iter().map(|z| z.re).collect(),
             b.iter().map(|z| z.im).collect(),
         ));
+    }
+    // A key for the symbols (the legend lists lines only), in the upper-left corner.
+    let key = [
+        (MarkerShape::Cross, Color::BLACK, "open-loop poles (K → 0)"),
+        (MarkerShape::Circle, Color::BLACK, "open-loop zeros (K → ∞)"),
+        (
+            MarkerShape::Square,
+            Color::hex(0x1F618D),
+            "closed-loop poles at the scenario's G",
+        ),
+        (
+            MarkerShape::Diamond,
+            Color::RED,
+            "imaginary-axis crossings (critical gains)",
+        ),
+    ];
+    for (n, (shape, color, text)) in key.into_iter().enumerate() {
+        p = p.with_marker(
+            Marker::new(x_lo + 0.06 * r, y_hi * (0.92 - 0.15 * n as f64), text)
+                .with_shape(shape)
+                .with_color(color),
+        );
     }
     for z in &rl.open_loop_poles {
         p = p.with_marker(Marker::new(z.re, z.im, "").with_shape(MarkerShape::Cross));

@@ -19,10 +19,12 @@
 
 pub mod jw;
 pub mod margins;
+pub mod nichols;
 pub mod nyquist;
 pub mod response;
 pub mod robustness;
 pub mod rootlocus;
+pub mod servo_position;
 pub mod stability;
 
 pub use margins::{margins, GainCrossover, Margins, PhaseCrossover};

@@ -4,9 +4,9 @@
 //!
 //! | scenario | [`simulate`] runs | [`stability`] judges | [`analyze`] analyses |
 //! |---|---|---|---|
-//! | no `[feedback]`, no `[hardware]` | [`ServoLoopSimulator`] (Eq. 11, exact) | always stable (the servo loop of Eq. 11 has its poles in the left half-plane for every valid apparatus) | refused: no loop through the tip |
+//! | no `[feedback]`, no `[hardware]` | [`ServoLoopSimulator`] (Eq. 11, exact) | always stable (the servo loop of Eq. 11 has its poles in the left half-plane for every valid apparatus) | the servo's position loop `G/(s(1 + τ_d s))` and the command-to-tip response with the correction and shaper ([`analyze_servo_position`]) |
 //! | `[feedback]` | [`TipLoopSimulator`] (exact) | the closed-loop poles | the continuous open loop |
-//! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact; tip feedback and `[hardware]` with modes are refused) | as the servo loop (the lumped arm's poles) | refused (no loop through the tip) |
+//! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact; tip feedback and `[hardware]` with modes are refused) | as the servo loop (the lumped arm's poles) | as the servo loop, on the lumped arm (the first mode) |
 //! | `[hardware]` | [`SampledSimulator`]: the plant exactly between ticks, the `flexarm-rt` controller at the sample rate | the sampled loop's spectral radius | the continuous design and the sampled loop side by side |
 //!
 //! ```
@@ -181,7 +181,8 @@ pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
 /// `Re p < −(10⁻⁹·|p| + 10⁻¹²·max|p|)`); with `[hardware]` the sampled loop's
 /// spectral radius (`stable` iff ρ < 1; the critical gain scanned up to
 /// [`digital::MAX_SCAN_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`); without
-/// feedback the servo loop of Eq. 11, which is stable for every valid apparatus.
+/// feedback the servo loop of Eq. 11 (with `[arm.beam] modes`, the servo with the beam's N
+/// modes: 2N + 2 poles), which is stable for every valid apparatus.
 ///
 /// # Errors
 /// Those of the loop's construction (an invalid scheme, a degenerate loop, a controller the
@@ -214,8 +215,14 @@ pub fn stability(s: &Scenario) -> Result<LoopStability, Error> {
     match &s.feedback {
         Some(scheme) => TipFeedback::new(s.plant, scheme.clone())?.stability(),
         None => {
-            let (a, _) = s.plant.servo_loop_matrices();
-            let m = nalgebra::DMatrix::from_column_slice(4, 4, a.as_slice());
+            // The beam in N modes has its own loop (2N + 2 poles), not the lumped arm's.
+            let m = match s.modal_beam() {
+                Some(beam) => beam.servo_loop_matrices(&s.plant.servo).0,
+                None => {
+                    let (a, _) = s.plant.servo_loop_matrices();
+                    nalgebra::DMatrix::from_column_slice(4, 4, a.as_slice())
+                }
+            };
             let eig = crate::lti::eigenvalues(&m).ok_or_else(|| Error::Degenerate {
                 what: "servo-loop state matrix".into(),
                 reason: "the eigenvalue iteration did not converge".into(),
@@ -269,13 +276,56 @@ pub fn evaluate(s: &Scenario, out: &mut SimResult) -> Result<Evaluation, Error> 
     })
 }
 
-/// The continuous frequency-domain analysis of a scenario's arm-tip feedback loop.
+/// The continuous frequency-domain analysis of the loop a scenario closes: with `[feedback]`
+/// the arm-tip loop (the design's `L = G·C·H·P`), without it the servo's position loop
+/// `L = G/(s(1 + τ_d s))` ([`crate::freq::servo_position`]; [`analyze_servo_position`] adds
+/// the command-to-tip response).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming `feedback` when the scenario has no `[feedback]`; those
-/// of [`TipFeedback::analyze`].
+/// Those of [`TipFeedback::analyze`] and [`crate::freq::analyze`].
 pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
-    tip_feedback(s)?.analyze()
+    match s.feedback {
+        Some(_) => tip_feedback(s)?.analyze(),
+        None => Ok(analyze_servo_position(s)?.position_loop),
+    }
+}
+
+/// Which loop [`analyze`] analyses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AnalyzedLoop {
+    /// `[feedback]`: the loop through the arm tip.
+    TipFeedback,
+    /// No `[feedback]`: the servo's position loop.
+    ServoPosition,
+}
+
+/// The loop [`analyze`] analyses for `s`.
+pub fn analyzed_loop(s: &Scenario) -> AnalyzedLoop {
+    match s.feedback {
+        Some(_) => AnalyzedLoop::TipFeedback,
+        None => AnalyzedLoop::ServoPosition,
+    }
+}
+
+/// The analysis of a servo-position scenario (no `[feedback]`): the position loop, the poles of
+/// servo and arm, and the command-to-tip response with the scenario's correction (from its
+/// design model) and shaper ([`crate::freq::servo_position`]). With `[arm.beam] modes` the
+/// lumped arm (the first mode) is analysed.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `feedback` when the scenario has arm-tip feedback; those
+/// of [`crate::freq::servo_position::analyze`].
+pub fn analyze_servo_position(
+    s: &Scenario,
+) -> Result<crate::freq::servo_position::ServoPositionAnalysis, Error> {
+    if s.feedback.is_some() {
+        return Err(Error::invalid(
+            "feedback",
+            "the servo-position analysis is for a scenario without [feedback]",
+        ));
+    }
+    crate::freq::servo_position::analyze(&s.plant, &s.design_model, s.correction, &s.impulses())
 }
 
 /// The analysis of the sampled loop a `[hardware]` scenario runs with arm-tip feedback
