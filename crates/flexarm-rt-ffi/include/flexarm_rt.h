@@ -136,9 +136,12 @@
 // `fault`: the accelerometer reading (or its A/D code) is out of range.
 #define FLEXARM_RT_FAULT_OUT_OF_RANGE_ACCELERATION 23
 
+// The most impulses an input shaper has (`flexarm_rt::shaper::MAX_IMPULSES`).
+#define FLEXARM_RT_SHAPER_IMPULSES 8
+
 // The size of [`FlexarmRtController`] in 8-byte words (room for the controller and a tag, with
 // headroom so that the size stays the same as the controller grows).
-#define FLEXARM_RT_CONTROLLER_WORDS 160
+#define FLEXARM_RT_CONTROLLER_WORDS 224
 
 // Storage for one controller, declared by the caller (no allocation). Zero it before
 // [`flexarm_rt_init`] (`static`, or `FlexarmRtController c = {0};`); its contents are private.
@@ -231,6 +234,13 @@ typedef struct FlexarmRtConfig {
   double accel_units_per_count;
   // The accelerometer code that reads 0.
   double accel_zero_counts;
+  // The input shaper's impulse count: 0 for none (a zeroed config), else 1 to
+  // `FLEXARM_RT_SHAPER_IMPULSES`, the first `shaper_impulses` entries of the arrays below.
+  uint32_t shaper_impulses;
+  // The impulse times (s): the first 0, strictly increasing.
+  double shaper_times_s[FLEXARM_RT_SHAPER_IMPULSES];
+  // The impulse amplitudes, summing to 1 (negative ones allowed).
+  double shaper_amplitudes[FLEXARM_RT_SHAPER_IMPULSES];
 } FlexarmRtConfig;
 
 // Why [`flexarm_rt_init`] refused a configuration.

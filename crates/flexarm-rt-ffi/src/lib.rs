@@ -235,7 +235,19 @@ pub struct FlexarmRtConfig {
     pub accel_units_per_count: f64,
     /// The accelerometer code that reads 0.
     pub accel_zero_counts: f64,
+    /// The input shaper's impulse count: 0 for none (a zeroed config), else 1 to
+    /// `FLEXARM_RT_SHAPER_IMPULSES`, the first `shaper_impulses` entries of the arrays below.
+    pub shaper_impulses: u32,
+    /// The impulse times (s): the first 0, strictly increasing.
+    pub shaper_times_s: [f64; FLEXARM_RT_SHAPER_IMPULSES],
+    /// The impulse amplitudes, summing to 1 (negative ones allowed).
+    pub shaper_amplitudes: [f64; FLEXARM_RT_SHAPER_IMPULSES],
 }
+
+/// The most impulses an input shaper has (`flexarm_rt::shaper::MAX_IMPULSES`).
+pub const FLEXARM_RT_SHAPER_IMPULSES: usize = 8;
+
+const _: () = assert!(FLEXARM_RT_SHAPER_IMPULSES == flexarm_rt::shaper::MAX_IMPULSES);
 
 /// Storage for one controller, declared by the caller (no allocation). Zero it before
 /// [`flexarm_rt_init`] (`static`, or `FlexarmRtController c = {0};`); its contents are private.
@@ -248,7 +260,7 @@ pub struct FlexarmRtController {
 
 /// The size of [`FlexarmRtController`] in 8-byte words (room for the controller and a tag, with
 /// headroom so that the size stays the same as the controller grows).
-pub const FLEXARM_RT_CONTROLLER_WORDS: usize = 160;
+pub const FLEXARM_RT_CONTROLLER_WORDS: usize = 224;
 
 /// Why [`flexarm_rt_init`] refused a configuration.
 #[repr(C)]
@@ -349,7 +361,7 @@ unsafe fn controller<'a>(ctrl: *mut FlexarmRtController) -> Result<&'a mut RtCon
 // ---- conversions --------------------------------------------------------------------------------
 
 /// Every field name of [`FlexarmRtConfig`], as the static C strings an error points to.
-const FIELD_NAMES: [&CStr; 41] = [
+const FIELD_NAMES: [&CStr; 44] = [
     c"sample_s",
     c"scheme",
     c"correction",
@@ -390,6 +402,9 @@ const FIELD_NAMES: [&CStr; 41] = [
     c"strain_zero_counts",
     c"accel_units_per_count",
     c"accel_zero_counts",
+    c"shaper_impulses",
+    c"shaper_times_s",
+    c"shaper_amplitudes",
     c"config",
 ];
 
@@ -577,6 +592,27 @@ impl FlexarmRtConfig {
             )?,
             accel: channel("accel", self.accel_units_per_count, self.accel_zero_counts)?,
         };
+        let shaper = match self.shaper_impulses as usize {
+            0 => flexarm_rt::Shaper::NONE,
+            n if n <= FLEXARM_RT_SHAPER_IMPULSES => flexarm_rt::Shaper::try_new(
+                &self.shaper_times_s[..n],
+                &self.shaper_amplitudes[..n],
+                true,
+            )
+            .map_err(|e| {
+                ConfigError::from_rt(e, |n| match n {
+                    "shaper_times_s" => "shaper_times_s",
+                    "shaper_amplitudes" => "shaper_amplitudes",
+                    other => other,
+                })
+            })?,
+            _ => {
+                return Err(ConfigError::new(
+                    FLEXARM_RT_ERROR_OUT_OF_RANGE,
+                    c"shaper_impulses",
+                ))
+            }
+        };
         let config = RtConfig {
             sample_s: self.sample_s,
             plant: ServoArm {
@@ -589,6 +625,7 @@ impl FlexarmRtConfig {
             profile,
             start_rad: self.start_rad,
             correction,
+            shaper,
             scheme,
             velocity_limit_rad_s: self.velocity_limit_rad_s,
             dac_min: self.dac_min,
@@ -676,7 +713,16 @@ impl FlexarmRtConfig {
             strain_zero_counts: config.scaling.strain.zero_counts(),
             accel_units_per_count: config.scaling.accel.units_per_count(),
             accel_zero_counts: config.scaling.accel.zero_counts(),
+            shaper_impulses: 0,
+            shaper_times_s: [0.0; FLEXARM_RT_SHAPER_IMPULSES],
+            shaper_amplitudes: [0.0; FLEXARM_RT_SHAPER_IMPULSES],
         };
+        if !config.shaper.is_identity() {
+            let n = config.shaper.len();
+            c.shaper_impulses = n as u32;
+            c.shaper_times_s[..n].copy_from_slice(config.shaper.times_s());
+            c.shaper_amplitudes[..n].copy_from_slice(config.shaper.amplitudes());
+        }
         (c.velocity_estimate, c.velocity_corner_rad_s) = match config.velocity {
             VelocityEstimate::Leaky { corner_rad_s } => (FLEXARM_RT_VELOCITY_LEAKY, corner_rad_s),
             VelocityEstimate::Complementary { corner_rad_s } => {
@@ -722,7 +768,7 @@ impl FlexarmRtConfig {
 
     /// Every field with its value, in declaration order (for writers of C initialisers and
     /// JSON, e.g. `flexarm export`).
-    pub fn fields(&self) -> [(&'static str, FieldValue<'_>); 40] {
+    pub fn fields(&self) -> [(&'static str, FieldValue<'_>); 43] {
         use FieldValue::{Matrix, Unsigned, Vector, F64};
         [
             ("sample_s", F64(self.sample_s)),
@@ -765,6 +811,9 @@ impl FlexarmRtConfig {
             ("strain_zero_counts", F64(self.strain_zero_counts)),
             ("accel_units_per_count", F64(self.accel_units_per_count)),
             ("accel_zero_counts", F64(self.accel_zero_counts)),
+            ("shaper_impulses", Unsigned(self.shaper_impulses)),
+            ("shaper_times_s", Vector(&self.shaper_times_s)),
+            ("shaper_amplitudes", Vector(&self.shaper_amplitudes)),
         ]
     }
 

@@ -39,6 +39,7 @@
 
 use crate::error::{finite, positive, Error};
 use crate::profile::{Derivatives, Profile};
+use crate::shaper::{Shaper, MAX_IMPULSES};
 
 /// How the command is conditioned before it is sent to the drive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -189,8 +190,11 @@ pub struct CommandGenerator {
     breaks: [f64; 4],
     jumps: [f64; 4],
     n_breaks: usize,
-    /// The lag's free response `e(t_k⁺)`.
-    e: f64,
+    /// The input shaper ([`Shaper::NONE`] without one).
+    shaper: Shaper,
+    /// The lag's free response `e(t_k⁺)`, one per impulse of the shaper (each impulse's
+    /// shifted profile has its own).
+    e: [f64; MAX_IMPULSES],
 }
 
 impl CommandGenerator {
@@ -206,6 +210,44 @@ impl CommandGenerator {
         correction: Correction,
         plant: &ServoArm,
         sample_s: f64,
+    ) -> Result<Self, Error> {
+        Self::try_new_shaped(
+            profile,
+            start_rad,
+            correction,
+            plant,
+            sample_s,
+            Shaper::NONE,
+        )
+    }
+
+    /// As [`CommandGenerator::try_new`], with the profile shaped by `shaper` before it is
+    /// conditioned: the samples are `Σ A_i y_cor(t_k − t_i)`, each term exact as without a
+    /// shaper ([`crate::shaper`]). With [`Shaper::NONE`] the samples are bit for bit those of
+    /// [`CommandGenerator::try_new`].
+    ///
+    /// ```
+    /// use flexarm_rt::shaper::Shaper;
+    /// use flexarm_rt::{CommandGenerator, Correction, Profile, ServoArm};
+    /// let p = Profile::quintic(0.5, 1.0).unwrap();
+    /// let zv = Shaper::try_new(&[0.0, 0.4235], &[0.5, 0.5], false).unwrap();
+    /// let mut g =
+    ///     CommandGenerator::try_new_shaped(p, 0.0, Correction::Simple, &ServoArm::PAPER, 1e-3, zv)
+    ///         .unwrap();
+    /// let samples: Vec<f64> = (0..2000).map(|_| g.next().conditioned_rad).collect();
+    /// // Half the move starts at 0, half 0.4235 s later; both have arrived by 1.4235 s.
+    /// assert!((samples[1500] - 0.5).abs() < 1e-12);
+    /// ```
+    ///
+    /// # Errors
+    /// As [`CommandGenerator::try_new`].
+    pub fn try_new_shaped(
+        profile: Profile,
+        start_rad: f64,
+        correction: Correction,
+        plant: &ServoArm,
+        sample_s: f64,
+        shaper: Shaper,
     ) -> Result<Self, Error> {
         finite("start_rad", start_rad)?;
         positive("sample_s", sample_s)?;
@@ -245,7 +287,8 @@ impl CommandGenerator {
             breaks,
             jumps,
             n_breaks: n_breaks.min(4),
-            e: 0.0,
+            shaper,
+            e: [0.0; MAX_IMPULSES],
         };
         g.reset();
         Ok(g)
@@ -254,13 +297,21 @@ impl CommandGenerator {
     /// Restarts at `t = 0`.
     pub fn reset(&mut self) {
         self.k = 0;
-        // e(0⁻) = 0 (at rest); apply the jumps at breakpoints exactly at 0.
-        self.e = 0.0;
-        for (&b, &jump) in self.breaks.iter().zip(&self.jumps).take(self.n_breaks) {
-            if b <= 0.0 {
-                self.e -= jump;
+        // e(0⁻) = 0 (at rest); apply the jumps at breakpoints exactly at 0 (of the impulse at
+        // 0: the later ones start at rest).
+        self.e = [0.0; MAX_IMPULSES];
+        for ((tau, _), e) in self.shaper.pairs().zip(self.e.iter_mut()) {
+            for (&b, &jump) in self.breaks.iter().zip(&self.jumps).take(self.n_breaks) {
+                if b <= -tau {
+                    *e -= jump;
+                }
             }
         }
+    }
+
+    /// The input shaper.
+    pub fn shaper(&self) -> &Shaper {
+        &self.shaper
     }
 
     /// The profile being generated.
@@ -287,28 +338,35 @@ impl CommandGenerator {
     #[allow(clippy::should_implement_trait)] // an endless generator, not an `Iterator` of items
     pub fn next(&mut self) -> Command {
         let t = self.k as f64 * self.sample_s;
-        let d = self.profile.eval_all(t);
-        let reference = Derivatives {
-            position: d[0] + self.start_rad,
-            velocity: d[1],
-            acceleration: d[2],
-            jerk: d[3],
-            snap: d[4],
-        };
-        let (y, rate) = match self.correction {
-            Correction::None => (d[0], d[1]),
-            Correction::Simple => (d[0] + self.simple * d[2], d[1] + self.simple * d[3]),
-            Correction::Full => {
-                let mut y = self.residue * self.e;
-                for i in 0..8 {
-                    y += self.m[i] * d[i];
+        if self.shaper.is_identity() {
+            return self.next_unshaped(t);
+        }
+        // Σ A_i (derivatives, y_cor, ẏ_cor) of the profile shifted by t_i.
+        let mut shaped = [0.0; 5];
+        let (mut y, mut rate) = (0.0, 0.0);
+        let shaper = self.shaper;
+        for (i, ((tau, amp), &e)) in shaper.pairs().zip(self.e.iter()).enumerate() {
+            let d = self.profile.eval_all(t - tau);
+            let (yi, ri) = self.conditioned(&d, e);
+            if i == 0 {
+                for (s, di) in shaped.iter_mut().zip(&d) {
+                    *s = amp * di;
                 }
-                let mut w = 0.0;
-                for i in 0..5 {
-                    w += self.n[i] * d[i];
+                (y, rate) = (amp * yi, amp * ri);
+            } else {
+                for (s, di) in shaped.iter_mut().zip(&d) {
+                    *s += amp * di;
                 }
-                (y, self.p * (w - y))
+                y += amp * yi;
+                rate += amp * ri;
             }
+        }
+        let reference = Derivatives {
+            position: shaped[0] + self.start_rad,
+            velocity: shaped[1],
+            acceleration: shaped[2],
+            jerk: shaped[3],
+            snap: shaped[4],
         };
         if self.correction == Correction::Full {
             self.advance(t);
@@ -322,26 +380,104 @@ impl CommandGenerator {
         }
     }
 
-    /// Propagates `e` from `t_k⁺` to `t_{k+1}⁺`, splitting at breakpoints in `(t_k, t_{k+1}]`.
-    fn advance(&mut self, t0: f64) {
-        let t1 = (self.k.saturating_add(1)) as f64 * self.sample_s;
-        // Iterators, not `self.breaks[i]` for `i < n_breaks`: no bounds check, so no panic
-        // path on the tick (the firmware example's symbol check).
-        let n = self.n_breaks;
-        let inside = self.breaks.iter().take(n).any(|&b| b > t0 && b <= t1);
-        if !inside {
-            self.e *= self.phi;
-            return;
+    /// [`CommandGenerator::next`] without a shaper: one profile evaluation, one lag state.
+    fn next_unshaped(&mut self, t: f64) -> Command {
+        let d = self.profile.eval_all(t);
+        let (y, rate) = self.conditioned(&d, self.e[0]);
+        if self.correction == Correction::Full {
+            let t1 = (self.k.saturating_add(1)) as f64 * self.sample_s;
+            self.e[0] = lag_step(
+                self.e[0],
+                t,
+                t1,
+                &self.breaks,
+                &self.jumps,
+                self.n_breaks,
+                self.p,
+                self.phi,
+            );
         }
-        let mut tp = t0;
-        for (&b, &jump) in self.breaks.iter().zip(&self.jumps).take(n) {
-            if b > t0 && b <= t1 {
-                self.e = self.e * libm::exp(-self.p * (b - tp)) - jump;
-                tp = b;
+        self.k = self.k.saturating_add(1);
+        Command {
+            t_s: t,
+            reference: Derivatives {
+                position: d[0] + self.start_rad,
+                velocity: d[1],
+                acceleration: d[2],
+                jerk: d[3],
+                snap: d[4],
+            },
+            conditioned_rad: y + self.start_rad,
+            conditioned_rate_rad_s: rate,
+        }
+    }
+
+    /// One (shifted) profile's conditioned command and its rate from its derivatives `d` and
+    /// its lag state `e`.
+    fn conditioned(&self, d: &[f64; 8], e: f64) -> (f64, f64) {
+        match self.correction {
+            Correction::None => (d[0], d[1]),
+            Correction::Simple => (d[0] + self.simple * d[2], d[1] + self.simple * d[3]),
+            Correction::Full => {
+                let mut y = self.residue * e;
+                for i in 0..8 {
+                    y += self.m[i] * d[i];
+                }
+                let mut w = 0.0;
+                for i in 0..5 {
+                    w += self.n[i] * d[i];
+                }
+                (y, self.p * (w - y))
             }
         }
-        self.e *= libm::exp(-self.p * (t1 - tp));
     }
+
+    /// Propagates every impulse's `e` from `t_k⁺` to `t_{k+1}⁺`, splitting at the breakpoints
+    /// of its shifted profile in `(t_k, t_{k+1}]`.
+    fn advance(&mut self, t0: f64) {
+        let t1 = (self.k.saturating_add(1)) as f64 * self.sample_s;
+        let shaper = self.shaper;
+        for ((tau, _), e) in shaper.pairs().zip(self.e.iter_mut()) {
+            *e = lag_step(
+                *e,
+                t0 - tau,
+                t1 - tau,
+                &self.breaks,
+                &self.jumps,
+                self.n_breaks,
+                self.p,
+                self.phi,
+            );
+        }
+    }
+}
+
+/// `e` from local time `t0⁺` to `t1⁺` (one tick, `e^{−p T} = phi`), with the jumps at the
+/// breakpoints in `(t0, t1]`. Iterators, not `breaks[i]` for `i < n`: no bounds check, so no
+/// panic path on the tick (the firmware example's symbol check).
+#[allow(clippy::too_many_arguments)]
+fn lag_step(
+    mut e: f64,
+    t0: f64,
+    t1: f64,
+    breaks: &[f64; 4],
+    jumps: &[f64; 4],
+    n: usize,
+    p: f64,
+    phi: f64,
+) -> f64 {
+    let inside = breaks.iter().take(n).any(|&b| b > t0 && b <= t1);
+    if !inside {
+        return e * phi;
+    }
+    let mut tp = t0;
+    for (&b, &jump) in breaks.iter().zip(jumps).take(n) {
+        if b > t0 && b <= t1 {
+            e = e * libm::exp(-p * (b - tp)) - jump;
+            tp = b;
+        }
+    }
+    e * libm::exp(-p * (t1 - tp))
 }
 
 /// The particular solution of the lag for a polynomial piece: `Σ_j (−1/p)ʲ y⁽ʲ⁾`.

@@ -38,6 +38,7 @@ use crate::discrete::{Biquad, Method, StateSpace};
 use crate::error::{finite, finite_all, non_negative, positive, Error};
 use crate::profile::Profile;
 use crate::saturation::{saturated_step, AntiWindup, Saturation};
+use crate::shaper::Shaper;
 use crate::signal::{
     AdcChannel, Dac, SensorScaling, VelocityEstimate, VelocityEstimator, VelocityState, MAX_COUNTS,
 };
@@ -113,6 +114,8 @@ pub struct Config<const N: usize = 2> {
     pub start_rad: f64,
     /// Command conditioning. Simple and Full are derived for servo-position feedback.
     pub correction: Correction,
+    /// The input shaper the profile passes before the correction ([`Shaper::NONE`]: none).
+    pub shaper: Shaper,
     /// The scheme.
     pub scheme: Scheme<N>,
     /// The drive's velocity-command limit `|u| ≤ u_max` (rad/s), the armature current limit.
@@ -154,6 +157,7 @@ impl<const N: usize> Config<N> {
             profile,
             start_rad: 0.0,
             correction,
+            shaper: Shaper::NONE,
             scheme,
             velocity_limit_rad_s: 3.0,
             dac_min,
@@ -301,12 +305,13 @@ impl<const N: usize> Controller<N> {
     pub fn try_new(config: Config<N>) -> Result<Self, Error> {
         let t = config.sample_s;
         positive("sample_s", t)?;
-        let generator = CommandGenerator::try_new(
+        let generator = CommandGenerator::try_new_shaped(
             config.profile,
             config.start_rad,
             config.correction,
             &config.plant,
             t,
+            config.shaper,
         )?;
         let watchdog = Watchdog::try_new(config.limits)?;
         let (lo, hi) = (config.limits.hub_min_rad, config.limits.hub_max_rad);

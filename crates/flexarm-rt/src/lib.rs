@@ -10,6 +10,7 @@
 //! |---|---|
 //! | [`profile`] | rest-to-rest motion profiles with analytic derivatives |
 //! | [`command`] | tick-by-tick command generation with the simple and full corrections |
+//! | [`shaper`] | input shaping as a command stage: a validated impulse sequence of fixed capacity |
 //! | [`discrete`] | runtime compensators: state space, biquads, Tustin and matched pole–zero |
 //! | [`signal`] | A/D scaling, tip position, velocity from the accelerometer, D/A quantisation |
 //! | [`saturation`] | the velocity limit and anti-windup |
@@ -24,6 +25,7 @@ pub mod discrete;
 pub mod error;
 pub mod profile;
 pub mod saturation;
+pub mod shaper;
 pub mod signal;
 pub mod watchdog;
 
@@ -31,4 +33,5 @@ pub use command::{Command, CommandGenerator, Correction, ServoArm};
 pub use controller::{Config, Controller, Inputs, Output, RawInputs, Scheme, Status};
 pub use error::Error;
 pub use profile::{Derivatives, Profile, ProfileKind};
+pub use shaper::Shaper;
 pub use watchdog::{Channel, Fault};

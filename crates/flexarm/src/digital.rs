@@ -347,6 +347,9 @@ pub struct ControllerSpec<'a> {
     pub correction: Correction,
     /// Arm-tip feedback, or `None` for servo-position feedback.
     pub feedback: Option<&'a FeedbackScheme>,
+    /// The input shaper's impulses ([`crate::shaper::Impulses::identity`] without one): the
+    /// controller's command stage ([`flexarm_rt::shaper`]) convolves the profile with them.
+    pub impulses: crate::shaper::Impulses,
 }
 
 /// The validated flexarm-rt configuration of a scenario's controller on the given hardware.
@@ -379,6 +382,10 @@ pub fn controller_config(
     hw.validate()?;
     let scheme = rt_scheme(spec.feedback, hw)?;
     let mut cfg = RtConfig::paper(scheme, spec.command, rt_correction(spec.correction));
+    // The library validated the impulses with the same rules (negative ones only where a
+    // custom table allowed them).
+    cfg.shaper =
+        flexarm_rt::Shaper::try_new(spec.impulses.times_s(), spec.impulses.amplitudes(), true)?;
     cfg.sample_s = hw.sample_s();
     cfg.plant = servo_arm(spec.design_model);
     cfg.velocity_limit_rad_s = hw.velocity_limit_rad_s.unwrap_or(f64::MAX);

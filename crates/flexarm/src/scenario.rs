@@ -297,6 +297,7 @@ impl Scenario {
             command: self.command,
             correction: self.correction,
             feedback: self.feedback.as_ref(),
+            impulses: self.impulses(),
         }
     }
 

@@ -121,6 +121,7 @@ fn exported_headers_compile_with_warnings_as_errors() {
         "hw-double-lead-board.toml",
         "hw-pd-forward-12bit.toml",
         "hw-quintic-full-12bit.toml",
+        "hw-quintic-full-zvd-12bit.toml",
     ] {
         let out = dir.path().join(scenario);
         export(scenario, &out);
@@ -180,7 +181,8 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 /// The C program against the exported controller and plant, tick for tick beside the
 /// sampled-data simulation: the paper's Fig. 11 move (double lead, 12-bit A/D and D/A at 1 kHz),
 /// the same loop at 50 Hz with a one-tick computation delay, and servo-position feedback with
-/// the full correction (a position drive).
+/// the full correction (a position drive), and the same with a ZVD shaper (the controller's
+/// shaper stage).
 #[test]
 fn firmware_example_matches_simulate() {
     let lib = firmware_lib();
@@ -189,6 +191,7 @@ fn firmware_example_matches_simulate() {
         "hw-fig11-double-lead.toml",
         "hw-double-lead-board.toml",
         "hw-quintic-full-12bit.toml",
+        "hw-quintic-full-zvd-12bit.toml",
     ] {
         run_and_compare(lib, &dir.path().join(scenario), scenario);
     }

@@ -115,6 +115,9 @@ fn spoil(c: &mut FlexarmRtConfig, name: &str) {
                 "profile" => c.profile = 99,
                 "anti_windup" => c.anti_windup = 99,
                 "velocity_estimate" => c.velocity_estimate = 99,
+                "shaper_impulses" => c.shaper_impulses = 99,
+                "shaper_times_s" => c.shaper_times_s[1] = f64::NAN,
+                "shaper_amplitudes" => c.shaper_amplitudes[1] = f64::NAN,
                 other => panic!("no bad value for `{other}`"),
             }
         };
@@ -187,6 +190,13 @@ fn every_bad_field_is_named() {
                 paper(custom, ramp())
             }
             "acceleration_rad_s2" => paper(Scheme::TipNone, spline),
+            "shaper_impulses" | "shaper_times_s" | "shaper_amplitudes" => {
+                let mut c = paper(Scheme::TipNone, ramp());
+                c.shaper_impulses = 2;
+                c.shaper_times_s[1] = 0.4;
+                c.shaper_amplitudes[..2].copy_from_slice(&[0.5, 0.5]);
+                c
+            }
             _ => paper(Scheme::TipNone, ramp()),
         };
         let mut ctrl = zeroed();
@@ -197,17 +207,18 @@ fn every_bad_field_is_named() {
         match name {
             "forward_a" => assert_eq!((code, row, col), (FLEXARM_RT_ERROR_NON_FINITE_ENTRY, 1, 2)),
             "forward_d" => assert_eq!((code, row, col), (FLEXARM_RT_ERROR_NON_FINITE_ENTRY, 0, 0)),
-            "forward_b" | "forward_c" | "feedback" => {
+            "forward_b" | "forward_c" | "feedback" | "shaper_times_s" | "shaper_amplitudes" => {
                 assert_eq!((code, row, col), (FLEXARM_RT_ERROR_NON_FINITE_ENTRY, 0, 1))
             }
             "scheme" | "correction" | "profile" | "anti_windup" | "velocity_estimate" => {
                 assert_eq!(code, FLEXARM_RT_ERROR_UNKNOWN_VALUE)
             }
+            "shaper_impulses" => assert_eq!(code, FLEXARM_RT_ERROR_OUT_OF_RANGE),
             _ => assert_eq!(code, FLEXARM_RT_ERROR_NON_FINITE, "{name}"),
         }
         checked += 1;
     }
-    assert_eq!(checked, 39);
+    assert_eq!(checked, 42);
     // A value that is finite but out of range, with the value reported.
     let mut c = paper(Scheme::PAPER_DOUBLE_LEAD, ramp());
     c.lead_s = -0.2;

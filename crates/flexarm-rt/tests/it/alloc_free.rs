@@ -1,8 +1,9 @@
-//! The tick loop never allocates, for every scheme with every command conditioning.
+//! The tick loop never allocates, for every scheme with every command conditioning, with and
+//! without an input shaper.
 
 use flexarm_rt::discrete::StateSpace;
 use flexarm_rt::saturation::AntiWindup;
-use flexarm_rt::{Config, Controller, Correction, Inputs, Profile, RawInputs, Scheme};
+use flexarm_rt::{Config, Controller, Correction, Inputs, Profile, RawInputs, Scheme, Shaper};
 
 fn run<const N: usize>(scheme: Scheme<N>) {
     let deg = core::f64::consts::PI / 180.0;
@@ -14,8 +15,17 @@ fn run<const N: usize>(scheme: Scheme<N>) {
         Profile::septic(45.0 * deg, 1.75).unwrap(),
     ];
     for profile in profiles {
-        for correction in [Correction::None, Correction::Simple, Correction::Full] {
-            let cfg = Config::paper(scheme, profile, correction);
+        let zvd = Shaper::try_new(&[0.0, 0.4237, 0.8474], &[0.25, 0.5, 0.25], false).unwrap();
+        for (correction, shaper) in [
+            (Correction::None, Shaper::NONE),
+            (Correction::Simple, Shaper::NONE),
+            (Correction::Full, Shaper::NONE),
+            (Correction::None, zvd),
+            (Correction::Simple, zvd),
+            (Correction::Full, zvd),
+        ] {
+            let mut cfg = Config::paper(scheme, profile, correction);
+            cfg.shaper = shaper;
             let mut c = Controller::try_new(cfg).unwrap();
             let mut sum = 0.0;
             let info = allocation_counter::measure(|| {
@@ -53,10 +63,11 @@ fn run<const N: usize>(scheme: Scheme<N>) {
             assert_eq!(
                 info.count_total,
                 0,
-                "{} / {:?} / {:?} allocated",
+                "{} / {:?} / {:?} / {} impulses allocated",
                 scheme.name(),
                 profile.kind(),
-                correction
+                correction,
+                shaper.len()
             );
         }
     }

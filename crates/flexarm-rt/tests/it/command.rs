@@ -135,3 +135,56 @@ fn full_correction_does_not_depend_on_the_sample_period() {
         );
     }
 }
+
+/// The shaper stage is the sum of delayed unshaped commands: with impulse times on the tick grid
+/// (`t_i = m_i T`), sample k of the shaped generator is `Σ A_i` times sample `k − m_i` of the
+/// unshaped one (0 before it starts), for every correction — including the full correction of
+/// the spline, whose lag jumps at every breakpoint of every shifted profile. Also its rate.
+#[test]
+fn shaped_samples_are_delayed_unshaped_samples() {
+    use flexarm_rt::Shaper;
+    let deg = core::f64::consts::PI / 180.0;
+    let t = 1e-3;
+    let shaper = Shaper::try_new(&[0.0, 0.25, 0.6], &[0.3, 0.45, 0.25], false).unwrap();
+    let delays = [0usize, 250, 600];
+    for profile in [
+        Profile::quadratic_spline(45.0 * deg, 1.75, 120.0 * deg).unwrap(),
+        Profile::quintic(45.0 * deg, 1.75).unwrap(),
+    ] {
+        for correction in [Correction::None, Correction::Simple, Correction::Full] {
+            let mut plain =
+                CommandGenerator::try_new(profile, 0.1, correction, &ServoArm::PAPER, t).unwrap();
+            let mut shaped = CommandGenerator::try_new_shaped(
+                profile,
+                0.1,
+                correction,
+                &ServoArm::PAPER,
+                t,
+                shaper,
+            )
+            .unwrap();
+            let base: Vec<_> = (0..3000).map(|_| plain.next()).collect();
+            let mut worst = 0.0f64;
+            for k in 0..3000 {
+                let c = shaped.next();
+                let (mut y, mut r, mut pos) = (0.1, 0.0, 0.1);
+                for (&a, &m) in shaper.amplitudes().iter().zip(&delays) {
+                    if k >= m {
+                        y += a * (base[k - m].conditioned_rad - 0.1);
+                        r += a * base[k - m].conditioned_rate_rad_s;
+                        pos += a * (base[k - m].reference.position - 0.1);
+                    }
+                }
+                worst = worst
+                    .max((c.conditioned_rad - y).abs())
+                    .max((c.conditioned_rate_rad_s - r).abs() * 1e-2)
+                    .max((c.reference.position - pos).abs());
+            }
+            assert!(
+                worst < 1e-12,
+                "{:?}/{correction:?}: {worst}",
+                profile.kind()
+            );
+        }
+    }
+}

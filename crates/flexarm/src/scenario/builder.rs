@@ -208,6 +208,15 @@ impl ScenarioBuilder {
         checks::simulation(&self.simulation, true).map_err(Violation::into_error)?;
         require_positive("metrics.settling_band_rad", self.metrics.settling_band_rad)?;
         checks::metrics(&self.metrics).map_err(Violation::into_error)?;
+        let shapers = self
+            .shapers
+            .iter()
+            .map(|spec| {
+                checks::shaper(spec, &design_model, self.feedback.as_ref())
+                    .map_err(Violation::into_error)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let impulses = checks::convolve_shapers(&shapers).map_err(Violation::into_error)?;
         if let Some(hw) = &self.hardware {
             hw.validate()?;
             checks::hardware_ranges(hw).map_err(Violation::into_error)?;
@@ -216,24 +225,11 @@ impl ScenarioBuilder {
                 command: self.command,
                 correction: self.correction,
                 feedback: self.feedback.as_ref(),
+                impulses,
             };
             checks::hardware(hw, &self.simulation, &spec, &|_| false)
                 .map_err(Violation::into_error)?;
         }
-        let shapers = self
-            .shapers
-            .iter()
-            .map(|spec| {
-                checks::shaper(
-                    spec,
-                    &design_model,
-                    self.feedback.as_ref(),
-                    self.hardware.is_some(),
-                )
-                .map_err(Violation::into_error)
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let impulses = checks::convolve_shapers(&shapers).map_err(Violation::into_error)?;
         Ok(Scenario {
             shaper: super::ShaperStack::boxed(shapers, impulses),
             name: self.name,

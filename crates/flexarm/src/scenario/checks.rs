@@ -212,13 +212,13 @@ pub(crate) fn correction(
 /// design model's `ω_a`, `ζ_a`; `ClosedLoop` the arm again for servo-position feedback (the
 /// servo loop is linear and in series with the arm, so a shaper before it commutes with it and
 /// the only lightly damped mode the command excites is the arm's), and for arm-tip feedback
-/// the closed-loop pole pair of the design model with the lowest damping ratio. A shaper is
-/// refused with `[hardware]` (the tick-by-tick shaper stage does not exist yet).
+/// the closed-loop pole pair of the design model with the lowest damping ratio. With
+/// `[hardware]` the controller's command stage ([`flexarm_rt::shaper`]) applies the same
+/// impulses tick by tick.
 pub(crate) fn shaper(
     spec: &ShaperSpec,
     design_model: &Apparatus,
     feedback: Option<&FeedbackScheme>,
-    hardware: bool,
 ) -> Result<super::Shaping> {
     let violation = |key: &'static str, message: String, label: &'static str| Violation {
         section: "shaper",
@@ -227,18 +227,6 @@ pub(crate) fn shaper(
         label,
         help: None,
     };
-    if hardware {
-        return Err(Violation {
-            help: Some("remove [shaper] or [hardware]".into()),
-            ..violation(
-                "",
-                "[shaper] cannot be combined with [hardware] yet: the controller's tick-by-tick \
-                 shaper stage is not implemented"
-                    .into(),
-                "not with [hardware]",
-            )
-        });
-    }
     let arm = (
         design_model.arm.omega_a_rad_s(),
         design_model.arm.damping_ratio(),

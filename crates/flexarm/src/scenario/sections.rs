@@ -116,15 +116,15 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
     checks::correction_with_feedback(correction, feedback.is_some()).map_err(|v| v.locate(&ff))?;
     let simulation = simulation(&root.table("simulation")?)?;
     let metrics = metrics(&root.table("metrics")?)?;
+    let (shapers, impulses) = super::shaper::shapers(&root, &design_model, feedback.as_ref())?;
     let spec = crate::digital::ControllerSpec {
         design_model: &design_model,
         command,
         correction,
         feedback: feedback.as_ref(),
+        impulses,
     };
     let hardware = super::hardware::hardware(&root.table("hardware")?, &simulation, &spec)?;
-    let (shapers, impulses) =
-        super::shaper::shapers(&root, &design_model, feedback.as_ref(), hardware.is_some())?;
     Ok(Scenario {
         name,
         plant,

@@ -34,12 +34,11 @@ pub(crate) fn shapers(
     root: &Section<'_, '_>,
     design_model: &Apparatus,
     feedback: Option<&FeedbackScheme>,
-    hardware: bool,
 ) -> Result<(Vec<Shaping>, crate::shaper::Impulses)> {
     let tables = root.tables("shaper")?;
     let mut list = Vec::with_capacity(tables.len());
     for sec in &tables {
-        if let Some(sh) = shaper(sec, design_model, feedback, hardware)? {
+        if let Some(sh) = shaper(sec, design_model, feedback)? {
             list.push(sh);
         }
     }
@@ -56,7 +55,6 @@ fn shaper(
     sec: &Section<'_, '_>,
     design_model: &Apparatus,
     feedback: Option<&FeedbackScheme>,
-    hardware: bool,
 ) -> Result<Option<Shaping>> {
     if !sec.is_present() {
         return Ok(None);
@@ -182,7 +180,7 @@ fn shaper(
         vibration_tolerance,
         custom: custom_impulses,
     };
-    checks::shaper(&spec, design_model, feedback, hardware)
+    checks::shaper(&spec, design_model, feedback)
         .map(Some)
         .map_err(|v| v.locate(sec))
 }

@@ -152,8 +152,40 @@ fn custom_errors_are_located() {
     assert_eq!(key, "shaper.damping_ratio");
     let (key, ..) = located("[shaper]\ntype = \"zw\"\n");
     assert_eq!(key, "shaper.type");
-    let (key, ..) = located("[shaper]\ntype = \"zv\"\n[hardware]\nsample_rate_hz = 1000.0\n");
-    assert_eq!(key, "shaper");
+}
+
+/// Issue 16: with `[hardware]` the controller's command stage (`flexarm_rt::shaper`) shapes the
+/// profile tick by tick; its conditioned command is the library's shaped, corrected command
+/// (`CorrectedCommand::eval`, a different implementation: one sum over the convolved pieces)
+/// at every tick, for every correction, to rounding. The impulse times of these shapers are not
+/// multiples of the 1 ms tick, so the full correction's lag is split inside ticks.
+#[test]
+fn the_controller_shapes_as_the_library_does() {
+    for (correction, shaper) in [
+        ("none", "zv"),
+        ("simple", "zvd"),
+        ("full", "ei"),
+        ("full", "3hump_ei"),
+    ] {
+        let s = parse(&format!(
+            "[feedforward]\ncorrection = \"{correction}\"\n[shaper]\ntype = \"{shaper}\"\n\
+             [hardware]\nsample_rate_hz = 1000.0\n"
+        ))
+        .unwrap();
+        assert!(s.impulses().len() >= 2);
+        let sim = flexarm::run::simulate(&s).unwrap();
+        let r = sim.response();
+        let cmd = s.corrected_command().unwrap();
+        let mut worst = 0.0f64;
+        for k in 0..r.len() {
+            let t = r.t_s()[k];
+            worst = worst.max((r.corrected_command_rad()[k] - cmd.eval(t)).abs());
+        }
+        assert!(worst < 1e-11, "{correction}/{shaper}: {worst}");
+        // The shaped move ends where the profile does.
+        let last = *r.corrected_command_rad().last().unwrap();
+        assert!((last - s.command().distance_rad()).abs() < 1e-12);
+    }
 }
 
 /// `design = "closed_loop"`: the arm again for servo-position feedback; for arm-tip feedback
