@@ -2,12 +2,15 @@
 //! the paper's corrections on the same plant ([`flexarm::sensitivity`]). Writes
 //! `sensitivity.csv` (the residual in per cent of the unshaped move against ω/ω_design, then
 //! against ζ), `sensitivity.svg/png` (the two panels) and `shaper.json` (duration, bands,
-//! impulses, smoothing); prints the same as a table.
+//! impulses, smoothing); prints the same as a table. On an arm-tip feedback scenario also
+//! `loop_modes.csv` and `loop_modes.svg/png`: what the shaper, designed as stated, on the arm and
+//! on the closed loop, leaves of the loop's lightly damped pole pairs
+//! ([`flexarm::sensitivity::loop_modes`]), with `loop_modes` in `shaper.json`.
 
 use crate::io::{self, Outputs};
 use crate::load;
 use anyhow::Context;
-use flexarm::sensitivity::{self, Sensitivity};
+use flexarm::sensitivity::{self, LoopModes, Sensitivity};
 use flexarm::DEG_PER_RAD;
 use flexarm_plot::{Figure, LinePlot, LineStyle, RefLine, Scale, Series, PALETTE};
 use std::path::PathBuf;
@@ -31,8 +34,21 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     let a = sensitivity::sensitivity(&s).context("the shaper analysis failed")?;
+    let lm = sensitivity::loop_modes(&s).context("the closed-loop shaper analysis failed")?;
     let fig = figure(s.name(), &a);
     let mut out = Outputs::new();
+    if let Some(lm) = &lm {
+        let f = loop_figure(s.name(), lm);
+        out.add("loop_modes.csv", loop_csv(lm));
+        out.add(
+            "loop_modes.svg",
+            f.to_svg().context("cannot draw loop_modes.svg")?,
+        );
+        out.add(
+            "loop_modes.png",
+            f.to_png().context("cannot draw loop_modes.png")?,
+        );
+    }
     out.add("sensitivity.csv", csv(&a)?);
     out.add(
         "sensitivity.svg",
@@ -42,16 +58,23 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "sensitivity.png",
         fig.to_png().context("cannot draw sensitivity.png")?,
     );
-    out.add("shaper.json", io::json_pretty(&summary(s.name(), &a))?);
+    let mut json = summary(s.name(), &a);
+    if let Some(lm) = &lm {
+        json["loop_modes"] = loop_summary(lm);
+    }
+    out.add("shaper.json", io::json_pretty(&json)?);
     out.commit(&args.out)?;
     print(s.name(), &a)?;
+    if let Some(lm) = &lm {
+        print_loop(lm)?;
+    }
     crate::outln!("wrote {} to {}", out.names().join(", "), args.out.display());
     Ok(())
 }
 
 /// `sensitivity.csv`: `panel` (`ratio` or `damping`), `omega_ratio`, `damping_ratio`, then the
 /// residual in per cent of the unshaped move per method (`shaper_pct`, `simple_pct`,
-/// `full_pct`, those that apply).
+/// `full_pct`, those that apply); an empty field where the plant's loop is unstable.
 fn csv(a: &Sensitivity) -> anyhow::Result<String> {
     let mut text = String::from("panel,omega_ratio,damping_ratio");
     for m in &a.methods {
@@ -62,18 +85,23 @@ fn csv(a: &Sensitivity) -> anyhow::Result<String> {
     for (i, r) in a.ratio.iter().enumerate() {
         text.push_str(&format!("ratio,{r},{zeta}"));
         for m in &a.methods {
-            text.push_str(&format!(",{}", m.vs_ratio_pct[i]));
+            text.push_str(&format!(",{}", opt_text(m.vs_ratio_pct[i])));
         }
         text.push('\n');
     }
     for (i, z) in a.damping_ratio.iter().enumerate() {
         text.push_str(&format!("damping,1,{z}"));
         for m in &a.methods {
-            text.push_str(&format!(",{}", m.vs_damping_pct[i]));
+            text.push_str(&format!(",{}", opt_text(m.vs_damping_pct[i])));
         }
         text.push('\n');
     }
     Ok(text)
+}
+
+/// A value, or an empty CSV field where there is none (an unstable loop).
+fn opt_text(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| x.to_string())
 }
 
 /// `shaper.json`.
@@ -129,7 +157,7 @@ fn band_text(b: Option<[f64; 2]>) -> String {
 fn print(name: &str, a: &Sensitivity) -> anyhow::Result<()> {
     crate::outln!("{name}");
     crate::outln!(
-        "  design point            ω = {:.4} rad/s, ζ = {}",
+        "  design model's arm      ω = {:.4} rad/s, ζ = {} (the ratio axis' unit)",
         a.omega_design_rad_s,
         a.damping_design
     );
@@ -174,7 +202,13 @@ fn figure(name: &str, a: &Sensitivity) -> Figure {
     // The residual axis is logarithmic (a shaper's notch spans decades); zeros are clipped to
     // a floor so that the log axis can show them.
     const FLOOR_PCT: f64 = 0.1;
-    let clip = |v: &[f64]| v.iter().map(|x| x.max(FLOOR_PCT)).collect::<Vec<_>>();
+    // Unstable points (None) are left out of the curves.
+    let clip = |x: &[f64], v: &[Option<f64>]| -> (Vec<f64>, Vec<f64>) {
+        x.iter()
+            .zip(v)
+            .filter_map(|(x, v)| v.map(|v| (*x, v.max(FLOOR_PCT))))
+            .unzip()
+    };
     let color = |i: usize| PALETTE[(i + 1) % PALETTE.len()];
     let mut by_ratio = LinePlot::new(
         "residual against the plant's arm frequency (design model fixed)",
@@ -192,18 +226,11 @@ fn figure(name: &str, a: &Sensitivity) -> Figure {
     .with_scales(Scale::Linear, Scale::Log)
     .with_y_range(FLOOR_PCT, 1000.0);
     for (i, m) in a.methods.iter().enumerate() {
-        by_ratio = by_ratio.with_series(
-            Series::new(m.label.clone(), a.ratio.clone(), clip(&m.vs_ratio_pct))
-                .with_color(color(i)),
-        );
-        by_damping = by_damping.with_series(
-            Series::new(
-                m.label.clone(),
-                a.damping_ratio.clone(),
-                clip(&m.vs_damping_pct),
-            )
-            .with_color(color(i)),
-        );
+        let (x, y) = clip(&a.ratio, &m.vs_ratio_pct);
+        by_ratio = by_ratio.with_series(Series::new(m.label.clone(), x, y).with_color(color(i)));
+        let (x, y) = clip(&a.damping_ratio, &m.vs_damping_pct);
+        by_damping =
+            by_damping.with_series(Series::new(m.label.clone(), x, y).with_color(color(i)));
     }
     if let Some([lo, hi]) = a.methods[0].band_5pct {
         let w = hi - lo;
@@ -225,5 +252,133 @@ fn figure(name: &str, a: &Sensitivity) -> Figure {
         .with_columns(1)
         .with_panel(by_ratio)
         .with_panel(by_damping)
+        .with_size(1200, 1100)
+}
+
+/// `loop_modes.csv`: `gain_ratio`, `gain_per_s`, the least-damped pair's `omega_n_rad_s` and
+/// `damping_ratio`, then per design the residual of that pair in per cent (`design0_pct`, …,
+/// in `shaper.json`'s `loop_modes.designs` order); empty fields where the loop is unstable.
+fn loop_csv(lm: &LoopModes) -> String {
+    let mut text = String::from("gain_ratio,gain_per_s,omega_n_rad_s,damping_ratio");
+    for i in 0..lm.designs.len() {
+        text.push_str(&format!(",design{i}_pct"));
+    }
+    text.push('\n');
+    let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
+    for (k, r) in lm.gain_ratio.iter().enumerate() {
+        let pair = lm.least_damped[k];
+        text.push_str(&format!(
+            "{r},{},{},{}",
+            r * lm.nominal_gain_per_s,
+            opt(pair.map(|p| p.0)),
+            opt(pair.map(|p| p.1))
+        ));
+        for col in &lm.vs_gain_pct {
+            text.push_str(&format!(",{}", opt(col[k])));
+        }
+        text.push('\n');
+    }
+    text
+}
+
+/// `shaper.json`'s `loop_modes`.
+fn loop_summary(lm: &LoopModes) -> serde_json::Value {
+    serde_json::json!({
+        "nominal_gain_per_s": lm.nominal_gain_per_s,
+        "designs": lm.designs.iter().map(|d| serde_json::json!({
+            "label": d.label,
+            "omega_rad_s": d.design_point.map(|p| p.0),
+            "damping_ratio": d.design_point.map(|p| p.1),
+            "duration_s": d.impulses.duration_s(),
+            "impulses": d.impulses.iter().map(|(t, amp)| [t, amp]).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+        "pairs": lm.pairs.iter().map(|p| serde_json::json!({
+            "omega_n_rad_s": p.omega_n_rad_s,
+            "damping_ratio": p.damping_ratio,
+            "residual_pct": p.residual_pct,
+            "simulated_pct": p.simulated_pct,
+            "delay_aligned_pct": p.delay_aligned_pct,
+        })).collect::<Vec<_>>(),
+        "residual": "per cent of the unshaped move's vibration in that closed-loop mode, at the same time after both moves have ended (|sum A_i exp(-p t_i)|); delay_aligned_pct is Singer & Seering's V, against an unshaped move delayed to the shaper's last impulse",
+        "simulated": "the same from the exact simulations, by a least-squares fit of the tip's deviation after the move with the loop's own modes",
+    })
+}
+
+fn print_loop(lm: &LoopModes) -> anyhow::Result<()> {
+    crate::outln!(
+        "  closed-loop modes (G = {} 1/s): residual of each, % of the unshaped move at the same time (simulated; Singer–Seering V)",
+        lm.nominal_gain_per_s
+    );
+    for p in &lm.pairs {
+        crate::outln!(
+            "    pair ω_n = {:.4} rad/s ({:.4} Hz), ζ = {:.4}",
+            p.omega_n_rad_s,
+            p.omega_n_rad_s / std::f64::consts::TAU,
+            p.damping_ratio
+        );
+        for (i, d) in lm.designs.iter().enumerate() {
+            crate::outln!(
+                "      {:<28} {:>9.3} % ({:.3} %; V {:.3} %)",
+                d.label,
+                p.residual_pct[i],
+                p.simulated_pct[i],
+                p.delay_aligned_pct[i]
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The closed-loop figure: the residual of the least-damped pair against the plant's loop gain,
+/// per design; below, that pair's natural frequency with the designs' frequencies.
+fn loop_figure(name: &str, lm: &LoopModes) -> Figure {
+    const FLOOR_PCT: f64 = 0.1;
+    let color = |i: usize| PALETTE[(i + 1) % PALETTE.len()];
+    let mut residual = LinePlot::new(
+        "residual of the least-damped closed-loop pair against the plant's loop gain (shapers fixed)",
+        "G / G_nominal",
+        "residual [% of unshaped, floored at 0.1]",
+    )
+    .with_scales(Scale::Linear, Scale::Log)
+    .with_x_range(lm.gain_ratio[0], lm.gain_ratio[lm.gain_ratio.len() - 1])
+    .with_y_range(FLOOR_PCT, 1000.0);
+    for (i, (d, col)) in lm.designs.iter().zip(&lm.vs_gain_pct).enumerate() {
+        let (x, y): (Vec<f64>, Vec<f64>) = lm
+            .gain_ratio
+            .iter()
+            .zip(col)
+            .filter_map(|(r, v)| v.map(|v| (*r, v.max(FLOOR_PCT))))
+            .unzip();
+        residual = residual.with_series(Series::new(d.label.clone(), x, y).with_color(color(i)));
+    }
+    residual = residual
+        .with_v_line(RefLine::new(1.0).with_label(format!("G = {} 1/s", lm.nominal_gain_per_s)))
+        .with_h_line(RefLine::new(100.0).with_label("unshaped"));
+    let (x, w): (Vec<f64>, Vec<f64>) = lm
+        .gain_ratio
+        .iter()
+        .zip(&lm.least_damped)
+        .filter_map(|(r, p)| p.map(|p| (*r, p.0)))
+        .unzip();
+    let mut freq = LinePlot::new(
+        "the least-damped closed-loop pair's natural frequency, and where each shaper was designed",
+        "G / G_nominal",
+        "ω_n [rad/s]",
+    )
+    .with_x_range(lm.gain_ratio[0], lm.gain_ratio[lm.gain_ratio.len() - 1])
+    .with_series(Series::new("least-damped pair", x, w).with_color(PALETTE[0]));
+    for d in lm.designs.iter().skip(1) {
+        if let Some((om, z)) = d.design_point {
+            freq = freq.with_h_line(
+                RefLine::new(om)
+                    .with_style(LineStyle::Dashed)
+                    .with_label(format!("{}: {om:.3} rad/s, ζ = {z:.3}", d.label)),
+            );
+        }
+    }
+    Figure::new(format!("Shapers on the closed loop — {name}"))
+        .with_columns(1)
+        .with_panel(residual)
+        .with_panel(freq)
         .with_size(1200, 1100)
 }

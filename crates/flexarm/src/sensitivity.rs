@@ -92,10 +92,12 @@ pub struct MethodSensitivity {
     pub method: Method,
     /// A label for plots and tables.
     pub label: String,
-    /// The residual (per cent of the unshaped move) at each [`Sensitivity::ratio`].
-    pub vs_ratio_pct: Vec<f64>,
-    /// The residual (per cent) at each [`Sensitivity::damping_ratio`], at `ω_a = ω_design`.
-    pub vs_damping_pct: Vec<f64>,
+    /// The residual (per cent of the unshaped move) at each [`Sensitivity::ratio`]; `None`
+    /// where the plant's loop is unstable (arm-tip feedback on a mistuned arm).
+    pub vs_ratio_pct: Vec<Option<f64>>,
+    /// The residual (per cent) at each [`Sensitivity::damping_ratio`], at `ω_a = ω_design`
+    /// (`None` as above).
+    pub vs_damping_pct: Vec<Option<f64>>,
     /// The band of `ω_a/ω_design` around 1 where the residual stays ≤ 5 %.
     pub band_5pct: Option<[f64; 2]>,
     /// The same at 10 %.
@@ -205,11 +207,20 @@ fn residual_deg(s: &Scenario) -> Result<f64, Error> {
     Ok(crate::run::metrics(&r, s)?.residual_vibration_deg)
 }
 
-/// The residual of `method` on the plant at `(ratio, zeta)`, per cent of the reference.
-fn residual_pct(s: &Scenario, method: Method, ratio: f64, zeta: f64) -> Result<f64, Error> {
-    let reference = residual_deg(&variant(s, None, ratio, zeta)?)?;
-    let ours = residual_deg(&variant(s, Some(method), ratio, zeta)?)?;
-    Ok(100.0 * ours / reference)
+/// The residual of `method` on the plant at `(ratio, zeta)`, per cent of the reference;
+/// `None` when the plant's loop is unstable or marginal there (or the reference has no
+/// vibration to compare with).
+fn residual_pct(s: &Scenario, method: Method, ratio: f64, zeta: f64) -> Result<Option<f64>, Error> {
+    let unstable = |e: &Error| matches!(e, Error::UnstableLoop { .. } | Error::MarginalLoop { .. });
+    let run = |m: Option<Method>| match variant(s, m, ratio, zeta).and_then(|v| residual_deg(&v)) {
+        Ok(r) => Ok(Some(r)),
+        Err(e) if unstable(&e) => Ok(None),
+        Err(e) => Err(e),
+    };
+    let (Some(reference), Some(ours)) = (run(None)?, run(Some(method))?) else {
+        return Ok(None);
+    };
+    Ok((reference > 0.0).then(|| 100.0 * ours / reference))
 }
 
 /// The band at `level` (per cent) from the residuals `pct` on `ratio` (module docs).
@@ -218,15 +229,17 @@ fn band(
     method: Method,
     zeta: f64,
     ratio: &[f64],
-    pct: &[f64],
+    pct: &[Option<f64>],
     level: f64,
 ) -> Result<Option<[f64; 2]>, Error> {
+    // An unstable point is outside every band.
+    let above = |v: Option<f64>| v.is_none_or(|v| v > level);
     let i0 = ratio
         .iter()
         .enumerate()
         .min_by(|a, b| (a.1 - 1.0).abs().total_cmp(&(b.1 - 1.0).abs()))
         .map_or(0, |(i, _)| i);
-    if pct[i0] > level {
+    if above(pct[i0]) {
         return Ok(None);
     }
     let edge = |step: isize| -> Result<f64, Error> {
@@ -237,11 +250,11 @@ fn band(
                 return Ok(ratio[i]);
             }
             let j = j as usize;
-            if pct[j] > level {
+            if above(pct[j]) {
                 let (mut inside, mut outside) = (ratio[i], ratio[j]);
                 while (outside - inside).abs() > BAND_TOLERANCE {
                     let mid = 0.5 * (inside + outside);
-                    if residual_pct(s, method, mid, zeta)? <= level {
+                    if !above(residual_pct(s, method, mid, zeta)?) {
                         inside = mid;
                     } else {
                         outside = mid;
@@ -258,9 +271,9 @@ fn band(
 /// The sensitivity of scenario `s` (module docs). The grids' simulations run in parallel.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming `hardware` for a scenario with `[hardware]` (a shaper
-/// cannot be combined with it yet); the errors of the simulations (a plant whose loop is
-/// unstable at some ratio included).
+/// [`Error::InvalidParameter`] naming `hardware` for a scenario with `[hardware]` (the analysis
+/// simulates the continuous loop); the errors of the simulations, except an unstable loop at a
+/// grid point, which is that point's `None`.
 pub fn sensitivity(s: &Scenario) -> Result<Sensitivity, Error> {
     if s.hardware().is_some() {
         return Err(Error::invalid(
@@ -349,6 +362,321 @@ fn peak_acceleration(s: &Scenario) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// A closed-loop pole pair is "lightly damped", and shown by [`loop_modes`], below this damping
+/// ratio.
+pub const LIGHT_DAMPING: f64 = 0.3;
+/// The grid of the plant's loop gain, in units of the nominal `G`: 0.5 to 1.5 in steps of 0.01.
+pub const GAIN_GRID: (f64, f64, usize) = (0.5, 1.5, 101);
+
+/// What an input shaper leaves of a closed-loop mode's vibration: `|Σ A_i e^{−p t_i}|`, the
+/// shaper's transfer function at the pole `p` (as a fraction; multiply by 100 for per cent).
+///
+/// For a linear loop driven by a command that comes to rest, every mode's free vibration after
+/// the move is `c_k e^{p_k t}` with `c_k ∝ ∫ ẏ_c(τ) e^{−p_k τ} dτ`; shaping makes the command
+/// velocity `Σ A_i ẏ_c(τ − t_i)`, which multiplies that integral by `Σ A_i e^{−p_k t_i}`
+/// exactly. So this is the ratio of the shaped to the unshaped move's vibration in mode `k` at
+/// the same time after both have ended. Singer & Seering's `V(ω, ζ)`
+/// ([`Impulses::residual_vibration`]) is the same times `e^{−ζω t_N}`: it compares with an
+/// unshaped move delayed to the shaper's last impulse.
+///
+/// ```
+/// use flexarm::lti::Complex;
+/// use flexarm::shaper::{design, ShaperKind};
+/// let (w, z) = (5.9_f64, 0.079);
+/// let zv = design(ShaperKind::Zv, w, z, 0.05).unwrap();
+/// let p = Complex::new(-z * w, w * (1.0 - z * z).sqrt());
+/// assert!(flexarm::sensitivity::residual_at_pole(&zv, p) < 1e-14);
+/// ```
+pub fn residual_at_pole(impulses: &Impulses, pole: crate::lti::Complex) -> f64 {
+    impulses
+        .iter()
+        .map(|(t, a)| (-pole * t).exp() * a)
+        .sum::<crate::lti::Complex>()
+        .norm()
+}
+
+/// One shaper design compared by [`loop_modes`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopDesign {
+    /// What it is: `"as stated"`, `"ZV on the arm"`, `"ZV on the closed loop"`, ….
+    pub label: String,
+    /// The mode it was designed for: (rad/s, ζ); `None` for a custom or convolved shaper.
+    pub design_point: Option<(f64, f64)>,
+    /// Its impulses.
+    pub impulses: Impulses,
+}
+
+/// A lightly damped pole pair of the loop at the nominal gain and what each design leaves of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopPair {
+    /// Natural frequency `|p|` (rad/s).
+    pub omega_n_rad_s: f64,
+    /// Damping ratio `−Re p/|p|`.
+    pub damping_ratio: f64,
+    /// Per design (in [`LoopModes::designs`] order): [`residual_at_pole`] in per cent.
+    pub residual_pct: Vec<f64>,
+    /// Per design: the same measured on the exact simulations, by fitting the tip's deviation
+    /// after the move with the loop's own modes (module docs of [`loop_modes`]).
+    pub simulated_pct: Vec<f64>,
+    /// Per design: Singer & Seering's convention, [`LoopPair::residual_pct`] times
+    /// `e^{−ζω_n t_N}` (`t_N` the design's last impulse): against an unshaped move delayed to
+    /// the shaper's end, so the shaper's own delay is not counted against it.
+    pub delay_aligned_pct: Vec<f64>,
+}
+
+/// The residual each shaper design leaves on a tip-feedback loop's lightly damped modes
+/// ([`loop_modes`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopModes {
+    /// The scenario's shaper as stated, then its type designed on the design model's arm and on
+    /// the design model's closed loop (ZV when the scenario has no shaper or a custom one).
+    pub designs: Vec<LoopDesign>,
+    /// The plant's loop gain G (1/s), the unit of [`LoopModes::gain_ratio`].
+    pub nominal_gain_per_s: f64,
+    /// Every complex pole pair with `ζ <` [`LIGHT_DAMPING`] at the nominal gain, least damped
+    /// first.
+    pub pairs: Vec<LoopPair>,
+    /// `G/G_nominal` ([`GAIN_GRID`]): the plant's gain changed, the design model (and so every
+    /// shaper) kept.
+    pub gain_ratio: Vec<f64>,
+    /// At each gain, the least-damped complex pole pair `(ω_n rad/s, ζ)`; `None` where the loop
+    /// is not stable or has no complex pair.
+    pub least_damped: Vec<Option<(f64, f64)>>,
+    /// Per design, per gain: the residual of that pair in per cent (`None` as above).
+    pub vs_gain_pct: Vec<Vec<Option<f64>>>,
+}
+
+/// The least-damped complex pole pair among `poles` (upper half-plane), if any.
+fn least_damped_pair(poles: &[crate::lti::Complex]) -> Option<crate::lti::Complex> {
+    poles
+        .iter()
+        .filter(|p| p.im > 1e-9 * p.norm().max(1.0))
+        .min_by(|a, b| (-a.re / a.norm()).total_cmp(&(-b.re / b.norm())))
+        .copied()
+}
+
+/// The amplitude at `t[0]` of the free vibration of each pole pair `pairs` in the signal
+/// `e(t)`, by linear least squares on the loop's modes: `e(t) = Σ_k a_k e^{σ_k τ} cos ω_k τ +
+/// b_k e^{σ_k τ} sin ω_k τ (+ c_j e^{p_j τ} for the real poles)`, `τ = t − t[0]`, every pole
+/// of `poles` a basis function except those decayed below 10⁻¹² over the window. A fit of a
+/// known model, not a differentiation of the signal.
+fn modal_amplitudes(
+    t: &[f64],
+    e: &[f64],
+    poles: &[crate::lti::Complex],
+    pairs: &[crate::lti::Complex],
+) -> Result<Vec<f64>, Error> {
+    let t0 = t[0];
+    let span = t[t.len() - 1] - t0;
+    let mut basis: Vec<Box<dyn Fn(f64) -> f64>> = Vec::new();
+    let mut pair_columns = vec![usize::MAX; pairs.len()];
+    for &p in poles {
+        if p.im < -1e-9 * p.norm().max(1.0) {
+            continue; // the conjugate's columns carry it
+        }
+        // Decayed to nothing after the first 1 % of the window: not identifiable, omitted.
+        if p.re * 0.01 * span < -27.6 {
+            continue;
+        }
+        let (sig, w) = (p.re, p.im);
+        if w.abs() <= 1e-9 * p.norm().max(1.0) {
+            basis.push(Box::new(move |tau: f64| (sig * tau).exp()));
+        } else {
+            if let Some(k) = pairs.iter().position(|q| (q - p).norm() <= 1e-9 * p.norm()) {
+                pair_columns[k] = basis.len();
+            }
+            basis.push(Box::new(move |tau: f64| {
+                (sig * tau).exp() * (w * tau).cos()
+            }));
+            basis.push(Box::new(move |tau: f64| {
+                (sig * tau).exp() * (w * tau).sin()
+            }));
+        }
+    }
+    let m = nalgebra::DMatrix::from_fn(t.len(), basis.len(), |i, j| basis[j](t[i] - t0));
+    let rhs = nalgebra::DVector::from_column_slice(e);
+    let coef = m
+        .svd(true, true)
+        .solve(&rhs, 1e-13)
+        .map_err(|why| Error::Degenerate {
+            what: "the modal fit of the tip's vibration".into(),
+            reason: why.into(),
+        })?;
+    pair_columns
+        .iter()
+        .map(|&j| {
+            if j == usize::MAX {
+                return Err(Error::Degenerate {
+                    what: "the modal fit of the tip's vibration".into(),
+                    reason: "a lightly damped pair is not among the loop's poles".into(),
+                });
+            }
+            Ok(coef[j].hypot(coef[j + 1]))
+        })
+        .collect()
+}
+
+/// The residual each shaper design leaves on the lightly damped modes of an arm-tip feedback
+/// loop: the analysis `flexarm shaper` adds for a `[feedback]` scenario (issue 16: "show the
+/// residual each design leaves on the paper's P-D/P-D² loop and on the double lead").
+///
+/// The metric of [`sensitivity`] (the arm's spread in the last second) counts the loop's slow
+/// convergence as vibration; here each mode is separated. The closed form is
+/// [`residual_at_pole`] at the plant's closed-loop poles. The check: the scenario is simulated
+/// exactly for each design and unshaped, the tip's deviation from the target `y − D` is taken
+/// on a window of 3 s that starts 0.2 s after the longest shaped move has ended, and fitted
+/// with the loop's own modes ([`modal_amplitudes`]); the ratio of a pair's amplitude in the
+/// shaped and the unshaped run is [`LoopPair::simulated_pct`].
+///
+/// `Ok(None)` for a scenario without arm-tip feedback (there the closed loop's mode is the
+/// arm's, and [`sensitivity`] is the analysis).
+///
+/// # Errors
+/// As [`sensitivity`]; an unstable loop at the nominal gain is [`Error::UnstableLoop`] from
+/// the simulation.
+pub fn loop_modes(s: &Scenario) -> Result<Option<LoopModes>, Error> {
+    use crate::feedback::TipFeedback;
+    use crate::shaper::{DesignPoint, ShaperKind, ShaperSpec};
+    let Some(scheme) = s.feedback().cloned() else {
+        return Ok(None);
+    };
+    if s.hardware().is_some() {
+        return Err(Error::invalid(
+            "hardware",
+            "the shaper analysis simulates the continuous loop; remove [hardware]",
+        ));
+    }
+    let first = s.shapers().first().map(|sh| sh.spec);
+    let spec = match first {
+        Some(sp) if sp.kind != ShaperKind::Custom => sp,
+        _ => ShaperSpec::new(ShaperKind::Zv),
+    };
+    let kind = spec.kind.name().to_uppercase();
+    let with_design = |design: DesignPoint| -> Result<Scenario, Error> {
+        s.to_builder().shaper(ShaperSpec { design, ..spec }).build()
+    };
+    let arm = with_design(DesignPoint::Arm)?;
+    let closed = with_design(DesignPoint::ClosedLoop)?;
+    let point = |x: &Scenario| x.shaper().map(|sh| (sh.omega_rad_s, sh.damping_ratio));
+    let mut designs = vec![LoopDesign {
+        label: if s.shapers().is_empty() {
+            "as stated (no shaper)".into()
+        } else {
+            "as stated".into()
+        },
+        design_point: if s.shapers().len() == 1
+            && first.is_some_and(|f| f.kind != ShaperKind::Custom)
+        {
+            point(s)
+        } else {
+            None
+        },
+        impulses: s.impulses(),
+    }];
+    for (x, on) in [(&arm, "the arm"), (&closed, "the closed loop")] {
+        let label = format!("{kind} on {on}");
+        if designs[0].impulses == x.impulses() {
+            designs[0].label = format!("as stated (= {label})");
+        }
+        designs.push(LoopDesign {
+            label,
+            design_point: point(x),
+            impulses: x.impulses(),
+        });
+    }
+    let plant = s.plant();
+    let g0 = plant.servo.gain_per_s();
+    let poles_at = |g: f64| -> Result<Option<Vec<crate::lti::Complex>>, Error> {
+        let servo = plant.servo.with_gain(g)?;
+        let tip = TipFeedback::new(crate::plant::Apparatus { servo, ..plant }, scheme.clone())?;
+        let poles = tip.finite_closed_loop_poles()?;
+        Ok(
+            (crate::freq::stability::verdict(&poles) == crate::freq::Verdict::Stable)
+                .then_some(poles),
+        )
+    };
+    let gain_ratio = grid(GAIN_GRID);
+    let mut least_damped = Vec::with_capacity(gain_ratio.len());
+    let mut vs_gain_pct = vec![Vec::with_capacity(gain_ratio.len()); designs.len()];
+    for &r in &gain_ratio {
+        let pair = poles_at(r * g0)?.and_then(|p| least_damped_pair(&p));
+        least_damped.push(pair.map(|p| (p.norm(), -p.re / p.norm())));
+        for (d, col) in designs.iter().zip(vs_gain_pct.iter_mut()) {
+            col.push(pair.map(|p| 100.0 * residual_at_pole(&d.impulses, p)));
+        }
+    }
+    // The nominal loop's light pairs, closed form and simulated.
+    let poles = TipFeedback::new(plant, scheme)?.finite_closed_loop_poles()?;
+    let mut light: Vec<crate::lti::Complex> = poles
+        .iter()
+        .filter(|p| p.im > 1e-9 * p.norm().max(1.0) && -p.re / p.norm() < LIGHT_DAMPING)
+        .copied()
+        .collect();
+    light.sort_by(|a, b| (-a.re / a.norm()).total_cmp(&(-b.re / b.norm())));
+    let longest = designs
+        .iter()
+        .map(|d| d.impulses.duration_s())
+        .fold(0.0, f64::max);
+    let t_start = s.command().duration_s() + longest + 0.2;
+    let window_s = 3.0;
+    let run = |impulses: Option<&Scenario>| -> Result<Vec<f64>, Error> {
+        let base = match impulses {
+            Some(x) => x.to_builder(),
+            None => s.to_builder().shaper(None),
+        };
+        let x = base.duration_s(t_start + window_s).build()?;
+        let r = crate::run::simulate(&x)?.into_response();
+        let k0 = (t_start / x.simulation().step_s).ceil() as usize;
+        let d = x.command().distance_rad();
+        let e: Vec<f64> = r.arm_rad()[k0..].iter().map(|y| y - d).collect();
+        let amps = modal_amplitudes(&r.t_s()[k0..], &e, &poles, &light)?;
+        Ok(amps)
+    };
+    let reference = if light.is_empty() {
+        Vec::new()
+    } else {
+        run(None)?
+    };
+    let mut simulated: Vec<Vec<f64>> = Vec::with_capacity(designs.len());
+    if !light.is_empty() {
+        for x in [s, &arm, &closed] {
+            simulated.push(run(Some(x))?);
+        }
+    }
+    let pairs = light
+        .iter()
+        .enumerate()
+        .map(|(k, p)| LoopPair {
+            omega_n_rad_s: p.norm(),
+            damping_ratio: -p.re / p.norm(),
+            residual_pct: designs
+                .iter()
+                .map(|d| 100.0 * residual_at_pole(&d.impulses, *p))
+                .collect(),
+            simulated_pct: simulated
+                .iter()
+                .map(|amps| 100.0 * amps[k] / reference[k])
+                .collect(),
+            delay_aligned_pct: designs
+                .iter()
+                .map(|d| {
+                    100.0
+                        * residual_at_pole(&d.impulses, *p)
+                        * (p.re * d.impulses.duration_s()).exp()
+                })
+                .collect(),
+        })
+        .collect();
+    Ok(Some(LoopModes {
+        designs,
+        nominal_gain_per_s: g0,
+        pairs,
+        gain_ratio,
+        least_damped,
+        vs_gain_pct,
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -363,6 +691,23 @@ mod tests {
         assert!((centroid_s(&zv) - 0.5 * t).abs() < 1e-15);
     }
 
+    /// A mistuned arm that destabilises the tip loop is a missing point, not an error: Fig. 13's
+    /// P-D forward loop is unstable with the arm at half its frequency.
+    #[test]
+    fn an_unstable_point_is_none() {
+        let s = Scenario::builder()
+            .command(crate::command::Profile::quintic(45f64.to_radians(), 1.75).unwrap())
+            .feedback(crate::feedback::FeedbackScheme::PAPER_PD_FORWARD)
+            .shaper(ShaperSpec::new(ShaperKind::Zv))
+            .build()
+            .unwrap();
+        let z = s.plant().arm.damping_ratio();
+        assert_eq!(residual_pct(&s, Method::Scenario, 0.5, z).unwrap(), None);
+        assert!(residual_pct(&s, Method::Scenario, 1.0, z)
+            .unwrap()
+            .is_some());
+    }
+
     #[test]
     fn the_zv_shaper_cancels_the_design_mode_in_the_servo_loop() {
         let s = Scenario::builder()
@@ -371,8 +716,8 @@ mod tests {
             .build()
             .unwrap();
         let z = s.plant().arm.damping_ratio();
-        let at1 = residual_pct(&s, Method::Scenario, 1.0, z).unwrap();
-        let off = residual_pct(&s, Method::Scenario, 1.3, z).unwrap();
+        let at1 = residual_pct(&s, Method::Scenario, 1.0, z).unwrap().unwrap();
+        let off = residual_pct(&s, Method::Scenario, 1.3, z).unwrap().unwrap();
         assert!(at1 < 1.0, "{at1}");
         assert!(off > 20.0, "{off}");
     }

@@ -540,14 +540,24 @@ fn check_in_browser(d: &Driver, page: &Path, figures: usize) {
         d.session_call("POST", "/se/log", serde_json::json!({ "type": log }));
     }
     d.session_call("POST", "/url", serde_json::json!({ "url": url }));
-    let state = d.session_call(
-        "POST",
-        "/execute/sync",
-        serde_json::json!({ "script": "return [document.readyState, \
-            Array.from(document.querySelectorAll('svg')).filter(s => { \
-              const r = s.getBoundingClientRect(); return r.width > 300 && r.height > 150; }).length, \
-            document.title]", "args": [] }),
-    );
+    // The navigation normally returns once the page has loaded; on a loaded machine a large
+    // report was seen still "loading" right after it, so wait (bounded) for "complete".
+    let query = || {
+        d.session_call(
+            "POST",
+            "/execute/sync",
+            serde_json::json!({ "script": "return [document.readyState, \
+                Array.from(document.querySelectorAll('svg')).filter(s => { \
+                  const r = s.getBoundingClientRect(); return r.width > 300 && r.height > 150; }).length, \
+                document.title]", "args": [] }),
+        )
+    };
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let mut state = query();
+    while state[0] != "complete" && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        state = query();
+    }
     assert_eq!(state[0], "complete", "{state}");
     assert_eq!(
         state[1].as_u64(),

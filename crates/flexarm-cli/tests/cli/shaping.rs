@@ -71,3 +71,39 @@ fn issue_16_an_invalid_shaper_scenario_is_located_and_writes_nothing() {
     );
     assert!(!out.exists() || fs::read_dir(&out).unwrap().next().is_none());
 }
+
+/// Issue 16: on an arm-tip feedback loop `flexarm shaper` adds `loop_modes` — the residual each
+/// design leaves of the loop's own pair — and the P-D/P-D² loop, unstable with a much softer
+/// arm, is a gap in the sensitivity curve instead of an error. The servo-position scenario has
+/// no `loop_modes`.
+#[test]
+fn issue_16_shaper_on_a_tip_feedback_loop_writes_loop_modes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("fig13");
+    let v = shaper_json("shaping/fig13-pd-forward-zv.toml", &dir);
+    for f in ["loop_modes.csv", "loop_modes.svg", "loop_modes.png"] {
+        assert!(fs::metadata(dir.join(f)).unwrap().len() > 0, "{f}");
+    }
+    let lm = &v["loop_modes"];
+    let pair = &lm["pairs"][0];
+    assert!(
+        (pair["omega_n_rad_s"].as_f64().unwrap() - 5.92).abs() < 0.01,
+        "{pair}"
+    );
+    let pct: Vec<f64> = pair["residual_pct"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(pct[2] < 1e-6 && (pct[1] - 36.03).abs() < 0.01, "{pct:?}");
+    let csv = fs::read_to_string(dir.join("sensitivity.csv")).unwrap();
+    assert!(
+        csv.lines()
+            .any(|l| l.starts_with("ratio,0.5,") && l.ends_with(',')),
+        "the unstable ratio 0.5 is an empty field:\n{}",
+        &csv[..300]
+    );
+    let servo = shaper_json("shaping/quintic-zv.toml", &tmp.path().join("zv"));
+    assert!(servo.get("loop_modes").is_none());
+}

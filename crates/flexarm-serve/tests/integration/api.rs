@@ -316,13 +316,26 @@ async fn every_example_and_its_broken_half_is_answered_without_a_server_error() 
         .collect();
     files.sort();
     assert!(files.len() >= 15);
+    // The time limit is not what this test is about: a debug build on a loaded 2-core machine
+    // takes seconds for the sampled P-D forward board (hw-pd-forward-12bit.toml), and a 503
+    // there would hide nothing but hide the server errors this looks for.
+    let generous = || {
+        app(Limits {
+            timeout: std::time::Duration::from_secs(300),
+            ..Limits::default()
+        })
+    };
+    let post = |path: &'static str, ct: Option<&'static str>, body: String| {
+        let a = generous();
+        async move { call(a, path, ct, &body).await }
+    };
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
-        let (status, v) = post("/api/design", None, &text).await;
+        let (status, v) = post("/api/design", None, text.clone()).await;
         assert_eq!(status, StatusCode::OK, "{}: {v}", f.display());
         assert!(v["stability"]["verdict"].is_string());
         let cut = text.char_indices().nth(text.chars().count() / 2).unwrap().0;
-        let (status, v) = post("/api/design", None, &text[..cut]).await;
+        let (status, v) = post("/api/design", None, text[..cut].to_string()).await;
         assert!(
             status == StatusCode::OK || status.is_client_error(),
             "{} cut at {cut}: {status} {v}",

@@ -331,3 +331,74 @@ fn issue_16_too_many_convolved_impulses_is_a_located_error() {
     };
     assert_eq!((e.key(), e.line()), ("shaper", 1), "{e}");
 }
+
+/// Issue 16: on an arm-tip feedback loop the command rings at the loop's own lightly damped
+/// pair, not at the arm's. `sensitivity::loop_modes` gives what each design leaves of that
+/// pair: closed form (`|Σ A_i e^{−p t_i}|` at the pole) and measured on the exact simulation by
+/// a fit of the loop's modes. On the paper's P-D forward + P-D² loop (pair 5.92 rad/s,
+/// ζ = 0.079) and the double lead (11.06 rad/s, ζ = 0.272), the ZV shaper designed on the closed
+/// loop leaves nothing; designed on the arm (7.42 rad/s, ζ = 0.01) it leaves 36 % and 173 % —
+/// the latter more than the unshaped move, at the same time after both have ended. The two
+/// evaluations agree to 10⁻⁶ relative.
+#[test]
+fn issue16_loop_modes_closed_form_and_simulation_agree() {
+    for (scheme, omega, zeta, arm_pct) in [
+        ("pd_forward", 5.9197, 0.0792, 36.028),
+        ("double_lead", 11.0552, 0.2722, 173.028),
+    ] {
+        let s = Scenario::from_toml_str(
+            &format!(
+                "[command]\nprofile = \"quintic\"\n[feedback]\nscheme = \"{scheme}\"\n\
+                 [shaper]\ntype = \"zv\"\ndesign = \"closed_loop\"\n"
+            ),
+            "loop.toml",
+        )
+        .unwrap();
+        let lm = flexarm::sensitivity::loop_modes(&s).unwrap().unwrap();
+        let labels: Vec<&str> = lm.designs.iter().map(|d| d.label.as_str()).collect();
+        assert_eq!(
+            labels,
+            [
+                "as stated (= ZV on the closed loop)",
+                "ZV on the arm",
+                "ZV on the closed loop"
+            ]
+        );
+        let p = &lm.pairs[0];
+        assert!(
+            (p.omega_n_rad_s - omega).abs() < 1e-4,
+            "{scheme}: {}",
+            p.omega_n_rad_s
+        );
+        assert!(
+            (p.damping_ratio - zeta).abs() < 1e-4,
+            "{scheme}: {}",
+            p.damping_ratio
+        );
+        assert!(
+            p.residual_pct[2] < 1e-9 && p.simulated_pct[2] < 1e-4,
+            "{p:?}"
+        );
+        assert!(
+            (p.residual_pct[1] - arm_pct).abs() < 1e-3,
+            "{scheme}: {p:?}"
+        );
+        for (cf, sim) in p.residual_pct.iter().zip(&p.simulated_pct) {
+            assert!(
+                (cf - sim).abs() <= 1e-6 * cf.max(1.0),
+                "{scheme}: {cf} vs {sim}"
+            );
+        }
+        // The Singer–Seering convention is the same times e^{−ζω t_N}.
+        let t_n = lm.designs[1].impulses.duration_s();
+        assert!((p.delay_aligned_pct[1] - arm_pct * (-zeta * omega * t_n).exp()).abs() < 1e-2);
+        // Over the gain grid the closed-loop design is exact only at the nominal gain.
+        let nominal = lm
+            .gain_ratio
+            .iter()
+            .position(|r| (r - 1.0).abs() < 1e-12)
+            .unwrap();
+        assert!(lm.vs_gain_pct[2][nominal].unwrap() < 1e-9);
+        assert!(lm.vs_gain_pct[2][0].unwrap() > 1.0);
+    }
+}
