@@ -8,7 +8,7 @@
 //!   x = z[STATE_X] + Σ_i β_i[x] y_c^{(i)},   y = z[STATE_Y] + Σ_i β_i[y] y_c^{(i)}
 //! ```
 //! or, with an output row `c_y` ([`Engine::with_tip_row`]; the beam in N modes, whose state
-//! `[x, ẋ, q₁, q̇₁, …]` has no tip angle in it), `y = c_y·z + Σ_i β_i[y] y_c^{(i)}`.
+//! `[x, ẋ, q₁, q̇₁, …]` has no tip angle in it), `y = c_y·z + Σ_i (c_y·β_i) y_c^{(i)}`.
 //! with the output shifts `β_0 … β_m` (empty for the servo loop, whose state is `[x, ẋ, y, ẏ]`
 //! itself; for the tip loop the shifts of [`crate::feedback::ClosedLoop`]: `β_0` multiplies
 //! the corrected command, `β_i`, `i ≥ 1`, the desired motion's derivatives, which only an
@@ -126,10 +126,38 @@ impl Engine {
         command: &CorrectedCommand,
         step_s: f64,
     ) -> Result<Self, Error> {
+        Self::build(a, b, shifts, command, step_s, None)
+    }
+
+    /// [`Engine::new`] and [`Engine::with_tip_row`]: with a tip row the shifts' weight on the
+    /// tip output is `c_y·β_i`, not `β_i[STATE_Y]`.
+    fn build(
+        a: &DMatrix<f64>,
+        b: &DVector<f64>,
+        shifts: &[DVector<f64>],
+        command: &CorrectedCommand,
+        step_s: f64,
+        tip_row: Option<DVector<f64>>,
+    ) -> Result<Self, Error> {
         let n = a.nrows();
         assert!(a.is_square() && n > STATE_Y && b.len() == n);
         assert!(shifts.iter().all(|s| s.len() == n));
-        let order = output_derivative_order(shifts);
+        assert!(tip_row.as_ref().is_none_or(|r| r.len() == n));
+        // The shifts' weights on the outputs `[x, y]`.
+        let weights: Vec<[f64; 2]> = shifts
+            .iter()
+            .map(|beta| match &tip_row {
+                None => [beta[STATE_X], beta[STATE_Y]],
+                Some(row) => [beta[STATE_X], row.dot(beta)],
+            })
+            .collect();
+        let order = weights
+            .iter()
+            .enumerate()
+            .filter(|(_, w)| w[0] != 0.0 || w[1] != 0.0)
+            .map(|(i, _)| i)
+            .max()
+            .unwrap_or(0);
         if order > 0 && command.correction() != Correction::None {
             return Err(Error::Unsupported {
                 what: "this forward compensator together with a feedforward correction".into(),
@@ -166,12 +194,12 @@ impl Engine {
                 }
             }
         };
-        let samples = SampledCommand::new(command, shifts, order, step_s);
+        let samples = SampledCommand::new(command, &weights, order, step_s);
         Ok(Self {
             grid,
             maps,
             samples,
-            tip_row: None,
+            tip_row,
         })
     }
 
@@ -192,9 +220,7 @@ impl Engine {
         tip_row: DVector<f64>,
     ) -> Result<Self, Error> {
         assert_eq!(tip_row.len(), a.nrows());
-        let mut engine = Self::new(a, b, shifts, command, step_s)?;
-        engine.tip_row = Some(tip_row);
-        Ok(engine)
+        Self::build(a, b, shifts, command, step_s, Some(tip_row))
     }
 
     /// The step size (s).
@@ -656,14 +682,10 @@ struct SampledCommand {
 }
 
 impl SampledCommand {
-    fn new(command: &CorrectedCommand, shifts: &[DVector<f64>], order: usize, h: f64) -> Self {
+    fn new(command: &CorrectedCommand, weights: &[[f64; 2]], order: usize, h: f64) -> Self {
         let pieces = command.pieces();
         let decay = (-pieces.transient_rate_rad_s * h).exp();
-        let output_shifts: Vec<[f64; 2]> = shifts
-            .iter()
-            .take(order + 1)
-            .map(|b| [b[STATE_X], b[STATE_Y]])
-            .collect();
+        let output_shifts: Vec<[f64; 2]> = weights.iter().take(order + 1).copied().collect();
         let mut derivatives = vec![[[0.0; 8]; MAX_PIECES]; output_shifts.len().saturating_sub(1)];
         for (d, coefficients) in derivatives.iter_mut().enumerate() {
             let i = d + 1;

@@ -49,12 +49,17 @@
 //! ## Submodules
 //! `schemes` ([`FeedbackScheme`]: C(s), H(s), loop factors), `realisation` ([`TipFeedback`],
 //! [`ClosedLoop`], [`LoopStability`], [`describe_stable_gains`]) and `simulation`
-//! ([`TipLoopSimulator`] over the engine); everything is re-exported here.
+//! ([`TipLoopSimulator`] over the engine), `modal` (the same loop through the beam in N modes,
+//! `[arm.beam] modes`: [`ModalTipFeedback`], [`ModalClosedLoop`], [`ModalTipLoopSimulator`];
+//! its sensors and relative degree in its docs and docs/beam.md); everything is re-exported
+//! here.
 
+mod modal;
 mod realisation;
 mod schemes;
 mod simulation;
 
+pub use modal::{LeastDamped, ModalClosedLoop, ModalTipFeedback, ModalTipLoopSimulator};
 pub use realisation::{
     describe_stable_gains, format_poles, ClosedLoop, LoopStability, TipFeedback, STATE_X, STATE_Y,
 };

@@ -6,7 +6,8 @@
 //! |---|---|---|---|
 //! | no `[feedback]`, no `[hardware]` | [`ServoLoopSimulator`] (Eq. 11, exact) | always stable (the servo loop of Eq. 11 has its poles in the left half-plane for every valid apparatus) | the servo's position loop `G/(s(1 + τ_d s))` and the command-to-tip response with the correction and shaper ([`analyze_servo_position`]) |
 //! | `[feedback]` | [`TipLoopSimulator`] (exact) | the closed-loop poles | the continuous open loop |
-//! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact; tip feedback and `[hardware]` with modes are refused) | as the servo loop (the lumped arm's poles) | as the servo loop, on the lumped arm (the first mode) |
+//! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact; `[hardware]` with modes is refused) | the servo loop with the N modes (2N + 2 poles) | as the servo loop, on the lumped arm (the first mode) |
+//! | `[arm.beam] modes = N` and `[feedback]` | [`ModalTipLoopSimulator`] (exact; the gauge's position and velocity and a tip accelerometer fed back, `arm_rad` the true tip angle; refused when unstable, and for a `G·C·H` of polynomial degree ≥ 3, such as `pd_forward`, which needs `u̇` on the beam) | the eigenvalues of the realised `A_cl` (every mode; `critical_gain_per_s` not computed: `None`) | refused ([`Error::Unsupported`]): the frequency analysis of the loop through the modes is not done |
 //! | `[hardware]` | [`SampledSimulator`]: the plant exactly between ticks, the `flexarm-rt` controller at the sample rate | the sampled loop's spectral radius | the continuous design and the sampled loop side by side |
 //!
 //! ```
@@ -23,7 +24,9 @@
 //! ```
 
 use crate::digital::{self, LoopModel};
-use crate::feedback::{LoopStability, TipFeedback, TipLoopSimulator};
+use crate::feedback::{
+    LoopStability, ModalTipFeedback, ModalTipLoopSimulator, TipFeedback, TipLoopSimulator,
+};
 use crate::freq::Analysis;
 use crate::hardware::HardwareSettings;
 use crate::metrics::{self, Metrics};
@@ -105,13 +108,10 @@ pub fn simulate_into(s: &Scenario, out: &mut SimResult) -> Result<(), Error> {
     }
     let command = s.corrected_command()?;
     if let Some(beam) = s.modal_beam() {
-        if s.feedback.is_some() {
-            return Err(Error::Unsupported {
-                what: "arm-tip feedback with the beam's modal model (`[arm.beam] modes`)".into(),
-                reason: "the loop through the tip is not yet closed through the modes; remove \
-                         `modes` to use the lumped arm, or [feedback] for servo-position feedback"
-                    .into(),
-            });
+        if let Some(tip) = modal_tip_feedback(s)? {
+            ModalTipLoopSimulator::new(&tip, command, s.simulation.step_s)?
+                .run_into(s.n_intervals(), out);
+            return out.check_finite();
         }
         ModalServoLoopSimulator::new(&s.plant.servo, beam, command, s.simulation.step_s)?
             .run_into(s.n_intervals(), out);
@@ -129,6 +129,22 @@ pub fn simulate_into(s: &Scenario, out: &mut SimResult) -> Result<(), Error> {
         }
     }
     out.check_finite()
+}
+
+/// The arm-tip loop through the beam's N modes, for a scenario with `[feedback]` and
+/// `[arm.beam] modes` (`None` otherwise).
+///
+/// # Errors
+/// As [`ModalTipFeedback::new`].
+pub fn modal_tip_feedback(s: &Scenario) -> Result<Option<ModalTipFeedback>, Error> {
+    match (&s.feedback, s.modal_beam()) {
+        (Some(scheme), Some(beam)) => Ok(Some(ModalTipFeedback::new(
+            s.plant.servo,
+            beam.clone(),
+            scheme.clone(),
+        )?)),
+        _ => Ok(None),
+    }
 }
 
 /// The sampled-data run does not have the modal model yet: refused rather than run on the
@@ -212,6 +228,9 @@ pub fn stability(s: &Scenario) -> Result<LoopStability, Error> {
             closed_loop_poles: poles,
         });
     }
+    if let Some(tip) = modal_tip_feedback(s)? {
+        return tip.stability();
+    }
     match &s.feedback {
         Some(scheme) => TipFeedback::new(s.plant, scheme.clone())?.stability(),
         None => {
@@ -282,11 +301,28 @@ pub fn evaluate(s: &Scenario, out: &mut SimResult) -> Result<Evaluation, Error> 
 /// the command-to-tip response).
 ///
 /// # Errors
-/// Those of [`TipFeedback::analyze`] and [`crate::freq::analyze`].
+/// Those of [`TipFeedback::analyze`] and [`crate::freq::analyze`]; [`Error::Unsupported`]
+/// for `[feedback]` with `[arm.beam] modes` (module docs).
 pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
+    if s.feedback.is_some() && s.modal_beam().is_some() {
+        return Err(modal_analysis_unsupported());
+    }
     match s.feedback {
         Some(_) => tip_feedback(s)?.analyze(),
         None => Ok(analyze_servo_position(s)?.position_loop),
+    }
+}
+
+/// The frequency analysis of tip feedback through the modes is not done.
+fn modal_analysis_unsupported() -> Error {
+    Error::Unsupported {
+        what: "the frequency analysis of arm-tip feedback with the beam's modal model \
+               (`[arm.beam] modes`)"
+            .into(),
+        reason: "margins of the loop through the modes are not computed yet; `flexarm \
+                 simulate` and the stability verdict (the closed-loop poles with every mode) \
+                 are, or remove `modes` to analyse the lumped arm"
+            .into(),
     }
 }
 
@@ -345,8 +381,13 @@ pub fn analyze_sampled(s: &Scenario) -> Result<Option<digital::SampledAnalysis>,
 /// The scenario's arm-tip feedback loop (continuous design).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming `feedback` when the scenario has no `[feedback]`.
+/// [`Error::InvalidParameter`] naming `feedback` when the scenario has no `[feedback]`;
+/// [`Error::Unsupported`] with `[arm.beam] modes` (that loop is [`modal_tip_feedback`]'s; the
+/// lumped arm's would be a different plant).
 pub fn tip_feedback(s: &Scenario) -> Result<TipFeedback, Error> {
+    if s.feedback.is_some() && s.modal_beam().is_some() {
+        return Err(modal_analysis_unsupported());
+    }
     let scheme = s.feedback.clone().ok_or_else(|| {
         Error::invalid(
             "feedback",

@@ -170,7 +170,7 @@ fn fixed_size_steps_equal_the_dynamic_ones() {
 fn the_sampled_command_is_the_analytic_command() {
     let app = paper::apparatus();
     // Shifts that need every derivative up to 7.
-    let shifts = vec![DVector::from_element(4, 1.0); 8];
+    let shifts = vec![[1.0, 1.0]; 8];
     for p in [
         Profile::quadratic_spline(45.0 * DEG, 1.75, 120.0 * DEG).unwrap(),
         Profile::quintic(45.0 * DEG, 1.75).unwrap(),

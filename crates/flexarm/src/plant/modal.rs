@@ -463,6 +463,29 @@ impl ModalBeam {
         (a, b)
     }
 
+    /// The plant of arm-tip feedback with this beam on the hub, `ż = A z + b u` with state
+    /// `[x, ẋ, q₁, q̇₁, …, q_N, q̇_N]` and input the velocity servo's drive u (rad/s), as the
+    /// lumped [`Apparatus::velocity_plant_matrices`](super::Apparatus::velocity_plant_matrices):
+    /// `ẍ = (u − ẋ)/τ_d`, `q̈_i = −ω_i² q_i − 2ζ_iω_i q̇_i − Γ_i ẍ`.
+    pub fn velocity_plant_matrices(&self, servo: &super::Servo) -> (DMatrix<f64>, DVector<f64>) {
+        let n = 2 * self.modes.len() + 2;
+        let t = servo.time_constant_s();
+        let mut a = DMatrix::zeros(n, n);
+        let mut b = DVector::zeros(n);
+        a[(0, 1)] = 1.0;
+        a[(1, 1)] = -1.0 / t;
+        b[1] = 1.0 / t;
+        for (i, m) in self.modes.iter().enumerate() {
+            let (q, qd) = (2 + 2 * i, 3 + 2 * i);
+            a[(q, qd)] = 1.0;
+            a[(qd, q)] = -m.omega_rad_s * m.omega_rad_s;
+            a[(qd, qd)] = -2.0 * m.damping_ratio * m.omega_rad_s;
+            a[(qd, 1)] = -m.participation * a[(1, 1)];
+            b[qd] = -m.participation * b[1];
+        }
+        (a, b)
+    }
+
     /// The quasi-static root curvature `w''(0)` (1/m) under a constant hub acceleration
     /// `alpha_rad_s2` in these N modes: `−α Σ Γ_i φ_i''(0)/ω_i²`. The exact value is the root
     /// bending moment of the inertial load over EI, `−α (ρA L³/3 + M L² + J_t)/EI` (the

@@ -144,14 +144,26 @@ fn issue12_without_modes_the_arm_is_the_lumped_one_bit_for_bit() {
     assert_eq!(a.servo_rad(), b.servo_rad());
 }
 
-/// Tip feedback and `[hardware]` are refused with the modal model (not yet done), and the
-/// modal keys are checked where they are written.
+/// `[hardware]` and the P-D forward with P-D² tip feedback are refused with the modal model
+/// (the first not yet done, the second improper on the beam), and the modal keys are checked
+/// where they are written.
 #[test]
 fn issue12_what_the_modal_model_refuses() {
-    let text = "[arm.beam]\nmodes = 2\n[feedback]\nscheme = \"double_lead\"\n";
-    let s = Scenario::from_toml_str(text, "fb.toml").unwrap();
+    let text = "[arm.beam]\nmodes = 2\n[hardware]\nsample_rate_hz = 1000\n";
+    let s = Scenario::from_toml_str(text, "hw.toml").unwrap();
     let e = run::simulate(&s).unwrap_err().to_string();
     assert!(e.contains("modes"), "{e}");
+    let text = "[arm.beam]\nmodes = 2\n[feedback]\nscheme = \"pd_forward\"\n";
+    let s = Scenario::from_toml_str(text, "fb.toml").unwrap();
+    for e in [
+        run::simulate(&s).unwrap_err().to_string(),
+        run::stability(&s).unwrap_err().to_string(),
+    ] {
+        assert!(
+            e.contains("modes") && e.contains("relative degree 2"),
+            "{e}"
+        );
+    }
     for (text, key) in [
         ("[arm.beam]\nmodes = 9\n", "modes"),
         ("[arm.beam]\nmodes = 0\n", "modes"),
@@ -230,5 +242,87 @@ fn issue12_stability_of_the_modal_loop_has_every_mode() {
             "mode at {w} rad/s missing in {:?}",
             st.closed_loop_poles
         );
+    }
+}
+
+/// Arm-tip feedback on the paper's beam in `modes` modes: the scheme lines `scheme` (a
+/// `[feedback]` table's body), a ramp to 45 deg in 1.5 s, `step_s`, `duration_s`.
+fn tip_feedback_on_the_beam(modes: usize, scheme: &str, step_s: f64, duration_s: f64) -> Scenario {
+    let text = format!(
+        "name = \"Tip feedback on the beam\"\n\
+         [arm]\ndamping_ratio = 0.01\n\
+         [arm.beam]\nmodes = {modes}\n\
+         [command]\nprofile = \"ramp\"\ndistance_deg = 45.0\nduration_s = 1.5\n\
+         [feedback]\n{scheme}\n\
+         [simulation]\nduration_s = {duration_s}\nstep_s = {step_s}\n"
+    );
+    Scenario::from_toml_str(&text, "issue12-feedback.toml").unwrap()
+}
+
+/// The tip loop through the modes is simulated exactly: for a ramp (linear between its
+/// breakpoints, so the first-order hold is exact) a step of 0.7 ms, which puts the ramp's end
+/// at 1.5 s inside an interval, agrees with 0.1 ms to rounding — the double lead and a P-D
+/// forward with a filtered P-D² feedback (the command's derivative through the shifts, the tip
+/// as a row over the state), at N = 1 (with more modes the gauge-fed double lead is unstable:
+/// the spillover study below).
+#[test]
+fn issue12_tip_feedback_through_the_modes_is_exact() {
+    let custom = "scheme = \"custom\"\nforward_num = [1.0, 0.2]\nforward_den = [1.0]\n\
+                  feedback_num = [1.0, 0.0, 0.04]\nfeedback_den = [1.0, 0.1]";
+    for (modes, scheme) in [(1, "scheme = \"double_lead\"\nlead_s = 0.2"), (1, custom)] {
+        let coarse = tip_feedback_on_the_beam(modes, scheme, 0.0007, 2.8);
+        let fine = tip_feedback_on_the_beam(modes, scheme, 0.0001, 2.8);
+        let a = run::simulate(&coarse).unwrap().into_response();
+        let b = run::simulate(&fine).unwrap().into_response();
+        assert_eq!((a.len(), b.len()), (4001, 28001));
+        let mut worst = 0.0f64;
+        for k in 0..a.len() {
+            worst = worst
+                .max((a.servo_rad()[k] - b.servo_rad()[7 * k]).abs())
+                .max((a.arm_rad()[k] - b.arm_rad()[7 * k]).abs());
+        }
+        assert!(worst < 1e-10, "N = {modes}, {scheme}: {worst:e} rad");
+        // The arm column is the true tip angle: near the target at the end.
+        let end = a.arm_rad()[4000].to_degrees();
+        assert!((end - 45.0).abs() < 5.0, "N = {modes}, {scheme}: {end} deg");
+    }
+}
+
+/// The spillover study of docs/beam.md: the paper's double lead (Fig. 11) and P-D forward with
+/// P-D² (Fig. 13) on the paper's beam in N = 1 … 8 modes, G = 3.4 1/s, the position and its
+/// derivative from the strain gauge, the acceleration from a tip accelerometer. Prints the
+/// table (`cargo test -p flexarm --test integration issue12_spillover -- --nocapture`).
+#[test]
+fn issue12_spillover_of_tip_feedback_through_the_modes() {
+    println!("| scheme | N | stable | least ζ | its |p| (rad/s) | nearest mode | unstable poles |");
+    println!("|---|---|---|---|---|---|---|");
+    for (name, scheme) in [
+        ("double lead", "scheme = \"double_lead\"\nlead_s = 0.2"),
+        ("P-D forward + P-D²", "scheme = \"pd_forward\""),
+    ] {
+        for n in 1..=8 {
+            let s = tip_feedback_on_the_beam(n, scheme, 0.001, 5.0);
+            match run::stability(&s) {
+                Ok(st) => {
+                    let tip = run::modal_tip_feedback(&s).unwrap().unwrap();
+                    let ld = tip.least_damped().unwrap().unwrap();
+                    let rhp: Vec<String> = st
+                        .closed_loop_poles
+                        .iter()
+                        .filter(|p| p[0] > 0.0 && p[1] >= 0.0)
+                        .map(|p| format!("{:.1}{:+.1}j", p[0], p[1]))
+                        .collect();
+                    println!(
+                        "| {name} | {n} | {} | {:.5} | {:.2} | {} | {} |",
+                        st.stable,
+                        ld.damping_ratio,
+                        ld.omega_rad_s,
+                        ld.nearest_mode,
+                        rhp.join(", ")
+                    );
+                }
+                Err(e) => println!("| {name} | {n} | refused | | | | {e} |"),
+            }
+        }
     }
 }

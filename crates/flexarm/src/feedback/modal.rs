@@ -1,0 +1,563 @@
+//! Arm-tip feedback through the beam in N modes (issue 12): [`ModalTipFeedback`], its exact
+//! realisation [`ModalClosedLoop`] and [`ModalTipLoopSimulator`] over the exact engine.
+//!
+//! ## The plant
+//! State `[x, ẋ, q₁, q̇₁, …, q_N, q̇_N]` ([`ModalBeam::velocity_plant_matrices`]), input the
+//! velocity servo's drive u, as on the lumped arm: `ẍ = (u − ẋ)/τ_d`,
+//! `q̈_i = −ω_i² q_i − 2ζ_iω_i q̇_i − Γ_i ẍ`.
+//!
+//! ## The sensors
+//! - the tip *position* is what the paper's rig measured: the hub potentiometer plus the root
+//!   strain gauge scaled to a tip deflection, `y_sg = c_sg z`
+//!   ([`ModalBeam::strain_gauge_tip_angle_row`]); its derivative `ẏ_sg = c_sg A z` (the
+//!   compensator's velocity, a state function: `c_sg b = 0`);
+//! - the tip *acceleration* is a tip accelerometer, the second derivative of the true tip
+//!   angle `y = c_tip z` ([`ModalBeam::tip_angle_row`]):
+//!   `ÿ = c_tip A² z + d_acc u`, `d_acc = c_tip A b = (1 − Σ_i Γ_i φ_i(L)/L)/τ_d`.
+//!
+//! `c_tip b = 0` and `d_acc ≠ 0`: the true tip angle has **relative degree 2** from u (on the
+//! lumped arm it is 3, because there the tip is driven through the spring and dashpot by x, not
+//! by ẍ). The feedthrough `d_acc` is the hub acceleration the N modes do not cancel at the tip:
+//! the rigid rotation `s` expanded in the modes, `Σ Γ_i φ_i(s) → s`, so `d_acc → 0` as N grows
+//! (the exact beam has no instantaneous tip response), but for every finite N it is not zero.
+//! The partial sums at the tip overshoot and undershoot L in turn, so its sign alternates: on
+//! the paper's beam `Σ Γ_iφ_i(L)/L = 1.0105, 0.9983, 1.0005, …` and `d_acc = −2.11, +0.343,
+//! −0.106, +0.0448, −0.0229, +0.0132, −0.0082, +0.0055` 1/s for N = 1 … 8.
+//! The gauge reading has relative degree 2 as well (`c_sg b = 0`, `c_sg A b ≠ 0`).
+//!
+//! ## The realisation
+//! As on the lumped arm ([`super::TipFeedback::realize`]): `u = K_r(s) y_c − K_y(s) y` with
+//! `K_r = G C`, `K_y = G C H`, each split into a polynomial `q` and a strictly proper rest
+//! (observable canonical form, driven by `y_c` and by the gauge `y_sg`). The polynomial part of
+//! the feedback, `q_y(s) = q₀ + q₁ s + q₂ s²`, is read from the sensors: `q₀ y_sg + q₁ ẏ_sg +
+//! q₂ ÿ`, and the algebraic loop through the accelerometer's feedthrough is solved exactly,
+//! `u = κ(…)`, `κ = 1/(1 + q₂ d_acc)` (refused when singular). A compensator needing `y⃛`
+//! (`deg q_y ≥ 3`, e.g. the P-D forward with the P-D² feedback, whose `C·H` is
+//! `(1 + a₁ s)(1 + a₂ s²)`, degree 3) is refused: on the beam its loop would need `u̇` — the
+//! continuous design is improper on the beam with its higher modes (a real board rolls it off
+//! with a filter). The command's derivatives (`q_r`) are removed by the shifts `β_i` as on the
+//! lumped arm. The outputs: `x = z[0] + …`, the **true tip angle** `y = c_tip z + …`.
+//!
+//! The loop opened at u is therefore `L(s) = (K_y(s) − q₂ s²) P_sg(s) + q₂ s² P_tip(s)`, with
+//! `P_sg = Y_sg/U`, `P_tip = Y/U`; the closed loop of the tip is `K_r P_tip/(1 + L)`. Its poles
+//! are the eigenvalues of the realised `A_cl` (no characteristic polynomial is formed: with 8
+//! modes its coefficients would span hundreds of orders of magnitude).
+
+use super::{ClosedLoop, FeedbackScheme, LoopStability};
+use crate::engine::Engine;
+use crate::feedforward::CorrectedCommand;
+use crate::freq;
+use crate::lti::Complex;
+use crate::plant::{ModalBeam, Servo};
+use crate::response::SimResult;
+use crate::Error;
+use nalgebra::{DMatrix, DVector};
+
+/// The arm-tip feedback loop with the beam in N modes (module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalTipFeedback {
+    servo: Servo,
+    beam: ModalBeam,
+    scheme: FeedbackScheme,
+}
+
+/// The realised closed loop of [`ModalTipFeedback`]: [`ClosedLoop`] over the state
+/// `[x, ẋ, q₁, q̇₁, …, w…]`, with the true tip angle as a row over it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalClosedLoop {
+    /// `A_cl`, `b` and the shifts, as [`ClosedLoop`] (state `s = z + Σ β_i y_c^{(i−1)}`).
+    pub closed: ClosedLoop,
+    /// The true tip angle `c_tip` over the whole state (zero on the compensator's states).
+    pub tip_row: DVector<f64>,
+    /// The algebraic loop's factor κ = 1/(1 + q₂ d_acc).
+    pub kappa: f64,
+}
+
+impl ModalClosedLoop {
+    /// The closed-loop poles, the eigenvalues of `A_cl`.
+    ///
+    /// # Errors
+    /// [`Error::Degenerate`] when the eigenvalue iteration does not converge.
+    pub fn poles(&self) -> Result<Vec<Complex>, Error> {
+        self.closed.poles()
+    }
+
+    /// The closed loop's frequency response from the command to the true tip angle at ω
+    /// (rad/s): `c_tip (jωI − A)⁻¹ b + Σ_i c_tip β_i (jω)^{i−1}`; `None` where `jωI − A` is
+    /// singular.
+    pub fn tip_response(&self, omega_rad_s: f64) -> Option<Complex> {
+        let a = &self.closed.a;
+        let n = a.nrows();
+        let s = Complex::new(0.0, omega_rad_s);
+        let m = DMatrix::<Complex>::from_fn(n, n, |i, j| {
+            let d = if i == j { s } else { Complex::new(0.0, 0.0) };
+            d - Complex::new(a[(i, j)], 0.0)
+        });
+        let b = DVector::<Complex>::from_fn(n, |i, _| Complex::new(self.closed.b[i], 0.0));
+        let v = m.lu().solve(&b)?;
+        let c = DVector::<Complex>::from_fn(n, |i, _| Complex::new(self.tip_row[i], 0.0));
+        let mut out = c.dot(&v);
+        let mut p = Complex::new(1.0, 0.0);
+        for beta in &self.closed.shifts {
+            out += p * self.tip_row.dot(beta);
+            p *= s;
+        }
+        Some(out)
+    }
+}
+
+/// The least-damped closed-loop pole of a loop (upper half-plane or real).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LeastDamped {
+    /// `−Re p/|p|`.
+    pub damping_ratio: f64,
+    /// `|p|` (rad/s).
+    pub omega_rad_s: f64,
+    /// The open-loop mode (1-based) whose frequency is nearest `|p|` in ratio; 0 for the
+    /// servo's pole (nearer `1/τ_d` or 0 than any mode).
+    pub nearest_mode: usize,
+}
+
+impl ModalTipFeedback {
+    /// The loop of `servo` (its gain G is the loop gain) and `beam` with `scheme`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] from [`FeedbackScheme::validate`].
+    pub fn new(servo: Servo, beam: ModalBeam, scheme: FeedbackScheme) -> Result<Self, Error> {
+        scheme.validate()?;
+        Ok(Self {
+            servo,
+            beam,
+            scheme,
+        })
+    }
+
+    /// The beam.
+    pub fn beam(&self) -> &ModalBeam {
+        &self.beam
+    }
+
+    /// The scheme.
+    pub fn scheme(&self) -> &FeedbackScheme {
+        &self.scheme
+    }
+
+    /// The loop gain G (1/s).
+    pub fn gain_per_s(&self) -> f64 {
+        self.servo.gain_per_s()
+    }
+
+    /// The accelerometer's feedthrough `d_acc = c_tip A b` (1/s per unit u): the true tip
+    /// angle's relative degree is 2 when it is not zero (module docs).
+    pub fn acceleration_feedthrough(&self) -> f64 {
+        let (a, b) = self.beam.velocity_plant_matrices(&self.servo);
+        (self.beam.tip_angle_row().transpose() * a * b)[(0, 0)]
+    }
+
+    /// Realises the closed loop exactly (module docs).
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] when `G C H` has a polynomial part of degree 3 or more (it would
+    /// need `u̇` on the beam, whose tip has relative degree 2); [`Error::Degenerate`] when the
+    /// algebraic loop is singular (`1 + q₂ d_acc = 0`).
+    pub fn realize(&self) -> Result<ModalClosedLoop, Error> {
+        let g = self.gain_per_s();
+        let c = self.scheme.forward_tf();
+        let h = self.scheme.feedback_tf();
+        let dk = c.den() * h.den();
+        let lead = dk.leading();
+        let dk = dk.scale(1.0 / lead);
+        let nr = (c.num() * h.den()).scale(g / lead);
+        let ny = (c.num() * h.num()).scale(g / lead);
+        let (qr, rr) = nr.div_rem(&dk)?;
+        let (qy, ry) = ny.div_rem(&dk)?;
+        if !qy.is_zero() && qy.degree() > 2 {
+            return Err(Error::Unsupported {
+                what: format!(
+                    "arm-tip feedback `{}` with the beam's modal model (`[arm.beam] modes`): \
+                     G·C·H has polynomial degree {}",
+                    self.scheme.name(),
+                    qy.degree()
+                ),
+                reason: "on the beam in N modes the tip angle has relative degree 2 (the hub's \
+                         acceleration reaches the tip accelerometer directly), so the loop can \
+                         take y, ẏ and ÿ but not y⃛, which would need u̇: the continuous design \
+                         is improper on the beam with its higher modes (the real board rolls \
+                         the derivative off); remove `modes` for the lumped arm, whose relative \
+                         degree is 3"
+                    .into(),
+            });
+        }
+        let (ap, bp) = self.beam.velocity_plant_matrices(&self.servo);
+        let np = ap.nrows();
+        let c_sg = self.beam.strain_gauge_tip_angle_row();
+        let c_tip = self.beam.tip_angle_row();
+        let sg_rate = ap.transpose() * &c_sg; // (c_sg A)ᵀ
+        let tip_rate = ap.transpose() * &c_tip; // (c_tip A)ᵀ
+        let acc_row = ap.transpose() * &tip_rate; // (c_tip A²)ᵀ
+        let d_acc = tip_rate.dot(&bp);
+        let loop_gain = 1.0 + qy.coeff(2) * d_acc;
+        if !loop_gain.is_finite() || loop_gain.abs() <= 1e-12 {
+            return Err(Error::Degenerate {
+                what: "arm-tip feedback loop with the beam's modes".into(),
+                reason: "the algebraic loop through the tip accelerometer's feedthrough is \
+                         singular (1 + q₂·d_acc = 0)"
+                    .into(),
+            });
+        }
+        let kappa = 1.0 / loop_gain;
+        // q_y(s) y = K_s z + q₂ d_acc u.
+        let ks = &c_sg * qy.coeff(0) + &sg_rate * qy.coeff(1) + &acc_row * qy.coeff(2);
+        let nk = dk.degree();
+        let n = np + nk;
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        let a_pp = &ap - (&bp * ks.transpose()) * kappa;
+        a.view_mut((0, 0), (np, np)).copy_from(&a_pp);
+        if nk > 0 {
+            for i in 0..nk {
+                a[(np + i, np + nk - 1)] = -dk.coeff(i);
+                if i > 0 {
+                    a[(np + i, np + i - 1)] = 1.0;
+                }
+                // w driven by the gauge y_sg = c_sg z with −r_y.
+                for j in 0..np {
+                    a[(np + i, j)] -= ry.coeff(i) * c_sg[j];
+                }
+            }
+            for r in 0..np {
+                a[(r, np + nk - 1)] += kappa * bp[r];
+            }
+        }
+        let m = if qr.is_zero() { 0 } else { qr.degree() };
+        let mut bs: Vec<DVector<f64>> = (0..=m)
+            .map(|i| {
+                let mut v = DVector::<f64>::zeros(n);
+                for r in 0..np {
+                    v[r] = kappa * bp[r] * qr.coeff(i);
+                }
+                v
+            })
+            .collect();
+        for i in 0..nk {
+            bs[0][np + i] = rr.coeff(i);
+        }
+        let mut shifts = vec![DVector::<f64>::zeros(n); m];
+        if m >= 1 {
+            shifts[m - 1] = bs[m].clone();
+            for i in (1..m).rev() {
+                shifts[i - 1] = &bs[i] + &a * &shifts[i];
+            }
+        }
+        let b = if m >= 1 {
+            &bs[0] + &a * &shifts[0]
+        } else {
+            bs[0].clone()
+        };
+        let mut tip_row = DVector::<f64>::zeros(n);
+        tip_row.rows_mut(0, np).copy_from(&c_tip);
+        if !(a.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite())) {
+            return Err(Error::NonFinite {
+                what: "the closed loop of arm-tip feedback with the beam's modes".into(),
+                reason: "its matrices overflow f64 (gain or coefficients far outside the \
+                         physical range)"
+                    .into(),
+            });
+        }
+        Ok(ModalClosedLoop {
+            closed: ClosedLoop { a, b, shifts },
+            tip_row,
+            kappa,
+        })
+    }
+
+    /// The closed-loop poles (eigenvalues of the realised `A_cl`), all finite.
+    ///
+    /// # Errors
+    /// As [`Self::realize`]; [`Error::Degenerate`] when the eigenvalue iteration fails.
+    pub fn closed_loop_poles(&self) -> Result<Vec<Complex>, Error> {
+        let poles = self.realize()?.poles()?;
+        if poles
+            .iter()
+            .any(|p| !(p.re.is_finite() && p.im.is_finite()))
+        {
+            return Err(Error::NonFinite {
+                what: "the closed-loop poles of arm-tip feedback with the beam's modes".into(),
+                reason: "a pole is not finite".into(),
+            });
+        }
+        Ok(poles)
+    }
+
+    /// The stability of the loop from the eigenvalues of `A_cl`, judged by the library's one
+    /// decision [`freq::stability::verdict`]. `critical_gain_per_s` is `None`: the critical gain
+    /// is not computed for the modal loop (the lumped loop's comes from its characteristic
+    /// polynomial, which is not formed here).
+    ///
+    /// # Errors
+    /// As [`Self::closed_loop_poles`].
+    pub fn stability(&self) -> Result<LoopStability, Error> {
+        let poles = self.closed_loop_poles()?;
+        Ok(LoopStability {
+            stable: freq::stability::verdict(&poles) == freq::Verdict::Stable,
+            critical_gain_per_s: None,
+            closed_loop_poles: poles.iter().map(|p| [p.re, p.im]).collect(),
+        })
+    }
+
+    /// The least-damped closed-loop pole ([`LeastDamped`]); `None` without poles.
+    ///
+    /// # Errors
+    /// As [`Self::closed_loop_poles`].
+    pub fn least_damped(&self) -> Result<Option<LeastDamped>, Error> {
+        let poles = self.closed_loop_poles()?;
+        let tau = self.servo.time_constant_s();
+        let best = poles
+            .iter()
+            .filter(|p| p.im >= 0.0 && p.norm() > 0.0)
+            .map(|p| (-p.re / p.norm(), p.norm()))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(best.map(|(zeta, w)| {
+            let ratio = |f: f64| (w / f).ln().abs();
+            let servo = ratio(1.0 / tau).min(if w < 1e-3 { 0.0 } else { f64::INFINITY });
+            let (mut nearest, mut dist) = (0, servo);
+            for (i, m) in self.beam.modes().iter().enumerate() {
+                let d = ratio(m.omega_rad_s);
+                if d < dist {
+                    (nearest, dist) = (i + 1, d);
+                }
+            }
+            LeastDamped {
+                damping_ratio: zeta,
+                omega_rad_s: w,
+                nearest_mode: nearest,
+            }
+        }))
+    }
+}
+
+/// [`ModalTipFeedback`] driven by a (corrected) command, discretised exactly for one step size
+/// by the [`crate::engine`]. `servo_rad` is the hub x, `arm_rad` the **true tip angle**
+/// `x + Σ φ_i(L) q_i/L` (not the gauge's reading, which the loop feeds back).
+pub struct ModalTipLoopSimulator {
+    engine: Engine,
+}
+
+impl ModalTipLoopSimulator {
+    /// Realises `tip`'s loop, refuses an unstable or marginal one (the verdict of
+    /// [`freq::stability::verdict`] on the eigenvalues of `A_cl`, as
+    /// [`ModalTipFeedback::stability`]; the critical gain is not given), and computes the maps
+    /// for `step_s` (s).
+    ///
+    /// # Errors
+    /// [`Error::UnstableLoop`], [`Error::MarginalLoop`]; those of [`ModalTipFeedback::realize`]
+    /// and [`Engine::new`].
+    pub fn new(
+        tip: &ModalTipFeedback,
+        command: CorrectedCommand,
+        step_s: f64,
+    ) -> Result<Self, Error> {
+        let cl = tip.realize()?;
+        let poles = tip.closed_loop_poles()?;
+        let verdict = freq::stability::verdict(&poles);
+        let listed = |v: Vec<Complex>| {
+            let mut v: Vec<[f64; 2]> = v.iter().map(|p| [p.re, p.im]).collect();
+            v.sort_by(|a, b| b[1].total_cmp(&a[1]));
+            v
+        };
+        let stable_gains = format!(
+            "with the beam in {} modes the stable gains are not computed",
+            tip.beam().modes().len()
+        );
+        match verdict {
+            freq::Verdict::Stable => {}
+            freq::Verdict::Unstable => {
+                return Err(Error::UnstableLoop {
+                    scheme: tip.scheme().name().into(),
+                    gain_per_s: tip.gain_per_s(),
+                    unstable_poles: listed(freq::stability::rhp(&poles)),
+                    critical_gain_per_s: None,
+                    stable_gains,
+                })
+            }
+            _ => {
+                return Err(Error::MarginalLoop {
+                    scheme: tip.scheme().name().into(),
+                    gain_per_s: tip.gain_per_s(),
+                    axis_poles: listed(freq::stability::on_axis(&poles)),
+                    critical_gain_per_s: None,
+                    stable_gains,
+                })
+            }
+        }
+        let engine = Engine::with_tip_row(
+            &cl.closed.a,
+            &cl.closed.b,
+            &cl.closed.shifts,
+            &command,
+            step_s,
+            cl.tip_row,
+        )?;
+        Ok(Self { engine })
+    }
+
+    /// Simulates `n_intervals` steps from rest into `out` ([`Engine::run_into`]).
+    pub fn run_into(&self, n_intervals: usize, out: &mut SimResult) {
+        self.engine.run_into(n_intervals, out);
+    }
+
+    /// As [`Self::run_into`], into a new [`SimResult`].
+    pub fn run(&self, n_intervals: usize) -> SimResult {
+        self.engine.run(n_intervals)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lti::Tf;
+    use crate::paper;
+    use crate::plant::BeamModes;
+
+    /// The paper's beam with its payload in `n` modes (ζ = 0.01), and the paper's servo.
+    fn beam(n: usize) -> ModalBeam {
+        BeamModes {
+            modes: n,
+            payload_inertia_kg_m2: 0.0,
+            damping_ratios: vec![],
+        }
+        .model(&paper::beam(), 0.01)
+        .unwrap()
+    }
+
+    fn tf(num: &[f64], den: &[f64]) -> Tf {
+        Tf::new(num.to_vec(), den.to_vec()).unwrap()
+    }
+
+    /// The schemes of the checks with `q₂`, the s² coefficient of the polynomial part of
+    /// `C·H` (per unit G), in closed form: 0 for the proper ones, `a²` for the double lead,
+    /// `0.1·0.04/0.01` for the custom P-D forward.
+    fn schemes() -> Vec<(FeedbackScheme, f64)> {
+        vec![
+            (FeedbackScheme::None, 0.0),
+            (FeedbackScheme::PAPER_DOUBLE_LEAD, 0.04),
+            (
+                FeedbackScheme::Custom {
+                    forward: tf(&[1.0, 0.1], &[1.0, 0.02]),
+                    feedback: tf(&[1.0, 0.3], &[1.0, 0.05]),
+                },
+                0.0,
+            ),
+            (
+                FeedbackScheme::Custom {
+                    forward: tf(&[1.0, 0.1], &[1.0]),
+                    feedback: tf(&[1.0, 0.4, 0.04], &[1.0, 0.01]),
+                },
+                0.1 * 0.04 / 0.01,
+            ),
+        ]
+    }
+
+    /// `(P_tip(s), P_sg(s))` from the modal transfer functions in complex arithmetic, not from
+    /// the matrices: `X/U = 1/(s(1 + τ_d s))`, `Q_i/X = −Γ_i s²/(s² + 2ζ_iω_i s + ω_i²)`,
+    /// `Y = X + Σ φ_i(L) Q_i/L`, `Y_sg = X + (L/3) Σ φ_i''(0) Q_i`.
+    fn plants(b: &ModalBeam, s: Complex) -> (Complex, Complex) {
+        let servo = paper::apparatus().servo;
+        let one = Complex::new(1.0, 0.0);
+        let px = one / (s * (one + s * servo.time_constant_s()));
+        let l = b.section().length_m;
+        let (mut tip, mut sg) = (one, one);
+        for m in b.modes() {
+            let w = m.omega_rad_s;
+            let qx = -s * s * m.participation / (s * s + s * (2.0 * m.damping_ratio * w) + w * w);
+            tip += qx * (m.tip_shape / l);
+            sg += qx * (m.root_curvature * l / 3.0);
+        }
+        (px * tip, px * sg)
+    }
+
+    /// The realised loop's response from the command to the true tip equals
+    /// `K_r P_tip/(1 + (K_y − q₂ s²) P_sg + q₂ s² P_tip)` built from the modal transfer
+    /// functions, and every eigenvalue of `A_cl` is a root of `1 + L(s)` so built; the loop
+    /// has `2N + 2 + deg D_C D_H` poles. Modes 1, 2, 3 and 8.
+    #[test]
+    fn the_realised_loop_is_the_modal_transfer_function_loop() {
+        let servo = paper::apparatus().servo;
+        let g = servo.gain_per_s();
+        for n in [1, 2, 3, 8] {
+            let b = beam(n);
+            for (scheme, q2_per_g) in schemes() {
+                let lp = ModalTipFeedback::new(servo, b.clone(), scheme.clone()).unwrap();
+                let cl = lp.realize().unwrap();
+                let (c, h) = (scheme.forward_tf(), scheme.feedback_tf());
+                let extra = c.den().degree() + h.den().degree();
+                assert_eq!(cl.closed.a.nrows(), 2 * n + 2 + extra, "{scheme:?}");
+                let q2 = g * q2_per_g;
+                let parts = |s: Complex| {
+                    let (pt, ps) = plants(&b, s);
+                    let eval = |t: &Tf| t.num().eval_complex(s) / t.den().eval_complex(s);
+                    let kr = eval(&c) * g;
+                    let ky = eval(&c) * eval(&h) * g;
+                    let l = (ky - s * s * q2) * ps + s * s * q2 * pt;
+                    (kr * pt, l)
+                };
+                for w in [0.3, 3.0, 7.5, 20.0, 131.0, 400.0] {
+                    let s = Complex::new(0.0, w);
+                    let (num, l) = parts(s);
+                    let want = num / (Complex::new(1.0, 0.0) + l);
+                    let got = cl.tip_response(w).unwrap();
+                    assert!(
+                        (got - want).norm() < 1e-9 * (1.0 + want.norm()),
+                        "N = {n}, {scheme:?}, ω = {w}: {got} vs {want}"
+                    );
+                }
+                for p in cl.poles().unwrap() {
+                    let (_, l) = parts(p);
+                    let r = (Complex::new(1.0, 0.0) + l).norm() / (1.0 + l.norm());
+                    assert!(r < 1e-7, "N = {n}, {scheme:?}: 1 + L({p}) = {r:e}");
+                }
+            }
+        }
+    }
+
+    /// The accelerometer's feedthrough is `(1 − Σ Γ_i φ_i(L)/L)/τ_d`: never zero, of
+    /// alternating sign, and falling in size as modes are added (the rigid rotation's expansion
+    /// `Σ Γ_i φ_i(L) → L`). Obtained: −2.11, 0.343, −0.106, …, 0.0055 1/s for N = 1 … 8.
+    #[test]
+    fn the_tip_has_relative_degree_two_with_a_vanishing_feedthrough() {
+        let servo = paper::apparatus().servo;
+        let mut last = f64::INFINITY;
+        for n in 1..=8 {
+            let b = beam(n);
+            let lp = ModalTipFeedback::new(servo, b.clone(), FeedbackScheme::None).unwrap();
+            let l = b.section().length_m;
+            let sum: f64 = b
+                .modes()
+                .iter()
+                .map(|m| m.participation * m.tip_shape)
+                .sum();
+            let want = (1.0 - sum / l) / servo.time_constant_s();
+            let d = lp.acceleration_feedthrough();
+            assert!(
+                (d - want).abs() < 1e-12 * (1.0 + want.abs()),
+                "{d} vs {want}"
+            );
+            assert!(d.abs() < last && d != 0.0, "N = {n}: {d}");
+            assert_eq!(d > 0.0, n % 2 == 0, "N = {n}: {d}");
+            last = d.abs();
+        }
+    }
+
+    /// The P-D forward with the P-D² feedback needs y⃛: refused, saying why.
+    #[test]
+    fn the_pd_forward_with_pd2_feedback_is_refused_on_the_beam() {
+        let servo = paper::apparatus().servo;
+        let lp = ModalTipFeedback::new(servo, beam(2), FeedbackScheme::PAPER_PD_FORWARD).unwrap();
+        let e = lp.realize().unwrap_err();
+        assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+        let t = e.to_string();
+        assert!(
+            t.contains("relative degree 2") && t.contains("degree 3"),
+            "{t}"
+        );
+    }
+}
