@@ -59,7 +59,9 @@ mod realisation;
 mod schemes;
 mod simulation;
 
-pub use modal::{LeastDamped, ModalClosedLoop, ModalTipFeedback, ModalTipLoopSimulator};
+pub use modal::{
+    LeastDamped, ModalClosedLoop, ModalTipFeedback, ModalTipLoopSimulator, VelocitySensor,
+};
 pub use realisation::{
     describe_stable_gains, format_poles, ClosedLoop, LoopStability, TipFeedback, STATE_X, STATE_Y,
 };

@@ -59,6 +59,21 @@ pub struct ModalTipFeedback {
     servo: Servo,
     beam: ModalBeam,
     scheme: FeedbackScheme,
+    velocity: VelocitySensor,
+}
+
+/// Where the loop's tip velocity `ẏ` comes from (the position is always the strain gauge's
+/// reading, the acceleration the tip accelerometer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VelocitySensor {
+    /// The derivative of the gauge's reading, `ẏ_sg = c_sg A z` (the default: the velocity
+    /// "derived from the position by the compensator").
+    #[default]
+    StrainGauge,
+    /// The integral of the tip accelerometer, the true tip velocity `ẏ = c_tip A z` (how the
+    /// paper's rig obtained it, per its text).
+    Accelerometer,
 }
 
 /// The realised closed loop of [`ModalTipFeedback`]: [`ClosedLoop`] over the state
@@ -129,7 +144,25 @@ impl ModalTipFeedback {
             servo,
             beam,
             scheme,
+            velocity: VelocitySensor::StrainGauge,
         })
+    }
+
+    /// The same loop with its velocity from `velocity`.
+    pub fn with_velocity_sensor(mut self, velocity: VelocitySensor) -> Self {
+        self.velocity = velocity;
+        self
+    }
+
+    /// Where the loop's velocity comes from.
+    pub fn velocity_sensor(&self) -> VelocitySensor {
+        self.velocity
+    }
+
+    /// The gauge's feedthrough `c_sg A b` (1/s per unit u): its reading's relative degree is 2.
+    pub fn gauge_feedthrough(&self) -> f64 {
+        let (a, b) = self.beam.velocity_plant_matrices(&self.servo);
+        (self.beam.strain_gauge_tip_angle_row().transpose() * a * b)[(0, 0)]
     }
 
     /// The beam.
@@ -207,7 +240,11 @@ impl ModalTipFeedback {
         }
         let kappa = 1.0 / loop_gain;
         // q_y(s) y = K_s z + q₂ d_acc u.
-        let ks = &c_sg * qy.coeff(0) + &sg_rate * qy.coeff(1) + &acc_row * qy.coeff(2);
+        let velocity_row = match self.velocity {
+            VelocitySensor::StrainGauge => &sg_rate,
+            VelocitySensor::Accelerometer => &tip_rate,
+        };
+        let ks = &c_sg * qy.coeff(0) + velocity_row * qy.coeff(1) + &acc_row * qy.coeff(2);
         let nk = dk.degree();
         let n = np + nk;
         let mut a = DMatrix::<f64>::zeros(n, n);

@@ -289,40 +289,88 @@ fn issue12_tip_feedback_through_the_modes_is_exact() {
 }
 
 /// The spillover study of docs/beam.md: the paper's double lead (Fig. 11) and P-D forward with
-/// P-D² (Fig. 13) on the paper's beam in N = 1 … 8 modes, G = 3.4 1/s, the position and its
-/// derivative from the strain gauge, the acceleration from a tip accelerometer. Prints the
-/// table (`cargo test -p flexarm --test integration issue12_spillover -- --nocapture`).
+/// P-D² (Fig. 13) on the paper's beam in N = 1 … 8 modes (ζ_i = 0.01), G = 3.4 1/s, the
+/// position from the strain gauge, the acceleration from a tip accelerometer, and the velocity
+/// either differentiated from the gauge (the default) or integrated from the accelerometer (the
+/// true tip velocity, `VelocitySensor::Accelerometer`). Prints the table
+/// (`cargo test -p flexarm --test integration issue12_spillover -- --nocapture`) and asserts
+/// what docs/beam.md states of it.
 #[test]
 fn issue12_spillover_of_tip_feedback_through_the_modes() {
-    println!("| scheme | N | stable | least ζ | its |p| (rad/s) | nearest mode | unstable poles |");
-    println!("|---|---|---|---|---|---|---|");
-    for (name, scheme) in [
-        ("double lead", "scheme = \"double_lead\"\nlead_s = 0.2"),
-        ("P-D forward + P-D²", "scheme = \"pd_forward\""),
-    ] {
+    use flexarm::feedback::VelocitySensor;
+    println!(
+        "| scheme | velocity from | N | c_sg A b (1/s) | c_tip A b (1/s) | stable | least ζ | its |p| (rad/s) | nearest mode |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let lead = "scheme = \"double_lead\"\nlead_s = 0.2";
+    for velocity in [VelocitySensor::StrainGauge, VelocitySensor::Accelerometer] {
         for n in 1..=8 {
-            let s = tip_feedback_on_the_beam(n, scheme, 0.001, 5.0);
-            match run::stability(&s) {
-                Ok(st) => {
-                    let tip = run::modal_tip_feedback(&s).unwrap().unwrap();
-                    let ld = tip.least_damped().unwrap().unwrap();
-                    let rhp: Vec<String> = st
-                        .closed_loop_poles
-                        .iter()
-                        .filter(|p| p[0] > 0.0 && p[1] >= 0.0)
-                        .map(|p| format!("{:.1}{:+.1}j", p[0], p[1]))
-                        .collect();
-                    println!(
-                        "| {name} | {n} | {} | {:.5} | {:.2} | {} | {} |",
-                        st.stable,
-                        ld.damping_ratio,
-                        ld.omega_rad_s,
-                        ld.nearest_mode,
-                        rhp.join(", ")
-                    );
-                }
-                Err(e) => println!("| {name} | {n} | refused | | | | {e} |"),
+            let s = tip_feedback_on_the_beam(n, lead, 0.001, 5.0);
+            let tip = run::modal_tip_feedback(&s)
+                .unwrap()
+                .unwrap()
+                .with_velocity_sensor(velocity);
+            let st = tip.stability().unwrap();
+            let ld = tip.least_damped().unwrap().unwrap();
+            println!(
+                "| double lead | {velocity:?} | {n} | {:.4} | {:.4} | {} | {:.4} | {:.2} | {} |",
+                tip.gauge_feedthrough(),
+                tip.acceleration_feedthrough(),
+                if st.stable { "yes" } else { "**no**" },
+                ld.damping_ratio,
+                ld.omega_rad_s,
+                ld.nearest_mode
+            );
+            // One mode: stable, the least-damped pair the feedback's own (near mode 1).
+            // More: unstable at every N.
+            assert_eq!(st.stable, n == 1, "{velocity:?}, N = {n}");
+            if velocity == VelocitySensor::StrainGauge {
+                assert_eq!(st.stable, run::stability(&s).unwrap().stable);
+            }
+            if n == 1 {
+                assert!(ld.damping_ratio > 0.28 && ld.nearest_mode == 1, "{ld:?}");
+            } else if velocity == VelocitySensor::Accelerometer {
+                // Mode 2 itself, pulled from 131.5 to 124.5 rad/s and destabilised.
+                assert_eq!(ld.nearest_mode, 2, "N = {n}: {ld:?}");
+                assert!((ld.omega_rad_s - 124.5).abs() < 0.1, "N = {n}: {ld:?}");
+                assert!((ld.damping_ratio + 0.079).abs() < 0.001, "N = {n}: {ld:?}");
+            } else {
+                // The gauge's derivative: a pole far faster than mode 2, strongly unstable.
+                assert!(
+                    ld.damping_ratio < -0.6 && ld.omega_rad_s > 150.0,
+                    "N = {n}: {ld:?}"
+                );
             }
         }
+    }
+    // How much damping mode 2 needs for the loop with the true tip velocity to be stable
+    // (N = 2): bisection of ζ₂ (the verdict is monotonic in it here).
+    let stable_at = |z2: f64| {
+        let text = format!(
+            "[arm]\ndamping_ratio = 0.01\n[arm.beam]\nmodes = 2\nmode_damping_ratios = [0.01, {z2}]\n\
+             [feedback]\n{lead}\n"
+        );
+        let s = Scenario::from_toml_str(&text, "z2.toml").unwrap();
+        let tip = run::modal_tip_feedback(&s).unwrap().unwrap();
+        let tip = tip.with_velocity_sensor(VelocitySensor::Accelerometer);
+        tip.stability().unwrap().stable
+    };
+    let (mut lo, mut hi) = (0.01, 1.0);
+    assert!(!stable_at(lo) && stable_at(hi));
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if stable_at(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    println!("double lead, velocity from the accelerometer, N = 2: stable for ζ₂ > {hi:.4}");
+    assert!((hi - 0.0993).abs() < 5e-4, "{hi}");
+    for n in 1..=8 {
+        let s = tip_feedback_on_the_beam(n, "scheme = \"pd_forward\"", 0.001, 5.0);
+        let e = run::stability(&s).unwrap_err();
+        assert!(e.to_string().contains("relative degree 2"), "{e}");
+        println!("| P-D forward + P-D² | — | {n} | | | refused | | | |");
     }
 }
