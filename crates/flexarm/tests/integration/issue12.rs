@@ -366,6 +366,27 @@ fn issue12_spillover_of_tip_feedback_through_the_modes() {
         }
     }
     println!("double lead, velocity from the accelerometer, N = 2: stable for ζ₂ > {hi:.4}");
+    // Why mode 2: its share of the tip angle per unit hub angle, Γ₂φ₂(L)/L, is negative (the
+    // tip moves against the hub in mode 2), and the lead's phase at ω₂ is nearly +180 deg.
+    let s2 = tip_feedback_on_the_beam(2, lead, 0.001, 5.0);
+    let m2 = s2.modal_beam().unwrap().modes()[1];
+    let share = m2.participation * m2.tip_shape / s2.modal_beam().unwrap().section().length_m;
+    let lead_phase_deg = 2.0 * (0.2 * m2.omega_rad_s).atan().to_degrees();
+    println!(
+        "mode 2: ω₂ = {:.2} rad/s, Γ₂φ₂(L)/L = {share:.5}, phase of (1 + a jω₂)² = {lead_phase_deg:.2} deg",
+        m2.omega_rad_s
+    );
+    assert!(share < 0.0 && lead_phase_deg > 175.0);
+    // The lumped arm's loop for comparison: its least-damped closed-loop pole.
+    let lumped = Scenario::from_toml_str(&format!("[feedback]\n{lead}\n"), "lumped.toml").unwrap();
+    let poles = run::stability(&lumped).unwrap().closed_loop_poles;
+    let (z, w) = poles
+        .iter()
+        .filter(|p| p[1] >= 0.0)
+        .map(|p| (-p[0] / p[0].hypot(p[1]), p[0].hypot(p[1])))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap();
+    println!("lumped arm, double lead: least ζ = {z:.4} at |p| = {w:.2} rad/s");
     assert!((hi - 0.0993).abs() < 5e-4, "{hi}");
     for n in 1..=8 {
         let s = tip_feedback_on_the_beam(n, "scheme = \"pd_forward\"", 0.001, 5.0);
