@@ -9,8 +9,10 @@
 //! ## The sensors
 //! - the tip *position* is what the paper's rig measured: the hub potentiometer plus the root
 //!   strain gauge scaled to a tip deflection, `y_sg = c_sg z`
-//!   ([`ModalBeam::strain_gauge_tip_angle_row`]); its derivative `ẏ_sg = c_sg A z` (the
-//!   compensator's velocity, a state function: `c_sg b = 0`);
+//!   ([`ModalBeam::strain_gauge_tip_angle_row`]); its derivative `ẏ_sg = c_sg A z` is the
+//!   compensator's velocity by default (a state function: `c_sg b = 0`); with
+//!   [`VelocitySensor::Accelerometer`] the velocity is the accelerometer integrated, the true
+//!   tip velocity `c_tip A z` (how the paper's rig obtained it);
 //! - the tip *acceleration* is a tip accelerometer, the second derivative of the true tip
 //!   angle `y = c_tip z` ([`ModalBeam::tip_angle_row`]):
 //!   `ÿ = c_tip A² z + d_acc u`, `d_acc = c_tip A b = (1 − Σ_i Γ_i φ_i(L)/L)/τ_d`.
@@ -470,26 +472,27 @@ mod tests {
         Tf::new(num.to_vec(), den.to_vec()).unwrap()
     }
 
-    /// The schemes of the checks with `q₂`, the s² coefficient of the polynomial part of
-    /// `C·H` (per unit G), in closed form: 0 for the proper ones, `a²` for the double lead,
-    /// `0.1·0.04/0.01` for the custom P-D forward.
-    fn schemes() -> Vec<(FeedbackScheme, f64)> {
+    /// The schemes of the checks with `[q₁, q₂]`, the s and s² coefficients of the polynomial
+    /// part of `C·H` (per unit G), by hand: 0 for the proper ones, `[2a, a²]` for the double
+    /// lead; for the custom P-D forward `(1 + 0.5 s + 0.08 s² + 0.004 s³)/(1 + 0.01 s)`, long
+    /// division gives `q₂ = 0.004/0.01 = 0.4`, then `(0.08 − 0.4)/0.01 = −32`.
+    fn schemes() -> Vec<(FeedbackScheme, [f64; 2])> {
         vec![
-            (FeedbackScheme::None, 0.0),
-            (FeedbackScheme::PAPER_DOUBLE_LEAD, 0.04),
+            (FeedbackScheme::None, [0.0, 0.0]),
+            (FeedbackScheme::PAPER_DOUBLE_LEAD, [0.4, 0.04]),
             (
                 FeedbackScheme::Custom {
                     forward: tf(&[1.0, 0.1], &[1.0, 0.02]),
                     feedback: tf(&[1.0, 0.3], &[1.0, 0.05]),
                 },
-                0.0,
+                [0.0, 0.0],
             ),
             (
                 FeedbackScheme::Custom {
                     forward: tf(&[1.0, 0.1], &[1.0]),
                     feedback: tf(&[1.0, 0.4, 0.04], &[1.0, 0.01]),
                 },
-                0.1 * 0.04 / 0.01,
+                [-32.0, 0.4],
             ),
         ]
     }
@@ -514,27 +517,40 @@ mod tests {
 
     /// The realised loop's response from the command to the true tip equals
     /// `K_r P_tip/(1 + (K_y − q₂ s²) P_sg + q₂ s² P_tip)` built from the modal transfer
-    /// functions, and every eigenvalue of `A_cl` is a root of `1 + L(s)` so built; the loop
+    /// functions (with the velocity from the accelerometer, `q₁ s` moves from `P_sg` to
+    /// `P_tip` too), and every eigenvalue of `A_cl` is a root of `1 + L(s)` so built; the loop
     /// has `2N + 2 + deg D_C D_H` poles. Modes 1, 2, 3 and 8.
     #[test]
     fn the_realised_loop_is_the_modal_transfer_function_loop() {
         let servo = paper::apparatus().servo;
         let g = servo.gain_per_s();
-        for n in [1, 2, 3, 8] {
+        for (n, velocity) in [1, 2, 3, 8].into_iter().flat_map(|n| {
+            [
+                (n, VelocitySensor::StrainGauge),
+                (n, VelocitySensor::Accelerometer),
+            ]
+        }) {
             let b = beam(n);
-            for (scheme, q2_per_g) in schemes() {
-                let lp = ModalTipFeedback::new(servo, b.clone(), scheme.clone()).unwrap();
+            for (scheme, [q1_per_g, q2_per_g]) in schemes() {
+                let lp = ModalTipFeedback::new(servo, b.clone(), scheme.clone())
+                    .unwrap()
+                    .with_velocity_sensor(velocity);
                 let cl = lp.realize().unwrap();
                 let (c, h) = (scheme.forward_tf(), scheme.feedback_tf());
                 let extra = c.den().degree() + h.den().degree();
                 assert_eq!(cl.closed.a.nrows(), 2 * n + 2 + extra, "{scheme:?}");
+                let q1 = match velocity {
+                    VelocitySensor::StrainGauge => 0.0,
+                    VelocitySensor::Accelerometer => g * q1_per_g,
+                };
                 let q2 = g * q2_per_g;
                 let parts = |s: Complex| {
                     let (pt, ps) = plants(&b, s);
                     let eval = |t: &Tf| t.num().eval_complex(s) / t.den().eval_complex(s);
                     let kr = eval(&c) * g;
                     let ky = eval(&c) * eval(&h) * g;
-                    let l = (ky - s * s * q2) * ps + s * s * q2 * pt;
+                    let from_tip = s * q1 + s * s * q2;
+                    let l = (ky - from_tip) * ps + from_tip * pt;
                     (kr * pt, l)
                 };
                 for w in [0.3, 3.0, 7.5, 20.0, 131.0, 400.0] {
@@ -544,7 +560,7 @@ mod tests {
                     let got = cl.tip_response(w).unwrap();
                     assert!(
                         (got - want).norm() < 1e-9 * (1.0 + want.norm()),
-                        "N = {n}, {scheme:?}, ω = {w}: {got} vs {want}"
+                        "N = {n}, {velocity:?}, {scheme:?}, ω = {w}: {got} vs {want}"
                     );
                 }
                 for p in cl.poles().unwrap() {
