@@ -309,6 +309,50 @@ impl ModalTipFeedback {
         })
     }
 
+    /// The loop opened at the drive, `L(jω)` (module docs: `u = K_r y_c − L u` around the
+    /// loop), from the state space of plant and compensator in complex arithmetic:
+    /// `L = v/u` with `ż = A z + b u`, `ẇ = A_o w − r_y y_sg`,
+    /// `v = q₀ y_sg + q₁ ẏ + q₂ ÿ − C_o w`. `None` where `jωI − A` is singular or for a scheme
+    /// [`Self::realize`] refuses.
+    pub fn open_loop_response(&self, omega_rad_s: f64) -> Option<Complex> {
+        let g = self.gain_per_s();
+        let c = self.scheme.forward_tf();
+        let h = self.scheme.feedback_tf();
+        let dk = c.den() * h.den();
+        let lead = dk.leading();
+        let dk = dk.scale(1.0 / lead);
+        let ny = (c.num() * h.num()).scale(g / lead);
+        let (qy, ry) = ny.div_rem(&dk).ok()?;
+        if !qy.is_zero() && qy.degree() > 2 {
+            return None;
+        }
+        let (ap, bp) = self.beam.velocity_plant_matrices(&self.servo);
+        let np = ap.nrows();
+        let s = Complex::new(0.0, omega_rad_s);
+        let m = DMatrix::<Complex>::from_fn(np, np, |i, j| {
+            let d = if i == j { s } else { Complex::new(0.0, 0.0) };
+            d - Complex::new(ap[(i, j)], 0.0)
+        });
+        let b = DVector::<Complex>::from_fn(np, |i, _| Complex::new(bp[i], 0.0));
+        let z = m.lu().solve(&b)?; // (sI − A)⁻¹ b
+        let row = |r: &DVector<f64>| -> Complex {
+            r.iter().zip(z.iter()).map(|(a, v)| v * *a).sum::<Complex>()
+        };
+        let c_sg = self.beam.strain_gauge_tip_angle_row();
+        let c_tip = self.beam.tip_angle_row();
+        let y_sg = row(&c_sg);
+        let y_tip = row(&c_tip);
+        let velocity = match self.velocity {
+            VelocitySensor::StrainGauge => s * y_sg,
+            VelocitySensor::Accelerometer => s * y_tip,
+        };
+        // The strictly proper rest r_y/D_k acting on the gauge.
+        let rest = ry.eval_complex(s) / dk.eval_complex(s);
+        Some(
+            y_sg * qy.coeff(0) + velocity * qy.coeff(1) + s * s * y_tip * qy.coeff(2) + rest * y_sg,
+        )
+    }
+
     /// The closed-loop poles (eigenvalues of the realised `A_cl`), all finite.
     ///
     /// # Errors
@@ -561,6 +605,14 @@ mod tests {
                     assert!(
                         (got - want).norm() < 1e-9 * (1.0 + want.norm()),
                         "N = {n}, {velocity:?}, {scheme:?}, ω = {w}: {got} vs {want}"
+                    );
+                }
+                for w in [0.3, 7.5, 131.0] {
+                    let (_, l) = parts(Complex::new(0.0, w));
+                    let got = lp.open_loop_response(w).unwrap();
+                    assert!(
+                        (got - l).norm() < 1e-9 * (1.0 + l.norm()),
+                        "N = {n}, {velocity:?}, {scheme:?}, ω = {w}: L = {got} vs {l}"
                     );
                 }
                 for p in cl.poles().unwrap() {

@@ -377,6 +377,24 @@ fn issue12_spillover_of_tip_feedback_through_the_modes() {
         m2.omega_rad_s
     );
     assert!(share < 0.0 && lead_phase_deg > 175.0);
+    // The loop opened at the drive near mode 2 (N = 2, true tip velocity): the largest |L| on a
+    // 0.01 rad/s grid from 100 to 160 rad/s, and its phase.
+    let tip2 = run::modal_tip_feedback(&s2)
+        .unwrap()
+        .unwrap()
+        .with_velocity_sensor(VelocitySensor::Accelerometer);
+    let (w_peak, l_peak) = (0..=6000)
+        .map(|k| 100.0 + 0.01 * k as f64)
+        .map(|w| (w, tip2.open_loop_response(w).unwrap()))
+        .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()))
+        .unwrap();
+    println!(
+        "L near mode 2: |L| = {:.3} at {w_peak:.2} rad/s, phase {:.1} deg",
+        l_peak.norm(),
+        l_peak.arg().to_degrees()
+    );
+    assert!((l_peak.norm() - 10.6).abs() < 0.05 && (w_peak - 131.51).abs() < 0.02);
+    assert!((l_peak.arg().to_degrees() - 144.3).abs() < 0.1);
     // The lumped arm's loop for comparison: its least-damped closed-loop pole.
     let lumped = Scenario::from_toml_str(&format!("[feedback]\n{lead}\n"), "lumped.toml").unwrap();
     let poles = run::stability(&lumped).unwrap().closed_loop_poles;
