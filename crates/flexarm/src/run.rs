@@ -198,7 +198,9 @@ pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
 /// spectral radius (`stable` iff ρ < 1; the critical gain scanned up to
 /// [`digital::MAX_SCAN_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`); without
 /// feedback the servo loop of Eq. 11 (with `[arm.beam] modes`, the servo with the beam's N
-/// modes: 2N + 2 poles), which is stable for every valid apparatus.
+/// modes: 2N + 2 poles), which is stable for every valid apparatus; with `[feedback]` and
+/// `[arm.beam] modes` the eigenvalues of the realised loop through the modes
+/// ([`ModalTipFeedback::stability`]; `critical_gain_per_s` is `None`, not computed there).
 ///
 /// # Errors
 /// Those of the loop's construction (an invalid scheme, a degenerate loop, a controller the
