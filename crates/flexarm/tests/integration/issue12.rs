@@ -343,6 +343,18 @@ fn issue12_spillover_of_tip_feedback_through_the_modes() {
             }
         }
     }
+    // The example scenario says the same: stable with one mode, refused as unstable with two.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/beam-fig11-double-lead.toml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let one = Scenario::from_toml_str(&text, path).unwrap();
+    assert!(run::stability(&one).unwrap().stable);
+    run::simulate(&one).unwrap();
+    let two = Scenario::from_toml_str(&text.replace("modes = 1", "modes = 2"), path).unwrap();
+    let e = run::simulate(&two).unwrap_err();
+    assert!(matches!(e, flexarm::Error::UnstableLoop { .. }), "{e}");
     // How much damping mode 2 needs for the loop with the true tip velocity to be stable
     // (N = 2): bisection of ζ₂ (the verdict is monotonic in it here).
     let stable_at = |z2: f64| {
