@@ -209,8 +209,8 @@ impl ModalTipFeedback {
         if !qy.is_zero() && qy.degree() > 2 {
             return Err(Error::Unsupported {
                 what: format!(
-                    "arm-tip feedback `{}` with the beam's modal model (`[arm.beam] modes`): \
-                     G·C·H has polynomial degree {}",
+                    "arm-tip feedback `{}` through the beam's modes (`[arm.beam] modes`) with \
+                     a G·C·H of polynomial degree {}",
                     self.scheme.name(),
                     qy.degree()
                 ),
