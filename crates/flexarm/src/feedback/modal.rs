@@ -196,7 +196,11 @@ impl ModalTipFeedback {
     /// need `u̇` on the beam, whose tip has relative degree 2); [`Error::Degenerate`] when the
     /// algebraic loop is singular (`1 + q₂ d_acc = 0`).
     pub fn realize(&self) -> Result<ModalClosedLoop, Error> {
-        let g = self.gain_per_s();
+        self.realize_at(self.gain_per_s())
+    }
+
+    /// [`Self::realize`] with the loop gain `g` (1/s) in place of the servo's.
+    fn realize_at(&self, g: f64) -> Result<ModalClosedLoop, Error> {
         let c = self.scheme.forward_tf();
         let h = self.scheme.feedback_tf();
         let dk = c.den() * h.den();
@@ -351,6 +355,151 @@ impl ModalTipFeedback {
         Some(
             y_sg * qy.coeff(0) + velocity * qy.coeff(1) + s * s * y_tip * qy.coeff(2) + rest * y_sg,
         )
+    }
+
+    /// The loop's stability against its gain G (the compensator and plant fixed, `L = G L₁`):
+    /// the positive gains at which a closed-loop pole crosses the imaginary axis, the stable
+    /// intervals between them, and the critical gain as [`freq::GainStability`] defines it
+    /// (the upper end of the stable interval containing the design gain; for an unstable
+    /// design the end of the stable interval nearest it in ratio).
+    ///
+    /// A crossing at ω > 0 is where `L₁(jω)` is real and negative, `G = −1/L₁(jω)`: found as
+    /// the sign changes of `Im L₁` on a logarithmic grid from 10⁻² to 10⁶ rad/s (ratio 1.002)
+    /// with 401 extra points across each mode's resonance (`ω_i(1 ± 10ζ_i)`), each refined
+    /// by bisection; one at infinity where the algebraic loop is singular,
+    /// `G = −1/(q₂ d_acc)` per unit gain; a pole through 0 is impossible (the integrator:
+    /// `|L₁(0)| = ∞`). Each interval's verdict is taken on the eigenvalues of `A_cl` at its
+    /// geometric midpoint (the unbounded last one at twice its lower end or the design gain).
+    /// Expensive (about 10⁴ frequency points): not part of [`Self::stability`], whose
+    /// `critical_gain_per_s` stays `None`.
+    ///
+    /// # Errors
+    /// As [`Self::realize`].
+    pub fn gain_stability(&self) -> Result<freq::GainStability, Error> {
+        let g0 = self.gain_per_s();
+        self.realize()?;
+        let l1 = |w: f64| self.open_loop_response(w).map(|l| l / g0);
+        let mut grid: Vec<f64> = Vec::new();
+        let mut w = 1e-2;
+        while w < 1e6 {
+            grid.push(w);
+            w *= 1.002;
+        }
+        for m in self.beam.modes() {
+            let half = 10.0 * m.damping_ratio.max(1e-4) * m.omega_rad_s;
+            for k in 0..=400 {
+                let v = m.omega_rad_s - half + 2.0 * half * k as f64 / 400.0;
+                if v > 0.0 {
+                    grid.push(v);
+                }
+            }
+        }
+        grid.sort_by(f64::total_cmp);
+        let mut crossings: Vec<(f64, f64)> = Vec::new(); // (gain, ω)
+        let mut prev: Option<(f64, Complex)> = None;
+        for &w in &grid {
+            let Some(v) = l1(w) else {
+                prev = None;
+                continue;
+            };
+            if let Some((wp, vp)) = prev {
+                if vp.im.signum() != v.im.signum() {
+                    let (mut lo, mut hi, mut flo) = (wp, w, vp.im);
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        let Some(fm) = l1(mid) else { break };
+                        if fm.im.signum() == flo.signum() {
+                            (lo, flo) = (mid, fm.im);
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    let wc = 0.5 * (lo + hi);
+                    if let Some(vc) = l1(wc) {
+                        if vc.re < 0.0 && vc.re.is_finite() {
+                            crossings.push((-1.0 / vc.re, wc));
+                        }
+                    }
+                }
+            }
+            prev = Some((w, v));
+        }
+        // The crossing through infinity: 1 + G q₂₁ d_acc = 0.
+        let q2_per_g = {
+            let c = self.scheme.forward_tf();
+            let h = self.scheme.feedback_tf();
+            let dk = c.den() * h.den();
+            let lead = dk.leading();
+            let ny = (c.num() * h.num()).scale(1.0 / lead);
+            ny.div_rem(&dk.scale(1.0 / lead))?.0.coeff(2)
+        };
+        let at_infinity = q2_per_g * self.acceleration_feedthrough();
+        if at_infinity < 0.0 {
+            crossings.push((-1.0 / at_infinity, f64::INFINITY));
+        }
+        crossings.retain(|c| c.0.is_finite() && c.0 > 0.0);
+        crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let stable_at = |g: f64| -> bool {
+            self.realize_at(g)
+                .and_then(|cl| cl.poles())
+                .is_ok_and(|p| freq::stability::verdict(&p) == freq::Verdict::Stable)
+        };
+        let mut edges: Vec<f64> = vec![0.0];
+        edges.extend(crossings.iter().map(|c| c.0));
+        let mut intervals: Vec<freq::GainInterval> = Vec::new();
+        for (i, &lo) in edges.iter().enumerate() {
+            let hi = edges.get(i + 1).copied();
+            let mid = match (lo > 0.0, hi) {
+                (true, Some(h)) => (lo * h).sqrt(),
+                (false, Some(h)) => 0.5 * h,
+                (_, None) => 2.0 * lo.max(g0),
+            };
+            if !stable_at(mid) {
+                continue;
+            }
+            match intervals.last_mut() {
+                Some(last) if last.hi_per_s == Some(lo) => last.hi_per_s = hi,
+                _ => intervals.push(freq::GainInterval {
+                    lo_per_s: lo,
+                    hi_per_s: hi,
+                }),
+            }
+        }
+        let containing = intervals
+            .iter()
+            .find(|iv| iv.lo_per_s < g0 && iv.hi_per_s.is_none_or(|h| g0 < h));
+        let critical = match containing {
+            Some(iv) => iv.hi_per_s,
+            None => intervals
+                .iter()
+                .flat_map(|iv| [Some(iv.lo_per_s).filter(|&l| l > 0.0), iv.hi_per_s])
+                .flatten()
+                .min_by(|a, b| (a / g0).ln().abs().total_cmp(&(b / g0).ln().abs())),
+        };
+        let omega = critical.and_then(|k| crossings.iter().find(|c| c.0 == k).map(|c| c.1));
+        let at = omega.filter(|w| w.is_finite()).and_then(l1);
+        Ok(freq::GainStability {
+            design_gain_per_s: g0,
+            boundaries: crossings
+                .iter()
+                .map(|&(gain_per_s, w)| freq::BoundaryGain {
+                    gain_per_s,
+                    omega_rad_s: Some(w).filter(|w| w.is_finite()),
+                })
+                .collect(),
+            stable_intervals: intervals,
+            critical_gain_per_s: critical,
+            critical_omega_rad_s: omega.filter(|w| w.is_finite()),
+            magnitude_per_unit_gain_at_critical: at.map(|v| v.norm()),
+            phase_at_critical_deg: at.map(|v| {
+                let d = v.arg().to_degrees();
+                if d > 0.0 {
+                    d - 360.0
+                } else {
+                    d
+                }
+            }),
+        })
     }
 
     /// The closed-loop poles (eigenvalues of the realised `A_cl`), all finite.
@@ -649,6 +798,41 @@ mod tests {
             assert!(d.abs() < last && d != 0.0, "N = {n}: {d}");
             assert_eq!(d > 0.0, n % 2 == 0, "N = {n}: {d}");
             last = d.abs();
+        }
+    }
+
+    /// The gain boundaries come from the frequency response (`L₁(jω)` real and negative), the
+    /// verdicts from the eigenvalues: at each boundary gain K found, the eigenvalues at
+    /// `K(1 ∓ 10⁻⁴)` must differ in their count of right-half-plane poles, and a pole must lie
+    /// within 10⁻³ of `jω` there. Uncompensated and double lead, N = 1, 2, 3.
+    #[test]
+    fn gain_boundaries_are_where_the_eigenvalues_cross() {
+        let servo = paper::apparatus().servo;
+        for n in [1, 2, 3] {
+            for scheme in [FeedbackScheme::None, FeedbackScheme::PAPER_DOUBLE_LEAD] {
+                let lp = ModalTipFeedback::new(servo, beam(n), scheme.clone()).unwrap();
+                let gs = lp.gain_stability().unwrap();
+                assert!(!gs.boundaries.is_empty(), "N = {n}, {scheme:?}");
+                for b in &gs.boundaries {
+                    let k = b.gain_per_s;
+                    let count = |g: f64| {
+                        freq::stability::rhp_count(&lp.realize_at(g).unwrap().poles().unwrap())
+                    };
+                    assert_ne!(count(k * (1.0 - 1e-4)), count(k * (1.0 + 1e-4)), "{k}");
+                    if let Some(w) = b.omega_rad_s {
+                        let poles = lp.realize_at(k).unwrap().poles().unwrap();
+                        let near = poles
+                            .iter()
+                            .any(|p| (p - Complex::new(0.0, w)).norm() < 1e-3 * (1.0 + w));
+                        assert!(near, "N = {n}, {scheme:?}: no pole at j{w} for G = {k}");
+                    }
+                }
+                let st = lp.stability().unwrap();
+                let inside = gs.stable_intervals.iter().any(|iv| {
+                    iv.lo_per_s < lp.gain_per_s() && iv.hi_per_s.is_none_or(|h| lp.gain_per_s() < h)
+                });
+                assert_eq!(st.stable, inside, "N = {n}, {scheme:?}: {gs:?}");
+            }
         }
     }
 

@@ -299,9 +299,9 @@ fn issue12_tip_feedback_through_the_modes_is_exact() {
 fn issue12_spillover_of_tip_feedback_through_the_modes() {
     use flexarm::feedback::VelocitySensor;
     println!(
-        "| scheme | velocity from | N | c_sg A b (1/s) | c_tip A b (1/s) | stable | least ζ | its |p| (rad/s) | nearest mode |"
+        "| scheme | velocity from | N | c_sg A b (1/s) | c_tip A b (1/s) | stable | least ζ | its |p| (rad/s) | nearest mode | critical G (1/s) | stable G (1/s) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let lead = "scheme = \"double_lead\"\nlead_s = 0.2";
     for velocity in [VelocitySensor::StrainGauge, VelocitySensor::Accelerometer] {
         for n in 1..=8 {
@@ -312,15 +312,36 @@ fn issue12_spillover_of_tip_feedback_through_the_modes() {
                 .with_velocity_sensor(velocity);
             let st = tip.stability().unwrap();
             let ld = tip.least_damped().unwrap().unwrap();
+            let gs = tip.gain_stability().unwrap();
+            let intervals: Vec<String> = gs
+                .stable_intervals
+                .iter()
+                .map(|iv| match iv.hi_per_s {
+                    Some(h) => format!("{:.4}–{h:.4}", iv.lo_per_s),
+                    None => format!("> {:.4}", iv.lo_per_s),
+                })
+                .collect();
             println!(
-                "| double lead | {velocity:?} | {n} | {:.4} | {:.4} | {} | {:.4} | {:.2} | {} |",
+                "| double lead | {velocity:?} | {n} | {:.4} | {:.4} | {} | {:.4} | {:.2} | {} | {} | {} |",
                 tip.gauge_feedthrough(),
                 tip.acceleration_feedthrough(),
                 if st.stable { "yes" } else { "**no**" },
                 ld.damping_ratio,
                 ld.omega_rad_s,
-                ld.nearest_mode
+                ld.nearest_mode,
+                gs.critical_gain_per_s
+                    .map_or("—".into(), |k| format!("{k:.4}")),
+                intervals.join(", ")
             );
+            // The critical gain: 11.85 1/s with one mode; with more, far below the design's
+            // 3.4 — 0.394 (true tip velocity), 0.067 (the gauge's derivative).
+            let k = gs.critical_gain_per_s.unwrap();
+            let want = match (n, velocity) {
+                (1, _) => 11.852,
+                (_, VelocitySensor::Accelerometer) => 0.3936,
+                _ => 0.0671,
+            };
+            assert!((k / want - 1.0).abs() < 1e-2, "N = {n}, {velocity:?}: {k}");
             // One mode: stable, the least-damped pair the feedback's own (near mode 1).
             // More: unstable at every N.
             assert_eq!(st.stable, n == 1, "{velocity:?}, N = {n}");
