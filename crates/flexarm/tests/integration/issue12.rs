@@ -336,6 +336,16 @@ fn issue12_spillover_of_tip_feedback_through_the_modes() {
             // The critical gain: 11.85 1/s with one mode; with more, far below the design's
             // 3.4 — 0.394 (true tip velocity), 0.067 (the gauge's derivative).
             let k = gs.critical_gain_per_s.unwrap();
+            if n == 1 {
+                // Where the algebraic loop is singular: 1 + G a² c_tip A b = 0 (poles through
+                // infinity), since c_tip A b < 0 with one mode.
+                let at_infinity = -1.0 / (0.04 * tip.acceleration_feedthrough());
+                assert!(
+                    (k / at_infinity - 1.0).abs() < 1e-12,
+                    "{k} vs {at_infinity}"
+                );
+                assert_eq!(gs.critical_omega_rad_s, None);
+            }
             let want = match (n, velocity) {
                 (1, _) => 11.852,
                 (_, VelocitySensor::Accelerometer) => 0.3936,
@@ -430,7 +440,13 @@ fn issue12_spillover_of_tip_feedback_through_the_modes() {
     assert!((l_peak.arg().to_degrees() - 144.3).abs() < 0.1);
     // The lumped arm's loop for comparison: its least-damped closed-loop pole.
     let lumped = Scenario::from_toml_str(&format!("[feedback]\n{lead}\n"), "lumped.toml").unwrap();
-    let poles = run::stability(&lumped).unwrap().closed_loop_poles;
+    let lumped_st = run::stability(&lumped).unwrap();
+    println!(
+        "lumped arm, double lead: critical gain {:?} 1/s",
+        lumped_st.critical_gain_per_s
+    );
+    assert!(lumped_st.stable && lumped_st.critical_gain_per_s.is_none());
+    let poles = lumped_st.closed_loop_poles;
     let (z, w) = poles
         .iter()
         .filter(|p| p[1] >= 0.0)
