@@ -263,13 +263,22 @@ fn tip_feedback_on_the_beam(modes: usize, scheme: &str, step_s: f64, duration_s:
 /// breakpoints, so the first-order hold is exact) a step of 0.7 ms, which puts the ramp's end
 /// at 1.5 s inside an interval, agrees with 0.1 ms to rounding — the double lead and a P-D
 /// forward with a filtered P-D² feedback (the command's derivative through the shifts, the tip
-/// as a row over the state), at N = 1 (with more modes the gauge-fed double lead is unstable:
+/// as a row over the state), at N = 1, and the double lead at G = 0.05 1/s with N = 3 and 8
+/// (at the paper's G = 3.4 1/s the gauge-fed double lead is unstable with more than one mode:
 /// the spillover study below).
 #[test]
 fn issue12_tip_feedback_through_the_modes_is_exact() {
     let custom = "scheme = \"custom\"\nforward_num = [1.0, 0.2]\nforward_den = [1.0]\n\
                   feedback_num = [1.0, 0.0, 0.04]\nfeedback_den = [1.0, 0.1]";
-    for (modes, scheme) in [(1, "scheme = \"double_lead\"\nlead_s = 0.2"), (1, custom)] {
+    // Below the critical gain of the gauge-fed loop with more modes (0.067 1/s, the spillover
+    // study): N = 3 (8 states, the fixed-size engine) and N = 8 (18, the dynamic one).
+    let slow_lead = "scheme = \"double_lead\"\nlead_s = 0.2\n[servo]\ngain_per_s = 0.05";
+    for (modes, scheme) in [
+        (1, "scheme = \"double_lead\"\nlead_s = 0.2"),
+        (1, custom),
+        (3, slow_lead),
+        (8, slow_lead),
+    ] {
         let coarse = tip_feedback_on_the_beam(modes, scheme, 0.0007, 2.8);
         let fine = tip_feedback_on_the_beam(modes, scheme, 0.0001, 2.8);
         let a = run::simulate(&coarse).unwrap().into_response();
@@ -282,9 +291,14 @@ fn issue12_tip_feedback_through_the_modes_is_exact() {
                 .max((a.arm_rad()[k] - b.arm_rad()[7 * k]).abs());
         }
         assert!(worst < 1e-10, "N = {modes}, {scheme}: {worst:e} rad");
-        // The arm column is the true tip angle: near the target at the end.
+        // The arm column is the true tip angle: near the target at the end (the slow loop:
+        // on its way to it).
         let end = a.arm_rad()[4000].to_degrees();
-        assert!((end - 45.0).abs() < 5.0, "N = {modes}, {scheme}: {end} deg");
+        if modes == 1 {
+            assert!((end - 45.0).abs() < 5.0, "N = {modes}, {scheme}: {end} deg");
+        } else {
+            assert!(end > 1.0 && end < 45.0, "N = {modes}, {scheme}: {end} deg");
+        }
     }
 }
 
