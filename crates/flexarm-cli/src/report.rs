@@ -1315,6 +1315,15 @@ pub fn reproduction_page(
                     &f.metrics,
                 )?));
             }
+            FigureData::Lines(f) => {
+                figs.push(Block::Heading(f.title.clone()));
+                figs.text(f.note.clone());
+                figs.push(Block::Figure {
+                    id: f.id.clone(),
+                    svg: svg.clone(),
+                    caption: format!("{}.svg — {} (data in {}.csv)", f.id, f.title, f.id),
+                });
+            }
             FigureData::Frequency(f) => {
                 figs.push(Block::Heading(f.title.clone()));
                 figs.text(f.note.clone());

@@ -50,6 +50,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 );
             }
             FigureData::Frequency(f) => svgs.push(crate::bode::add_reproduced(&mut out, f)?),
+            FigureData::Lines(f) => svgs.push(add_lines(&mut out, f)?),
             other => bail!("internal: no renderer for figure `{}`", other.id()),
         }
     }
@@ -82,6 +83,9 @@ fn claims_json(rep: &Reproduction) -> serde_json::Value {
             FigureData::Frequency(f) => serde_json::json!({
                 "id": f.id, "title": f.title, "note": f.note,
                 "analysis": flexarm::json::analysis("none", &f.analysis),
+            }),
+            FigureData::Lines(f) => serde_json::json!({
+                "id": f.id, "title": f.title, "note": f.note,
             }),
             other => serde_json::json!({ "id": other.id() }),
         })
@@ -134,4 +138,47 @@ pub fn claims_markdown(rep: &Reproduction) -> String {
         let _ = writeln!(s, "{}. `{}` — {}", i + 1, c.id, c.explanation);
     }
     s
+}
+
+/// A [`flexarm::reproduce::LinesFigure`]: `ID.csv` (`t_s`, then one column per series) and
+/// `ID.svg/png`; returns the SVG for report.html.
+fn add_lines(out: &mut Outputs, f: &flexarm::reproduce::LinesFigure) -> anyhow::Result<String> {
+    use flexarm_plot::{Figure, LinePlot, Series, PALETTE};
+    let mut csv = String::from("t_s");
+    for (_, col, _) in &f.series {
+        csv.push(',');
+        csv.push_str(col);
+    }
+    csv.push('\n');
+    for (k, t) in f.t_s.iter().enumerate() {
+        csv.push_str(&t.to_string());
+        for (_, _, v) in &f.series {
+            csv.push(',');
+            csv.push_str(&v[k].to_string());
+        }
+        csv.push('\n');
+    }
+    let mut plot = LinePlot::new(f.y_label.clone(), "t [s]", f.y_label.clone());
+    for (i, (label, _, v)) in f.series.iter().enumerate() {
+        plot = plot.with_series(
+            Series::new(label.clone(), f.t_s.clone(), v.clone())
+                .with_color(PALETTE[i % PALETTE.len()]),
+        );
+    }
+    let fig = Figure::new(f.title.clone())
+        .with_columns(1)
+        .with_panel(plot)
+        .with_size(1200, 700);
+    let id = &f.id;
+    let svg = fig
+        .to_svg()
+        .with_context(|| format!("cannot draw {id}.svg"))?;
+    out.add(format!("{id}.csv"), csv);
+    out.add(format!("{id}.svg"), svg.clone());
+    out.add(
+        format!("{id}.png"),
+        fig.to_png()
+            .with_context(|| format!("cannot draw {id}.png"))?,
+    );
+    Ok(svg)
 }

@@ -104,6 +104,28 @@ fn scenario(c: &mut Criterion) {
     g.bench_function("fig11_double_lead_5s_1ms_with_metrics", |b| {
         b.iter(|| run(black_box(&fig11)))
     });
+    // Issue 12: Fig. 8's quintic with the full correction on the paper's beam in 3 modes (the
+    // servo and 3 modes: 8 states, the largest fixed-size path), and in 8 modes (18 states, the
+    // dynamic path); the beam's modes, shapes and participation are computed in the build.
+    let beam = |modes: usize| {
+        let text = format!(
+            "[arm]\ndamping_ratio = 0.01\n[arm.beam]\nlength_m = 0.743\nwidth_m = 0.0254\n\
+             thickness_m = 0.003175\nyoungs_modulus_pa = 68.9e9\ndensity_kg_per_m3 = 2700.0\n\
+             payload_kg = 0.56\nmodes = {modes}\n[command]\nprofile = \"quintic\"\n\
+             duration_s = 1.75\n[feedforward]\ncorrection = \"full\"\n"
+        );
+        Scenario::from_toml_str(&text, "beam").unwrap()
+    };
+    let (beam3, beam8) = (beam(3), beam(8));
+    g.bench_function("fig08_full_5s_1ms_beam_3_modes_with_metrics", |b| {
+        b.iter(|| run(black_box(&beam3)))
+    });
+    g.bench_function("fig08_full_5s_1ms_beam_8_modes_with_metrics", |b| {
+        b.iter(|| run(black_box(&beam8)))
+    });
+    g.bench_function("build_beam_3_modes_scenario", |b| {
+        b.iter(|| beam(black_box(3)))
+    });
     let fine = s.to_builder().step_s(1e-5).build().unwrap();
     g.sample_size(10);
     g.bench_function("fig06_5s_10us_with_metrics", |b| {

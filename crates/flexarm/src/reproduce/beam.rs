@@ -66,6 +66,8 @@ pub struct BeamRun {
     pub mode_tip_residual_deg: Vec<f64>,
     /// Mode i's oscillation in the gauge's reading, `(L/3) φ_i''(0) q_i` (deg).
     pub mode_gauge_residual_deg: Vec<f64>,
+    /// Mode 2's contribution to the gauge's reading over the whole run (rad), every sample.
+    pub mode2_gauge_rad: Vec<f64>,
 }
 
 /// Half the peak-to-peak of `x` (rad) over samples `from..=to` (deg).
@@ -111,13 +113,18 @@ impl BeamRun {
         let gauge = output(beam.strain_gauge_tip_angle_row())?;
         let mut mode_tip_residual_deg = Vec::new();
         let mut mode_gauge_residual_deg = Vec::new();
+        let mut mode2_gauge_rad = Vec::new();
         for i in 0..beam.modes().len() {
             for (gauge_row, out) in [
                 (false, &mut mode_tip_residual_deg),
                 (true, &mut mode_gauge_residual_deg),
             ] {
                 let row = beam.mode_row(i, gauge_row).expect("i is a mode");
-                out.push(half_peak_to_peak_deg(output(row)?.arm_rad(), from, to));
+                let r = output(row)?;
+                out.push(half_peak_to_peak_deg(r.arm_rad(), from, to));
+                if i == 1 && gauge_row {
+                    mode2_gauge_rad = r.arm_rad().to_vec();
+                }
             }
         }
         Ok(Self {
@@ -128,6 +135,7 @@ impl BeamRun {
             metrics,
             mode_tip_residual_deg,
             mode_gauge_residual_deg,
+            mode2_gauge_rad,
         })
     }
 }
@@ -183,6 +191,38 @@ pub fn run() -> Result<Reproduction, Error> {
             metrics: r.metrics,
         })
     };
+    let labels = [
+        ("none", "no correction"),
+        ("simple", "simple correction"),
+        ("full", "full correction"),
+        ("zv", "ZV shaper on mode 1"),
+        ("zvd", "ZVD shaper on mode 1"),
+    ];
+    let mode2 = FigureData::Lines(super::LinesFigure {
+        id: "beam_mode2_excitation".into(),
+        title: format!(
+            "Mode 2 in the strain-gauge reading — the beam in {MODES} modes, quintic 45 deg in 1.75 s"
+        ),
+        note: "How much of the beam's second mode each command excites, with every correction and                shaper designed on the lumped first mode: mode 2's share of the gauge-based tip                reading the paper plotted, (L/3) φ₂''(0) q₂. The full correction's jumps at 0 and                1.75 s are broadband and ring mode 2 at ±0.09 deg; the other commands bend it only \
+               quasi-statically with their acceleration (±0.005 deg) and barely ring it."
+            .into(),
+        y_label: "mode 2 in the gauge reading [deg]".into(),
+        t_s: none.result.t_s().to_vec(),
+        series: labels
+            .iter()
+            .map(|&(id, label)| {
+                (
+                    label.to_string(),
+                    format!("{id}_deg"),
+                    get(id)
+                        .mode2_gauge_rad
+                        .iter()
+                        .map(|x| x.to_degrees())
+                        .collect(),
+                )
+            })
+            .collect(),
+    });
     let figures = vec![
         figure(
             "fig07_simple_beam",
@@ -196,6 +236,7 @@ pub fn run() -> Result<Reproduction, Error> {
             "The quintic with the full correction (designed on the lumped first mode) on the paper's beam in three modes; arm = the true tip angle. The gauge-based reading the paper plotted shows the second mode far larger (claims table).",
             full,
         ),
+        mode2,
     ];
 
     let model = format!("Beam model ({MODES} modes, Euler–Bernoulli with the payload)");
@@ -272,7 +313,7 @@ mod tests {
             .claims
             .iter()
             .all(|c| c.agreement != Agreement::Qualitative));
-        assert_eq!(r.figures.len(), 2);
+        assert_eq!(r.figures.len(), 3);
     }
 
     /// The numbers behind the two claims, printed for the docs; the gauge shows mode 2 at

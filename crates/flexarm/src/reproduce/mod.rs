@@ -85,6 +85,25 @@ pub enum FigureData {
     Time(TimeFigure),
     /// A frequency response of an open loop's factors and total (Figs. 9–10).
     Frequency(feedback::FrequencyFigure),
+    /// Several signals against time on one axis (the beam's mode-2 excitation by each command).
+    Lines(LinesFigure),
+}
+
+/// Several signals of several runs against time, on one axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinesFigure {
+    /// The file stem.
+    pub id: String,
+    /// The plot title.
+    pub title: String,
+    /// What it shows.
+    pub note: String,
+    /// The y axis' label, with its unit.
+    pub y_label: String,
+    /// Sample times (s), shared by every series.
+    pub t_s: Vec<f64>,
+    /// `(label, CSV column name, values)`, each as long as `t_s`, in the y axis' unit.
+    pub series: Vec<(String, String, Vec<f64>)>,
 }
 
 impl FigureData {
@@ -93,6 +112,7 @@ impl FigureData {
         match self {
             FigureData::Time(f) => &f.id,
             FigureData::Frequency(f) => &f.id,
+            FigureData::Lines(f) => &f.id,
         }
     }
 }
