@@ -430,7 +430,7 @@ const PARAM_ORDER: [&str; 31] = [
 ];
 
 /// The order of [`Metrics`]' fields.
-const METRIC_ORDER: [&str; 8] = [
+const METRIC_ORDER: [&str; 9] = [
     "velocity_lag_deg",
     "overshoot_deg",
     "settling_time_s",
@@ -439,6 +439,7 @@ const METRIC_ORDER: [&str; 8] = [
     "residual_window_start_s",
     "peak_command_deg",
     "max_tracking_error_deg",
+    "peak_servo_velocity_deg_s",
 ];
 
 /// A JSON object's entries in the order of `order` (then the rest, by key).
@@ -519,6 +520,7 @@ fn metric_label(key: &str) -> &str {
         "residual_vibration_deg" => "residual vibration (half peak-to-peak, last second)",
         "peak_command_deg" => "peak (corrected) command",
         "max_tracking_error_deg" => "largest |arm − command|",
+        "peak_servo_velocity_deg_s" => "peak servo (hub) speed",
         "reach_time_s" => "first time within the band",
         "residual_window_start_s" => "start of the residual-vibration window",
         other => other,
@@ -533,6 +535,9 @@ fn metrics_table(id: &str, prefix: &str, m: &Metrics) -> anyhow::Result<Table> {
         for (k, x) in ordered(o, &METRIC_ORDER) {
             let shown = match x.as_f64() {
                 Some(f) => num(f),
+                None if k == "peak_servo_velocity_deg_s" => {
+                    "not available (the sampled-data run)".into()
+                }
                 None if k.ends_with("_s") => "never (within the run)".into(),
                 None => "not measured (no sample there)".into(),
             };

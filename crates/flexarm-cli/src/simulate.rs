@@ -318,6 +318,9 @@ fn print_metrics(m: &flexarm::metrics::Metrics) -> anyhow::Result<()> {
         m.residual_window_start_s
     );
     crate::outln!("  peak command            {:.4} deg", m.peak_command_deg);
+    if let Some(v) = m.peak_servo_velocity_deg_s {
+        crate::outln!("  peak servo velocity     {v:.4} deg/s");
+    }
     crate::outln!(
         "  max tracking error      {:.4} deg",
         m.max_tracking_error_deg

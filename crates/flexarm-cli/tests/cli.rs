@@ -393,7 +393,7 @@ fn sweep_streams_rows_and_plots() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "arm.mass_kg,servo.gain_per_s,velocity_lag_deg,overshoot_deg,settling_time_s,residual_vibration_deg,peak_command_deg,max_tracking_error_deg,stable,critical_gain_per_s,combination"
+        "arm.mass_kg,servo.gain_per_s,velocity_lag_deg,overshoot_deg,settling_time_s,residual_vibration_deg,peak_command_deg,max_tracking_error_deg,peak_servo_velocity_deg_s,stable,critical_gain_per_s,combination"
     );
     assert_eq!(lines.len(), 1 + 6);
     assert!(

@@ -448,6 +448,7 @@ function metricsTable(m) {
     ["residual_vibration_deg", `residual vibration (from ${fmt(m.residual_window_start_s, 2)} s)`, fmt(m.residual_vibration_deg), "deg"],
     ["peak_command_deg", "peak command", fmt(m.peak_command_deg), "deg"],
     ["max_tracking_error_deg", "max tracking error", fmt(m.max_tracking_error_deg), "deg"],
+    ["peak_servo_velocity_deg_s", "peak servo speed", m.peak_servo_velocity_deg_s == null ? "–" : fmt(m.peak_servo_velocity_deg_s), "deg/s"],
   ]);
 }
 function marginsTable(a) {

@@ -61,6 +61,10 @@ use nalgebra::{
 pub const STATE_X: usize = 0;
 /// State index of the tip position y in the engine's state (and [`crate::feedback::ClosedLoop`]).
 pub const STATE_Y: usize = 2;
+/// State index of the hub velocity ẋ in every loop the crate builds (`[x, ẋ, y, ẏ, …]`,
+/// `[x, ẋ, q₁, q̇₁, …]`): the engine reports the largest |ẋ| of a run
+/// ([`SimResult::peak_servo_velocity_rad_s`]).
+pub const STATE_XDOT: usize = 1;
 
 /// Beyond this step index (2⁵², where `k·h` stops being exact in f64) no run goes: a
 /// breakpoint further out needs no split step.
@@ -105,6 +109,10 @@ pub struct Engine {
     /// `c_y`: the tip output as a row over the state; `None`: `z[STATE_Y]` (exactly, so the
     /// lumped loops' outputs are unchanged to the bit).
     tip_row: Option<DVector<f64>>,
+    /// The shifts' weights `β_i[STATE_XDOT]` on the hub velocity, `i = 0 ..=` the order the
+    /// outputs need; `None` when ẋ would need a higher command derivative than x and y (then no
+    /// peak velocity is reported).
+    velocity_shifts: Option<Vec<f64>>,
 }
 
 impl Engine {
@@ -195,11 +203,25 @@ impl Engine {
             }
         };
         let samples = SampledCommand::new(command, &weights, order, step_s);
+        let velocity_order = shifts
+            .iter()
+            .enumerate()
+            .filter(|(_, beta)| beta[STATE_XDOT] != 0.0)
+            .map(|(i, _)| i)
+            .max();
+        let velocity_shifts = match velocity_order {
+            None => Some(Vec::new()),
+            Some(v) if v < samples.output_shifts.len().max(1) => {
+                Some(shifts.iter().take(v + 1).map(|b| b[STATE_XDOT]).collect())
+            }
+            Some(_) => None,
+        };
         Ok(Self {
             grid,
             maps,
             samples,
             tip_row,
+            velocity_shifts,
         })
     }
 
@@ -286,8 +308,24 @@ impl Engine {
         // transient. Every profile's first breakpoint is t = 0, where piece 0 starts.
         let (mut cur, mut t) = (0, 0.0);
         let (mut begin, mut position, mut transient) = samples.right(0, 0.0);
+        // The largest |ẋ| over the samples (NaN-propagating: a non-finite run reports NaN,
+        // and is refused by the callers' finiteness check).
+        let mut peak_v = 0.0f64;
+        let velocity = self.velocity_shifts.as_deref();
         for k in 0..=n {
             let r = begin + transient;
+            if let Some(vs) = velocity {
+                let mut v = z[STATE_XDOT];
+                for (i, w) in vs.iter().enumerate() {
+                    v += w * if i == 0 {
+                        r
+                    } else {
+                        samples.derivative(i, cur, t)
+                    };
+                }
+                let a = v.abs();
+                peak_v = if a > peak_v || a.is_nan() { a } else { peak_v };
+            }
             let mut x = z[STATE_X];
             let mut y = match &self.tip_row {
                 None => z[STATE_Y],
@@ -351,6 +389,7 @@ impl Engine {
                 }
             }
         }
+        out.set_peak_servo_velocity_rad_s(velocity.map(|_| peak_v));
     }
 }
 

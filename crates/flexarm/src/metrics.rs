@@ -59,6 +59,10 @@ pub struct Metrics {
     pub reach_time_s: Option<f64>,
     /// The start of the window of `residual_vibration_deg` (s); the window ends with the run.
     pub residual_window_start_s: f64,
+    /// The largest hub (servo) speed |ẋ| over the samples (deg/s), from the exact simulation's
+    /// state; `None` where the run does not carry it (the sampled-data run; metrics of bare
+    /// columns). Filled by [`crate::run::metrics`].
+    pub peak_servo_velocity_deg_s: Option<f64>,
 }
 
 /// The cruise interval `[t_1, t_2]` (s) of a profile: where its acceleration is zero and its
@@ -310,6 +314,7 @@ impl Accumulator {
             max_tracking_error_deg: self.tracking * DEG_PER_RAD,
             reach_time_s: self.reach,
             residual_window_start_s: self.window_start,
+            peak_servo_velocity_deg_s: None,
         }
     }
 }
@@ -415,6 +420,7 @@ mod tests {
             max_tracking_error_deg: tracking * DEG_PER_RAD,
             reach_time_s: reach,
             residual_window_start_s: w0,
+            peak_servo_velocity_deg_s: None,
         })
     }
 

@@ -17,6 +17,9 @@ pub struct SimResult {
     /// long; always exactly `5·len` values (so equality is equality of the columns).
     data: Vec<f64>,
     len: usize,
+    /// The largest |ẋ| (rad/s) of the hub over the samples, where the engine that wrote the
+    /// result knows it from its state (the exact engine); `None` otherwise.
+    peak_servo_velocity_rad_s: Option<f64>,
 }
 
 /// The five columns of a [`SimResult`], writable (from [`SimResult::columns_mut`]); each is
@@ -81,7 +84,11 @@ impl SimResult {
         for column in [t_s, command_rad, corrected_command_rad, servo_rad, arm_rad] {
             data.extend_from_slice(column);
         }
-        Ok(Self { data, len: n })
+        Ok(Self {
+            data,
+            len: n,
+            peak_servo_velocity_rad_s: None,
+        })
     }
 
     /// The number of samples.
@@ -127,6 +134,18 @@ impl SimResult {
     #[inline]
     pub fn arm_rad(&self) -> &[f64] {
         self.column(ARM)
+    }
+
+    /// The largest hub speed |ẋ| over the samples (rad/s), from the simulated state — not a
+    /// difference of the hub column; `None` for results that do not carry it (the
+    /// sampled-data run, results built from columns).
+    pub fn peak_servo_velocity_rad_s(&self) -> Option<f64> {
+        self.peak_servo_velocity_rad_s
+    }
+
+    /// Sets [`SimResult::peak_servo_velocity_rad_s`] (for producers; after writing the columns).
+    pub fn set_peak_servo_velocity_rad_s(&mut self, v: Option<f64>) {
+        self.peak_servo_velocity_rad_s = v;
     }
 
     /// The five columns, writable (for producers: size first with [`SimResult::resize`]).
@@ -190,6 +209,7 @@ impl SimResult {
         self.data.clear();
         self.data.resize(5 * n, 0.0);
         self.len = n;
+        self.peak_servo_velocity_rad_s = None;
     }
 
     /// Makes every column `n` long for a producer that then writes every sample of every
@@ -199,6 +219,7 @@ impl SimResult {
         if self.len != n || self.data.len() != 5 * n {
             self.resize(n);
         }
+        self.peak_servo_velocity_rad_s = None;
     }
 }
 

@@ -183,7 +183,11 @@ fn simulate_sampled(s: &Scenario, hw: &HardwareSettings) -> Result<SampledResult
 /// # Errors
 /// As [`metrics::compute`].
 pub fn metrics(r: &SimResult, s: &Scenario) -> Result<Metrics, Error> {
-    metrics::compute(r, &s.command, &s.metrics, s.simulation.step_s)
+    let mut m = metrics::compute(r, &s.command, &s.metrics, s.simulation.step_s)?;
+    m.peak_servo_velocity_deg_s = r
+        .peak_servo_velocity_rad_s()
+        .map(|v| v * crate::DEG_PER_RAD);
+    Ok(m)
 }
 
 /// An accumulator of the metrics of a run of `s` whose last sample is at `t_end_s`.

@@ -185,7 +185,7 @@ fn issue11_an_unstable_combination_is_still_a_row() {
     let rows: Vec<&str> = csv.lines().collect();
     assert_eq!(rows.len(), 3, "{csv}");
     assert!(rows[1].contains(",true,"), "{csv}");
-    assert!(rows[2].starts_with("3.4,,,,,,,false,0.148"), "{csv}");
+    assert!(rows[2].starts_with("3.4,,,,,,,,false,0.148"), "{csv}");
 }
 
 /// A base naming the sweep file itself, an unquoted dotted key, a heatmap over one key: each a

@@ -32,6 +32,8 @@ pub enum ResultColumn {
     PeakCommandDeg,
     /// [`Metrics::max_tracking_error_deg`].
     MaxTrackingErrorDeg,
+    /// [`Metrics::peak_servo_velocity_deg_s`].
+    PeakServoVelocityDegS,
     /// Whether the loop is stable (`true`/`false`; 1/0 as a number).
     Stable,
     /// The critical loop gain (1/s).
@@ -40,13 +42,14 @@ pub enum ResultColumn {
 
 impl ResultColumn {
     /// Every column, in `sweep.csv` order.
-    pub const ALL: [ResultColumn; 8] = [
+    pub const ALL: [ResultColumn; 9] = [
         ResultColumn::VelocityLagDeg,
         ResultColumn::OvershootDeg,
         ResultColumn::SettlingTimeS,
         ResultColumn::ResidualVibrationDeg,
         ResultColumn::PeakCommandDeg,
         ResultColumn::MaxTrackingErrorDeg,
+        ResultColumn::PeakServoVelocityDegS,
         ResultColumn::Stable,
         ResultColumn::CriticalGainPerS,
     ];
@@ -60,6 +63,7 @@ impl ResultColumn {
             ResultColumn::ResidualVibrationDeg => "residual_vibration_deg",
             ResultColumn::PeakCommandDeg => "peak_command_deg",
             ResultColumn::MaxTrackingErrorDeg => "max_tracking_error_deg",
+            ResultColumn::PeakServoVelocityDegS => "peak_servo_velocity_deg_s",
             ResultColumn::Stable => "stable",
             ResultColumn::CriticalGainPerS => "critical_gain_per_s",
         }
@@ -77,10 +81,10 @@ pub const COMBINATION_COLUMN: &str = "combination";
 
 /// The column names that follow the varied keys in `sweep.csv`, in order (then
 /// [`COMBINATION_COLUMN`]).
-pub const RESULT_COLUMNS: [&str; 8] = {
-    let mut names = [""; 8];
+pub const RESULT_COLUMNS: [&str; 9] = {
+    let mut names = [""; 9];
     let mut i = 0;
-    while i < 8 {
+    while i < 9 {
         names[i] = ResultColumn::ALL[i].name();
         i += 1;
     }
@@ -98,6 +102,7 @@ impl SweepRow {
             ResultColumn::ResidualVibrationDeg => m.map(|m| m.residual_vibration_deg),
             ResultColumn::PeakCommandDeg => m.map(|m| m.peak_command_deg),
             ResultColumn::MaxTrackingErrorDeg => m.map(|m| m.max_tracking_error_deg),
+            ResultColumn::PeakServoVelocityDegS => m.and_then(|m| m.peak_servo_velocity_deg_s),
             ResultColumn::Stable => Some(if self.stable { 1.0 } else { 0.0 }),
             ResultColumn::CriticalGainPerS => self.critical_gain_per_s,
         }
