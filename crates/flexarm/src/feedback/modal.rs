@@ -45,6 +45,7 @@
 //! are the eigenvalues of the realised `A_cl` (no characteristic polynomial is formed: with 8
 //! modes its coefficients would span hundreds of orders of magnitude).
 
+use super::realisation::CompensatorSplit;
 use super::{ClosedLoop, FeedbackScheme, LoopStability};
 use crate::engine::Engine;
 use crate::feedforward::CorrectedCommand;
@@ -201,15 +202,7 @@ impl ModalTipFeedback {
 
     /// [`Self::realize`] with the loop gain `g` (1/s) in place of the servo's.
     fn realize_at(&self, g: f64) -> Result<ModalClosedLoop, Error> {
-        let c = self.scheme.forward_tf();
-        let h = self.scheme.feedback_tf();
-        let dk = c.den() * h.den();
-        let lead = dk.leading();
-        let dk = dk.scale(1.0 / lead);
-        let nr = (c.num() * h.den()).scale(g / lead);
-        let ny = (c.num() * h.num()).scale(g / lead);
-        let (qr, rr) = nr.div_rem(&dk)?;
-        let (qy, ry) = ny.div_rem(&dk)?;
+        let CompensatorSplit { dk, qr, rr, qy, ry } = CompensatorSplit::new(&self.scheme, g)?;
         if !qy.is_zero() && qy.degree() > 2 {
             return Err(Error::Unsupported {
                 what: format!(
@@ -319,14 +312,8 @@ impl ModalTipFeedback {
     /// `v = q₀ y_sg + q₁ ẏ + q₂ ÿ − C_o w`. `None` where `jωI − A` is singular or for a scheme
     /// [`Self::realize`] refuses.
     pub fn open_loop_response(&self, omega_rad_s: f64) -> Option<Complex> {
-        let g = self.gain_per_s();
-        let c = self.scheme.forward_tf();
-        let h = self.scheme.feedback_tf();
-        let dk = c.den() * h.den();
-        let lead = dk.leading();
-        let dk = dk.scale(1.0 / lead);
-        let ny = (c.num() * h.num()).scale(g / lead);
-        let (qy, ry) = ny.div_rem(&dk).ok()?;
+        let split = CompensatorSplit::new(&self.scheme, self.gain_per_s()).ok()?;
+        let (dk, qy, ry) = (split.dk, split.qy, split.ry);
         if !qy.is_zero() && qy.degree() > 2 {
             return None;
         }

@@ -78,6 +78,43 @@ impl ClosedLoop {
     }
 }
 
+/// The compensator `G·C·H` of a scheme split for a realisation, at loop gain `g` (1/s): with
+/// `d_k` the monic product of the denominators of C and H,
+/// `G C D_H/d_k = q_r + r_r/d_k` (the command path) and `G C N_H/d_k = q_y + r_y/d_k` (the
+/// feedback path), `q` the polynomial parts, `r` the remainders. The lumped and the modal
+/// realisations ([`TipFeedback::realize`], `ModalTipFeedback::realize`) both start here.
+pub(super) struct CompensatorSplit {
+    /// The monic denominator `d_k`.
+    pub dk: Poly,
+    /// The command path's polynomial part.
+    pub qr: Poly,
+    /// The command path's remainder.
+    pub rr: Poly,
+    /// The feedback path's polynomial part.
+    pub qy: Poly,
+    /// The feedback path's remainder.
+    pub ry: Poly,
+}
+
+impl CompensatorSplit {
+    /// The split of `scheme` at loop gain `g`.
+    ///
+    /// # Errors
+    /// [`Error::Degenerate`] from the polynomial division (a zero denominator).
+    pub(super) fn new(scheme: &FeedbackScheme, g: f64) -> Result<Self, Error> {
+        let c = scheme.forward_tf();
+        let h = scheme.feedback_tf();
+        let dk = c.den() * h.den();
+        let lead = dk.leading();
+        let dk = dk.scale(1.0 / lead);
+        let nr = (c.num() * h.den()).scale(g / lead);
+        let ny = (c.num() * h.num()).scale(g / lead);
+        let (qr, rr) = nr.div_rem(&dk)?;
+        let (qy, ry) = ny.div_rem(&dk)?;
+        Ok(Self { dk, qr, rr, qy, ry })
+    }
+}
+
 impl TipFeedback {
     /// A loop of `plant` with `scheme`.
     ///
@@ -200,16 +237,8 @@ impl TipFeedback {
     /// (its realisation would need `u̇`); [`Error::Degenerate`] when the algebraic loop is
     /// singular (`1 + q_{y,3} r_acc B = 0`).
     pub fn realize(&self) -> Result<ClosedLoop, Error> {
-        let g = self.gain_per_s();
-        let c = self.scheme.forward_tf();
-        let h = self.scheme.feedback_tf();
-        let dk = c.den() * h.den();
-        let lead = dk.leading();
-        let dk = dk.scale(1.0 / lead);
-        let nr = (c.num() * h.den()).scale(g / lead);
-        let ny = (c.num() * h.num()).scale(g / lead);
-        let (qr, rr) = nr.div_rem(&dk)?;
-        let (qy, ry) = ny.div_rem(&dk)?;
+        let CompensatorSplit { dk, qr, rr, qy, ry } =
+            CompensatorSplit::new(&self.scheme, self.gain_per_s())?;
         if !qy.is_zero() && qy.degree() > 3 {
             return Err(Error::Unsupported {
                 what: format!(
