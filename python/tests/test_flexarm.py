@@ -159,9 +159,16 @@ def test_analyze_equals_the_cli_json(name, cli, example):
     assert ("sampled" in ours) == name.startswith("hw-")
 
 
-def test_analyze_without_feedback_is_an_error():
-    with pytest.raises(flexarm.Error, match="feedback"):
-        flexarm.analyze(flexarm.paper())
+def test_analyze_without_feedback_is_the_servo_position_loop():
+    # Issue 13: without [feedback] the loop is the servo's position loop G/(s(1 + tau s)):
+    # its crossover solves G^2 = w^2 (1 + w^2 tau^2), its phase margin is 90 deg - atan(w tau).
+    a = flexarm.analyze(flexarm.paper())
+    assert a["loop"] == "servo_position"
+    g, tau = 3.4, 0.005
+    w = math.sqrt((math.sqrt(1.0 + 4.0 * g * g * tau * tau) - 1.0) / (2.0 * tau * tau))
+    assert a["gain_crossovers_rad_s"] == pytest.approx([w], rel=1e-9)
+    assert a["phase_margins_deg"] == pytest.approx([90.0 - math.degrees(math.atan(w * tau))], rel=1e-9)
+    assert a["command_to_tip"]["dc_gain"] == pytest.approx(1.0)
 
 
 @pytest.mark.parametrize("name", ["fig09-uncompensated.toml", "fig11-double-lead.toml"])
