@@ -44,7 +44,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         );
     };
     if s.modal_beam().is_some() {
-        bail!("`{source}`: [hardware] with the beam's modal model (`[arm.beam] modes`) is not simulated, so there is no controller to export; remove `modes`");
+        bail!("`{source}`: [hardware] with the beam's modal model (`[arm.beam] modes`) is not exported: plant.h holds the lumped arm's four-state map only; remove `modes`");
     }
     let sim = SampledSimulator::new(
         &s.controller_spec(),

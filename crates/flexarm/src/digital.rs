@@ -31,7 +31,10 @@
 //! is the loop gain G of the tip-feedback schemes, its servo and arm parameters give the
 //! command corrections.
 
+pub mod modal;
 pub mod stability;
+
+pub use modal::{modal_closed_loop_matrix, ModalLoopModel};
 
 pub use stability::{
     closed_loop_matrix, continuous_closed_loop, critical_gain, lowest_stable_sample_rate,

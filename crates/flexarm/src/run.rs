@@ -81,10 +81,7 @@ impl Simulation {
 /// returned.
 pub fn simulate(s: &Scenario) -> Result<Simulation, Error> {
     match &s.hardware {
-        Some(hw) => {
-            refuse_modes_with_hardware(s)?;
-            Ok(Simulation::Sampled(simulate_sampled(s, hw)?))
-        }
+        Some(hw) => Ok(Simulation::Sampled(simulate_sampled(s, hw)?)),
         None => {
             let mut out = SimResult::default();
             simulate_into(s, &mut out)?;
@@ -101,7 +98,6 @@ pub fn simulate(s: &Scenario) -> Result<Simulation, Error> {
 /// As [`simulate`].
 pub fn simulate_into(s: &Scenario, out: &mut SimResult) -> Result<(), Error> {
     if let Some(hw) = &s.hardware {
-        refuse_modes_with_hardware(s)?;
         let r = simulate_sampled(s, hw)?;
         *out = r.response;
         return out.check_finite();
@@ -147,16 +143,54 @@ pub fn modal_tip_feedback(s: &Scenario) -> Result<Option<ModalTipFeedback>, Erro
     }
 }
 
-/// The sampled-data run does not have the modal model yet: refused rather than run on the
-/// lumped arm.
-fn refuse_modes_with_hardware(s: &Scenario) -> Result<(), Error> {
-    match s.modal_beam() {
-        Some(_) => Err(Error::Unsupported {
-            what: "[hardware] with the beam's modal model (`[arm.beam] modes`)".into(),
-            reason: "the sampled-data run simulates the lumped arm only; remove `modes`".into(),
-        }),
-        None => Ok(()),
+/// The sampled-data loop through the beam's N modes, for a scenario with `[hardware]` and
+/// `[arm.beam] modes` (`None` otherwise).
+pub fn modal_loop_model(s: &Scenario) -> Option<digital::ModalLoopModel> {
+    match (&s.hardware, s.modal_beam()) {
+        (Some(hw), Some(beam)) => {
+            Some(digital::ModalLoopModel::new(s.loop_model(hw), beam.clone()))
+        }
+        _ => None,
     }
+}
+
+/// The sampled loop through the modes is simulated only when its linear model is stable
+/// (ρ < 1): an unstable loop is [`Error::UnstableLoop`] with its poles `ln z / T` outside the
+/// unit circle, never a diverging run.
+fn refuse_unstable_modal(s: &Scenario, model: &digital::ModalLoopModel) -> Result<(), Error> {
+    let m = model.matrix()?;
+    let rho = digital::spectral_radius(&m);
+    if rho < 1.0 {
+        return Ok(());
+    }
+    let t = model.lumped.hardware.sample_s();
+    let mut unstable_poles: Vec<[f64; 2]> = crate::lti::eigenvalues(&m)
+        .unwrap_or_default()
+        .iter()
+        .filter(|z| z.norm() >= 1.0)
+        .map(|z| {
+            let l = z.ln() / t;
+            [l.re, l.im]
+        })
+        .collect();
+    unstable_poles.sort_by(|a, b| b[1].total_cmp(&a[1]));
+    Err(Error::UnstableLoop {
+        scheme: s
+            .feedback
+            .as_ref()
+            .map_or("servo_position", |f| f.name())
+            .into(),
+        gain_per_s: model.lumped.gain_per_s,
+        unstable_poles,
+        critical_gain_per_s: None,
+        stable_gains: format!(
+            "the sampled loop through the beam's {} modes at {} Hz has spectral radius {} ≥ 1 \
+             (the linear loop, converters and noise left out; poles as ln z / T)",
+            model.beam.modes().len(),
+            crate::error::Number(model.lumped.hardware.sample_rate_hz),
+            crate::error::Number(rho),
+        ),
+    })
 }
 
 /// The sampled-data simulation of a scenario with `[hardware]`, with every column of it.
@@ -172,8 +206,22 @@ pub fn sampled(s: &Scenario) -> Result<SampledResult, Error> {
 }
 
 fn simulate_sampled(s: &Scenario, hw: &HardwareSettings) -> Result<SampledResult, Error> {
-    let r =
-        SampledSimulator::new(&s.controller_spec(), &s.plant, s.simulation.duration_s, hw)?.run();
+    let spec = s.controller_spec();
+    let sim = match modal_loop_model(s) {
+        Some(model) => {
+            let sim = SampledSimulator::with_modes(
+                &spec,
+                &s.plant,
+                &model.beam,
+                s.simulation.duration_s,
+                hw,
+            )?;
+            refuse_unstable_modal(s, &model)?;
+            sim
+        }
+        None => SampledSimulator::new(&spec, &s.plant, s.simulation.duration_s, hw)?,
+    };
+    let r = sim.run();
     r.response.check_finite()?;
     Ok(r)
 }
@@ -207,13 +255,26 @@ pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
 /// digital board cannot realise).
 pub fn stability(s: &Scenario) -> Result<LoopStability, Error> {
     if let Some(hw) = &s.hardware {
-        let model = s.loop_model(hw);
-        let m = model.matrix()?;
-        let rho = digital::spectral_radius(&m);
-        let critical = match s.feedback {
-            Some(_) => digital::critical_gain(&model, digital::MAX_SCAN_GAIN_PER_S)?,
-            None => None,
+        let (m, critical) = match modal_loop_model(s) {
+            Some(model) => {
+                let m = model.matrix()?;
+                let critical = match s.feedback {
+                    Some(_) => model.critical_gain(digital::MAX_SCAN_GAIN_PER_S)?,
+                    None => None,
+                };
+                (m, critical)
+            }
+            None => {
+                let model = s.loop_model(hw);
+                let m = model.matrix()?;
+                let critical = match s.feedback {
+                    Some(_) => digital::critical_gain(&model, digital::MAX_SCAN_GAIN_PER_S)?,
+                    None => None,
+                };
+                (m, critical)
+            }
         };
+        let rho = digital::spectral_radius(&m);
         let t = hw.sample_s();
         let poles = crate::lti::eigenvalues(&m)
             .unwrap_or_default()
@@ -372,8 +433,19 @@ pub fn analyze_servo_position(
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] naming `feedback` when the scenario has no `[feedback]`; those
-/// of [`LoopModel::analyze`].
+/// of [`LoopModel::analyze`]; [`Error::Unsupported`] with `[arm.beam] modes` (not done).
 pub fn analyze_sampled(s: &Scenario) -> Result<Option<digital::SampledAnalysis>, Error> {
+    if s.hardware.is_some() && s.modal_beam().is_some() {
+        return Err(Error::Unsupported {
+            what: "the analysis of the sampled loop with the beam's modal model \
+                   (`[arm.beam] modes`)"
+                .into(),
+            reason: "the discrete margins are computed on the lumped arm only; `flexarm \
+                     simulate` and the stability verdict (the sampled loop's spectral radius \
+                     with every mode) run through the modes"
+                .into(),
+        });
+    }
     if s.feedback.is_none() {
         tip_feedback(s)?;
     }

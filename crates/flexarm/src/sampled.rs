@@ -68,11 +68,11 @@ pub use converter::{Quantiser, MAX_BITS};
 pub use noise::{GaussianNoise, Xoshiro256};
 
 use crate::digital::{controller_config, ControllerSpec, RtConfig, RtController};
-use crate::plant::Apparatus;
+use crate::plant::{Apparatus, ModalBeam, ModalTickMap};
 use crate::response::SimResult;
 use crate::Error;
 use flexarm_rt::{Fault, Inputs, Scheme};
-use nalgebra::{Matrix4, SMatrix, Vector4};
+use nalgebra::{DVector, Matrix4, SMatrix, Vector4};
 
 pub use crate::hardware::HardwareSettings;
 
@@ -228,6 +228,8 @@ pub struct SampledSimulator {
     adc: [Option<Quantiser>; 3],
     dac: Option<Quantiser>,
     friction: bool,
+    /// The beam in N modes in place of the lumped arm ([`SampledSimulator::with_modes`]).
+    modal: Option<ModalTickMap>,
 }
 
 impl SampledSimulator {
@@ -315,7 +317,68 @@ impl SampledSimulator {
             adc,
             dac,
             friction: hw.coulomb_friction_rad_s > 0.0 || hw.static_friction_rad_s > 0.0,
+            modal: None,
         })
+    }
+
+    /// The simulator of the controller `spec` driving the servo of `plant` with the beam `beam`
+    /// in its N modes on the hub (in place of the lumped arm), on hardware `hw`, for
+    /// `duration_s` (s). The plant is linear and its input held, so each tick is one exact map
+    /// ([`ModalBeam::tick_map`]); the sensors are the hub angle, the root strain gauge's
+    /// reading minus the hub ([`ModalBeam::strain_gauge_tip_angle_row`]) and a tip
+    /// accelerometer, `θ̈ = accel_row · s + accel_input_gain · u` with u the input held over
+    /// the tick that ends at the sample (the beam's tip has relative degree 2: the drive's
+    /// input reaches its acceleration directly). The `arm` column is the true tip angle, the
+    /// `servo` and `motor` columns the hub.
+    ///
+    /// # Errors
+    /// As [`SampledSimulator::new`]; [`Error::Unsupported`] naming the key for the drive's
+    /// nonlinearities, which the modal plant does not model (`backlash_deg`,
+    /// `coulomb_friction_deg_s`, `static_friction_deg_s`, and `velocity_limit_deg_s` on the
+    /// servo-position drive, whose analog loop it saturates; on the velocity servo the limit
+    /// is a clamp of the held command and is applied).
+    pub fn with_modes(
+        spec: &ControllerSpec<'_>,
+        plant: &Apparatus,
+        beam: &ModalBeam,
+        duration_s: f64,
+        hw: &HardwareSettings,
+    ) -> Result<Self, Error> {
+        hw.validate()?;
+        let servo_position = spec.feedback.is_none();
+        let refuse = |key: &str, what: &str| {
+            Error::Unsupported {
+            what: format!("`{key}` ({what}) with the beam's modal model (`[arm.beam] modes`)"),
+            reason: "the sampled run through the modes models a linear drive only; remove                      the key or `modes`"
+                .into(),
+        }
+        };
+        if hw.backlash_rad > 0.0 {
+            return Err(refuse("backlash_deg", "backlash"));
+        }
+        if hw.coulomb_friction_rad_s > 0.0 {
+            return Err(refuse("coulomb_friction_deg_s", "Coulomb friction"));
+        }
+        if hw.static_friction_rad_s > 0.0 {
+            return Err(refuse("static_friction_deg_s", "static friction"));
+        }
+        if servo_position && hw.velocity_limit_rad_s.is_some() {
+            return Err(refuse(
+                "velocity_limit_deg_s",
+                "the saturation of the drive's analog position loop",
+            ));
+        }
+        let mut sim = Self::new(spec, plant, duration_s, hw)?;
+        debug_assert_eq!(sim.substeps, 1, "a linear drive has one substep per tick");
+        sim.modal =
+            Some(beam.tick_map(&plant.servo, sim.mode == DriveMode::Position, hw.sample_s())?);
+        Ok(sim)
+    }
+
+    /// The beam's one-tick map, when the plant is the beam in N modes
+    /// ([`SampledSimulator::with_modes`]).
+    pub fn modal_tick_map(&self) -> Option<&ModalTickMap> {
+        self.modal.as_ref()
     }
 
     /// The controller configuration being run.
@@ -340,11 +403,16 @@ impl SampledSimulator {
 
     /// The plant's exact map over one tick when the drive is linear (no backlash, no friction,
     /// and in servo-position mode no velocity limit: one substep per tick), as
-    /// [`SampledSimulator::run_into`] applies it; `None` when the tick is divided into substeps.
+    /// [`SampledSimulator::run_into`] applies it; `None` when the tick is divided into substeps
+    /// and for the beam in N modes (its map is [`SampledSimulator::modal_tick_map`]).
     /// `flexarm export` writes it into `plant.h` for the C firmware example, which then steps
     /// the plant exactly as this simulation does.
     pub fn tick_map(&self) -> Option<TickMap> {
-        if self.substeps != 1 || self.hw.backlash_rad != 0.0 || self.friction {
+        if self.modal.is_some()
+            || self.substeps != 1
+            || self.hw.backlash_rad != 0.0
+            || self.friction
+        {
             return None;
         }
         let closed = self.mode == DriveMode::Position;
@@ -388,6 +456,39 @@ impl SampledSimulator {
     /// Runs from rest, writing every tick into `out` (resized, allocations reused). The tick
     /// loop does not allocate.
     pub fn run_into(&self, out: &mut SampledResult) {
+        match &self.modal {
+            None => self.run_ticks(
+                out,
+                LumpedTick {
+                    sim: self,
+                    st: DriveState {
+                        s: Vector4::zeros(),
+                        hub: 0.0,
+                        stuck: self.friction,
+                    },
+                },
+            ),
+            Some(map) => {
+                let n = map.phi.nrows();
+                self.run_ticks(
+                    out,
+                    ModalTick {
+                        map,
+                        s: DVector::zeros(n),
+                        next: DVector::zeros(n),
+                        velocity_limit_rad_s: match self.mode {
+                            DriveMode::Velocity => self.hw.velocity_limit_rad_s,
+                            DriveMode::Position => None,
+                        },
+                    },
+                )
+            }
+        }
+    }
+
+    /// The tick loop over either plant: sensors, converters, the controller, the D/A, the
+    /// delay, then the plant over the tick.
+    fn run_ticks(&self, out: &mut SampledResult, mut plant: impl TickPlant) {
         let n = self.n_ticks;
         out.resize(n + 1);
         out.drive = Some(self.mode);
@@ -405,29 +506,25 @@ impl SampledSimulator {
             stream(2, hw.deflection_noise_rad),
             stream(3, hw.accel_noise_rad_s2),
         ];
-        let mut st = DriveState {
-            s: Vector4::zeros(),
-            hub: 0.0,
-            stuck: self.friction,
-        };
         let rest = match self.mode {
             DriveMode::Position => self.config.start_rad,
             DriveMode::Velocity => 0.0,
         };
         let mut held = rest;
+        // The input the plant was driven with over the tick that ends now (the accelerometer
+        // of the beam reads it directly).
+        let mut applied_before = rest;
         let t = hw.sample_s();
         let response = out.response.columns_mut();
         for k in 0..=n {
-            let (contact, delta) = self.contact(&st);
-            let hub = if contact { st.s[0] - delta } else { st.hub };
-            let acc = self.arm_acceleration(&st, contact, delta);
+            let p = plant.sense(applied_before);
             let convert = |i: usize, v: f64| match self.adc[i] {
                 Some(q) => q.quantise(v).0,
                 None => v,
             };
-            let hub_m = convert(0, hub + noise[0].sample());
-            let defl_m = convert(1, st.s[2] - hub + noise[1].sample());
-            let acc_m = convert(2, acc + hw.accel_bias_rad_s2 + noise[2].sample());
+            let hub_m = convert(0, p.hub + noise[0].sample());
+            let defl_m = convert(1, p.deflection_rad(noise[1].sample()));
+            let acc_m = convert(2, p.accel + hw.accel_bias_rad_s2 + noise[2].sample());
             let o = ctrl.step(&Inputs {
                 hub_rad: hub_m,
                 deflection_rad: defl_m,
@@ -441,9 +538,9 @@ impl SampledSimulator {
             response.t_s[k] = k as f64 * t;
             response.command_rad[k] = o.reference_rad;
             response.corrected_command_rad[k] = o.conditioned_rad;
-            response.servo_rad[k] = hub;
-            response.arm_rad[k] = st.s[2];
-            out.motor_rad[k] = st.s[0];
+            response.servo_rad[k] = p.hub;
+            response.arm_rad[k] = p.arm;
+            out.motor_rad[k] = p.motor;
             out.tip_measured_rad[k] = hub_m + defl_m;
             out.accel_measured_rad_s2[k] = acc_m;
             out.velocity_estimate_rad_s[k] = o.tip_velocity_rad_s;
@@ -458,9 +555,7 @@ impl SampledSimulator {
             } else {
                 drive
             };
-            for _ in 0..self.substeps {
-                self.substep(&mut st, applied);
-            }
+            applied_before = plant.advance(applied);
         }
     }
 
@@ -564,6 +659,111 @@ impl SampledSimulator {
                 st.hub = st.s[0] + beta;
             }
         }
+    }
+}
+
+/// What the sensors see at a tick instant (before the noise and the A/D), and the plant's
+/// true outputs there.
+#[derive(Clone, Copy, Debug)]
+struct Sensed {
+    /// The hub angle `x_b` (rad): the potentiometer's reading and the `servo` column.
+    hub: f64,
+    /// The motor after the transmission (rad).
+    motor: f64,
+    /// The tip angle the strain-gauge channel stands for (rad): the lumped arm's `y`, the
+    /// beam's gauge reading `y_sg`; the channel reads it minus the hub.
+    gauge_tip: f64,
+    /// The accelerometer's true reading (rad/s²).
+    accel: f64,
+    /// The true tip angle (rad): the `arm` column.
+    arm: f64,
+}
+
+impl Sensed {
+    /// The deflection channel's value with `noise` added: `gauge_tip − hub + noise`.
+    #[inline]
+    fn deflection_rad(&self, noise: f64) -> f64 {
+        self.gauge_tip - self.hub + noise
+    }
+}
+
+/// A plant the tick loop drives: read at the tick, advanced over it.
+trait TickPlant {
+    /// The sensors at the tick instant, `applied_before` being the input held over the tick
+    /// that ends there (the left limit: the sample is taken before the D/A changes).
+    fn sense(&self, applied_before: f64) -> Sensed;
+    /// Advances the plant over one tick with the D/A's output `applied` held; returns the
+    /// input the plant saw (after the velocity limit, when it is applied here).
+    fn advance(&mut self, applied: f64) -> f64;
+}
+
+/// The lumped apparatus with the drive's nonlinearities, in substeps (module docs).
+struct LumpedTick<'a> {
+    sim: &'a SampledSimulator,
+    st: DriveState,
+}
+
+impl TickPlant for LumpedTick<'_> {
+    #[inline]
+    fn sense(&self, _applied_before: f64) -> Sensed {
+        let (contact, delta) = self.sim.contact(&self.st);
+        let hub = if contact {
+            self.st.s[0] - delta
+        } else {
+            self.st.hub
+        };
+        Sensed {
+            hub,
+            motor: self.st.s[0],
+            gauge_tip: self.st.s[2],
+            accel: self.sim.arm_acceleration(&self.st, contact, delta),
+            arm: self.st.s[2],
+        }
+    }
+
+    #[inline]
+    fn advance(&mut self, applied: f64) -> f64 {
+        for _ in 0..self.sim.substeps {
+            self.sim.substep(&mut self.st, applied);
+        }
+        applied
+    }
+}
+
+/// The beam in N modes: linear, one exact ZOH step per tick ([`ModalTickMap`]).
+struct ModalTick<'a> {
+    map: &'a ModalTickMap,
+    /// `[x, ẋ, q₁, q̇₁, …]`.
+    s: DVector<f64>,
+    /// Scratch for the next state (no allocation per tick).
+    next: DVector<f64>,
+    /// The velocity limit on the drive's velocity command (the velocity servo only).
+    velocity_limit_rad_s: Option<f64>,
+}
+
+impl TickPlant for ModalTick<'_> {
+    #[inline]
+    fn sense(&self, applied_before: f64) -> Sensed {
+        let m = self.map;
+        Sensed {
+            hub: self.s[0],
+            motor: self.s[0],
+            gauge_tip: m.gauge_row.dot(&self.s),
+            accel: m.accel_row.dot(&self.s) + m.accel_input_gain * applied_before,
+            arm: m.tip_row.dot(&self.s),
+        }
+    }
+
+    #[inline]
+    fn advance(&mut self, applied: f64) -> f64 {
+        let u = match self.velocity_limit_rad_s {
+            Some(lim) => applied.clamp(-lim, lim),
+            None => applied,
+        };
+        self.next.gemv(1.0, &self.map.phi, &self.s, 0.0);
+        self.next.axpy(u, &self.map.gamma, 1.0);
+        std::mem::swap(&mut self.s, &mut self.next);
+        u
     }
 }
 

@@ -237,6 +237,14 @@ fn tracking(s: &Scenario, hw: &HardwareSettings) -> Result<Result<Tracking, NoTr
 /// Those of the loop models and the sampled-data runs (a scheme the board cannot realise,
 /// invalid hardware).
 pub fn hardware_study(s: &Scenario) -> Result<HardwareStudy, Error> {
+    if s.modal_beam().is_some() {
+        return Err(Error::Unsupported {
+            what: "the hardware study with the beam's modal model (`[arm.beam] modes`)".into(),
+            reason: "the study's loops are the lumped arm's; `flexarm simulate` runs the \
+                     sampled loop through the modes"
+                .into(),
+        });
+    }
     let board = s
         .hardware
         .clone()

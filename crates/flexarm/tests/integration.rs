@@ -11,6 +11,7 @@ mod integration {
     mod identify;
     mod issue11;
     mod issue12;
+    mod issue12_sampled;
     mod layers;
     mod metrics;
     mod no_alloc;

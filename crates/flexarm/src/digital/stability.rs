@@ -364,11 +364,22 @@ impl LoopModel {
 /// # Errors
 /// As [`LoopModel::matrix`].
 pub fn critical_gain(model: &LoopModel, max_gain: f64) -> Result<Option<f64>, Error> {
+    critical_gain_by(max_gain, |g| {
+        Ok(model.with_gain(g).spectral_radius()? >= 1.0)
+    })
+}
+
+/// The scan and bisection of [`critical_gain`] over any loop, `unstable(G)` its verdict.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `max_gain`; those of `unstable`.
+pub(crate) fn critical_gain_by(
+    max_gain: f64,
+    unstable: impl Fn(f64) -> Result<bool, Error>,
+) -> Result<Option<f64>, Error> {
     crate::error::require_positive("max_gain", max_gain)?;
     let lo_g = 1e-6 * max_gain;
     let n = 240;
-    let unstable =
-        |g: f64| -> Result<bool, Error> { Ok(model.with_gain(g).spectral_radius()? >= 1.0) };
     let mut prev = lo_g;
     if unstable(lo_g)? {
         return Ok(Some(0.0));

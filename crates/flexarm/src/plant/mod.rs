@@ -19,7 +19,7 @@ mod servo;
 pub use apparatus::{Apparatus, ServoLoopState};
 pub use arm::{Arm, Beam};
 pub use modal::{
-    frequency_function, frequency_roots, BeamModes, BeamSection, ModalBeam, Mode,
+    frequency_function, frequency_roots, BeamModes, BeamSection, ModalBeam, ModalTickMap, Mode,
     MAX_MODES as MAX_BEAM_MODES,
 };
 pub use servo::{Servo, ServoInternals};

@@ -544,6 +544,79 @@ impl ModalBeam {
     }
 }
 
+/// The beam's plant over one sample period with its input held (ZOH), and the sensors a
+/// sampled controller reads from it ([`ModalBeam::tick_map`]), on the state
+/// `s = [x, ẋ, q₁, q̇₁, …]`:
+///
+/// ```text
+/// s[k+1] = Φ s[k] + Γ u[k]            (Φ = e^{AT}, Γ = ∫₀ᵀ e^{Aσ} dσ b: exact)
+/// y_sg   = gauge_row · s              (hub + root strain gauge, scaled to a tip angle)
+/// θ      = tip_row · s                (the true tip angle)
+/// θ̈      = accel_row · s + accel_input_gain · u   (the tip accelerometer: relative degree 2,
+///                                       the held input u reaches it directly)
+/// ```
+///
+/// `u` is the drive's velocity command (rad/s) or, for the servo-position loop, the position
+/// command (rad) with the drive's analog loop in `A` ([`ModalBeam::servo_loop_matrices`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalTickMap {
+    /// `Φ = e^{AT}`.
+    pub phi: DMatrix<f64>,
+    /// `Γ = ∫₀ᵀ e^{Aσ} dσ · b`.
+    pub gamma: DVector<f64>,
+    /// [`ModalBeam::strain_gauge_tip_angle_row`].
+    pub gauge_row: DVector<f64>,
+    /// [`ModalBeam::tip_angle_row`].
+    pub tip_row: DVector<f64>,
+    /// `tip_row A²` (as a column): the tip acceleration's dependence on the state.
+    pub accel_row: DVector<f64>,
+    /// `tip_row A b`: the tip acceleration's dependence on the held input (`tip_row b = 0`).
+    pub accel_input_gain: f64,
+}
+
+impl ModalBeam {
+    /// The exact one-tick map of the beam on `servo` over `sample_s` (s), the drive's position
+    /// loop closed (`servo_position`) or the velocity servo driven directly
+    /// ([`ModalTickMap`]). One matrix exponential, `exp([[A, b], [0, 0]] T)`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `sample_s` for a non-positive or non-finite period;
+    /// [`Error::NonFinite`] when the exponential overflows (a mode's rate times the period).
+    pub fn tick_map(
+        &self,
+        servo: &super::Servo,
+        servo_position: bool,
+        sample_s: f64,
+    ) -> Result<ModalTickMap, Error> {
+        require_positive("sample_s", sample_s)?;
+        let (a, b) = if servo_position {
+            self.servo_loop_matrices(servo)
+        } else {
+            self.velocity_plant_matrices(servo)
+        };
+        let n = a.nrows();
+        let mut m = DMatrix::zeros(n + 1, n + 1);
+        m.view_mut((0, 0), (n, n)).copy_from(&(&a * sample_s));
+        m.view_mut((0, n), (n, 1)).copy_from(&(&b * sample_s));
+        let e = crate::lti::expm(&m).ok_or_else(|| Error::NonFinite {
+            what: format!("the beam's exact map over the sample period {sample_s:e} s"),
+            reason: "the modes' rates (ω_i, 1/τ_d, G) times the period overflow f64".into(),
+        })?;
+        // θ = c s with c b = 0 (the tip angle is a position), so θ̇ = c A s and
+        // θ̈ = (c A) A s + (c A) b u: the accelerometer's rows.
+        let tip_row = self.tip_angle_row();
+        let velocity_row = a.tr_mul(&tip_row);
+        Ok(ModalTickMap {
+            phi: e.view((0, 0), (n, n)).into_owned(),
+            gamma: e.view((0, n), (n, 1)).column(0).into_owned(),
+            gauge_row: self.strain_gauge_tip_angle_row(),
+            accel_row: a.tr_mul(&velocity_row),
+            accel_input_gain: velocity_row.dot(&b),
+            tip_row,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -144,15 +144,30 @@ fn issue12_without_modes_the_arm_is_the_lumped_one_bit_for_bit() {
     assert_eq!(a.servo_rad(), b.servo_rad());
 }
 
-/// `[hardware]` and the P-D forward with P-D² tip feedback are refused with the modal model
-/// (the first not yet done, the second improper on the beam), and the modal keys are checked
-/// where they are written.
+/// The drive's nonlinearities on the board (`[hardware]` backlash, friction, the servo-position
+/// drive's velocity limit) and the continuous P-D forward with P-D² tip feedback are refused
+/// with the modal model (the first not generalised, the second improper on the beam), each
+/// error naming the key, and the modal keys are checked where they are written.
 #[test]
 fn issue12_what_the_modal_model_refuses() {
     let text = "[arm.beam]\nmodes = 2\n[hardware]\nsample_rate_hz = 1000\n";
     let s = Scenario::from_toml_str(text, "hw.toml").unwrap();
-    let e = run::simulate(&s).unwrap_err().to_string();
-    assert!(e.contains("modes"), "{e}");
+    run::simulate(&s).unwrap();
+    for key in [
+        "backlash_deg = 0.1",
+        "coulomb_friction_deg_s = 0.3",
+        "static_friction_deg_s = 0.5",
+        "velocity_limit_deg_s = 120.0",
+    ] {
+        let s = Scenario::from_toml_str(&format!("{text}{key}\n"), "hw.toml").unwrap();
+        let e = run::simulate(&s).unwrap_err();
+        let name = key.split(' ').next().unwrap();
+        assert!(matches!(e, flexarm::Error::Unsupported { .. }), "{e}");
+        assert!(
+            e.to_string().contains(name) && e.to_string().contains("modes"),
+            "{e}"
+        );
+    }
     let text = "[arm.beam]\nmodes = 2\n[feedback]\nscheme = \"pd_forward\"\n";
     let s = Scenario::from_toml_str(text, "fb.toml").unwrap();
     for e in [

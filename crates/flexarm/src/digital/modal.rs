@@ -1,0 +1,159 @@
+//! The sampled-data loop with the beam in N modes in place of the lumped arm (issue 12): the
+//! same linear analysis as [`super::stability`], on the modal plant.
+//!
+//! Between ticks the beam on the servo is linear with its input held, so over one period it is
+//! exactly `s[k+1] = Φ s[k] + Γ u[k]` on `s = [x, ẋ, q₁, q̇₁, …]`
+//! ([`crate::plant::ModalTickMap`]). The controller reads the tip position as the hub plus the
+//! root strain gauge, `y_sg = gauge_row · s`, and a tip accelerometer. The beam's tip has
+//! relative degree 2: its acceleration depends on the held input,
+//! `θ̈(t_k⁻) = accel_row · s[k] + accel_input_gain · p[k]`, with `p[k]` the input held over
+//! `[t_{k−1}, t_k)` (the sample is taken before the D/A changes, as in
+//! [`crate::sampled::SampledSimulator::with_modes`]). So `p` is one more state of the loop; with
+//! a one-tick computation delay the command waiting for the next tick, `d`, is another:
+//!
+//! ```text
+//! no delay:  u = K(s, c, p);  s' = Φ s + Γ u;  c' = M(s, c, p);  p' = u
+//! delay:     u = K(s, c, p);  s' = Φ s + Γ d;  c' = M(s, c, p);  p' = d;  d' = u
+//! ```
+//!
+//! The matrix is assembled by applying one closed-loop tick of [`LinearController`] to each unit
+//! vector (exact for a linear map), and the loop is stable iff its spectral radius ρ < 1. Left
+//! out, as on the lumped arm: quantisation, noise, saturation.
+
+use super::stability::{critical_gain_by, spectral_radius, LinearController, LoopModel};
+use crate::lti::Complex;
+use crate::plant::{ModalBeam, ModalTickMap};
+use crate::Error;
+use nalgebra::{DMatrix, DVector};
+
+/// The closed-loop matrix of the module docs: the beam's tick map, the controller (its state
+/// is used as scratch and left at zero) and an optional one-tick computation delay. State order
+/// `[x, ẋ, q₁, q̇₁, …, c…, p, (d)]`.
+pub fn modal_closed_loop_matrix(
+    map: &ModalTickMap,
+    ctrl: &mut LinearController,
+    delay: bool,
+) -> DMatrix<f64> {
+    let ns = map.phi.nrows();
+    let nc = ctrl.n_states();
+    let ip = ns + nc;
+    let n = ip + 1 + usize::from(delay);
+    let mut m = DMatrix::zeros(n, n);
+    let mut c = vec![0.0; nc];
+    let mut s = DVector::zeros(ns);
+    for i in 0..n {
+        s.fill(0.0);
+        c.fill(0.0);
+        let (mut p, mut d) = (0.0, 0.0);
+        match i {
+            _ if i < ns => s[i] = 1.0,
+            _ if i < ip => c[i - ns] = 1.0,
+            _ if i == ip => p = 1.0,
+            _ => d = 1.0,
+        }
+        ctrl.set_state(&c);
+        let y = map.gauge_row.dot(&s);
+        let a = map.accel_row.dot(&s) + map.accel_input_gain * p;
+        let u = ctrl.step(y, a, 0.0, 0.0);
+        let applied = if delay { d } else { u };
+        let s1 = &map.phi * &s + &map.gamma * applied;
+        m.view_mut((0, i), (ns, 1)).copy_from(&s1);
+        for r in 0..nc {
+            m[(ns + r, i)] = ctrl.state()[r];
+        }
+        m[(ip, i)] = applied;
+        if delay {
+            m[(ip + 1, i)] = u;
+        }
+    }
+    ctrl.set_state(&[]);
+    m
+}
+
+/// The sampled-data loop of [`LoopModel`] with the beam `beam` in N modes on the servo in place
+/// of the lumped arm (`lumped.plant` gives the servo; its arm is not used).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalLoopModel {
+    /// The controller, hardware and gain, and the servo (`lumped.plant.servo`).
+    pub lumped: LoopModel,
+    /// The beam in its modes.
+    pub beam: ModalBeam,
+}
+
+impl ModalLoopModel {
+    /// The loop of `lumped` with `beam` on the hub.
+    pub fn new(lumped: LoopModel, beam: ModalBeam) -> Self {
+        Self { lumped, beam }
+    }
+
+    /// The same loop at another sample rate (Hz).
+    pub fn at_rate(&self, sample_rate_hz: f64) -> Self {
+        Self::new(self.lumped.at_rate(sample_rate_hz), self.beam.clone())
+    }
+
+    /// The same loop with another gain (1/s).
+    pub fn with_gain(&self, gain_per_s: f64) -> Self {
+        Self::new(self.lumped.with_gain(gain_per_s), self.beam.clone())
+    }
+
+    /// Whether the loop has a one-tick computation delay (tip feedback only, as on the lumped
+    /// arm: the servo-position controller only passes the command on).
+    fn delay(&self) -> bool {
+        self.lumped.hardware.computation_delay && self.lumped.feedback.is_some()
+    }
+
+    /// The beam's exact map over one sample period.
+    ///
+    /// # Errors
+    /// Invalid hardware ([`crate::hardware::HardwareSettings::validate`]); those of
+    /// [`ModalBeam::tick_map`].
+    pub fn tick_map(&self) -> Result<ModalTickMap, Error> {
+        let hw = &self.lumped.hardware;
+        hw.validate()?;
+        self.beam.tick_map(
+            &self.lumped.plant.servo,
+            self.lumped.feedback.is_none(),
+            hw.sample_s(),
+        )
+    }
+
+    /// The closed-loop matrix (module docs).
+    ///
+    /// # Errors
+    /// As [`ModalLoopModel::tick_map`] and [`LoopModel::controller`].
+    pub fn matrix(&self) -> Result<DMatrix<f64>, Error> {
+        let map = self.tick_map()?;
+        let mut ctrl = self.lumped.controller()?;
+        Ok(modal_closed_loop_matrix(&map, &mut ctrl, self.delay()))
+    }
+
+    /// The spectral radius ρ of the closed loop: stable iff ρ < 1.
+    ///
+    /// # Errors
+    /// As [`ModalLoopModel::matrix`].
+    pub fn spectral_radius(&self) -> Result<f64, Error> {
+        Ok(spectral_radius(&self.matrix()?))
+    }
+
+    /// The closed loop's eigenvalues z (`None` when the iteration does not converge).
+    ///
+    /// # Errors
+    /// As [`ModalLoopModel::matrix`].
+    pub fn eigenvalues(&self) -> Result<Option<Vec<Complex>>, Error> {
+        Ok(crate::lti::eigenvalues(&self.matrix()?))
+    }
+
+    /// The smallest gain G in `(0, max_gain]` at which the loop loses stability, by the scan
+    /// and bisection of [`super::critical_gain`] (the beam's tick map computed once).
+    ///
+    /// # Errors
+    /// As [`ModalLoopModel::matrix`]; [`Error::InvalidParameter`] naming `max_gain`.
+    pub fn critical_gain(&self, max_gain: f64) -> Result<Option<f64>, Error> {
+        let map = self.tick_map()?;
+        let delay = self.delay();
+        critical_gain_by(max_gain, |g| {
+            let mut ctrl = self.lumped.with_gain(g).controller()?;
+            Ok(spectral_radius(&modal_closed_loop_matrix(&map, &mut ctrl, delay)) >= 1.0)
+        })
+    }
+}
