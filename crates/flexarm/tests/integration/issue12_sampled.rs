@@ -10,6 +10,15 @@ use flexarm::scenario::Scenario;
 /// every modal damping 0.01) with `modes` (`None`: the lumped arm), tip feedback `scheme` and
 /// the `[hardware]` lines `hw` at `rate_hz`.
 fn on_the_board(modes: Option<usize>, scheme: &str, rate_hz: f64, hw: &str) -> Scenario {
+    scenario(
+        modes,
+        scheme,
+        &format!("[hardware]\nsample_rate_hz = {rate_hz}\n{hw}"),
+    )
+}
+
+/// As [`on_the_board`] with the section `hardware` as written (empty: the continuous loop).
+fn scenario(modes: Option<usize>, scheme: &str, hardware: &str) -> Scenario {
     let beam = modes.map_or(String::new(), |n| format!("[arm.beam]\nmodes = {n}\n"));
     let text = format!(
         "name = \"sampled spillover\"\n\
@@ -18,7 +27,7 @@ fn on_the_board(modes: Option<usize>, scheme: &str, rate_hz: f64, hw: &str) -> S
          [command]\nprofile = \"ramp\"\ndistance_deg = 45.0\nduration_s = 1.5\n\
          [feedback]\n{scheme}\n\
          [simulation]\nduration_s = 5.0\nstep_s = 0.001\n\
-         [hardware]\nsample_rate_hz = {rate_hz}\n{hw}"
+         {hardware}"
     );
     Scenario::from_toml_str(&text, "issue12-sampled.toml").unwrap()
 }
@@ -38,12 +47,11 @@ const PD_FORWARD: (&str, &str) = (
     "adc_bits = 12\ndac_bits = 12\nvelocity_limit_deg_s = 120.0\n",
 );
 
-/// The pole that decides: the most unstable one (largest |z|) when ρ ≥ 1, else the
-/// least-damped oscillatory one; as its s-plane equivalent `ln z / T` (|p| rad/s, ζ = −Re p/|p|),
-/// with the open-loop mode nearest |p| in ratio (0: none within a factor 2).
-fn deciding_pole(model: &ModalLoopModel) -> (f64, f64, f64, usize) {
-    let t = model.lumped.hardware.sample_s();
-    let z = model.eigenvalues().unwrap().unwrap();
+/// The pole that decides, from the closed-loop matrix's eigenvalues `z` at period `t`: the
+/// most unstable one (largest |z|) when ρ ≥ 1, else the least-damped oscillatory one; as its
+/// s-plane equivalent `ln z / T` (principal branch: |Im| ≤ π/T), returned as (ρ, |p| rad/s,
+/// ζ = −Re p/|p|).
+fn deciding_pole(z: &[flexarm::lti::Complex], t: f64) -> (f64, f64, f64) {
     let rho = z.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let s: Vec<_> = z
         .iter()
@@ -59,8 +67,13 @@ fn deciding_pole(model: &ModalLoopModel) -> (f64, f64, f64, usize) {
             .min_by(|a, b| (-a.re / a.norm()).total_cmp(&(-b.re / b.norm())))
             .unwrap()
     };
-    let w = pick.norm();
-    let nearest = model
+    (rho, pick.norm(), -pick.re / pick.norm())
+}
+
+/// The open-loop mode nearest `w` (rad/s) in ratio, 1-based; 0 when none is within a factor
+/// of 2 (the pole is the controller's or the servo's).
+fn nearest_mode(model: &ModalLoopModel, w: f64) -> usize {
+    model
         .beam
         .modes()
         .iter()
@@ -68,8 +81,66 @@ fn deciding_pole(model: &ModalLoopModel) -> (f64, f64, f64, usize) {
         .map(|(i, m)| (i + 1, (w / m.omega_rad_s).ln().abs()))
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .filter(|(_, r)| *r < 2f64.ln())
-        .map_or(0, |(i, _)| i);
-    (rho, w, -pick.re / w, nearest)
+        .map_or(0, |(i, _)| i)
+}
+
+/// One row of the table: (stable, ρ, |p|, ζ, nearest mode, critical G).
+fn row(
+    name: &str,
+    rate: f64,
+    modes: Option<usize>,
+    (scheme, hw): (&str, &str),
+) -> (bool, f64, f64, f64, usize, Option<f64>) {
+    let s = on_the_board(modes, scheme, rate, hw);
+    let t = 1.0 / rate;
+    let st = run::stability(&s).unwrap();
+    let (rho, w, zeta, nearest) = match run::modal_loop_model(&s) {
+        Some(model) => {
+            let z = model.eigenvalues().unwrap().unwrap();
+            let (rho, w, zeta) = deciding_pole(&z, t);
+            (rho, w, zeta, nearest_mode(&model, w))
+        }
+        None => {
+            let m = s.loop_model(s.hardware().unwrap()).matrix().unwrap();
+            let z = flexarm::lti::eigenvalues(&m).unwrap();
+            let (rho, w, zeta) = deciding_pole(&z, t);
+            (rho, w, zeta, 0)
+        }
+    };
+    assert_eq!(st.stable, rho < 1.0, "{name} {rate} {modes:?}");
+    let k = st.critical_gain_per_s;
+    println!(
+        "| {name} | {rate} | {} | {rho:.6} | {} | {w:.2} | {zeta:.4} | {} | {} |",
+        modes.map_or("lumped".into(), |n| n.to_string()),
+        if st.stable { "yes" } else { "**no**" },
+        if modes.is_some() {
+            nearest.to_string()
+        } else {
+            "—".into()
+        },
+        k.map_or("—".into(), |k| format!("{k:.4}")),
+    );
+    // A stable loop is simulated without a non-finite value; an unstable one through the modes
+    // is an error naming its poles, never a diverging run.
+    match run::simulate(&s) {
+        Ok(sim) => {
+            assert!(st.stable || modes.is_none(), "{name} {rate} {modes:?}");
+            assert!(sim.response().arm_rad().iter().all(|v| v.is_finite()));
+        }
+        Err(e) => {
+            assert!(!st.stable, "{e}");
+            match &e {
+                flexarm::Error::UnstableLoop { unstable_poles, .. } => {
+                    assert!(
+                        !unstable_poles.is_empty() && unstable_poles.iter().all(|p| p[0] >= 0.0),
+                        "{e}"
+                    );
+                }
+                _ => panic!("expected an unstable loop, got {e}"),
+            }
+        }
+    }
+    (st.stable, rho, w, zeta, nearest, k)
 }
 
 /// The sampled spillover table of docs/beam.md: every number there is printed here, and the
@@ -78,36 +149,169 @@ fn deciding_pole(model: &ModalLoopModel) -> (f64, f64, f64, usize) {
 #[test]
 fn issue12_sampled_spillover() {
     println!("| design | rate (Hz) | N | ρ | stable | deciding pole |p| (rad/s) | its ζ | nearest mode | critical G (1/s) |");
-    println!("|---|---|---|---|---|---|---|---|---|");
-    for (name, (scheme, hw)) in [
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let pd_slow = (
+        PD_FORWARD.0,
+        "adc_bits = 12\ndac_bits = 12\nvelocity_limit_deg_s = 120.0\nderivative_filter_rad_s = 10.0\n",
+    );
+    for (name, design) in [
         ("double lead", DOUBLE_LEAD),
         ("P-D forward + P-D²", PD_FORWARD),
+        ("P-D forward + P-D², jerk filter 10 rad/s", pd_slow),
     ] {
-        for rate in [5000.0, 1000.0, 200.0, 50.0] {
-            for n in [1, 2, 3, 4, 8] {
-                let s = on_the_board(Some(n), scheme, rate, hw);
-                let model = run::modal_loop_model(&s).unwrap();
-                let (rho, w, zeta, nearest) = deciding_pole(&model);
-                let st = run::stability(&s).unwrap();
-                assert_eq!(st.stable, rho < 1.0);
-                println!(
-                    "| {name} | {rate} | {n} | {rho:.6} | {} | {w:.2} | {zeta:.4} | {nearest} | {} |",
-                    if st.stable { "yes" } else { "**no**" },
-                    st.critical_gain_per_s.map_or("—".into(), |k| format!("{k:.4}")),
-                );
-                // A stable loop is simulated without a non-finite value; an unstable one is
-                // an error naming its poles, never a diverging run.
-                match run::simulate(&s) {
-                    Ok(sim) => {
-                        assert!(st.stable);
-                        assert!(sim.response().arm_rad().iter().all(|v| v.is_finite()));
+        for rate in [5000.0, 1000.0, 200.0, 100.0, 50.0] {
+            for modes in [None, Some(1), Some(2), Some(3), Some(4), Some(8)] {
+                let (stable, rho, w, zeta, nearest, k) = row(name, rate, modes, design);
+                let n = modes.unwrap_or(0);
+                match (name, n) {
+                    // The lumped arm: both designs stable on the board, except the P-D² with
+                    // the 100 rad/s jerk filter at 50 Hz.
+                    (_, 0) => assert_eq!(stable, !(name == "P-D forward + P-D²" && rate == 50.0)),
+                    ("double lead", 1) => assert!(stable && nearest == 1 && zeta > 0.25),
+                    // From two modes: mode 2 destabilised, as in the continuous loop with the
+                    // tip's velocity (124.5 rad/s, ζ = −0.079, G below 0.394 1/s), unless the
+                    // board samples slowly enough (50 Hz; see the doc).
+                    ("double lead", _) => {
+                        assert_eq!(nearest, 2);
+                        assert_eq!(stable, rate == 50.0, "{rate} {n}");
+                        if rate == 5000.0 {
+                            assert!((w - 124.4).abs() < 0.2 && (zeta + 0.078).abs() < 0.002);
+                            assert!((k.unwrap() / 0.394 - 1.0).abs() < 0.02);
+                        }
+                        if rate == 50.0 {
+                            assert!(k.unwrap() > 3.4 && k.unwrap() < 10.0);
+                        }
                     }
-                    Err(e) => {
-                        assert!(!st.stable, "{e}");
-                        assert!(matches!(e, flexarm::Error::UnstableLoop { .. }), "{e}");
+                    // The P-D² through the 100 rad/s filter: unstable at every N and rate.
+                    ("P-D forward + P-D²", _) => {
+                        assert!(!stable);
+                        // One mode: the algebraic loop through the jerk filter, gain 5.737
+                        // (printed below), a real pole growing by about that factor per tick.
+                        if n == 1 && rate == 5000.0 {
+                            assert!((rho / 5.737 - 1.0).abs() < 0.03 && zeta == -1.0, "{rho}");
+                        }
                     }
+                    // Through a 10 rad/s filter: stable with one mode, unstable from two.
+                    (_, _) => assert_eq!(stable, n == 1, "{rate} {n}"),
                 }
             }
         }
+    }
+    // The beam's open-loop modes, and the Nyquist frequencies π/T of the rates.
+    let s = on_the_board(Some(8), DOUBLE_LEAD.0, 1000.0, DOUBLE_LEAD.1);
+    let model = run::modal_loop_model(&s).unwrap();
+    let w: Vec<String> = model
+        .beam
+        .modes()
+        .iter()
+        .map(|m| format!("{:.2}", m.omega_rad_s))
+        .collect();
+    println!("open-loop modes (rad/s): {}", w.join(", "));
+    for rate in [5000.0f64, 1000.0, 200.0, 100.0, 50.0] {
+        let w2 = model.beam.modes()[1].omega_rad_s;
+        println!(
+            "{rate} Hz: π/T = {:.1} rad/s; at ω₂ the hold's delay ω₂T/2 = {:.1} deg, its gain sinc = {:.3}",
+            std::f64::consts::PI * rate,
+            (w2 / rate / 2.0).to_degrees(),
+            (w2 / rate / 2.0).sin() / (w2 / rate / 2.0)
+        );
+    }
+    // The P-D² term's algebraic loop on the beam: the jerk filter's high-frequency gain ω_f times
+    // the accelerometer's feedthrough c_tip A b, through G·pd_s·pd2_s2; above 1 it is a fast
+    // real unstable pole (one mode: ρ = 5.64 at 5 kHz with ω_f = 100 rad/s).
+    for n in [1, 2, 3, 4, 8] {
+        let s = on_the_board(Some(n), PD_FORWARD.0, 5000.0, PD_FORWARD.1);
+        let map = run::modal_loop_model(&s).unwrap().tick_map().unwrap();
+        let cab = map.accel_input_gain;
+        println!(
+            "N = {n}: c_tip A b = {cab:.4} 1/s; G·pd_s·pd2_s2·ω_f·|c_tip A b| = {:.3} (ω_f = 100), {:.3} (ω_f = 10); ω_f where it is 1: {:.2} rad/s",
+            3.4 * 0.2 * 0.04 * 100.0 * cab.abs(),
+            3.4 * 0.2 * 0.04 * 10.0 * cab.abs(),
+            1.0 / (3.4 * 0.2 * 0.04 * cab.abs())
+        );
+    }
+}
+
+/// `modes = 1` on the board against the lumped arm on the same board: the double lead at 1 kHz
+/// (12-bit). The two plants differ (docs/beam.md, "`modes = 1` is not the lumped arm": ω₁
+/// 0.088 % above ω_a, the damping on the mode's coordinate rather than the relative motion,
+/// and the gauge's reading 1.56 % above the tip's quasi-static deflection), so the runs differ
+/// by about what the continuous runs of the two plants differ by.
+#[test]
+fn issue12_sampled_one_mode_against_the_lumped_run() {
+    let max_diff_deg = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+            .to_degrees()
+    };
+    let (scheme, hw) = DOUBLE_LEAD;
+    // The same two plants without the board (continuous, exact).
+    let cont = |modes: Option<usize>| {
+        run::simulate(&scenario(modes, scheme, ""))
+            .unwrap()
+            .into_response()
+    };
+    let (cm, cl) = (cont(Some(1)), cont(None));
+    let c_arm = max_diff_deg(cm.arm_rad(), cl.arm_rad());
+    let ideal = "velocity_estimate = \"leaky\"\nvelocity_corner_rad_s = 0.5\n";
+    for (board, hw) in [("12 bit", hw), ("ideal converters", ideal)] {
+        let modal = run::simulate(&on_the_board(Some(1), scheme, 1000.0, hw)).unwrap();
+        let lumped = run::simulate(&on_the_board(None, scheme, 1000.0, hw)).unwrap();
+        let (m, l) = (modal.response(), lumped.response());
+        let d_arm = max_diff_deg(m.arm_rad(), l.arm_rad());
+        let d_hub = max_diff_deg(m.servo_rad(), l.servo_rad());
+        println!(
+            "sampled (1 kHz, {board}): max |Δ tip| = {d_arm:.4} deg, max |Δ hub| = {d_hub:.4} \
+             deg; continuous: max |Δ tip| = {c_arm:.4} deg"
+        );
+        // Of the order of the continuous difference, and far below the 45 deg move.
+        assert!(d_arm > 0.0 && d_arm < 0.1, "{d_arm}");
+        assert!(
+            d_arm / c_arm > 0.5 && d_arm / c_arm < 2.0,
+            "{d_arm} vs {c_arm}"
+        );
+    }
+}
+
+/// The one-tick map is exact: over T it equals eight maps over T/8 composed (Φ_T = Φ_h⁸,
+/// Γ_T = Σ Φ_hʲ Γ_h), for the servo-position and the velocity drive, with 3 modes; and the
+/// accelerometer's rows (with the held input's feedthrough) are the derivative of the tip's
+/// velocity `c A s` along the exact map (a forward difference over 10⁻⁷ s, in the test only).
+#[test]
+fn issue12_sampled_tick_map_is_exact() {
+    let s = on_the_board(Some(3), DOUBLE_LEAD.0, 1000.0, DOUBLE_LEAD.1);
+    let beam = s.modal_beam().unwrap();
+    let servo = s.plant().servo;
+    for servo_position in [true, false] {
+        let t = 1e-3;
+        let whole = beam.tick_map(&servo, servo_position, t).unwrap();
+        let part = beam.tick_map(&servo, servo_position, t / 8.0).unwrap();
+        let mut phi = nalgebra::DMatrix::<f64>::identity(8, 8);
+        let mut gamma = nalgebra::DVector::<f64>::zeros(8);
+        for _ in 0..8 {
+            gamma = &part.phi * gamma + &part.gamma;
+            phi = &part.phi * phi;
+        }
+        let e_phi = (&phi - &whole.phi).norm() / whole.phi.norm();
+        let e_gamma = (&gamma - &whole.gamma).norm() / whole.gamma.norm();
+        assert!(e_phi < 1e-12 && e_gamma < 1e-12, "{e_phi:e} {e_gamma:e}");
+        // The accelerometer from a state and a held input.
+        let (a, _) = if servo_position {
+            beam.servo_loop_matrices(&servo)
+        } else {
+            beam.velocity_plant_matrices(&servo)
+        };
+        let x0 = nalgebra::DVector::from_vec(vec![0.3, 0.5, 1e-3, -0.2, 2e-5, 0.01, -1e-6, 3e-3]);
+        let u = 0.7;
+        let h = 1e-7;
+        let step = beam.tick_map(&servo, servo_position, h).unwrap();
+        let x1 = &step.phi * &x0 + &step.gamma * u;
+        let vel = |x: &nalgebra::DVector<f64>| whole.tip_row.dot(&(&a * x));
+        let fd = (vel(&x1) - vel(&x0)) / h;
+        let exact = whole.accel_row.dot(&x0) + whole.accel_input_gain * u;
+        assert!((fd / exact - 1.0).abs() < 1e-4, "{fd} vs {exact}");
+        assert_eq!(whole.tip_row.dot(&(&a * nalgebra::DVector::zeros(8))), 0.0);
     }
 }
