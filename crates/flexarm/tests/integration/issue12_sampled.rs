@@ -3,6 +3,7 @@
 //! modal sampled run against the lumped one, exactness of the one-tick map, the refusals.
 
 use flexarm::digital::ModalLoopModel;
+use flexarm::lti::Complex;
 use flexarm::run;
 use flexarm::scenario::Scenario;
 
@@ -49,42 +50,51 @@ const PD_FORWARD: (&str, &str) = (
 
 /// The pole that decides, from the closed-loop matrix's eigenvalues `z` at period `t`: the
 /// most unstable one (largest |z|) when ρ ≥ 1, else the least-damped oscillatory one; as its
-/// s-plane equivalent `ln z / T` (principal branch: |Im| ≤ π/T), returned as (ρ, |p| rad/s,
-/// ζ = −Re p/|p|).
-fn deciding_pole(z: &[flexarm::lti::Complex], t: f64) -> (f64, f64, f64) {
+/// s-plane equivalent `ln z / T` (principal branch: |Im| ≤ π/T, a mode above π/T shows
+/// aliased), returned as (ρ, z, |p| rad/s, ζ = −Re p/|p|).
+fn deciding_pole(z: &[Complex], t: f64) -> (f64, Complex, f64, f64) {
     let rho = z.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let s: Vec<_> = z
         .iter()
         .filter(|z| z.norm() > 0.0)
-        .map(|z| (z.norm(), z.ln() / t))
+        .map(|z| (*z, z.ln() / t))
         .collect();
-    let pick = if rho >= 1.0 {
-        s.iter().max_by(|a, b| a.0.total_cmp(&b.0)).unwrap().1
+    let (z, pick) = if rho >= 1.0 {
+        *s.iter()
+            .max_by(|a, b| a.0.norm().total_cmp(&b.0.norm()))
+            .unwrap()
     } else {
-        s.iter()
+        *s.iter()
             .filter(|(_, p)| p.im.abs() > 1e-9 * p.norm())
-            .map(|(_, p)| *p)
-            .min_by(|a, b| (-a.re / a.norm()).total_cmp(&(-b.re / b.norm())))
+            .min_by(|a, b| (-a.1.re / a.1.norm()).total_cmp(&(-b.1.re / b.1.norm())))
             .unwrap()
     };
-    (rho, pick.norm(), -pick.re / pick.norm())
+    (rho, z, pick.norm(), -pick.re / pick.norm())
 }
 
-/// The open-loop mode nearest `w` (rad/s) in ratio, 1-based; 0 when none is within a factor
-/// of 2 (the pole is the controller's or the servo's).
-fn nearest_mode(model: &ModalLoopModel, w: f64) -> usize {
-    model
+/// The open-loop mode nearest the loop's eigenvalue `z` in the z-plane, 1-based: the mode whose
+/// sampled pole `e^{λ_i T}` (`λ_i = ω_i(−ζ_i ± j√(1 − ζ_i²))`) is closest to `z` — so a mode
+/// above π/T, which `ln z / T` shows aliased, is still named — with the ratio of the distance
+/// to that mode and to the next nearest one (small: the pole is clearly that mode's, moved).
+fn nearest_mode(model: &ModalLoopModel, z: Complex, t: f64) -> (usize, f64) {
+    let mut d: Vec<(usize, f64)> = model
         .beam
         .modes()
         .iter()
         .enumerate()
-        .map(|(i, m)| (i + 1, (w / m.omega_rad_s).ln().abs()))
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .filter(|(_, r)| *r < 2f64.ln())
-        .map_or(0, |(i, _)| i)
+        .map(|(i, m)| {
+            let w = m.omega_rad_s;
+            let zeta = m.damping_ratio;
+            let l = Complex::new(-zeta * w, w * (1.0 - zeta * zeta).sqrt());
+            let zi = (l * t).exp();
+            (i + 1, (z - zi).norm().min((z - zi.conj()).norm()))
+        })
+        .collect();
+    d.sort_by(|a, b| a.1.total_cmp(&b.1));
+    (d[0].0, d.get(1).map_or(0.0, |n| d[0].1 / n.1))
 }
 
-/// One row of the table: (stable, ρ, |p|, ζ, nearest mode, critical G).
+/// One row of the table: (stable, ρ, |p|, ζ, its mode, critical G).
 fn row(
     name: &str,
     rate: f64,
@@ -97,27 +107,24 @@ fn row(
     let (rho, w, zeta, nearest) = match run::modal_loop_model(&s) {
         Some(model) => {
             let z = model.eigenvalues().unwrap().unwrap();
-            let (rho, w, zeta) = deciding_pole(&z, t);
-            (rho, w, zeta, nearest_mode(&model, w))
+            let (rho, z, w, zeta) = deciding_pole(&z, t);
+            (rho, w, zeta, Some(nearest_mode(&model, z, t)))
         }
         None => {
             let m = s.loop_model(s.hardware().unwrap()).matrix().unwrap();
             let z = flexarm::lti::eigenvalues(&m).unwrap();
-            let (rho, w, zeta) = deciding_pole(&z, t);
-            (rho, w, zeta, 0)
+            let (rho, _, w, zeta) = deciding_pole(&z, t);
+            (rho, w, zeta, None)
         }
     };
     assert_eq!(st.stable, rho < 1.0, "{name} {rate} {modes:?}");
     let k = st.critical_gain_per_s;
     println!(
-        "| {name} | {rate} | {} | {rho:.6} | {} | {w:.2} | {zeta:.4} | {} | {} |",
+        "| {name} | {rate} | {} | {rho:.6} | {} | {:.3} | {w:.2} | {zeta:.4} | {} | {} |",
         modes.map_or("lumped".into(), |n| n.to_string()),
         if st.stable { "yes" } else { "**no**" },
-        if modes.is_some() {
-            nearest.to_string()
-        } else {
-            "—".into()
-        },
+        -zeta * w,
+        nearest.map_or("—".into(), |(i, share)| format!("{i} ({share:.2})")),
         k.map_or("—".into(), |k| format!("{k:.4}")),
     );
     // A stable loop is simulated without a non-finite value; an unstable one through the modes
@@ -140,7 +147,7 @@ fn row(
             }
         }
     }
-    (st.stable, rho, w, zeta, nearest, k)
+    (st.stable, rho, w, zeta, nearest.map_or(0, |(i, _)| i), k)
 }
 
 /// The sampled spillover table of docs/beam.md: every number there is printed here, and the
@@ -148,8 +155,8 @@ fn row(
 /// --nocapture`).
 #[test]
 fn issue12_sampled_spillover() {
-    println!("| design | rate (Hz) | N | ρ | stable | deciding pole |p| (rad/s) | its ζ | nearest mode | critical G (1/s) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| design | rate (Hz) | N | ρ | stable | deciding pole: Re p (1/s) | \\|p\\| (rad/s) | ζ | nearest mode (distance ratio) | critical G (1/s) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let pd_slow = (
         PD_FORWARD.0,
         "adc_bits = 12\ndac_bits = 12\nvelocity_limit_deg_s = 120.0\nderivative_filter_rad_s = 10.0\n",
@@ -172,7 +179,9 @@ fn issue12_sampled_spillover() {
                     // tip's velocity (124.5 rad/s, ζ = −0.079, G below 0.394 1/s), unless the
                     // board samples slowly enough (50 Hz; see the doc).
                     ("double lead", _) => {
-                        assert_eq!(nearest, 2);
+                        // At 50 Hz mode 3 (421 rad/s, aliased near 107 rad/s) is the least
+                        // damped from N = 3; elsewhere mode 2.
+                        assert_eq!(nearest, if rate == 50.0 && n >= 3 { 3 } else { 2 });
                         assert_eq!(stable, rate == 50.0, "{rate} {n}");
                         if rate == 5000.0 {
                             assert!((w - 124.4).abs() < 0.2 && (zeta + 0.078).abs() < 0.002);
