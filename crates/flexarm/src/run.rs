@@ -6,9 +6,10 @@
 //! |---|---|---|---|
 //! | no `[feedback]`, no `[hardware]` | [`ServoLoopSimulator`] (Eq. 11, exact) | always stable (the servo loop of Eq. 11 has its poles in the left half-plane for every valid apparatus) | the servo's position loop `G/(s(1 + τ_d s))` and the command-to-tip response with the correction and shaper ([`analyze_servo_position`]) |
 //! | `[feedback]` | [`TipLoopSimulator`] (exact) | the closed-loop poles | the continuous open loop |
-//! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact; `[hardware]` with modes is refused) | the servo loop with the N modes (2N + 2 poles) | as the servo loop, on the lumped arm (the first mode) |
+//! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact) | the servo loop with the N modes (2N + 2 poles) | as the servo loop, on the lumped arm (the first mode) |
 //! | `[arm.beam] modes = N` and `[feedback]` | [`ModalTipLoopSimulator`] (exact; the gauge's position and velocity and a tip accelerometer fed back, `arm_rad` the true tip angle; refused when unstable, and for a `G·C·H` of polynomial degree ≥ 3, such as `pd_forward`, which needs `u̇` on the beam) | the eigenvalues of the realised `A_cl` (every mode; `critical_gain_per_s` not computed: `None`) | refused ([`Error::Unsupported`]): the frequency analysis of the loop through the modes is not done |
 //! | `[hardware]` | [`SampledSimulator`]: the plant exactly between ticks, the `flexarm-rt` controller at the sample rate | the sampled loop's spectral radius | the continuous design and the sampled loop side by side |
+//! | `[hardware]` and `[arm.beam] modes = N` | [`SampledSimulator::with_modes`]: the beam in N modes, one exact map per tick, the gauge's deflection and the true tip's acceleration (with the held input's feedthrough) read, `arm_rad` the true tip angle; refused when the sampled loop is unstable ([`modal_loop_model`]: ρ ≥ 1), and for the drive's nonlinearities (backlash, friction, the servo-position drive's velocity limit) | the spectral radius of the sampled loop through the modes ([`digital::ModalLoopModel`]), its critical gain | refused ([`Error::Unsupported`]); so is [`analyze_sampled`] |
 //!
 //! ```
 //! use flexarm::scenario::Scenario;
@@ -76,9 +77,10 @@ impl Simulation {
 ///
 /// # Errors
 /// [`Error::CorrectionNeedsImpulses`] for a correction the profile cannot take,
-/// [`Error::UnstableLoop`] for an unstable arm-tip feedback loop (nothing is simulated), the
-/// engines' errors, and [`Error::NonFinite`] when the run overflows; no non-finite result is
-/// returned.
+/// [`Error::UnstableLoop`] for an unstable arm-tip feedback loop (nothing is simulated; with
+/// `[hardware]` only through the beam's modes, where the sampled loop's spectral radius
+/// decides), the engines' errors, and [`Error::NonFinite`] when the run overflows; no non-finite
+/// result is returned.
 pub fn simulate(s: &Scenario) -> Result<Simulation, Error> {
     match &s.hardware {
         Some(hw) => Ok(Simulation::Sampled(simulate_sampled(s, hw)?)),
@@ -244,7 +246,8 @@ pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
 /// judged by the one decision [`crate::freq::stability::verdict`] (stable iff every pole has
 /// `Re p < −(10⁻⁹·|p| + 10⁻¹²·max|p|)`); with `[hardware]` the sampled loop's
 /// spectral radius (`stable` iff ρ < 1; the critical gain scanned up to
-/// [`digital::MAX_SCAN_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`); without
+/// [`digital::MAX_SCAN_GAIN_PER_S`]; the poles are the continuous-equivalent `ln z / T`; with
+/// `[arm.beam] modes` the sampled loop through the modes, [`digital::ModalLoopModel`]); without
 /// feedback the servo loop of Eq. 11 (with `[arm.beam] modes`, the servo with the beam's N
 /// modes: 2N + 2 poles), which is stable for every valid apparatus; with `[feedback]` and
 /// `[arm.beam] modes` the eigenvalues of the realised loop through the modes

@@ -59,6 +59,16 @@
 //!   the hub stays where it is (held by its own friction; the arm's reaction torque does not move
 //!   it) until the motor has crossed the gap. The motor starts in the middle of the gap.
 //!
+//! # The beam in N modes
+//! [`SampledSimulator::with_modes`] replaces the lumped arm by the beam in N modes
+//! ([`ModalBeam`], docs/beam.md): state `[x, ẋ, q₁, q̇₁, …]`, linear with its input held, so one
+//! exact map per tick ([`ModalBeam::tick_map`]) and no substeps. The deflection channel reads
+//! the root strain gauge's tip angle minus the hub; the accelerometer the true tip's
+//! acceleration, which the held drive input reaches directly (relative degree 2): it is read
+//! with the input held over the tick that ends at the sample. The `arm` column is the true tip
+//! angle. The drive's backlash and friction, and the servo-position drive's velocity limit, are
+//! refused there.
+//!
 //! Rows of the result are the ticks `t_k = k T`, `k = 0 ..= round(duration · f_s)`.
 
 mod converter;

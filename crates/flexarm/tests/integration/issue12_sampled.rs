@@ -75,7 +75,8 @@ fn deciding_pole(z: &[Complex], t: f64) -> (f64, Complex, f64, f64) {
 /// The open-loop mode nearest the loop's eigenvalue `z` in the z-plane, 1-based: the mode whose
 /// sampled pole `e^{λ_i T}` (`λ_i = ω_i(−ζ_i ± j√(1 − ζ_i²))`) is closest to `z` — so a mode
 /// above π/T, which `ln z / T` shows aliased, is still named — with the ratio of the distance
-/// to that mode and to the next nearest one (small: the pole is clearly that mode's, moved).
+/// to that mode and to the next nearest one (small: the pole is clearly that mode's, moved;
+/// NaN with one mode).
 fn nearest_mode(model: &ModalLoopModel, z: Complex, t: f64) -> (usize, f64) {
     let mut d: Vec<(usize, f64)> = model
         .beam
@@ -91,7 +92,7 @@ fn nearest_mode(model: &ModalLoopModel, z: Complex, t: f64) -> (usize, f64) {
         })
         .collect();
     d.sort_by(|a, b| a.1.total_cmp(&b.1));
-    (d[0].0, d.get(1).map_or(0.0, |n| d[0].1 / n.1))
+    (d[0].0, d.get(1).map_or(f64::NAN, |n| d[0].1 / n.1))
 }
 
 /// One row of the table: (stable, ρ, |p|, ζ, its mode, critical G).
@@ -124,7 +125,11 @@ fn row(
         modes.map_or("lumped".into(), |n| n.to_string()),
         if st.stable { "yes" } else { "**no**" },
         -zeta * w,
-        nearest.map_or("—".into(), |(i, share)| format!("{i} ({share:.2})")),
+        nearest.map_or("—".into(), |(i, share)| if share.is_nan() {
+            i.to_string()
+        } else {
+            format!("{i} ({share:.2})")
+        }),
         k.map_or("—".into(), |k| format!("{k:.4}")),
     );
     // A stable loop is simulated without a non-finite value; an unstable one through the modes
