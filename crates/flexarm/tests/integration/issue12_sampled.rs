@@ -329,3 +329,59 @@ fn issue12_sampled_tick_map_is_exact() {
         assert_eq!(whole.tip_row.dot(&(&a * nalgebra::DVector::zeros(8))), 0.0);
     }
 }
+
+/// The sampled run through the modes converges to the continuous one: ideal hardware at
+/// 10 kHz within 0.01 deg of the continuous run through the same modes (the lumped arm's
+/// acceptance, `sampled::converges_to_the_continuous_simulation_servo_position`) — Fig. 8's
+/// quintic (full correction) with servo-position feedback on the beam in 3 modes, and the
+/// double lead on the beam in one mode with the board's default complementary velocity
+/// estimate. With the leaky integrated accelerometer (the board of the spillover table) the
+/// double lead's runs differ by degrees: that estimate loses the ramp's steady velocity, a
+/// different controller from the continuous loop's (printed, not bounded).
+#[test]
+fn issue12_sampled_converges_to_the_continuous_run_through_the_modes() {
+    let text = "[arm]\ndamping_ratio = 0.01\n[arm.beam]\nmodes = 3\n\
+                [command]\nprofile = \"quintic\"\ndistance_deg = 45.0\nduration_s = 1.75\n\
+                [feedforward]\ncorrection = \"full\"\n\
+                [simulation]\nduration_s = 4.0\nstep_s = 0.001\n";
+    let worst = |hw: &str, text: &str| {
+        let cont = run::simulate(&Scenario::from_toml_str(text, "c.toml").unwrap())
+            .unwrap()
+            .into_response();
+        let s = Scenario::from_toml_str(&format!("{text}{hw}"), "s.toml").unwrap();
+        let r = run::simulate(&s).unwrap().into_response();
+        let ratio = 10;
+        let mut w = [0.0_f64; 2];
+        for k in 0..cont.len() {
+            w[0] = w[0].max(
+                (r.arm_rad()[k * ratio] - cont.arm_rad()[k])
+                    .abs()
+                    .to_degrees(),
+            );
+            w[1] = w[1].max(
+                (r.servo_rad()[k * ratio] - cont.servo_rad()[k])
+                    .abs()
+                    .to_degrees(),
+            );
+        }
+        w
+    };
+    let [arm, hub] = worst("[hardware]\nsample_rate_hz = 10000\n", text);
+    println!("servo position, 3 modes, 10 kHz: tip {arm:.2e} deg, hub {hub:.2e} deg");
+    assert!(arm < 0.01 && hub < 0.01, "{arm} {hub}");
+    let fb = scenario(Some(1), DOUBLE_LEAD.0, "");
+    let fb_text = "[arm]\ndamping_ratio = 0.01\n[arm.beam]\nmodes = 1\n\
+                   [command]\nprofile = \"ramp\"\ndistance_deg = 45.0\nduration_s = 1.5\n\
+                   [feedback]\nscheme = \"double_lead\"\nlead_s = 0.2\n\
+                   [simulation]\nduration_s = 5.0\nstep_s = 0.001\n";
+    assert!(run::stability(&fb).unwrap().stable);
+    let [arm, hub] = worst("[hardware]\nsample_rate_hz = 10000\n", fb_text);
+    println!("double lead, 1 mode, 10 kHz: tip {arm:.2e} deg, hub {hub:.2e} deg");
+    assert!(arm < 0.01 && hub < 0.01, "{arm} {hub}");
+    let [arm, _] = worst(
+        "[hardware]\nsample_rate_hz = 10000\nvelocity_estimate = \"leaky\"\nvelocity_corner_rad_s = 0.5\n",
+        fb_text,
+    );
+    println!("double lead, 1 mode, 10 kHz, leaky velocity estimate: tip {arm:.2} deg");
+    assert!(arm > 0.01);
+}
