@@ -385,3 +385,70 @@ fn issue12_sampled_converges_to_the_continuous_run_through_the_modes() {
     println!("double lead, 1 mode, 10 kHz, leaky velocity estimate: tip {arm:.2} deg");
     assert!(arm > 0.01);
 }
+
+/// The linear model of the stability analysis is the loop the simulator runs: the sampled run
+/// through the modes (ideal converters, so nothing but the linear loop) replayed tick by tick
+/// with `ModalLoopModel`'s pieces — the beam's tick map, the controller's linear transcription
+/// fed the conditioned command, and the accelerometer read with the input held over the last
+/// tick (the state `p` of the loop matrix) — agrees to rounding in the tip, the hub and the
+/// drive command: the double lead at 50 Hz (stable) with 1, 3 and 8 modes, and at 1 kHz with
+/// 2 modes and with 3 modes and a one-tick computation delay, both unstable, over their first
+/// 0.5 s (the simulator run directly: `run::simulate` refuses them).
+#[test]
+fn issue12_sampled_loop_model_is_the_simulated_loop() {
+    use flexarm::sampled::SampledSimulator;
+    let leaky = "velocity_estimate = \"leaky\"\nvelocity_corner_rad_s = 0.5\n";
+    let delayed = format!("{leaky}computation_delay_ticks = 1\n");
+    for (modes, rate, duration, hw) in [
+        (1, 50.0, 5.0, leaky),
+        (3, 50.0, 5.0, leaky),
+        (8, 50.0, 5.0, leaky),
+        (2, 1000.0, 0.5, leaky),
+        (3, 1000.0, 0.5, delayed.as_str()),
+    ] {
+        let delay = hw.contains("delay");
+        let s = on_the_board(Some(modes), DOUBLE_LEAD.0, rate, hw);
+        let model = run::modal_loop_model(&s).unwrap();
+        assert_eq!(model.spectral_radius().unwrap() >= 1.0, rate == 1000.0);
+        let sim = SampledSimulator::with_modes(
+            &s.controller_spec(),
+            &s.plant(),
+            &model.beam,
+            duration,
+            s.hardware().unwrap(),
+        )
+        .unwrap();
+        let r = sim.run();
+        let map = model.tick_map().unwrap();
+        assert_eq!(sim.modal_tick_map(), Some(&map));
+        let mut ctrl = model.lumped.controller().unwrap();
+        let mut x = nalgebra::DVector::<f64>::zeros(map.phi.nrows());
+        let (mut p, mut d) = (0.0, 0.0);
+        let mut worst = [0.0_f64; 3];
+        let mut scale = 0.0_f64;
+        for k in 0..r.response.len() {
+            let y = map.gauge_row.dot(&x);
+            let a = map.accel_row.dot(&x) + map.accel_input_gain * p;
+            let u = ctrl.step(y, a, r.response.corrected_command_rad()[k], 0.0);
+            worst[0] = worst[0].max((map.tip_row.dot(&x) - r.response.arm_rad()[k]).abs());
+            worst[1] = worst[1].max((x[0] - r.response.servo_rad()[k]).abs());
+            worst[2] = worst[2].max((u - r.drive_command[k]).abs());
+            scale = scale.max(x[0].abs()).max(u.abs());
+            // The input held over the next tick: this tick's command, or the last one's
+            // with a computation delay.
+            let applied = if delay {
+                std::mem::replace(&mut d, u)
+            } else {
+                u
+            };
+            x = &map.phi * &x + &map.gamma * applied;
+            p = applied;
+        }
+        println!("N = {modes}, {rate} Hz: |Δ tip|, |Δ hub|, |Δ u| ≤ {:.2e}, {:.2e}, {:.2e} (scale {scale:.2e})", worst[0], worst[1], worst[2]);
+        assert!(
+            worst.iter().all(|w| *w <= 1e-9 * scale.max(1.0)),
+            "{worst:?}"
+        );
+        assert_eq!(r.first_fault(), None);
+    }
+}
