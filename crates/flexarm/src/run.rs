@@ -186,9 +186,14 @@ fn refuse_unstable_modal(s: &Scenario, model: &digital::ModalLoopModel) -> Resul
         unstable_poles,
         critical_gain_per_s: None,
         stable_gains: format!(
-            "the sampled loop through the beam's {} modes at {} Hz has spectral radius {} ≥ 1 \
-             (the linear loop, converters and noise left out; poles as ln z / T)",
+            "the sampled loop through the beam in {} mode{} at {} Hz has spectral radius {} ≥ \
+             1 (the linear loop, converters and noise left out; poles as ln z / T)",
             model.beam.modes().len(),
+            if model.beam.modes().len() == 1 {
+                ""
+            } else {
+                "s"
+            },
             crate::error::Number(model.lumped.hardware.sample_rate_hz),
             crate::error::Number(rho),
         ),

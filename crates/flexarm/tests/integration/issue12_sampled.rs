@@ -452,3 +452,59 @@ fn issue12_sampled_loop_model_is_the_simulated_loop() {
         assert_eq!(r.first_fault(), None);
     }
 }
+
+/// No panic and no non-finite value on extreme boards through the modes: every outcome is a
+/// result or an error (a slow board with eight modes, a fast one, a short run, a delay,
+/// converters, noise and a bias, servo-position and tip feedback).
+#[test]
+fn issue12_sampled_extreme_boards_are_results_or_errors() {
+    let schemes = ["", DOUBLE_LEAD.0, PD_FORWARD.0, "scheme = \"none\"\n"];
+    let boards = [
+        "[hardware]\nsample_rate_hz = 0.5\n",
+        "[hardware]\nsample_rate_hz = 3\nadc_bits = 4\ndac_bits = 3\n",
+        "[hardware]\nsample_rate_hz = 20000\n",
+        "[hardware]\nsample_rate_hz = 20\ncomputation_delay_ticks = 1\nhub_noise_deg = 5\naccel_bias_deg_s2 = 100\nseed = 7\n",
+    ];
+    let mut outcomes = [0; 2];
+    for modes in [1, 8] {
+        for scheme in schemes {
+            for board in boards {
+                let text = format!(
+                    "[arm.beam]\nmodes = {modes}\n\
+                     [command]\nprofile = \"ramp\"\ndistance_deg = 45.0\nduration_s = 1.5\n\
+                     {}[simulation]\nduration_s = 2.0\nstep_s = 0.001\n{board}",
+                    if scheme.is_empty() {
+                        String::new()
+                    } else {
+                        format!("[feedback]\n{scheme}")
+                    }
+                );
+                let s = Scenario::from_toml_str(&text, "extreme.toml").unwrap();
+                if let Ok(st) = run::stability(&s) {
+                    assert!(st
+                        .closed_loop_poles
+                        .iter()
+                        .all(|p| p[0].is_finite() && p[1].is_finite()));
+                }
+                match run::simulate(&s) {
+                    Ok(sim) => {
+                        let r = sim.response();
+                        assert!(r
+                            .arm_rad()
+                            .iter()
+                            .chain(r.servo_rad())
+                            .all(|v| v.is_finite()));
+                        outcomes[0] += 1;
+                    }
+                    Err(e) => {
+                        // Here the refusals are the loops the linear analysis finds unstable.
+                        assert!(matches!(e, flexarm::Error::UnstableLoop { .. }), "{e}");
+                        outcomes[1] += 1;
+                    }
+                }
+            }
+        }
+    }
+    println!("simulated {}, refused {}", outcomes[0], outcomes[1]);
+    assert!(outcomes[0] > 0 && outcomes[1] > 0);
+}
