@@ -464,7 +464,8 @@ impl SampledSimulator {
     }
 
     /// Runs from rest, writing every tick into `out` (resized, allocations reused). The tick
-    /// loop does not allocate.
+    /// loop does not allocate (through the beam's modes the run allocates its two state
+    /// vectors once, before the first tick).
     pub fn run_into(&self, out: &mut SampledResult) {
         match &self.modal {
             None => self.run_ticks(

@@ -269,3 +269,34 @@ fn the_counter_counts() {
     });
     assert!(info.count_total >= 1);
 }
+
+/// The sampled-data run through the beam's modes (issue 12) allocates its two state vectors
+/// once per run, never per tick: a run twice as long allocates exactly as often.
+#[test]
+fn the_sampled_data_tick_loop_through_the_modes_does_not_allocate_per_tick() {
+    let run = |duration_s: f64| {
+        let text = format!(
+            "[arm]\ndamping_ratio = 0.01\n[arm.beam]\nmodes = 3\n\
+             [command]\nprofile = \"ramp\"\ndistance_deg = 45.0\nduration_s = 1.5\n\
+             [feedback]\nscheme = \"double_lead\"\nlead_s = 0.2\n\
+             [simulation]\nduration_s = {duration_s}\n\
+             [hardware]\nsample_rate_hz = 50\nadc_bits = 12\ndac_bits = 12\n\
+             velocity_estimate = \"leaky\"\nvelocity_corner_rad_s = 0.5\n"
+        );
+        let s = Scenario::from_toml_str(&text, "modal-hw.toml").unwrap();
+        let sim = SampledSimulator::with_modes(
+            &s.controller_spec(),
+            &s.plant(),
+            s.modal_beam().unwrap(),
+            duration_s,
+            s.hardware().unwrap(),
+        )
+        .unwrap();
+        let mut out = SampledResult::default();
+        sim.run_into(&mut out);
+        allocation_counter::measure(|| sim.run_into(&mut out)).count_total
+    };
+    let (short, long) = (run(2.0), run(4.0));
+    assert_eq!(short, long);
+    assert!(short <= 2, "{short}");
+}
