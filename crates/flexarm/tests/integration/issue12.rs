@@ -153,6 +153,14 @@ fn issue12_what_the_modal_model_refuses() {
     let text = "[arm.beam]\nmodes = 2\n[hardware]\nsample_rate_hz = 1000\n";
     let s = Scenario::from_toml_str(text, "hw.toml").unwrap();
     run::simulate(&s).unwrap();
+    // The hardware study and the sampled loop's margins are the lumped arm's: refused.
+    for e in [
+        flexarm::study::hardware_study(&s).unwrap_err(),
+        run::analyze_sampled(&s).unwrap_err(),
+    ] {
+        assert!(matches!(e, flexarm::Error::Unsupported { .. }), "{e}");
+        assert!(e.to_string().contains("modes"), "{e}");
+    }
     for key in [
         "backlash_deg = 0.1",
         "coulomb_friction_deg_s = 0.3",
