@@ -66,8 +66,8 @@
 //! the root strain gauge's tip angle minus the hub; the accelerometer the true tip's
 //! acceleration, which the held drive input reaches directly (relative degree 2): it is read
 //! with the input held over the tick that ends at the sample. The `arm` column is the true tip
-//! angle. The drive's backlash and friction, and the servo-position drive's velocity limit, are
-//! refused there.
+//! angle. The drive's backlash and friction are refused there; its velocity limit is modelled
+//! (on the servo-position drive in substeps, as above).
 //!
 //! Rows of the result are the ticks `t_k = k T`, `k = 0 ..= round(duration · f_s)`.
 
@@ -240,6 +240,33 @@ pub struct SampledSimulator {
     friction: bool,
     /// The beam in N modes in place of the lumped arm ([`SampledSimulator::with_modes`]).
     modal: Option<ModalTickMap>,
+    /// With modes, the servo-position drive's velocity limit: the tick in substeps.
+    modal_limit: Option<LimitedDrive>,
+}
+
+/// The servo-position drive with a velocity limit on the beam: over each substep `h` either
+/// the drive's analog loop is closed, `u = G(x_c − x)` (the map `closed`, input `x_c`), or
+/// saturated, `u = ±u_max` (the map `saturated` of the velocity servo, input `u`), chosen from
+/// the state at the substep's start, as on the lumped arm (module docs).
+#[derive(Clone, Debug, PartialEq)]
+struct LimitedDrive {
+    closed: ModalTickMap,
+    saturated: ModalTickMap,
+    gain_per_s: f64,
+    limit_rad_s: f64,
+}
+
+impl LimitedDrive {
+    /// The drive's velocity command `G(x_c − x)`, limited, and whether it saturates.
+    #[inline]
+    fn command(&self, x_c: f64, x: f64) -> (f64, bool) {
+        let u0 = self.gain_per_s * (x_c - x);
+        if u0.abs() > self.limit_rad_s {
+            (self.limit_rad_s.copysign(u0), true)
+        } else {
+            (u0, false)
+        }
+    }
 }
 
 impl SampledSimulator {
@@ -328,6 +355,7 @@ impl SampledSimulator {
             dac,
             friction: hw.coulomb_friction_rad_s > 0.0 || hw.static_friction_rad_s > 0.0,
             modal: None,
+            modal_limit: None,
         })
     }
 
@@ -343,10 +371,11 @@ impl SampledSimulator {
     ///
     /// # Errors
     /// As [`SampledSimulator::new`]; [`Error::Unsupported`] naming the key for the drive's
-    /// nonlinearities, which the modal plant does not model (`backlash_deg`,
-    /// `coulomb_friction_deg_s`, `static_friction_deg_s`, and `velocity_limit_deg_s` on the
-    /// servo-position drive, whose analog loop it saturates; on the velocity servo the limit
-    /// is a clamp of the held command and is applied).
+    /// backlash and friction, which the modal plant does not model (`backlash_deg`,
+    /// `coulomb_friction_deg_s`, `static_friction_deg_s`). The velocity limit is modelled: on
+    /// the velocity servo a clamp of the held command; on the servo-position drive the
+    /// saturation of its analog loop, in substeps of at most `substep_s` (each substep exact
+    /// in the regime, closed or saturated, chosen at its start, as on the lumped arm).
     pub fn with_modes(
         spec: &ControllerSpec<'_>,
         plant: &Apparatus,
@@ -355,7 +384,6 @@ impl SampledSimulator {
         hw: &HardwareSettings,
     ) -> Result<Self, Error> {
         hw.validate()?;
-        let servo_position = spec.feedback.is_none();
         let refuse = |key: &str, what: &str| {
             Error::Unsupported {
             what: format!("`{key}` ({what}) with the beam's modal model (`[arm.beam] modes`)"),
@@ -372,23 +400,30 @@ impl SampledSimulator {
         if hw.static_friction_rad_s > 0.0 {
             return Err(refuse("static_friction_deg_s", "static friction"));
         }
-        if servo_position && hw.velocity_limit_rad_s.is_some() {
-            return Err(refuse(
-                "velocity_limit_deg_s",
-                "the saturation of the drive's analog position loop",
-            ));
-        }
         let mut sim = Self::new(spec, plant, duration_s, hw)?;
-        debug_assert_eq!(sim.substeps, 1, "a linear drive has one substep per tick");
-        sim.modal =
-            Some(beam.tick_map(&plant.servo, sim.mode == DriveMode::Position, hw.sample_s())?);
+        let position = sim.mode == DriveMode::Position;
+        sim.modal = Some(beam.tick_map(&plant.servo, position, hw.sample_s())?);
+        if let (true, Some(limit_rad_s)) = (position, hw.velocity_limit_rad_s) {
+            // `substeps` is ⌈T / substep_s⌉ here (a nonlinear drive), bounded by `new`.
+            let h = hw.sample_s() / sim.substeps as f64;
+            sim.modal_limit = Some(LimitedDrive {
+                closed: beam.tick_map(&plant.servo, true, h)?,
+                saturated: beam.tick_map(&plant.servo, false, h)?,
+                gain_per_s: plant.servo.gain_per_s(),
+                limit_rad_s,
+            });
+        }
         Ok(sim)
     }
 
     /// The beam's one-tick map, when the plant is the beam in N modes
-    /// ([`SampledSimulator::with_modes`]).
+    /// ([`SampledSimulator::with_modes`]) and the drive linear (`None` with the servo-position
+    /// drive's velocity limit: the tick is then divided into substeps).
     pub fn modal_tick_map(&self) -> Option<&ModalTickMap> {
-        self.modal.as_ref()
+        match self.modal_limit {
+            Some(_) => None,
+            None => self.modal.as_ref(),
+        }
     }
 
     /// The controller configuration being run.
@@ -491,6 +526,7 @@ impl SampledSimulator {
                             DriveMode::Velocity => self.hw.velocity_limit_rad_s,
                             DriveMode::Position => None,
                         },
+                        limited: self.modal_limit.as_ref().map(|d| (d, self.substeps)),
                     },
                 )
             }
@@ -750,30 +786,61 @@ struct ModalTick<'a> {
     next: DVector<f64>,
     /// The velocity limit on the drive's velocity command (the velocity servo only).
     velocity_limit_rad_s: Option<f64>,
+    /// The servo-position drive's velocity limit and the substeps per tick.
+    limited: Option<(&'a LimitedDrive, usize)>,
+}
+
+impl ModalTick<'_> {
+    /// `s ← Φ s + Γ u` (no allocation).
+    #[inline]
+    fn step(&mut self, map: &ModalTickMap, u: f64) {
+        self.next.gemv(1.0, &map.phi, &self.s, 0.0);
+        self.next.axpy(u, &map.gamma, 1.0);
+        std::mem::swap(&mut self.s, &mut self.next);
+    }
 }
 
 impl TickPlant for ModalTick<'_> {
     #[inline]
     fn sense(&self, applied_before: f64) -> Sensed {
         let m = self.map;
+        // With the drive's limit the accelerometer's feedthrough is that of the regime the
+        // drive is in at the sample: saturated, the velocity servo driven by ±u_max.
+        let accel = match self
+            .limited
+            .map(|(d, _)| (d, d.command(applied_before, self.s[0])))
+        {
+            Some((d, (u, true))) => {
+                d.saturated.accel_row.dot(&self.s) + d.saturated.accel_input_gain * u
+            }
+            _ => m.accel_row.dot(&self.s) + m.accel_input_gain * applied_before,
+        };
         Sensed {
             hub: self.s[0],
             motor: self.s[0],
             gauge_tip: m.gauge_row.dot(&self.s),
-            accel: m.accel_row.dot(&self.s) + m.accel_input_gain * applied_before,
+            accel,
             arm: m.tip_row.dot(&self.s),
         }
     }
 
     #[inline]
     fn advance(&mut self, applied: f64) -> f64 {
+        if let Some((d, substeps)) = self.limited {
+            for _ in 0..substeps {
+                match d.command(applied, self.s[0]) {
+                    (u, true) => self.step(&d.saturated, u),
+                    (_, false) => self.step(&d.closed, applied),
+                }
+            }
+            return applied;
+        }
         let u = match self.velocity_limit_rad_s {
             Some(lim) => applied.clamp(-lim, lim),
             None => applied,
         };
-        self.next.gemv(1.0, &self.map.phi, &self.s, 0.0);
-        self.next.axpy(u, &self.map.gamma, 1.0);
-        std::mem::swap(&mut self.s, &mut self.next);
+        let map = self.map;
+        self.step(map, u);
         u
     }
 }

@@ -144,8 +144,8 @@ fn issue12_without_modes_the_arm_is_the_lumped_one_bit_for_bit() {
     assert_eq!(a.servo_rad(), b.servo_rad());
 }
 
-/// The drive's nonlinearities on the board (`[hardware]` backlash, friction, the servo-position
-/// drive's velocity limit) and the continuous P-D forward with P-D² tip feedback are refused
+/// The drive's backlash and friction on the board (`[hardware]`) and the continuous P-D
+/// forward with P-D² tip feedback are refused
 /// with the modal model (the first not generalised, the second improper on the beam), each
 /// error naming the key, and the modal keys are checked where they are written.
 #[test]
@@ -165,7 +165,6 @@ fn issue12_what_the_modal_model_refuses() {
         "backlash_deg = 0.1",
         "coulomb_friction_deg_s = 0.3",
         "static_friction_deg_s = 0.5",
-        "velocity_limit_deg_s = 120.0",
     ] {
         let s = Scenario::from_toml_str(&format!("{text}{key}\n"), "hw.toml").unwrap();
         let e = run::simulate(&s).unwrap_err();

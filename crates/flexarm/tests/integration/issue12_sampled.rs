@@ -508,3 +508,73 @@ fn issue12_sampled_extreme_boards_are_results_or_errors() {
     println!("simulated {}, refused {}", outcomes[0], outcomes[1]);
     assert!(outcomes[0] > 0 && outcomes[1] > 0);
 }
+
+/// The servo-position drive's velocity limit on the beam (substeps, the regime chosen at each
+/// substep's start): the hub never moves faster than the limit; halving the substep shrinks
+/// the change in the tip's trajectory (the error is in the event times only, at most first
+/// order as on the lumped arm; here it falls faster: 3.85e-7, 3.47e-8, 2.84e-10 deg at 100,
+/// 50, 25 µs against 12.5 µs); and a limit never reached gives the linear run to rounding (the
+/// substeps' maps compose to the tick's).
+#[test]
+fn issue12_sampled_servo_position_velocity_limit_through_the_modes() {
+    let run = |extra: &str| {
+        let text = format!(
+            "[arm]\ndamping_ratio = 0.01\n[arm.beam]\nmodes = 3\n\
+             [command]\nprofile = \"quintic\"\ndistance_deg = 45.0\nduration_s = 1.75\n\
+             [simulation]\nduration_s = 3.0\nstep_s = 0.001\n\
+             [hardware]\nsample_rate_hz = 1000\n{extra}"
+        );
+        run::simulate(&Scenario::from_toml_str(&text, "limit.toml").unwrap())
+            .unwrap()
+            .into_response()
+    };
+    let limit_deg_s = 20.0;
+    let limited = |substep: f64| {
+        run(&format!(
+            "velocity_limit_deg_s = {limit_deg_s}\nsubstep_s = {substep}\n"
+        ))
+    };
+    let max_diff_deg = |a: &flexarm::sim::SimResult, b: &flexarm::sim::SimResult| {
+        a.arm_rad()
+            .iter()
+            .zip(b.arm_rad())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+            .to_degrees()
+    };
+    let r = limited(1e-5);
+    let fastest_deg_s = r
+        .servo_rad()
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs() * 1000.0)
+        .fold(0.0, f64::max)
+        .to_degrees();
+    let free = run("");
+    let free_fastest_deg_s = free
+        .servo_rad()
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs() * 1000.0)
+        .fold(0.0, f64::max)
+        .to_degrees();
+    println!("hub speed: {fastest_deg_s:.4} deg/s limited to {limit_deg_s}, {free_fastest_deg_s:.3} deg/s free");
+    assert!(free_fastest_deg_s > 1.5 * limit_deg_s);
+    assert!(
+        fastest_deg_s <= limit_deg_s * (1.0 + 1e-9),
+        "{fastest_deg_s}"
+    );
+    assert!(fastest_deg_s > 0.99 * limit_deg_s);
+    let d: Vec<f64> = [1e-4, 5e-5, 2.5e-5]
+        .iter()
+        .map(|h| max_diff_deg(&limited(*h), &limited(1.25e-5)))
+        .collect();
+    println!(
+        "tip change against substep 12.5 µs: {:.2e}, {:.2e}, {:.2e} deg at 100, 50, 25 µs",
+        d[0], d[1], d[2]
+    );
+    assert!(d[0] > d[1] && d[1] > d[2] && d[2] > 0.0, "{d:?}");
+    assert!(d[0] / d[1] > 1.5 && d[1] / d[2] > 1.5, "{d:?}");
+    let never = run("velocity_limit_deg_s = 10000\nsubstep_s = 1e-4\n");
+    let e = max_diff_deg(&never, &free);
+    println!("limit never reached: {e:.2e} deg from the linear run");
+    assert!(e < 1e-9, "{e}");
+}
