@@ -199,10 +199,10 @@ fn issue12_sampled_spillover() {
                     // The P-D² through the 100 rad/s filter: unstable at every N and rate.
                     ("P-D forward + P-D²", _) => {
                         assert!(!stable);
-                        // One mode: the algebraic loop through the jerk filter, gain 5.737
-                        // (printed below), a real pole growing by about that factor per tick.
+                        // One mode: a fast real pole, the loop through the accelerometer's
+                        // feedthrough (its high-frequency gain about 6.0, printed below).
                         if n == 1 && rate == 5000.0 {
-                            assert!((rho / 5.737 - 1.0).abs() < 0.03 && zeta == -1.0, "{rho}");
+                            assert!(rho > 4.0 && zeta == -1.0, "{rho}");
                         }
                     }
                     // Through a 10 rad/s filter: stable with one mode, unstable from two.
@@ -230,18 +230,43 @@ fn issue12_sampled_spillover() {
             (w2 / rate / 2.0).sin() / (w2 / rate / 2.0)
         );
     }
-    // The P-D² term's algebraic loop on the beam: the jerk filter's high-frequency gain ω_f times
-    // the accelerometer's feedthrough c_tip A b, through G·pd_s·pd2_s2; above 1 it is a fast
-    // real unstable pole (one mode: ρ = 5.64 at 5 kHz with ω_f = 100 rad/s).
+    // The jerk filter's corner at which the P-D² loop with one mode loses stability (ρ = 1),
+    // by bisection between 10 rad/s (stable) and 100 rad/s (unstable), at 5 kHz and 1 kHz.
+    for rate in [5000.0, 1000.0] {
+        let rho = |wf: f64| {
+            let hw = format!("{}derivative_filter_rad_s = {wf}\n", PD_FORWARD.1);
+            run::modal_loop_model(&on_the_board(Some(1), PD_FORWARD.0, rate, &hw))
+                .unwrap()
+                .spectral_radius()
+                .unwrap()
+        };
+        let (mut lo, mut hi) = (10.0, 100.0);
+        assert!(rho(lo) < 1.0 && rho(hi) >= 1.0);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if rho(mid) < 1.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        println!("P-D², one mode, {rate} Hz: stable for ω_f below {lo:.2} rad/s");
+        assert!(lo > 12.0 && lo < 17.0, "{lo}");
+    }
+    // The P-D² law on the beam's accelerometer feedthrough: the drive input reaches the
+    // reading directly (c_tip A b), and the law feeds it back through `pd2_s2·ÿ` and, through
+    // the jerk filter (high-frequency gain ω_f), `pd_s·pd2_s2·y⃛`: a loop of gain about
+    // G·pd2_s2·(1 + pd_s·ω_f)·|c_tip A b| at high frequency.
     for n in [1, 2, 3, 4, 8] {
         let s = on_the_board(Some(n), PD_FORWARD.0, 5000.0, PD_FORWARD.1);
         let map = run::modal_loop_model(&s).unwrap().tick_map().unwrap();
         let cab = map.accel_input_gain;
+        let gain = |wf: f64| 3.4 * 0.04 * (1.0 + 0.2 * wf) * cab.abs();
         println!(
-            "N = {n}: c_tip A b = {cab:.4} 1/s; G·pd_s·pd2_s2·ω_f·|c_tip A b| = {:.3} (ω_f = 100), {:.3} (ω_f = 10); ω_f where it is 1: {:.2} rad/s",
-            3.4 * 0.2 * 0.04 * 100.0 * cab.abs(),
-            3.4 * 0.2 * 0.04 * 10.0 * cab.abs(),
-            1.0 / (3.4 * 0.2 * 0.04 * cab.abs())
+            "N = {n}: c_tip A b = {cab:.4} 1/s; G·pd2_s2·(1 + pd_s·ω_f)·|c_tip A b| = {:.3} (ω_f = 100), {:.3} (ω_f = 10); 1 at ω_f = {:.2} rad/s",
+            gain(100.0),
+            gain(10.0),
+            (1.0 / (3.4 * 0.04 * cab.abs()) - 1.0) / 0.2,
         );
     }
 }
