@@ -218,8 +218,10 @@ async fn waiting_for_a_busy_worker_past_the_timeout_is_503() {
         ..Limits::default()
     };
     let a = app(limits);
-    // 60 000 steps: seconds in the (unoptimised) test build.
-    let long = "[simulation]\nduration_s = 60.0\n";
+    // The P-D forward loop (its analysis, Bode diagram and figures) over 199 000 steps: seconds
+    // in the (unoptimised) test build, even on an idle machine. (60 000 steps of the servo loop
+    // were seen to finish inside the 250 ms this test needs on an idle CI machine.)
+    let long = "[feedback]\nscheme = \"pd_forward\"\n[simulation]\nduration_s = 199.0\n";
     let slow = tokio::spawn(call(a.clone(), "/api/design", None, long));
     tokio::time::sleep(Duration::from_millis(50)).await;
     let (status, _) = call(a.clone(), "/api/design", None, "").await;
