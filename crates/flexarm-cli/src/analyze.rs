@@ -58,6 +58,27 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
         return Ok(());
     }
+    if let Some(tip) = flexarm::run::modal_tip_feedback(&s)? {
+        // The loop through the beam's N modes (continuous: no discrete margins with modes).
+        if args.json {
+            let v = flexarm::json::scenario_analysis(&s)?;
+            crate::outln!("{}", serde_json::to_string_pretty(&v)?);
+        } else {
+            let a = flexarm::run::analyze(&s).context("the frequency analysis failed")?;
+            let mut t = text(s.name(), tip.scheme().name(), &a);
+            let n = tip.beam().modes().len();
+            t = t.replacen(
+                "\nOpen loop L(s)",
+                &format!(
+                    "\nThrough the beam in {n} mode{}:\nOpen loop L(s)",
+                    if n == 1 { "" } else { "s" }
+                ),
+                1,
+            );
+            crate::console::print(&t)?;
+        }
+        return Ok(());
+    }
     let (lp, a) = analysis(&s)?;
     let sampled = flexarm::run::analyze_sampled(&s).context("the sampled-loop analysis failed")?;
     if args.json {

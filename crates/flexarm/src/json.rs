@@ -289,6 +289,15 @@ pub fn scenario_analysis(s: &Scenario) -> Result<serde_json::Value, Error> {
             &crate::run::analyze_servo_position(s)?,
         ));
     }
+    if let Some(tip) = crate::run::modal_tip_feedback(s)? {
+        // Through the beam's modes: the continuous loop (the discrete margins are not computed
+        // with modes; the sampled loop's verdict is `flexarm simulate`'s and `stability`'s).
+        let a = crate::run::analyze(s)?;
+        let mut v = analysis(tip.scheme().name(), &a);
+        v["loop"] = "tip_feedback".into();
+        v["modes"] = tip.beam().modes().len().into();
+        return Ok(v);
+    }
     let lp = crate::run::tip_feedback(s)?;
     let a = lp.analyze()?;
     let sampled = crate::run::analyze_sampled(s)?;

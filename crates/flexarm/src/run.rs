@@ -7,9 +7,9 @@
 //! | no `[feedback]`, no `[hardware]` | [`ServoLoopSimulator`] (Eq. 11, exact) | always stable (the servo loop of Eq. 11 has its poles in the left half-plane for every valid apparatus) | the servo's position loop `G/(s(1 + τ_d s))` and the command-to-tip response with the correction and shaper ([`analyze_servo_position`]) |
 //! | `[feedback]` | [`TipLoopSimulator`] (exact) | the closed-loop poles | the continuous open loop |
 //! | `[arm.beam] modes = N`, no `[feedback]`, no `[hardware]` | [`ModalServoLoopSimulator`] (the beam in N modes, exact) | the servo loop with the N modes (2N + 2 poles) | as the servo loop, on the lumped arm (the first mode) |
-//! | `[arm.beam] modes = N` and `[feedback]` | [`ModalTipLoopSimulator`] (exact; the gauge's position and velocity and a tip accelerometer fed back, `arm_rad` the true tip angle; refused when unstable, and for a `G·C·H` of polynomial degree ≥ 3, such as `pd_forward`, which needs `u̇` on the beam) | the eigenvalues of the realised `A_cl` (every mode; `critical_gain_per_s` not computed: `None`) | refused ([`Error::Unsupported`]): the frequency analysis of the loop through the modes is not done |
+//! | `[arm.beam] modes = N` and `[feedback]` | [`ModalTipLoopSimulator`] (exact; the gauge's position and velocity and a tip accelerometer fed back, `arm_rad` the true tip angle; refused when unstable, and for a `G·C·H` of polynomial degree ≥ 3, such as `pd_forward`, which needs `u̇` on the beam) | the eigenvalues of the realised `A_cl` (every mode; `critical_gain_per_s` not computed: `None`) | the continuous loop through the modes ([`ModalTipFeedback::open_loop`]: one rational function of degree 2N + 2 + the compensator's): every crossover and margin, Ms/Mt, the critical gain, the poles and the Nyquist count |
 //! | `[hardware]` | [`SampledSimulator`]: the plant exactly between ticks, the `flexarm-rt` controller at the sample rate | the sampled loop's spectral radius | the continuous design and the sampled loop side by side |
-//! | `[hardware]` and `[arm.beam] modes = N` | [`SampledSimulator::with_modes`]: the beam in N modes, one exact map per tick, the gauge's deflection and the true tip's acceleration (with the held input's feedthrough) read, `arm_rad` the true tip angle; refused when the sampled loop is unstable ([`modal_loop_model`]: ρ ≥ 1), and for the drive's backlash and friction (its velocity limit is modelled) | the spectral radius of the sampled loop through the modes ([`digital::ModalLoopModel`]), its critical gain | refused ([`Error::Unsupported`]); so is [`analyze_sampled`] |
+//! | `[hardware]` and `[arm.beam] modes = N` | [`SampledSimulator::with_modes`]: the beam in N modes, one exact map per tick, the gauge's deflection and the true tip's acceleration (with the held input's feedthrough) read, `arm_rad` the true tip angle; refused when the sampled loop is unstable ([`modal_loop_model`]: ρ ≥ 1), and for the drive's backlash and friction (its velocity limit is modelled) | the spectral radius of the sampled loop through the modes ([`digital::ModalLoopModel`]), its critical gain | with `[feedback]` the continuous loop through the modes (as above); [`analyze_sampled`], the discrete margins, is refused ([`Error::Unsupported`]) |
 //!
 //! ```
 //! use flexarm::scenario::Scenario;
@@ -376,11 +376,12 @@ pub fn evaluate(s: &Scenario, out: &mut SimResult) -> Result<Evaluation, Error> 
 /// the command-to-tip response).
 ///
 /// # Errors
-/// Those of [`TipFeedback::analyze`] and [`crate::freq::analyze`]; [`Error::Unsupported`]
-/// for `[feedback]` with `[arm.beam] modes` (module docs).
+/// Those of [`TipFeedback::analyze`] and [`crate::freq::analyze`]; with `[feedback]` and
+/// `[arm.beam] modes`, those of [`ModalTipFeedback::open_loop`] (a scheme the beam cannot take).
 pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
-    if s.feedback.is_some() && s.modal_beam().is_some() {
-        return Err(modal_analysis_unsupported());
+    if let Some(tip) = modal_tip_feedback(s)? {
+        // The loop through the beam's N modes, as one rational function.
+        return crate::freq::analyze(&tip.open_loop()?);
     }
     match s.feedback {
         Some(_) => tip_feedback(s)?.analyze(),
@@ -388,15 +389,14 @@ pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
     }
 }
 
-/// The frequency analysis of tip feedback through the modes is not done.
+/// The lumped loop object does not exist for tip feedback through the modes.
 fn modal_analysis_unsupported() -> Error {
     Error::Unsupported {
-        what: "the frequency analysis of arm-tip feedback with the beam's modal model \
-               (`[arm.beam] modes`)"
+        what: "this view of arm-tip feedback with the beam's modal model (`[arm.beam] modes`)"
             .into(),
-        reason: "margins of the loop through the modes are not computed yet; `flexarm \
-                 simulate` and the stability verdict (the closed-loop poles with every mode) \
-                 are, or remove `modes` to analyse the lumped arm"
+        reason: "it is drawn for the lumped arm's loop only; `flexarm analyze` (margins, \
+                 Ms/Mt, critical gain, Nyquist through every mode), `simulate` and the \
+                 stability verdict run through the modes, or remove `modes` for the lumped arm"
             .into(),
     }
 }

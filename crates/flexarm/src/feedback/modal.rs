@@ -344,6 +344,95 @@ impl ModalTipFeedback {
         )
     }
 
+    /// The loop opened at the drive as labelled factors for [`freq::analyze`]:
+    /// `L(s) = (a) G/(1 + τ_d s) · (b) 1/s · (c) F(s)`, where `(c)` is the beam in its N modes,
+    /// its sensors and the compensator per unit gain,
+    ///
+    /// ```text
+    /// F = [(q₀ + q₁ s + r_y/d_k) A_sg + q₂ s² A_tip]            (velocity from the gauge)
+    /// F = [(q₀ + r_y/d_k) A_sg + (q₁ s + q₂ s²) A_tip]          (velocity from the accelerometer)
+    /// A(s) = 1 − s² Σ_i c_i Γ_i / (s² + 2ζ_iω_i s + ω_i²)        (sensor over hub, c_i its row)
+    /// ```
+    ///
+    /// with `q`, `r_y`, `d_k` the compensator's split per unit gain (as [`Self::realize`]).
+    /// The same loop as [`Self::open_loop_response`], as one rational function, so the margins,
+    /// crossovers, Ms/Mt, the critical gain and the Nyquist count of the lumped loop's analysis
+    /// apply unchanged. Its polynomials have degree 2N + 2 + the compensator's: well conditioned
+    /// for the few modes that matter; for many modes (N ≳ 5) compare the closed-loop poles with
+    /// [`Self::closed_loop_poles`] (the eigenvalues of the realised state space).
+    ///
+    /// # Errors
+    /// As [`Self::realize`] (a scheme the beam cannot take is refused the same way).
+    pub fn open_loop(&self) -> Result<freq::OpenLoop, Error> {
+        use crate::lti::{Poly, Tf};
+        // The refusals of the realisation (improper loop, singular algebraic loop).
+        self.realize()?;
+        let split = CompensatorSplit::new(&self.scheme, 1.0)?;
+        let (dk, qy, ry) = (&split.dk, &split.qy, &split.ry);
+        let s = Poly::s();
+        let modes = self.beam.modes();
+        let dens: Vec<Poly> = modes
+            .iter()
+            .map(|m| {
+                Poly::new(vec![
+                    m.omega_rad_s * m.omega_rad_s,
+                    2.0 * m.damping_ratio * m.omega_rad_s,
+                    1.0,
+                ])
+            })
+            .collect();
+        let all = dens.iter().fold(Poly::constant(1.0), |acc, d| &acc * d);
+        // A(s)·Π D_i for a sensor row: Π D_i − s² Σ c_i Γ_i Π_{j≠i} D_j.
+        let numerator = |row: &DVector<f64>| -> Poly {
+            let s2 = &s * &s;
+            let mut n = all.clone();
+            for (i, m) in modes.iter().enumerate() {
+                let others = dens
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| *j != i)
+                    .fold(Poly::constant(1.0), |acc, (_, d)| &acc * d);
+                let c = row[2 + 2 * i] * m.participation;
+                n = &n - &(&s2 * &others).scale(c);
+            }
+            n
+        };
+        let n_sg = numerator(&self.beam.strain_gauge_tip_angle_row());
+        let n_tip = numerator(&self.beam.tip_angle_row());
+        let q = |i: usize| Poly::constant(qy.coeff(i));
+        let (gauge_part, tip_part) = match self.velocity {
+            VelocitySensor::StrainGauge => (&q(0) + &(&s * &q(1)), &(&s * &s) * &q(2)),
+            VelocitySensor::Accelerometer => (q(0), &(&s * &q(1)) + &(&(&s * &s) * &q(2))),
+        };
+        // F·d_k·Π D_i = ((gauge part)·d_k + r_y)·N_sg + (tip part)·d_k·N_tip.
+        let num = &(&(&(&gauge_part * dk) + ry) * &n_sg) + &(&(&tip_part * dk) * &n_tip);
+        let den = dk * &all;
+        let tau = self.servo.time_constant_s();
+        let g = self.gain_per_s();
+        let factor = |label: String, tf: Tf| freq::LoopFactor { label, tf };
+        Ok(freq::OpenLoop {
+            factors: vec![
+                factor(
+                    "(a) servo G/(1 + τ_d s)".into(),
+                    Tf::new(vec![g], vec![1.0, tau])?,
+                ),
+                factor(
+                    "(b) integrator 1/s".into(),
+                    Tf::new(vec![1.0], vec![0.0, 1.0])?,
+                ),
+                factor(
+                    format!(
+                        "(c) beam in {} mode{}, sensors and compensator",
+                        modes.len(),
+                        if modes.len() == 1 { "" } else { "s" }
+                    ),
+                    Tf::from_polys(num, den)?,
+                ),
+            ],
+            gain_per_s: g,
+        })
+    }
+
     /// The loop's stability against its gain G (the compensator and plant fixed, `L = G L₁`):
     /// the positive gains at which a closed-loop pole crosses the imaginary axis, the stable
     /// intervals between them, and the critical gain as [`freq::GainStability`] defines it
@@ -763,6 +852,47 @@ mod tests {
     /// The accelerometer's feedthrough is `(1 − Σ Γ_i φ_i(L)/L)/τ_d`: never zero, of
     /// alternating sign, and falling in size as modes are added (the rigid rotation's expansion
     /// `Σ Γ_i φ_i(L) → L`). Obtained: −2.11, 0.343, −0.106, …, 0.0055 1/s for N = 1 … 8.
+    /// The open loop as one rational function ([`ModalTipFeedback::open_loop`]) is the loop of
+    /// the state space: at every frequency it equals [`ModalTipFeedback::open_loop_response`]
+    /// (complex arithmetic on the matrices), and the roots of its characteristic polynomial
+    /// are the eigenvalues of the realised `A_cl`; modes 1, 2, 3, both velocity sensors, every
+    /// scheme of the checks.
+    #[test]
+    fn the_open_loop_polynomials_are_the_state_space_loop() {
+        for n in [1, 2, 3] {
+            for velocity in [VelocitySensor::StrainGauge, VelocitySensor::Accelerometer] {
+                for (scheme, _) in schemes() {
+                    let lp =
+                        ModalTipFeedback::new(paper::apparatus().servo, beam(n), scheme.clone())
+                            .unwrap()
+                            .with_velocity_sensor(velocity);
+                    let ol = lp.open_loop().unwrap();
+                    let l = ol.total();
+                    for w in [0.05, 0.7, 5.0, 7.4, 30.0, 131.0, 400.0, 2000.0] {
+                        let a = l.freq_response(w);
+                        let b = lp.open_loop_response(w).unwrap();
+                        assert!(
+                            (a - b).norm() <= 1e-7 * b.norm().max(1e-9),
+                            "N = {n}, {velocity:?}, {scheme:?}, ω = {w}: {a} vs {b}"
+                        );
+                    }
+                    let mut roots = freq::closed_loop_poles(&l);
+                    let mut eig = lp.closed_loop_poles().unwrap();
+                    assert_eq!(roots.len(), eig.len(), "N = {n}, {scheme:?}");
+                    let key = |p: &Complex| (p.re, p.im);
+                    roots.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+                    eig.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+                    for (r, e) in roots.iter().zip(&eig) {
+                        assert!(
+                            (r - e).norm() <= 1e-6 * e.norm().max(1.0),
+                            "N = {n}, {velocity:?}, {scheme:?}: {r} vs {e}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_tip_has_relative_degree_two_with_a_vanishing_feedthrough() {
         let servo = paper::apparatus().servo;

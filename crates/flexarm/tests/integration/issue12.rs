@@ -498,3 +498,51 @@ fn issue12_spillover_of_tip_feedback_through_the_modes() {
         println!("| P-D forward + P-D² | — | {n} | | | refused | | | |");
     }
 }
+
+/// Issue 12: `analyze` includes the higher modes. The loop through the beam, as one rational
+/// function, gives the same closed-loop poles as the realised state space
+/// (`run::stability`), the same critical gain as `ModalTipFeedback::gain_stability` (a
+/// frequency scan of the state space's `L₁(jω)` with bisection — a different method), and a
+/// Nyquist count that agrees with the poles: stable with one mode, unstable from two on (the
+/// spillover study).
+#[test]
+fn issue12_analyze_through_the_modes() {
+    for (modes, stable) in [(1, true), (2, false), (3, false)] {
+        let s = tip_feedback_on_the_beam(modes, "scheme = \"double_lead\"", 0.001, 5.0);
+        let a = run::analyze(&s).unwrap();
+        assert_eq!(
+            a.verdict == flexarm::freq::Verdict::Stable,
+            stable,
+            "N = {modes}"
+        );
+        assert!(a.verdicts_agree, "N = {modes}: poles and Nyquist disagree");
+        let st = run::stability(&s).unwrap();
+        assert_eq!(st.stable, stable);
+        let mut eig: Vec<[f64; 2]> = st.closed_loop_poles.clone();
+        let mut ours: Vec<[f64; 2]> = a.closed_loop_poles.iter().map(|p| [p.re, p.im]).collect();
+        assert_eq!(eig.len(), ours.len(), "N = {modes}");
+        let key = |p: &[f64; 2]| (p[0], p[1]);
+        eig.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+        ours.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+        for (x, y) in eig.iter().zip(&ours) {
+            let scale = x[0].hypot(x[1]).max(1.0);
+            assert!(
+                (x[0] - y[0]).hypot(x[1] - y[1]) < 1e-6 * scale,
+                "N = {modes}: {x:?} vs {y:?}"
+            );
+        }
+        let tip = run::modal_tip_feedback(&s).unwrap().unwrap();
+        let scan = tip.gain_stability().unwrap().critical_gain_per_s.unwrap();
+        let poly = a.gain_stability.critical_gain_per_s.unwrap();
+        assert!(
+            (scan - poly).abs() < 1e-4 * poly,
+            "N = {modes}: {scan} vs {poly}"
+        );
+    }
+    // The JSON says which loop it is.
+    let s = tip_feedback_on_the_beam(3, "scheme = \"double_lead\"", 0.001, 5.0);
+    let v = flexarm::json::scenario_analysis(&s).unwrap();
+    assert_eq!(v["loop"], "tip_feedback");
+    assert_eq!(v["modes"], 3);
+    assert!(v["critical_gain_per_s"].as_f64().unwrap() < 0.1);
+}
