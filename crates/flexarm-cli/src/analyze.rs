@@ -8,8 +8,7 @@
 
 use crate::load;
 use anyhow::{anyhow, Context};
-use flexarm::feedback::TipFeedback;
-use flexarm::freq::Analysis;
+use flexarm::freq::{Analysis, OpenLoop};
 use flexarm::scenario::Scenario;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -24,11 +23,22 @@ pub struct Args {
     pub json: bool,
 }
 
+/// A scenario's arm-tip feedback loop: the lumped arm's, or the loop through the beam's modes
+/// (`[arm.beam] modes`).
+pub struct AnalysedLoop {
+    /// The scheme's name (`double_lead`, …).
+    pub scheme: String,
+    /// The open loop as labelled factors.
+    pub open_loop: OpenLoop,
+    /// The number of beam modes the loop runs through (`None`: the lumped arm).
+    pub modes: Option<usize>,
+}
+
 /// The loop of a scenario with `[feedback]`, analysed.
 ///
 /// # Errors
 /// No `[feedback]` section, or an analysis error.
-pub fn analysis(s: &Scenario) -> anyhow::Result<(TipFeedback, Analysis)> {
+pub fn analysis(s: &Scenario) -> anyhow::Result<(AnalysedLoop, Analysis)> {
     if s.feedback().is_none() {
         return Err(anyhow!(
             "scenario `{}` has no [feedback] section: the stability analysis is for arm-tip \
@@ -36,8 +46,23 @@ pub fn analysis(s: &Scenario) -> anyhow::Result<(TipFeedback, Analysis)> {
             s.name()
         ));
     }
+    if let Some(tip) = flexarm::run::modal_tip_feedback(s)? {
+        let open_loop = tip.open_loop()?;
+        let a = flexarm::freq::analyze(&open_loop).context("the frequency analysis failed")?;
+        let lp = AnalysedLoop {
+            scheme: tip.scheme().name().into(),
+            open_loop,
+            modes: Some(tip.beam().modes().len()),
+        };
+        return Ok((lp, a));
+    }
     let lp = flexarm::run::tip_feedback(s)?;
     let a = lp.analyze().context("the frequency analysis failed")?;
+    let lp = AnalysedLoop {
+        scheme: lp.scheme().name().into(),
+        open_loop: lp.open_loop(),
+        modes: None,
+    };
     Ok((lp, a))
 }
 
@@ -58,15 +83,22 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    if let Some(tip) = flexarm::run::modal_tip_feedback(&s)? {
-        // The loop through the beam's N modes (continuous: no discrete margins with modes).
-        if args.json {
-            let v = flexarm::json::scenario_analysis(&s)?;
-            crate::outln!("{}", serde_json::to_string_pretty(&v)?);
-        } else {
-            let a = flexarm::run::analyze(&s).context("the frequency analysis failed")?;
-            let mut t = text(s.name(), tip.scheme().name(), &a);
-            let n = tip.beam().modes().len();
+    let (lp, a) = analysis(&s)?;
+    // The discrete margins are not computed through the beam's modes.
+    let sampled = match lp.modes {
+        Some(_) => None,
+        None => flexarm::run::analyze_sampled(&s).context("the sampled-loop analysis failed")?,
+    };
+    if args.json {
+        let mut v = flexarm::json::analysis_with_sampled(&lp.scheme, &a, sampled.as_ref())?;
+        v["loop"] = "tip_feedback".into();
+        if let Some(n) = lp.modes {
+            v["modes"] = n.into();
+        }
+        crate::outln!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        let mut t = text(s.name(), &lp.scheme, &a);
+        if let Some(n) = lp.modes {
             t = t.replacen(
                 "\nOpen loop L(s)",
                 &format!(
@@ -75,18 +107,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 ),
                 1,
             );
-            crate::console::print(&t)?;
         }
-        return Ok(());
-    }
-    let (lp, a) = analysis(&s)?;
-    let sampled = flexarm::run::analyze_sampled(&s).context("the sampled-loop analysis failed")?;
-    if args.json {
-        let mut v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
-        v["loop"] = "tip_feedback".into();
-        crate::outln!("{}", serde_json::to_string_pretty(&v)?);
-    } else {
-        let mut t = text(s.name(), lp.scheme().name(), &a);
         if let Some(d) = &sampled {
             t = t.replacen(
                 "\nOpen loop L(s)",

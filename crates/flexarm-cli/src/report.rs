@@ -956,8 +956,9 @@ pub fn scenario_page(s: &Scenario, text: &str, file: &str) -> anyhow::Result<Str
         Some(_) => Some(crate::analyze::analysis(s)?),
         None => None,
     };
+    // The discrete margins are not computed through the beam's modes.
     let sampled = match (s.feedback(), s.hardware()) {
-        (Some(_), Some(_)) => {
+        (Some(_), Some(_)) if s.modal_beam().is_none() => {
             flexarm::run::analyze_sampled(s).context("the sampled-loop analysis failed")?
         }
         _ => None,
@@ -1065,7 +1066,7 @@ pub fn scenario_page(s: &Scenario, text: &str, file: &str) -> anyhow::Result<Str
                     "Continuous design (the limit of the digital controller as T → 0)".into(),
                 ));
             }
-            for b in analysis_blocks(a, lp.scheme().name()) {
+            for b in analysis_blocks(a, &lp.scheme) {
                 asec.push(b);
             }
         }
@@ -1174,8 +1175,10 @@ pub fn scenario_page(s: &Scenario, text: &str, file: &str) -> anyhow::Result<Str
             zoom.to_svg(),
             "The Nyquist diagram near −1 — `flexarm nyquist`'s nyquist_zoom.svg.".into(),
         )?);
-        let (_, zoom, _) =
-            crate::rootlocus::plots(&format!("Root locus against G{design} — {}", s.name()), lp)?;
+        let (_, zoom, _) = crate::rootlocus::plots(
+            &format!("Root locus against G{design} — {}", s.name()),
+            &lp.open_loop,
+        )?;
         fsec.push(figure(
             "fig-rootlocus",
             zoom.to_svg(),

@@ -24,7 +24,10 @@ pub use crate::bode::Args;
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     let (lp, _) = crate::analyze::analysis(&s)?;
-    let (rl, zoom, full) = plots(&format!("Root locus against G — {}", s.name()), &lp)?;
+    let (rl, zoom, full) = plots(
+        &format!("Root locus against G — {}", s.name()),
+        &lp.open_loop,
+    )?;
     let mut out = Outputs::new();
     out.add("rootlocus.csv", csv(&rl));
     for (name, p) in [("rootlocus", &zoom), ("rootlocus_full", &full)] {
@@ -51,9 +54,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 /// A loop whose open loop per unit gain cannot be formed.
 pub fn plots(
     title: &str,
-    lp: &flexarm::feedback::TipFeedback,
+    ol: &flexarm::freq::OpenLoop,
 ) -> anyhow::Result<(RootLocus, LinePlot, LinePlot)> {
-    let ol = lp.open_loop();
     let l1 = ol.per_unit_gain().context("the loop per unit gain")?;
     let rl = root_locus(&l1, ol.gain_per_s);
     let zoom = plot(title, &rl, window(&rl));

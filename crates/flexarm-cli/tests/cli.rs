@@ -119,6 +119,47 @@ fn params_beam_form() {
     );
 }
 
+/// Issue 12: `analyze`, `bode`, `nyquist`, `nichols` and `rootlocus` run through the beam's
+/// modes: the double lead on the beam in 3 modes is unstable with a critical gain near
+/// 0.067 1/s (docs/beam.md), the text says which loop, the JSON says `modes`, and every figure
+/// command writes its files.
+#[test]
+fn issue12_the_loop_views_run_through_the_modes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(example("beam-fig11-double-lead.toml"))
+        .unwrap()
+        .replace("modes = 1", "modes = 3");
+    assert!(text.contains("modes = 3"));
+    let file = tmp.path().join("beam3.toml");
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    let v = json(&flexarm(&["analyze", f, "--json"]));
+    assert_eq!(v["modes"], 3);
+    assert_eq!(v["verdict"], "unstable");
+    let g = v["critical_gain_per_s"].as_f64().unwrap();
+    assert!((g - 0.0672).abs() < 1e-3, "{g}");
+    let t = stdout(&flexarm(&["analyze", f]));
+    assert!(t.contains("Through the beam in 3 modes"), "{t}");
+    for (cmd, file) in [
+        ("bode", "bode.png"),
+        ("nyquist", "nyquist.png"),
+        ("nichols", "nichols.png"),
+        ("rootlocus", "rootlocus.png"),
+    ] {
+        let out = tmp.path().join(cmd);
+        let o = flexarm(&[cmd, f, "--out", out.to_str().unwrap()]);
+        assert!(
+            o.status.success(),
+            "{cmd}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(
+            std::fs::metadata(out.join(file)).unwrap().len() > 10_000,
+            "{cmd}"
+        );
+    }
+}
+
 /// Issue 12: with `[arm.beam] modes = 3`, `params` prints every mode's frequency, damping and
 /// participation, and `--json` adds `mode_frequencies_hz` (ascending) and `mode_participation`;
 /// without `modes` neither appears.
