@@ -143,12 +143,18 @@ fn loop_analysis(s: &Scenario) -> Result<(Value, Option<String>, Value), ApiErro
     if s.feedback().is_none() {
         return Ok((Value::Null, Some(NEEDS_FEEDBACK.to_string()), Value::Null));
     }
-    let analysed = flexarm::run::tip_feedback(s).and_then(|lp| {
-        let a = lp.analyze()?;
-        let sampled = flexarm::run::analyze_sampled(s)?;
-        let v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
-        Ok((a, v))
-    });
+    let analysed = match flexarm::run::modal_tip_feedback(s) {
+        // Through the beam's modes: the continuous loop (`analyze --json`'s object).
+        Ok(Some(_)) => flexarm::run::analyze(s)
+            .and_then(|a| flexarm::json::scenario_analysis(s).map(|v| (a, v))),
+        Ok(None) => flexarm::run::tip_feedback(s).and_then(|lp| {
+            let a = lp.analyze()?;
+            let sampled = flexarm::run::analyze_sampled(s)?;
+            let v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
+            Ok((a, v))
+        }),
+        Err(e) => Err(e),
+    };
     match analysed {
         Ok((a, v)) => {
             let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a)

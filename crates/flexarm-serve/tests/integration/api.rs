@@ -348,3 +348,21 @@ async fn every_example_and_its_broken_half_is_answered_without_a_server_error() 
         }
     }
 }
+
+/// Issue 12: the page's loop analysis runs through the beam's modes: the double lead on the
+/// beam in 3 modes is analysed (unstable, critical gain near 0.067 1/s, a Bode diagram), not
+/// refused.
+#[tokio::test]
+async fn design_analyses_tip_feedback_through_the_beams_modes() {
+    let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples"));
+    let text = std::fs::read_to_string(dir.join("beam-fig11-double-lead.toml"))
+        .unwrap()
+        .replace("modes = 1", "modes = 3");
+    let (status, v) = post("/api/design", None, &text).await;
+    assert_eq!(status, StatusCode::OK, "{v}");
+    assert_eq!(v["analysis"]["modes"], 3, "{}", v["analysis_note"]);
+    assert_eq!(v["analysis"]["verdict"], "unstable");
+    let g = v["analysis"]["critical_gain_per_s"].as_f64().unwrap();
+    assert!((g - 0.0672).abs() < 1e-3, "{g}");
+    assert!(v["figures"]["bode_svg"].is_string());
+}
