@@ -121,8 +121,9 @@ fn params_beam_form() {
 
 /// Issue 12: `analyze`, `bode`, `nyquist`, `nichols` and `rootlocus` run through the beam's
 /// modes: the double lead on the beam in 3 modes is unstable with a critical gain near
-/// 0.067 1/s (docs/beam.md), the text says which loop, the JSON says `modes`, and every figure
-/// command writes its files.
+/// 0.067 1/s (docs/beam.md's spillover table, found there by bisection on the eigenvalues of the
+/// realised state space — a different method from `analyze`'s polynomial), the text says which
+/// loop, the JSON says `modes`, and every figure command writes its files.
 #[test]
 fn issue12_the_loop_views_run_through_the_modes() {
     let tmp = tempfile::tempdir().unwrap();

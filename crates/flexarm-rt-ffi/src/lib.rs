@@ -994,6 +994,29 @@ pub unsafe extern "C" fn flexarm_rt_step(
     sequence: u32,
     out: *mut FlexarmRtOutput,
 ) -> i32 {
+    // SAFETY: the caller's guarantees on `ctrl` and `out`, passed on.
+    unsafe {
+        tick(ctrl, out, |c| {
+            c.step(&Inputs {
+                hub_rad,
+                deflection_rad,
+                accel_rad_s2,
+                sequence,
+            })
+        })
+    }
+}
+
+/// One tick of the controller in `ctrl` by `step`, its output written to `out`: the checks
+/// and the write the two step functions share.
+///
+/// # Safety
+/// As [`flexarm_rt_step`].
+unsafe fn tick(
+    ctrl: *mut FlexarmRtController,
+    out: *mut FlexarmRtOutput,
+    step: impl FnOnce(&mut RtController) -> flexarm_rt::Output,
+) -> i32 {
     if out.is_null() {
         return FLEXARM_RT_ERROR_NULL_POINTER;
     }
@@ -1002,12 +1025,7 @@ pub unsafe extern "C" fn flexarm_rt_step(
         Ok(c) => c,
         Err(code) => return code,
     };
-    let o = c.step(&Inputs {
-        hub_rad,
-        deflection_rad,
-        accel_rad_s2,
-        sequence,
-    });
+    let o = step(c);
     // SAFETY: `out` is non-null and the caller guarantees it is writable.
     unsafe { out.write_unaligned(o.into()) };
     FLEXARM_RT_OK
@@ -1028,23 +1046,17 @@ pub unsafe extern "C" fn flexarm_rt_step_counts(
     sequence: u32,
     out: *mut FlexarmRtOutput,
 ) -> i32 {
-    if out.is_null() {
-        return FLEXARM_RT_ERROR_NULL_POINTER;
+    // SAFETY: the caller's guarantees on `ctrl` and `out`, passed on.
+    unsafe {
+        tick(ctrl, out, |c| {
+            c.step_counts(&RawInputs {
+                hub_counts,
+                strain_counts,
+                accel_counts,
+                sequence,
+            })
+        })
     }
-    // SAFETY: the caller's guarantee on `ctrl`, passed on.
-    let c = match unsafe { controller(ctrl) } {
-        Ok(c) => c,
-        Err(code) => return code,
-    };
-    let o = c.step_counts(&RawInputs {
-        hub_counts,
-        strain_counts,
-        accel_counts,
-        sequence,
-    });
-    // SAFETY: `out` is non-null and the caller guarantees it is writable.
-    unsafe { out.write_unaligned(o.into()) };
-    FLEXARM_RT_OK
 }
 
 /// Restarts the motion at t = 0, clears every filter state and the latched fault.

@@ -344,8 +344,7 @@ impl CommandGenerator {
         // Σ A_i (derivatives, y_cor, ẏ_cor) of the profile shifted by t_i.
         let mut shaped = [0.0; 5];
         let (mut y, mut rate) = (0.0, 0.0);
-        let shaper = self.shaper;
-        for (i, ((tau, amp), &e)) in shaper.pairs().zip(self.e.iter()).enumerate() {
+        for (i, ((tau, amp), &e)) in self.shaper.pairs().zip(self.e.iter()).enumerate() {
             let d = self.profile.eval_all(t - tau);
             let (yi, ri) = self.conditioned(&d, e);
             if i == 0 {
@@ -436,8 +435,7 @@ impl CommandGenerator {
     /// of its shifted profile in `(t_k, t_{k+1}]`.
     fn advance(&mut self, t0: f64) {
         let t1 = (self.k.saturating_add(1)) as f64 * self.sample_s;
-        let shaper = self.shaper;
-        for ((tau, _), e) in shaper.pairs().zip(self.e.iter_mut()) {
+        for ((tau, _), e) in self.shaper.pairs().zip(self.e.iter_mut()) {
             *e = lag_step(
                 *e,
                 t0 - tau,

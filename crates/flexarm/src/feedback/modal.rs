@@ -45,7 +45,7 @@
 //! are the eigenvalues of the realised `A_cl` (no characteristic polynomial is formed: with 8
 //! modes its coefficients would span hundreds of orders of magnitude).
 
-use super::realisation::CompensatorSplit;
+use super::realisation::{command_input, CompensatorSplit};
 use super::{ClosedLoop, FeedbackScheme, LoopStability};
 use crate::engine::Engine;
 use crate::feedforward::CorrectedCommand;
@@ -264,31 +264,7 @@ impl ModalTipFeedback {
                 a[(r, np + nk - 1)] += kappa * bp[r];
             }
         }
-        let m = if qr.is_zero() { 0 } else { qr.degree() };
-        let mut bs: Vec<DVector<f64>> = (0..=m)
-            .map(|i| {
-                let mut v = DVector::<f64>::zeros(n);
-                for r in 0..np {
-                    v[r] = kappa * bp[r] * qr.coeff(i);
-                }
-                v
-            })
-            .collect();
-        for i in 0..nk {
-            bs[0][np + i] = rr.coeff(i);
-        }
-        let mut shifts = vec![DVector::<f64>::zeros(n); m];
-        if m >= 1 {
-            shifts[m - 1] = bs[m].clone();
-            for i in (1..m).rev() {
-                shifts[i - 1] = &bs[i] + &a * &shifts[i];
-            }
-        }
-        let b = if m >= 1 {
-            &bs[0] + &a * &shifts[0]
-        } else {
-            bs[0].clone()
-        };
+        let (b, shifts) = command_input(&qr, &rr, &a, &bp, kappa);
         let mut tip_row = DVector::<f64>::zeros(n);
         tip_row.rows_mut(0, np).copy_from(&c_tip);
         if !(a.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite())) {

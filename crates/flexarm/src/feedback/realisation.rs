@@ -295,33 +295,52 @@ impl TipFeedback {
                 a[(r, 4 + nk - 1)] += kappa * b4[r];
             }
         }
-        let m = if qr.is_zero() { 0 } else { qr.degree() };
-        let mut bs: Vec<DVector<f64>> = (0..=m)
-            .map(|i| {
-                let mut v = DVector::<f64>::zeros(n);
-                for r in 0..4 {
-                    v[r] = kappa * b4[r] * qr.coeff(i);
-                }
-                v
-            })
-            .collect();
-        for i in 0..nk {
-            bs[0][4 + i] = rr.coeff(i);
-        }
-        let mut shifts = vec![DVector::<f64>::zeros(n); m];
-        if m >= 1 {
-            shifts[m - 1] = bs[m].clone();
-            for i in (1..m).rev() {
-                shifts[i - 1] = &bs[i] + &a * &shifts[i];
-            }
-        }
-        let b = if m >= 1 {
-            &bs[0] + &a * &shifts[0]
-        } else {
-            bs[0].clone()
-        };
+        let (b, shifts) = command_input(&qr, &rr, &a, &b4, kappa);
         Ok(ClosedLoop { a, b, shifts })
     }
+}
+
+/// The command's path into a realised loop `ż = A z + b y_c`, `s = z + Σ β_i y_c^{(i−1)}`
+/// (plant states first, then the `deg d_k` compensator states in observable canonical form):
+/// the polynomial part `q_r` of the command path enters the plant's input `b_p` (scaled by the
+/// algebraic loop's `κ`), the remainder `r_r` the compensator states; the derivatives of the
+/// command that `q_r` asks for are shifted out of the state (`β_m = b_m`,
+/// `β_{i−1} = b_i + A β_i`, `b = b_0 + A β_1`). The lumped and the modal realisations share it.
+pub(super) fn command_input(
+    qr: &Poly,
+    rr: &Poly,
+    a: &DMatrix<f64>,
+    plant_b: &DVector<f64>,
+    kappa: f64,
+) -> (DVector<f64>, Vec<DVector<f64>>) {
+    let n = a.nrows();
+    let np = plant_b.len();
+    let m = if qr.is_zero() { 0 } else { qr.degree() };
+    let mut bs: Vec<DVector<f64>> = (0..=m)
+        .map(|i| {
+            let mut v = DVector::<f64>::zeros(n);
+            for r in 0..np {
+                v[r] = kappa * plant_b[r] * qr.coeff(i);
+            }
+            v
+        })
+        .collect();
+    for i in 0..n - np {
+        bs[0][np + i] = rr.coeff(i);
+    }
+    let mut shifts = vec![DVector::<f64>::zeros(n); m];
+    if m >= 1 {
+        shifts[m - 1] = bs[m].clone();
+        for i in (1..m).rev() {
+            shifts[i - 1] = &bs[i] + a * &shifts[i];
+        }
+    }
+    let b = if m >= 1 {
+        &bs[0] + a * &shifts[0]
+    } else {
+        bs[0].clone()
+    };
+    (b, shifts)
 }
 
 pub use crate::error::format_poles;

@@ -722,6 +722,19 @@ mod tests {
         }
     }
 
+    /// The paper's strip (0.743 m, 25.4 × 3.175 mm 6061-T6: EI = 68.9 GPa · 6.775·10⁻¹¹ m⁴,
+    /// ρA = 0.2177 kg/m) with a tip mass of `mu` times the beam's and a tip inertia of `j`
+    /// times `ρA L³`.
+    fn paper_strip(mu: f64, j: f64) -> BeamSection {
+        BeamSection {
+            length_m: 0.743,
+            flexural_rigidity_n_m2: 68.9e9 * 6.775e-11,
+            mass_per_length_kg_per_m: 0.2177,
+            tip_mass_kg: mu * 0.2177 * 0.743,
+            tip_inertia_kg_m2: j * 0.2177 * 0.743f64.powi(3),
+        }
+    }
+
     /// The quasi-static tip deflection under a constant hub acceleration α converges, as N
     /// grows, to the cantilever's under the inertial load. Derivation: in the hub's frame the
     /// beam carries the distributed load `q(s) = −ρA α s` (triangular, `q₀ = ρA L α` at the tip),
@@ -733,13 +746,7 @@ mod tests {
     #[test]
     fn static_tip_deflection_converges_to_the_cantilever_formula() {
         for (mu, j) in [(0.0, 0.0), (3.46, 0.0), (1.0, 0.1)] {
-            let b = BeamSection {
-                length_m: 0.743,
-                flexural_rigidity_n_m2: 68.9e9 * 6.775e-11,
-                mass_per_length_kg_per_m: 0.2177,
-                tip_mass_kg: mu * 0.2177 * 0.743,
-                tip_inertia_kg_m2: j * 0.2177 * 0.743f64.powi(3),
-            };
+            let b = paper_strip(mu, j);
             let (l, ei, ra) = (
                 b.length_m,
                 b.flexural_rigidity_n_m2,
@@ -776,13 +783,7 @@ mod tests {
     #[test]
     fn static_root_curvature_converges_to_the_root_moment() {
         for (mu, j) in [(0.0, 0.0), (3.46, 0.0), (1.0, 0.1)] {
-            let b = BeamSection {
-                length_m: 0.743,
-                flexural_rigidity_n_m2: 68.9e9 * 6.775e-11,
-                mass_per_length_kg_per_m: 0.2177,
-                tip_mass_kg: mu * 0.2177 * 0.743,
-                tip_inertia_kg_m2: j * 0.2177 * 0.743f64.powi(3),
-            };
+            let b = paper_strip(mu, j);
             let (l, ei, ra) = (
                 b.length_m,
                 b.flexural_rigidity_n_m2,

@@ -339,7 +339,10 @@ fn issue_16_too_many_convolved_impulses_is_a_located_error() {
 /// ζ = 0.079) and the double lead (11.06 rad/s, ζ = 0.272), the ZV shaper designed on the closed
 /// loop leaves nothing; designed on the arm (7.42 rad/s, ζ = 0.01) it leaves 36 % and 173 % —
 /// the latter more than the unshaped move, at the same time after both have ended. The two
-/// evaluations agree to 10⁻⁶ relative.
+/// evaluations agree to 10⁻⁶ relative. Sources: the P-D/P-D² pair is the issue's (5.9 rad/s,
+/// ζ = 0.079); the double lead's pair and the 36.028 / 173.028 % are this closed form's values
+/// (docs/shaping.md §3), held here against regressions — what makes them right is the
+/// agreement with the simulation asserted below, not the digits.
 #[test]
 fn issue16_loop_modes_closed_form_and_simulation_agree() {
     for (scheme, omega, zeta, arm_pct) in [
