@@ -34,34 +34,26 @@ pub struct AnalysedLoop {
     pub modes: Option<usize>,
 }
 
-/// The loop of a scenario with `[feedback]`, analysed.
+/// The loop of a scenario with `[feedback]`, analysed (`flexarm::freq::responses` on its
+/// open loop gives the curves to plot).
 ///
 /// # Errors
 /// No `[feedback]` section, or an analysis error.
 pub fn analysis(s: &Scenario) -> anyhow::Result<(AnalysedLoop, Analysis)> {
-    if s.feedback().is_none() {
+    let Some(fb) = s.feedback() else {
         return Err(anyhow!(
             "scenario `{}` has no [feedback] section: the stability analysis is for arm-tip \
              feedback (add e.g. [feedback] scheme = \"double_lead\")",
             s.name()
         ));
-    }
-    if let Some(tip) = flexarm::run::modal_tip_feedback(s)? {
-        let open_loop = tip.open_loop()?;
-        let a = flexarm::freq::analyze(&open_loop).context("the frequency analysis failed")?;
-        let lp = AnalysedLoop {
-            scheme: tip.scheme().name().into(),
-            open_loop,
-            modes: Some(tip.beam().modes().len()),
-        };
-        return Ok((lp, a));
-    }
-    let lp = flexarm::run::tip_feedback(s)?;
-    let a = lp.analyze().context("the frequency analysis failed")?;
+    };
+    let open_loop = flexarm::run::open_loop(s)?;
+    let a = flexarm::freq::analyze(&open_loop).context("the frequency analysis failed")?;
+    let modes = flexarm::run::modal_tip_feedback(s)?.map(|tip| tip.beam().modes().len());
     let lp = AnalysedLoop {
-        scheme: lp.scheme().name().into(),
-        open_loop: lp.open_loop(),
-        modes: None,
+        scheme: fb.name().into(),
+        open_loop,
+        modes,
     };
     Ok((lp, a))
 }
@@ -97,7 +89,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
         crate::outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        let mut t = text(s.name(), &lp.scheme, &a);
+        let mut t = text(s.name(), &lp.scheme, &a, &lp.open_loop);
         if let Some(n) = lp.modes {
             t = t.replacen(
                 "\nOpen loop L(s)",
@@ -272,7 +264,7 @@ fn opt(v: Option<f64>, unit: &str) -> String {
 }
 
 /// The human-readable report.
-pub fn text(name: &str, scheme: &str, a: &Analysis) -> String {
+pub fn text(name: &str, scheme: &str, a: &Analysis, ol: &OpenLoop) -> String {
     let m = &a.margins;
     let g = &a.gain_stability;
     let mut o = String::new();
@@ -284,7 +276,7 @@ pub fn text(name: &str, scheme: &str, a: &Analysis) -> String {
     let _ = writeln!(
         o,
         "\nOpen loop L(s) = {}",
-        a.factors
+        ol.factors
             .iter()
             .map(|f| f.label.as_str())
             .collect::<Vec<_>>()

@@ -10,7 +10,7 @@ use crate::analyze::analysis;
 use crate::io::{self, Outputs};
 use crate::load;
 use anyhow::Context;
-use flexarm::freq::Analysis;
+use flexarm::freq::{Analysis, Responses};
 use flexarm_plot::{
     BodeCurve, BodeMarker, BodePlot, Color, LinePlot, LineStyle, Marker, MarkerShape, RefLine,
     Scale, Series,
@@ -37,11 +37,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if s.feedback().is_none() {
         return run_servo_position(&s, args);
     }
-    let (_, a) = analysis(&s)?;
-    let plot = bode_plot(&format!("Bode diagram — {}", s.name()), &a);
+    let (lp, a) = analysis(&s)?;
+    let r = flexarm::freq::responses(&lp.open_loop, &a);
+    let plot = bode_plot(&format!("Bode diagram — {}", s.name()), &a, &r);
     let mut out = Outputs::new();
-    out.add("bode.csv", bode_csv(&a)?);
-    out.add("bode.json", io::json_pretty(&bode_columns(&a))?);
+    out.add("bode.csv", bode_csv(&r)?);
+    out.add("bode.json", io::json_pretty(&bode_columns(&a, &r))?);
     out.add("bode.svg", plot.to_svg().context("cannot draw bode.svg")?);
     out.add("bode.png", plot.to_png().context("cannot draw bode.png")?);
     out.commit(&args.out)?;
@@ -149,10 +150,10 @@ fn run_servo_position(s: &flexarm::scenario::Scenario, args: &Args) -> anyhow::R
 ///
 /// # Errors
 /// Internal column mismatches.
-pub fn bode_csv(a: &Analysis) -> anyhow::Result<String> {
+pub fn bode_csv(r: &Responses) -> anyhow::Result<String> {
     let mut names: Vec<String> = vec!["omega_rad_s".into()];
-    let mut cols: Vec<&[f64]> = vec![&a.total.omega_rad_s];
-    for (i, f) in a.factors.iter().enumerate() {
+    let mut cols: Vec<&[f64]> = vec![&r.total.omega_rad_s];
+    for (i, f) in r.factors.iter().enumerate() {
         names.push(format!("f{}_magnitude", i + 1));
         names.push(format!("f{}_phase_deg", i + 1));
         cols.push(&f.magnitude);
@@ -160,16 +161,16 @@ pub fn bode_csv(a: &Analysis) -> anyhow::Result<String> {
     }
     names.push("total_magnitude".into());
     names.push("total_phase_deg".into());
-    cols.push(&a.total.magnitude);
-    cols.push(&a.total.phase_deg);
+    cols.push(&r.total.magnitude);
+    cols.push(&r.total.phase_deg);
     let header: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
     io::csv_columns(&header, &cols)
 }
 
 /// The sidecar of [`bode_csv`] (`bode.json`, `figNN.json`): each curve's column prefix and
 /// label, and the loop gain.
-pub fn bode_columns(a: &Analysis) -> serde_json::Value {
-    let mut curves: Vec<serde_json::Value> = a
+pub fn bode_columns(a: &Analysis, r: &Responses) -> serde_json::Value {
+    let mut curves: Vec<serde_json::Value> = r
         .factors
         .iter()
         .enumerate()
@@ -210,9 +211,9 @@ fn markers(a: &Analysis) -> Vec<BodeMarker> {
 }
 
 /// The two-panel Bode diagram of the factors (thin, dashed/dotted) and the total (thick).
-pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
+pub fn bode_plot(title: &str, a: &Analysis, r: &Responses) -> BodePlot {
     let mut p = BodePlot::new(title);
-    for (i, f) in a.factors.iter().enumerate() {
+    for (i, f) in r.factors.iter().enumerate() {
         p = p.with_curve(
             BodeCurve::new(
                 f.label.clone(),
@@ -227,9 +228,9 @@ pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
     p = p.with_curve(
         BodeCurve::new(
             format!("total L (G = {} 1/s)", a.gain_per_s),
-            a.total.omega_rad_s.clone(),
-            a.total.magnitude.clone(),
-            a.total.phase_deg.clone(),
+            r.total.omega_rad_s.clone(),
+            r.total.magnitude.clone(),
+            r.total.phase_deg.clone(),
         )
         .with_color(Color::BLACK)
         .with_width(2.5),
@@ -244,11 +245,11 @@ pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
 /// picked from each response by `y`.
 fn with_factor_series(
     mut p: LinePlot,
-    a: &Analysis,
+    r: &Responses,
     total_label: &str,
     y: impl Fn(&flexarm::freq::FrequencyResponse) -> &Vec<f64>,
 ) -> LinePlot {
-    for (i, f) in a.factors.iter().enumerate() {
+    for (i, f) in r.factors.iter().enumerate() {
         p = p.with_series(
             Series::new(f.label.clone(), f.omega_rad_s.clone(), y(f).clone())
                 .with_style(factor_style(i))
@@ -258,8 +259,8 @@ fn with_factor_series(
     p.with_series(
         Series::new(
             total_label,
-            a.total.omega_rad_s.clone(),
-            y(&a.total).clone(),
+            r.total.omega_rad_s.clone(),
+            y(&r.total).clone(),
         )
         .with_color(Color::BLACK)
         .with_width(2.5),
@@ -267,11 +268,11 @@ fn with_factor_series(
 }
 
 /// Fig. 9 alone: magnitudes of the factors and the total, log–log, with |L| = 1.
-pub fn magnitude_plot(title: &str, a: &Analysis) -> LinePlot {
+pub fn magnitude_plot(title: &str, a: &Analysis, r: &Responses) -> LinePlot {
     let mut p = LinePlot::new(title, "frequency ω [rad/s]", "magnitude |·|")
         .with_scales(Scale::Log, Scale::Log)
         .with_h_line(RefLine::new(1.0).with_label("|L| = 1"));
-    p = with_factor_series(p, a, "total (M)", |f| &f.magnitude);
+    p = with_factor_series(p, r, "total (M)", |f| &f.magnitude);
     for c in &a.margins.phase_crossovers {
         p = p.with_marker(
             Marker::new(
@@ -293,11 +294,11 @@ pub fn magnitude_plot(title: &str, a: &Analysis) -> LinePlot {
 }
 
 /// Fig. 10 alone: phases of the factors and the total, semilog, with −180°.
-pub fn phase_plot(title: &str, a: &Analysis) -> LinePlot {
+pub fn phase_plot(title: &str, a: &Analysis, r: &Responses) -> LinePlot {
     let mut p = LinePlot::new(title, "frequency ω [rad/s]", "phase [deg]")
         .with_scales(Scale::Log, Scale::Linear)
         .with_h_line(RefLine::new(-180.0).with_label("−180°"));
-    p = with_factor_series(p, a, "total (P)", |f| &f.phase_deg);
+    p = with_factor_series(p, r, "total (P)", |f| &f.phase_deg);
     for c in &a.margins.phase_crossovers {
         p = p.with_marker(
             Marker::new(
@@ -325,13 +326,13 @@ pub fn add_reproduced(
     use flexarm::reproduce::feedback::BodePanel;
     let id = &f.id;
     let plot = match f.panel {
-        BodePanel::Magnitude => magnitude_plot(&f.title, &f.analysis),
-        BodePanel::Phase => phase_plot(&f.title, &f.analysis),
+        BodePanel::Magnitude => magnitude_plot(&f.title, &f.analysis, &f.responses),
+        BodePanel::Phase => phase_plot(&f.title, &f.analysis, &f.responses),
     };
-    out.add(format!("{id}.csv"), bode_csv(&f.analysis)?);
+    out.add(format!("{id}.csv"), bode_csv(&f.responses)?);
     out.add(
         format!("{id}.json"),
-        io::json_pretty(&bode_columns(&f.analysis))?,
+        io::json_pretty(&bode_columns(&f.analysis, &f.responses))?,
     );
     let svg = plot
         .to_svg()

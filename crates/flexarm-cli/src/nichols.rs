@@ -8,7 +8,7 @@
 use crate::io::{self, Outputs};
 use crate::load;
 use anyhow::Context;
-use flexarm::freq::{nichols, Analysis};
+use flexarm::freq::{nichols, Analysis, Responses};
 use flexarm_plot::{
     Color, LegendPosition, LinePlot, LineStyle, Marker, MarkerShape, RefLine, Scale, Series,
 };
@@ -26,19 +26,24 @@ const GAIN_WINDOW_DB: (f64, f64) = (-60.0, 60.0);
 /// An invalid scenario, an analysis, plot or write error.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
-    let a = flexarm::run::analyze(&s).context("the frequency analysis failed")?;
+    let (_, a, r) =
+        flexarm::run::analyze_with_responses(&s).context("the frequency analysis failed")?;
     let loop_name = match flexarm::run::analyzed_loop(&s) {
         flexarm::run::AnalyzedLoop::TipFeedback => "arm-tip loop",
         flexarm::run::AnalyzedLoop::ServoPosition => "servo position loop",
     };
-    let plot = nichols_plot(&format!("Nichols chart ({loop_name}) — {}", s.name()), &a);
-    let c = nichols::curve(&a.total);
+    let plot = nichols_plot(
+        &format!("Nichols chart ({loop_name}) — {}", s.name()),
+        &a,
+        &r,
+    );
+    let c = nichols::curve(&r.total);
     let mut out = Outputs::new();
     out.add(
         "nichols.csv",
         io::csv_columns(
             &["omega_rad_s", "phase_deg", "gain_db"],
-            &[&a.total.omega_rad_s, &c.phase_deg, &c.gain_db],
+            &[&r.total.omega_rad_s, &c.phase_deg, &c.gain_db],
         )?,
     );
     out.add(
@@ -56,8 +61,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 
 /// The chart: the loop inside [`GAIN_WINDOW_DB`], the critical points and Ms contours within
 /// its phase range, the crossovers.
-pub fn nichols_plot(title: &str, a: &Analysis) -> LinePlot {
-    let c = nichols::curve(&a.total);
+pub fn nichols_plot(title: &str, a: &Analysis, r: &Responses) -> LinePlot {
+    let c = nichols::curve(&r.total);
     let (glo, ghi) = GAIN_WINDOW_DB;
     // Outside the window: a break in the curve (non-finite samples are skipped).
     let gain: Vec<f64> = c

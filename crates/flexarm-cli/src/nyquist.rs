@@ -7,7 +7,7 @@ use crate::analyze::analysis;
 use crate::io::{self, Outputs};
 use crate::load;
 use anyhow::Context;
-use flexarm::freq::Analysis;
+use flexarm::freq::{Analysis, Responses};
 use flexarm_plot::{NyquistCurve, NyquistPlot};
 
 /// Arguments of `flexarm nyquist`: the same as `flexarm bode`'s (a scenario with `[feedback]`
@@ -20,14 +20,15 @@ pub use crate::bode::Args;
 /// An invalid scenario, no `[feedback]`, an analysis, plot or write error.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
-    let (_, a) = analysis(&s)?;
-    let (full, zoom) = nyquist_plots(&format!("Nyquist diagram — {}", s.name()), &a);
+    let (lp, a) = analysis(&s)?;
+    let r = flexarm::freq::responses(&lp.open_loop, &a);
+    let (full, zoom) = nyquist_plots(&format!("Nyquist diagram — {}", s.name()), &a, &r);
     let mut out = Outputs::new();
     out.add(
         "nyquist.csv",
         io::csv_columns(
             &["omega_rad_s", "re", "im"],
-            &[&a.total.omega_rad_s, &a.total.re, &a.total.im],
+            &[&r.total.omega_rad_s, &r.total.re, &r.total.im],
         )?,
     );
     out.add(
@@ -54,7 +55,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 /// The full view (limits from the curve above a third of the lowest crossover or
 /// characteristic frequency, so the integrator's asymptote does not squash it) and the zoom
 /// around −1.
-pub fn nyquist_plots(title: &str, a: &Analysis) -> (NyquistPlot, NyquistPlot) {
+pub fn nyquist_plots(title: &str, a: &Analysis, resp: &Responses) -> (NyquistPlot, NyquistPlot) {
     let ny = &a.nyquist;
     let verdict = format!(
         "P = {}, N = {}, Z = {}",
@@ -65,8 +66,8 @@ pub fn nyquist_plots(title: &str, a: &Analysis) -> (NyquistPlot, NyquistPlot) {
     );
     let curve = NyquistCurve::new(
         format!("L(jω), {verdict}"),
-        a.total.re.clone(),
-        a.total.im.clone(),
+        resp.total.re.clone(),
+        resp.total.im.clone(),
     );
     let mut base = NyquistPlot::new(title).with_curve(curve);
     // Full-view window.
@@ -80,13 +81,13 @@ pub fn nyquist_plots(title: &str, a: &Analysis) -> (NyquistPlot, NyquistPlot) {
         }
     }
     if !w_lo.is_finite() {
-        w_lo = a.total.omega_rad_s[0];
+        w_lo = resp.total.omega_rad_s[0];
     }
     let w_lo = w_lo / 3.0;
     let mut r: f64 = 2.0;
-    for i in 0..a.total.omega_rad_s.len() {
-        if a.total.omega_rad_s[i] >= w_lo && a.total.magnitude[i].is_finite() {
-            r = r.max(a.total.re[i].abs()).max(a.total.im[i].abs());
+    for i in 0..resp.total.omega_rad_s.len() {
+        if resp.total.omega_rad_s[i] >= w_lo && resp.total.magnitude[i].is_finite() {
+            r = r.max(resp.total.re[i].abs()).max(resp.total.im[i].abs());
         }
     }
     let r = 1.1 * r;

@@ -591,7 +591,7 @@ fn row(label: &str, value: String, unit: &str) -> Vec<Cell> {
 }
 
 /// The continuous design's analysis (the same numbers as `flexarm analyze`).
-fn analysis_blocks(a: &Analysis, scheme: &str) -> Vec<Block> {
+fn analysis_blocks(a: &Analysis, scheme: &str, ol: &flexarm::freq::OpenLoop) -> Vec<Block> {
     let m = &a.margins;
     let g = &a.gain_stability;
     let r = &a.robustness;
@@ -613,7 +613,7 @@ fn analysis_blocks(a: &Analysis, scheme: &str) -> Vec<Block> {
     b.push(Block::Text(format!(
         "Arm-tip feedback, scheme `{scheme}`, loop gain G = {} 1/s. Open loop L(s) = {}.",
         num(a.gain_per_s),
-        a.factors
+        ol.factors
             .iter()
             .map(|f| f.label.as_str())
             .collect::<Vec<_>>()
@@ -1066,7 +1066,7 @@ pub fn scenario_page(s: &Scenario, text: &str, file: &str) -> anyhow::Result<Str
                     "Continuous design (the limit of the digital controller as T → 0)".into(),
                 ));
             }
-            for b in analysis_blocks(a, &lp.scheme) {
+            for b in analysis_blocks(a, &lp.scheme, &lp.open_loop) {
                 asec.push(b);
             }
         }
@@ -1157,14 +1157,18 @@ pub fn scenario_page(s: &Scenario, text: &str, file: &str) -> anyhow::Result<Str
         } else {
             ""
         };
-        let bode = crate::bode::bode_plot(&format!("Bode diagram{design} — {}", s.name()), a);
+        let r = flexarm::freq::responses(&lp.open_loop, a);
+        let bode = crate::bode::bode_plot(&format!("Bode diagram{design} — {}", s.name()), a, &r);
         fsec.push(figure(
             "fig-bode",
             bode.to_svg(),
             "Bode diagram of the open loop's factors (thin) and of L (thick), crossovers marked — `flexarm bode`.".into(),
         )?);
-        let (full, zoom) =
-            crate::nyquist::nyquist_plots(&format!("Nyquist diagram{design} — {}", s.name()), a);
+        let (full, zoom) = crate::nyquist::nyquist_plots(
+            &format!("Nyquist diagram{design} — {}", s.name()),
+            a,
+            &r,
+        );
         fsec.push(figure(
             "fig-nyquist",
             full.to_svg(),

@@ -143,21 +143,13 @@ fn loop_analysis(s: &Scenario) -> Result<(Value, Option<String>, Value), ApiErro
     if s.feedback().is_none() {
         return Ok((Value::Null, Some(NEEDS_FEEDBACK.to_string()), Value::Null));
     }
-    let analysed = match flexarm::run::modal_tip_feedback(s) {
-        // Through the beam's modes: the continuous loop (`analyze --json`'s object).
-        Ok(Some(_)) => flexarm::run::analyze(s)
-            .and_then(|a| flexarm::json::scenario_analysis(s).map(|v| (a, v))),
-        Ok(None) => flexarm::run::tip_feedback(s).and_then(|lp| {
-            let a = lp.analyze()?;
-            let sampled = flexarm::run::analyze_sampled(s)?;
-            let v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
-            Ok((a, v))
-        }),
-        Err(e) => Err(e),
-    };
+    let analysed = flexarm::run::analyze_with_responses(s).and_then(|(_, a, r)| {
+        let v = flexarm::json::tip_feedback_analysis(s, &a)?;
+        Ok((a, r, v))
+    });
     match analysed {
-        Ok((a, v)) => {
-            let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a)
+        Ok((a, r, v)) => {
+            let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a, &r)
                 .to_svg()
                 .map_err(|e| ApiError::internal(format!("cannot draw the Bode diagram: {e}")))?;
             Ok((v, None, Value::String(svg)))

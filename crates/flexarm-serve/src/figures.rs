@@ -6,7 +6,7 @@
 //! depends on it), so the same series, colours and labels are set up here; a change of look
 //! belongs in both.
 
-use flexarm::freq::Analysis;
+use flexarm::freq::{Analysis, Responses};
 use flexarm::scenario::Scenario;
 use flexarm::sim::SimResult;
 use flexarm::DEG_PER_RAD;
@@ -146,9 +146,9 @@ fn bode_curve(label: String, r: &flexarm::freq::FrequencyResponse) -> BodeCurve 
 /// The Bode diagram of the open loop's factors (thin) and total (thick, black), gain
 /// crossovers (blue) and phase crossovers (red) marked with their margins — `flexarm bode`'s
 /// figure, its curves thinned to about [`MAX_BODE_POINTS`] points.
-pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
+pub fn bode_plot(title: &str, a: &Analysis, r: &Responses) -> BodePlot {
     let mut p = BodePlot::new(title).with_size(WIDTH, 560);
-    for (i, f) in a.factors.iter().enumerate() {
+    for (i, f) in r.factors.iter().enumerate() {
         p = p.with_curve(
             bode_curve(f.label.clone(), f)
                 .with_style([LineStyle::Dashed, LineStyle::Dotted][i % 2])
@@ -156,7 +156,7 @@ pub fn bode_plot(title: &str, a: &Analysis) -> BodePlot {
         );
     }
     p = p.with_curve(
-        bode_curve(format!("total L (G = {} 1/s)", a.gain_per_s), &a.total)
+        bode_curve(format!("total L (G = {} 1/s)", a.gain_per_s), &r.total)
             .with_color(Color::BLACK)
             .with_width(2.5),
     );

@@ -106,15 +106,12 @@ impl OpenLoop {
     }
 }
 
-/// Everything `flexarm analyze` reports about a loop.
+/// Everything `flexarm analyze` reports about a loop: numbers only, each computed from the
+/// loop's polynomials (no plotting grid; [`responses`] samples the loop for plots).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Analysis {
     /// The design loop gain K₀ (1/s).
     pub gain_per_s: f64,
-    /// The response of every factor, on the common grid.
-    pub factors: Vec<FrequencyResponse>,
-    /// The response of the total `L`, on the same grid.
-    pub total: FrequencyResponse,
     /// Crossovers, margins, least phase.
     pub margins: Margins,
     /// Stability against the loop gain; the critical gain.
@@ -226,12 +223,9 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
         });
     }
     let total = Rooted::new(&l);
-    let factors: Vec<Rooted> = ol.factors.iter().map(|f| Rooted::new(&f.tf)).collect();
-    let mut all = factors.clone();
-    all.push(total.clone());
-    let range = frequency_range(&all, &[]);
-    // First pass: crossovers and stationary points of the total (on its guard grid), then the
-    // plotting grid includes them.
+    let range = loop_range(ol, &total);
+    // Crossovers and stationary points are roots of polynomials; the plain guard grid only
+    // guards the root finder and seeds the Nyquist walk (which refines itself adaptively).
     let guard = margins::guard_grid(&total, range);
     let m = margins(&total, &guard);
     let pm: Vec<(f64, f64)> = m
@@ -241,14 +235,9 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
         .collect();
     let rob = robustness(&l, &pm, &guard);
     let gs = gain_stability(&l1, ol.gain_per_s);
-    let mut special: Vec<f64> = m.gain_crossovers.iter().map(|c| c.omega_rad_s).collect();
-    special.extend(m.phase_crossovers.iter().map(|c| c.omega_rad_s));
-    special.push(m.min_phase_rad_s);
-    special.extend(gs.critical_omega_rad_s);
-    let grid = adaptive_grid(&all, &special, range);
     let poles = closed_loop_poles(&l);
     let v = stability::verdict(&poles);
-    let ny = nyquist(&total, &grid, &poles);
+    let ny = nyquist(&total, &guard, &poles);
     if let Some(what) = non_finite_result(&m, &gs, &poles, ny.winding_unrounded) {
         return Err(overflow(what));
     }
@@ -264,13 +253,6 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
     }
     Ok(Analysis {
         gain_per_s: ol.gain_per_s,
-        factors: ol
-            .factors
-            .iter()
-            .zip(&factors)
-            .map(|(f, r)| FrequencyResponse::sample(f.label.clone(), r, &grid))
-            .collect(),
-        total: FrequencyResponse::sample("total L", &total, &grid),
         margins: m,
         gain_stability: gs,
         closed_loop_poles: poles.iter().map(|&p| Pole::new(p)).collect(),
@@ -280,4 +262,57 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
         nyquist: ny,
         robustness: rob,
     })
+}
+
+/// The analysis range of a loop: the one that covers every factor's and the total's roots.
+fn loop_range(ol: &OpenLoop, total: &Rooted) -> (f64, f64) {
+    let mut all: Vec<Rooted> = ol.factors.iter().map(|f| Rooted::new(&f.tf)).collect();
+    all.push(total.clone());
+    frequency_range(&all, &[])
+}
+
+/// The responses Bode, Nyquist and Nichols plots draw: every factor and the total `L`, on one
+/// adaptive grid that includes the analysis' crossovers, least phase and critical frequency.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Responses {
+    /// The response of every factor, on the common grid.
+    pub factors: Vec<FrequencyResponse>,
+    /// The response of the total `L`, on the same grid.
+    pub total: FrequencyResponse,
+}
+
+/// Samples the loop `ol` for plots, on the adaptive grid (see [`response`]) refined for every
+/// factor and the total, with `a`'s special frequencies (crossovers, least phase, critical
+/// frequency) among its points. `a` is [`analyze`]`(ol)`.
+pub fn responses(ol: &OpenLoop, a: &Analysis) -> Responses {
+    let l = ol.total();
+    let total = Rooted::new(&l);
+    let mut all: Vec<Rooted> = ol.factors.iter().map(|f| Rooted::new(&f.tf)).collect();
+    all.push(total.clone());
+    let range = frequency_range(&all, &[]);
+    let m = &a.margins;
+    let mut special: Vec<f64> = m.gain_crossovers.iter().map(|c| c.omega_rad_s).collect();
+    special.extend(m.phase_crossovers.iter().map(|c| c.omega_rad_s));
+    special.push(m.min_phase_rad_s);
+    special.extend(a.gain_stability.critical_omega_rad_s);
+    let grid = adaptive_grid(&all, &special, range);
+    Responses {
+        factors: ol
+            .factors
+            .iter()
+            .zip(&all)
+            .map(|(f, r)| FrequencyResponse::sample(f.label.clone(), r, &grid))
+            .collect(),
+        total: FrequencyResponse::sample("total L", &total, &grid),
+    }
+}
+
+/// [`analyze`] and [`responses`]: what a plot of the loop needs.
+///
+/// # Errors
+/// As [`analyze`].
+pub fn analyze_with_responses(ol: &OpenLoop) -> Result<(Analysis, Responses), Error> {
+    let a = analyze(ol)?;
+    let r = responses(ol, &a);
+    Ok((a, r))
 }

@@ -289,19 +289,33 @@ pub fn scenario_analysis(s: &Scenario) -> Result<serde_json::Value, Error> {
             &crate::run::analyze_servo_position(s)?,
         ));
     }
+    tip_feedback_analysis(s, &crate::run::analyze(s)?)
+}
+
+/// The `analyze --json` object of a scenario with `[feedback]` whose continuous loop has been
+/// analysed already (`a` = [`crate::run::analyze`]`(s)`): [`analysis`] with `loop` =
+/// `"tip_feedback"`, and `modes` through the beam's modes or `sampled` with `[hardware]`.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `feedback` without `[feedback]`; those of
+/// [`crate::run::analyze_sampled`] and [`analysis_with_sampled`].
+pub fn tip_feedback_analysis(s: &Scenario, a: &Analysis) -> Result<serde_json::Value, Error> {
+    let Some(fb) = s.feedback() else {
+        return Err(Error::invalid(
+            "feedback",
+            "the tip-feedback analysis is for a scenario with [feedback]",
+        ));
+    };
     if let Some(tip) = crate::run::modal_tip_feedback(s)? {
         // Through the beam's modes: the continuous loop (the discrete margins are not computed
         // with modes; the sampled loop's verdict is `flexarm simulate`'s and `stability`'s).
-        let a = crate::run::analyze(s)?;
-        let mut v = analysis(tip.scheme().name(), &a);
+        let mut v = analysis(fb.name(), a);
         v["loop"] = "tip_feedback".into();
         v["modes"] = tip.beam().modes().len().into();
         return Ok(v);
     }
-    let lp = crate::run::tip_feedback(s)?;
-    let a = lp.analyze()?;
     let sampled = crate::run::analyze_sampled(s)?;
-    let mut v = analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
+    let mut v = analysis_with_sampled(fb.name(), a, sampled.as_ref())?;
     v["loop"] = "tip_feedback".into();
     Ok(v)
 }

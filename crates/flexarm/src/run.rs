@@ -370,23 +370,45 @@ pub fn evaluate(s: &Scenario, out: &mut SimResult) -> Result<Evaluation, Error> 
     })
 }
 
-/// The continuous frequency-domain analysis of the loop a scenario closes: with `[feedback]`
-/// the arm-tip loop (the design's `L = G·C·H·P`), without it the servo's position loop
-/// `L = G/(s(1 + τ_d s))` ([`crate::freq::servo_position`]; [`analyze_servo_position`] adds
-/// the command-to-tip response).
+/// The open loop a scenario closes, as labelled factors: with `[feedback]` the arm-tip loop
+/// (the lumped arm's `L = G·C·H·P`, or through the beam's modes with `[arm.beam] modes`),
+/// without it the servo's position loop `L = G/(s(1 + τ_d s))`.
 ///
 /// # Errors
-/// Those of [`TipFeedback::analyze`] and [`crate::freq::analyze`]; with `[feedback]` and
-/// `[arm.beam] modes`, those of [`ModalTipFeedback::open_loop`] (a scheme the beam cannot take).
-pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
+/// Those of [`tip_feedback`]; with `[feedback]` and `[arm.beam] modes`, those of
+/// [`ModalTipFeedback::open_loop`] (a scheme the beam cannot take).
+pub fn open_loop(s: &Scenario) -> Result<crate::freq::OpenLoop, Error> {
     if let Some(tip) = modal_tip_feedback(s)? {
         // The loop through the beam's N modes, as one rational function.
-        return crate::freq::analyze(&tip.open_loop()?);
+        return tip.open_loop();
     }
     match s.feedback {
-        Some(_) => tip_feedback(s)?.analyze(),
-        None => Ok(analyze_servo_position(s)?.position_loop),
+        Some(_) => Ok(tip_feedback(s)?.open_loop()),
+        None => Ok(crate::freq::servo_position::position_open_loop(&s.plant)),
     }
+}
+
+/// The continuous frequency-domain analysis of the loop a scenario closes ([`open_loop`];
+/// [`analyze_servo_position`] adds the command-to-tip response of a servo-position scenario).
+/// Numbers only: [`analyze_with_responses`] adds the loop's responses for plots.
+///
+/// # Errors
+/// Those of [`open_loop`] and [`crate::freq::analyze`].
+pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
+    crate::freq::analyze(&open_loop(s)?)
+}
+
+/// [`analyze`], with the open loop it analysed and the loop's responses on the plotting grid
+/// (what Bode, Nyquist and Nichols plots draw).
+///
+/// # Errors
+/// As [`analyze`].
+pub fn analyze_with_responses(
+    s: &Scenario,
+) -> Result<(crate::freq::OpenLoop, Analysis, crate::freq::Responses), Error> {
+    let ol = open_loop(s)?;
+    let (a, r) = crate::freq::analyze_with_responses(&ol)?;
+    Ok((ol, a, r))
 }
 
 /// The lumped loop object does not exist for tip feedback through the modes.

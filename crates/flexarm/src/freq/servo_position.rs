@@ -154,6 +154,24 @@ fn shaper_log_slope(imp: &Impulses, w: f64) -> f64 {
     num / den
 }
 
+/// The servo's position loop `L = G/(s(1 + τ_d s))` of `plant`, as its two labelled factors.
+pub fn position_open_loop(plant: &Apparatus) -> OpenLoop {
+    let [a, b, _, _] = plant.open_loop_factors();
+    OpenLoop {
+        factors: vec![
+            super::LoopFactor {
+                label: "(a) servo G/(1 + τ_d s)".into(),
+                tf: a,
+            },
+            super::LoopFactor {
+                label: "(b) integrator 1/s".into(),
+                tf: b,
+            },
+        ],
+        gain_per_s: plant.servo.gain_per_s(),
+    }
+}
+
 /// Analyses a servo-position scenario: the `plant` under its position loop, the correction
 /// `c` designed from `design`, the shaper's impulses `imp` (the identity without a shaper).
 ///
@@ -166,21 +184,7 @@ pub fn analyze(
     c: Correction,
     imp: &Impulses,
 ) -> Result<ServoPositionAnalysis, Error> {
-    let [a, b, _, _] = plant.open_loop_factors();
-    let ol = OpenLoop {
-        factors: vec![
-            super::LoopFactor {
-                label: "(a) servo G/(1 + τ_d s)".into(),
-                tf: a,
-            },
-            super::LoopFactor {
-                label: "(b) integrator 1/s".into(),
-                tf: b,
-            },
-        ],
-        gain_per_s: plant.servo.gain_per_s(),
-    };
-    let position_loop = super::analyze(&ol)?;
+    let position_loop = super::analyze(&position_open_loop(plant))?;
     let p = plant.servo_loop_tf();
     let mut poles: Vec<Pole> = super::jw::roots(p.den())
         .into_iter()

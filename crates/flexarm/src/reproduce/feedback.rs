@@ -34,8 +34,10 @@ pub struct FrequencyFigure {
     pub note: String,
     /// The panel.
     pub panel: BodePanel,
-    /// The analysis (responses on the adaptive grid, crossovers, critical gain).
+    /// The analysis (crossovers, critical gain).
     pub analysis: Analysis,
+    /// The factors' and the total's responses on the adaptive grid.
+    pub responses: crate::freq::Responses,
 }
 
 /// The ramp of Figs. 11 and 13: 45 deg in 1.5 s, simulated 5 s at 1 ms.
@@ -111,7 +113,8 @@ pub fn run() -> Result<Reproduction, Error> {
     let mut rep = Reproduction::default();
 
     // Figs. 9–10: the uncompensated loop at the Table's G.
-    let none = TipFeedback::new(app, FeedbackScheme::None)?.analyze()?;
+    let none_loop = TipFeedback::new(app, FeedbackScheme::None)?.open_loop();
+    let (none, none_responses) = crate::freq::analyze_with_responses(&none_loop)?;
     for (id, panel, title, note) in [
         (
             "fig09",
@@ -134,6 +137,7 @@ pub fn run() -> Result<Reproduction, Error> {
             note: note.into(),
             panel,
             analysis: none.clone(),
+            responses: none_responses.clone(),
         }));
     }
     let gs = &none.gain_stability;

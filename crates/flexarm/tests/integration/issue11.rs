@@ -138,15 +138,15 @@ fn issue11_numerics_are_bounded_past_the_scale_check() {
                 label: "C".into(),
                 tf: Tf::new(num, den).unwrap(),
             });
-            freq::analyze(&ol)
+            freq::analyze_with_responses(&ol)
         });
-        if let Ok(a) = r {
+        if let Ok((a, resp)) = r {
             assert!(
                 a.closed_loop_poles.iter().all(|p| p.re.is_finite()),
                 "{what}"
             );
             assert!(
-                a.total.magnitude.len() <= freq::response::MAX_POINTS,
+                resp.total.magnitude.len() <= freq::response::MAX_POINTS,
                 "{what}"
             );
         }
