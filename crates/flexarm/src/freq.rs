@@ -1,6 +1,8 @@
-//! Frequency-domain analysis of a feedback loop: responses of the loop's factors and of the
-//! total, every gain and phase crossover with its margin, the least phase, the gain range for
-//! stability (critical gain), the closed-loop poles and the Nyquist criterion.
+//! Frequency-domain analysis of a feedback loop: every gain and phase crossover with its
+//! margin, the least phase, the gain range for stability (critical gain), the closed-loop
+//! poles, the Nyquist criterion and the robustness numbers ([`analyze`], each from the loop's
+//! polynomials, no plotting grid); and the responses of the loop's factors and of the total
+//! for plots ([`responses`], on the adaptive grid).
 //!
 //! The loop is `L(s) = Π factors` under negative unity feedback (for tip feedback, Eq. 17's
 //! factors (a)–(d) times the compensator; see [`crate::feedback`]). Numerics only: the

@@ -134,7 +134,18 @@ pub fn crossovers(l: &Rooted, grid: &[f64]) -> (Vec<GainCrossover>, Vec<PhaseCro
     exclude.extend(&l.axis_poles_rad_s());
     // Gain crossovers.
     let mag_poly = &(&(&nr * &nr) + &(&ni * &ni)) - &(&(&dr * &dr) + &(&di * &di));
-    let log_mag = |w: f64| l.eval(w).norm().ln();
+    // Only the sign of each function matters to the scan and the bisection: `|L|² − 1` has
+    // the sign of `ln|L|` (`ln|L|` itself where `|L|²` overflows), and `Im L/(|Re L| + |Im L|)`
+    // that of `sin ∠L` — neither needs `hypot` or `atan2`.
+    let log_mag = |w: f64| {
+        let v = l.eval(w);
+        let q = v.norm_sqr();
+        if q.is_finite() {
+            q - 1.0
+        } else {
+            v.norm().ln()
+        }
+    };
     let gain_crossovers: Vec<GainCrossover> = roots_of(&mag_poly, &log_mag, grid, &exclude)
         .into_iter()
         .map(|w| {
@@ -151,7 +162,7 @@ pub fn crossovers(l: &Rooted, grid: &[f64]) -> (Vec<GainCrossover>, Vec<PhaseCro
     let im_poly = &(&ni * &dr) - &(&nr * &di);
     let sin_phase = |w: f64| {
         let v = l.eval(w);
-        v.im / v.norm()
+        v.im / (v.re.abs() + v.im.abs())
     };
     // ω = 0 counts when L(0) is finite and negative (a type-0 loop starting on the negative
     // real axis, e.g. with an open-loop pole in the right half-plane), as in python-control.

@@ -8,7 +8,10 @@
 //!
 //! The argument of `F = 1 + L` is accumulated along the contour with adaptive steps: an
 //! interval is bisected until `|Δ arg F| ≤ 0.3 rad` and `|Δ ln|F|| ≤ 0.5` (so the principal
-//! value of `arg(F_{k+1}/F_k)` is the true increment). The counter-clockwise winding number is
+//! value of `arg(F_{k+1}/F_k)` is the true increment). `L` has real coefficients, so
+//! `F(s̄) = conj F(s)` and the lower half of the contour turns `arg F` exactly as much as the
+//! upper half: the walk follows the upper half (from 0, or around the indentation at 0, up to
+//! `+jR`) and counts it twice, then adds the closing arc. The counter-clockwise winding number is
 //! `W = ΣΔarg/2π`; the contour being clockwise, the clockwise encirclements of `−1` by `L` are
 //! `N = −W`, and the argument principle gives the closed-loop poles inside,
 //! `Z = N + P`, with `P` the open-loop poles in the open right half-plane. The loop is stable
@@ -61,6 +64,11 @@ pub struct NyquistData {
     pub truncated: bool,
 }
 
+/// `tan(MAX_ARG_STEP_RAD)`.
+const TAN_MAX_ARG_STEP: f64 = 0.309_336_249_609_623_2;
+/// `e⁻¹`.
+const E_INV: f64 = 0.367_879_441_171_442_33;
+
 struct Walker<'a> {
     l: &'a Rooted,
     total: f64,
@@ -100,10 +108,14 @@ impl Walker<'_> {
         depth: usize,
     ) {
         let ratio = fb / fa;
-        let darg = ratio.arg();
-        let dlog = ratio.norm().ln();
+        // `|arg ratio| ≤ MAX_ARG_STEP_RAD` and `|ln|ratio|| ≤ 0.5`, tested without `atan2`,
+        // `hypot` or `ln`: Re > 0 with |Im| ≤ tan(step)·Re, and |ratio|² within [e⁻¹, e].
+        let q = ratio.norm_sqr();
+        let within = ratio.re > 0.0
+            && ratio.im.abs() <= TAN_MAX_ARG_STEP * ratio.re
+            && (E_INV..=std::f64::consts::E).contains(&q);
         let m = mid(ta, tb);
-        let needs = darg.abs() > MAX_ARG_STEP_RAD || dlog.abs() > 0.5;
+        let needs = !within;
         if needs && self.evaluations >= MAX_CONTOUR_EVALUATIONS {
             self.truncated = true;
         }
@@ -112,7 +124,7 @@ impl Walker<'_> {
             self.refine(path, mid, ta, fa, m, fm, depth + 1);
             self.refine(path, mid, m, fm, tb, fb, depth + 1);
         } else {
-            self.total += darg;
+            self.total += ratio.arg();
             self.points += 1;
         }
     }
@@ -169,32 +181,50 @@ pub fn nyquist(l: &Rooted, grid: &[f64], closed_loop_poles: &[Complex]) -> Nyqui
         truncated: false,
     };
     if !marginal {
-        // Along the axis, segment by segment, with indentations.
+        // F(s̄) = conj F(s): the lower half of the contour (ω < 0, the indentations at −jb)
+        // turns arg F by exactly as much as the upper half, so the upper half is walked once
+        // and counted twice; the indentation at 0 and the closing arc are their own mirror
+        // images and are walked whole.
         let line = |t: f64| Complex::new(0.0, t);
-        let mut seeds: Vec<f64> = grid
-            .iter()
-            .flat_map(|&g| [g, -g])
-            .filter(|g| g.abs() < arc_radius)
-            .collect();
-        seeds.sort_by(f64::total_cmp);
-        let mut start = -arc_radius;
-        for &b in &axis_pts {
+        let eps_at = |b: f64| {
             let jb = Complex::new(0.0, b);
             let d_min = all_roots
                 .iter()
                 .map(|z| (z - jb).norm())
                 .filter(|&d| d > 1e-9 * b.abs().max(1e-300) && d > 0.0)
                 .fold(f64::INFINITY, f64::min);
-            let d_min = if d_min.is_finite() { d_min } else { 1.0 };
-            let eps = 1e-3 * d_min;
-            let end = b - eps;
-            let mut ts = vec![start];
-            ts.extend(seeds.iter().copied().filter(|&g| g > start && g < end));
-            ts.push(end);
-            w.walk(&line, &axis_mid, &ts);
+            1e-3 * if d_min.is_finite() { d_min } else { 1.0 }
+        };
+        let semi = |w: &mut Walker, b: f64, eps: f64| {
+            let jb = Complex::new(0.0, b);
             let semi = move |th: f64| jb + Complex::from_polar(eps, th);
             let ths: Vec<f64> = (0..=32).map(|i| -PI / 2.0 + PI * i as f64 / 32.0).collect();
             w.walk(&semi, &|a, b| 0.5 * (a + b), &ths);
+        };
+        let seeds: Vec<f64> = grid
+            .iter()
+            .copied()
+            .filter(|&g| g > 0.0 && g < arc_radius)
+            .collect();
+        // An axis root within rounding of 0 is the root at 0.
+        let origin = 1e-12 * max_root;
+        let mut start = 0.0;
+        if axis_pts.iter().any(|&b| b.abs() <= origin) {
+            let eps = eps_at(0.0);
+            semi(&mut w, 0.0, eps);
+            start = eps;
+        }
+        let (mirror_total, mirror_points) = (w.total, w.points);
+        for &b in axis_pts.iter().filter(|&&b| b > origin) {
+            let eps = eps_at(b);
+            let end = b - eps;
+            if end > start {
+                let mut ts = vec![start];
+                ts.extend(seeds.iter().copied().filter(|&g| g > start && g < end));
+                ts.push(end);
+                w.walk(&line, &axis_mid, &ts);
+            }
+            semi(&mut w, b, eps);
             start = b + eps;
         }
         let mut ts = vec![start];
@@ -206,6 +236,9 @@ pub fn nyquist(l: &Rooted, grid: &[f64], closed_loop_poles: &[Complex]) -> Nyqui
         );
         ts.push(arc_radius);
         w.walk(&line, &axis_mid, &ts);
+        // The lower half, by symmetry.
+        w.total += w.total - mirror_total;
+        w.points += w.points - mirror_points;
         // The closing arc, clockwise through +R.
         let arc = move |th: f64| Complex::from_polar(arc_radius, th);
         let ths: Vec<f64> = (0..=64)
@@ -248,5 +281,16 @@ pub fn nyquist(l: &Rooted, grid: &[f64], closed_loop_poles: &[Complex]) -> Nyqui
         contour_points: w.points,
         winding_unrounded: winding,
         truncated: w.truncated,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_test_constants() {
+        assert!((TAN_MAX_ARG_STEP - MAX_ARG_STEP_RAD.tan()).abs() <= 1e-16);
+        assert!((E_INV - (-1.0f64).exp()).abs() <= 1e-16);
     }
 }

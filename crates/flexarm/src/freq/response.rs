@@ -337,10 +337,8 @@ fn is_axis_point(w: f64, axis: &[f64]) -> bool {
 /// `d∠L(jω)/dω = Re[(N'/N − D'/D)(jω)]` (rad per rad/s).
 pub fn phase_slope(num: &Poly, den: &Poly, omega: f64) -> f64 {
     let s = Complex::new(0.0, omega);
-    let n = num.eval_complex(s);
-    let d = den.eval_complex(s);
-    let dn = num.derivative().eval_complex(s);
-    let dd = den.derivative().eval_complex(s);
+    let (n, dn) = num.eval_complex_with_derivative(s);
+    let (d, dd) = den.eval_complex_with_derivative(s);
     (dn / n - dd / d).re
 }
 

@@ -190,11 +190,21 @@ pub fn peak(a: &Poly, b: &Poly, grid: &[f64]) -> Peak {
 }
 
 /// The first ω > 0 where `|a(jω)/b(jω)|` falls to `level` (from above), the smallest positive
-/// root of `â(x) − level² b̂(x)` where it changes sign, polished on `ln|a/b| − ln level`.
+/// root of `â(x) − level² b̂(x)` where it changes sign, polished on `|a/b|² − level²`.
 pub fn first_fall_to(a: &Poly, b: &Poly, level: f64, grid: &[f64]) -> Option<f64> {
     let (ax, bx) = (magnitude_squared_in_x(a), magnitude_squared_in_x(b));
     let p = &ax - &bx.scale(level * level);
-    let f = |w: f64| (jw::at(a, w) / jw::at(b, w)).norm().ln() - level.ln();
+    // The sign of `ln|a/b| − ln level` without `hypot`/`ln`: `|a/b|² − level²` (the
+    // logarithm itself only where the square overflows).
+    let f = |w: f64| {
+        let v = jw::at(a, w) / jw::at(b, w);
+        let q = v.norm_sqr();
+        if q.is_finite() {
+            q - level * level
+        } else {
+            v.norm().ln() - level.ln()
+        }
+    };
     let mut cands: Vec<f64> = jw::positive_real_roots(&p, 1e-5)
         .into_iter()
         .filter_map(|x| jw::polish(&f, x.sqrt(), 1e-4))

@@ -95,6 +95,15 @@ impl Poly {
             .fold(Complex::new(0.0, 0.0), |acc, &ci| acc * s + ci)
     }
 
+    /// `(p(s), p'(s))` at complex `s` in one Horner pass, without forming the derivative.
+    pub fn eval_complex_with_derivative(&self, s: Complex) -> (Complex, Complex) {
+        let zero = Complex::new(0.0, 0.0);
+        self.c
+            .iter()
+            .rev()
+            .fold((zero, zero), |(p, dp), &ci| (p * s + ci, dp * s + p))
+    }
+
     /// The derivative `dp/ds`.
     pub fn derivative(&self) -> Self {
         Self::new(
