@@ -233,6 +233,16 @@ fn sampled_text(d: &flexarm::digital::SampledAnalysis) -> String {
             );
         }
     }
+    if let (Some(mt), Some(w)) = (
+        d.complementary_sensitivity_peak,
+        d.complementary_sensitivity_peak_rad_s,
+    ) {
+        let _ = writeln!(
+            o,
+            "  complementary sensitivity peak Mt = {mt:.6} ({:.3} dB) at {w:.6} rad/s",
+            20.0 * mt.log10()
+        );
+    }
     let _ = writeln!(
         o,
         "  closed-loop bandwidth (−3 dB of |T|) {}",

@@ -114,8 +114,15 @@ pub fn nichols_plot(title: &str, a: &Analysis, r: &Responses) -> LinePlot {
     let contour = nichols::m_contour(ms, 721);
     for (k, &crit) in crits.iter().enumerate() {
         if let Some(m) = &contour {
-            let label = if k == 0 {
+            let label = if k == 0 && a.stable {
                 format!("|S| = Ms = {ms:.4} (|1 + L| = {:.4})", 1.0 / ms)
+            } else if k == 0 {
+                // sup|S| of an unstable loop is no robustness margin: the contour only shows
+                // the loop's nearest approach to −1.
+                format!(
+                    "closest approach |1 + L| = {:.4} (closed loop unstable: not a margin)",
+                    1.0 / ms
+                )
             } else {
                 String::new()
             };

@@ -21,7 +21,8 @@
 //! `spectral_radius`, `stable`, `decay_rate_per_s`, `lowest_stable_sample_rate_hz`,
 //! `critical_gain_per_s`, `gain_crossovers_rad_s`, `phase_margins_deg`,
 //! `phase_crossovers_rad_s`, `gain_margins`, `delay_margins_ticks` (per gain crossover, fractional),
-//! `delay_margins_s`, `sensitivity_peak`, `sensitivity_peak_rad_s`, `bandwidth_rad_s`.
+//! `delay_margins_s`, `sensitivity_peak`, `sensitivity_peak_rad_s`,
+//! `complementary_sensitivity_peak`, `complementary_sensitivity_peak_rad_s`, `bandwidth_rad_s`.
 //! [`scenario_analysis`] adds `loop` (`"tip_feedback"` or `"servo_position"`); a servo-position
 //! scenario's object is [`servo_position_analysis`].
 

@@ -637,6 +637,30 @@ impl DiscreteOpenLoop {
         (v.re.is_finite() && v.im.is_finite()).then_some(-v)
     }
 
+    /// `L(e^{jωT})` and `dL/dz` there: with `x = (zI − A)⁻¹B`, `L = −Cx` and
+    /// `dL/dz = C(zI − A)⁻¹x` (one LU factorisation, two solves). `None` as
+    /// [`DiscreteOpenLoop::response`].
+    pub fn response_and_derivative(
+        &self,
+        omega_rad_s: f64,
+    ) -> Option<(crate::lti::Complex, crate::lti::Complex)> {
+        use crate::lti::Complex;
+        let n = self.a.nrows();
+        let z = Complex::new(0.0, omega_rad_s * self.sample_s).exp();
+        let m = nalgebra::DMatrix::<Complex>::from_fn(n, n, |i, j| {
+            let d = if i == j { z } else { Complex::new(0.0, 0.0) };
+            d - Complex::new(self.a[(i, j)], 0.0)
+        });
+        let rhs = nalgebra::DVector::<Complex>::from_fn(n, |i, _| Complex::new(self.b[i], 0.0));
+        let lu = m.lu();
+        let x = lu.solve(&rhs)?;
+        let y = lu.solve(&x)?;
+        let v: Complex = (0..n).map(|i| x[i] * self.c[i]).sum();
+        let dv: Complex = (0..n).map(|i| y[i] * self.c[i]).sum();
+        let finite = |c: Complex| c.re.is_finite() && c.im.is_finite();
+        (finite(v) && finite(dv)).then_some((-v, dv))
+    }
+
     /// The closed loop `A + B C` (equal to [`LoopModel::matrix`]).
     pub fn closed(&self) -> DMatrix<f64> {
         &self.a + &self.b * &self.c
@@ -724,6 +748,8 @@ impl DiscreteOpenLoop {
 pub struct DiscreteSensitivity {
     /// `(Ms, ω)` (ω in rad/s); `None` when a closed-loop pole is on the unit circle.
     pub peak: Option<(f64, f64)>,
+    /// `(Mt, ω)`, `Mt = sup |L/(1 + L)|` on `0 ≤ ω ≤ π/T`; `None` likewise.
+    pub complementary_peak: Option<(f64, f64)>,
     /// The −3 dB bandwidth of `T` (rad/s).
     pub bandwidth_rad_s: Option<f64>,
 }
@@ -777,6 +803,7 @@ impl DiscreteOpenLoop {
         let nyq = std::f64::consts::PI / t;
         let none = DiscreteSensitivity {
             peak: None,
+            complementary_peak: None,
             bandwidth_rad_s: None,
         };
         let (Some(open_eig), Some(closed_eig)) = (
@@ -871,12 +898,57 @@ impl DiscreteOpenLoop {
                 best = Some((v, w));
             }
         }
+        // Mt: the stationary points of |T|² = N̂/χ̂ in x (N = χ − D) as candidates, each
+        // polished — with the grid's sign changes — on the exact slope
+        // d ln|T|²/dω = 2 Re(jTz L'(z)/(L(1 + L))) from the state-space solve
+        // (`response_and_derivative`), since N from the eigenvalues is the ill-conditioned
+        // difference χ − D.
+        let t_slope = |w: f64| {
+            self.response_and_derivative(w).map_or(f64::NAN, |(l, dl)| {
+                let z = crate::lti::Complex::new(0.0, w * t).exp();
+                let jtz = crate::lti::Complex::new(0.0, t) * z;
+                2.0 * (jtz * dl / (l * (1.0 + l))).re
+            })
+        };
+        let nn = &chi - &d;
+        let nx = unit_circle_magnitude_squared(&nn);
+        let t_stat = &(&nx.derivative() * &cx) - &(&nx * &dcx);
+        let mut t_cands: Vec<f64> = vec![0.0, nyq];
+        for w in real_roots(&t_stat) {
+            let (a, b) = (w * (1.0 - 1e-3), (w * (1.0 + 1e-3)).min(nyq));
+            let (fa, fb) = (t_slope(a), t_slope(b));
+            t_cands.push(
+                if fa.is_finite() && fb.is_finite() && fa.signum() != fb.signum() {
+                    bisect(&t_slope, a, b)
+                } else {
+                    w
+                },
+            );
+        }
+        let mut prev = (grid[0], t_slope(grid[0]));
+        for &g in &grid[1..] {
+            let fg = t_slope(g);
+            if prev.1.is_finite()
+                && fg.is_finite()
+                && prev.1 != 0.0
+                && fg != 0.0
+                && prev.1.signum() != fg.signum()
+            {
+                t_cands.push(bisect(&t_slope, prev.0, g));
+            }
+            prev = (g, fg);
+        }
+        let mut t_best: Option<(f64, f64)> = None;
+        for w in t_cands {
+            let v = t_mag(w).unwrap_or(if w == 0.0 { 1.0 } else { f64::NAN });
+            if v.is_finite() && t_best.is_none_or(|b| v > b.0) {
+                t_best = Some((v, w));
+            }
+        }
         // Bandwidth.
         let t0 = t_mag(0.0).unwrap_or(1.0);
         let level = t0 * 10f64.powf(crate::freq::robustness::BANDWIDTH_DROP_DB / 20.0);
         let f = |w: f64| t_mag(w).map_or(f64::NAN, |m| m.ln() - level.ln());
-        let nn = &chi - &d;
-        let nx = unit_circle_magnitude_squared(&nn);
         let mut bw: Vec<f64> = real_roots(&(&nx - &cx.scale(level * level)));
         for g in grid.windows(2) {
             let (fa, fb) = (f(g[0]), f(g[1]));
@@ -900,6 +972,7 @@ impl DiscreteOpenLoop {
             .min_by(f64::total_cmp);
         DiscreteSensitivity {
             peak: best,
+            complementary_peak: t_best,
             bandwidth_rad_s,
         }
     }
@@ -1011,6 +1084,11 @@ pub struct SampledAnalysis {
     pub sensitivity_peak: Option<f64>,
     /// Where it is attained (rad/s; 0 or π/T at an end).
     pub sensitivity_peak_rad_s: Option<f64>,
+    /// The sampled loop's complementary sensitivity peak `Mt = sup |L/(1 + L)|` over
+    /// `0 ≤ ω ≤ π/T` ([`DiscreteOpenLoop::sensitivity`]); `None` likewise.
+    pub complementary_sensitivity_peak: Option<f64>,
+    /// Where it is attained (rad/s; 0 or π/T at an end).
+    pub complementary_sensitivity_peak_rad_s: Option<f64>,
     /// The first ω where `|T| = |L/(1 + L)|` falls 3 dB below `|T(1)|` (rad/s); `None` when it
     /// does not below π/T.
     pub bandwidth_rad_s: Option<f64>,
@@ -1053,6 +1131,8 @@ impl LoopModel {
             },
             sensitivity_peak: sens.peak.map(|p| p.0),
             sensitivity_peak_rad_s: sens.peak.map(|p| p.1),
+            complementary_sensitivity_peak: sens.complementary_peak.map(|p| p.0),
+            complementary_sensitivity_peak_rad_s: sens.complementary_peak.map(|p| p.1),
             bandwidth_rad_s: sens.bandwidth_rad_s,
             margins: open.margins(),
         })
@@ -1086,7 +1166,41 @@ mod tests {
             let bw = x.acos() / t;
             let ours = s.bandwidth_rad_s.unwrap();
             assert!((ours - bw).abs() < 1e-10 * bw, "{ours} vs {bw}");
+            // |T|² = (KT)²/(1 − 2ax + a²) is largest at x = 1 for 0 < a < 1: Mt = T(1) = 1.
+            let (mt, wt) = s.complementary_peak.unwrap();
+            assert!((mt - 1.0).abs() < 1e-12 && wt == 0.0, "{mt} at {wt}");
         }
+    }
+
+    /// A loop whose closed loop rings: `L(z) = K/(z(z − 1))`, `T = K/(z² − z + K)`, with poles
+    /// of modulus √K. `|T|² = K²/|e^{2jθ} − e^{jθ} + K|²`; its maximum against a dense scan.
+    #[test]
+    fn ringing_loop_mt_against_a_scan() {
+        let t = 1e-2;
+        let k = 0.8;
+        // States (x1 = u delayed, x2 = y): x2' = x2 + x1, x1' = u; y = x2, u = −K y.
+        let ol = DiscreteOpenLoop {
+            a: DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 1.0, 1.0]),
+            b: nalgebra::DVector::from_column_slice(&[1.0, 0.0]),
+            c: nalgebra::RowDVector::from_row_slice(&[0.0, -k]),
+            sample_s: t,
+        };
+        let nyq = std::f64::consts::PI / t;
+        let exact_t = |w: f64| {
+            let z = crate::lti::Complex::new(0.0, w * t).exp();
+            (k / (z * z - z + k)).norm()
+        };
+        let (scan, at) = (0..=200_000)
+            .map(|i| nyq * i as f64 / 200_000.0)
+            .map(|w| (exact_t(w), w))
+            .fold((0.0f64, 0.0), |b, v| if v.0 > b.0 { v } else { b });
+        let (mt, w) = ol.sensitivity().complementary_peak.unwrap();
+        assert!(at > 0.0 && at < nyq, "an interior peak: {at}");
+        assert!((exact_t(w) - mt).abs() < 1e-12 * mt, "{mt} vs T({w})");
+        assert!(
+            mt >= scan * (1.0 - 1e-12) && mt - scan < 1e-7 * scan,
+            "{mt} vs {scan}"
+        );
     }
 
     /// The unit-circle magnitude polynomial against a direct evaluation.
@@ -1124,5 +1238,14 @@ mod tests {
         assert!((ms - 1.2738).abs() < 0.05, "{ms}");
         let bw = sens.bandwidth_rad_s.unwrap();
         assert!((bw - 2.2616).abs() < 0.05, "{bw}");
+        let (mt, _) = sens.complementary_peak.unwrap();
+        let t_scan = (0..200_000)
+            .map(|i| 1e-2 * (nyq / 1e-2).powf(i as f64 / 200_000.0))
+            .filter_map(|w| ol.response(w).map(|l| (l / (1.0 + l)).norm()))
+            .fold(0.0f64, f64::max);
+        assert!(
+            mt >= t_scan * (1.0 - 1e-12) && mt - t_scan < 1e-6 * t_scan,
+            "{mt} vs {t_scan}"
+        );
     }
 }
