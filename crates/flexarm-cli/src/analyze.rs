@@ -392,6 +392,14 @@ fn robustness_text(a: &Analysis) -> String {
     let r = &a.robustness;
     let mut o = String::new();
     let _ = writeln!(o, "\nRobustness:");
+    if !a.stable {
+        // Margins measure how far a stable loop is from instability; this one is past it.
+        let _ = writeln!(
+            o,
+            "  (the closed loop is unstable: the delay margins, peaks and disk margins below describe L's \
+             frequency response, they are not robustness margins)"
+        );
+    }
     if r.delay_margins_s.is_empty() {
         let _ = writeln!(o, "  delay margin +∞ (no gain crossover)");
     }
