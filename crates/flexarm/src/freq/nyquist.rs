@@ -288,6 +288,47 @@ pub fn nyquist(l: &Rooted, grid: &[f64], closed_loop_poles: &[Complex]) -> Nyqui
 mod tests {
     use super::*;
 
+    /// Z = N + P equals the closed-loop poles counted in the right half-plane, on loops with
+    /// open-loop poles in the right half-plane, on the axis (at 0 and at ±2j) and axis zeros —
+    /// the upper half walked and counted twice must give the whole contour's count.
+    #[test]
+    fn count_equals_right_half_plane_poles() {
+        use crate::freq::{closed_loop_poles, Rooted};
+        use crate::lti::Tf;
+        let cases: Vec<(Vec<f64>, Vec<f64>)> = vec![
+            // K/(s − 1): stable for K > 1 (P = 1, N = −1).
+            (vec![2.0], vec![-1.0, 1.0]),
+            (vec![0.5], vec![-1.0, 1.0]),
+            // K(s + 1)/(s(s − 1)): P = 1, stable for K > 1.
+            (vec![3.0, 3.0], vec![0.0, -1.0, 1.0]),
+            (vec![0.4, 0.4], vec![0.0, -1.0, 1.0]),
+            // K/(s(s² + 4)): s³ + 4s + K has two poles in the right half-plane.
+            (vec![1.0], vec![0.0, 4.0, 0.0, 1.0]),
+            // (s² + 25)/(s(s + 1)(s + 2)): axis zeros at ±5j, the P-D² loop's kind.
+            (vec![25.0, 0.0, 1.0], vec![0.0, 2.0, 3.0, 1.0]),
+            (vec![-100.0, 0.0, -4.0], vec![0.0, 2.0, 3.0, 1.0]),
+            // Type 2 with a lead: K(1 + s)/s² · 1/(1 + 0.1s).
+            (vec![2.0, 2.0], vec![0.0, 0.0, 1.0, 0.1]),
+            // Type 2 without: s² + K, marginal, skipped below; with a lag, unstable.
+            (vec![1.0], vec![0.0, 0.0, 1.0, 0.5]),
+        ];
+        for (num, den) in cases {
+            let l = Tf::new(num.clone(), den.clone()).unwrap();
+            let poles = closed_loop_poles(&l);
+            if !crate::freq::stability::on_axis(&poles).is_empty() {
+                continue;
+            }
+            let rhp = poles.iter().filter(|p| p.re > 0.0).count() as i64;
+            let ny = nyquist(&Rooted::new(&l), &[0.1, 1.0, 10.0], &poles);
+            assert_eq!(
+                ny.closed_loop_rhp_poles,
+                Some(rhp),
+                "{num:?}/{den:?}: {ny:?} vs poles {poles:?}"
+            );
+            assert!((ny.winding_unrounded - ny.winding_unrounded.round()).abs() < 1e-6);
+        }
+    }
+
     #[test]
     fn step_test_constants() {
         assert!((TAN_MAX_ARG_STEP - MAX_ARG_STEP_RAD.tan()).abs() <= 1e-16);

@@ -408,6 +408,9 @@ proptest! {
         let a = lp.analyze().unwrap();
         if a.verdict != Verdict::Marginal {
             prop_assert!(a.verdicts_agree, "{:?} vs {:?}", a.nyquist, a.verdict);
+            // Not only the verdict: Z = N + P is the number of poles in the right half-plane.
+            let rhp = a.closed_loop_poles.iter().filter(|p| p.re > 0.0).count() as i64;
+            prop_assert_eq!(a.nyquist.closed_loop_rhp_poles, Some(rhp), "{:?}", a.nyquist);
         }
     }
 
