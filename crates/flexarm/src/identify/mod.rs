@@ -72,6 +72,49 @@ pub struct Estimate {
     pub ci95: Option<[f64; 2]>,
 }
 
+/// The log `log` with the tip accelerometer's channel added: `ÿ` of the servo-position model
+/// for `plant` (at rest at 0), driven by the log's command read as `hold` says — the exact
+/// prediction the fit makes, so for flexarm's own response.csv read with [`Hold::Auto`] the
+/// accelerometer a rig on that plant would record — with seeded Gaussian noise of standard
+/// deviation `noise_fraction` times its largest magnitude (stream `4·seed + 3`, beside
+/// [`Log::synthetic`]'s three). For accuracy studies: what an accelerometer adds.
+///
+/// # Errors
+/// Those of the plant's model ([`Error::NonFinite`] when a matrix exponential overflows).
+pub fn with_synthetic_acceleration(
+    log: &Log,
+    plant: &crate::plant::Apparatus,
+    hold: Hold,
+    noise_fraction: f64,
+    seed: u64,
+) -> Result<Log, Error> {
+    let (segs, _) = model::segments(log, hold);
+    let phys = Physical {
+        tau: plant.servo.time_constant_s(),
+        gain: plant.servo.gain_per_s(),
+        omega: plant.arm.omega_a_rad_s(),
+        zeta: plant.arm.damping_ratio(),
+        offset: 0.0,
+    };
+    let active = Active {
+        arm: true,
+        offset: false,
+    };
+    let pred = model::predict(log.t_s(), &segs, &[Channel::Accel], phys, active)?;
+    let mut accel = pred.values[0].clone();
+    let peak = accel.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let mut g = crate::sampled::GaussianNoise::new(
+        seed.wrapping_mul(4).wrapping_add(3),
+        noise_fraction * peak,
+    );
+    for x in accel.iter_mut() {
+        *x += g.sample();
+    }
+    let mut channels = log.channels().to_vec();
+    channels.push((Channel::Accel, accel));
+    Log::new(log.t_s().to_vec(), log.command_rad().to_vec(), channels)
+}
+
 /// Starting values of the fit (module [`initial`]'s methods).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InitialEstimates {

@@ -287,3 +287,39 @@ fn examples_identify_log_gives_omega_a_within_one_percent() {
     let w = id.omega_a_rad_s.unwrap().value;
     assert!((w / truth - 1.0).abs() < 0.01, "{w} vs {truth}");
 }
+
+/// The tip accelerometer's channel (`identify::with_synthetic_acceleration`): noise-free, the
+/// fit with it recovers the paper's plant to 1e-4; at 1 % noise it adds information on τ_d —
+/// the parameter the angle channels determine worst — so the fit's own 95 % interval on τ_d
+/// narrows (in each of 3 seeded trials). The errors over 100 seeds are in
+/// docs/identification.md (median 1.69 % → 1.27 %, within 2 % in 80 of 100 trials, not all).
+#[test]
+fn accelerometer_channel_round_trips_and_narrows_tau_d() {
+    use flexarm::identify::with_synthetic_acceleration;
+    let s = &scenarios()[0];
+    let r = flexarm::run::simulate(s).unwrap().into_response();
+    let plant = s.plant();
+    let exact =
+        with_synthetic_acceleration(&log_of(s, 0.0, 0), &plant, Hold::Auto, 0.0, 0).unwrap();
+    assert_eq!(exact.channels().len(), 4);
+    let id = identify(&exact, Options::default()).unwrap();
+    for (truth, got, _) in compare(s, &id) {
+        assert!((got / truth - 1.0).abs() < EXACT_REL, "{got} vs {truth}");
+    }
+    let width = |id: &Identification| {
+        let ci = id.time_constant_s.ci95.unwrap();
+        (ci[1] / ci[0]).ln()
+    };
+    for seed in 0..3 {
+        let log = Log::synthetic(&r, 0.01, 1000 + seed).unwrap();
+        let plain = identify(&log, Options::default()).unwrap();
+        let log = with_synthetic_acceleration(&log, &plant, Hold::Auto, 0.01, 1000 + seed).unwrap();
+        let acc = identify(&log, Options::default()).unwrap();
+        assert!(
+            width(&acc) < width(&plain),
+            "seed {seed}: ln-width {} with the accelerometer vs {} without",
+            width(&acc),
+            width(&plain)
+        );
+    }
+}
