@@ -208,7 +208,9 @@ def identify(
     """Identifies the servo (τ_d, G) and the arm (ω_a, ζ_a) from a measured log, as
     ``flexarm identify`` does: either ``log``, the path of a CSV log in the CLI's format
     (degrees), or arrays in SI units (``t_s``, ``command_rad`` and at least one channel).
-    Returns each estimate as ``{"value", "ci95"}`` and the fit per channel."""
+    Returns each estimate as ``{"value", "ci95"}`` and the fit per channel under
+    ``channels[name]`` (``servo``, ``arm``, ``deflection``, ``accel``) as ``fitted_rad`` and
+    ``rms_residual_rad`` (``_rad_s2`` for ``accel``)."""
     if log is not None:
         return _flexarm.identify_csv(os.fspath(log), hold, max_iterations)
     if t_s is None or command_rad is None:

@@ -567,7 +567,9 @@ fn identification<'py>(py: Python<'py>, id: &Identification) -> PyResult<Bound<'
         };
         f.set_item(format!("fitted_{unit}"), c.fitted.clone().into_pyarray(py))?;
         f.set_item(format!("rms_residual_{unit}"), c.rms_residual)?;
-        fits.set_item(c.channel.column_name(), f)?;
+        // Keyed by the bare name: the values inside are in SI (`fitted_rad`), not the log
+        // column's degrees.
+        fits.set_item(c.channel.name(), f)?;
     }
     d.set_item("channels", fits)?;
     let init = PyDict::new(py);

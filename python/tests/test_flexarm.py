@@ -286,7 +286,7 @@ def test_identify_recovers_the_paper_plant():
     )
     assert id_["gain_per_s"]["value"] == pytest.approx(3.4, rel=1e-4)
     assert id_["omega_a_rad_s"]["value"] == pytest.approx(math.sqrt(33.0 / 0.6), rel=1e-4)
-    assert id_["channels"]["servo_deg"]["fitted_rad"].shape == sim.t_s.shape
+    assert id_["channels"]["servo"]["fitted_rad"].shape == sim.t_s.shape
     with pytest.raises(flexarm.Error):
         flexarm.identify(t_s=[0.0, 1.0], command_rad=[0.0, 0.0], servo_rad=[0.0, 0.0])
 

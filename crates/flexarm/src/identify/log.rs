@@ -30,6 +30,17 @@ impl Channel {
         Channel::Accel,
     ];
 
+    /// The channel's name without a unit (`servo`, `arm`, `deflection`, `accel`): a key for
+    /// containers that hold the channel's values in more than one unit.
+    pub fn name(self) -> &'static str {
+        match self {
+            Channel::Servo => "servo",
+            Channel::Arm => "arm",
+            Channel::Deflection => "deflection",
+            Channel::Accel => "accel",
+        }
+    }
+
     /// The CSV column (and JSON key) of the channel.
     pub fn column_name(self) -> &'static str {
         match self {
