@@ -573,17 +573,20 @@ impl ModalTipFeedback {
     }
 
     /// The stability of the loop from the eigenvalues of `A_cl`, judged by the library's one
-    /// decision [`freq::stability::verdict`]. `critical_gain_per_s` is `None`: the critical gain
-    /// is not computed for the modal loop (the lumped loop's comes from its characteristic
-    /// polynomial, which is not formed here).
+    /// decision [`freq::stability::verdict`]; `critical_gain_per_s`, the smallest destabilising
+    /// gain, from [`freq::gain_stability`] on [`Self::open_loop`] (as the lumped loop's).
     ///
     /// # Errors
-    /// As [`Self::closed_loop_poles`].
+    /// As [`Self::closed_loop_poles`] and [`Self::open_loop`].
     pub fn stability(&self) -> Result<LoopStability, Error> {
         let poles = self.closed_loop_poles()?;
+        // The critical gain from the loop through the modes as one rational function, the
+        // same `gain_stability` as the lumped loop's.
+        let ol = self.open_loop()?;
+        let gs = freq::gain_stability(&ol.per_unit_gain()?, ol.gain_per_s);
         Ok(LoopStability {
             stable: freq::stability::verdict(&poles) == freq::Verdict::Stable,
-            critical_gain_per_s: None,
+            critical_gain_per_s: gs.critical_gain_per_s,
             closed_loop_poles: poles.iter().map(|p| [p.re, p.im]).collect(),
         })
     }

@@ -538,6 +538,8 @@ fn issue12_analyze_through_the_modes() {
             (scan - poly).abs() < 1e-4 * poly,
             "N = {modes}: {scan} vs {poly}"
         );
+        // `stability` (what sweeps and the page report) gives the same critical gain.
+        assert_eq!(st.critical_gain_per_s, Some(poly), "N = {modes}");
     }
     // The JSON says which loop it is.
     let s = tip_feedback_on_the_beam(3, "scheme = \"double_lead\"", 0.001, 5.0);
