@@ -20,6 +20,10 @@
 //!   `−1`, the unit circle, arrows in the direction of increasing ω, an
 //!   optional mirror image for negative frequencies, equal aspect ratio and
 //!   explicit (clipping) limits, e.g. a zoom around `−1`.
+//! * [`RootLocusPlot`] — a root locus from its branches and marks (open-loop
+//!   poles and zeros, the poles at the design gain, the imaginary-axis
+//!   crossings), drawn around its slow part or whole, with rays of constant
+//!   damping.
 //! * [`Heatmap`] — a `z[iy][ix]` grid over (optionally logarithmic) `x`/`y`
 //!   axes with a colour bar; NaN cells get a distinct "no data" colour.
 //!
@@ -72,6 +76,7 @@ mod heatmap;
 mod line;
 mod nyquist;
 mod output;
+mod rootlocus;
 mod style;
 
 pub use axis::Scale;
@@ -82,6 +87,7 @@ pub use figure::Figure;
 pub use heatmap::Heatmap;
 pub use line::{Band, LinePlot, Series};
 pub use nyquist::{NyquistCurve, NyquistPlot};
+pub use rootlocus::{RootLocusPlot, RootLocusView};
 pub use style::{LegendPosition, LineStyle, Marker, MarkerShape, RefLine};
 
 /// Default image width in pixels for single-panel plots.

@@ -17,6 +17,11 @@ const has = (d, k) => get(d, k) !== undefined;
 const profile = (d) => get(d, "command.profile") ?? "quadratic_spline";
 const scheme = (d) => get(d, "feedback.scheme");
 const beam = (d) => has(d, "arm.beam");
+const hw = (d) => has(d, "hardware");
+const shaperType = (d) => (Array.isArray(d.shaper) ? undefined : get(d, "shaper.type"));
+const designedShaper = (d) => { const t = shaperType(d); return t !== undefined && t !== "custom"; };
+// Where a designed shaper's design point comes from: given f (and ζ), the loop, or the arm.
+const shaperPoint = (d) => (has(d, "shaper.frequency_hz") || has(d, "shaper.damping_ratio") ? "given" : get(d, "shaper.design") === "closed_loop" ? "closed_loop" : "arm");
 const SECTIONS = [
   { title: "Servo", controls: [
     { key: "servo.time_constant_s", label: "τ_d", unit: "s", def: 0.005, scale: "log", range: 20 },
@@ -43,20 +48,53 @@ const SECTIONS = [
   ] },
   { title: "Feedforward and shaping", controls: [
     { key: "feedforward.correction", label: "correction", choices: [["none", "none"], ["simple", "simple (Eq. 13)"], ["full", "full (Eqs. 15–16)"]], def: "none" },
-    { key: "shaper.type", label: "shaper", choices: [["", "off"], ["zv", "ZV"], ["zvd", "ZVD"], ["zvdd", "ZVDD"], ["mzv", "MZV"], ["ei", "EI"], ["2hump_ei", "2-hump EI"], ["3hump_ei", "3-hump EI"]], def: "", show: (d) => !Array.isArray(d.shaper) && get(d, "shaper.type") !== "custom" },
-  ], note: (d) => Array.isArray(d.shaper) || get(d, "shaper.type") === "custom" ? "the shaper comes from the file ([[shaper]] or custom) and is kept as it is" : "" },
+    { key: "shaper.type", label: "shaper", choices: [["", "off"], ["zv", "ZV"], ["zvd", "ZVD"], ["zvdd", "ZVDD"], ["mzv", "MZV"], ["ei", "EI"], ["2hump_ei", "2-hump EI"], ["3hump_ei", "3-hump EI"], ["custom", "custom impulses"]], def: "", show: (d) => !Array.isArray(d.shaper) },
+    { key: "shaper.point", label: "designed on", choices: [["arm", "the design model's arm"], ["closed_loop", "the loop's slowest pair"], ["given", "a given f, ζ"]], virtual: true, show: (d) => designedShaper(d) },
+    { key: "shaper.frequency_hz", label: "f", unit: "Hz", def: 1.18, scale: "log", range: 10, show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
+    { key: "shaper.damping_ratio", label: "ζ", unit: "–", def: 0.01, scale: "lin", lo: 0, hi: 0.5, optional: "the arm's ζ_a", show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
+    { key: "shaper.vibration_tolerance", label: "tolerance V", unit: "–", def: 0.05, scale: "lin", lo: 0.005, hi: 0.3, show: (d) => ["ei", "2hump_ei", "3hump_ei"].includes(shaperType(d)) },
+    { key: "shaper.amplitudes", label: "amplitudes A_i", unit: "–", list: true, def: [0.5, 0.5], show: (d) => shaperType(d) === "custom" },
+    { key: "shaper.times_s", label: "times t_i", unit: "s", list: true, def: [0, 0.42], show: (d) => shaperType(d) === "custom" },
+    { key: "shaper.allow_negative", label: "negative A_i", choices: [[false, "refused"], [true, "allowed"]], def: false, show: (d) => shaperType(d) === "custom" },
+  ], note: (d) => Array.isArray(d.shaper) ? "several shapers from the file ([[shaper]]), kept as they are" : shaperType(d) === "custom" ? "impulses: amplitudes summing to 1, times from 0 ascending, comma-separated" : "" },
   { title: "Feedback (arm tip)", controls: [
-    { key: "feedback.scheme", label: "scheme", choices: [["", "off (servo position)"], ["none", "unity tip feedback"], ["double_lead", "double lead (Eq. 18)"], ["pd_forward", "P-D forward (Eqs. 19–20)"]], def: "", show: (d) => scheme(d) !== "custom" },
+    { key: "feedback.scheme", label: "scheme", choices: [["", "off (servo position)"], ["none", "unity tip feedback"], ["double_lead", "double lead (Eq. 18)"], ["pd_forward", "P-D forward (Eqs. 19–20)"], ["custom", "custom C(s), H(s)"]], def: "" },
     { key: "feedback.lead_s", label: "lead a", unit: "s", def: 0.2, scale: "lin", lo: 0, hi: 1, show: (d) => scheme(d) === "double_lead" },
     { key: "feedback.pd_s", label: "a₁", unit: "s", def: 0.2, scale: "lin", lo: 0, hi: 1, show: (d) => scheme(d) === "pd_forward" },
     { key: "feedback.pd2_s2", label: "a₂", unit: "s²", def: 0.04, scale: "lin", lo: 0, hi: 0.2, show: (d) => scheme(d) === "pd_forward" },
-  ], note: (d) => scheme(d) === "custom" ? "a custom compensator from the file, kept as it is" : "" },
+    { key: "feedback.forward_num", label: "C(s) num", unit: "sⁱ", list: true, def: [1], show: (d) => scheme(d) === "custom" },
+    { key: "feedback.forward_den", label: "C(s) den", unit: "sⁱ", list: true, def: [1], show: (d) => scheme(d) === "custom" },
+    { key: "feedback.feedback_num", label: "H(s) num", unit: "sⁱ", list: true, def: [1], show: (d) => scheme(d) === "custom" },
+    { key: "feedback.feedback_den", label: "H(s) den", unit: "sⁱ", list: true, def: [1], show: (d) => scheme(d) === "custom" },
+  ], note: (d) => scheme(d) === "custom" ? "u = G·C(s)·(y_c − H(s)·y); coefficients in ascending powers of s, comma-separated: 1, 0.4, 0.04 is 1 + 0.4 s + 0.04 s²" : "" },
   { title: "Hardware (digital controller)", controls: [
     { key: "hardware.enabled", label: "board", choices: [["", "off (continuous)"], ["on", "on (sampled)"]], virtual: true },
-    { key: "hardware.sample_rate_hz", label: "sample rate", unit: "Hz", def: 1000, scale: "log", range: 100, show: (d) => has(d, "hardware") },
-    { key: "hardware.adc_bits", label: "A/D bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, show: (d) => has(d, "hardware") },
-    { key: "hardware.dac_bits", label: "D/A bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, show: (d) => has(d, "hardware") },
-    { key: "hardware.computation_delay_ticks", label: "delay", unit: "ticks", def: 0, scale: "int", lo: 0, hi: 1, show: (d) => has(d, "hardware") },
+    { key: "hardware.sample_rate_hz", label: "sample rate", unit: "Hz", def: 1000, scale: "log", range: 100, show: hw },
+    { key: "hardware.adc_bits", label: "A/D bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, optional: "ideal", show: hw },
+    { key: "hardware.dac_bits", label: "D/A bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, optional: "ideal", show: hw },
+    { key: "hardware.computation_delay_ticks", label: "delay", unit: "ticks", def: 0, scale: "int", lo: 0, hi: 1, show: hw },
+    { group: "converter ranges", key: "hardware.hub_range_deg", label: "hub ±range", unit: "deg", def: 180, scale: "log", range: 10, show: hw },
+    { group: "converter ranges", key: "hardware.deflection_range_deg", label: "gauge ±range", unit: "deg", def: 10, scale: "log", range: 10, show: hw },
+    { group: "converter ranges", key: "hardware.accel_range_deg_s2", label: "accel ±range", unit: "deg/s²", def: 3000, scale: "log", range: 10, show: hw },
+    { group: "converter ranges", key: "hardware.dac_velocity_range_deg_s", label: "D/A velocity", unit: "deg/s", def: 180, scale: "log", range: 10, show: hw },
+    { group: "converter ranges", key: "hardware.dac_position_range_deg", label: "D/A position", unit: "deg", def: 180, scale: "log", range: 10, show: hw },
+    { group: "sensor noise", key: "hardware.hub_noise_deg", label: "hub σ", unit: "deg", def: 0, scale: "lin", lo: 0, hi: 0.5, show: hw },
+    { group: "sensor noise", key: "hardware.deflection_noise_deg", label: "gauge σ", unit: "deg", def: 0, scale: "lin", lo: 0, hi: 0.1, show: hw },
+    { group: "sensor noise", key: "hardware.accel_noise_deg_s2", label: "accel σ", unit: "deg/s²", def: 0, scale: "lin", lo: 0, hi: 50, show: hw },
+    { group: "sensor noise", key: "hardware.accel_bias_deg_s2", label: "accel bias", unit: "deg/s²", def: 0, scale: "lin", lo: -50, hi: 50, show: hw },
+    { group: "sensor noise", key: "hardware.seed", label: "seed", unit: "–", def: 0, scale: "int", lo: 0, hi: 1000, show: hw },
+    { group: "drive", key: "hardware.velocity_limit_deg_s", label: "velocity limit", unit: "deg/s", def: 180, scale: "log", range: 10, optional: "none", show: hw },
+    { group: "drive", key: "hardware.backlash_deg", label: "backlash", unit: "deg", def: 0, scale: "lin", lo: 0, hi: 2, show: hw },
+    { group: "drive", key: "hardware.coulomb_friction_deg_s", label: "Coulomb friction", unit: "deg/s", def: 0, scale: "lin", lo: 0, hi: 10, show: hw },
+    { group: "drive", key: "hardware.static_friction_deg_s", label: "static friction", unit: "deg/s", def: 0, scale: "lin", lo: 0, hi: 20, optional: "= Coulomb", show: hw },
+    { group: "drive", key: "hardware.substep_s", label: "substep ≤", unit: "s", def: 1e-5, scale: "log", range: 10, show: hw },
+    { group: "controller", key: "hardware.velocity_estimate", label: "tip velocity", choices: [["complementary", "complementary"], ["leaky", "leaky integration"]], def: "complementary", show: hw },
+    { group: "controller", key: "hardware.velocity_corner_rad_s", label: "estimator ω_c", unit: "rad/s", def: 0.5, scale: "log", range: 100, show: hw },
+    { group: "controller", key: "hardware.derivative_filter_rad_s", label: "jerk filter ω_f", unit: "rad/s", def: 100, scale: "log", range: 10, show: (d) => hw(d) && scheme(d) === "pd_forward" },
+    { group: "controller", key: "hardware.discretization", label: "C(s) discretised", choices: [["tustin", "Tustin"], ["zoh", "ZOH"], ["matched", "matched pole–zero"]], def: "tustin", show: (d) => hw(d) && scheme(d) === "custom" },
+    { group: "controller", key: "hardware.prewarp_rad_s", label: "prewarp", unit: "rad/s", def: 10, scale: "log", range: 100, optional: "none", show: (d) => hw(d) && scheme(d) === "custom" && (get(d, "hardware.discretization") ?? "tustin") === "tustin" },
+    { group: "controller", key: "hardware.match_rad_s", label: "match at", unit: "rad/s", def: 0, scale: "lin", lo: 0, hi: 100, show: (d) => hw(d) && scheme(d) === "custom" && get(d, "hardware.discretization") === "matched" },
+    { group: "controller", key: "hardware.stop_rate_deg_s2", label: "stop deceleration", unit: "deg/s²", def: 573, scale: "log", range: 10, show: hw },
   ] },
   { title: "Simulation and metrics", controls: [
     { key: "simulation.duration_s", label: "run", unit: "s", def: 5, scale: "log", range: 10 },
@@ -148,6 +186,7 @@ function fromSlider(c, pos, [lo, hi]) {
 
 // ---- building the controls ---------------------------------------------------------------
 const controlsEl = document.getElementById("controls");
+const openGroups = new Set(); // the <details> groups the user opened, kept across rebuilds
 function build() {
   for (const fs of controlsEl.querySelectorAll("fieldset")) fs.remove();
   const d = state.doc;
@@ -156,9 +195,35 @@ function build() {
     const lg = document.createElement("legend");
     lg.textContent = sec.title;
     fs.appendChild(lg);
+    // Controls with a `group` go into a collapsed <details> of that name (opened when one of
+    // them has an error or a value from the file).
+    const groups = new Map();
     for (const c of sec.controls) {
       if (c.show && !c.show(d)) continue;
-      fs.appendChild(c.choices ? choice(c) : slider(c));
+      const el = c.choices ? choice(c) : c.list ? listField(c) : slider(c);
+      if (!c.group) {
+        fs.appendChild(el);
+        continue;
+      }
+      if (!groups.has(c.group)) {
+        const det = document.createElement("details");
+        det.className = "group";
+        det.dataset.group = c.group;
+        const sum = document.createElement("summary");
+        sum.textContent = c.group;
+        det.appendChild(sum);
+        fs.appendChild(det);
+        groups.set(c.group, det);
+      }
+      const det = groups.get(c.group);
+      if (has(d, c.key) || openGroups.has(`${sec.title}/${c.group}`)) det.open = true;
+      det.appendChild(el);
+    }
+    for (const [g, det] of groups) {
+      det.addEventListener("toggle", () => {
+        if (det.open) openGroups.add(`${sec.title}/${g}`);
+        else openGroups.delete(`${sec.title}/${g}`);
+      });
     }
     const note = sec.note ? sec.note(d) : "";
     if (note) {
@@ -192,14 +257,16 @@ function choice(c) {
   sel.name = c.key;
   for (const [v, text] of c.choices) {
     const o = document.createElement("option");
-    o.value = v;
+    o.value = String(v);
     o.textContent = text;
     sel.appendChild(o);
   }
   let current;
   if (c.key === "arm.model") current = beam(state.doc) ? "beam" : "lumped";
   else if (c.key === "hardware.enabled") current = has(state.doc, "hardware") ? "on" : "";
+  else if (c.key === "shaper.point") current = shaperPoint(state.doc);
   else current = get(state.doc, c.key) ?? c.def;
+  current = String(current);
   if (![...sel.options].some((o) => o.value === current)) {
     const o = document.createElement("option");
     o.value = current;
@@ -208,7 +275,9 @@ function choice(c) {
   }
   sel.value = current;
   sel.addEventListener("change", () => {
-    choose(c, sel.value);
+    // The choice's own value (a boolean stays a boolean), or the text of one from the file.
+    const picked = c.choices.find(([v]) => String(v) === sel.value);
+    choose(c, picked ? picked[0] : sel.value);
     build();
     schedule();
   });
@@ -231,11 +300,26 @@ function choose(c, v) {
       return;
     case "shaper.type":
       if (v === "") delete d.shaper;
+      // A custom shaper starts as a two-impulse ZV on the paper's arm (1.18 Hz: half a period
+      // is 0.42 s), to edit.
+      else if (v === "custom") d.shaper = { type: v, amplitudes: [0.5, 0.5], times_s: [0, 0.42] };
       else d.shaper = { type: v };
+      return;
+    case "shaper.point":
+      for (const k of ["shaper.design", "shaper.frequency_hz", "shaper.damping_ratio"]) del(d, k);
+      if (v === "closed_loop") set(d, "shaper.design", "closed_loop");
+      if (v === "given") set(d, "shaper.frequency_hz", 1.18);
       return;
     case "feedback.scheme":
       if (v === "") delete d.feedback;
+      // A custom compensator starts as the double lead written out, H = (1 + 0.2 s)².
+      else if (v === "custom") d.feedback = { scheme: v, forward_num: [1], forward_den: [1], feedback_num: [1, 0.4, 0.04], feedback_den: [1] };
       else d.feedback = { scheme: v };
+      return;
+    case "hardware.discretization":
+      set(d, c.key, v);
+      if (v !== "tustin") del(d, "hardware.prewarp_rad_s");
+      if (v !== "matched") del(d, "hardware.match_rad_s");
       return;
     case "command.profile":
       set(d, c.key, v);
@@ -266,8 +350,11 @@ function slider(c) {
     n.min = lim[0];
     n.max = lim[1];
   }
-  n.value = value;
-  n.title = lim ? `${c.key}: ${lim[0]} … ${lim[1]} ${c.unit ?? ""}` : c.key;
+  // An optional key that is not set: the field is empty and says what applies instead.
+  const unset = c.optional && !has(state.doc, c.key);
+  n.value = unset ? "" : value;
+  if (c.optional) n.placeholder = c.optional;
+  n.title = (lim ? `${c.key}: ${lim[0]} … ${lim[1]} ${c.unit ?? ""}` : c.key) + (c.optional ? `; empty: ${c.optional}` : "");
   r.addEventListener("input", () => {
     const v = fromSlider(c, Number(r.value), range);
     n.value = v;
@@ -275,6 +362,11 @@ function slider(c) {
     schedule();
   });
   n.addEventListener("change", () => {
+    if (n.value === "" && c.optional) {
+      del(state.doc, c.key);
+      schedule();
+      return;
+    }
     const v = Number(n.value);
     if (n.value === "" || !Number.isFinite(v)) return;
     set(state.doc, c.key, c.scale === "int" ? Math.round(v) : v);
@@ -283,6 +375,30 @@ function slider(c) {
   });
   div.appendChild(r);
   div.appendChild(n);
+  errBox(div);
+  return div;
+}
+
+// A list of numbers (coefficients, impulses) as comma-separated text. What parses as numbers
+// is sent as an array; anything else is sent as the text itself, so the server's parser
+// refuses it with the key's located error, shown beside the field.
+function listField(c) {
+  const div = row(c);
+  div.classList.add("list");
+  const t = document.createElement("input");
+  t.type = "text";
+  t.name = c.key;
+  t.spellcheck = false;
+  const value = get(state.doc, c.key) ?? c.def;
+  t.value = Array.isArray(value) ? value.join(", ") : String(value);
+  t.title = `${c.key}: numbers separated by commas`;
+  t.addEventListener("change", () => {
+    const parts = t.value.split(/[,\s]+/).filter((x) => x !== "");
+    const nums = parts.map(Number);
+    set(state.doc, c.key, parts.length && nums.every(Number.isFinite) ? nums : t.value);
+    schedule();
+  });
+  div.appendChild(t);
   errBox(div);
   return div;
 }
@@ -361,6 +477,8 @@ function showError(err, file, fallbackId) {
   const text = `${where}${key}${err.error}${err.help ? ` (${err.help})` : ""}`;
   const ctl = controlFor(err.key);
   if (ctl) {
+    const det = ctl.closest("details");
+    if (det) det.open = true;
     ctl.classList.add("bad");
     ctl.querySelector(".err").textContent = text;
     ctl.scrollIntoView({ block: "nearest" });
@@ -414,6 +532,7 @@ function render(answer, doc) {
   fig("fig-response", a.figures.response_svg, "no response");
   fig("fig-bode", a.figures.bode_svg, `Bode diagram: ${a.analysis_note ?? "no loop analysis"}`);
   fig("fig-poles", a.figures.poles_svg, "no poles");
+  fig("fig-rootlocus", a.figures.root_locus_svg, `Root locus: ${a.root_locus_note ?? "none"}`);
   metricsTable(a.metrics);
   marginsTable(a);
   document.getElementById("scenario-name").textContent = a.scenario;

@@ -91,8 +91,10 @@ pub fn analysis(s: &Scenario) -> Result<Value, ApiError> {
 /// Everything one slider move needs, in one answer: `scenario`, `stability` (`stable`,
 /// `verdict`, `loop`, `critical_gain_per_s`, `closed_loop_poles`), `metrics` (null when not
 /// simulated), `simulation_error` (why not), `analysis` (the `analyze --json` object, null
-/// without `[feedback]`), `analysis_note`, `params`, and `figures` (`response_svg`,
-/// `bode_svg` — null without `[feedback]` — and `poles_svg`).
+/// without `[feedback]`), `analysis_note`, `root_locus_note` (why there is no root locus, else
+/// null), `params`, and `figures` (`response_svg`, `bode_svg` — null without `[feedback]` —,
+/// `poles_svg` and `root_locus_svg`: the locus against G of the loop `flexarm analyze`
+/// analyses, the servo's position loop without `[feedback]`).
 ///
 /// ```
 /// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4: no feedback
@@ -101,6 +103,8 @@ pub fn analysis(s: &Scenario) -> Result<Value, ApiError> {
 /// let lag = d["metrics"]["velocity_lag_deg"].as_f64().unwrap();
 /// assert!((lag - 8.745).abs() < 1e-3); // 30 deg/s over G = 3.4 1/s
 /// assert!(d["figures"]["bode_svg"].is_null()); // the loop analysis needs [feedback]
+/// // The position loop G/(s(1 + τ_d s)) has a root locus, its G marked:
+/// assert!(d["figures"]["root_locus_svg"].as_str().unwrap().contains("G = 3.4 1/s"));
 /// ```
 ///
 /// # Errors
@@ -119,8 +123,9 @@ pub fn design(s: &Scenario) -> Result<Value, ApiError> {
             (loop_part.join(), time_part)
         })
     };
-    let (analysis, analysis_note, bode) =
+    let (analysis, analysis_note, bode, locus) =
         loop_part.map_err(|_| ApiError::internal("internal error: the loop analysis failed"))??;
+    let (root_locus, root_locus_note) = locus;
     let (stability, metrics, simulation_error, response, poles) = time_part?;
     Ok(json!({
         "scenario": s.name(),
@@ -129,19 +134,66 @@ pub fn design(s: &Scenario) -> Result<Value, ApiError> {
         "simulation_error": simulation_error,
         "analysis": analysis,
         "analysis_note": analysis_note,
+        "root_locus_note": root_locus_note,
         "params": flexarm::json::params(s),
         "figures": {
             "response_svg": response,
             "bode_svg": bode,
             "poles_svg": poles,
+            "root_locus_svg": root_locus,
         },
     }))
 }
 
-/// The `analyze --json` object, why there is none, and the Bode diagram.
-fn loop_analysis(s: &Scenario) -> Result<(Value, Option<String>, Value), ApiError> {
+/// The most points of each root-locus branch the page draws (the library's locus has up to
+/// thousands, dense where a root moves fast; the 600 px figure shows no more).
+pub const MAX_LOCUS_POINTS: usize = 300;
+
+/// The root-locus figure's size on the page (px).
+const LOCUS_SIZE: (u32, u32) = (640, 460);
+
+/// The root locus of the loop [`flexarm::run::open_loop`] gives (the arm-tip loop, or the
+/// servo's position loop without `[feedback]`; with `[hardware]` the continuous design's)
+/// around its slow part, as SVG — `flexarm rootlocus`'s `rootlocus.svg`, its branches thinned
+/// to [`MAX_LOCUS_POINTS`]; or why there is none.
+fn root_locus(s: &Scenario) -> (Value, Option<String>) {
+    let which = match (s.feedback().is_some(), s.hardware().is_some()) {
+        (true, false) => "",
+        (true, true) => " (continuous design)",
+        (false, false) => " (servo position loop)",
+        (false, true) => " (servo position loop, continuous)",
+    };
+    let title = format!("Root locus against G{which} — {}", s.name());
+    let drawn = flexarm::run::open_loop(s)
+        .and_then(|ol| Ok((ol.per_unit_gain()?, ol.gain_per_s)))
+        .map_err(|e| e.to_string())
+        .and_then(|(l1, k0)| {
+            let rl = flexarm::freq::root_locus(&l1, k0);
+            figures::root_locus_plot(&title, &rl)
+                .with_size(LOCUS_SIZE.0, LOCUS_SIZE.1)
+                .with_max_points(MAX_LOCUS_POINTS)
+                .to_line_plot(flexarm_plot::RootLocusView::Slow)
+                .to_svg()
+                .map_err(|e| format!("cannot draw the root locus: {e}"))
+        });
+    match drawn {
+        Ok(svg) => (Value::String(svg), None),
+        Err(e) => (Value::Null, Some(e)),
+    }
+}
+
+type LoopPart = (Value, Option<String>, Value, (Value, Option<String>));
+
+/// The `analyze --json` object, why there is none, the Bode diagram and the root locus.
+fn loop_analysis(s: &Scenario) -> Result<LoopPart, ApiError> {
+    let locus = root_locus(s);
     if s.feedback().is_none() {
-        return Ok((Value::Null, Some(NEEDS_FEEDBACK.to_string()), Value::Null));
+        return Ok((
+            Value::Null,
+            Some(NEEDS_FEEDBACK.to_string()),
+            Value::Null,
+            locus,
+        ));
     }
     let analysed = match flexarm::run::modal_tip_feedback(s) {
         // Through the beam's modes: the continuous loop (`analyze --json`'s object).
@@ -160,9 +212,9 @@ fn loop_analysis(s: &Scenario) -> Result<(Value, Option<String>, Value), ApiErro
             let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a)
                 .to_svg()
                 .map_err(|e| ApiError::internal(format!("cannot draw the Bode diagram: {e}")))?;
-            Ok((v, None, Value::String(svg)))
+            Ok((v, None, Value::String(svg), locus))
         }
-        Err(e) => Ok((Value::Null, Some(e.to_string()), Value::Null)),
+        Err(e) => Ok((Value::Null, Some(e.to_string()), Value::Null, locus)),
     }
 }
 

@@ -1,18 +1,20 @@
 //! The page's figures, drawn by `flexarm-plot` as SVG with the CLI's look: the time response
 //! (`flexarm simulate`'s `response.svg`), the Bode diagram with the crossovers marked
-//! (`flexarm bode`), and the closed-loop pole map.
+//! (`flexarm bode`), the closed-loop pole map, and the root locus (`flexarm rootlocus`).
 //!
-//! The CLI's builders live in its binary crate, which this crate cannot depend on (the CLI
-//! depends on it), so the same series, colours and labels are set up here; a change of look
-//! belongs in both.
+//! The CLI's response and Bode builders live in its binary crate, which this crate cannot
+//! depend on (the CLI depends on it), so the same series, colours and labels are set up here; a
+//! change of look belongs in both. The root locus has one builder: its layout is
+//! `flexarm_plot::RootLocusPlot`, and [`root_locus_plot`] here fills it from the library's
+//! `RootLocus` for both the page and the CLI (`flexarm rootlocus`, `flexarm report`).
 
-use flexarm::freq::Analysis;
+use flexarm::freq::{Analysis, RootLocus};
 use flexarm::scenario::Scenario;
 use flexarm::sim::SimResult;
 use flexarm::DEG_PER_RAD;
 use flexarm_plot::{
     Band, BodeCurve, BodeMarker, BodePlot, Color, LegendPosition, LinePlot, LineStyle, Marker,
-    MarkerShape, RefLine, Series, PALETTE,
+    MarkerShape, RefLine, RootLocusPlot, Series, PALETTE,
 };
 
 /// The most points a drawn series keeps: a figure 900 px wide shows no more, and drawing
@@ -260,4 +262,42 @@ fn format_pole(p: [f64; 2]) -> String {
     } else {
         format!("{:.1}{:+.1}j", p[0], p[1])
     }
+}
+
+/// The root-locus figure of a locus (`flexarm_plot::RootLocusPlot`: the branches, the
+/// open-loop poles × and zeros ○, the poles at the design gain ■ labelled with G, the
+/// imaginary-axis crossings ◆ with their gain and frequency) — `flexarm rootlocus`'s figure,
+/// built here once for the CLI and the page.
+///
+/// ```
+/// // L = K/(s(1 + 0.2 s)) at K = 3.4: no crossing, both poles in the window.
+/// let l1 = flexarm::lti::Tf::new(vec![1.0], vec![0.0, 1.0, 0.2]).unwrap();
+/// let rl = flexarm::freq::root_locus(&l1, 3.4);
+/// let fig = flexarm_serve::figures::root_locus_plot("servo loop", &rl);
+/// let svg = fig.to_line_plot(flexarm_plot::RootLocusView::Slow).to_svg().unwrap();
+/// assert!(svg.contains("G = 3.4 1/s"));
+/// ```
+pub fn root_locus_plot(title: &str, rl: &RootLocus) -> RootLocusPlot {
+    let pt = |z: &flexarm::lti::Complex| [z.re, z.im];
+    let mut p = RootLocusPlot::new(title)
+        .with_open_loop_poles(rl.open_loop_poles.iter().map(pt).collect())
+        .with_open_loop_zeros(rl.open_loop_zeros.iter().map(pt).collect());
+    for b in &rl.branches {
+        p = p.with_branch(b.iter().map(pt).collect());
+    }
+    if let Some(j) = rl.gains.iter().position(|&k| k == rl.design_gain) {
+        let poles = rl
+            .branches
+            .iter()
+            .filter_map(|b| b.get(j))
+            .map(pt)
+            .collect();
+        p = p.with_design(rl.design_gain, poles);
+    }
+    for c in &rl.crossings {
+        if let Some(w) = c.omega_rad_s {
+            p = p.with_crossing(c.gain_per_s, w);
+        }
+    }
+    p
 }

@@ -389,6 +389,29 @@ pub fn analyze(s: &Scenario) -> Result<Analysis, Error> {
     }
 }
 
+/// The open loop [`analyze`] analyses, as its factors and gain: the arm-tip loop with
+/// `[feedback]` (through the beam's modes with `[arm.beam] modes`, else the lumped arm's), the
+/// servo's position loop `G/(s(1 + τ_d s))` without ([`crate::freq::servo_position::position_loop`]).
+/// The root locus (`flexarm rootlocus`, the designer's page) is drawn from it.
+///
+/// ```
+/// let s = flexarm::scenario::Scenario::paper_default(); // no [feedback]
+/// let l = flexarm::run::open_loop(&s).unwrap();
+/// assert_eq!(l.factors.len(), 2); // servo and integrator
+/// ```
+///
+/// # Errors
+/// Those of [`modal_tip_feedback`] and [`tip_feedback`], and of forming the modal loop.
+pub fn open_loop(s: &Scenario) -> Result<crate::freq::OpenLoop, Error> {
+    if let Some(tip) = modal_tip_feedback(s)? {
+        return tip.open_loop();
+    }
+    match s.feedback {
+        Some(_) => Ok(tip_feedback(s)?.open_loop()),
+        None => Ok(crate::freq::servo_position::position_loop(&s.plant)),
+    }
+}
+
 /// The lumped loop object does not exist for tip feedback through the modes.
 fn modal_analysis_unsupported() -> Error {
     Error::Unsupported {

@@ -274,6 +274,77 @@ async fn toml_download_is_accepted_by_the_parser() {
     assert!(s.beam().is_some());
 }
 
+/// Issue 15: a design that uses the page's new controls — a custom compensator, a custom
+/// shaper, a designed shaper on a given frequency with its tolerance, the `[hardware]` keys of
+/// the converters, noise, drive and controller — downloads as TOML that the parser (what
+/// `flexarm simulate` reads it with) accepts unchanged and that runs to the API's answer.
+#[tokio::test]
+async fn toml_download_of_the_new_controls_is_accepted_and_runs_the_same() {
+    let designs = [
+        r#"{"name": "custom loop", "feedback": {"scheme": "custom", "forward_num": [1], "forward_den": [1], "feedback_num": [1, 0.4, 0.04], "feedback_den": [1]},
+            "shaper": {"type": "custom", "amplitudes": [0.5, 0.5], "times_s": [0, 0.42], "allow_negative": false},
+            "hardware": {"sample_rate_hz": 500, "discretization": "matched", "match_rad_s": 2.0, "hub_range_deg": 90, "deflection_noise_deg": 0.01, "seed": 7, "velocity_estimate": "leaky", "velocity_corner_rad_s": 0.3, "stop_rate_deg_s2": 400}}"#,
+        r#"{"name": "shaped servo", "shaper": {"type": "ei", "frequency_hz": 1.1, "damping_ratio": 0.02, "vibration_tolerance": 0.1},
+            "hardware": {"adc_bits": 12, "velocity_limit_deg_s": 120, "backlash_deg": 0.1, "coulomb_friction_deg_s": 0.5, "static_friction_deg_s": 1.0, "substep_s": 1e-4, "accel_range_deg_s2": 2000, "dac_position_range_deg": 90, "accel_bias_deg_s2": 1.0}}"#,
+        r#"{"name": "P-D board", "feedback": {"scheme": "pd_forward"}, "shaper": {"type": "zvd", "design": "closed_loop"},
+            "hardware": {"derivative_filter_rad_s": 80, "dac_velocity_range_deg_s": 150, "hub_noise_deg": 0.02, "accel_noise_deg_s2": 2.0}}"#,
+    ];
+    for json in designs {
+        let (status, v) = post("/api/toml", Some("application/json"), json).await;
+        assert_eq!(status, StatusCode::OK, "{json}: {v}");
+        let text = v.as_str().unwrap().to_string();
+        let s = Scenario::from_toml_str(&text, "download.toml")
+            .unwrap_or_else(|e| panic!("refused: {e}\n{text}"));
+        assert!(s.hardware().is_some() && text.contains("[shaper]"), "{text}");
+        let (status, sim) = post("/api/simulate", Some("application/json"), json).await;
+        assert_eq!(status, StatusCode::OK, "{json}: {sim}");
+        let r = flexarm::run::simulate(&s).unwrap().into_response();
+        let m = flexarm::run::metrics(&r, &s).unwrap();
+        assert_eq!(sim["metrics"], serde_json::to_value(m).unwrap(), "{json}");
+    }
+}
+
+/// Issue 15: the new controls' keys are refused with the located 400 beside their control.
+#[tokio::test]
+async fn the_new_controls_bad_values_are_located_400s() {
+    for (json, key) in [
+        (r#"{"hardware": {"backlash_deg": -1}}"#, "hardware.backlash_deg"),
+        (r#"{"hardware": {"velocity_estimate": "kalman"}}"#, "hardware.velocity_estimate"),
+        (
+            r#"{"hardware": {"discretization": "zoh", "prewarp_rad_s": 5}, "feedback": {"scheme": "custom"}}"#,
+            "hardware.prewarp_rad_s",
+        ),
+        (
+            r#"{"feedback": {"scheme": "custom", "forward_den": [0]}}"#,
+            "feedback.forward_den",
+        ),
+        (
+            r#"{"feedback": {"scheme": "custom", "feedback_num": "1, x"}}"#,
+            "feedback.feedback_num",
+        ),
+        (
+            r#"{"shaper": {"type": "custom", "amplitudes": [0.5, 0.6], "times_s": [0, 0.4]}}"#,
+            "shaper.amplitudes",
+        ),
+        (
+            r#"{"shaper": {"type": "zvd", "vibration_tolerance": 0.1}}"#,
+            "shaper.vibration_tolerance",
+        ),
+        (
+            r#"{"shaper": {"type": "zv", "design": "closed_loop", "frequency_hz": 1.0}}"#,
+            "shaper.",
+        ),
+    ] {
+        let (status, v) = post("/api/design", Some("application/json"), json).await;
+        assert_eq!(status, StatusCode::BAD_REQUEST, "{json}: {v}");
+        let got = v["key"].as_str().unwrap_or_default();
+        assert!(got.starts_with(key), "{json}: key {got}, want {key}: {v}");
+        assert!(v["error"].as_str().is_some_and(|e| !e.is_empty()));
+        assert!(v.as_object().unwrap().contains_key("line"));
+        assert!(v.as_object().unwrap().contains_key("column"));
+    }
+}
+
 #[tokio::test]
 async fn the_page_and_its_assets_are_served() {
     for (path, ct) in [
@@ -365,4 +436,40 @@ async fn design_analyses_tip_feedback_through_the_beams_modes() {
     let g = v["analysis"]["critical_gain_per_s"].as_f64().unwrap();
     assert!((g - 0.0672).abs() < 1e-3, "{g}");
     assert!(v["figures"]["bode_svg"].is_string());
+}
+
+/// Issue 15: the root locus is on the page for tip feedback (with the scenario's G marked and
+/// the library's imaginary-axis crossings labelled) and for the servo loop; it moves with G.
+#[tokio::test]
+async fn design_draws_the_root_locus_with_g_and_the_crossings() {
+    // Fig. 10's unity tip feedback: one crossing, at the critical gain (about 1.6 1/s).
+    let text = "[command]\nprofile = \"ramp\"\nduration_s = 1.5\n[feedback]\nscheme = \"none\"\n";
+    let (status, v) = post("/api/design", None, text).await;
+    assert_eq!(status, StatusCode::OK, "{v}");
+    let svg = v["figures"]["root_locus_svg"].as_str().unwrap();
+    assert!(v["root_locus_note"].is_null());
+    assert!(svg.starts_with("<svg") && svg.contains("Root locus against G"));
+    assert!(svg.contains("G = 3.4 1/s"), "the design gain is marked");
+    let s = Scenario::from_toml_str(text, "t.toml").unwrap();
+    let ol = flexarm::run::open_loop(&s).unwrap();
+    let rl = flexarm::freq::root_locus(&ol.per_unit_gain().unwrap(), ol.gain_per_s);
+    assert!(!rl.crossings.is_empty());
+    for c in &rl.crossings {
+        let w = c.omega_rad_s.unwrap();
+        let label = format!("G = {:.4} 1/s, ±{w:.3}j", c.gain_per_s);
+        assert!(svg.contains(&label), "{label}");
+    }
+    // Another G: another mark, the same crossings.
+    let (_, v2) = post(
+        "/api/design",
+        None,
+        &format!("[servo]\ngain_per_s = 1.2\n{text}"),
+    )
+    .await;
+    let svg2 = v2["figures"]["root_locus_svg"].as_str().unwrap();
+    assert!(svg2.contains("G = 1.2 1/s") && !svg2.contains("G = 3.4 1/s"));
+    // The servo loop (no [feedback]) has its locus too.
+    let (_, v3) = post("/api/design", None, "").await;
+    let svg3 = v3["figures"]["root_locus_svg"].as_str().unwrap();
+    assert!(svg3.contains("servo position loop") && svg3.contains("G = 3.4 1/s"));
 }

@@ -133,6 +133,21 @@ async fn page_matches_api(c: &Client, state: &AppState) -> Value {
         want["metrics"]
     );
     assert!(same(&shown["stability"], &want["stability"]));
+    // The figures the page drew are the API's for the same design (the response, the root
+    // locus), and they are in the document.
+    for f in ["response_svg", "root_locus_svg"] {
+        assert_eq!(shown["figures"][f], want["figures"][f], "{f} differs for {doc}");
+    }
+    if let Some(title) = want["scenario"].as_str() {
+        let drawn = c
+            .find(Locator::Css("#fig-response svg"))
+            .await
+            .unwrap()
+            .html(false)
+            .await
+            .unwrap();
+        assert!(drawn.contains(&escape(title)), "no response figure of {title}");
+    }
     if let Some(v) = want["metrics"]["overshoot_deg"].as_f64() {
         let cell = text(c, "#metrics tr[data-key=overshoot_deg] td.v").await;
         assert_eq!(cell, format!("{v:.4} deg"));
@@ -149,6 +164,23 @@ async fn page_matches_api(c: &Client, state: &AppState) -> Value {
             .to_uppercase()
     ));
     want
+}
+
+/// `text` as it appears in SVG text (`&`, `<`, `>` escaped).
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// The root-locus view's SVG as the page shows it.
+async fn root_locus_view(c: &Client) -> Result<String, String> {
+    c.find(Locator::Css("#fig-rootlocus svg"))
+        .await
+        .map_err(|e| format!("no root-locus view: {e}"))?
+        .html(false)
+        .await
+        .map_err(|e| e.to_string())
 }
 
 async fn slider(c: &Client, key: &str) -> fantoccini::elements::Element {
@@ -258,6 +290,13 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         "Tip feedback, double lead a = 0.2 s (Fig. 11)"
     );
 
+    // The root-locus view: Fig. 11's locus with its G marked.
+    let locus = root_locus_view(c).await?;
+    assert!(
+        locus.contains("Root locus against G") && locus.contains("G = 3.4 1/s"),
+        "the root locus does not mark G = 3.4 1/s"
+    );
+
     // The gain slider: ten steps right (each key press is one input event: a drag's worth of
     // requests, coalesced).
     let g = slider(c, "servo.gain_per_s").await;
@@ -280,6 +319,12 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         .await
         .unwrap();
     eprintln!("40 slider steps sent {sent} requests");
+    // The root locus moved its mark to the new G (and page_matches_api checked it is the API's).
+    let locus = root_locus_view(c).await?;
+    assert!(
+        locus.contains(&format!("G = {gain} 1/s")) && !locus.contains("G = 3.4 1/s"),
+        "the root locus does not mark G = {gain} 1/s"
+    );
 
     // The lead slider to 0: unity tip feedback at G > 1.6 1/s is unstable.
     let a = slider(c, "feedback.lead_s").await;
@@ -310,8 +355,54 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         .await
         .map_err(|e| e.to_string())?;
     wait_idle(c).await;
+    let unshaped = page_matches_api(c, state).await;
+    assert_eq!(unshaped["stability"]["verdict"], "stable");
+
+    // A ZVD shaper: the response changes, to the API's for the same design.
+    let sel = c
+        .find(Locator::Css("select[name=\"shaper.type\"]"))
+        .await
+        .map_err(|e| e.to_string())?;
+    sel.select_by_value("zvd").await.map_err(|e| e.to_string())?;
+    wait_idle(c).await;
+    assert_eq!(page_doc(c).await["shaper"], json!({"type": "zvd"}));
+    let shaped = page_matches_api(c, state).await;
+    assert!(!same(&shaped["metrics"], &unshaped["metrics"]));
+    assert_ne!(
+        shaped["figures"]["response_svg"],
+        unshaped["figures"]["response_svg"]
+    );
+    // Designed on a given frequency: the f control appears and edits `shaper.frequency_hz`.
+    c.find(Locator::Css("select[name=\"shaper.point\"]"))
+        .await
+        .map_err(|e| e.to_string())?
+        .select_by_value("given")
+        .await
+        .map_err(|e| e.to_string())?;
+    wait_idle(c).await;
+    let f = c
+        .find(Locator::Css(
+            ".ctl[data-key=\"shaper.frequency_hz\"] input[type=number]",
+        ))
+        .await
+        .map_err(|e| format!("no shaper frequency control: {e}"))?;
+    f.clear().await.map_err(|e| e.to_string())?;
+    f.send_keys(&format!("0.95{}", char::from(Key::Enter)))
+        .await
+        .map_err(|e| e.to_string())?;
+    c.execute(
+        "document.querySelector('.ctl[data-key=\"shaper.frequency_hz\"] input[type=number]').dispatchEvent(new Event('change'));",
+        vec![],
+    )
+    .await
+    .map_err(|e| e.to_string())?;
+    wait_idle(c).await;
+    assert_eq!(
+        page_doc(c).await["shaper"],
+        json!({"type": "zvd", "frequency_hz": 0.95})
+    );
     let back = page_matches_api(c, state).await;
-    assert_eq!(back["stability"]["verdict"], "stable");
+    assert!(!same(&back["metrics"], &shaped["metrics"]));
 
     // The TOML the download button saves: the same function, parsed and simulated as
     // `flexarm simulate` does (load::scenario = Scenario::from_toml_str).
@@ -327,6 +418,7 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
     let s = flexarm::scenario::Scenario::from_toml_str(&toml, "downloaded.toml")
         .map_err(|e| format!("the downloaded TOML is refused: {e}\n{toml}"))?;
     assert_eq!(s.plant().servo.gain_per_s(), gain);
+    assert!(toml.contains("[shaper]"), "{toml}");
     let r = flexarm::run::simulate(&s).map_err(|e| e.to_string())?;
     let m = flexarm::run::metrics(r.response(), &s).unwrap();
     assert!(same(&json!(m), &back["metrics"]));
@@ -386,5 +478,41 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         .await
         .unwrap();
     assert_eq!(value.as_deref(), Some("-0.6"));
+
+    // A custom shaper whose amplitudes do not sum to 1: the server's located error is shown
+    // beside the amplitudes' field.
+    c.execute("window.flexarm.loadText('', 'empty.toml');", vec![])
+        .await
+        .map_err(|e| e.to_string())?;
+    wait_idle(c).await;
+    c.find(Locator::Css("select[name=\"shaper.type\"]"))
+        .await
+        .map_err(|e| e.to_string())?
+        .select_by_value("custom")
+        .await
+        .map_err(|e| e.to_string())?;
+    wait_idle(c).await;
+    let amps = c
+        .find(Locator::Css(".ctl[data-key=\"shaper.amplitudes\"] input[type=text]"))
+        .await
+        .map_err(|e| format!("no amplitudes field: {e}"))?;
+    assert_eq!(amps.prop("value").await.unwrap().as_deref(), Some("0.5, 0.5"));
+    amps.clear().await.map_err(|e| e.to_string())?;
+    amps.send_keys("0.5, 0.6").await.map_err(|e| e.to_string())?;
+    c.execute(
+        "document.querySelector('.ctl[data-key=\"shaper.amplitudes\"] input[type=text]').dispatchEvent(new Event('change'));",
+        vec![],
+    )
+    .await
+    .map_err(|e| e.to_string())?;
+    wait_idle(c).await;
+    let err = text(c, ".ctl[data-key=\"shaper.amplitudes\"] .err").await;
+    let (status, want) = api(state, "/api/design", &page_doc(c).await).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(want["key"], "shaper.amplitudes");
+    assert!(
+        err.contains(want["error"].as_str().unwrap()),
+        "{err} vs {want}"
+    );
     Ok(())
 }

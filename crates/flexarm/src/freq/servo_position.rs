@@ -154,6 +154,33 @@ fn shaper_log_slope(imp: &Impulses, w: f64) -> f64 {
     num / den
 }
 
+/// The servo's position loop `L = G/(s(1 + τ_d s))` as its two factors, (a) the servo
+/// `G/(1 + τ_d s)` and (b) the integrator `1/s` — the loop [`analyze`] analyses and the root
+/// locus of a servo-position scenario is drawn for.
+///
+/// ```
+/// let plant = flexarm::paper::apparatus();
+/// let l = flexarm::freq::servo_position::position_loop(&plant);
+/// assert_eq!(l.factors.len(), 2);
+/// assert!((l.gain_per_s - 3.4).abs() < 1e-12); // the paper's G
+/// ```
+pub fn position_loop(plant: &Apparatus) -> OpenLoop {
+    let [a, b, _, _] = plant.open_loop_factors();
+    OpenLoop {
+        factors: vec![
+            super::LoopFactor {
+                label: "(a) servo G/(1 + τ_d s)".into(),
+                tf: a,
+            },
+            super::LoopFactor {
+                label: "(b) integrator 1/s".into(),
+                tf: b,
+            },
+        ],
+        gain_per_s: plant.servo.gain_per_s(),
+    }
+}
+
 /// Analyses a servo-position scenario: the `plant` under its position loop, the correction
 /// `c` designed from `design`, the shaper's impulses `imp` (the identity without a shaper).
 ///
@@ -166,21 +193,7 @@ pub fn analyze(
     c: Correction,
     imp: &Impulses,
 ) -> Result<ServoPositionAnalysis, Error> {
-    let [a, b, _, _] = plant.open_loop_factors();
-    let ol = OpenLoop {
-        factors: vec![
-            super::LoopFactor {
-                label: "(a) servo G/(1 + τ_d s)".into(),
-                tf: a,
-            },
-            super::LoopFactor {
-                label: "(b) integrator 1/s".into(),
-                tf: b,
-            },
-        ],
-        gain_per_s: plant.servo.gain_per_s(),
-    };
-    let position_loop = super::analyze(&ol)?;
+    let position_loop = super::analyze(&position_loop(plant))?;
     let p = plant.servo_loop_tf();
     let mut poles: Vec<Pole> = super::jw::roots(p.den())
         .into_iter()
