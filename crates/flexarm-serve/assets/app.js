@@ -51,7 +51,7 @@ const SECTIONS = [
     { key: "shaper.type", label: "shaper", choices: [["", "off"], ["zv", "ZV"], ["zvd", "ZVD"], ["zvdd", "ZVDD"], ["mzv", "MZV"], ["ei", "EI"], ["2hump_ei", "2-hump EI"], ["3hump_ei", "3-hump EI"], ["custom", "custom impulses"]], def: "", show: (d) => !Array.isArray(d.shaper) },
     { key: "shaper.point", label: "designed on", choices: [["arm", "the design model's arm"], ["closed_loop", "the loop's slowest pair"], ["given", "a given f, ζ"]], virtual: true, show: (d) => designedShaper(d) },
     { key: "shaper.frequency_hz", label: "f", unit: "Hz", def: 1.18, scale: "log", range: 10, show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
-    { key: "shaper.damping_ratio", label: "ζ", unit: "–", def: 0.01, scale: "lin", lo: 0, hi: 0.5, optional: "the arm's ζ_a", show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
+    { key: "shaper.damping_ratio", label: "ζ", unit: "–", def: 0.01, scale: "lin", lo: 0, hi: 0.5, optional: "= ζ_a", show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
     { key: "shaper.vibration_tolerance", label: "tolerance V", unit: "–", def: 0.05, scale: "lin", lo: 0.005, hi: 0.3, show: (d) => ["ei", "2hump_ei", "3hump_ei"].includes(shaperType(d)) },
     { key: "shaper.amplitudes", label: "amplitudes A_i", unit: "–", list: true, def: [0.5, 0.5], show: (d) => shaperType(d) === "custom" },
     { key: "shaper.times_s", label: "times t_i", unit: "s", list: true, def: [0, 0.42], show: (d) => shaperType(d) === "custom" },

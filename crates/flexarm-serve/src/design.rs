@@ -146,11 +146,17 @@ pub fn design(s: &Scenario) -> Result<Value, ApiError> {
 }
 
 /// The most points of each root-locus branch the page draws (the library's locus has up to
-/// thousands, dense where a root moves fast; the 600 px figure shows no more).
+/// thousands, dense where a root moves fast; the 900 px figure shows no more).
 pub const MAX_LOCUS_POINTS: usize = 300;
 
+/// The largest step between neighbouring points of the page's root locus, relative to the
+/// root's modulus (`flexarm::freq::rootlocus::root_locus_with_step`; the CLI's locus uses
+/// 0.01): the crossings and the design poles are exact either way, and on the 640 px figure the
+/// coarser branches look the same, at a fraction of the time.
+pub const LOCUS_STEP: f64 = 0.05;
+
 /// The root-locus figure's size on the page (px).
-const LOCUS_SIZE: (u32, u32) = (640, 460);
+const LOCUS_SIZE: (u32, u32) = (900, 560);
 
 /// The root locus of the loop [`flexarm::run::open_loop`] gives (the arm-tip loop, or the
 /// servo's position loop without `[feedback]`; with `[hardware]` the continuous design's)
@@ -168,7 +174,7 @@ fn root_locus(s: &Scenario) -> (Value, Option<String>) {
         .and_then(|ol| Ok((ol.per_unit_gain()?, ol.gain_per_s)))
         .map_err(|e| e.to_string())
         .and_then(|(l1, k0)| {
-            let rl = flexarm::freq::root_locus(&l1, k0);
+            let rl = flexarm::freq::rootlocus::root_locus_with_step(&l1, k0, LOCUS_STEP);
             figures::root_locus_plot(&title, &rl)
                 .with_size(LOCUS_SIZE.0, LOCUS_SIZE.1)
                 .with_max_points(MAX_LOCUS_POINTS)

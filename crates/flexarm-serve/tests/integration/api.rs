@@ -295,12 +295,24 @@ async fn toml_download_of_the_new_controls_is_accepted_and_runs_the_same() {
         let text = v.as_str().unwrap().to_string();
         let s = Scenario::from_toml_str(&text, "download.toml")
             .unwrap_or_else(|e| panic!("refused: {e}\n{text}"));
-        assert!(s.hardware().is_some() && text.contains("[shaper]"), "{text}");
+        assert!(
+            s.hardware().is_some() && text.contains("[shaper]"),
+            "{text}"
+        );
         let (status, sim) = post("/api/simulate", Some("application/json"), json).await;
         assert_eq!(status, StatusCode::OK, "{json}: {sim}");
         let r = flexarm::run::simulate(&s).unwrap().into_response();
         let m = flexarm::run::metrics(&r, &s).unwrap();
-        assert_eq!(sim["metrics"], serde_json::to_value(m).unwrap(), "{json}");
+        // The same run: every metric equal up to the JSON round trip (serde_json's default
+        // float parser may be one unit in the last place off, without `float_roundtrip`).
+        let want = serde_json::to_value(m).unwrap();
+        for (k, w) in want.as_object().unwrap() {
+            let g = &sim["metrics"][k];
+            match (g.as_f64(), w.as_f64()) {
+                (Some(g), Some(w)) => assert!((g - w).abs() <= 1e-12 * w.abs(), "{k}: {g} vs {w}"),
+                _ => assert_eq!(g, w, "{k}"),
+            }
+        }
     }
 }
 
@@ -308,8 +320,14 @@ async fn toml_download_of_the_new_controls_is_accepted_and_runs_the_same() {
 #[tokio::test]
 async fn the_new_controls_bad_values_are_located_400s() {
     for (json, key) in [
-        (r#"{"hardware": {"backlash_deg": -1}}"#, "hardware.backlash_deg"),
-        (r#"{"hardware": {"velocity_estimate": "kalman"}}"#, "hardware.velocity_estimate"),
+        (
+            r#"{"hardware": {"backlash_deg": -1}}"#,
+            "hardware.backlash_deg",
+        ),
+        (
+            r#"{"hardware": {"velocity_estimate": "kalman"}}"#,
+            "hardware.velocity_estimate",
+        ),
         (
             r#"{"hardware": {"discretization": "zoh", "prewarp_rad_s": 5}, "feedback": {"scheme": "custom"}}"#,
             "hardware.prewarp_rad_s",

@@ -136,7 +136,10 @@ async fn page_matches_api(c: &Client, state: &AppState) -> Value {
     // The figures the page drew are the API's for the same design (the response, the root
     // locus), and they are in the document.
     for f in ["response_svg", "root_locus_svg"] {
-        assert_eq!(shown["figures"][f], want["figures"][f], "{f} differs for {doc}");
+        assert_eq!(
+            shown["figures"][f], want["figures"][f],
+            "{f} differs for {doc}"
+        );
     }
     if let Some(title) = want["scenario"].as_str() {
         let drawn = c
@@ -146,7 +149,10 @@ async fn page_matches_api(c: &Client, state: &AppState) -> Value {
             .html(false)
             .await
             .unwrap();
-        assert!(drawn.contains(&escape(title)), "no response figure of {title}");
+        assert!(
+            drawn.contains(&escape(title)),
+            "no response figure of {title}"
+        );
     }
     if let Some(v) = want["metrics"]["overshoot_deg"].as_f64() {
         let cell = text(c, "#metrics tr[data-key=overshoot_deg] td.v").await;
@@ -248,7 +254,7 @@ async fn the_designer_in_chromium() {
             "args": [
                 "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                "--disable-dev-shm-usage", "--window-size=1400,1500",
+                "--disable-dev-shm-usage", "--window-size=1400,2300",
                 format!("--user-data-dir={}", profile.display()),
             ],
         }),
@@ -363,7 +369,9 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         .find(Locator::Css("select[name=\"shaper.type\"]"))
         .await
         .map_err(|e| e.to_string())?;
-    sel.select_by_value("zvd").await.map_err(|e| e.to_string())?;
+    sel.select_by_value("zvd")
+        .await
+        .map_err(|e| e.to_string())?;
     wait_idle(c).await;
     assert_eq!(page_doc(c).await["shaper"], json!({"type": "zvd"}));
     let shaped = page_matches_api(c, state).await;
@@ -421,7 +429,15 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
     assert!(toml.contains("[shaper]"), "{toml}");
     let r = flexarm::run::simulate(&s).map_err(|e| e.to_string())?;
     let m = flexarm::run::metrics(r.response(), &s).unwrap();
-    assert!(same(&json!(m), &back["metrics"]));
+    // The same run; numbers equal up to the JSON round trip (serde_json's default float parser
+    // can be one unit in the last place off).
+    for (k, w) in json!(m).as_object().unwrap() {
+        let g = &back["metrics"][k];
+        match (g.as_f64(), w.as_f64()) {
+            (Some(g), Some(w)) => assert!((g - w).abs() <= 1e-12 * w.abs(), "{k}: {g} vs {w}"),
+            _ => assert_eq!(g, w, "{k}"),
+        }
+    }
     // And the CSV download has one row per sample.
     let csv = c
         .execute_async(
@@ -493,12 +509,19 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     wait_idle(c).await;
     let amps = c
-        .find(Locator::Css(".ctl[data-key=\"shaper.amplitudes\"] input[type=text]"))
+        .find(Locator::Css(
+            ".ctl[data-key=\"shaper.amplitudes\"] input[type=text]",
+        ))
         .await
         .map_err(|e| format!("no amplitudes field: {e}"))?;
-    assert_eq!(amps.prop("value").await.unwrap().as_deref(), Some("0.5, 0.5"));
+    assert_eq!(
+        amps.prop("value").await.unwrap().as_deref(),
+        Some("0.5, 0.5")
+    );
     amps.clear().await.map_err(|e| e.to_string())?;
-    amps.send_keys("0.5, 0.6").await.map_err(|e| e.to_string())?;
+    amps.send_keys("0.5, 0.6")
+        .await
+        .map_err(|e| e.to_string())?;
     c.execute(
         "document.querySelector('.ctl[data-key=\"shaper.amplitudes\"] input[type=text]').dispatchEvent(new Event('change'));",
         vec![],

@@ -91,6 +91,23 @@ fn permute(a: &mut [usize], k: usize, f: &mut dyn FnMut(&[usize])) {
 
 /// The root locus of `L = K L₁` around the design gain `design_gain` (module docs).
 pub fn root_locus(l1: &Tf, design_gain: f64) -> RootLocus {
+    root_locus_with_step(l1, design_gain, MAX_STEP)
+}
+
+/// [`root_locus`] with another largest step between neighbouring points than [`MAX_STEP`],
+/// relative as there: a coarser locus for a view redrawn on every change (the designer's page
+/// uses 0.05, about a fifth of the points for the paper's loops). The gains, the design gain
+/// and the crossings are the same; only the points between them are fewer.
+///
+/// ```
+/// use flexarm::freq::rootlocus::{root_locus, root_locus_with_step};
+/// let l1 = flexarm::lti::Tf::new(vec![1.0], vec![0.0, 2.0, 1.0]).unwrap(); // 1/(s(s + 2))
+/// let (fine, coarse) = (root_locus(&l1, 1.0), root_locus_with_step(&l1, 1.0, 0.05));
+/// assert!(coarse.gains.len() < fine.gains.len());
+/// assert_eq!(coarse.crossings, fine.crossings);
+/// assert!(coarse.gains.contains(&1.0));
+/// ```
+pub fn root_locus_with_step(l1: &Tf, design_gain: f64, max_step: f64) -> RootLocus {
     let (n1, d1) = (l1.num(), l1.den());
     let roots_at = |k: f64| jw::roots(&(d1 + &n1.scale(k)));
     let gs = gain_stability(l1, design_gain);
@@ -117,7 +134,7 @@ pub fn root_locus(l1: &Tf, design_gain: f64) -> RootLocus {
         a.len() != b.len()
             || a.iter()
                 .zip(b)
-                .any(|(p, q)| (p - q).norm() > MAX_STEP * (p.norm() + 0.01 * scale))
+                .any(|(p, q)| (p - q).norm() > max_step * (p.norm() + 0.01 * scale))
     };
     let mut gains = vec![base[0]];
     let mut branches_t: Vec<Vec<Complex>> = vec![roots_at(base[0])];
