@@ -6,6 +6,7 @@ use crate::figures;
 use crate::input::ApiError;
 use axum::http::StatusCode;
 use flexarm::feedback::LoopStability;
+use flexarm::freq::OpenLoop;
 use flexarm::scenario::Scenario;
 use flexarm::sim::SimResult;
 use flexarm::DEG_PER_RAD;
@@ -158,11 +159,12 @@ pub const LOCUS_STEP: f64 = 0.05;
 /// The root-locus figure's size on the page (px).
 const LOCUS_SIZE: (u32, u32) = (900, 560);
 
-/// The root locus of the loop [`flexarm::run::open_loop`] gives (the arm-tip loop, or the
-/// servo's position loop without `[feedback]`; with `[hardware]` the continuous design's)
-/// around its slow part, as SVG — `flexarm rootlocus`'s `rootlocus.svg`, its branches thinned
-/// to [`MAX_LOCUS_POINTS`]; or why there is none.
-fn root_locus(s: &Scenario) -> (Value, Option<String>) {
+/// The root locus of the open loop `ol` (the loop [`flexarm::run::open_loop`] gives: the
+/// arm-tip loop, or the servo's position loop without `[feedback]`; with `[hardware]` the
+/// continuous design's) around its slow part, as SVG — `flexarm rootlocus`'s `rootlocus.svg`
+/// with the page's coarser step [`LOCUS_STEP`] and its branches thinned to
+/// [`MAX_LOCUS_POINTS`]; or why there is none.
+fn root_locus(s: &Scenario, ol: Result<&OpenLoop, String>) -> (Value, Option<String>) {
     let which = match (s.feedback().is_some(), s.hardware().is_some()) {
         (true, false) => "",
         (true, true) => " (continuous design)",
@@ -170,9 +172,11 @@ fn root_locus(s: &Scenario) -> (Value, Option<String>) {
         (false, true) => " (servo position loop, continuous)",
     };
     let title = format!("Root locus against G{which} — {}", s.name());
-    let drawn = flexarm::run::open_loop(s)
-        .and_then(|ol| Ok((ol.per_unit_gain()?, ol.gain_per_s)))
-        .map_err(|e| e.to_string())
+    let drawn = ol
+        .and_then(|ol| {
+            let l1 = ol.per_unit_gain().map_err(|e| e.to_string())?;
+            Ok((l1, ol.gain_per_s))
+        })
         .and_then(|(l1, k0)| {
             let rl = flexarm::freq::rootlocus::root_locus_with_step(&l1, k0, LOCUS_STEP);
             figures::root_locus_plot(&title, &rl)
@@ -190,37 +194,53 @@ fn root_locus(s: &Scenario) -> (Value, Option<String>) {
 
 type LoopPart = (Value, Option<String>, Value, (Value, Option<String>));
 
-/// The `analyze --json` object, why there is none, the Bode diagram and the root locus.
+/// The `analyze --json` object, why there is none, the Bode diagram and the root locus. The
+/// loop is formed once (through the beam's modes that is most of the work) and shared by the
+/// analysis and the locus.
 fn loop_analysis(s: &Scenario) -> Result<LoopPart, ApiError> {
-    let locus = root_locus(s);
     if s.feedback().is_none() {
+        let ol = flexarm::run::open_loop(s).map_err(|e| e.to_string());
         return Ok((
             Value::Null,
             Some(NEEDS_FEEDBACK.to_string()),
             Value::Null,
-            locus,
+            root_locus(s, ol.as_ref().map_err(Clone::clone)),
         ));
     }
     let analysed = match flexarm::run::modal_tip_feedback(s) {
-        // Through the beam's modes: the continuous loop (`analyze --json`'s object).
-        Ok(Some(_)) => flexarm::run::analyze(s)
-            .and_then(|a| flexarm::json::scenario_analysis(s).map(|v| (a, v))),
+        // Through the beam's modes: the continuous loop, and `analyze --json`'s object for it
+        // (`flexarm::json::scenario_analysis`'s modal branch, without forming the loop again).
+        Ok(Some(tip)) => tip.open_loop().and_then(|ol| {
+            let a = flexarm::freq::analyze(&ol)?;
+            let mut v = flexarm::json::analysis(tip.scheme().name(), &a);
+            v["loop"] = "tip_feedback".into();
+            v["modes"] = tip.beam().modes().len().into();
+            Ok((a, v, ol))
+        }),
         Ok(None) => flexarm::run::tip_feedback(s).and_then(|lp| {
             let a = lp.analyze()?;
             let sampled = flexarm::run::analyze_sampled(s)?;
             let v = flexarm::json::analysis_with_sampled(lp.scheme().name(), &a, sampled.as_ref())?;
-            Ok((a, v))
+            Ok((a, v, lp.open_loop()))
         }),
         Err(e) => Err(e),
     };
     match analysed {
-        Ok((a, v)) => {
+        Ok((a, v, ol)) => {
             let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a)
                 .to_svg()
                 .map_err(|e| ApiError::internal(format!("cannot draw the Bode diagram: {e}")))?;
-            Ok((v, None, Value::String(svg), locus))
+            Ok((v, None, Value::String(svg), root_locus(s, Ok(&ol))))
         }
-        Err(e) => Ok((Value::Null, Some(e.to_string()), Value::Null, locus)),
+        Err(e) => {
+            let why = e.to_string();
+            Ok((
+                Value::Null,
+                Some(why.clone()),
+                Value::Null,
+                root_locus(s, Err(why)),
+            ))
+        }
     }
 }
 
@@ -284,6 +304,23 @@ mod tests {
             .starts_with("<svg"));
         let lag = d["metrics"]["velocity_lag_deg"].as_f64().unwrap();
         assert!((lag - 8.745).abs() < 1e-3, "{lag}");
+    }
+
+    /// The modal loop is formed once for the analysis and the locus; the analysis is still
+    /// `analyze --json`'s object (`flexarm::json::scenario_analysis`).
+    #[test]
+    fn the_modal_analysis_is_the_cli_s_object_and_has_a_locus() {
+        let text = include_str!("../../../examples/beam-fig11-double-lead.toml");
+        let s = Scenario::from_toml_str(text, "beam.toml").unwrap();
+        assert!(flexarm::run::modal_tip_feedback(&s).unwrap().is_some());
+        let d = design(&s).unwrap();
+        assert_eq!(d["analysis"], flexarm::json::scenario_analysis(&s).unwrap());
+        let svg = d["figures"]["root_locus_svg"].as_str().unwrap();
+        assert!(
+            svg.contains("Root locus against G"),
+            "{}",
+            d["root_locus_note"]
+        );
     }
 
     #[test]
