@@ -315,6 +315,9 @@ function choose(c, v) {
       // A custom compensator starts as the double lead written out, H = (1 + 0.2 s)².
       else if (v === "custom") d.feedback = { scheme: v, forward_num: [1], forward_den: [1], feedback_num: [1, 0.4, 0.04], feedback_den: [1] };
       else d.feedback = { scheme: v };
+      // The [hardware] keys of another scheme's controller are hidden now: not sent either.
+      if (v !== "pd_forward") del(d, "hardware.derivative_filter_rad_s");
+      if (v !== "custom") for (const k of ["discretization", "prewarp_rad_s", "match_rad_s"]) del(d, `hardware.${k}`);
       return;
     case "hardware.discretization":
       set(d, c.key, v);
@@ -458,9 +461,12 @@ function clearErrors() {
   }
 }
 // The control a scenario key belongs to: the key itself, or its nearest enclosing one.
+// (The keys a virtual control sets are found at that control.)
+const ALIASES = { "shaper.design": "shaper.point" };
 function controlFor(key) {
   if (!key) return null;
   let k = key.replace(/\[\d+\]/g, "");
+  k = ALIASES[k] ?? k;
   while (k) {
     const el = document.querySelector(`.ctl[data-key="${CSS.escape(k)}"]`);
     if (el) return el;

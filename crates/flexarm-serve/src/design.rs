@@ -112,18 +112,14 @@ pub fn analysis(s: &Scenario) -> Result<Value, ApiError> {
 /// HTTP 422 when even the stability cannot be computed; a refused simulation or analysis is
 /// reported inside the answer instead, beside what could be computed.
 pub fn design(s: &Scenario) -> Result<Value, ApiError> {
-    // The loop analysis and its Bode diagram (the larger half of the work with [feedback])
-    // on a second thread, beside the stability, the simulation and the other figures.
-    // (Without [feedback] there is no loop analysis and nothing to share.)
-    let (loop_part, time_part) = if s.feedback().is_none() {
-        (Ok(loop_analysis(s)), time_domain(s))
-    } else {
-        std::thread::scope(|scope| {
-            let loop_part = scope.spawn(|| loop_analysis(s));
-            let time_part = time_domain(s);
-            (loop_part.join(), time_part)
-        })
-    };
+    // The loop analysis, its Bode diagram and the root locus (the larger half of the work
+    // with [feedback]; without it the servo loop's root locus alone) on a second thread,
+    // beside the stability, the simulation and the other figures.
+    let (loop_part, time_part) = std::thread::scope(|scope| {
+        let loop_part = scope.spawn(|| loop_analysis(s));
+        let time_part = time_domain(s);
+        (loop_part.join(), time_part)
+    });
     let (analysis, analysis_note, bode, locus) =
         loop_part.map_err(|_| ApiError::internal("internal error: the loop analysis failed"))??;
     let (root_locus, root_locus_note) = locus;
@@ -152,8 +148,11 @@ pub const MAX_LOCUS_POINTS: usize = 300;
 
 /// The largest step between neighbouring points of the page's root locus, relative to the
 /// root's modulus (`flexarm::freq::rootlocus::root_locus_with_step`; the CLI's locus uses
-/// 0.01): the crossings and the design poles are exact either way, and on the 640 px figure the
-/// coarser branches look the same, at a fraction of the time.
+/// 0.01), for a loop of order up to 4: the crossings and the design poles are exact either
+/// way, and on the 900 px figure the coarser branches look the same, at a fraction of the
+/// time. A loop of higher order `n` (the beam's modes) gets `LOCUS_STEP · n/4`: each point
+/// costs the roots of a degree-`n` polynomial, so the locus keeps about the same cost (the
+/// paper's beam in three modes, order 8: 0.1, about 500 points).
 pub const LOCUS_STEP: f64 = 0.05;
 
 /// The root-locus figure's size on the page (px).
@@ -178,7 +177,9 @@ fn root_locus(s: &Scenario, ol: Result<&OpenLoop, String>) -> (Value, Option<Str
             Ok((l1, ol.gain_per_s))
         })
         .and_then(|(l1, k0)| {
-            let rl = flexarm::freq::rootlocus::root_locus_with_step(&l1, k0, LOCUS_STEP);
+            let order = l1.den().degree().max(l1.num().degree());
+            let step = LOCUS_STEP * (order as f64 / 4.0).max(1.0);
+            let rl = flexarm::freq::rootlocus::root_locus_with_step(&l1, k0, step);
             figures::root_locus_plot(&title, &rl)
                 .with_size(LOCUS_SIZE.0, LOCUS_SIZE.1)
                 .with_max_points(MAX_LOCUS_POINTS)
