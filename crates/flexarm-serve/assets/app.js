@@ -53,8 +53,8 @@ const SECTIONS = [
     { key: "shaper.frequency_hz", label: "f", unit: "Hz", def: 1.18, scale: "log", range: 10, show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
     { key: "shaper.damping_ratio", label: "ζ", unit: "–", def: 0.01, scale: "lin", lo: 0, hi: 0.5, optional: "= ζ_a", show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
     { key: "shaper.vibration_tolerance", label: "tolerance V", unit: "–", def: 0.05, scale: "lin", lo: 0.005, hi: 0.3, show: (d) => ["ei", "2hump_ei", "3hump_ei"].includes(shaperType(d)) },
-    { key: "shaper.amplitudes", label: "amplitudes A_i", unit: "–", list: true, def: [0.5, 0.5], show: (d) => shaperType(d) === "custom" },
-    { key: "shaper.times_s", label: "times t_i", unit: "s", list: true, def: [0, 0.42], show: (d) => shaperType(d) === "custom" },
+    { key: "shaper.amplitudes", hint: "impulse amplitudes", label: "A_i", unit: "–", list: true, def: [0.5, 0.5], show: (d) => shaperType(d) === "custom" },
+    { key: "shaper.times_s", hint: "impulse times", label: "t_i", unit: "s", list: true, def: [0, 0.42], show: (d) => shaperType(d) === "custom" },
     { key: "shaper.allow_negative", label: "negative A_i", choices: [[false, "refused"], [true, "allowed"]], def: false, show: (d) => shaperType(d) === "custom" },
   ], note: (d) => Array.isArray(d.shaper) ? "several shapers from the file ([[shaper]]), kept as they are" : shaperType(d) === "custom" ? "impulses: amplitudes summing to 1, times from 0 ascending, comma-separated" : "" },
   { title: "Feedback (arm tip)", controls: [
@@ -73,28 +73,28 @@ const SECTIONS = [
     { key: "hardware.adc_bits", label: "A/D bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, optional: "ideal", show: hw },
     { key: "hardware.dac_bits", label: "D/A bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, optional: "ideal", show: hw },
     { key: "hardware.computation_delay_ticks", label: "delay", unit: "ticks", def: 0, scale: "int", lo: 0, hi: 1, show: hw },
-    { group: "converter ranges", key: "hardware.hub_range_deg", label: "hub ±range", unit: "deg", def: 180, scale: "log", range: 10, show: hw },
-    { group: "converter ranges", key: "hardware.deflection_range_deg", label: "gauge ±range", unit: "deg", def: 10, scale: "log", range: 10, show: hw },
-    { group: "converter ranges", key: "hardware.accel_range_deg_s2", label: "accel ±range", unit: "deg/s²", def: 3000, scale: "log", range: 10, show: hw },
-    { group: "converter ranges", key: "hardware.dac_velocity_range_deg_s", label: "D/A velocity", unit: "deg/s", def: 180, scale: "log", range: 10, show: hw },
-    { group: "converter ranges", key: "hardware.dac_position_range_deg", label: "D/A position", unit: "deg", def: 180, scale: "log", range: 10, show: hw },
+    { group: "converter ranges", key: "hardware.hub_range_deg", hint: "potentiometer full scale ±range", label: "hub ±", unit: "deg", def: 180, scale: "log", range: 10, show: hw },
+    { group: "converter ranges", key: "hardware.deflection_range_deg", hint: "strain gauge full scale ±range", label: "gauge ±", unit: "deg", def: 10, scale: "log", range: 10, show: hw },
+    { group: "converter ranges", key: "hardware.accel_range_deg_s2", hint: "accelerometer full scale ±range", label: "accel ±", unit: "deg/s²", def: 3000, scale: "log", range: 10, show: hw },
+    { group: "converter ranges", key: "hardware.dac_velocity_range_deg_s", hint: "D/A full scale of the velocity command", label: "D/A vel.", unit: "deg/s", def: 180, scale: "log", range: 10, show: hw },
+    { group: "converter ranges", key: "hardware.dac_position_range_deg", hint: "D/A full scale of the position command", label: "D/A pos.", unit: "deg", def: 180, scale: "log", range: 10, show: hw },
     { group: "sensor noise", key: "hardware.hub_noise_deg", label: "hub σ", unit: "deg", def: 0, scale: "lin", lo: 0, hi: 0.5, show: hw },
     { group: "sensor noise", key: "hardware.deflection_noise_deg", label: "gauge σ", unit: "deg", def: 0, scale: "lin", lo: 0, hi: 0.1, show: hw },
     { group: "sensor noise", key: "hardware.accel_noise_deg_s2", label: "accel σ", unit: "deg/s²", def: 0, scale: "lin", lo: 0, hi: 50, show: hw },
-    { group: "sensor noise", key: "hardware.accel_bias_deg_s2", label: "accel bias", unit: "deg/s²", def: 0, scale: "lin", lo: -50, hi: 50, show: hw },
+    { group: "sensor noise", key: "hardware.accel_bias_deg_s2", hint: "accelerometer bias", label: "bias", unit: "deg/s²", def: 0, scale: "lin", lo: -50, hi: 50, show: hw },
     { group: "sensor noise", key: "hardware.seed", label: "seed", unit: "–", def: 0, scale: "int", lo: 0, hi: 1000, show: hw },
-    { group: "drive", key: "hardware.velocity_limit_deg_s", label: "velocity limit", unit: "deg/s", def: 180, scale: "log", range: 10, optional: "none", show: hw },
+    { group: "drive", key: "hardware.velocity_limit_deg_s", hint: "the drive's velocity-command limit", label: "v limit", unit: "deg/s", def: 180, scale: "log", range: 10, optional: "none", show: hw },
     { group: "drive", key: "hardware.backlash_deg", label: "backlash", unit: "deg", def: 0, scale: "lin", lo: 0, hi: 2, show: hw },
-    { group: "drive", key: "hardware.coulomb_friction_deg_s", label: "Coulomb friction", unit: "deg/s", def: 0, scale: "lin", lo: 0, hi: 10, show: hw },
-    { group: "drive", key: "hardware.static_friction_deg_s", label: "static friction", unit: "deg/s", def: 0, scale: "lin", lo: 0, hi: 20, optional: "= Coulomb", show: hw },
+    { group: "drive", key: "hardware.coulomb_friction_deg_s", hint: "Coulomb (sliding) friction", label: "Coulomb", unit: "deg/s", def: 0, scale: "lin", lo: 0, hi: 10, show: hw },
+    { group: "drive", key: "hardware.static_friction_deg_s", hint: "static (breakaway) friction", label: "breakaway", unit: "deg/s", def: 0, scale: "lin", lo: 0, hi: 20, optional: "= Coulomb", show: hw },
     { group: "drive", key: "hardware.substep_s", label: "substep ≤", unit: "s", def: 1e-5, scale: "log", range: 10, show: hw },
     { group: "controller", key: "hardware.velocity_estimate", label: "tip velocity", choices: [["complementary", "complementary"], ["leaky", "leaky integration"]], def: "complementary", show: hw },
-    { group: "controller", key: "hardware.velocity_corner_rad_s", label: "estimator ω_c", unit: "rad/s", def: 0.5, scale: "log", range: 100, show: hw },
-    { group: "controller", key: "hardware.derivative_filter_rad_s", label: "jerk filter ω_f", unit: "rad/s", def: 100, scale: "log", range: 10, show: (d) => hw(d) && scheme(d) === "pd_forward" },
+    { group: "controller", key: "hardware.velocity_corner_rad_s", hint: "the tip-velocity estimator's corner", label: "ω_c", unit: "rad/s", def: 0.5, scale: "log", range: 100, show: hw },
+    { group: "controller", key: "hardware.derivative_filter_rad_s", hint: "the P-D forward jerk differentiator's corner", label: "ω_f", unit: "rad/s", def: 100, scale: "log", range: 10, show: (d) => hw(d) && scheme(d) === "pd_forward" },
     { group: "controller", key: "hardware.discretization", label: "C(s) discretised", choices: [["tustin", "Tustin"], ["zoh", "ZOH"], ["matched", "matched pole–zero"]], def: "tustin", show: (d) => hw(d) && scheme(d) === "custom" },
     { group: "controller", key: "hardware.prewarp_rad_s", label: "prewarp", unit: "rad/s", def: 10, scale: "log", range: 100, optional: "none", show: (d) => hw(d) && scheme(d) === "custom" && (get(d, "hardware.discretization") ?? "tustin") === "tustin" },
     { group: "controller", key: "hardware.match_rad_s", label: "match at", unit: "rad/s", def: 0, scale: "lin", lo: 0, hi: 100, show: (d) => hw(d) && scheme(d) === "custom" && get(d, "hardware.discretization") === "matched" },
-    { group: "controller", key: "hardware.stop_rate_deg_s2", label: "stop deceleration", unit: "deg/s²", def: 573, scale: "log", range: 10, show: hw },
+    { group: "controller", key: "hardware.stop_rate_deg_s2", hint: "the watchdog's controlled-stop deceleration", label: "stop", unit: "deg/s²", def: 573, scale: "log", range: 10, show: hw },
   ] },
   { title: "Simulation and metrics", controls: [
     { key: "simulation.duration_s", label: "run", unit: "s", def: 5, scale: "log", range: 10 },
@@ -242,7 +242,7 @@ function row(c) {
   div.dataset.key = c.key;
   const label = document.createElement("label");
   label.textContent = c.unit ? `${c.label} [${c.unit}]` : c.label;
-  label.title = c.key;
+  label.title = c.hint ? `${c.hint} (${c.key})` : c.key;
   div.appendChild(label);
   return div;
 }

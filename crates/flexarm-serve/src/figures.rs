@@ -223,8 +223,7 @@ pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
     let x_label = if far.is_empty() {
         "Re s [rad/s]".to_string()
     } else {
-        let list: Vec<String> = far.iter().map(|q| format_pole(*q)).collect();
-        format!("Re s [rad/s]; off the view: {}", list.join(", "))
+        format!("Re s [rad/s]; off the view: {}", far_list(&far))
     };
     let verdict = if stable { "stable" } else { "UNSTABLE" };
     let mut p = LinePlot::new(format!("{title}: {verdict}"), x_label, "Im s [rad/s]")
@@ -256,12 +255,55 @@ pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
     p
 }
 
-fn format_pole(p: [f64; 2]) -> String {
-    if p[1] == 0.0 {
-        format!("{:.1}", p[0])
-    } else {
-        format!("{:.1}{:+.1}j", p[0], p[1])
+/// The most entries (a real pole or a conjugate pair) the pole map's axis label lists; more
+/// are counted ("and 2 more"): the label is one line under a 450 px figure.
+const MAX_FAR_LISTED: usize = 3;
+
+/// The poles off the view, short: a conjugate pair once as `a±bj`, three significant figures.
+fn far_list(far: &[[f64; 2]]) -> String {
+    let mut items: Vec<String> = Vec::new();
+    let mut shown: Vec<[f64; 2]> = Vec::new();
+    for q in far {
+        // The conjugate of a pole already listed is in its `±`.
+        if q[1] < 0.0 && shown.iter().any(|p| p[0] == q[0] && p[1] == -q[1]) {
+            continue;
+        }
+        let conjugate = q[1] != 0.0 && far.iter().any(|p| p[0] == q[0] && p[1] == -q[1]);
+        shown.push(*q);
+        items.push(if q[1] == 0.0 {
+            short(q[0])
+        } else if conjugate {
+            format!("{}±{}j", short(q[0]), short(q[1].abs()))
+        } else {
+            format!(
+                "{}{}{}j",
+                short(q[0]),
+                if q[1] < 0.0 { "−" } else { "+" },
+                short(q[1].abs())
+            )
+        });
     }
+    let more = items.len().saturating_sub(MAX_FAR_LISTED);
+    items.truncate(MAX_FAR_LISTED);
+    let mut text = items.join(", ");
+    if more > 0 {
+        text.push_str(&format!(" and {more} more"));
+    }
+    text
+}
+
+/// Three significant figures, no exponent for the magnitudes a pole map has (`−1872`, `−73.6`,
+/// `0.512`).
+fn short(x: f64) -> String {
+    let a = x.abs();
+    let digits = if a >= 100.0 {
+        0
+    } else if a >= 10.0 {
+        1
+    } else {
+        2
+    };
+    format!("{x:.digits$}").replace('-', "−")
 }
 
 /// The root-locus figure of a locus (`flexarm_plot::RootLocusPlot`: the branches, the
@@ -300,4 +342,29 @@ pub fn root_locus_plot(title: &str, rl: &RootLocus) -> RootLocusPlot {
         }
     }
     p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_far_poles_are_listed_short_with_pairs_once() {
+        let far = [
+            [-138.6, 157.1],
+            [-138.6, -157.1],
+            [-73.6, 0.0],
+            [-1871.7, 157.0],
+            [-1871.7, -157.0],
+        ];
+        assert_eq!(far_list(&far), "−139±157j, −73.6, −1872±157j");
+        let more = [
+            [-200.0, 0.0],
+            [-300.0, 0.0],
+            [-400.0, 0.0],
+            [-500.0, 0.0],
+            [-600.0, 0.0],
+        ];
+        assert_eq!(far_list(&more), "−200, −300, −400 and 2 more");
+    }
 }
