@@ -6,6 +6,7 @@ use crate::figures;
 use crate::input::ApiError;
 use axum::http::StatusCode;
 use flexarm::feedback::LoopStability;
+use flexarm::freq::OpenLoop;
 use flexarm::scenario::Scenario;
 use flexarm::sim::SimResult;
 use flexarm::DEG_PER_RAD;
@@ -91,8 +92,10 @@ pub fn analysis(s: &Scenario) -> Result<Value, ApiError> {
 /// Everything one slider move needs, in one answer: `scenario`, `stability` (`stable`,
 /// `verdict`, `loop`, `critical_gain_per_s`, `closed_loop_poles`), `metrics` (null when not
 /// simulated), `simulation_error` (why not), `analysis` (the `analyze --json` object, null
-/// without `[feedback]`), `analysis_note`, `params`, and `figures` (`response_svg`,
-/// `bode_svg` — null without `[feedback]` — and `poles_svg`).
+/// without `[feedback]`), `analysis_note`, `root_locus_note` (why there is no root locus, else
+/// null), `params`, and `figures` (`response_svg`, `bode_svg` — null without `[feedback]` —,
+/// `poles_svg` and `root_locus_svg`: the locus against G of the loop `flexarm analyze`
+/// analyses, the servo's position loop without `[feedback]`).
 ///
 /// ```
 /// let s = flexarm::scenario::Scenario::paper_default(); // Fig. 4: no feedback
@@ -101,26 +104,25 @@ pub fn analysis(s: &Scenario) -> Result<Value, ApiError> {
 /// let lag = d["metrics"]["velocity_lag_deg"].as_f64().unwrap();
 /// assert!((lag - 8.745).abs() < 1e-3); // 30 deg/s over G = 3.4 1/s
 /// assert!(d["figures"]["bode_svg"].is_null()); // the loop analysis needs [feedback]
+/// // The position loop G/(s(1 + τ_d s)) has a root locus, its G marked:
+/// assert!(d["figures"]["root_locus_svg"].as_str().unwrap().contains("G = 3.4 1/s"));
 /// ```
 ///
 /// # Errors
 /// HTTP 422 when even the stability cannot be computed; a refused simulation or analysis is
 /// reported inside the answer instead, beside what could be computed.
 pub fn design(s: &Scenario) -> Result<Value, ApiError> {
-    // The loop analysis and its Bode diagram (the larger half of the work with [feedback])
-    // on a second thread, beside the stability, the simulation and the other figures.
-    // (Without [feedback] there is no loop analysis and nothing to share.)
-    let (loop_part, time_part) = if s.feedback().is_none() {
-        (Ok(loop_analysis(s)), time_domain(s))
-    } else {
-        std::thread::scope(|scope| {
-            let loop_part = scope.spawn(|| loop_analysis(s));
-            let time_part = time_domain(s);
-            (loop_part.join(), time_part)
-        })
-    };
-    let (analysis, analysis_note, bode) =
+    // The loop analysis, its Bode diagram and the root locus (the larger half of the work
+    // with [feedback]; without it the servo loop's root locus alone) on a second thread,
+    // beside the stability, the simulation and the other figures.
+    let (loop_part, time_part) = std::thread::scope(|scope| {
+        let loop_part = scope.spawn(|| loop_analysis(s));
+        let time_part = time_domain(s);
+        (loop_part.join(), time_part)
+    });
+    let (analysis, analysis_note, bode, locus) =
         loop_part.map_err(|_| ApiError::internal("internal error: the loop analysis failed"))??;
+    let (root_locus, root_locus_note) = locus;
     let (stability, metrics, simulation_error, response, poles) = time_part?;
     Ok(json!({
         "scenario": s.name(),
@@ -129,32 +131,104 @@ pub fn design(s: &Scenario) -> Result<Value, ApiError> {
         "simulation_error": simulation_error,
         "analysis": analysis,
         "analysis_note": analysis_note,
+        "root_locus_note": root_locus_note,
         "params": flexarm::json::params(s),
         "figures": {
             "response_svg": response,
             "bode_svg": bode,
             "poles_svg": poles,
+            "root_locus_svg": root_locus,
         },
     }))
 }
 
-/// The `analyze --json` object, why there is none, and the Bode diagram.
-fn loop_analysis(s: &Scenario) -> Result<(Value, Option<String>, Value), ApiError> {
-    if s.feedback().is_none() {
-        return Ok((Value::Null, Some(NEEDS_FEEDBACK.to_string()), Value::Null));
+/// The most points of each root-locus branch the page draws (the library's locus has up to
+/// thousands, dense where a root moves fast; the 900 px figure shows no more).
+pub const MAX_LOCUS_POINTS: usize = 300;
+
+/// The largest step between neighbouring points of the page's root locus, relative to the
+/// root's modulus (`flexarm::freq::rootlocus::root_locus_with_step`; the CLI's locus uses
+/// 0.01), for a loop of order up to 4: the crossings and the design poles are exact either
+/// way, and on the 900 px figure the coarser branches look the same, at a fraction of the
+/// time. A loop of higher order `n` (the beam's modes) gets `LOCUS_STEP · n/4`: each point
+/// costs the roots of a degree-`n` polynomial, so the locus keeps about the same cost (the
+/// paper's beam in three modes, order 8: 0.1, about 500 points).
+pub const LOCUS_STEP: f64 = 0.05;
+
+/// The root-locus figure's size on the page (px).
+const LOCUS_SIZE: (u32, u32) = (900, 560);
+
+/// The root locus of the open loop `ol` (the loop [`flexarm::run::open_loop`] gives: the
+/// arm-tip loop, or the servo's position loop without `[feedback]`; with `[hardware]` the
+/// continuous design's) around its slow part, as SVG — `flexarm rootlocus`'s `rootlocus.svg`
+/// with the page's coarser step [`LOCUS_STEP`] and its branches thinned to
+/// [`MAX_LOCUS_POINTS`]; or why there is none.
+fn root_locus(s: &Scenario, ol: Result<&OpenLoop, String>) -> (Value, Option<String>) {
+    let which = match (s.feedback().is_some(), s.hardware().is_some()) {
+        (true, false) => "",
+        (true, true) => " (continuous design)",
+        (false, false) => " (servo position loop)",
+        (false, true) => " (servo position loop, continuous)",
+    };
+    let title = format!("Root locus against G{which} — {}", s.name());
+    let drawn = ol
+        .and_then(|ol| {
+            let l1 = ol.per_unit_gain().map_err(|e| e.to_string())?;
+            Ok((l1, ol.gain_per_s))
+        })
+        .and_then(|(l1, k0)| {
+            let order = l1.den().degree().max(l1.num().degree());
+            let step = LOCUS_STEP * (order as f64 / 4.0).max(1.0);
+            let rl = flexarm::freq::rootlocus::root_locus_with_step(&l1, k0, step);
+            figures::root_locus_plot(&title, &rl)
+                .with_size(LOCUS_SIZE.0, LOCUS_SIZE.1)
+                .with_max_points(MAX_LOCUS_POINTS)
+                .to_line_plot(flexarm_plot::RootLocusView::Slow)
+                .to_svg()
+                .map_err(|e| format!("cannot draw the root locus: {e}"))
+        });
+    match drawn {
+        Ok(svg) => (Value::String(svg), None),
+        Err(e) => (Value::Null, Some(e)),
     }
-    let analysed = flexarm::run::analyze_with_responses(s).and_then(|(_, a, r)| {
+}
+
+type LoopPart = (Value, Option<String>, Value, (Value, Option<String>));
+
+/// The `analyze --json` object, why there is none, the Bode diagram and the root locus. The
+/// loop is formed once (through the beam's modes that is most of the work) and shared by the
+/// analysis and the locus.
+fn loop_analysis(s: &Scenario) -> Result<LoopPart, ApiError> {
+    if s.feedback().is_none() {
+        let ol = flexarm::run::open_loop(s).map_err(|e| e.to_string());
+        return Ok((
+            Value::Null,
+            Some(NEEDS_FEEDBACK.to_string()),
+            Value::Null,
+            root_locus(s, ol.as_ref().map_err(Clone::clone)),
+        ));
+    }
+    let analysed = flexarm::run::open_loop(s).and_then(|ol| {
+        let (a, r) = flexarm::freq::analyze_with_responses(&ol)?;
         let v = flexarm::json::tip_feedback_analysis(s, &a)?;
-        Ok((a, r, v))
+        Ok((a, r, v, ol))
     });
     match analysed {
-        Ok((a, r, v)) => {
+        Ok((a, r, v, ol)) => {
             let svg = figures::bode_plot(&format!("Bode diagram — {}", s.name()), &a, &r)
                 .to_svg()
                 .map_err(|e| ApiError::internal(format!("cannot draw the Bode diagram: {e}")))?;
-            Ok((v, None, Value::String(svg)))
+            Ok((v, None, Value::String(svg), root_locus(s, Ok(&ol))))
         }
-        Err(e) => Ok((Value::Null, Some(e.to_string()), Value::Null)),
+        Err(e) => {
+            let why = e.to_string();
+            Ok((
+                Value::Null,
+                Some(why.clone()),
+                Value::Null,
+                root_locus(s, Err(why)),
+            ))
+        }
     }
 }
 
@@ -218,6 +292,23 @@ mod tests {
             .starts_with("<svg"));
         let lag = d["metrics"]["velocity_lag_deg"].as_f64().unwrap();
         assert!((lag - 8.745).abs() < 1e-3, "{lag}");
+    }
+
+    /// The modal loop is formed once for the analysis and the locus; the analysis is still
+    /// `analyze --json`'s object (`flexarm::json::scenario_analysis`).
+    #[test]
+    fn the_modal_analysis_is_the_cli_s_object_and_has_a_locus() {
+        let text = include_str!("../../../examples/beam-fig11-double-lead.toml");
+        let s = Scenario::from_toml_str(text, "beam.toml").unwrap();
+        assert!(flexarm::run::modal_tip_feedback(&s).unwrap().is_some());
+        let d = design(&s).unwrap();
+        assert_eq!(d["analysis"], flexarm::json::scenario_analysis(&s).unwrap());
+        let svg = d["figures"]["root_locus_svg"].as_str().unwrap();
+        assert!(
+            svg.contains("Root locus against G"),
+            "{}",
+            d["root_locus_note"]
+        );
     }
 
     #[test]

@@ -1,18 +1,20 @@
 //! The page's figures, drawn by `flexarm-plot` as SVG with the CLI's look: the time response
 //! (`flexarm simulate`'s `response.svg`), the Bode diagram with the crossovers marked
-//! (`flexarm bode`), and the closed-loop pole map.
+//! (`flexarm bode`), the closed-loop pole map, and the root locus (`flexarm rootlocus`).
 //!
-//! The CLI's builders live in its binary crate, which this crate cannot depend on (the CLI
-//! depends on it), so the same series, colours and labels are set up here; a change of look
-//! belongs in both.
+//! The CLI's response and Bode builders live in its binary crate, which this crate cannot
+//! depend on (the CLI depends on it), so the same series, colours and labels are set up here; a
+//! change of look belongs in both. The root locus has one builder: its layout is
+//! `flexarm_plot::RootLocusPlot`, and [`root_locus_plot`] here fills it from the library's
+//! `RootLocus` for both the page and the CLI (`flexarm rootlocus`, `flexarm report`).
 
-use flexarm::freq::{Analysis, Responses};
+use flexarm::freq::{Analysis, Responses, RootLocus};
 use flexarm::scenario::Scenario;
 use flexarm::sim::SimResult;
 use flexarm::DEG_PER_RAD;
 use flexarm_plot::{
     Band, BodeCurve, BodeMarker, BodePlot, Color, LegendPosition, LinePlot, LineStyle, Marker,
-    MarkerShape, RefLine, Series, PALETTE,
+    MarkerShape, RefLine, RootLocusPlot, Series, PALETTE,
 };
 
 /// The most points a drawn series keeps: a figure 900 px wide shows no more, and drawing
@@ -221,8 +223,7 @@ pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
     let x_label = if far.is_empty() {
         "Re s [rad/s]".to_string()
     } else {
-        let list: Vec<String> = far.iter().map(|q| format_pole(*q)).collect();
-        format!("Re s [rad/s]; off the view: {}", list.join(", "))
+        format!("Re s [rad/s]; off the view: {}", far_list(&far))
     };
     let verdict = if stable { "stable" } else { "UNSTABLE" };
     let mut p = LinePlot::new(format!("{title}: {verdict}"), x_label, "Im s [rad/s]")
@@ -254,10 +255,116 @@ pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
     p
 }
 
-fn format_pole(p: [f64; 2]) -> String {
-    if p[1] == 0.0 {
-        format!("{:.1}", p[0])
+/// The most entries (a real pole or a conjugate pair) the pole map's axis label lists; more
+/// are counted ("and 2 more"): the label is one line under a 450 px figure.
+const MAX_FAR_LISTED: usize = 3;
+
+/// The poles off the view, short: a conjugate pair once as `a±bj`, three significant figures.
+fn far_list(far: &[[f64; 2]]) -> String {
+    let mut items: Vec<String> = Vec::new();
+    let mut shown: Vec<[f64; 2]> = Vec::new();
+    for q in far {
+        // The conjugate of a pole already listed is in its `±`.
+        if q[1] < 0.0 && shown.iter().any(|p| p[0] == q[0] && p[1] == -q[1]) {
+            continue;
+        }
+        let conjugate = q[1] != 0.0 && far.iter().any(|p| p[0] == q[0] && p[1] == -q[1]);
+        shown.push(*q);
+        items.push(if q[1] == 0.0 {
+            short(q[0])
+        } else if conjugate {
+            format!("{}±{}j", short(q[0]), short(q[1].abs()))
+        } else {
+            format!(
+                "{}{}{}j",
+                short(q[0]),
+                if q[1] < 0.0 { "−" } else { "+" },
+                short(q[1].abs())
+            )
+        });
+    }
+    let more = items.len().saturating_sub(MAX_FAR_LISTED);
+    items.truncate(MAX_FAR_LISTED);
+    let mut text = items.join(", ");
+    if more > 0 {
+        text.push_str(&format!(" and {more} more"));
+    }
+    text
+}
+
+/// Three significant figures, no exponent for the magnitudes a pole map has (`−1872`, `−73.6`,
+/// `0.512`).
+fn short(x: f64) -> String {
+    let a = x.abs();
+    let digits = if a >= 100.0 {
+        0
+    } else if a >= 10.0 {
+        1
     } else {
-        format!("{:.1}{:+.1}j", p[0], p[1])
+        2
+    };
+    format!("{x:.digits$}").replace('-', "−")
+}
+
+/// The root-locus figure of a locus (`flexarm_plot::RootLocusPlot`: the branches, the
+/// open-loop poles × and zeros ○, the poles at the design gain ■ labelled with G, the
+/// imaginary-axis crossings ◆ with their gain and frequency) — `flexarm rootlocus`'s figure,
+/// built here once for the CLI and the page.
+///
+/// ```
+/// // L = K/(s(1 + 0.2 s)) at K = 3.4: no crossing, both poles in the window.
+/// let l1 = flexarm::lti::Tf::new(vec![1.0], vec![0.0, 1.0, 0.2]).unwrap();
+/// let rl = flexarm::freq::root_locus(&l1, 3.4);
+/// let fig = flexarm_serve::figures::root_locus_plot("servo loop", &rl);
+/// let svg = fig.to_line_plot(flexarm_plot::RootLocusView::Slow).to_svg().unwrap();
+/// assert!(svg.contains("G = 3.4 1/s"));
+/// ```
+pub fn root_locus_plot(title: &str, rl: &RootLocus) -> RootLocusPlot {
+    let pt = |z: &flexarm::lti::Complex| [z.re, z.im];
+    let mut p = RootLocusPlot::new(title)
+        .with_open_loop_poles(rl.open_loop_poles.iter().map(pt).collect())
+        .with_open_loop_zeros(rl.open_loop_zeros.iter().map(pt).collect());
+    for b in &rl.branches {
+        p = p.with_branch(b.iter().map(pt).collect());
+    }
+    if let Some(j) = rl.gains.iter().position(|&k| k == rl.design_gain) {
+        let poles = rl
+            .branches
+            .iter()
+            .filter_map(|b| b.get(j))
+            .map(pt)
+            .collect();
+        p = p.with_design(rl.design_gain, poles);
+    }
+    for c in &rl.crossings {
+        if let Some(w) = c.omega_rad_s {
+            p = p.with_crossing(c.gain_per_s, w);
+        }
+    }
+    p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_far_poles_are_listed_short_with_pairs_once() {
+        let far = [
+            [-138.6, 157.1],
+            [-138.6, -157.1],
+            [-73.6, 0.0],
+            [-1871.7, 157.0],
+            [-1871.7, -157.0],
+        ];
+        assert_eq!(far_list(&far), "−139±157j, −73.6, −1872±157j");
+        let more = [
+            [-200.0, 0.0],
+            [-300.0, 0.0],
+            [-400.0, 0.0],
+            [-500.0, 0.0],
+            [-600.0, 0.0],
+        ];
+        assert_eq!(far_list(&more), "−200, −300, −400 and 2 more");
     }
 }

@@ -370,13 +370,21 @@ pub fn evaluate(s: &Scenario, out: &mut SimResult) -> Result<Evaluation, Error> 
     })
 }
 
-/// The open loop a scenario closes, as labelled factors: with `[feedback]` the arm-tip loop
-/// (the lumped arm's `L = G·C·H·P`, or through the beam's modes with `[arm.beam] modes`),
-/// without it the servo's position loop `L = G/(s(1 + τ_d s))`.
+/// The open loop [`analyze`] analyses, as its factors and gain: the arm-tip loop with
+/// `[feedback]` (through the beam's modes with `[arm.beam] modes`, else the lumped arm's), the
+/// servo's position loop `G/(s(1 + τ_d s))` without ([`crate::freq::servo_position::position_loop`]).
+/// The one place that picks the loop: `analyze`, the plots and the root locus (`flexarm
+/// rootlocus`, the designer's page) are drawn from it.
+///
+/// ```
+/// let s = flexarm::scenario::Scenario::paper_default(); // no [feedback]
+/// let l = flexarm::run::open_loop(&s).unwrap();
+/// assert_eq!(l.factors.len(), 2); // servo and integrator
+/// ```
 ///
 /// # Errors
-/// Those of [`tip_feedback`]; with `[feedback]` and `[arm.beam] modes`, those of
-/// [`ModalTipFeedback::open_loop`] (a scheme the beam cannot take).
+/// Those of [`modal_tip_feedback`] and [`tip_feedback`], and of forming the modal loop
+/// ([`ModalTipFeedback::open_loop`]: a scheme the beam cannot take).
 pub fn open_loop(s: &Scenario) -> Result<crate::freq::OpenLoop, Error> {
     if let Some(tip) = modal_tip_feedback(s)? {
         // The loop through the beam's N modes, as one rational function.
@@ -384,7 +392,7 @@ pub fn open_loop(s: &Scenario) -> Result<crate::freq::OpenLoop, Error> {
     }
     match s.feedback {
         Some(_) => Ok(tip_feedback(s)?.open_loop()),
-        None => Ok(crate::freq::servo_position::position_open_loop(&s.plant)),
+        None => Ok(crate::freq::servo_position::position_loop(&s.plant)),
     }
 }
 

@@ -154,8 +154,17 @@ fn shaper_log_slope(imp: &Impulses, w: f64) -> f64 {
     num / den
 }
 
-/// The servo's position loop `L = G/(s(1 + τ_d s))` of `plant`, as its two labelled factors.
-pub fn position_open_loop(plant: &Apparatus) -> OpenLoop {
+/// The servo's position loop `L = G/(s(1 + τ_d s))` as its two factors, (a) the servo
+/// `G/(1 + τ_d s)` and (b) the integrator `1/s` — the loop [`analyze`] analyses and the root
+/// locus of a servo-position scenario is drawn for.
+///
+/// ```
+/// let plant = flexarm::paper::apparatus();
+/// let l = flexarm::freq::servo_position::position_loop(&plant);
+/// assert_eq!(l.factors.len(), 2);
+/// assert!((l.gain_per_s - 3.4).abs() < 1e-12); // the paper's G
+/// ```
+pub fn position_loop(plant: &Apparatus) -> OpenLoop {
     let [a, b, _, _] = plant.open_loop_factors();
     OpenLoop {
         factors: vec![
@@ -184,7 +193,7 @@ pub fn analyze(
     c: Correction,
     imp: &Impulses,
 ) -> Result<ServoPositionAnalysis, Error> {
-    let position_loop = super::analyze(&position_open_loop(plant))?;
+    let position_loop = super::analyze(&position_loop(plant))?;
     let p = plant.servo_loop_tf();
     let mut poles: Vec<Pole> = super::jw::roots(p.den())
         .into_iter()
