@@ -28,6 +28,7 @@ pub mod shaper;
 pub mod sim;
 pub mod study;
 pub mod sweep;
+pub mod table;
 
 pub use error::Error;
 
