@@ -26,7 +26,44 @@ pub fn scenario(path: Option<&Path>) -> anyhow::Result<Scenario> {
         return Ok(Scenario::paper_default());
     };
     let text = toml_text(path, "scenario file")?;
-    Ok(Scenario::from_toml_str(&text, &path.display().to_string())?)
+    scenario_text(&text, path)
+}
+
+/// Validates the scenario `text` read from `path`: the files it names (`[command] file`) are
+/// read relative to `path`'s directory through [`read_capped`] (regular files only, at most
+/// [`MAX_TABLE_BYTES`]).
+///
+/// # Errors
+/// The scenario's diagnostic (a file it names that cannot be read is located at its key).
+pub fn scenario_text(text: &str, path: &Path) -> anyhow::Result<Scenario> {
+    let read = relative_reader(path);
+    Ok(Scenario::from_toml_str_with_files(
+        text,
+        &path.display().to_string(),
+        &read,
+    )?)
+}
+
+/// The reader of the files a scenario (or sweep base) at `path` names: relative paths from
+/// its directory, absolute ones as they are; each through [`read_capped`]
+/// ([`MAX_TABLE_BYTES`]). It returns the path shown in errors and the text.
+pub fn relative_reader(path: &Path) -> impl Fn(&str) -> Result<(String, String), String> {
+    let dir = path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    move |name: &str| {
+        let p = dir.join(name);
+        let shown = p.display().to_string();
+        read_capped(&p, "command table", MAX_TABLE_BYTES, "tables")
+            .map(|text| (shown, text))
+            .map_err(|e| {
+                // The cause without the path repeated (the diagnostic names it).
+                e.chain()
+                    .last()
+                    .map_or_else(|| e.to_string(), |c| c.to_string())
+            })
+    }
 }
 
 /// A TOML file's text, at most [`MAX_TOML_BYTES`]; `what` names it in errors

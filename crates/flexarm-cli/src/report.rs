@@ -47,7 +47,7 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let file = args.scenario.display().to_string();
     let text = load::toml_text(&args.scenario, "scenario file")?;
-    let s = Scenario::from_toml_str(&text, &file)?;
+    let s = load::scenario_text(&text, &args.scenario)?;
     let page = scenario_page(&s, &text, &file)?;
     let mut out = Outputs::new();
     out.add("report.html", page);

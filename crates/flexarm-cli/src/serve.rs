@@ -27,6 +27,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let text = match &args.scenario {
         Some(p) => {
             let text = load::toml_text(p, "scenario file")?;
+            // The page's parser has no directory: a scenario naming a command table is refused
+            // there, so it is refused here too (located at `command.file`).
             flexarm::scenario::Scenario::from_toml_str(&text, &p.display().to_string())?;
             text
         }

@@ -56,7 +56,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         .join(&spec.base);
     let base_text = load::toml_text(&base_path, "the base scenario")
         .map_err(|e| anyhow::Error::from(spec.base_error(format!("{e:#}"))))?;
-    let sweep = Sweep::new(spec, &base_text, &base_path.display().to_string())?;
+    let read = load::relative_reader(&base_path);
+    let sweep = Sweep::with_files(spec, &base_text, &base_path.display().to_string(), &read)?;
     let total = sweep.spec.len();
     let shard = args.shard.unwrap_or(Shard::WHOLE);
     let combinations: Vec<usize> = shard.combinations(total).collect();

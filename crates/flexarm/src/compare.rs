@@ -220,7 +220,12 @@ fn tip_acceleration(s: &Scenario, sim: &Simulation) -> Result<Option<Vec<f64>>, 
         .expect("the acceleration coordinates are invertible");
     let a2 = &t * a * &t_inv;
     let b2 = &t * b;
-    let command = CorrectedCommand::new(s.command, s.correction, &s.design_model)?;
+    let command = CorrectedCommand::shaped_motion(
+        s.motion(),
+        s.correction,
+        &s.design_model,
+        crate::shaper::Impulses::identity(),
+    )?;
     let mut out = SimResult::default();
     Engine::new(&a2, &b2, &[], &command, s.simulation.step_s)?.run_into(s.n_intervals(), &mut out);
     out.check_finite()?;

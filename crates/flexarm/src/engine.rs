@@ -45,9 +45,7 @@
 //! construction) and nalgebra's dynamic ones, in place, above. The step loop does not
 //! allocate (for `n > 8` only its two state vectors, before the first step).
 
-use crate::feedforward::{
-    CommandPieces, CorrectedCommand, Correction, Side, MAX_BREAKPOINTS, MAX_PIECES,
-};
+use crate::feedforward::{CommandPieces, CorrectedCommand, Correction, Side};
 use crate::lti::{Continuous, StateSpace};
 use crate::response::SimResult;
 use crate::Error;
@@ -447,64 +445,58 @@ impl Grid {
     /// How the step from `t_k` to `t_{k+1}` is taken: `None` for a whole step — no breakpoint
     /// strictly inside, and neither end moved by snapping (beyond rounding, `10⁻¹² h`) — which
     /// takes the map of `h`; otherwise the points `t_k`, the distinct breakpoints strictly
-    /// inside, `t_{k+1}` (at most [`MAX_BREAKPOINTS`] + 2) and their count.
-    fn split(
-        &self,
-        k: usize,
-        command: &CorrectedCommand,
-    ) -> Option<([f64; MAX_BREAKPOINTS + 2], usize)> {
+    /// inside, `t_{k+1}` (at most `MAX_BREAKPOINTS + 2` for a profile; a table's knots
+    /// closer than a step give more).
+    fn split(&self, k: usize, command: &CorrectedCommand) -> Option<Vec<f64>> {
         let (g0, g1) = (k as f64 * self.h, (k + 1) as f64 * self.h);
         let (t0, t1) = (self.sample(k, command), self.sample(k + 1, command));
-        let (bps, nb) = command.breakpoints();
-        let mut points = [0.0; MAX_BREAKPOINTS + 2];
-        points[0] = t0;
-        let mut count = 1;
-        for &b in &bps[..nb] {
-            // Sorted; a repeated breakpoint would give an empty sub-interval: skipped.
-            if b > points[count - 1] && b < t1 {
-                points[count] = b;
-                count += 1;
+        let bps = command.breakpoints();
+        let mut points = vec![t0];
+        // Sorted and without repeats: the breakpoints strictly inside (t0, t1).
+        let first = bps.partition_point(|&b| b <= t0);
+        for &b in &bps[first..] {
+            if b >= t1 {
+                break;
             }
+            points.push(b);
         }
         let rounding = 1e-12 * self.h;
-        if count == 1 && (t0 - g0).abs() <= rounding && (t1 - g1).abs() <= rounding {
+        if points.len() == 1 && (t0 - g0).abs() <= rounding && (t1 - g1).abs() <= rounding {
             return None;
         }
-        points[count] = t1;
-        Some((points, count + 1))
+        points.push(t1);
+        Some(points)
     }
 
     /// The steps `k < n` that are not whole, in increasing order, with their points. Only the
     /// steps next to a breakpoint can be: a step is split by a breakpoint strictly inside it,
     /// or has an end snapped onto one, so `t_b` lies within `[t_k − 10⁻⁶ h, t_{k+1} + 10⁻⁶ h]`;
     /// the candidates searched reach one step further on each side.
-    fn split_steps(
-        &self,
-        n: usize,
-        command: &CorrectedCommand,
-    ) -> Vec<(usize, [f64; MAX_BREAKPOINTS + 2], usize)> {
-        let mut steps: Vec<(usize, [f64; MAX_BREAKPOINTS + 2], usize)> = Vec::new();
+    fn split_steps(&self, n: usize, command: &CorrectedCommand) -> Vec<(usize, Vec<f64>)> {
+        let mut steps: Vec<(usize, Vec<f64>)> = Vec::new();
         if n == 0 {
             return steps;
         }
-        let (bps, nb) = command.breakpoints();
         let last = (n - 1) as f64;
-        for &tb in &bps[..nb] {
+        // The breakpoints increase, so the candidate ranges do too: every k not above the
+        // last one examined was examined already (O(breakpoints), not quadratic, for a table).
+        let mut examined: Option<usize> = None;
+        for &tb in command.breakpoints() {
             let lo = (((tb - self.snap_tol) / self.h).floor() - 1.0).max(0.0);
             let hi = (((tb + self.snap_tol) / self.h).floor() + 1.0).min(last);
             if lo > hi {
                 continue; // beyond the end of the run
             }
             for k in lo as usize..=hi as usize {
-                if steps.iter().any(|s| s.0 == k) {
+                if examined.is_some_and(|e| k <= e) {
                     continue;
                 }
-                if let Some((points, count)) = self.split(k, command) {
-                    steps.push((k, points, count));
+                examined = Some(k);
+                if let Some(points) = self.split(k, command) {
+                    steps.push((k, points));
                 }
             }
         }
-        steps.sort_by_key(|s| s.0);
         steps
     }
 }
@@ -645,8 +637,8 @@ where
     DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
     k: usize,
-    /// `t_k`, the breakpoints inside, `t_{k+1}` (`maps.len() + 1` of them used).
-    points: [f64; MAX_BREAKPOINTS + 2],
+    /// `t_k`, the breakpoints inside, `t_{k+1}` (`maps.len() + 1` of them).
+    points: Vec<f64>,
     maps: Vec<IntervalMap<D>>,
 }
 
@@ -674,8 +666,8 @@ where
     ) -> Result<Self, Error> {
         let full = map(grid.h)?;
         let mut splits = Vec::new();
-        for (k, points, count) in grid.split_steps(MAX_STEP_INDEX, command) {
-            let maps = points[..count]
+        for (k, points) in grid.split_steps(MAX_STEP_INDEX, command) {
+            let maps = points
                 .windows(2)
                 .map(|w| map(w[1] - w[0]))
                 .collect::<Result<Vec<_>, Error>>()?;
@@ -696,7 +688,7 @@ where
                 .iter()
                 .map(|s| Split {
                     k: s.k,
-                    points: s.points,
+                    points: s.points.clone(),
                     maps: s.maps.iter().map(|m| m.to_dim(e)).collect(),
                 })
                 .collect(),
@@ -717,7 +709,7 @@ struct SampledCommand {
     output_shifts: Vec<[f64; 2]>,
     /// For derivative order `i ≥ 1` of `output_shifts`, at index `i − 1`: the ascending
     /// coefficients of `y_c^{(i)}` on each piece (the position's, differentiated `i` times).
-    derivatives: Vec<[[f64; 8]; MAX_PIECES]>,
+    derivatives: Vec<Vec<[f64; 8]>>,
 }
 
 impl SampledCommand {
@@ -725,7 +717,8 @@ impl SampledCommand {
         let pieces = command.pieces();
         let decay = (-pieces.transient_rate_rad_s * h).exp();
         let output_shifts: Vec<[f64; 2]> = weights.iter().take(order + 1).copied().collect();
-        let mut derivatives = vec![[[0.0; 8]; MAX_PIECES]; output_shifts.len().saturating_sub(1)];
+        let mut derivatives =
+            vec![vec![[0.0; 8]; pieces.count]; output_shifts.len().saturating_sub(1)];
         for (d, coefficients) in derivatives.iter_mut().enumerate() {
             let i = d + 1;
             for (piece, position) in coefficients.iter_mut().zip(&pieces.position) {

@@ -65,15 +65,18 @@
 //! impulses where the velocity jumps (ramp, step); the full correction adds y⃛_c/(Gω_a²)·(τ_d p)
 //! terms, impulsive where the acceleration jumps (quadratic spline, ramp, step).
 
-use crate::command::{Profile, ProfileKind};
+use crate::command::{Motion, Profile};
 use crate::plant::Apparatus;
 use crate::shaper::{Impulses, MAX_IMPULSES};
 use crate::Error;
 
-/// The most breakpoints a (shaped) command has: 4 per profile copy, [`MAX_IMPULSES`] copies.
+/// The most breakpoints a (shaped) closed-form profile has: 4 per profile copy,
+/// [`MAX_IMPULSES`] copies. A command table ([`crate::table::CommandTable`]) has one per knot
+/// and copy: the breakpoints and pieces are stored per command (`Vec`), so this is no cap.
 pub const MAX_BREAKPOINTS: usize = 4 * MAX_IMPULSES;
 
-/// The most polynomial pieces of a command ([`CommandPieces`]): one per breakpoint.
+/// The most polynomial pieces of a shaped closed-form profile ([`CommandPieces`]): one per
+/// breakpoint (a table has more; see [`MAX_BREAKPOINTS`]).
 pub const MAX_PIECES: usize = MAX_BREAKPOINTS;
 
 /// How the command sent to the servo is conditioned (`[feedforward] correction = …`).
@@ -132,24 +135,27 @@ impl CommandParts {
 /// `transient_gain · epsilon_after[i] · e^{−rate (t − starts[i])}`. Before `starts[0]` = 0 all
 /// three are 0. The coefficients are the Taylor coefficients of the analytic derivatives at the
 /// piece's start, so the pieces equal [`CorrectedCommand::parts_and_position`] up to rounding.
-#[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// Stored per command (one allocation per field, made when the command is sampled, before any
+/// run; none per step): a profile has at most [`MAX_PIECES`] pieces, a table one per knot.
+#[derive(Clone, Debug, PartialEq)]
 pub struct CommandPieces {
-    /// Piece start times (s), increasing; `count` of them are used.
-    pub starts: [f64; MAX_PIECES],
+    /// Piece start times (s), increasing; `count` of them.
+    pub starts: Vec<f64>,
     /// The number of pieces.
     pub count: usize,
     /// Ascending coefficients of the polynomial part on each piece (rad/sᵏ).
-    pub polynomial: [[f64; 8]; MAX_PIECES],
+    pub polynomial: Vec<[f64; 8]>,
     /// Ascending coefficients of the desired position on each piece (rad/sᵏ).
-    pub position: [[f64; 8]; MAX_PIECES],
+    pub position: Vec<[f64; 8]>,
     /// The highest non-zero coefficient of either polynomial on each piece.
-    pub degree: [usize; MAX_PIECES],
+    pub degree: Vec<usize>,
     /// The transient's decay rate p (rad/s); 0 without a transient.
     pub transient_rate_rad_s: f64,
     /// κ (s²).
     pub transient_gain: f64,
     /// ε at the start of each piece (right limit, rad/s²).
-    pub epsilon_after: [f64; MAX_PIECES],
+    pub epsilon_after: Vec<f64>,
 }
 
 impl CommandPieces {
@@ -157,17 +163,13 @@ impl CommandPieces {
     /// the first piece.
     #[inline]
     pub fn piece(&self, t_s: f64, side: Side) -> Option<usize> {
-        let mut found = None;
-        for i in 0..self.count {
-            let passed = match side {
-                Side::Right => self.starts[i] <= t_s,
-                Side::Left => self.starts[i] < t_s,
-            };
-            if passed {
-                found = Some(i);
-            }
-        }
-        found
+        // The starts increase: a binary search (O(log n) for a table's many pieces).
+        let starts = &self.starts[..self.count];
+        let passed = match side {
+            Side::Right => starts.partition_point(|&s| s <= t_s),
+            Side::Left => starts.partition_point(|&s| s < t_s),
+        };
+        passed.checked_sub(1)
     }
 
     /// `(polynomial part, desired position)` on piece `i` at `t_s` (Horner).
@@ -187,35 +189,29 @@ impl CommandPieces {
 }
 
 /// The decaying transient of the lead filter, `κ ε(t)` (see the module docs).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 struct LeadTransient {
     /// p = ω_a/(2ζ_a) (rad/s).
     rate_rad_s: f64,
     /// κ = D_s(−p)/ω_a² (s²; ε is in rad/s², like ÿ_c).
     gain: f64,
-    /// The profile's breakpoints and their count.
-    breakpoints: [f64; 4],
-    n: usize,
+    /// The motion's breakpoints, increasing.
+    breakpoints: Vec<f64>,
     /// ε(t_b⁺) at each breakpoint (rad/s²).
-    after: [f64; 4],
+    after: Vec<f64>,
 }
 
 impl LeadTransient {
     /// ε(t) on the chosen side.
     fn epsilon(&self, t: f64, side: Side) -> f64 {
-        // The last breakpoint at or before t (strictly before for the left limit).
-        let mut last = None;
-        for i in 0..self.n {
-            let b = self.breakpoints[i];
-            let passed = match side {
-                Side::Right => b <= t,
-                Side::Left => b < t,
-            };
-            if passed {
-                last = Some(i);
-            }
-        }
-        match last {
+        // The last breakpoint at or before t (strictly before for the left limit); repeated
+        // breakpoints take the last of them, as a linear scan did.
+        let b = &self.breakpoints;
+        let passed = match side {
+            Side::Right => b.partition_point(|&x| x <= t),
+            Side::Left => b.partition_point(|&x| x < t),
+        };
+        match passed.checked_sub(1) {
             None => 0.0,
             Some(i) => self.after[i] * (-self.rate_rad_s * (t - self.breakpoints[i])).exp(),
         }
@@ -246,17 +242,18 @@ impl LeadTransient {
 /// assert_eq!(full.eval_left(0.0), 0.0);
 /// assert!((full.eval(0.0) / deg - 4.99).abs() < 0.01);
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct CorrectedCommand {
-    profile: Profile,
+    motion: Motion,
     correction: Correction,
     coefficients: [f64; 8],
     lead: Option<LeadTransient>,
     /// The input shaper (the unit impulse at 0 without one).
     impulses: Impulses,
+    /// The motion's own breakpoints, increasing, without repeats (to snap shifted times onto).
+    own_breakpoints: Vec<f64>,
     /// The union of the shifted breakpoints, increasing, without repeats.
-    breakpoints: [f64; MAX_BREAKPOINTS],
-    n_breakpoints: usize,
+    breakpoints: Vec<f64>,
 }
 
 impl CorrectedCommand {
@@ -300,10 +297,25 @@ impl CorrectedCommand {
         design_model: &Apparatus,
         impulses: Impulses,
     ) -> Result<Self, Error> {
+        Self::shaped_motion(Motion::Profile(profile), correction, design_model, impulses)
+    }
+
+    /// As [`CorrectedCommand::shaped`], for any [`Motion`]: a profile or a command table
+    /// (whose knots are the breakpoints; C³, so every correction applies).
+    ///
+    /// # Errors
+    /// As [`CorrectedCommand::new`].
+    pub fn shaped_motion(
+        motion: Motion,
+        correction: Correction,
+        design_model: &Apparatus,
+        impulses: Impulses,
+    ) -> Result<Self, Error> {
+        let profile = &motion;
         let arm = &design_model.arm;
         let servo = &design_model.servo;
         let inv_wa2 = arm.inertia_over_stiffness_s2(); // m/k = 1/ω_a²
-        let continuity = profile.kind().continuity();
+        let continuity = profile.continuity();
         let mut coefficients = [0.0; 8];
         coefficients[0] = 1.0;
         let mut lead = None;
@@ -313,7 +325,7 @@ impl CorrectedCommand {
                 if continuity < 1 {
                     return Err(needs_impulses(
                         correction,
-                        profile.kind(),
+                        profile.name(),
                         "it adds (m/k)·ÿ_c, and this profile's velocity jumps, so its acceleration contains impulses",
                         "`quadratic_spline`, `quintic` or `septic` (continuous velocity)",
                     ));
@@ -325,7 +337,7 @@ impl CorrectedCommand {
                 if continuity < 2 {
                     return Err(needs_impulses(
                         correction,
-                        profile.kind(),
+                        profile.name(),
                         "the inverse of servo and arm adds terms in the command's jerk, and this profile's acceleration jumps, so its jerk contains impulses",
                         "`quintic` or `septic` (continuous acceleration)",
                     ));
@@ -333,7 +345,7 @@ impl CorrectedCommand {
                 if zeta_a == 0.0 && continuity < 3 {
                     return Err(needs_impulses(
                         correction,
-                        profile.kind(),
+                        profile.name(),
                         "with an undamped design arm (damping_ratio = 0) the inverse of servo and arm adds (τ_d/(Gω_a²))·y_c⁽⁴⁾, and this profile's jerk jumps, so its snap contains impulses",
                         "`septic` (continuous jerk), or a design model with damping_ratio > 0",
                     ));
@@ -366,8 +378,9 @@ impl CorrectedCommand {
                     let p = arm.lead_corner_rad_s();
                     // κ = D_s(−p)/ω_a² = (1 − p/G + τ_d p²/G)/ω_a².
                     let gain = (1.0 - p / g + tau * p * p / g) * inv_wa2;
-                    let (breakpoints, n) = profile.breakpoints();
-                    let mut after = [0.0; 4];
+                    let breakpoints = profile.breakpoints();
+                    let n = breakpoints.len();
+                    let mut after = vec![0.0; n];
                     let mut eps = 0.0;
                     let mut prev_t = 0.0;
                     for i in 0..n {
@@ -391,38 +404,32 @@ impl CorrectedCommand {
                         rate_rad_s: p,
                         gain,
                         breakpoints,
-                        n,
                         after,
                     });
                 }
             }
         }
-        let (bps, nb) = profile.breakpoints();
-        let mut all = [0.0; MAX_BREAKPOINTS];
-        let mut count = 0;
+        let mut own_breakpoints = profile.breakpoints();
+        own_breakpoints.dedup();
+        let mut all = Vec::with_capacity(own_breakpoints.len() * impulses.iter().count());
         for (ti, _) in impulses.iter() {
-            for &b in &bps[..nb] {
-                all[count] = ti + b;
-                count += 1;
-            }
+            all.extend(own_breakpoints.iter().map(|&b| ti + b));
         }
-        all[..count].sort_by(f64::total_cmp);
-        let mut breakpoints = [0.0; MAX_BREAKPOINTS];
-        let mut n_breakpoints = 0;
-        for &b in &all[..count] {
-            if n_breakpoints == 0 || b > breakpoints[n_breakpoints - 1] {
-                breakpoints[n_breakpoints] = b;
-                n_breakpoints += 1;
+        all.sort_by(f64::total_cmp);
+        let mut breakpoints: Vec<f64> = Vec::with_capacity(all.len());
+        for b in all {
+            if breakpoints.last().is_none_or(|&l| b > l) {
+                breakpoints.push(b);
             }
         }
         Ok(Self {
-            profile,
+            motion,
             correction,
             coefficients,
             lead,
             impulses,
+            own_breakpoints,
             breakpoints,
-            n_breakpoints,
         })
     }
 
@@ -440,8 +447,10 @@ impl CorrectedCommand {
             return tau;
         }
         let tol = 4.0 * f64::EPSILON * (t_s.abs() + ti.abs());
-        let (bps, nb) = self.profile.breakpoints();
-        for &b in &bps[..nb] {
+        // The breakpoints increase: the nearest ones are on either side of τ.
+        let bps = &self.own_breakpoints;
+        let i = bps.partition_point(|&b| b < tau);
+        for &b in bps[i.saturating_sub(1)..(i + 1).min(bps.len())].iter() {
             if (tau - b).abs() <= tol {
                 return b;
             }
@@ -455,8 +464,8 @@ impl CorrectedCommand {
         for (ti, ai) in self.impulses.iter() {
             let tau = self.shifted_time(t_s, ti);
             let d = match side {
-                Side::Right => self.profile.eval_all(tau),
-                Side::Left => self.profile.eval_all_left(tau),
+                Side::Right => self.motion.eval_all(tau),
+                Side::Left => self.motion.eval_all_left(tau),
             };
             if self.impulses.is_identity() {
                 return d;
@@ -477,8 +486,13 @@ impl CorrectedCommand {
     }
 
     /// The desired motion y_c.
-    pub fn profile(&self) -> &Profile {
-        &self.profile
+    pub fn motion(&self) -> &Motion {
+        &self.motion
+    }
+
+    /// The desired motion y_c when it is a closed-form profile (`None` for a table).
+    pub fn profile(&self) -> Option<&Profile> {
+        self.motion.as_profile()
     }
 
     /// The correction applied.
@@ -494,14 +508,14 @@ impl CorrectedCommand {
     /// The decay rate `p = ω_a/(2ζ_a)` (rad/s) of the lead transient, when there is one
     /// (full correction with a damped design arm).
     pub fn transient_rate_rad_s(&self) -> Option<f64> {
-        self.lead.map(|l| l.rate_rad_s)
+        self.lead.as_ref().map(|l| l.rate_rad_s)
     }
 
-    /// The instants where the command (or one of its derivatives) may jump: the profile's
-    /// breakpoints shifted by every impulse of the shaper, increasing and without repeats, and
-    /// their count.
-    pub fn breakpoints(&self) -> ([f64; MAX_BREAKPOINTS], usize) {
-        (self.breakpoints, self.n_breakpoints)
+    /// The instants where the command (or one of its derivatives) may jump: the motion's
+    /// breakpoints shifted by every impulse of the shaper, increasing and without repeats (at
+    /// most [`MAX_BREAKPOINTS`] for a profile; one per knot and impulse for a table).
+    pub fn breakpoints(&self) -> &[f64] {
+        &self.breakpoints
     }
 
     /// The two parts of `y_cor` at `t_s` (s) on the chosen side of a jump (rad).
@@ -533,9 +547,10 @@ impl CorrectedCommand {
     /// The command as polynomial pieces between its breakpoints (for fast sampled evaluation;
     /// see [`CommandPieces`]).
     pub fn pieces(&self) -> CommandPieces {
-        let (starts, count) = (self.breakpoints, self.n_breakpoints);
-        let mut polynomial = [[0.0; 8]; MAX_PIECES];
-        let mut position = [[0.0; 8]; MAX_PIECES];
+        let starts = self.breakpoints.clone();
+        let count = starts.len();
+        let mut polynomial = vec![[0.0; 8]; count];
+        let mut position = vec![[0.0; 8]; count];
         for i in 0..count {
             // Taylor expansion about the piece's start (right limits): exact for polynomials of
             // degree ≤ 7, which every profile — and so every sum of shifted profiles — is on
@@ -558,15 +573,15 @@ impl CorrectedCommand {
         }
         let (rate, gain, after) = match &self.lead {
             Some(l) => {
-                let mut after = [0.0; MAX_PIECES];
-                for i in 0..count {
-                    after[i] = self.epsilon(l, starts[i], Side::Right);
-                }
+                let after: Vec<f64> = starts
+                    .iter()
+                    .map(|&s| self.epsilon(l, s, Side::Right))
+                    .collect();
                 (l.rate_rad_s, l.gain, after)
             }
-            None => (0.0, 0.0, [0.0; MAX_PIECES]),
+            None => (0.0, 0.0, vec![0.0; count]),
         };
-        let mut degree = [0; MAX_PIECES];
+        let mut degree = vec![0; count];
         for i in 0..count {
             degree[i] = (0..8)
                 .rev()
@@ -599,24 +614,25 @@ impl CorrectedCommand {
     /// A sample instant computed as `k·h` may miss a breakpoint by rounding (1750·0.001 vs 1.75);
     /// snapping makes the one-sided limits refer to the intended side of the jump.
     pub fn snap(&self, t_s: f64, tolerance_s: f64) -> f64 {
-        for &tb in &self.breakpoints[..self.n_breakpoints] {
-            if (t_s - tb).abs() <= tolerance_s {
-                return tb;
-            }
+        // The first breakpoint within the tolerance (the breakpoints increase: binary search).
+        let bps = &self.breakpoints;
+        let i = bps.partition_point(|&b| b < t_s - tolerance_s);
+        match bps.get(i) {
+            Some(&tb) if (t_s - tb).abs() <= tolerance_s => tb,
+            _ => t_s,
         }
-        t_s
     }
 }
 
 fn needs_impulses(
     correction: Correction,
-    kind: ProfileKind,
+    kind: &str,
     reason: &str,
     alternatives: &str,
 ) -> Error {
     Error::CorrectionNeedsImpulses {
         correction: correction.name().into(),
-        profile: kind.name().into(),
+        profile: kind.into(),
         reason: reason.into(),
         alternatives: alternatives.into(),
     }

@@ -64,8 +64,12 @@ pub struct Scenario {
     pub(crate) modal: Option<ModalBeam>,
     /// The model the feedforward correction is designed from (by default the plant).
     pub(crate) design_model: Apparatus,
-    /// The desired motion of the arm (rad).
+    /// The desired motion of the arm (rad); for a table, its summary (a septic of the table's
+    /// distance and duration, what the metrics read).
     pub(crate) command: Profile,
+    /// `[command] profile = "table"`: the command table (shared: a sweep's combinations and
+    /// the runs of a study hold one copy).
+    pub(crate) table: Option<std::sync::Arc<crate::table::CommandTable>>,
     /// The conditioning of the command.
     pub(crate) correction: Correction,
     /// Arm-tip feedback; `None` means servo-position feedback (the feedforward arrangement).
@@ -116,6 +120,10 @@ impl ShaperStack {
     }
 }
 
+/// Reads a file a scenario names (`[command] file`): given the path as written, the name to
+/// show in errors and the text, or why it cannot be read ([`Scenario::from_toml_str_with_files`]).
+pub type FileReader<'a> = &'a dyn Fn(&str) -> Result<(String, String), String>;
+
 /// `[simulation]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationSettings {
@@ -145,6 +153,7 @@ impl Scenario {
                 paper::SPLINE_ACCELERATION_RAD_S2,
             )
             .expect("the paper's spline is valid"),
+            table: None,
             correction: Correction::None,
             feedback: None,
             hardware: None,
@@ -166,8 +175,46 @@ impl Scenario {
     /// # Errors
     /// [`Error::Scenario`](crate::Error::Scenario) with the first problem found: its key path,
     /// line and column, and a rendered diagnostic ([`ScenarioError::rendered`]).
+    ///
+    /// A `[command] profile = "table"` names a file, which text has no directory to read from:
+    /// it is refused here, located at `command.file` (use
+    /// [`Scenario::from_toml_str_with_files`]).
     pub fn from_toml_str(text: &str, file_name: &str) -> Result<Self, crate::Error> {
-        sections::parse_document(text, file_name).map_err(crate::Error::from)
+        sections::parse_document(text, file_name, None).map_err(crate::Error::from)
+    }
+
+    /// As [`Scenario::from_toml_str`], reading the files the scenario names (`[command] file`)
+    /// through `read`, which the caller makes relative to the scenario file's directory (the
+    /// library itself reads no files). `read` gets the path as written and returns the name to
+    /// show in errors and the text, or why it cannot be read.
+    ///
+    /// ```
+    /// use flexarm::scenario::Scenario;
+    /// let toml = "[command]\nprofile = \"table\"\nfile = \"cmd.csv\"\n";
+    /// let read = |p: &str| -> Result<(String, String), String> {
+    ///     match p {
+    ///         "cmd.csv" => Ok(("cmd.csv".into(), "t_s,command_deg\n0,0\n1,45\n".into())),
+    ///         _ => Err("no such file".into()),
+    ///     }
+    /// };
+    /// let s = Scenario::from_toml_str_with_files(toml, "t.toml", &read)?;
+    /// assert_eq!(s.table().unwrap().len(), 2);
+    /// // Without a reader the relative path is a located error, not a panic.
+    /// let e = Scenario::from_toml_str(toml, "t.toml").unwrap_err();
+    /// let flexarm::Error::Scenario(e) = e else { panic!() };
+    /// assert_eq!((e.key(), e.line()), ("command.file", 3));
+    /// # Ok::<(), flexarm::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Scenario::from_toml_str`]; a file `read` refuses, located at the key `command.file`;
+    /// a bad row of the table, located in the table's text (its line the row).
+    pub fn from_toml_str_with_files(
+        text: &str,
+        file_name: &str,
+        read: FileReader<'_>,
+    ) -> Result<Self, crate::Error> {
+        sections::parse_document(text, file_name, Some(read)).map_err(crate::Error::from)
     }
 
     /// A validating builder starting from [`Scenario::paper_default`] (Fig. 4).
@@ -226,9 +273,25 @@ impl Scenario {
         self.design_model
     }
 
-    /// The desired motion of the arm (rad).
+    /// The desired motion of the arm (rad) as a closed-form profile; for a command table
+    /// ([`Scenario::table`]) its summary: a septic of the table's distance (final value) and
+    /// duration (last knot) — what the metrics and the labels read. [`Scenario::motion`] is
+    /// the motion itself.
     pub fn command(&self) -> Profile {
         self.command
+    }
+
+    /// `[command] profile = "table"`: the command table, if the command is one.
+    pub fn table(&self) -> Option<&crate::table::CommandTable> {
+        self.table.as_deref()
+    }
+
+    /// The desired motion: the profile, or the command table.
+    pub fn motion(&self) -> crate::command::Motion {
+        match &self.table {
+            Some(t) => crate::command::Motion::Table(t.clone()),
+            None => crate::command::Motion::Profile(self.command),
+        }
     }
 
     /// The conditioning of the command.
@@ -282,8 +345,8 @@ impl Scenario {
     /// # Errors
     /// Those of [`crate::feedforward::CorrectedCommand::shaped`].
     pub fn corrected_command(&self) -> Result<crate::feedforward::CorrectedCommand, crate::Error> {
-        crate::feedforward::CorrectedCommand::shaped(
-            self.command,
+        crate::feedforward::CorrectedCommand::shaped_motion(
+            self.motion(),
             self.correction,
             &self.design_model,
             self.impulses(),

@@ -355,6 +355,9 @@ fn correction_label(c: Correction) -> String {
 /// The profile's largest acceleration (rad/s²): the spline's given one, or the polynomial's
 /// maximum of `|ÿ|` over a fine grid of its duration.
 fn peak_acceleration(s: &Scenario) -> f64 {
+    if let Some(t) = s.table() {
+        return t.peak_derivative(2);
+    }
     let p = s.command();
     let n = 2000;
     (0..=n)

@@ -174,7 +174,7 @@ mod tests {
         )
         .unwrap();
         let rate = command.transient_rate_rad_s();
-        let (bps, nb) = command.breakpoints();
+        let bps = command.breakpoints();
         let tol = 1e-6 * h;
         let mut x = DVector::<f64>::zeros(4);
         let mut out = vec![[0.0, 0.0]];
@@ -182,7 +182,7 @@ mod tests {
             let t0 = command.snap(k as f64 * h, tol);
             let t1 = command.snap((k + 1) as f64 * h, tol);
             let mut points = vec![t0];
-            points.extend(bps[..nb].iter().filter(|&&tb| tb > t0 && tb < t1));
+            points.extend(bps.iter().filter(|&&tb| tb > t0 && tb < t1));
             points.push(t1);
             for w in points.windows(2) {
                 let d = w[1] - w[0];

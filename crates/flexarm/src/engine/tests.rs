@@ -183,10 +183,10 @@ fn the_sampled_command_is_the_analytic_command() {
             };
             let sc = SampledCommand::new(&command, &shifts, 7, 0.001);
             let pc = &sc.pieces;
-            let (bps, nb) = command.breakpoints();
+            let bps = command.breakpoints();
             let grid = (0..=250).map(|i| i as f64 * 0.01);
             for (t, side) in grid.map(|t| (t, Side::Right)).chain(
-                bps[..nb]
+                bps
                     .iter()
                     .flat_map(|&b| [(b, Side::Left), (b, Side::Right)]),
             ) {

@@ -94,15 +94,14 @@ impl BeamRun {
         let result = run::simulate(&s)?.into_response();
         let metrics = run::metrics(&result, &s)?;
         let command = s.corrected_command()?;
-        let (bps, nb) = command.breakpoints();
-        let command_end_s = if nb > 0 { bps[nb - 1] } else { 0.0 };
+        let command_end_s = command.breakpoints().last().copied().unwrap_or(0.0);
         let from = (command_end_s / s.simulation.step_s).ceil() as usize;
         let to = ((command_end_s + MODE_WINDOW_S) / s.simulation.step_s).floor() as usize;
         let output = |row| -> Result<SimResult, Error> {
             let sim = ModalServoLoopSimulator::with_output_row(
                 &s.plant.servo,
                 &beam,
-                command,
+                command.clone(),
                 s.simulation.step_s,
                 row,
             )?;

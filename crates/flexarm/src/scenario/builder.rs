@@ -39,6 +39,7 @@ pub struct ScenarioBuilder {
     /// `None`: the plant.
     design_model: Option<Apparatus>,
     command: Profile,
+    table: Option<std::sync::Arc<crate::table::CommandTable>>,
     correction: Correction,
     feedback: Option<FeedbackScheme>,
     hardware: Option<HardwareSettings>,
@@ -56,6 +57,7 @@ impl ScenarioBuilder {
             beam_modes: s.beam_modes.clone(),
             design_model: (s.design_model != s.plant).then_some(s.design_model),
             command: s.command,
+            table: s.table.clone(),
             correction: s.correction,
             feedback: s.feedback.clone(),
             hardware: s.hardware.clone(),
@@ -99,9 +101,17 @@ impl ScenarioBuilder {
         self
     }
 
-    /// The desired motion of the arm (rad).
+    /// The desired motion of the arm (rad) as a closed-form profile (replacing a table).
     pub fn command(mut self, command: Profile) -> Self {
         self.command = command;
+        self.table = None;
+        self
+    }
+
+    /// The desired motion as a command table (replacing the profile;
+    /// `[command] profile = "table"`).
+    pub fn table(mut self, table: crate::table::CommandTable) -> Self {
+        self.table = Some(std::sync::Arc::new(table));
         self
     }
 
@@ -177,7 +187,7 @@ impl ScenarioBuilder {
     ///   controller that cannot be built, a shaper that cannot be designed (`shaper.…`, the
     ///   key at fault), shapers whose convolution has too many impulses (`shaper`) or a shaper
     ///   with hardware.
-    pub fn build(self) -> Result<Scenario, Error> {
+    pub fn build(mut self) -> Result<Scenario, Error> {
         checks::name(&self.name).map_err(Violation::into_error)?;
         let mut plant = self.plant;
         if let Some(b) = &self.beam {
@@ -195,9 +205,33 @@ impl ScenarioBuilder {
             }
         };
         let design_model = self.design_model.unwrap_or(plant);
+        if let Some(t) = &self.table {
+            self.command = flexarm_rt::Profile::septic(t.distance_rad(), t.duration_s())?;
+        }
         checks::command(&self.command).map_err(Violation::into_error)?;
-        checks::correction(self.command, self.correction, &design_model)
+        let motion = match &self.table {
+            Some(t) => crate::command::Motion::Table(t.clone()),
+            None => crate::command::Motion::Profile(self.command),
+        };
+        checks::correction(&motion, self.correction, &design_model)
             .map_err(Violation::into_error)?;
+        if let Some(t) = &self.table {
+            if t.is_corrected() && (self.correction != Correction::None || !self.shapers.is_empty()) {
+                return Err(Error::invalid(
+                    "command.file",
+                    "the command table was read from `corrected_command_deg` (already corrected): it \
+                     takes no correction and no shaper",
+                ));
+            }
+            if self.hardware.is_some() {
+                return Err(Error::invalid(
+                    "hardware",
+                    "[hardware] cannot run a command table: the no_std controller generates its \
+                     command from a closed-form profile in fixed storage, with no heap for a \
+                     table's knots",
+                ));
+            }
+        }
         if let Some(fb) = &self.feedback {
             fb.validate()?;
         }
@@ -239,6 +273,7 @@ impl ScenarioBuilder {
             modal,
             design_model,
             command: self.command,
+            table: self.table,
             correction: self.correction,
             feedback: self.feedback,
             hardware: self.hardware,

@@ -193,11 +193,16 @@ pub(crate) fn correction_with_feedback(correction: Correction, tip_feedback: boo
 /// The correction must be applicable to the profile (no impulses in the command), with the
 /// design model it is computed from.
 pub(crate) fn correction(
-    command: Profile,
+    command: &crate::command::Motion,
     correction: Correction,
     design_model: &Apparatus,
 ) -> Result<()> {
-    CorrectedCommand::new(command, correction, design_model)
+    CorrectedCommand::shaped_motion(
+        command.clone(),
+        correction,
+        design_model,
+        crate::shaper::Impulses::identity(),
+    )
         .map(|_| ())
         .map_err(|e| Violation {
             section: "feedforward",

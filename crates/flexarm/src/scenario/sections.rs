@@ -50,7 +50,11 @@ const DEFAULT_PD_S: f64 = crate::paper::PD_S;
 const DEFAULT_PD2_S2: f64 = crate::paper::PD2_S2;
 
 /// Parses a whole document into a validated [`Scenario`].
-pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
+pub(crate) fn parse_document(
+    text: &str,
+    file: &str,
+    files: Option<super::FileReader<'_>>,
+) -> Result<Scenario> {
     let ctx = Ctx { src: text, file };
     let doc = DeTable::parse(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
@@ -106,17 +110,64 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         arm: dm_arm_model,
     };
 
-    let command = command(&root.table("command")?)?;
+    let command_sec = root.table("command")?;
+    let (command, table) = command(&command_sec, files)?;
     let ff = root.table("feedforward")?;
     let correction = feedforward(&ff)?;
     // A correction the profile cannot take (impulses in the command) is an error of the file,
     // located at `correction`, rather than a failure later in the simulation.
-    checks::correction(command, correction, &design_model).map_err(|v| v.locate(&ff))?;
+    let motion = match &table {
+        Some(t) => crate::command::Motion::Table(t.clone()),
+        None => crate::command::Motion::Profile(command),
+    };
+    checks::correction(&motion, correction, &design_model).map_err(|v| v.locate(&ff))?;
+    if let Some(t) = &table {
+        if t.is_corrected() && correction != Correction::None {
+            return Err(ff.error_at_value(
+                "correction",
+                format!(
+                    "`feedforward.correction` = \"{}\" would correct the command table twice: \
+                     it was read from `corrected_command_deg` (the table has no `command_deg`), \
+                     the command a servo received, already corrected",
+                    correction.name()
+                ),
+                "already corrected",
+                Some(
+                    "use correction = \"none\" to replay it, or give the table a `command_deg` \
+                     column (the desired motion) to correct it"
+                        .into(),
+                ),
+            ));
+        }
+        if root.has("hardware") {
+            return Err(root.error_at_key(
+                "hardware",
+                "[hardware] cannot run a command table: the no_std controller (flexarm-rt) \
+                 generates its command tick by tick from a closed-form profile in fixed storage, \
+                 with no heap for a table's knots",
+                "not with profile = \"table\"",
+                Some(
+                    "remove [hardware] to simulate the continuous design, or use a closed-form \
+                     profile (quintic, septic, …) on the board"
+                        .into(),
+                ),
+            ));
+        }
+    }
     let feedback = feedback(&root.table("feedback")?)?;
     checks::correction_with_feedback(correction, feedback.is_some()).map_err(|v| v.locate(&ff))?;
     let simulation = simulation(&root.table("simulation")?)?;
     let metrics = metrics(&root.table("metrics")?)?;
     let (shapers, impulses) = super::shaper::shapers(&root, &design_model, feedback.as_ref())?;
+    if table.as_ref().is_some_and(|t| t.is_corrected()) && !shapers.is_empty() {
+        return Err(command_sec.error_at_value(
+            "file",
+            "the command table was read from `corrected_command_deg` (the command a servo \
+             received, already corrected and shaped): a [shaper] would shape it again",
+            "already corrected",
+            Some("remove the [shaper], or give the table a `command_deg` column".into()),
+        ));
+    }
     let spec = crate::digital::ControllerSpec {
         design_model: &design_model,
         command,
@@ -133,6 +184,7 @@ pub(crate) fn parse_document(text: &str, file: &str) -> Result<Scenario> {
         modal,
         design_model,
         command,
+        table,
         correction,
         feedback,
         simulation,
@@ -463,18 +515,109 @@ fn beam(sec: &Section<'_, '_>, base: Beam) -> Result<Beam> {
 
 /// The profile names of `[command] profile`.
 pub(crate) const PROFILE_NAMES: &[&str] =
-    &["quadratic_spline", "quintic", "septic", "ramp", "step"];
+    &["quadratic_spline", "quintic", "septic", "ramp", "step", "table"];
 
-/// `[command]`: the desired motion, converted to radians.
-fn command(sec: &Section<'_, '_>) -> Result<Profile> {
+/// `[command]`: the desired motion, converted to radians; for `profile = "table"` the table
+/// read through `files` (and its summary profile, a septic of its distance and duration).
+fn command(
+    sec: &Section<'_, '_>,
+    files: Option<super::FileReader<'_>>,
+) -> Result<(Profile, Option<std::sync::Arc<crate::table::CommandTable>>)> {
     sec.check_keys(&[
         "profile",
         "distance_deg",
         "duration_s",
         "acceleration_deg_s2",
+        "file",
     ])?;
     let kind = sec.choice("profile", PROFILE_NAMES)?.unwrap_or(0);
     let name = PROFILE_NAMES[kind];
+    if name == "table" {
+        return command_table(sec, files).map(|(p, t)| (p, Some(t)));
+    }
+    if sec.has("file") {
+        return Err(sec.error_at_key(
+            "file",
+            format!(
+                "`{}` applies only to profile = \"table\", not \"{name}\"",
+                sec.key_path("file")
+            ),
+            "not used by this profile",
+            Some("remove it, or choose profile = \"table\"".into()),
+        ));
+    }
+    command_profile(sec, name).map(|p| (p, None))
+}
+
+/// `[command] profile = "table"`, `file = "…"`: the table read through `files` (relative to
+/// the scenario's directory; the caller decides), every fault of the file located in it.
+fn command_table(
+    sec: &Section<'_, '_>,
+    files: Option<super::FileReader<'_>>,
+) -> Result<(Profile, std::sync::Arc<crate::table::CommandTable>)> {
+    for key in ["distance_deg", "duration_s", "acceleration_deg_s2"] {
+        if sec.has(key) {
+            return Err(sec.error_at_key(
+                key,
+                format!(
+                    "`{}` does not apply to profile = \"table\" (the table gives the motion)",
+                    sec.key_path(key)
+                ),
+                "not used by a table",
+                Some("remove it".into()),
+            ));
+        }
+    }
+    let Some(path) = sec.string("file")? else {
+        return Err(sec.error_at_value(
+            "profile",
+            "profile = \"table\" needs `command.file`: the CSV file of the command (columns \
+             `t_s`, `command_deg`), relative to the scenario file's directory",
+            "needs `file`",
+            Some("add `file = \"cmd.csv\"`".into()),
+        ));
+    };
+    let Some(read) = files else {
+        return Err(sec.error_at_value(
+            "file",
+            format!(
+                "`command.file` = \"{path}\" cannot be read: this scenario was given as text, \
+                 with no directory to read files from"
+            ),
+            "no directory to read it from",
+            Some(
+                "run the scenario from a file (`flexarm simulate scenario.toml`), whose \
+                 directory the path is relative to"
+                    .into(),
+            ),
+        ));
+    };
+    let (name, text) = read(path).map_err(|reason| {
+        sec.error_at_key(
+            "file",
+            format!("cannot read the command table `command.file` = \"{path}\": {reason}"),
+            "cannot read this file",
+            Some("the path is relative to the scenario file's directory".into()),
+        )
+    })?;
+    let table = crate::table::CommandTable::from_csv_str(&text)
+        .map_err(|f| f.into_scenario_error(&text, &name, &sec.key_path("file")))?;
+    let summary = Profile::septic(table.distance_rad(), table.duration_s())
+        .map_err(|e| located(sec, crate::Error::from(e)))?;
+    checks::command(&summary).map_err(|v| {
+        let e = v.into_error();
+        sec.error_at_key(
+            "file",
+            format!("the command table `{path}`: {e}"),
+            "out of range",
+            None,
+        )
+    })?;
+    Ok((summary, std::sync::Arc::new(table)))
+}
+
+/// `[command]` with a closed-form profile `name`.
+fn command_profile(sec: &Section<'_, '_>, name: &str) -> Result<Profile> {
     let spline = name == "quadratic_spline";
     let step = name == "step";
     // A key that does not belong to the chosen profile is an error at the key.

@@ -12,6 +12,8 @@ pub struct Sweep {
     pub spec: SweepSpec,
     pub(super) base_table: toml::Table,
     pub(super) base_file: String,
+    /// The base's command table, read once: the path as written, as shown, and the text.
+    pub(super) table_file: Option<(String, String, String)>,
 }
 
 impl Sweep {
@@ -19,7 +21,37 @@ impl Sweep {
     ///
     /// # Errors
     /// The base scenario's own parse errors (with its line and column).
+    ///
+    /// A base with a command table (`[command] profile = "table"`) is refused here (text has
+    /// no directory to read it from): use [`Sweep::with_files`].
     pub fn new(spec: SweepSpec, base_text: &str, base_file: &str) -> Result<Self, Error> {
+        Self::build(spec, base_text, base_file, None)
+    }
+
+    /// As [`Sweep::new`], reading the base's command table (`[command] file`) through `read`
+    /// (relative to the base's directory; see [`Scenario::from_toml_str_with_files`]) once:
+    /// every combination uses that table. Varying `command.file` is refused, located at the
+    /// varied key (a combination reads no other file); varying the profile away from or to
+    /// `"table"` gives that combination's own located error (`file` without a table, a table
+    /// without `file`).
+    ///
+    /// # Errors
+    /// As [`Sweep::new`], and the base's table errors.
+    pub fn with_files(
+        spec: SweepSpec,
+        base_text: &str,
+        base_file: &str,
+        read: crate::scenario::FileReader<'_>,
+    ) -> Result<Self, Error> {
+        Self::build(spec, base_text, base_file, Some(read))
+    }
+
+    fn build(
+        spec: SweepSpec,
+        base_text: &str,
+        base_file: &str,
+        read: Option<crate::scenario::FileReader<'_>>,
+    ) -> Result<Self, Error> {
         // A sweep file as the base (often the sweep file itself): its `base`/`[vary]` keys would
         // be reported as unknown scenario keys, with a "did you mean" that misleads.
         if let Ok(t) = toml::from_str::<toml::Table>(base_text) {
@@ -37,13 +69,32 @@ impl Sweep {
             }
         }
         // Validate the base on its own first: its errors point into its own file.
-        Scenario::from_toml_str(base_text, base_file)?;
+        let base = match read {
+            Some(r) => Scenario::from_toml_str_with_files(base_text, base_file, r)?,
+            None => Scenario::from_toml_str(base_text, base_file)?,
+        };
         let base_table: toml::Table = toml::from_str(base_text)
             .map_err(|e| spec.base_error(format!("cannot read the base scenario: {e}")))?;
+        let table_file = match (base.table(), read) {
+            (Some(_), Some(r)) => {
+                let written = base_table
+                    .get("command")
+                    .and_then(|c| c.get("file"))
+                    .and_then(|f| f.as_str())
+                    .unwrap_or_default()
+                    .to_string();
+                let (shown, text) = r(&written).map_err(|reason| {
+                    spec.base_error(format!("cannot read the command table: {reason}"))
+                })?;
+                Some((written, shown, text))
+            }
+            _ => None,
+        };
         Ok(Self {
             spec,
             base_table,
             base_file: base_file.to_string(),
+            table_file,
         })
     }
 
@@ -69,7 +120,22 @@ impl Sweep {
         let text = toml::to_string(&table)
             .map_err(|e| self.spec.base_error(format!("cannot write {what}: {e}")))?;
         let label = format!("{} ({what})", self.base_file);
-        Scenario::from_toml_str(&text, &label)
+        match &self.table_file {
+            None => Scenario::from_toml_str(&text, &label),
+            Some((written, shown, table)) => {
+                let read = |p: &str| -> Result<(String, String), String> {
+                    if p == written {
+                        Ok((shown.clone(), table.clone()))
+                    } else {
+                        Err(format!(
+                            "a sweep reads only its base's command table `{written}`: \
+                             `command.file` cannot be varied"
+                        ))
+                    }
+                };
+                Scenario::from_toml_str_with_files(&text, &label, &read)
+            }
+        }
     }
 
     /// Combination `i`, validated ([`Sweep::scenario`]) and evaluated through the run layer
