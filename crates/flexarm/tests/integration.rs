@@ -21,4 +21,5 @@ mod integration {
     mod shaping;
     mod simulation;
     mod sweep;
+    mod table;
 }

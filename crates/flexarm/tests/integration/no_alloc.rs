@@ -82,7 +82,7 @@ fn the_modal_servo_loop_does_not_allocate_per_step() {
         .model(&paper::beam(), 0.01)
         .unwrap();
         let sim =
-            flexarm::sim::ModalServoLoopSimulator::new(&app.servo, &beam, cmd, 0.0003).unwrap();
+            flexarm::sim::ModalServoLoopSimulator::new(&app.servo, &beam, cmd.clone(), 0.0003).unwrap();
         let mut out = SimResult::default();
         sim.run_into(10_000, &mut out);
         let short = allocation_counter::measure(|| sim.run_into(1_000, &mut out)).count_total;
@@ -200,7 +200,7 @@ fn the_tip_feedback_simulation_does_not_allocate_per_step() {
         )
         .unwrap();
         for step_s in [0.001, 0.0007] {
-            let sim = TipLoopSimulator::new(&tip, command, step_s).unwrap();
+            let sim = TipLoopSimulator::new(&tip, command.clone(), step_s).unwrap();
             let intervals = |duration_s: f64| (duration_s / step_s).round() as usize;
             let (short, long) = (intervals(2.0), intervals(4.0));
             let mut out = SimResult::default();

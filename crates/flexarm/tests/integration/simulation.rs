@@ -348,7 +348,7 @@ proptest! {
         let corr = [Correction::None, Correction::Simple, Correction::Full][which];
         let profile = Profile::quintic(0.8, 1.0).unwrap();
         let cmd = CorrectedCommand::new(profile, corr, &app).unwrap();
-        let foh = ServoLoopSimulator::new(&app, cmd, 0.002).unwrap().run(1000);
+        let foh = ServoLoopSimulator::new(&app, cmd.clone(), 0.002).unwrap().run(1000);
         let fine = rk4(&app, &cmd, 0.0001, 20000);
         let scale = 1.0 + cmd.coefficients()[2].abs() * 100.0;
         for k in (0..=1000).step_by(10) {
