@@ -810,9 +810,9 @@ mod tests {
                     );
                     assert!((pos - yd).abs() < 1e-10);
                 }
-                let (bps, nb) = shaped.breakpoints();
-                assert_eq!(nb, pieces.count);
-                for &tb in &bps[..nb] {
+                let bps = shaped.breakpoints();
+                assert_eq!(bps.len(), pieces.count);
+                for &tb in bps {
                     for side in [Side::Left, Side::Right] {
                         let got = shaped.parts(tb, side).total_rad();
                         // The direct sum at a shifted breakpoint: each copy on its own side.

@@ -69,10 +69,10 @@ fn split_steps_are_every_step_that_is_not_whole() {
             let grid = Grid::new(h).unwrap();
             let n = (6.0 / h).ceil() as usize;
             let every: Vec<_> = (0..n)
-                .filter_map(|k| grid.split(k, &c).map(|(pts, m)| (k, pts, m)))
+                .filter_map(|k| grid.split(k, &c).map(|pts| (k, pts)))
                 .collect();
             assert_eq!(grid.split_steps(n, &c), every, "{p:?} h={h}");
-            if every.iter().any(|s| s.2 == 2) {
+            if every.iter().any(|s| s.1.len() == 2) {
                 snapped += 1;
             }
         }
