@@ -21,6 +21,8 @@ mod serve;
 mod shaping;
 #[path = "cli/shard.rs"]
 mod shard;
+#[path = "cli/table.rs"]
+mod table;
 
 fn flexarm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_flexarm"))

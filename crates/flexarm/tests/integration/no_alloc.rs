@@ -300,3 +300,29 @@ fn the_sampled_data_tick_loop_through_the_modes_does_not_allocate_per_tick() {
     assert_eq!(short, long);
     assert!(short <= 2, "{short}");
 }
+
+/// Issue 17: a command table's pieces are stored per command (a `Vec`, made at construction);
+/// the step loop over them allocates nothing, with knots on the grid and inside steps.
+#[test]
+fn a_command_table_run_does_not_allocate() {
+    let app = paper::apparatus();
+    let ts: Vec<f64> = (0..=40).map(|k| k as f64 * 0.04321).collect();
+    let ys: Vec<f64> = (0..=40).map(|k| (k as f64 / 40.0).powi(3) * 45.0 * DEG).collect();
+    let table = std::sync::Arc::new(flexarm::table::CommandTable::new(&ts, &ys).unwrap());
+    for c in [Correction::None, Correction::Simple, Correction::Full] {
+        let cmd = CorrectedCommand::shaped_motion(
+            flexarm::command::Motion::Table(table.clone()),
+            c,
+            &app,
+            flexarm::shaper::Impulses::identity(),
+        )
+        .unwrap();
+        let sim = ServoLoopSimulator::new(&app, cmd, 0.001).unwrap();
+        let mut out = SimResult::default();
+        sim.run_into(3000, &mut out);
+        assert_no_alloc("ServoLoopSimulator::run_into (table)", || {
+            sim.run_into(3000, &mut out)
+        });
+        assert!(out.arm_rad().iter().all(|v| v.is_finite()));
+    }
+}
