@@ -73,7 +73,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         },
     )
     .context("identification failed")?;
-    let toml_text = identified_toml(&id, &base, base_text.as_deref())?;
+    let toml_text = identified_toml(&id, &base, base_text.as_deref(), args.scenario.as_deref())?;
 
     let mut out = Outputs::new();
     out.add("identification.json", io::json_pretty(&report(&id))?);
@@ -191,11 +191,24 @@ fn identified_toml(
     id: &Identification,
     base: &Scenario,
     base_text: Option<&str>,
+    base_path: Option<&std::path::Path>,
 ) -> anyhow::Result<String> {
     let mut doc: toml::Table = match base_text {
         Some(t) => t.parse().context("cannot re-read the base scenario")?,
         None => toml::Table::new(),
     };
+    // A base whose command is a table names it relative to the base's directory; written
+    // into another directory, identified.toml names it by its absolute path.
+    if let (Some(_), Some(path)) = (base.table(), base_path) {
+        let dir = path.parent().unwrap_or(std::path::Path::new(""));
+        if let Some(toml::Value::Table(c)) = doc.get_mut("command") {
+            if let Some(toml::Value::String(f)) = c.get_mut("file") {
+                let abs = std::path::absolute(dir.join(&*f))
+                    .context("cannot resolve the base's command table")?;
+                *f = abs.display().to_string();
+            }
+        }
+    }
     doc.insert(
         "name".into(),
         toml::Value::String(format!("Identified ({})", base.name())),
@@ -228,7 +241,7 @@ fn identified_toml(
         );
     }
     let text = header + "\n" + &toml::to_string(&doc).context("cannot write identified.toml")?;
-    Scenario::from_toml_str(&text, "identified.toml")
+    load::scenario_text(&text, std::path::Path::new("identified.toml"))
         .context("internal: the identified scenario does not parse")?;
     Ok(text)
 }

@@ -241,14 +241,18 @@ fn defaults(s: &Scenario, set: &dyn Fn(&str, &str) -> bool) -> Vec<(String, Stri
     }
     add("arm", "damping_ratio", num(p.arm.damping_ratio()));
     let c = s.command();
-    add("command", "profile", c.kind().name().into());
-    add(
-        "command",
-        "distance_deg",
-        num(c.distance_rad() * DEG_PER_RAD),
-    );
-    if c.duration_s() > 0.0 {
-        add("command", "duration_s", num(c.duration_s()));
+    // A command table (`profile` and `file` set) leaves no command key to a default; its
+    // distance and duration are the table's, not keys.
+    if s.table().is_none() {
+        add("command", "profile", c.kind().name().into());
+        add(
+            "command",
+            "distance_deg",
+            num(c.distance_rad() * DEG_PER_RAD),
+        );
+        if c.duration_s() > 0.0 {
+            add("command", "duration_s", num(c.duration_s()));
+        }
     }
     add("feedforward", "correction", s.correction().name().into());
     if let Some(f) = s.feedback() {
