@@ -474,7 +474,17 @@ impl CommandTable {
                 high[2],
                 high[3],
             ];
-            if c.iter().any(|v| !v.is_finite()) {
+            // Every derivative (orders 0–7) finite anywhere on the piece: on [0, h] each is at
+            // most Σ_k |c_k| k!/(k − n)! h^(k−n) in magnitude, checked finite.
+            let h = t_s[i + 1] - t_s[i];
+            let bounded = (0..8).all(|n| {
+                let mut v = 0.0;
+                for k in (n..8).rev() {
+                    v = v * h + (c[k] * falling(k, n)).abs();
+                }
+                v.is_finite()
+            });
+            if c.iter().any(|v| !v.is_finite()) || !bounded {
                 return Err(i + 1);
             }
             starts.push(t_s[i]);
