@@ -22,8 +22,13 @@ fuzz_target!(|data: &[u8]| {
             }
         }
         Err(f) => {
-            assert!(f.span.start <= f.span.end && f.span.end <= text.len(), "{f:?}");
-            let e = f.clone().into_scenario_error(text, "fuzz.csv", "command.file");
+            assert!(
+                f.span.start <= f.span.end && f.span.end <= text.len(),
+                "{f:?}"
+            );
+            let e = f
+                .clone()
+                .into_scenario_error(text, "fuzz.csv", "command.file");
             flexarm_fuzz::check_located(text, &flexarm::Error::Scenario(e));
             assert!(f.row >= 1 && f.column >= 1);
         }

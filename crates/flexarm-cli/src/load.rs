@@ -48,10 +48,7 @@ pub fn scenario_text(text: &str, path: &Path) -> anyhow::Result<Scenario> {
 /// its directory, absolute ones as they are; each through [`read_capped`]
 /// ([`MAX_TABLE_BYTES`]). It returns the path shown in errors and the text.
 pub fn relative_reader(path: &Path) -> impl Fn(&str) -> Result<(String, String), String> {
-    let dir = path
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_default();
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     move |name: &str| {
         let p = dir.join(name);
         let shown = p.display().to_string();

@@ -624,12 +624,7 @@ impl CorrectedCommand {
     }
 }
 
-fn needs_impulses(
-    correction: Correction,
-    kind: &str,
-    reason: &str,
-    alternatives: &str,
-) -> Error {
+fn needs_impulses(correction: Correction, kind: &str, reason: &str, alternatives: &str) -> Error {
     Error::CorrectionNeedsImpulses {
         correction: correction.name().into(),
         profile: kind.into(),

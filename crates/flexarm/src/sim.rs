@@ -236,7 +236,9 @@ mod tests {
             let command = CorrectedCommand::new(p, c, &app).unwrap();
             for h in [0.001, 0.0007, 0.0003] {
                 let n = (2.5 / h) as usize;
-                let ours = ServoLoopSimulator::new(&app, command.clone(), h).unwrap().run(n);
+                let ours = ServoLoopSimulator::new(&app, command.clone(), h)
+                    .unwrap()
+                    .run(n);
                 let want = reference(&app, &command, h, n);
                 let mut worst = 0.0f64;
                 for (k, w) in want.iter().enumerate() {
@@ -256,7 +258,9 @@ mod tests {
         let app = paper::apparatus();
         let p = Profile::quintic(45.0 * DEG, 1.755).unwrap();
         let c = CorrectedCommand::new(p, Correction::Full, &app).unwrap();
-        let coarse = ServoLoopSimulator::new(&app, c.clone(), 0.01).unwrap().run(300);
+        let coarse = ServoLoopSimulator::new(&app, c.clone(), 0.01)
+            .unwrap()
+            .run(300);
         let fine = ServoLoopSimulator::new(&app, c, 0.0005).unwrap().run(6000);
         for k in 0..=300 {
             let e = (coarse.arm_rad()[k] - fine.arm_rad()[20 * k]).abs() / DEG;

@@ -169,7 +169,12 @@ struct Interval {
 
 impl Interval {
     fn new(h: f64, m1_inv: &Matrix4<f64>) -> Self {
-        let dl = Matrix4::from_diagonal(&Vector4::new(h.powi(-4), h.powi(-5), h.powi(-6), h.powi(-7)));
+        let dl = Matrix4::from_diagonal(&Vector4::new(
+            h.powi(-4),
+            h.powi(-5),
+            h.powi(-6),
+            h.powi(-7),
+        ));
         let dr = Matrix4::from_diagonal(&Vector4::new(1.0, h, h * h, h * h * h));
         let minv = dl * m1_inv * dr;
         #[rustfmt::skip]
@@ -222,13 +227,14 @@ impl CommandTable {
             let line = raw.trim_end_matches('\r');
             (!line.trim().is_empty()).then_some((i + 1, start, line))
         });
-        let fault = |row, column, name: Option<&str>, reason: String, span: Range<usize>| TableFault {
-            row,
-            column,
-            column_name: name.map(str::to_string),
-            reason,
-            span,
-        };
+        let fault =
+            |row, column, name: Option<&str>, reason: String, span: Range<usize>| TableFault {
+                row,
+                column,
+                column_name: name.map(str::to_string),
+                reason,
+                span,
+            };
         let Some((header_row, header_at, header)) = lines.next() else {
             return Err(fault(
                 1,
@@ -239,7 +245,10 @@ impl CommandTable {
             ));
         };
         let header_span = header_at..header_at + header.len();
-        let names: Vec<&str> = header.split(',').map(|h| h.trim().trim_matches('"')).collect();
+        let names: Vec<&str> = header
+            .split(',')
+            .map(|h| h.trim().trim_matches('"'))
+            .collect();
         for (i, n) in names.iter().enumerate() {
             if !n.is_empty() && names[..i].contains(n) {
                 return Err(fault(
@@ -306,13 +315,23 @@ impl CommandTable {
                         row,
                         col + 1,
                         name,
-                        format!("the row has {} fields, the header {}", cells.len(), names.len()),
+                        format!(
+                            "the row has {} fields, the header {}",
+                            cells.len(),
+                            names.len()
+                        ),
                         start..start + line.len(),
                     ));
                 };
                 let raw = text[span.clone()].trim();
                 let v: f64 = raw.parse().map_err(|_| {
-                    fault(row, col + 1, name, format!("`{raw}` is not a number"), span.clone())
+                    fault(
+                        row,
+                        col + 1,
+                        name,
+                        format!("`{raw}` is not a number"),
+                        span.clone(),
+                    )
                 })?;
                 if !v.is_finite() {
                     return Err(fault(
@@ -384,8 +403,9 @@ impl CommandTable {
                 row,
                 t_col + 1,
                 Some(TIME_COLUMN),
-                "the spline's derivatives overflow here: the knots are too close for the \
-                 change in the command (its 7th derivative, ∝ Δy/h⁷, is not finite)"
+                "the spline's derivatives overflow here: the knots are too close (or too far \
+                 apart) for the change in the command (its 7th derivative, ∝ Δy/h⁷, is not \
+                 finite)"
                     .into(),
                 ts,
             )
@@ -407,7 +427,8 @@ impl CommandTable {
         // The unknowns d_j, j = 1 … n − 1, scaled: d = S d̃, S = diag(1/s, 1/s², 1/s³), s the mean
         // spacing; the rows scaled by diag(s⁴, s⁵, s⁶).
         let s = (t_s[n] - t_s[0]) / n as f64;
-        let col_scale = Matrix3::from_diagonal(&Vector3::new(1.0 / s, 1.0 / (s * s), 1.0 / (s * s * s)));
+        let col_scale =
+            Matrix3::from_diagonal(&Vector3::new(1.0 / s, 1.0 / (s * s), 1.0 / (s * s * s)));
         let row_scale = Matrix3::from_diagonal(&Vector3::new(s.powi(4), s.powi(5), s.powi(6)));
         let m = n.saturating_sub(1);
         let mut lower = Vec::with_capacity(m);
@@ -448,7 +469,11 @@ impl CommandTable {
         }
         let mut d = vec![Vector3::zeros(); n + 1];
         for k in (0..m).rev() {
-            let next = if k + 1 < m { d[k + 2] } else { Vector3::zeros() };
+            let next = if k + 1 < m {
+                d[k + 2]
+            } else {
+                Vector3::zeros()
+            };
             d[k + 1] = w[k] - g[k] * next;
         }
         for dj in d.iter_mut() {
@@ -652,7 +677,10 @@ mod tests {
         for (&ti, &yi) in ts.iter().zip(ys) {
             assert_eq!(t.eval_all(ti)[0], yi, "right limit at {ti}");
             // From the left: the previous piece's polynomial at its end, to rounding.
-            assert!((t.eval_all_left(ti)[0] - yi).abs() <= 1e-12 * 30.0 * DEG, "left at {ti}");
+            assert!(
+                (t.eval_all_left(ti)[0] - yi).abs() <= 1e-12 * 30.0 * DEG,
+                "left at {ti}"
+            );
         }
     }
 
@@ -724,7 +752,10 @@ mod tests {
         for &tt in &[0.0, 0.3, 0.9, 1.5, 1.75, 3.0] {
             let (a, b) = (t.eval_all(tt), p.eval_all(tt));
             for k in 0..8 {
-                assert!((a[k] - b[k]).abs() <= 1e-12 * b[k].abs().max(1.0), "{k} at {tt}");
+                assert!(
+                    (a[k] - b[k]).abs() <= 1e-12 * b[k].abs().max(1.0),
+                    "{k} at {tt}"
+                );
             }
         }
     }
@@ -757,27 +788,84 @@ mod tests {
             ("time,command_deg\n0,0\n1,1\n", 1, 3, None, "no `t_s`"),
             ("t_s,angle\n0,0\n1,1\n", 1, 3, None, "no command column"),
             ("t_s,t_s,command_deg\n", 1, 2, Some("t_s"), "twice"),
-            ("t_s,command_deg\n0,0\n1\n", 3, 2, Some("command_deg"), "fields"),
-            ("t_s,command_deg\n0,0\n1,abc\n", 3, 2, Some("command_deg"), "not a number"),
-            ("t_s,command_deg\n0,0\nNaN,1\n", 3, 1, Some("t_s"), "not a finite"),
-            ("t_s,command_deg\n0,0\n1,inf\n", 3, 2, Some("command_deg"), "not a finite"),
-            ("t_s,command_deg\n0,0\n1,1\n\n1,2\n", 5, 1, Some("t_s"), "increase strictly"),
-            ("t_s,command_deg\n0,0\n0.5,1\n0.4,2\n", 4, 1, Some("t_s"), "increase strictly"),
+            (
+                "t_s,command_deg\n0,0\n1\n",
+                3,
+                2,
+                Some("command_deg"),
+                "fields",
+            ),
+            (
+                "t_s,command_deg\n0,0\n1,abc\n",
+                3,
+                2,
+                Some("command_deg"),
+                "not a number",
+            ),
+            (
+                "t_s,command_deg\n0,0\nNaN,1\n",
+                3,
+                1,
+                Some("t_s"),
+                "not a finite",
+            ),
+            (
+                "t_s,command_deg\n0,0\n1,inf\n",
+                3,
+                2,
+                Some("command_deg"),
+                "not a finite",
+            ),
+            (
+                "t_s,command_deg\n0,0\n1,1\n\n1,2\n",
+                5,
+                1,
+                Some("t_s"),
+                "increase strictly",
+            ),
+            (
+                "t_s,command_deg\n0,0\n0.5,1\n0.4,2\n",
+                4,
+                1,
+                Some("t_s"),
+                "increase strictly",
+            ),
             ("t_s,command_deg\n-1,0\n1,1\n", 2, 1, Some("t_s"), "≥ 0"),
-            ("t_s,command_deg\n0,3\n1,1\n", 2, 2, Some("command_deg"), "start at 0"),
+            (
+                "t_s,command_deg\n0,3\n1,1\n",
+                2,
+                2,
+                Some("command_deg"),
+                "start at 0",
+            ),
             ("t_s,command_deg\n0,0\n", 3, 1, None, "at least 2"),
             ("t_s,command_deg\n", 2, 1, None, "at least 2"),
-            ("t_s,command_deg\n0,0\n1e-300,45\n", 3, 1, Some("t_s"), "overflow"),
+            (
+                "t_s,command_deg\n0,0\n1e-300,45\n",
+                3,
+                1,
+                Some("t_s"),
+                "overflow",
+            ),
         ];
         for &(text, row, column, name, words) in cases {
             let f = fault(text);
-            assert_eq!((f.row, f.column), (row, column), "{text:?}: {}", f.message());
+            assert_eq!(
+                (f.row, f.column),
+                (row, column),
+                "{text:?}: {}",
+                f.message()
+            );
             assert_eq!(f.column_name.as_deref(), name, "{text:?}");
             assert!(f.message().contains(words), "{text:?}: {}", f.message());
             // The span lies in the text, on the named row.
             assert!(f.span.end <= text.len());
             let e = f.into_scenario_error(text, "cmd.csv", "command.file");
-            assert_eq!(e.line(), row.min(text.lines().count().max(1) + 1), "{text:?}");
+            assert_eq!(
+                e.line(),
+                row.min(text.lines().count().max(1) + 1),
+                "{text:?}"
+            );
         }
     }
 

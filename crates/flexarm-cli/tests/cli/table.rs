@@ -65,11 +65,23 @@ fn issue_17_a_bad_table_is_located_and_nothing_is_written() {
     assert!(!out.exists());
     // A bad row: in the table (relative to the scenario's directory, not the working one).
     for (csv, at, words) in [
-        ("t_s,command_deg\n0,0\n0.5,oops\n", "cmd.csv:3:5", "row 3, column 2 (`command_deg`)"),
-        ("t_s,command_deg\n0,0\n0.5,1\n0.5,2\n", "cmd.csv:4:1", "row 4, column 1 (`t_s`)"),
+        (
+            "t_s,command_deg\n0,0\n0.5,oops\n",
+            "cmd.csv:3:5",
+            "row 3, column 2 (`command_deg`)",
+        ),
+        (
+            "t_s,command_deg\n0,0\n0.5,1\n0.5,2\n",
+            "cmd.csv:4:1",
+            "row 4, column 1 (`t_s`)",
+        ),
         ("t_s,command_deg\n0,0\n", "cmd.csv:3:", "at least 2"),
         ("t_s,deg\n0,0\n1,1\n", "cmd.csv:1:1", "no command column"),
-        ("t_s,command_deg\n0,0\n1,NaN\n", "cmd.csv:3:3", "not a finite number"),
+        (
+            "t_s,command_deg\n0,0\n1,NaN\n",
+            "cmd.csv:3:3",
+            "not a finite number",
+        ),
     ] {
         fs::write(dir.join("cmd.csv"), csv).unwrap();
         let o = run();

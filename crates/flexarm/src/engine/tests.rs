@@ -186,8 +186,7 @@ fn the_sampled_command_is_the_analytic_command() {
             let bps = command.breakpoints();
             let grid = (0..=250).map(|i| i as f64 * 0.01);
             for (t, side) in grid.map(|t| (t, Side::Right)).chain(
-                bps
-                    .iter()
+                bps.iter()
                     .flat_map(|&b| [(b, Side::Left), (b, Side::Right)]),
             ) {
                 let Some(i) = pc.piece(t, side) else {

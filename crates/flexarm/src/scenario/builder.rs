@@ -216,7 +216,8 @@ impl ScenarioBuilder {
         checks::correction(&motion, self.correction, &design_model)
             .map_err(Violation::into_error)?;
         if let Some(t) = &self.table {
-            if t.is_corrected() && (self.correction != Correction::None || !self.shapers.is_empty()) {
+            if t.is_corrected() && (self.correction != Correction::None || !self.shapers.is_empty())
+            {
                 return Err(Error::invalid(
                     "command.file",
                     "the command table was read from `corrected_command_deg` (already corrected): it \

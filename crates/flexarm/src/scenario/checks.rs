@@ -203,14 +203,14 @@ pub(crate) fn correction(
         design_model,
         crate::shaper::Impulses::identity(),
     )
-        .map(|_| ())
-        .map_err(|e| Violation {
-            section: "feedforward",
-            key: "correction",
-            message: format!("`feedforward.correction`: {e}"),
-            label: "cannot be applied to this profile",
-            help: None,
-        })
+    .map(|_| ())
+    .map_err(|e| Violation {
+        section: "feedforward",
+        key: "correction",
+        message: format!("`feedforward.correction`: {e}"),
+        label: "cannot be applied to this profile",
+        help: None,
+    })
 }
 
 /// The shaper's design point resolved and its impulses designed: `Given` as stated, `Arm` the

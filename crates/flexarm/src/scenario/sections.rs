@@ -514,8 +514,14 @@ fn beam(sec: &Section<'_, '_>, base: Beam) -> Result<Beam> {
 }
 
 /// The profile names of `[command] profile`.
-pub(crate) const PROFILE_NAMES: &[&str] =
-    &["quadratic_spline", "quintic", "septic", "ramp", "step", "table"];
+pub(crate) const PROFILE_NAMES: &[&str] = &[
+    "quadratic_spline",
+    "quintic",
+    "septic",
+    "ramp",
+    "step",
+    "table",
+];
 
 /// `[command]`: the desired motion, converted to radians; for `profile = "table"` the table
 /// read through `files` (and its summary profile, a septic of its distance and duration).

@@ -82,7 +82,8 @@ fn the_modal_servo_loop_does_not_allocate_per_step() {
         .model(&paper::beam(), 0.01)
         .unwrap();
         let sim =
-            flexarm::sim::ModalServoLoopSimulator::new(&app.servo, &beam, cmd.clone(), 0.0003).unwrap();
+            flexarm::sim::ModalServoLoopSimulator::new(&app.servo, &beam, cmd.clone(), 0.0003)
+                .unwrap();
         let mut out = SimResult::default();
         sim.run_into(10_000, &mut out);
         let short = allocation_counter::measure(|| sim.run_into(1_000, &mut out)).count_total;
@@ -307,7 +308,9 @@ fn the_sampled_data_tick_loop_through_the_modes_does_not_allocate_per_tick() {
 fn a_command_table_run_does_not_allocate() {
     let app = paper::apparatus();
     let ts: Vec<f64> = (0..=40).map(|k| k as f64 * 0.04321).collect();
-    let ys: Vec<f64> = (0..=40).map(|k| (k as f64 / 40.0).powi(3) * 45.0 * DEG).collect();
+    let ys: Vec<f64> = (0..=40)
+        .map(|k| (k as f64 / 40.0).powi(3) * 45.0 * DEG)
+        .collect();
     let table = std::sync::Arc::new(flexarm::table::CommandTable::new(&ts, &ys).unwrap());
     for c in [Correction::None, Correction::Simple, Correction::Full] {
         let cmd = CorrectedCommand::shaped_motion(

@@ -63,7 +63,12 @@ fn the_examples_run_with_every_correction_and_shaper() {
         assert_eq!(base.table().unwrap().len(), 9);
         for c in [Correction::None, Correction::Simple, Correction::Full] {
             for shaper in [None, Some(ShaperSpec::new(ShaperKind::Zv))] {
-                let s = base.to_builder().correction(c).shaper(shaper).build().unwrap();
+                let s = base
+                    .to_builder()
+                    .correction(c)
+                    .shaper(shaper)
+                    .build()
+                    .unwrap();
                 let r = run::simulate(&s).unwrap().into_response();
                 assert!(r.arm_rad().iter().all(|v| v.is_finite()));
                 // The servo ends at 45 deg (the arm may still ring without a correction).
@@ -131,7 +136,10 @@ fn a_table_of_the_quintic_reproduces_the_quintic_run() {
         worst(1e-3, 1e-3, Correction::Full),
         worst(1e-3, 2.5e-4, Correction::Full),
     );
-    assert!(coarse / fine > 12.0 && coarse / fine < 20.0, "{coarse} {fine}");
+    assert!(
+        coarse / fine > 12.0 && coarse / fine < 20.0,
+        "{coarse} {fine}"
+    );
 }
 
 /// The engine splits every step a knot falls inside (knots at 0.1234 s spacing, off every
@@ -141,7 +149,9 @@ fn a_table_of_the_quintic_reproduces_the_quintic_run() {
 #[test]
 fn the_table_run_converges_at_second_order_with_knots_inside_steps() {
     let ts: Vec<f64> = (0..=12).map(|k| k as f64 * 0.1234).collect();
-    let ys: Vec<f64> = (0..=12).map(|k| (k as f64 / 12.0).powi(2) * 40.0 * DEG).collect();
+    let ys: Vec<f64> = (0..=12)
+        .map(|k| (k as f64 / 12.0).powi(2) * 40.0 * DEG)
+        .collect();
     let table = CommandTable::new(&ts, &ys).unwrap();
     let at_1s = |h: f64, c: Correction| {
         let s = Scenario::builder()
@@ -185,17 +195,37 @@ fn the_file_is_read_relative_and_its_errors_are_located() {
         &[("cmd.csv", "t_s,command_deg\n0,0\n0.5,x\n")],
     ));
     assert_eq!((e.file(), e.line(), e.column()), ("cmd.csv", 3, 5));
-    assert!(e.message().contains("row 3, column 2 (`command_deg`)"), "{}", e.message());
+    assert!(
+        e.message().contains("row 3, column 2 (`command_deg`)"),
+        "{}",
+        e.message()
+    );
     assert!(e.rendered().contains("0.5,x"), "{}", e.rendered());
 }
 
 #[test]
 fn keys_that_do_not_fit_a_table_are_refused_at_the_key() {
     let cases = [
-        (format!("{TABLE}distance_deg = 3.0\n"), "command.distance_deg", 4),
-        ("[command]\nprofile = \"table\"\n".to_string(), "command.profile", 2),
-        ("[command]\nprofile = \"quintic\"\nfile = \"cmd.csv\"\n".to_string(), "command.file", 3),
-        (format!("{TABLE}[hardware]\nsample_rate_hz = 1000.0\n"), "hardware", 4),
+        (
+            format!("{TABLE}distance_deg = 3.0\n"),
+            "command.distance_deg",
+            4,
+        ),
+        (
+            "[command]\nprofile = \"table\"\n".to_string(),
+            "command.profile",
+            2,
+        ),
+        (
+            "[command]\nprofile = \"quintic\"\nfile = \"cmd.csv\"\n".to_string(),
+            "command.file",
+            3,
+        ),
+        (
+            format!("{TABLE}[hardware]\nsample_rate_hz = 1000.0\n"),
+            "hardware",
+            4,
+        ),
     ];
     for (text, key, line) in cases {
         let e = scenario_error(parse(&text, &[("cmd.csv", CSV)]));
@@ -205,7 +235,11 @@ fn keys_that_do_not_fit_a_table_are_refused_at_the_key() {
         &format!("{TABLE}[hardware]\nsample_rate_hz = 1000.0\n"),
         &[("cmd.csv", CSV)],
     ));
-    assert!(hw.message().contains("no_std controller"), "{}", hw.message());
+    assert!(
+        hw.message().contains("no_std controller"),
+        "{}",
+        hw.message()
+    );
 }
 
 /// A table read from `corrected_command_deg` (a log of what the servo received) is never
@@ -268,8 +302,13 @@ fn a_sweep_over_a_table_runs_and_refuses_to_vary_the_file() {
     assert_eq!(e.file(), "sw.toml", "{}", e.rendered());
     assert!(e.message().contains("cannot be varied"), "{}", e.message());
     // Without a reader (Python's text API) the base with a table is a located error.
-    let spec = SweepSpec::from_toml_str("base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.5]\n", "sw.toml")
-        .unwrap();
-    assert!(matches!(Sweep::new(spec, &base, "b.toml"), Err(flexarm::Error::Scenario(_))));
+    let spec = SweepSpec::from_toml_str(
+        "base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.5]\n",
+        "sw.toml",
+    )
+    .unwrap();
+    assert!(matches!(
+        Sweep::new(spec, &base, "b.toml"),
+        Err(flexarm::Error::Scenario(_))
+    ));
 }
-
