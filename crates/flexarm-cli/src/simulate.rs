@@ -79,8 +79,38 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         crate::outln!("  controller fault at t = {t} s: {f:?} (controlled stop)");
     }
     print_metrics(&m)?;
+    if let Some(note) = dense_table_note(&s) {
+        crate::outln!("  note: {note}");
+    }
     crate::outln!("wrote {}", files(&args.out, &out.names()));
     Ok(())
+}
+
+/// A note when a command table's knots are closer than 10 steps and the full correction is on:
+/// the engine holds the corrected command's polynomial part linearly between samples (second
+/// order in the step), and the full correction's part, with the command's derivatives up to
+/// order 7, is stiff between close knots (docs/scenario.md, "Exactness").
+pub fn dense_table_note(s: &Scenario) -> Option<String> {
+    let t = s.table()?;
+    if s.correction() != flexarm::feedforward::Correction::Full {
+        return None;
+    }
+    let (ts, _) = t.knots();
+    let closest = ts
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    let h = s.simulation().step_s;
+    (closest < 10.0 * h).then(|| {
+        format!(
+            "the command table's knots are as close as {:.3} ms, under 10 steps of {:.3} ms: \
+             with the full correction the linear hold of the corrected command between samples \
+             costs accuracy (docs/scenario.md, \"Exactness\"); resample the table or reduce \
+             step_s",
+            closest * 1e3,
+            h * 1e3
+        )
+    })
 }
 
 /// `--compare LOG`: the simulation with the log's channels beside it.

@@ -24,7 +24,8 @@
 //! So `y_cor = D_s[y_c + z/ω_a²]` with one first-order filter state `z = H[ÿ_c]` — which is
 //! Eqs. 15–16 rearranged: the servo must move as `x = y_c + z/ω_a²`, and Eq. 16 is `y_cor = D_s x`.
 //!
-//! On each smooth piece of the profile `y_c` is a polynomial of degree ≤ 7, so `z` is known in
+//! On each smooth piece of the profile (or of a command table's septic spline: a [`Motion`])
+//! `y_c` is a polynomial of degree ≤ 7, so `z` is known in
 //! closed form: the particular solution is the ascending series `z_p = Σ_j (−1/p)^j y_c^{(j+2)}`
 //! (finite), and the rest is a decaying transient `ε(t) = z − z_p = ε(t_b⁺) e^{−p(t−t_b)}` from
 //! the last breakpoint `t_b`. Substituting,
@@ -48,7 +49,8 @@
 //! convolution `y_s(t) = Σ_i A_i y_c(t − t_i)`, and the correction is applied to it. Every
 //! correction is linear and time-invariant, so `y_cor = Σ_i A_i y_cor,c(t − t_i)`: a sum of
 //! shifted, scaled corrected profiles, evaluated exactly as above at each shift. Its breakpoints
-//! are the union of the shifted breakpoints (at most [`MAX_BREAKPOINTS`]); the lead transient
+//! are the union of the shifted breakpoints (at most [`MAX_BREAKPOINTS`] for a closed-form
+//! profile; for a command table, [`crate::table`], one per knot and impulse); the lead transient
 //! stays one exponential of rate p (the sum of transients of one rate restarted at each shifted
 //! breakpoint). What the combinations mean: a shaper alone removes the residual vibration of
 //! the mode it is designed for (the arm, or the loop's pair); the simple correction of a shaped
@@ -286,7 +288,7 @@ impl CorrectedCommand {
     /// let t2 = zv.times_s()[1];
     /// let direct = 0.5 * q.eval(0.7).position + 0.5 * q.eval(0.7 - t2).position;
     /// assert!((c.eval(0.7) - direct).abs() < 1e-15);
-    /// assert_eq!(c.breakpoints().1, 4); // 0, t₂, 1, 1 + t₂
+    /// assert_eq!(c.breakpoints().len(), 4); // 0, t₂, 1, 1 + t₂
     /// ```
     ///
     /// # Errors

@@ -19,6 +19,8 @@ fn issue_17_the_table_example_runs() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // Knots 0.25 s apart: no note about the hold.
+    assert!(!super::stdout(&o).contains("note: the command table"));
     let m = metrics(&out);
     // The full correction on the exact model: the arm follows the table.
     assert!(m["residual_vibration_deg"].as_f64().unwrap() < 1e-3, "{m}");
@@ -130,4 +132,39 @@ fn issue_17_compare_with_the_log_as_the_table() {
         let e = m["compare_max_error_deg"][ch].as_f64().unwrap();
         assert!(e < 1e-4, "{ch}: {e}");
     }
+}
+
+/// Knots closer than 10 steps with the full correction: the run says the hold costs accuracy.
+#[test]
+fn issue_17_dense_knots_with_the_full_correction_get_a_note() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut csv = String::from("t_s,command_deg\n");
+    for k in 0..=200 {
+        let s = k as f64 / 200.0;
+        csv.push_str(&format!(
+            "{},{}\n",
+            k as f64 * 0.002,
+            10.0 * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+        ));
+    }
+    fs::write(tmp.path().join("cmd.csv"), csv).unwrap();
+    let scenario = tmp.path().join("s.toml");
+    fs::write(
+        &scenario,
+        "[command]\nprofile = \"table\"\nfile = \"cmd.csv\"\n[feedforward]\ncorrection = \"full\"\n\
+         [simulation]\nduration_s = 1.0\n",
+    )
+    .unwrap();
+    let o = flexarm(&[
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--out",
+        tmp.path().join("out").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = super::stdout(&o);
+    assert!(
+        out.contains("knots are as close as 2.000 ms, under 10 steps of 1.000 ms"),
+        "{out}"
+    );
 }
