@@ -65,6 +65,27 @@ fn issue_17_a_bad_table_is_located_and_nothing_is_written() {
     assert!(e.contains("s.toml:3:1"), "{e}");
     assert!(e.contains("cannot read the command table"), "{e}");
     assert!(!out.exists());
+    // A device or a directory is refused before it is opened (no hang on /dev/zero).
+    for target in ["/dev/zero", "."] {
+        fs::write(
+            &scenario,
+            format!("[command]\nprofile = \"table\"\nfile = \"{target}\"\n"),
+        )
+        .unwrap();
+        let o = run();
+        assert!(!o.status.success(), "{target}");
+        let e = stderr(&o);
+        assert!(
+            e.contains("s.toml:3:1") && e.contains("not a regular file"),
+            "{target}: {e}"
+        );
+        assert!(!out.exists());
+    }
+    fs::write(
+        &scenario,
+        "[command]\nprofile = \"table\"\nfile = \"cmd.csv\"\n",
+    )
+    .unwrap();
     // A bad row: in the table (relative to the scenario's directory, not the working one).
     for (csv, at, words) in [
         (
