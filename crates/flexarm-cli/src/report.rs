@@ -47,7 +47,7 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let file = args.scenario.display().to_string();
     let text = load::toml_text(&args.scenario, "scenario file")?;
-    let s = Scenario::from_toml_str(&text, &file)?;
+    let s = load::scenario_text(&text, &args.scenario)?;
     let page = scenario_page(&s, &text, &file)?;
     let mut out = Outputs::new();
     out.add("report.html", page);
@@ -241,14 +241,18 @@ fn defaults(s: &Scenario, set: &dyn Fn(&str, &str) -> bool) -> Vec<(String, Stri
     }
     add("arm", "damping_ratio", num(p.arm.damping_ratio()));
     let c = s.command();
-    add("command", "profile", c.kind().name().into());
-    add(
-        "command",
-        "distance_deg",
-        num(c.distance_rad() * DEG_PER_RAD),
-    );
-    if c.duration_s() > 0.0 {
-        add("command", "duration_s", num(c.duration_s()));
+    // A command table (`profile` and `file` set) leaves no command key to a default; its
+    // distance and duration are the table's, not keys.
+    if s.table().is_none() {
+        add("command", "profile", c.kind().name().into());
+        add(
+            "command",
+            "distance_deg",
+            num(c.distance_rad() * DEG_PER_RAD),
+        );
+        if c.duration_s() > 0.0 {
+            add("command", "duration_s", num(c.duration_s()));
+        }
     }
     add("feedforward", "correction", s.correction().name().into());
     if let Some(f) = s.feedback() {

@@ -174,7 +174,7 @@ mod tests {
         )
         .unwrap();
         let rate = command.transient_rate_rad_s();
-        let (bps, nb) = command.breakpoints();
+        let bps = command.breakpoints();
         let tol = 1e-6 * h;
         let mut x = DVector::<f64>::zeros(4);
         let mut out = vec![[0.0, 0.0]];
@@ -182,7 +182,7 @@ mod tests {
             let t0 = command.snap(k as f64 * h, tol);
             let t1 = command.snap((k + 1) as f64 * h, tol);
             let mut points = vec![t0];
-            points.extend(bps[..nb].iter().filter(|&&tb| tb > t0 && tb < t1));
+            points.extend(bps.iter().filter(|&&tb| tb > t0 && tb < t1));
             points.push(t1);
             for w in points.windows(2) {
                 let d = w[1] - w[0];
@@ -236,7 +236,9 @@ mod tests {
             let command = CorrectedCommand::new(p, c, &app).unwrap();
             for h in [0.001, 0.0007, 0.0003] {
                 let n = (2.5 / h) as usize;
-                let ours = ServoLoopSimulator::new(&app, command, h).unwrap().run(n);
+                let ours = ServoLoopSimulator::new(&app, command.clone(), h)
+                    .unwrap()
+                    .run(n);
                 let want = reference(&app, &command, h, n);
                 let mut worst = 0.0f64;
                 for (k, w) in want.iter().enumerate() {
@@ -256,7 +258,9 @@ mod tests {
         let app = paper::apparatus();
         let p = Profile::quintic(45.0 * DEG, 1.755).unwrap();
         let c = CorrectedCommand::new(p, Correction::Full, &app).unwrap();
-        let coarse = ServoLoopSimulator::new(&app, c, 0.01).unwrap().run(300);
+        let coarse = ServoLoopSimulator::new(&app, c.clone(), 0.01)
+            .unwrap()
+            .run(300);
         let fine = ServoLoopSimulator::new(&app, c, 0.0005).unwrap().run(6000);
         for k in 0..=300 {
             let e = (coarse.arm_rad()[k] - fine.arm_rad()[20 * k]).abs() / DEG;

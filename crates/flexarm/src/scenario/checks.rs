@@ -193,19 +193,24 @@ pub(crate) fn correction_with_feedback(correction: Correction, tip_feedback: boo
 /// The correction must be applicable to the profile (no impulses in the command), with the
 /// design model it is computed from.
 pub(crate) fn correction(
-    command: Profile,
+    command: &crate::command::Motion,
     correction: Correction,
     design_model: &Apparatus,
 ) -> Result<()> {
-    CorrectedCommand::new(command, correction, design_model)
-        .map(|_| ())
-        .map_err(|e| Violation {
-            section: "feedforward",
-            key: "correction",
-            message: format!("`feedforward.correction`: {e}"),
-            label: "cannot be applied to this profile",
-            help: None,
-        })
+    CorrectedCommand::shaped_motion(
+        command.clone(),
+        correction,
+        design_model,
+        crate::shaper::Impulses::identity(),
+    )
+    .map(|_| ())
+    .map_err(|e| Violation {
+        section: "feedforward",
+        key: "correction",
+        message: format!("`feedforward.correction`: {e}"),
+        label: "cannot be applied to this profile",
+        help: None,
+    })
 }
 
 /// The shaper's design point resolved and its impulses designed: `Given` as stated, `Arm` the
