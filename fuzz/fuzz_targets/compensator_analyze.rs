@@ -26,9 +26,9 @@ fuzz_target!(|data: &[u8]| {
     else {
         return;
     };
-    if let Ok(a) = flexarm::run::analyze(&s) {
+    if let Ok((_, a, r)) = flexarm::run::analyze_with_responses(&s) {
         flexarm_fuzz::check_analysis(&a);
-        flexarm_fuzz::check_responses(&a);
+        flexarm_fuzz::check_responses(&r);
     }
     if let Ok(st) = flexarm::run::stability(&s) {
         flexarm_fuzz::check_finite("run::stability", &st);

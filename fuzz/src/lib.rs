@@ -151,8 +151,9 @@ pub struct Ran {
 pub fn run(s: &Scenario) -> Ran {
     let mut ran = Ran::default();
     if s.feedback().is_some() {
-        if let Ok(a) = flexarm::run::analyze(s) {
+        if let Ok((_, a, r)) = flexarm::run::analyze_with_responses(s) {
             check_analysis(&a);
+            check_responses(&r);
             ran.analyzed = true;
         }
         if let Ok(Some(a)) = flexarm::run::analyze_sampled(s) {
@@ -221,15 +222,13 @@ pub fn run(s: &Scenario) -> Ran {
     ran
 }
 
-/// The analysis' reported numbers: margins, crossovers, gain stability, poles, Nyquist. The
-/// sampled responses are checked where they are drawn (finite magnitude and phase).
+/// The analysis' reported numbers: margins, crossovers, gain stability, poles, Nyquist (the
+/// responses for plots: [`check_responses`]).
 pub fn check_analysis(a: &flexarm::freq::Analysis) {
     check_finite("analysis.margins", &a.margins);
     check_finite("analysis.gain_stability", &a.gain_stability);
     check_finite("analysis.closed_loop_poles", &a.closed_loop_poles);
     check_finite("analysis.nyquist", &a.nyquist);
-    check_finite_slice("analysis.total.omega_rad_s", &a.total.omega_rad_s);
-    check_finite_slice("analysis.total.phase_deg", &a.total.phase_deg);
 }
 
 /// The sampled-data result: the response, and the controller's signals up to its first fault
@@ -310,7 +309,7 @@ impl<'a> Bytes<'a> {
 ///
 /// # Panics
 /// Naming the response, the column and the first bad index.
-pub fn check_responses(a: &flexarm::freq::Analysis) {
+pub fn check_responses(a: &flexarm::freq::Responses) {
     for r in a.factors.iter().chain(std::iter::once(&a.total)) {
         let cols: [(&str, &[f64]); 5] = [
             ("omega_rad_s", &r.omega_rad_s),
