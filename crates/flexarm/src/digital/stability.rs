@@ -866,30 +866,38 @@ impl DiscreteOpenLoop {
         };
         let (ddx, dcx) = (dx.derivative(), cx.derivative());
         let stat = &(&ddx * &cx) - &(&dx * &dcx);
-        let mut cands: Vec<f64> = vec![0.0, nyq];
-        for w in real_roots(&stat) {
-            // Polish on the accurate slope where it brackets the root.
-            let (a, b) = (w * (1.0 - 1e-3), (w * (1.0 + 1e-3)).min(nyq));
-            let (fa, fb) = (slope(a), slope(b));
-            cands.push(
-                if fa.is_finite() && fb.is_finite() && fa.signum() != fb.signum() {
-                    bisect(&slope, a, b)
-                } else {
-                    w
-                },
-            );
-        }
-        for g in grid.windows(2) {
-            let (fa, fb) = (slope(g[0]), slope(g[1]));
-            if fa.is_finite()
-                && fb.is_finite()
-                && fa != 0.0
-                && fb != 0.0
-                && fa.signum() != fb.signum()
-            {
-                cands.push(bisect(&slope, g[0], g[1]));
+        // The candidates of a peak on [0, π/T]: the ends, each root of the stationary
+        // polynomial `stat` polished on `slope` where `slope` brackets it, and every sign
+        // change of `slope` on the grid, bisected (each slope evaluated once per grid point).
+        let candidates = |stat: &Poly, slope: &dyn Fn(f64) -> f64| -> Vec<f64> {
+            let mut cands: Vec<f64> = vec![0.0, nyq];
+            for w in real_roots(stat) {
+                let (a, b) = (w * (1.0 - 1e-3), (w * (1.0 + 1e-3)).min(nyq));
+                let (fa, fb) = (slope(a), slope(b));
+                cands.push(
+                    if fa.is_finite() && fb.is_finite() && fa.signum() != fb.signum() {
+                        bisect(slope, a, b)
+                    } else {
+                        w
+                    },
+                );
             }
-        }
+            let mut prev = (grid[0], slope(grid[0]));
+            for &g in &grid[1..] {
+                let fg = slope(g);
+                if prev.1.is_finite()
+                    && fg.is_finite()
+                    && prev.1 != 0.0
+                    && fg != 0.0
+                    && prev.1.signum() != fg.signum()
+                {
+                    cands.push(bisect(slope, prev.0, g));
+                }
+                prev = (g, fg);
+            }
+            cands
+        };
+        let cands = candidates(&stat, &slope);
         let mut best: Option<(f64, f64)> = None;
         for w in cands {
             // At ω = 0 an integrator makes L infinite: |S| = 0 there (not a peak).
@@ -913,31 +921,7 @@ impl DiscreteOpenLoop {
         let nn = &chi - &d;
         let nx = unit_circle_magnitude_squared(&nn);
         let t_stat = &(&nx.derivative() * &cx) - &(&nx * &dcx);
-        let mut t_cands: Vec<f64> = vec![0.0, nyq];
-        for w in real_roots(&t_stat) {
-            let (a, b) = (w * (1.0 - 1e-3), (w * (1.0 + 1e-3)).min(nyq));
-            let (fa, fb) = (t_slope(a), t_slope(b));
-            t_cands.push(
-                if fa.is_finite() && fb.is_finite() && fa.signum() != fb.signum() {
-                    bisect(&t_slope, a, b)
-                } else {
-                    w
-                },
-            );
-        }
-        let mut prev = (grid[0], t_slope(grid[0]));
-        for &g in &grid[1..] {
-            let fg = t_slope(g);
-            if prev.1.is_finite()
-                && fg.is_finite()
-                && prev.1 != 0.0
-                && fg != 0.0
-                && prev.1.signum() != fg.signum()
-            {
-                t_cands.push(bisect(&t_slope, prev.0, g));
-            }
-            prev = (g, fg);
-        }
+        let t_cands = candidates(&t_stat, &t_slope);
         let mut t_best: Option<(f64, f64)> = None;
         for w in t_cands {
             let v = t_mag(w).unwrap_or(if w == 0.0 { 1.0 } else { f64::NAN });
