@@ -93,6 +93,17 @@ struct PyScenario {
     scenario: Scenario,
     text: String,
     file: String,
+    /// The directory of the file it was read from: where a command table it names is read.
+    dir: Option<PathBuf>,
+}
+
+/// Reads the command table a scenario in `dir` names, as the CLI does (relative to the
+/// scenario's directory, a regular file of at most 256 MiB).
+fn table_reader(dir: PathBuf) -> impl Fn(&str) -> Result<(String, String), String> {
+    move |name: &str| {
+        let p = dir.join(name);
+        read_capped_plain(&p, MAX_TABLE_BYTES).map(|t| (p.display().to_string(), t))
+    }
 }
 
 impl PyScenario {
@@ -103,6 +114,7 @@ impl PyScenario {
             scenario,
             text,
             file,
+            dir: None,
         })
     }
 }
@@ -117,11 +129,23 @@ impl PyScenario {
         Self::parse(py, text, file.unwrap_or_else(|| "<scenario>".into()))
     }
 
-    /// Reads and parses a scenario file (a regular file of at most 16 MiB, as the CLI reads).
+    /// Reads and parses a scenario file (a regular file of at most 16 MiB, as the CLI reads);
+    /// a command table it names (`[command] profile = "table"`, `file`) is read relative to
+    /// the file's directory, as the CLI reads it (a regular file of at most 256 MiB).
     #[staticmethod]
     fn from_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let text = read_capped(&path, MAX_TOML_BYTES)?;
-        Self::parse(py, text, path.display().to_string())
+        let file = path.display().to_string();
+        let dir = path.parent().map(PathBuf::from).unwrap_or_default();
+        let read = table_reader(dir.clone());
+        let parsed = py.detach(|| Scenario::from_toml_str_with_files(&text, &file, &read));
+        let scenario = parsed.map_err(|e| py_err(py, e))?;
+        Ok(Self {
+            scenario,
+            text,
+            file,
+            dir: Some(dir),
+        })
     }
 
     /// A scenario from a dict shaped like the TOML file (`{"arm": {"mass_kg": 0.6}, ...}`):
@@ -180,22 +204,23 @@ impl PyScenario {
 
 /// The text of the regular file at `path`, at most `cap` bytes.
 fn read_capped(path: &std::path::Path, cap: u64) -> PyResult<String> {
+    read_capped_plain(path, cap).map_err(PyOSError::new_err)
+}
+
+/// [`read_capped`] without Python: the reason as a plain message (usable without the GIL).
+fn read_capped_plain(path: &std::path::Path, cap: u64) -> Result<String, String> {
     let shown = path.display();
-    let meta = std::fs::metadata(path)
-        .map_err(|e| PyOSError::new_err(format!("cannot read `{shown}`: {e}")))?;
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read `{shown}`: {e}"))?;
     if !meta.is_file() {
-        return Err(PyOSError::new_err(format!(
-            "`{shown}` is not a regular file"
-        )));
+        return Err(format!("`{shown}` is not a regular file"));
     }
     if meta.len() > cap {
-        return Err(PyOSError::new_err(format!(
+        return Err(format!(
             "`{shown}` has {} bytes, more than the {cap} allowed",
             meta.len()
-        )));
+        ));
     }
-    std::fs::read_to_string(path)
-        .map_err(|e| PyOSError::new_err(format!("cannot read `{shown}`: {e}")))
+    std::fs::read_to_string(path).map_err(|e| format!("cannot read `{shown}`: {e}"))
 }
 
 /// A Python value (dict, list/tuple, bool, int, float, str, numpy scalar or array) as TOML;
@@ -363,7 +388,11 @@ fn sweep<'py>(
     let sweep = py
         .detach(|| {
             let spec = SweepSpec::from_toml_str(&text, "<sweep>")?;
-            Sweep::new(spec, &b.text, &b.file)
+            match &b.dir {
+                // A base read from a file reads its command table as `from_file` did.
+                Some(dir) => Sweep::with_files(spec, &b.text, &b.file, &table_reader(dir.clone())),
+                None => Sweep::new(spec, &b.text, &b.file),
+            }
         })
         .map_err(|e| py_err(py, e))?;
     let rows = py.detach(|| sweep.run(shard)).map_err(|e| py_err(py, e))?;

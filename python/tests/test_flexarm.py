@@ -37,6 +37,8 @@ def as_floats(cells):
         "beam-payload.toml",
         "hw-double-lead-board.toml",
         "hw-pd-forward-12bit.toml",
+        "table/table-full.toml",
+        "table/table-simple-zv.toml",
     ],
 )
 def test_simulate_equals_the_cli_bit_for_bit(name, cli, example, tmp_path):
@@ -217,6 +219,27 @@ def test_sweep_equals_the_cli(cli, example, tmp_path):
             assert ours[c].tolist() == [x == "true" for x in cells]
         else:
             assert np.array_equal(ours[c], as_floats(cells), equal_nan=True), c
+
+
+def test_command_table_is_read_beside_the_file_and_refused_without_one(cli, example, tmp_path):
+    # A base with `[command] profile = "table"` read from its file: its table is read from
+    # the file's directory, for the scenario and for a sweep over it, as the CLI does.
+    base = example("table/table-full.toml")
+    vary = {"servo.gain_per_s": [3.0, 3.4]}
+    (tmp_path / "s.toml").write_text(
+        f'base = "{base}"\n[vary]\n"servo.gain_per_s" = [3.0, 3.4]\n'
+    )
+    cli("sweep", tmp_path / "s.toml", "--out", tmp_path / "out")
+    theirs = read_csv(tmp_path / "out" / "sweep.csv")
+    ours = flexarm.sweep(flexarm.Scenario.from_file(base), vary)
+    assert list(ours) == list(theirs)
+    assert np.array_equal(
+        ours["settling_time_s"], as_floats(theirs["settling_time_s"]), equal_nan=True
+    )
+    # The same text without a directory names the key and says why.
+    with pytest.raises(flexarm.ScenarioError) as e:
+        flexarm.Scenario.from_toml(base.read_text())
+    assert e.value.key == "command.file"
 
 
 def test_sweep_shards_together_are_the_whole_sweep(example):
