@@ -622,8 +622,14 @@ pub struct DiscreteMargins {
 }
 
 impl DiscreteOpenLoop {
-    /// `L(e^{jωT})` at `omega_rad_s` (rad/s); `None` where `e^{jωT}` is an eigenvalue of `A`.
-    pub fn response(&self, omega_rad_s: f64) -> Option<crate::lti::Complex> {
+    /// `zI − A` at `z = e^{jωT}`, factorised, and `B` as a complex vector.
+    fn resolvent(
+        &self,
+        omega_rad_s: f64,
+    ) -> (
+        nalgebra::LU<crate::lti::Complex, nalgebra::Dyn, nalgebra::Dyn>,
+        nalgebra::DVector<crate::lti::Complex>,
+    ) {
         use crate::lti::Complex;
         let n = self.a.nrows();
         let z = Complex::new(0.0, omega_rad_s * self.sample_s).exp();
@@ -632,8 +638,18 @@ impl DiscreteOpenLoop {
             d - Complex::new(self.a[(i, j)], 0.0)
         });
         let rhs = nalgebra::DVector::<Complex>::from_fn(n, |i, _| Complex::new(self.b[i], 0.0));
-        let x = m.lu().solve(&rhs)?;
-        let v: Complex = (0..n).map(|i| x[i] * self.c[i]).sum();
+        (m.lu(), rhs)
+    }
+
+    /// `C v` for a complex vector `v`.
+    fn c_times(&self, v: &nalgebra::DVector<crate::lti::Complex>) -> crate::lti::Complex {
+        v.iter().zip(self.c.iter()).map(|(x, c)| x * c).sum()
+    }
+
+    /// `L(e^{jωT})` at `omega_rad_s` (rad/s); `None` where `e^{jωT}` is an eigenvalue of `A`.
+    pub fn response(&self, omega_rad_s: f64) -> Option<crate::lti::Complex> {
+        let (lu, rhs) = self.resolvent(omega_rad_s);
+        let v = self.c_times(&lu.solve(&rhs)?);
         (v.re.is_finite() && v.im.is_finite()).then_some(-v)
     }
 
@@ -644,20 +660,10 @@ impl DiscreteOpenLoop {
         &self,
         omega_rad_s: f64,
     ) -> Option<(crate::lti::Complex, crate::lti::Complex)> {
-        use crate::lti::Complex;
-        let n = self.a.nrows();
-        let z = Complex::new(0.0, omega_rad_s * self.sample_s).exp();
-        let m = nalgebra::DMatrix::<Complex>::from_fn(n, n, |i, j| {
-            let d = if i == j { z } else { Complex::new(0.0, 0.0) };
-            d - Complex::new(self.a[(i, j)], 0.0)
-        });
-        let rhs = nalgebra::DVector::<Complex>::from_fn(n, |i, _| Complex::new(self.b[i], 0.0));
-        let lu = m.lu();
+        let (lu, rhs) = self.resolvent(omega_rad_s);
         let x = lu.solve(&rhs)?;
-        let y = lu.solve(&x)?;
-        let v: Complex = (0..n).map(|i| x[i] * self.c[i]).sum();
-        let dv: Complex = (0..n).map(|i| y[i] * self.c[i]).sum();
-        let finite = |c: Complex| c.re.is_finite() && c.im.is_finite();
+        let (v, dv) = (self.c_times(&x), self.c_times(&lu.solve(&x)?));
+        let finite = |c: crate::lti::Complex| c.re.is_finite() && c.im.is_finite();
         (finite(v) && finite(dv)).then_some((-v, dv))
     }
 
