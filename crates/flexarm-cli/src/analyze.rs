@@ -49,7 +49,8 @@ pub fn analysis(s: &Scenario) -> anyhow::Result<(AnalysedLoop, Analysis)> {
     };
     let open_loop = flexarm::run::open_loop(s)?;
     let a = flexarm::freq::analyze(&open_loop).context("the frequency analysis failed")?;
-    let modes = flexarm::run::modal_tip_feedback(s)?.map(|tip| tip.beam().modes().len());
+    // With `[feedback]`, the loop runs through the beam's modes whenever it has them.
+    let modes = s.modal_beam().map(|beam| beam.modes().len());
     let lp = AnalysedLoop {
         scheme: fb.name().into(),
         open_loop,

@@ -225,7 +225,7 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
         });
     }
     let total = Rooted::new(&l);
-    let range = loop_range(ol, &total);
+    let (_, range) = rooted_with_range(ol, &total);
     // Crossovers and stationary points are roots of polynomials; the plain guard grid only
     // guards the root finder and seeds the Nyquist walk (which refines itself adaptively).
     let guard = margins::guard_grid(&total, range);
@@ -266,11 +266,13 @@ pub fn analyze(ol: &OpenLoop) -> Result<Analysis, Error> {
     })
 }
 
-/// The analysis range of a loop: the one that covers every factor's and the total's roots.
-fn loop_range(ol: &OpenLoop, total: &Rooted) -> (f64, f64) {
+/// Every factor of `ol` with its roots, then the total `total`, and the analysis range that
+/// covers all their roots.
+fn rooted_with_range(ol: &OpenLoop, total: &Rooted) -> (Vec<Rooted>, (f64, f64)) {
     let mut all: Vec<Rooted> = ol.factors.iter().map(|f| Rooted::new(&f.tf)).collect();
     all.push(total.clone());
-    frequency_range(&all, &[])
+    let range = frequency_range(&all, &[]);
+    (all, range)
 }
 
 /// The responses Bode, Nyquist and Nichols plots draw: every factor and the total `L`, on one
@@ -287,11 +289,8 @@ pub struct Responses {
 /// factor and the total, with `a`'s special frequencies (crossovers, least phase, critical
 /// frequency) among its points. `a` is [`analyze`]`(ol)`.
 pub fn responses(ol: &OpenLoop, a: &Analysis) -> Responses {
-    let l = ol.total();
-    let total = Rooted::new(&l);
-    let mut all: Vec<Rooted> = ol.factors.iter().map(|f| Rooted::new(&f.tf)).collect();
-    all.push(total.clone());
-    let range = frequency_range(&all, &[]);
+    let total = Rooted::new(&ol.total());
+    let (all, range) = rooted_with_range(ol, &total);
     let m = &a.margins;
     let mut special: Vec<f64> = m.gain_crossovers.iter().map(|c| c.omega_rad_s).collect();
     special.extend(m.phase_crossovers.iter().map(|c| c.omega_rad_s));

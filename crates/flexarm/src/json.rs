@@ -307,12 +307,13 @@ pub fn tip_feedback_analysis(s: &Scenario, a: &Analysis) -> Result<serde_json::V
             "the tip-feedback analysis is for a scenario with [feedback]",
         ));
     };
-    if let Some(tip) = crate::run::modal_tip_feedback(s)? {
-        // Through the beam's modes: the continuous loop (the discrete margins are not computed
-        // with modes; the sampled loop's verdict is `flexarm simulate`'s and `stability`'s).
+    if let Some(beam) = s.modal_beam() {
+        // Through the beam's modes (`a` is that loop's): the continuous loop (the discrete
+        // margins are not computed with modes; the sampled loop's verdict is
+        // `flexarm simulate`'s and `stability`'s).
         let mut v = analysis(fb.name(), a);
         v["loop"] = "tip_feedback".into();
-        v["modes"] = tip.beam().modes().len().into();
+        v["modes"] = beam.modes().len().into();
         return Ok(v);
     }
     let sampled = crate::run::analyze_sampled(s)?;
