@@ -3,13 +3,13 @@
 //! answer JSON.
 
 use crate::input::{self, ApiError, Parsed};
-use crate::{design, AppState};
-use axum::body::Bytes;
-use axum::extract::rejection::BytesRejection;
+use crate::{design, reply, AppState};
+use axum::body::{Body, Bytes};
 use axum::extract::State;
 use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
+use flexarm::cancel::{self, Cancel, Cancelled};
 use flexarm::limits;
 use serde_json::{json, Value};
 use std::time::Instant;
@@ -52,6 +52,19 @@ pub async fn favicon() -> StatusCode {
 /// Any other path: 404 as JSON.
 pub async fn not_found() -> ApiError {
     ApiError::new(StatusCode::NOT_FOUND, "no such endpoint")
+}
+
+/// A path with another method than its own: 405 as JSON (with the `Allow` header axum sets).
+pub async fn method_not_allowed(method: axum::http::Method, uri: axum::http::Uri) -> ApiError {
+    ApiError::new(
+        StatusCode::METHOD_NOT_ALLOWED,
+        format!(
+            "`{} {}` is not allowed: the API's scenario endpoints take POST, the page and \
+             /api/initial, /api/limits GET",
+            method,
+            uri.path()
+        ),
+    )
 }
 
 /// `GET /api/initial`: the scenario the server was started with, as TOML text and as a tree.
@@ -156,16 +169,21 @@ pub async fn limits(State(st): State<AppState>) -> Json<Value> {
             "max_body_bytes": st.limits.max_body_bytes,
             "max_intervals": st.limits.max_intervals,
             "timeout_s": st.limits.timeout.as_secs_f64(),
+            "max_response_bytes": st.limits.max_response_bytes,
+            "max_connections": st.limits.max_connections,
+            "header_timeout_s": st.limits.header_timeout.as_secs_f64(),
+            "body_timeout_s": st.limits.body_timeout.as_secs_f64(),
+            "write_timeout_s": st.limits.write_timeout.as_secs_f64(),
         }),
     );
     Json(Value::Object(m))
 }
 
 /// Runs `f` on a blocking thread: waits for one of the server's permits, then computes; the
-/// whole, waiting included, within the server's timeout. A run past the timeout is answered
-/// 503 at once; its thread finishes in the background still holding its permit (a computation
-/// cannot be interrupted), so at most `max_concurrent_runs` threads ever compute and the
-/// server goes on answering.
+/// whole, waiting included, within the server's timeout. `f` runs under a cancellation token
+/// with that deadline (`flexarm::cancel`): the library's loops check it between steps, so a
+/// run past the timeout stops within milliseconds and gives its permit back; it is answered
+/// 503 at once. A request whose client goes away is cancelled the same way.
 ///
 /// # Errors
 /// HTTP 503 when no permit frees in time or the run does not finish in time; HTTP 500 if the
@@ -183,44 +201,84 @@ pub async fn run<T: Send + 'static>(
             timeout.as_secs_f64()
         ))
     };
+    let token = Cancel::with_deadline(start + timeout);
+    // Cancels the run when this future is dropped (the client went away) or returns.
+    let _cancel_on_drop = CancelOnDrop(token.clone());
     let permit = tokio::time::timeout(timeout, st.permits.clone().acquire_owned())
         .await
         .map_err(|_| too_long())?
         .map_err(|_| ApiError::internal("the server is shutting down"))?;
     let task = tokio::task::spawn_blocking(move || {
         let _permit = permit;
-        f()
+        cancel::within(&token, f)
     });
     let left = timeout.saturating_sub(start.elapsed());
     match tokio::time::timeout(left, task).await {
-        Err(_) => Err(too_long()),
+        Err(_) | Ok(Ok(Err(Cancelled))) => Err(too_long()),
         Ok(Err(join)) => Err(ApiError::internal(format!(
             "internal error: the computation failed ({join}); please report the scenario"
         ))),
-        Ok(Ok(r)) => r,
+        Ok(Ok(Ok(r))) => r,
+    }
+}
+
+/// Cancels its token when dropped.
+struct CancelOnDrop(Cancel);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.cancel();
+    }
+}
+
+/// The request body, within the limits: refused at once (413) when its `Content-Length`
+/// exceeds [`crate::Limits::max_body_bytes`], before a byte of it is read; 413 when more
+/// arrives than that; 408 when it does not arrive within [`crate::Limits::body_timeout`].
+///
+/// # Errors
+/// HTTP 413, 408, or 400 for a body that cannot be read.
+pub async fn read_body(st: &AppState, headers: &HeaderMap, body: Body) -> Result<Bytes, ApiError> {
+    let cap = st.limits.max_body_bytes;
+    let too_large = || {
+        ApiError::new(
+            StatusCode::PAYLOAD_TOO_LARGE,
+            format!("the request body is larger than this server's {cap} bytes"),
+        )
+    };
+    if let Some(len) = headers.get(header::CONTENT_LENGTH) {
+        match len.to_str().ok().and_then(|t| t.trim().parse::<u64>().ok()) {
+            Some(n) if n > cap as u64 => return Err(too_large()),
+            Some(_) => {}
+            None => return Err(ApiError::bad_request("the Content-Length is not a number")),
+        }
+    }
+    let t = st.limits.body_timeout;
+    match tokio::time::timeout(t, axum::body::to_bytes(body, cap)).await {
+        Err(_) => Err(ApiError::new(
+            StatusCode::REQUEST_TIMEOUT,
+            format!(
+                "the request body did not arrive within this server's {:.3} s",
+                t.as_secs_f64()
+            ),
+        )),
+        Ok(Err(e)) => {
+            let limited = std::error::Error::source(&e)
+                .is_some_and(|s| s.is::<http_body_util::LengthLimitError>());
+            Err(if limited {
+                too_large()
+            } else {
+                ApiError::bad_request(format!("cannot read the request body: {e}"))
+            })
+        }
+        Ok(Ok(b)) => Ok(b),
     }
 }
 
 /// Decodes the body into a scenario within the limits; the TOML parse itself runs on a
 /// blocking thread too (a 1 MB document is milliseconds of work).
-async fn parsed(
-    st: &AppState,
-    headers: &HeaderMap,
-    body: Result<Bytes, BytesRejection>,
-) -> Result<Parsed, ApiError> {
-    let body = body.map_err(|e| {
-        let status = e.status();
-        let msg = if status == StatusCode::PAYLOAD_TOO_LARGE {
-            format!(
-                "the request body is larger than this server's {} bytes",
-                st.limits.max_body_bytes
-            )
-        } else {
-            format!("cannot read the request body: {e}")
-        };
-        ApiError::new(status, msg)
-    })?;
+async fn parsed(st: &AppState, headers: &HeaderMap, body: Body) -> Result<Parsed, ApiError> {
     let format = input::format(headers)?;
+    let body = read_body(st, headers, body).await?;
     let limits = st.limits.clone();
     run(st, move || {
         let p = input::scenario(format, &body)?;
@@ -234,24 +292,22 @@ async fn parsed(
 pub async fn simulate(
     State(st): State<AppState>,
     headers: HeaderMap,
-    body: Result<Bytes, BytesRejection>,
-) -> Result<Json<Value>, ApiError> {
+    body: Body,
+) -> Result<Response, ApiError> {
     let p = parsed(&st, &headers, body).await?;
-    run(&st, move || design::simulate(&p.scenario))
-        .await
-        .map(Json)
+    let data = run(&st, move || reply::to_vec(&design::simulate(&p.scenario)?)).await?;
+    reply::bytes(&st, reply::JSON, data).await
 }
 
 /// `POST /api/analyze`: the `analyze --json` object ([`design::analysis`]).
 pub async fn analyze(
     State(st): State<AppState>,
     headers: HeaderMap,
-    body: Result<Bytes, BytesRejection>,
-) -> Result<Json<Value>, ApiError> {
+    body: Body,
+) -> Result<Response, ApiError> {
     let p = parsed(&st, &headers, body).await?;
-    run(&st, move || design::analysis(&p.scenario))
-        .await
-        .map(Json)
+    let data = run(&st, move || reply::to_vec(&design::analysis(&p.scenario)?)).await?;
+    reply::bytes(&st, reply::JSON, data).await
 }
 
 /// `POST /api/design`: everything one slider move needs ([`design::design`]), with the time
@@ -259,13 +315,17 @@ pub async fn analyze(
 pub async fn design(
     State(st): State<AppState>,
     headers: HeaderMap,
-    body: Result<Bytes, BytesRejection>,
-) -> Result<Json<Value>, ApiError> {
+    body: Body,
+) -> Result<Response, ApiError> {
     let start = Instant::now();
     let p = parsed(&st, &headers, body).await?;
-    let mut v = run(&st, move || design::design(&p.scenario)).await?;
-    v["server_ms"] = json!(start.elapsed().as_secs_f64() * 1e3);
-    Ok(Json(v))
+    let data = run(&st, move || {
+        let mut v = design::design(&p.scenario)?;
+        v["server_ms"] = json!(start.elapsed().as_secs_f64() * 1e3);
+        reply::to_vec(&v)
+    })
+    .await?;
+    reply::bytes(&st, reply::JSON, data).await
 }
 
 /// `POST /api/toml`: the scenario as TOML text — validated, so what it answers `flexarm
@@ -273,20 +333,15 @@ pub async fn design(
 pub async fn toml(
     State(st): State<AppState>,
     headers: HeaderMap,
-    body: Result<Bytes, BytesRejection>,
+    body: Body,
 ) -> Result<Response, ApiError> {
     let p = parsed(&st, &headers, body).await?;
-    Ok((
-        [
-            (header::CONTENT_TYPE, "application/toml; charset=utf-8"),
-            (
-                header::CONTENT_DISPOSITION,
-                "attachment; filename=\"scenario.toml\"",
-            ),
-        ],
-        p.toml,
-    )
-        .into_response())
+    let mut res = reply::bytes(&st, "application/toml; charset=utf-8", p.toml.into_bytes()).await?;
+    res.headers_mut().insert(
+        header::CONTENT_DISPOSITION,
+        header::HeaderValue::from_static("attachment; filename=\"scenario.toml\""),
+    );
+    Ok(res)
 }
 
 /// `POST /api/parse`: the scenario as a JSON tree (`{document}`), validated; for a scenario
@@ -294,11 +349,13 @@ pub async fn toml(
 pub async fn parse(
     State(st): State<AppState>,
     headers: HeaderMap,
-    body: Result<Bytes, BytesRejection>,
-) -> Result<Json<Value>, ApiError> {
+    body: Body,
+) -> Result<Response, ApiError> {
     let p = parsed(&st, &headers, body).await?;
     let doc = input::document_of_toml(&p.toml).unwrap_or_else(|| json!({}));
-    Ok(Json(
-        json!({ "scenario": p.scenario.name(), "document": doc }),
-    ))
+    reply::json(
+        &st,
+        &json!({ "scenario": p.scenario.name(), "document": doc }),
+    )
+    .await
 }

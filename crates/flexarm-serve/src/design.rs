@@ -115,8 +115,13 @@ pub fn design(s: &Scenario) -> Result<Value, ApiError> {
     // The loop analysis, its Bode diagram and the root locus (the larger half of the work
     // with [feedback]; without it the servo loop's root locus alone) on a second thread,
     // beside the stability, the simulation and the other figures.
+    // The caller's cancellation token goes with it (`flexarm::cancel`).
+    let token = flexarm::cancel::current();
     let (loop_part, time_part) = std::thread::scope(|scope| {
-        let loop_part = scope.spawn(|| loop_analysis(s));
+        let loop_part = scope.spawn(move || {
+            flexarm::cancel::within_opt(token.as_ref(), || loop_analysis(s))
+                .unwrap_or_else(|c| Err(ApiError::unavailable(c.to_string())))
+        });
         let time_part = time_domain(s);
         (loop_part.join(), time_part)
     });

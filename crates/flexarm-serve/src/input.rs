@@ -205,11 +205,7 @@ pub fn document_of_toml(text: &str) -> Option<serde_json::Value> {
 /// # Errors
 /// HTTP 400: not JSON, not an object, a `null`, or a value TOML cannot hold.
 pub fn json_to_toml(text: &str) -> Result<String, ApiError> {
-    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-        let mut err = ApiError::bad_request(format!("invalid JSON: {e}"));
-        (err.body.line, err.body.column) = (Some(e.line()), Some(e.column()));
-        err
-    })?;
+    let v = strict_json(text)?;
     if !v.is_object() {
         return Err(ApiError::bad_request(
             "the scenario must be a JSON object (the TOML file's tables as objects)",
@@ -225,6 +221,112 @@ pub fn json_to_toml(text: &str) -> Result<String, ApiError> {
         .map_err(|e| ApiError::bad_request(format!("not a TOML document: {e}")))?;
     toml::to_string(&table)
         .map_err(|e| ApiError::bad_request(format!("cannot be written as TOML: {e}")))
+}
+
+/// `text` as a JSON tree, refusing a key given twice in one object (as the TOML parser
+/// refuses it; `serde_json` alone keeps the last). Errors carry serde_json's line and column,
+/// both 1-based (an error at the start of a line is column 1).
+///
+/// ```
+/// let e = flexarm_serve::input::strict_json("{\"arm\": {\"mass_kg\": 1, \"mass_kg\": 2}}").unwrap_err();
+/// assert_eq!(e.body.key.as_deref(), Some("arm.mass_kg"));
+/// assert_eq!((e.body.line, e.body.column), (Some(1), Some(33)));
+/// ```
+///
+/// # Errors
+/// HTTP 400: not JSON, or a duplicate key (named, with its dotted path).
+pub fn strict_json(text: &str) -> Result<serde_json::Value, ApiError> {
+    use serde::de::DeserializeSeed;
+    let duplicate = std::cell::RefCell::new(None);
+    let mut de = serde_json::Deserializer::from_str(text);
+    let parsed = StrictSeed {
+        path: String::new(),
+        duplicate: &duplicate,
+    }
+    .deserialize(&mut de)
+    .and_then(|v| de.end().map(|()| v));
+    parsed.map_err(|e| {
+        let (line, column) = (e.line(), e.column().max(1));
+        let mut err = match duplicate.into_inner() {
+            Some(key) => ApiError::at_key(
+                &key,
+                format!("`{key}` is given twice: a key may appear once in a scenario"),
+            ),
+            None => ApiError::bad_request(format!("invalid JSON: {e}")),
+        };
+        (err.body.line, err.body.column) = (Some(line), Some(column));
+        err
+    })
+}
+
+/// A JSON value at `path`, built as `serde_json::Value` is, except that a duplicate key is an
+/// error (its path kept in `duplicate`).
+struct StrictSeed<'a> {
+    path: String,
+    duplicate: &'a std::cell::RefCell<Option<String>>,
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for StrictSeed<'_> {
+    type Value = serde_json::Value;
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for StrictSeed<'_> {
+    type Value = serde_json::Value;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, v: bool) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_i64<E>(self, v: i64) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_u64<E>(self, v: u64) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_f64<E>(self, v: f64) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_str<E>(self, v: &str) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_unit<E>(self) -> Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+        let mut out = Vec::new();
+        while let Some(v) = seq.next_element_seed(StrictSeed {
+            path: format!("{}[{}]", self.path, out.len()),
+            duplicate: self.duplicate,
+        })? {
+            out.push(v);
+        }
+        Ok(serde_json::Value::Array(out))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+        let mut out = serde_json::Map::new();
+        while let Some(k) = map.next_key::<String>()? {
+            let path = if self.path.is_empty() {
+                k.clone()
+            } else {
+                format!("{}.{k}", self.path)
+            };
+            if out.contains_key(&k) {
+                *self.duplicate.borrow_mut() = Some(path);
+                return Err(serde::de::Error::custom("duplicate key"));
+            }
+            let v = map.next_value_seed(StrictSeed {
+                path,
+                duplicate: self.duplicate,
+            })?;
+            out.insert(k, v);
+        }
+        Ok(serde_json::Value::Object(out))
+    }
 }
 
 /// The dotted path of the first `null` in `v`.

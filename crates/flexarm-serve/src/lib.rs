@@ -33,9 +33,11 @@
 //! | `POST /api/parse` | scenario | `{document}`: the scenario as a JSON tree (validated) |
 
 pub mod api;
+pub mod conn;
 pub mod design;
 pub mod figures;
 pub mod input;
+mod reply;
 
 use axum::routing::{get, post};
 use axum::Router;
@@ -44,25 +46,47 @@ use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::Semaphore;
 
-/// What one request may cost.
+/// What one request and one connection may cost.
 #[derive(Clone, Debug)]
 pub struct Limits {
-    /// The largest request body (bytes); more is HTTP 413.
+    /// The largest request body (bytes); more is HTTP 413 — at once when the
+    /// `Content-Length` says so, before a byte of the body is read.
     pub max_body_bytes: usize,
     /// The most simulation steps (`duration_s/step_s`) or controller ticks one run may take;
     /// more is HTTP 400 at `simulation.duration_s`.
     pub max_intervals: usize,
     /// The most plant substeps of a sampled-data run (ticks × substeps per tick).
     pub max_substeps: usize,
-    /// How long a request may wait for a worker and compute; past it, HTTP 503.
+    /// How long a request may wait for a worker and compute; past it, HTTP 503, and the run
+    /// is cancelled (`flexarm::cancel`): its worker is free again within milliseconds.
     pub timeout: Duration,
     /// The most runs computing at once (each on a blocking thread).
     pub max_concurrent_runs: usize,
+    /// The largest answer (bytes of JSON or TOML); a larger one is HTTP 400 at
+    /// `simulation.duration_s` (shorten the run or lengthen the step).
+    pub max_response_bytes: usize,
+    /// The most answer bytes all connections together may hold while clients read them; an
+    /// answer that finds no room within a second is HTTP 503. With [`Limits::write_timeout`]
+    /// this bounds what clients that never read can make the server hold.
+    pub max_pending_response_bytes: usize,
+    /// The most connections open at once; one more is answered HTTP 503 and closed.
+    pub max_connections: usize,
+    /// How long a client may take to send a request's headers; an idle keep-alive connection
+    /// is closed after it too.
+    pub header_timeout: Duration,
+    /// How long a client may take to send a request's body (after its headers); past it,
+    /// HTTP 408.
+    pub body_timeout: Duration,
+    /// How long a write to a client may stall (the client reads nothing); past it, the
+    /// connection is closed and what it held is freed.
+    pub write_timeout: Duration,
 }
 
 impl Default for Limits {
-    /// 1 MB bodies, 200 000 steps (200 s at the default 1 ms step), 2·10⁷ substeps, 10 s, and
-    /// twice the available cores' runs at once.
+    /// 1 MB bodies, 200 000 steps (200 s at the default 1 ms step), 2·10⁷ substeps, 10 s,
+    /// twice the available cores' runs at once; 32 MB answers, 256 MB of answers held for
+    /// clients, 1024 connections, 10 s for the headers, 10 s for the body, writes stalled at
+    /// most 10 s.
     fn default() -> Self {
         let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
         Self {
@@ -71,6 +95,12 @@ impl Default for Limits {
             max_substeps: 20_000_000,
             timeout: Duration::from_secs(10),
             max_concurrent_runs: 2 * cores,
+            max_response_bytes: 32 << 20,
+            max_pending_response_bytes: 256 << 20,
+            max_connections: 1024,
+            header_timeout: Duration::from_secs(10),
+            body_timeout: Duration::from_secs(10),
+            write_timeout: Duration::from_secs(10),
         }
     }
 }
@@ -80,6 +110,8 @@ impl Default for Limits {
 pub struct AppState {
     limits: Limits,
     permits: Arc<Semaphore>,
+    /// The answer bytes held for clients, in KiB ([`Limits::max_pending_response_bytes`]).
+    pending_kib: Arc<Semaphore>,
     initial_toml: Arc<str>,
 }
 
@@ -88,9 +120,11 @@ impl AppState {
     /// empty text is the paper's default, Fig. 4).
     pub fn new(limits: Limits, initial_toml: impl Into<Arc<str>>) -> Self {
         let permits = Arc::new(Semaphore::new(limits.max_concurrent_runs.max(1)));
+        let kib = (limits.max_pending_response_bytes / 1024).clamp(1, Semaphore::MAX_PERMITS);
         Self {
             limits,
             permits,
+            pending_kib: Arc::new(Semaphore::new(kib)),
             initial_toml: initial_toml.into(),
         }
     }
@@ -117,6 +151,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/toml", post(api::toml))
         .route("/api/parse", post(api::parse))
         .fallback(api::not_found)
+        .method_not_allowed_fallback(api::method_not_allowed)
         .layer(axum::extract::DefaultBodyLimit::max(body_cap))
         .with_state(state)
 }
@@ -134,10 +169,12 @@ pub fn runtime(limits: &Limits) -> std::io::Result<tokio::runtime::Runtime> {
 }
 
 /// Binds `addr` and serves `state` until the process is stopped (or, for tests, until
-/// `shutdown` resolves). `on_bound` is told the bound address (port 0 picks a free one).
+/// `shutdown` resolves: then no connection is accepted any more). `on_bound` is told the bound
+/// address (port 0 picks a free one). Every connection is under the limits of
+/// [`conn::serve_connections`]: a cap on their number, header, body and write timeouts.
 ///
 /// # Errors
-/// The address cannot be bound, or the server failed.
+/// The address cannot be bound.
 pub async fn serve(
     addr: SocketAddr,
     state: AppState,
@@ -146,7 +183,6 @@ pub async fn serve(
 ) -> std::io::Result<()> {
     let listener = tokio::net::TcpListener::bind(addr).await?;
     on_bound(listener.local_addr()?);
-    axum::serve(listener, router(state))
-        .with_graceful_shutdown(shutdown)
-        .await
+    conn::serve_connections(listener, state, shutdown).await;
+    Ok(())
 }

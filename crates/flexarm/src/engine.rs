@@ -343,7 +343,8 @@ impl Engine {
             columns.corrected_command_rad[k] = r;
             columns.servo_rad[k] = x;
             columns.arm_rad[k] = y;
-            if k == n {
+            // A cancelled run stops here (`crate::cancel`: its result is discarded).
+            if k == n || crate::cancel::requested_at(k) {
                 break;
             }
             match (k == split_k).then(|| &sim.splits[next_split]) {

@@ -135,6 +135,10 @@ pub enum Error {
         /// The stable gain range in words.
         stable_gains: String,
     },
+    /// The computation was cancelled before it finished ([`crate::cancel`]): its caller gave
+    /// up or its deadline passed. Nothing it computed is returned.
+    #[error("{0}")]
+    Cancelled(#[from] crate::cancel::Cancelled),
 }
 
 impl From<crate::diagnostic::ScenarioError> for Error {

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![forbid(unsafe_code)]
 
+pub mod cancel;
 pub mod command;
 pub mod compare;
 pub mod diagnostic;

@@ -83,7 +83,12 @@ impl Simulation {
 /// result is returned.
 pub fn simulate(s: &Scenario) -> Result<Simulation, Error> {
     match &s.hardware {
-        Some(hw) => Ok(Simulation::Sampled(simulate_sampled(s, hw)?)),
+        Some(hw) => {
+            let r = simulate_sampled(s, hw)?;
+            // A run cut short by `crate::cancel` is refused, never returned.
+            crate::cancel::check()?;
+            Ok(Simulation::Sampled(r))
+        }
         None => {
             let mut out = SimResult::default();
             simulate_into(s, &mut out)?;
@@ -99,6 +104,12 @@ pub fn simulate(s: &Scenario) -> Result<Simulation, Error> {
 /// # Errors
 /// As [`simulate`].
 pub fn simulate_into(s: &Scenario, out: &mut SimResult) -> Result<(), Error> {
+    simulate_into_uncancelled(s, out)?;
+    // A run cut short by `crate::cancel` is refused, never returned.
+    Ok(crate::cancel::check()?)
+}
+
+fn simulate_into_uncancelled(s: &Scenario, out: &mut SimResult) -> Result<(), Error> {
     if let Some(hw) = &s.hardware {
         let r = simulate_sampled(s, hw)?;
         *out = r.response;

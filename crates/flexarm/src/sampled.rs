@@ -594,7 +594,9 @@ impl SampledSimulator {
             out.drive_command[k] = drive;
             out.saturated[k] = o.saturated || dac_clipped;
             out.fault[k] = o.status.fault();
-            if k == n {
+            // A cancelled run stops here (`crate::cancel`: its result is discarded); a tick
+            // can hold many plant substeps, so the check is every 64 ticks.
+            if k == n || (k % 64 == 63 && crate::cancel::requested()) {
                 break;
             }
             let applied = if hw.computation_delay {

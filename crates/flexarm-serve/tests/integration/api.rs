@@ -447,7 +447,13 @@ async fn design_analyses_tip_feedback_through_the_beams_modes() {
     let text = std::fs::read_to_string(dir.join("beam-fig11-double-lead.toml"))
         .unwrap()
         .replace("modes = 1", "modes = 3");
-    let (status, v) = post("/api/design", None, &text).await;
+    // Seconds in the test build on a loaded machine (the abuse test runs beside it): the
+    // time limit is not what this test is about.
+    let generous = Limits {
+        timeout: Duration::from_secs(300),
+        ..Limits::default()
+    };
+    let (status, v) = call(app(generous), "/api/design", None, &text).await;
     assert_eq!(status, StatusCode::OK, "{v}");
     assert_eq!(v["analysis"]["modes"], 3, "{}", v["analysis_note"]);
     assert_eq!(v["analysis"]["verdict"], "unstable");
@@ -490,4 +496,81 @@ async fn design_draws_the_root_locus_with_g_and_the_crossings() {
     let (_, v3) = post("/api/design", None, "").await;
     let svg3 = v3["figures"]["root_locus_svg"].as_str().unwrap();
     assert!(svg3.contains("servo position loop") && svg3.contains("G = 3.4 1/s"));
+}
+
+/// Issue 23 §3: every error is the documented JSON `{error, key, line, column}` — a wrong
+/// method (405) and an unknown path (404) too.
+#[tokio::test]
+async fn a_wrong_method_is_a_json_405() {
+    let res = app(Limits::default())
+        .oneshot(Request::get("/api/simulate").body(Body::empty()).unwrap())
+        .await
+        .unwrap();
+    assert_eq!(res.status(), StatusCode::METHOD_NOT_ALLOWED);
+    assert!(res.headers().contains_key(header::ALLOW));
+    let bytes = res.into_body().collect().await.unwrap().to_bytes();
+    let v: Value = serde_json::from_slice(&bytes).unwrap();
+    assert!(
+        v["error"].as_str().unwrap().contains("GET /api/simulate"),
+        "{v}"
+    );
+    for k in ["key", "line", "column"] {
+        assert!(v.as_object().unwrap().contains_key(k), "{v}");
+    }
+    let (status, v) = post("/api/limits", None, "").await;
+    assert_eq!(status, StatusCode::METHOD_NOT_ALLOWED, "{v}");
+    assert!(v["error"].is_string());
+}
+
+/// A JSON body with a key given twice is refused like TOML's, named and located (JSON
+/// alone keeps the last value silently).
+#[tokio::test]
+async fn a_json_key_given_twice_is_refused_like_toml() {
+    let json = "{\"arm\": {\"mass_kg\": 0.5,\n \"mass_kg\": 0.7}}";
+    let (status, v) = post("/api/simulate", Some("application/json"), json).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{v}");
+    assert_eq!(v["key"], "arm.mass_kg");
+    assert!(v["error"].as_str().unwrap().contains("twice"), "{v}");
+    assert_eq!(v["line"], 2);
+    assert!(v["column"].as_u64().unwrap() >= 1);
+    let toml = "[arm]\nmass_kg = 0.5\nmass_kg = 0.7\n";
+    let (status, v) = post("/api/simulate", Some("application/toml"), toml).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{v}");
+    // Nested in an array too.
+    let json = r#"{"command": {"table": [{"a": 1, "a": 2}]}}"#;
+    let (status, v) = post("/api/simulate", Some("application/json"), json).await;
+    assert_eq!(
+        (status, &v["key"]),
+        (StatusCode::BAD_REQUEST, &Value::from("command.table[0].a")),
+        "{v}"
+    );
+}
+
+/// Columns are 1-based everywhere: a JSON body that ends at the start of a line is column 1
+/// there (serde_json says 0).
+#[tokio::test]
+async fn json_columns_are_one_based() {
+    let (status, v) = post("/api/simulate", Some("application/json"), "{\"arm\": 1,\n").await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{v}");
+    assert_eq!(
+        (v["line"].as_u64(), v["column"].as_u64()),
+        (Some(2), Some(1)),
+        "{v}"
+    );
+}
+
+/// An answer over the server's cap is refused at the run's length, not sent.
+#[tokio::test]
+async fn an_answer_over_the_cap_is_refused_at_its_key() {
+    let limits = Limits {
+        max_response_bytes: 100_000,
+        ..Limits::default()
+    };
+    let (status, v) = call(app(limits), "/api/simulate", None, "").await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{v}");
+    assert_eq!(v["key"], "simulation.duration_s");
+    assert!(
+        v["error"].as_str().unwrap().contains("at most 100000"),
+        "{v}"
+    );
 }

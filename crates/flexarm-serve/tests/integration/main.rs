@@ -1,5 +1,8 @@
 //! The integration tests of flexarm-serve, one module per topic: the JSON API through the
-//! router (no socket), and the page in a real browser (`browser`, Chromium over WebDriver).
+//! router (no socket), the page in a real browser (`browser`, Chromium over WebDriver), the
+//! connection layer over loopback sockets (`conn`) and the server under abuse (`abuse`).
 
+mod abuse;
 mod api;
 mod browser;
+mod conn;

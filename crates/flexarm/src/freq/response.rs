@@ -294,6 +294,9 @@ pub fn adaptive_grid(tfs: &[Rooted], special: &[f64], range: (f64, f64)) -> Vec<
     };
     let mut vals: Vec<Vec<(f64, f64)>> = grid.iter().map(|&w| sample(w)).collect();
     for _ in 0..MAX_REFINEMENT_PASSES {
+        if crate::cancel::requested() {
+            break; // `crate::cancel`: the grid of a cancelled analysis is discarded
+        }
         let mut new_grid = Vec::with_capacity(grid.len() * 2);
         let mut new_vals = Vec::with_capacity(grid.len() * 2);
         let mut inserted = 0usize;

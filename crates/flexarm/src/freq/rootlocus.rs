@@ -142,6 +142,10 @@ pub fn root_locus_with_step(l1: &Tf, design_gain: f64, max_step: f64) -> RootLoc
         // Stack of gains still to reach from the last accepted point.
         let mut todo = vec![k];
         while let Some(&target) = todo.last() {
+            // Each point roots a polynomial: a cancelled locus stops (`crate::cancel`).
+            if crate::cancel::requested() {
+                break;
+            }
             let last = *gains.last().unwrap();
             let prev = branches_t.last().unwrap().clone();
             let r = matched(&prev, roots_at(target));

@@ -129,9 +129,16 @@ impl Sweep {
     /// evaluate, located as [`Sweep::evaluate`] locates it; an unstable loop is a row.
     pub fn run(&self, shard: Shard) -> Result<Vec<SweepRow>, Error> {
         let combinations: Vec<usize> = shard.combinations(self.spec.len()).collect();
+        // The caller's cancellation token (`crate::cancel`) in every rayon task: a cancelled
+        // sweep evaluates no further combination and is refused.
+        let token = crate::cancel::current();
         let rows: Vec<Result<SweepRow, Error>> = combinations
             .into_par_iter()
-            .map(|i| self.evaluate(i))
+            .map(|i| {
+                crate::cancel::within_opt(token.as_ref(), || self.evaluate(i))
+                    .map_err(Error::from)
+                    .and_then(|r| r)
+            })
             .collect();
         rows.into_iter().collect()
     }
