@@ -6,7 +6,7 @@
 //!  browser ──POST /api/design (JSON scenario)──▶ decode ─▶ Scenario::from_toml_str ─▶ caps
 //!     ▲                                                                           │
 //!     │            { stability, metrics, analysis, figures (SVG) }                ▼
-//!     └────────────────────────────── spawn_blocking (semaphore, timeout) ◀─ flexarm::run
+//!     └──────────────────── spawn_blocking (semaphore, cancel deadline) ◀─ flexarm::run
 //! ```
 //!
 //! Every scenario — TOML (`Content-Type: application/toml`) or JSON (the same schema) — goes
@@ -15,8 +15,11 @@
 //! `{"error", "key", "line", "column"}`; a body over [`Limits::max_body_bytes`] is 413; a run
 //! longer than [`Limits::max_intervals`] steps is 400 at `simulation.duration_s`; a run that
 //! does not finish within [`Limits::timeout`] (or cannot start within it, every worker being
-//! busy) is 503. At most [`Limits::max_concurrent_runs`] runs compute at once, so the blocking
-//! pool cannot be exhausted and the server always answers.
+//! busy) is 503, and is cancelled (`flexarm::cancel`), so its worker is free again at once. At
+//! most [`Limits::max_concurrent_runs`] runs compute at once, so the blocking pool cannot be
+//! exhausted and the server always answers. The connections ([`conn`]) have a cap and header,
+//! body and write timeouts; answers ([`Limits::max_response_bytes`]) a size cap and a budget of
+//! bytes held for clients that read slowly (docs/reliability.md, the server part).
 //!
 //! Endpoints (all answers JSON unless noted; units SI with degrees and Hz at the edge, the unit
 //! in every key's name):

@@ -166,6 +166,25 @@ mod tests {
         assert!(!requested_at(CHECK_EVERY - 1));
     }
 
+    /// The run layer refuses a cancelled run itself rather than return what its loop
+    /// computed before it stopped, and [`within`] refuses it again.
+    #[test]
+    fn a_cancelled_run_is_refused() {
+        let text = "[simulation]\nduration_s = 1000.0\n"; // 10⁶ steps
+        let s = crate::scenario::Scenario::from_toml_str(text, "long.toml").unwrap();
+        let t = Cancel::new();
+        t.cancel();
+        let mut inner = None;
+        let r = within(&t, || inner = crate::run::simulate(&s).err());
+        assert_eq!(r, Err(Cancelled));
+        assert!(
+            matches!(inner, Some(crate::Error::Cancelled(Cancelled))),
+            "{inner:?}"
+        );
+        // Without a token the same run is simulated.
+        assert!(crate::run::simulate(&s).is_ok());
+    }
+
     #[test]
     fn the_token_is_restored_after_a_panic() {
         let t = Cancel::new();
