@@ -126,7 +126,8 @@ async fn an_over_long_content_length_is_413_at_once() {
     assert!(v.as_object().unwrap().contains_key("column"), "{v}");
 }
 
-/// A client that writes its whole over-long body before it reads (as Python's `urllib`
+/// A client that writes its whole over-long body (20 MiB: more than loopback buffers hold)
+/// before it reads (as Python's `urllib`
 /// does) reads the 413, not a connection reset.
 #[tokio::test]
 async fn a_client_that_writes_its_whole_body_first_reads_the_413() {
@@ -134,7 +135,7 @@ async fn a_client_that_writes_its_whole_body_first_reads_the_413() {
         max_body_bytes: 1000,
         ..Limits::default()
     });
-    let body = format!("# {}\n", "x".repeat(3 << 20));
+    let body = format!("# {}\n", "x".repeat(20 << 20));
     let mut s = TcpStream::connect(server.addr).await.unwrap();
     let write = tokio::time::timeout(
         Duration::from_secs(10),
@@ -254,4 +255,38 @@ async fn a_client_that_never_reads_is_dropped_after_the_write_timeout() {
         "the whole answer was held for a client that read nothing ({} bytes)",
         rest.len()
     );
+}
+
+/// The same with Python's own `urllib` (issue 23 §3: it must read the 413), when a `python3`
+/// is on the PATH (CI has one); skipped with a note otherwise.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn python_urllib_reads_the_413() {
+    let server = Server::start(Limits {
+        max_body_bytes: 1000,
+        ..Limits::default()
+    });
+    let script = "import json, sys, urllib.request, urllib.error\n\
+        req = urllib.request.Request(sys.argv[1], data=b'#' * (20 << 20), method='POST',\n\
+            headers={'Content-Type': 'application/toml'})\n\
+        try:\n    urllib.request.urlopen(req, timeout=20)\n    print('no error')\n\
+        except urllib.error.HTTPError as e:\n    print(e.code, json.loads(e.read())['error'])\n";
+    let url = format!("http://{}/api/simulate", server.addr);
+    let out = tokio::task::spawn_blocking(move || {
+        std::process::Command::new("python3")
+            .args(["-c", script, &url])
+            .output()
+    })
+    .await
+    .unwrap();
+    let Ok(out) = out else {
+        eprintln!("python3 not found: urllib's view of the 413 not checked");
+        return;
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.starts_with("413 the request body is larger"), "{text}");
 }
