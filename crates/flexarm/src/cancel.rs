@@ -185,6 +185,27 @@ mod tests {
         assert!(crate::run::simulate(&s).is_ok());
     }
 
+    /// `Sweep::run` carries the token into its rayon tasks: a cancelled sweep is refused.
+    #[test]
+    fn a_cancelled_sweep_is_refused() {
+        use crate::sweep::{Shard, Sweep, SweepSpec};
+        let text = "base = \"b.toml\"\n[vary]\n\"arm.mass_kg\" = [0.3, 0.6, 0.9, 1.2]\n";
+        let spec = SweepSpec::from_toml_str(text, "sweep.toml").unwrap();
+        let sweep = Sweep::new(spec, "", "b.toml").unwrap();
+        assert_eq!(sweep.run(Shard::WHOLE).unwrap().len(), 4);
+        let t = Cancel::new();
+        t.cancel();
+        let mut inner = None;
+        let r = within(&t, || {
+            inner = Some(sweep.run(Shard::WHOLE).map(|rows| rows.len()))
+        });
+        assert_eq!(r, Err(Cancelled));
+        assert!(
+            matches!(inner, Some(Err(crate::Error::Cancelled(Cancelled)))),
+            "{inner:?}"
+        );
+    }
+
     #[test]
     fn the_token_is_restored_after_a_panic() {
         let t = Cancel::new();
