@@ -230,7 +230,7 @@ pub fn json_to_toml(text: &str) -> Result<String, ApiError> {
 /// ```
 /// let e = flexarm_serve::input::strict_json("{\"arm\": {\"mass_kg\": 1, \"mass_kg\": 2}}").unwrap_err();
 /// assert_eq!(e.body.key.as_deref(), Some("arm.mass_kg"));
-/// assert_eq!((e.body.line, e.body.column), (Some(1), Some(33)));
+/// assert_eq!((e.body.line, e.body.column), (Some(1), Some(32))); // the repeated key's end
 /// ```
 ///
 /// # Errors
