@@ -141,10 +141,18 @@ pub fn check() -> Result<(), Cancelled> {
     }
 }
 
-/// [`requested`], asked only at every [`CHECK_EVERY`]-th step `k` (the loops' form).
-#[inline]
+/// [`requested`], asked only at every [`CHECK_EVERY`]-th step `k` (the loops' form): in the
+/// step loop only a mask and a compare; the check itself is out of line and marked cold, so
+/// the loop's registers and bounds checks stay as they were.
+#[inline(always)]
 pub fn requested_at(k: usize) -> bool {
-    k % CHECK_EVERY == CHECK_EVERY - 1 && requested()
+    k % CHECK_EVERY == CHECK_EVERY - 1 && requested_cold()
+}
+
+#[cold]
+#[inline(never)]
+fn requested_cold() -> bool {
+    requested()
 }
 
 #[cfg(test)]
