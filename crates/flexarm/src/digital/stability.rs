@@ -621,6 +621,17 @@ pub struct DiscreteMargins {
     pub gain_margins: Vec<f64>,
 }
 
+/// The phase margin `180° + ∠L` of a crossover where `∠L = phase_deg ∈ (−180°, 180°]`,
+/// wrapped into `(−180°, 180°]`.
+fn wrap_phase_margin_deg(phase_deg: f64) -> f64 {
+    let pm = 180.0 + phase_deg;
+    if pm > 180.0 {
+        pm - 360.0
+    } else {
+        pm
+    }
+}
+
 impl DiscreteOpenLoop {
     /// `zI − A` at `z = e^{jωT}`, factorised, and `B` as a complex vector.
     fn resolvent(
@@ -722,7 +733,10 @@ impl DiscreteOpenLoop {
                 let w = bisect(grid[k], grid[k + 1], &gain);
                 if let Some(l) = self.response(w) {
                     out.gain_crossovers_rad_s.push(w);
-                    out.phase_margins_deg.push(180.0 + l.arg().to_degrees());
+                    // 180° + ∠L wrapped into (−180°, 180°], as the continuous margins
+                    // (`freq::margins`): a crossover where ∠L = +128.8° has −51.2°, not 308.8°.
+                    out.phase_margins_deg
+                        .push(wrap_phase_margin_deg(l.arg().to_degrees()));
                 }
             }
             if (imag(l0) > 0.0) != (imag(l1) > 0.0) && (l0.re < 0.0 || l1.re < 0.0) {
@@ -1094,6 +1108,13 @@ impl LoopModel {
         let rho = spectral_radius(&open.closed());
         let sens = open.sensitivity();
         let (lo, hi) = SAMPLE_RATE_SCAN_HZ;
+        let margins = open.margins();
+        let delay_s: Vec<f64> = margins
+            .gain_crossovers_rad_s
+            .iter()
+            .zip(&margins.phase_margins_deg)
+            .map(|(w, pm)| pm.to_radians().rem_euclid(std::f64::consts::TAU) / w)
+            .collect();
         Ok(SampledAnalysis {
             sample_rate_hz: self.hardware.sample_rate_hz,
             computation_delay: self.hardware.computation_delay,
@@ -1102,29 +1123,18 @@ impl LoopModel {
             decay_rate_per_s: rho.ln() * self.hardware.sample_rate_hz,
             lowest_stable_sample_rate_hz: lowest_stable_sample_rate(self, lo, hi)?,
             critical_gain_per_s: critical_gain(self, MAX_SCAN_GAIN_PER_S)?,
-            delay_margins_ticks: {
-                let m = open.margins();
-                let t = 1.0 / self.hardware.sample_rate_hz;
-                m.gain_crossovers_rad_s
-                    .iter()
-                    .zip(&m.phase_margins_deg)
-                    .map(|(w, pm)| pm.to_radians().rem_euclid(std::f64::consts::TAU) / (w * t))
-                    .collect()
-            },
-            delay_margins_s: {
-                let m = open.margins();
-                m.gain_crossovers_rad_s
-                    .iter()
-                    .zip(&m.phase_margins_deg)
-                    .map(|(w, pm)| pm.to_radians().rem_euclid(std::f64::consts::TAU) / w)
-                    .collect()
-            },
+            // The delay margin of a crossover is its phase margin taken in [0, 2π) over ω.
+            delay_margins_ticks: delay_s
+                .iter()
+                .map(|d| d * self.hardware.sample_rate_hz)
+                .collect(),
+            delay_margins_s: delay_s,
             sensitivity_peak: sens.peak.map(|p| p.0),
             sensitivity_peak_rad_s: sens.peak.map(|p| p.1),
             complementary_sensitivity_peak: sens.complementary_peak.map(|p| p.0),
             complementary_sensitivity_peak_rad_s: sens.complementary_peak.map(|p| p.1),
             bandwidth_rad_s: sens.bandwidth_rad_s,
-            margins: open.margins(),
+            margins,
         })
     }
 }

@@ -506,3 +506,27 @@ proptest! {
         }
     }
 }
+
+/// The sampled loop's phase margins lie in (−180°, 180°] as documented (and as the continuous
+/// margins), each equal to 180° + ∠L at its crossover modulo 360°. The P-D forward board has a
+/// second crossover where ∠L = +128.8°: its margin is −51.2° (python-control's
+/// `stability_margins` on the loop's frequency response agrees: python/tests), not 308.8°.
+#[test]
+fn sampled_phase_margins_are_wrapped_into_the_documented_range() {
+    let text = include_str!("../../../../examples/hw-pd-forward-12bit.toml");
+    let s = Scenario::from_toml_str(text, "hw-pd-forward-12bit.toml").unwrap();
+    let ol = flexarm::run::loop_model(&s).unwrap().open_loop().unwrap();
+    let m = ol.margins();
+    assert!(m.phase_margins_deg.len() >= 2, "{m:?}");
+    for (w, pm) in m.gain_crossovers_rad_s.iter().zip(&m.phase_margins_deg) {
+        assert!(*pm > -180.0 && *pm <= 180.0, "{pm} at {w}");
+        let arg = ol.response(*w).unwrap().arg().to_degrees();
+        assert!(
+            ((pm - (180.0 + arg)).rem_euclid(360.0)).min((180.0 + arg - pm).rem_euclid(360.0))
+                < 1e-9
+        );
+    }
+    assert!(m.phase_margins_deg.iter().any(|pm| *pm < 0.0), "{m:?}");
+    let a = flexarm::run::analyze_sampled(&s).unwrap().unwrap();
+    assert_eq!(a.margins, m);
+}
