@@ -15,19 +15,21 @@
 //!   `line`, `column`, `file`, `reason` and `help` locate it; every other `flexarm::Error` is a
 //!   `flexarm.Error` with the library's message. Nothing here unwraps user input.
 
+mod loops;
+mod scenario;
+mod sweep;
+
 use flexarm::identify::{Channel, Estimate, Hold, Identification, Log, Options};
 use flexarm::run::Simulation;
 use flexarm::sampled::{fault_code, DriveMode};
-use flexarm::scenario::Scenario;
 use flexarm::shaper::{Impulses, ShaperKind};
-use flexarm::sweep::{
-    Shard, Sweep, SweepRow, SweepSpec, SweepValue, COMBINATION_COLUMN, RESULT_COLUMNS,
-};
+use flexarm::sweep::RESULT_COLUMNS;
 use flexarm::DEG_PER_RAD;
 use numpy::{IntoPyArray, PyReadonlyArray1};
-use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::types::PyDict;
+use scenario::{read_capped, PyScenario, MAX_TABLE_BYTES};
 use std::path::PathBuf;
 
 pyo3::create_exception!(
@@ -46,13 +48,8 @@ pyo3::create_exception!(
      locate and explain it."
 );
 
-/// The largest scenario file `Scenario.from_file` reads, as the CLI (16 MiB).
-const MAX_TOML_BYTES: u64 = 16 * 1024 * 1024;
-/// The largest log `identify` reads from a file, as the CLI (256 MiB).
-const MAX_TABLE_BYTES: u64 = 256 * 1024 * 1024;
-
 /// A `flexarm::Error` as the Python exception (module docs).
-fn py_err(py: Python<'_>, e: flexarm::Error) -> PyErr {
+pub(crate) fn py_err(py: Python<'_>, e: flexarm::Error) -> PyErr {
     match &e {
         flexarm::Error::Scenario(se) => {
             let err = ScenarioError::new_err(se.rendered().trim_end().to_string());
@@ -87,209 +84,14 @@ fn py_err(py: Python<'_>, e: flexarm::Error) -> PyErr {
     }
 }
 
-/// A validated scenario: the TOML text it was parsed from and the library's `Scenario`.
-#[pyclass(frozen, module = "flexarm", name = "Scenario")]
-struct PyScenario {
-    scenario: Scenario,
-    text: String,
-    file: String,
-    /// The directory of the file it was read from: where a command table it names is read.
-    dir: Option<PathBuf>,
-}
-
-/// Reads the command table a scenario in `dir` names, as the CLI does (relative to the
-/// scenario's directory, a regular file of at most 256 MiB).
-fn table_reader(dir: PathBuf) -> impl Fn(&str) -> Result<(String, String), String> {
-    move |name: &str| {
-        let p = dir.join(name);
-        read_capped_plain(&p, MAX_TABLE_BYTES).map(|t| (p.display().to_string(), t))
-    }
-}
-
-impl PyScenario {
-    fn parse(py: Python<'_>, text: String, file: String) -> PyResult<Self> {
-        let parsed = py.detach(|| Scenario::from_toml_str(&text, &file));
-        let scenario = parsed.map_err(|e| py_err(py, e))?;
-        Ok(Self {
-            scenario,
-            text,
-            file,
-            dir: None,
-        })
-    }
-}
-
-#[pymethods]
-impl PyScenario {
-    /// Parses a scenario from TOML text (the schema of docs/scenario.md). `file` names it in
-    /// error messages (default `<scenario>`).
-    #[staticmethod]
-    #[pyo3(signature = (text, file = None))]
-    fn from_toml(py: Python<'_>, text: String, file: Option<String>) -> PyResult<Self> {
-        Self::parse(py, text, file.unwrap_or_else(|| "<scenario>".into()))
-    }
-
-    /// Reads and parses a scenario file (a regular file of at most 16 MiB, as the CLI reads);
-    /// a command table it names (`[command] profile = "table"`, `file`) is read relative to
-    /// the file's directory, as the CLI reads it (a regular file of at most 256 MiB).
-    #[staticmethod]
-    fn from_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let text = read_capped(&path, MAX_TOML_BYTES)?;
-        let file = path.display().to_string();
-        let dir = path.parent().map(PathBuf::from).unwrap_or_default();
-        let read = table_reader(dir.clone());
-        let parsed = py.detach(|| Scenario::from_toml_str_with_files(&text, &file, &read));
-        let scenario = parsed.map_err(|e| py_err(py, e))?;
-        Ok(Self {
-            scenario,
-            text,
-            file,
-            dir: Some(dir),
-        })
-    }
-
-    /// A scenario from a dict shaped like the TOML file (`{"arm": {"mass_kg": 0.6}, ...}`):
-    /// written as TOML and parsed by the same parser, so with the same checks and messages.
-    #[staticmethod]
-    fn from_dict(py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let toml::Value::Table(table) = py_to_toml(d.as_any(), "")? else {
-            return Err(PyTypeError::new_err("a scenario dict must be a dict"));
-        };
-        let text = toml::to_string(&table)
-            .map_err(|e| PyValueError::new_err(format!("cannot write the dict as TOML: {e}")))?;
-        Self::parse(py, text, "<dict>".into())
-    }
-
-    /// The paper's apparatus and Fig. 4's move (the scenario `flexarm params`/`simulate` use
-    /// without a file): the empty TOML text.
-    #[staticmethod]
-    fn paper(py: Python<'_>) -> PyResult<Self> {
-        // No file name: the scenario keeps the paper's own name, as the CLI's default does.
-        Self::parse(py, String::new(), String::new())
-    }
-
-    /// The TOML text the scenario was parsed from.
-    fn to_toml(&self) -> &str {
-        &self.text
-    }
-
-    /// The scenario's name (its `name` key, else the file's stem).
-    #[getter]
-    fn name(&self) -> &str {
-        self.scenario.name()
-    }
-
-    /// The file name used in messages.
-    #[getter]
-    fn file(&self) -> &str {
-        &self.file
-    }
-
-    /// Whether the scenario has `[hardware]` (a sampled-data run).
-    #[getter]
-    fn has_hardware(&self) -> bool {
-        self.scenario.hardware().is_some()
-    }
-
-    /// Whether the scenario has `[feedback]` (arm-tip feedback: `analyze` applies).
-    #[getter]
-    fn has_feedback(&self) -> bool {
-        self.scenario.feedback().is_some()
-    }
-
-    fn __repr__(&self) -> String {
-        format!("Scenario({:?}, file={:?})", self.scenario.name(), self.file)
-    }
-}
-
-/// The text of the regular file at `path`, at most `cap` bytes.
-fn read_capped(path: &std::path::Path, cap: u64) -> PyResult<String> {
-    read_capped_plain(path, cap).map_err(PyOSError::new_err)
-}
-
-/// [`read_capped`] without Python: the reason as a plain message (usable without the GIL).
-fn read_capped_plain(path: &std::path::Path, cap: u64) -> Result<String, String> {
-    let shown = path.display();
-    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read `{shown}`: {e}"))?;
-    if !meta.is_file() {
-        return Err(format!("`{shown}` is not a regular file"));
-    }
-    if meta.len() > cap {
-        return Err(format!(
-            "`{shown}` has {} bytes, more than the {cap} allowed",
-            meta.len()
-        ));
-    }
-    std::fs::read_to_string(path).map_err(|e| format!("cannot read `{shown}`: {e}"))
-}
-
-/// A Python value (dict, list/tuple, bool, int, float, str, numpy scalar or array) as TOML;
-/// `path` is the dotted key for messages.
-fn py_to_toml(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
-    let at = || {
-        if path.is_empty() {
-            String::new()
-        } else {
-            format!(" at `{path}`")
-        }
-    };
-    if let Ok(d) = v.cast::<PyDict>() {
-        let mut t = toml::Table::new();
-        for (k, val) in d.iter() {
-            let key: String = k
-                .extract()
-                .map_err(|_| PyTypeError::new_err(format!("dict keys must be strings{}", at())))?;
-            let sub = if path.is_empty() {
-                key.clone()
-            } else {
-                format!("{path}.{key}")
-            };
-            t.insert(key, py_to_toml(&val, &sub)?);
-        }
-        return Ok(toml::Value::Table(t));
-    }
-    if v.is_instance_of::<PyBool>() {
-        return Ok(toml::Value::Boolean(v.extract()?));
-    }
-    if v.is_instance_of::<PyInt>() {
-        return match v.extract::<i64>() {
-            Ok(i) => Ok(toml::Value::Integer(i)),
-            Err(_) => Ok(toml::Value::Float(v.extract()?)),
-        };
-    }
-    if v.is_instance_of::<PyFloat>() {
-        return Ok(toml::Value::Float(v.extract()?));
-    }
-    if v.is_instance_of::<PyString>() {
-        return Ok(toml::Value::String(v.extract()?));
-    }
-    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-        let items: PyResult<Vec<toml::Value>> =
-            v.try_iter()?.map(|x| py_to_toml(&x?, path)).collect();
-        return Ok(toml::Value::Array(items?));
-    }
-    // numpy arrays and scalars (np.float64 is a float; np.int64, np.bool_ and arrays are not).
-    if v.hasattr("tolist")? {
-        let plain = v.call_method0("tolist")?;
-        if !plain.is(v) {
-            return py_to_toml(&plain, path);
-        }
-    }
-    Err(PyTypeError::new_err(format!(
-        "cannot write a {} as a TOML value{}: use a dict, list, bool, int, float or str",
-        v.get_type().name()?,
-        at()
-    )))
-}
-
 /// A JSON text as Python objects (`json.loads`): the same object `flexarm … --json` prints.
-fn json_to_py<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn json_to_py<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     py.import("json")?.call_method1("loads", (text,))
 }
 
-fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
+pub(crate) fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
     serde_json::to_string(v)
-        .map_err(|e| PyValueError::new_err(format!("cannot write the result as JSON: {e}")))
+        .map_err(|e| Error::new_err(format!("cannot write the result as JSON: {e}")))
 }
 
 fn deg(v: &[f64]) -> Vec<f64> {
@@ -366,122 +168,29 @@ fn params<'py>(py: Python<'py>, scenario: &Bound<'py, PyScenario>) -> PyResult<B
     json_to_py(py, &to_json(&report)?)
 }
 
-/// Runs a sweep of `base` over `vary` (a dict: dotted scenario key → list of values, or
-/// `{"from": …, "to": …, "steps": …, "scale": "log"}`), as `flexarm sweep` runs a sweep file
-/// with `combine`, on all cores with the GIL released. `shard = (k, n)` runs combinations
-/// k, k+n, … only. Returns the columns of `sweep.csv` (varied keys, results, `combination`).
-#[pyfunction]
-#[pyo3(signature = (base, vary, combine = "grid", shard = None))]
-fn sweep<'py>(
-    py: Python<'py>,
-    base: &Bound<'py, PyScenario>,
-    vary: &Bound<'py, PyDict>,
-    combine: &str,
-    shard: Option<(usize, usize)>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let shard = match shard {
-        Some((k, n)) => Shard::new(k, n).map_err(|e| py_err(py, e))?,
-        None => Shard::WHOLE,
-    };
-    let text = sweep_text(vary, combine)?;
-    let b = base.get();
-    let sweep = py
-        .detach(|| {
-            let spec = SweepSpec::from_toml_str(&text, "<sweep>")?;
-            match &b.dir {
-                // A base read from a file reads its command table as `from_file` did.
-                Some(dir) => Sweep::with_files(spec, &b.text, &b.file, &table_reader(dir.clone())),
-                None => Sweep::new(spec, &b.text, &b.file),
-            }
-        })
-        .map_err(|e| py_err(py, e))?;
-    let rows = py.detach(|| sweep.run(shard)).map_err(|e| py_err(py, e))?;
-    sweep_columns(py, &sweep, &rows)
-}
-
-/// The text of a sweep file over `vary` (its keys in the dict's order, which is the axes'
-/// order: one `key = value` line each, ranges as inline tables).
-fn sweep_text(vary: &Bound<'_, PyDict>, combine: &str) -> PyResult<String> {
-    let mut text = format!(
-        "base = \"<base scenario>\"\ncombine = {}\n[vary]\n",
-        toml::Value::String(combine.into())
-    );
-    for (k, v) in vary.iter() {
-        let key: String = k
-            .extract()
-            .map_err(|_| PyTypeError::new_err("the keys of `vary` must be strings"))?;
-        let value = py_to_toml(&v, &format!("vary.{key}"))?;
-        text.push_str(&format!(
-            "{} = {}\n",
-            toml::Value::String(key),
-            inline_toml(&value)
-        ));
-    }
-    Ok(text)
-}
-
-/// A TOML value on one line (tables inline).
-fn inline_toml(v: &toml::Value) -> String {
-    match v {
-        toml::Value::Table(t) => {
-            let items: Vec<String> = t
-                .iter()
-                .map(|(k, x)| format!("{} = {}", toml::Value::String(k.clone()), inline_toml(x)))
-                .collect();
-            format!("{{ {} }}", items.join(", "))
-        }
-        toml::Value::Array(a) => {
-            let items: Vec<String> = a.iter().map(inline_toml).collect();
-            format!("[{}]", items.join(", "))
-        }
-        other => other.to_string(),
-    }
-}
-
-/// The columns of a sweep's rows: each varied key (float64, or str when any value is text),
-/// the result columns (float64 with NaN for no value; `stable` bool) and `combination` (int64).
-fn sweep_columns<'py>(
-    py: Python<'py>,
-    sweep: &Sweep,
-    rows: &[SweepRow],
-) -> PyResult<Bound<'py, PyDict>> {
-    let out = PyDict::new(py);
-    let np_array = py.import("numpy")?.getattr("array")?;
-    for (a, axis) in sweep.spec.axes.iter().enumerate() {
-        let values: Vec<&SweepValue> = rows.iter().map(|r| sweep.spec.values(r.index)[a]).collect();
-        let numbers: Option<Vec<f64>> = values.iter().map(|v| v.as_number()).collect();
-        match numbers {
-            Some(x) => out.set_item(&axis.key, x.into_pyarray(py))?,
-            None => {
-                let cells: Vec<String> = values.iter().map(|v| v.to_cell()).collect();
-                out.set_item(&axis.key, np_array.call1((PyList::new(py, cells)?,))?)?
+/// ` (did you mean "x"?)` for the closest of `names` within two edits, else nothing.
+fn did_you_mean(given: &str, names: &[&str]) -> String {
+    fn edits(a: &str, b: &str) -> usize {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut prev = row[0];
+            row[0] = i + 1;
+            for (j, cb) in b.iter().enumerate() {
+                let cur = row[j + 1];
+                row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+                prev = cur;
             }
         }
+        row[b.len()]
     }
-    for name in RESULT_COLUMNS {
-        if name == "stable" {
-            let v: Vec<bool> = rows.iter().map(|r| r.stable).collect();
-            out.set_item(name, v.into_pyarray(py))?;
-        } else {
-            let v: Vec<f64> = rows
-                .iter()
-                .map(|r| r.value(name).unwrap_or(f64::NAN))
-                .collect();
-            out.set_item(name, v.into_pyarray(py))?;
-        }
-    }
-    let idx: Vec<i64> = rows.iter().map(|r| r.index as i64).collect();
-    out.set_item(COMBINATION_COLUMN, idx.into_pyarray(py))?;
-    Ok(out)
-}
-
-/// The number of combinations of a sweep of `base` over `vary` (to plan shards).
-#[pyfunction]
-#[pyo3(signature = (vary, combine = "grid"))]
-fn sweep_len(py: Python<'_>, vary: &Bound<'_, PyDict>, combine: &str) -> PyResult<usize> {
-    let text = sweep_text(vary, combine)?;
-    let spec = SweepSpec::from_toml_str(&text, "<sweep>").map_err(|e| py_err(py, e))?;
-    Ok(spec.len())
+    names
+        .iter()
+        .map(|n| (edits(given, n), *n))
+        .filter(|(d, _)| *d <= 2)
+        .min()
+        .map(|(_, n)| format!(" (did you mean \"{n}\"?)"))
+        .unwrap_or_default()
 }
 
 fn hold_of(name: &str) -> PyResult<Hold> {
@@ -489,8 +198,9 @@ fn hold_of(name: &str) -> PyResult<Hold> {
         "auto" => Ok(Hold::Auto),
         "linear" => Ok(Hold::Linear),
         "zoh" => Ok(Hold::Zoh),
-        _ => Err(PyValueError::new_err(format!(
-            "hold must be \"auto\", \"linear\" or \"zoh\", not {name:?}"
+        _ => Err(Error::new_err(format!(
+            "invalid `hold`: must be \"auto\", \"linear\" or \"zoh\", not {name:?}{}",
+            did_you_mean(name, &["auto", "linear", "zoh"])
         ))),
     }
 }
@@ -501,7 +211,7 @@ fn channel_of(name: &str) -> PyResult<Channel> {
         "arm" | "arm_rad" => Ok(Channel::Arm),
         "deflection" | "deflection_rad" => Ok(Channel::Deflection),
         "accel" | "accel_rad_s2" => Ok(Channel::Accel),
-        _ => Err(PyValueError::new_err(format!(
+        _ => Err(Error::new_err(format!(
             "unknown channel {name:?}: use \"servo_rad\", \"arm_rad\", \"deflection_rad\" or \
              \"accel_rad_s2\""
         ))),
@@ -552,7 +262,7 @@ fn identify_csv<'py>(
     hold: &str,
     max_iterations: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let text = read_capped(&path, MAX_TABLE_BYTES)?;
+    let text = read_capped(py, &path, MAX_TABLE_BYTES)?;
     let options = Options {
         hold: hold_of(hold)?,
         max_iterations,
@@ -631,10 +341,19 @@ fn design_shaper<'py>(
         .map(|i| ShaperKind::ALL[i])
         .filter(|k| *k != ShaperKind::Custom)
         .ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "unknown shaper {kind:?}: use one of zv, zvd, zvdd, mzv, ei, 2hump_ei, 3hump_ei"
+            Error::new_err(format!(
+                "invalid `kind`: unknown shaper {kind:?}: use one of zv, zvd, zvdd, mzv, ei, \
+                 2hump_ei, 3hump_ei{}",
+                did_you_mean(kind, &ShaperKind::NAMES[..7])
             ))
         })?;
+    // The library names the design frequency `frequency_hz` (the `[shaper]` key); here the
+    // argument is `omega_rad_s`.
+    if !(omega_rad_s.is_finite() && omega_rad_s > 0.0) {
+        return Err(Error::new_err(format!(
+            "invalid `omega_rad_s`: must be positive and finite, not {omega_rad_s}"
+        )));
+    }
     let imp = flexarm::shaper::design(k, omega_rad_s, damping_ratio, vibration_tolerance)
         .map_err(|e| py_err(py, e))?;
     Ok((
@@ -661,14 +380,18 @@ fn residual_vibration(
 #[pymodule]
 fn _flexarm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // Load numpy's C API now, at import: loaded lazily by the first array a call returns, a
+    // pending KeyboardInterrupt would make that import fail inside pyo3 (a PanicException).
+    let _ = numpy::PyArray1::<f64>::zeros(py, 0, false);
     m.add("Error", py.get_type::<Error>())?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add_class::<PyScenario>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep_len, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_len, m)?)?;
+    m.add_function(wrap_pyfunction!(loops::loop_transfer_functions, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(identify_csv, m)?)?;
     m.add_function(wrap_pyfunction!(design_shaper, m)?)?;

@@ -27,3 +27,32 @@ def test_dask_sweep_on_a_local_cluster():
     # 3 x 3 x 3 = 27 combinations in 4 shards on 2 worker processes, checked against the whole.
     table = mod.main(["--steps", "3", "--shards", "4", "--workers", "2", "--check"])
     assert len(table["combination"]) == 27
+
+
+def test_the_paper_notebook_runs():
+    """examples/paper.ipynb executed top to bottom (nbclient), every cell without error."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    pytest.importorskip("ipykernel")
+    nb = nbformat.read(EXAMPLES / "paper.ipynb", as_version=4)
+    client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                                     resources={"metadata": {"path": str(EXAMPLES)}})
+    client.execute()
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
+    assert "command_to_tip vs the simulation" in text
+    pngs = [o for o in outputs if o.output_type == "display_data" and "image/png" in o.data]
+    assert len(pngs) >= 4, "the notebook draws Figs. 4, 8, the Bode plot and the heatmap"
+
+
+def test_examples_pass_mypy_strict():
+    """The stubs (py.typed, _flexarm.pyi) type the examples under `mypy --strict`."""
+    pytest.importorskip("mypy")
+    import flexarm
+
+    o = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental",
+                        "--ignore-missing-imports", str(EXAMPLES / "paper.py"), str(EXAMPLES / "dask_sweep.py")],
+                       capture_output=True, text=True)
+    assert o.returncode == 0, o.stdout + o.stderr
+    assert flexarm.__file__

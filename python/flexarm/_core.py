@@ -1,0 +1,269 @@
+"""Scenarios in, results out: ``simulate``, ``params``, ``sweep``, the shapers, and the checks of
+Python arguments (numbers, shards, paths)."""
+
+from __future__ import annotations
+
+import numbers
+import os
+from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _flexarm
+from ._flexarm import Error, Scenario
+
+ScenarioLike = Union[Scenario, str, "os.PathLike[str]", Mapping[str, Any]]
+
+
+def _scenario(s: Any) -> Scenario:
+    """A Scenario from a Scenario, a path or a dict."""
+    if isinstance(s, Scenario):
+        return s
+    if isinstance(s, Mapping):
+        return Scenario.from_dict(dict(s))
+    if isinstance(s, (str, os.PathLike)):
+        return Scenario.from_file(os.fspath(s))
+    raise TypeError(f"expected a flexarm.Scenario, a path or a dict, not {type(s).__name__}")
+
+
+def _number(name: str, v: Any) -> float:
+    """``v`` as a float: a real number (int, float, numpy scalar), never a string or a bool."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
+        raise TypeError(f"`{name}` must be a real number, not {type(v).__name__} {v!r}")
+    return float(v)
+
+
+def _shard(shard: Any) -> Optional[Tuple[int, int]]:
+    if shard is None:
+        return None
+    bad = TypeError(
+        f"`shard` must be a pair (k, n) of whole numbers, 0 <= k < n, not {shard!r}"
+    )
+    try:
+        k, n = shard
+    except (TypeError, ValueError):
+        raise bad from None
+    if not all(isinstance(x, numbers.Integral) and not isinstance(x, bool) for x in (k, n)):
+        raise bad
+    if k < 0 or n < 1 or k >= n:
+        raise Error(f"invalid `shard`: ({k}, {n}) is not 0 <= k < n")
+    return int(k), int(n)
+
+
+class Simulation:
+    """The simulated response of a scenario, as ``flexarm simulate`` computes it.
+
+    Attributes
+    ----------
+    t_s, command_deg, corrected_command_deg, servo_deg, arm_deg : numpy.ndarray
+        float64, one sample per step from 0 to the duration; with ``[hardware]`` also
+        ``motor_deg``, ``tip_measured_deg``, ``accel_measured_deg_s2``,
+        ``velocity_estimate_deg_s``, ``drive_command_deg_s`` (``drive_command_deg`` for a
+        position drive), ``fault`` (0 none, 1 stale, 1x non-finite, 2x out of range) and
+        ``saturated`` (bool).
+    columns : dict of str to numpy.ndarray
+        All of them in ``response.csv``'s order (``saturated`` last, which the CSV lacks).
+    metrics : dict
+        The ``metrics.json`` object: ``overshoot_deg``, ``residual_vibration_deg``,
+        ``settling_time_s``, ``velocity_lag_deg``, ``max_tracking_error_deg``,
+        ``peak_command_deg``, ``peak_servo_velocity_deg_s``, ... (``None`` where undefined).
+    scenario : Scenario
+        The scenario simulated.
+    """
+
+    def __init__(
+        self, scenario: Scenario, columns: Dict[str, np.ndarray], metrics: Dict[str, Any]
+    ) -> None:
+        self.scenario = scenario
+        self.columns = columns
+        self.metrics = metrics
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        cols: Optional[Dict[str, np.ndarray]] = self.__dict__.get("columns")
+        if cols is not None and name in cols:
+            return cols[name]
+        raise AttributeError(f"Simulation has no attribute or column {name!r}")
+
+    def __dir__(self) -> Any:
+        return sorted(set(super().__dir__()) | set(self.columns))
+
+    @property
+    def sampled(self) -> bool:
+        """Whether this is a sampled-data run (``[hardware]``)."""
+        return "motor_deg" in self.columns
+
+    def __len__(self) -> int:
+        return len(self.columns["t_s"])
+
+    def to_pandas(self) -> Any:
+        """The columns as a ``pandas.DataFrame`` indexed by ``t_s`` (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as e:
+            raise ImportError("Simulation.to_pandas() needs pandas: pip install pandas") from e
+        return pd.DataFrame(self.columns).set_index("t_s")
+
+    def plot(self, ax: Any = None) -> Any:
+        """Draws command, corrected command, servo and arm tip against time (needs
+        matplotlib). Returns the figure."""
+        from ._plot import plot_simulation
+
+        return plot_simulation(self, ax)
+
+    def _summary(self) -> Dict[str, str]:
+        m = self.metrics
+
+        def f(key: str, unit: str) -> str:
+            v = m.get(key)
+            return "none" if v is None else f"{v:.4g} {unit}"
+
+        return {
+            "scenario": self.scenario.name,
+            "samples": f"{len(self)} ({'sampled-data' if self.sampled else 'continuous'})",
+            "overshoot": f("overshoot_deg", "deg"),
+            "residual vibration": f("residual_vibration_deg", "deg"),
+            "settling time": f("settling_time_s", "s"),
+            "max tracking error": f("max_tracking_error_deg", "deg"),
+        }
+
+    def __repr__(self) -> str:
+        return (
+            f"Simulation({self.scenario.name!r}, {len(self)} samples, "
+            f"{'sampled-data' if self.sampled else 'continuous'})"
+        )
+
+    def _repr_html_(self) -> str:
+        from html import escape
+
+        body = "".join(
+            f"<tr><th>{escape(k)}</th><td>{escape(v)}</td></tr>" for k, v in self._summary().items()
+        )
+        return f'<table class="flexarm-simulation">{body}</table>'
+
+    def _repr_pretty_(self, p: Any, cycle: bool) -> None:
+        p.text("Simulation\n" + "\n".join(f"  {k}: {v}" for k, v in self._summary().items()))
+
+
+def simulate(scenario: ScenarioLike) -> Simulation:
+    """Simulates a scenario exactly, as ``flexarm simulate`` does.
+
+    Parameters
+    ----------
+    scenario : Scenario, path or dict
+        The engine follows it: the servo loop, the arm-tip loop, or with ``[hardware]`` the
+        sampled-data run of the digital controller.
+
+    Returns
+    -------
+    Simulation
+        The response columns (degrees) and the metrics.
+
+    Raises
+    ------
+    flexarm.ScenarioError
+        An invalid scenario (``key``, ``line``, ``column``).
+    flexarm.Error
+        A run that cannot be done (e.g. an unstable loop, refused with its reason).
+    FileNotFoundError
+        A path that does not exist.
+
+    Examples
+    --------
+    >>> import flexarm
+    >>> sim = flexarm.simulate(flexarm.paper())
+    >>> round(sim.metrics["velocity_lag_deg"], 3)
+    8.745
+    """
+    s = _scenario(scenario)
+    columns, metrics = _flexarm.simulate(s)
+    return Simulation(s, columns, metrics)
+
+
+def params(scenario: Optional[ScenarioLike] = None) -> Dict[str, Any]:
+    """The ``flexarm params --json`` object (the paper's Table without a scenario).
+
+    Returns
+    -------
+    dict
+        ``omega_a_rad_s``, ``omega_a_hz``, ``zeta_d``, ``zeta_a``, ... as the CLI prints them.
+    """
+    return _flexarm.params(Scenario.paper() if scenario is None else _scenario(scenario))
+
+
+def design_shaper(
+    kind: str, omega_rad_s: float, damping_ratio: float, vibration_tolerance: float = 0.05
+) -> Tuple[np.ndarray, np.ndarray]:
+    """An input shaper from its closed form.
+
+    Parameters
+    ----------
+    kind : str
+        ``zv``, ``zvd``, ``zvdd``, ``mzv``, ``ei``, ``2hump_ei`` or ``3hump_ei`` (the
+        ``[shaper]`` names).
+    omega_rad_s : float
+        The mode's natural frequency (rad/s), positive.
+    damping_ratio : float
+        The mode's damping ratio, in [0, 1).
+    vibration_tolerance : float
+        The EI family's tolerated residual (fraction), default 0.05.
+
+    Returns
+    -------
+    times_s, amplitudes : numpy.ndarray
+
+    Raises
+    ------
+    flexarm.Error
+        An unknown kind (with "did you mean"), or a value out of range, naming the argument.
+    TypeError
+        A non-number where a number belongs.
+    """
+    if not isinstance(kind, str):
+        raise TypeError(f"`kind` must be a str, not {type(kind).__name__}")
+    return _flexarm.design_shaper(
+        kind,
+        _number("omega_rad_s", omega_rad_s),
+        _number("damping_ratio", damping_ratio),
+        _number("vibration_tolerance", vibration_tolerance),
+    )
+
+
+def residual_vibration(
+    times_s: Sequence[float], amplitudes: Sequence[float], omega_rad_s: float, damping_ratio: float
+) -> float:
+    """The residual vibration of an impulse sequence on a mode.
+
+    Returns
+    -------
+    float
+        The amplitude left after the shaped move, as a fraction of an unshaped step's (0: none).
+    """
+    return _flexarm.residual_vibration(
+        [_number("times_s", t) for t in times_s],
+        [_number("amplitudes", a) for a in amplitudes],
+        _number("omega_rad_s", omega_rad_s),
+        _number("damping_ratio", damping_ratio),
+    )
+
+
+ProgressLike = Union[None, bool, Callable[[int, int], Any]]
+
+
+def _progress(progress: ProgressLike, total: int) -> Tuple[Optional[Callable[[int, int], Any]], Any]:
+    """The callback for the native sweep, and a tqdm bar to close (or None)."""
+    if progress is None or progress is False:
+        return None, None
+    if progress is True:
+        try:
+            from tqdm.auto import tqdm
+        except ImportError as e:
+            raise ImportError("sweep(progress=True) needs tqdm: pip install tqdm") from e
+        bar = tqdm(total=total, unit="run")
+
+        def update(done: int, _total: int) -> None:
+            bar.update(done - bar.n)
+
+        return update, bar
+    if not callable(progress):
+        raise TypeError("`progress` must be None, True (a tqdm bar) or a callable(done, total)")
+    return progress, None

@@ -1,0 +1,346 @@
+"""Issue 27: the package as a Python control engineer expects it — Ctrl-C, pickling, transfer
+functions named for what they are, errors, identify from arrays, editing, numpy-shaped results,
+reprs, plots, the namespace."""
+import copy
+import math
+import os
+import pathlib
+import pickle
+import signal
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import flexarm
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
+
+
+def ex(name):
+    return EXAMPLES / name
+
+
+# --- defect 1: Ctrl-C during a sweep ----------------------------------------------------------
+
+INTERRUPTED = textwrap.dedent(
+    """
+    import sys, time
+    import flexarm
+    base = flexarm.Scenario.from_file(sys.argv[1])
+    # 10^6 combinations: minutes of work; nothing before returned a numpy array.
+    vary = {"arm.mass_kg": {"from": 0.3, "to": 1.2, "steps": 1000000}}
+    print("start", flush=True)
+    t0 = time.perf_counter()
+    try:
+        flexarm.sweep(base, vary)
+    except KeyboardInterrupt:
+        print("interrupted after %.1f s" % (time.perf_counter() - t0), flush=True)
+        sys.exit(3)
+    print("finished", flush=True)
+    """
+)
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT")
+def test_ctrl_c_interrupts_a_sweep_that_is_the_first_array_call(tmp_path):
+    script = tmp_path / "interrupt.py"
+    script.write_text(INTERRUPTED)
+    p = subprocess.Popen([sys.executable, str(script), str(ex("fig08-quintic-full.toml"))],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "start"
+    import time
+
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    try:
+        out, err = p.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        pytest.fail("the sweep did not stop on SIGINT")
+    assert p.returncode == 3, (out, err)
+    assert "interrupted" in out
+    assert "PanicException" not in err and "capsule" not in err
+
+
+def test_progress_callback_counts_every_combination(example):
+    base = flexarm.Scenario.from_file(example("fig08-quintic-full.toml"))
+    seen = []
+    vary = {"arm.mass_kg": {"from": 0.4, "to": 1.0, "steps": 300}}
+    r = flexarm.sweep(base, vary, progress=lambda done, total: seen.append((done, total)))
+    assert seen[-1] == (300, 300)
+    assert all(b[0] > a[0] for a, b in zip(seen, seen[1:])) and len(seen) > 1
+    assert r.rows == 300
+    # A callback that raises stops the sweep with its exception.
+    def stop(done, total):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        flexarm.sweep(base, vary, progress=stop)
+
+
+# --- defect 3: pickling ------------------------------------------------------------------------
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: flexarm.paper(),
+        lambda: flexarm.Scenario.from_file(ex("fig11-double-lead.toml")),
+        lambda: flexarm.Scenario.from_file(ex("table/table-full.toml")),  # reads a command table
+        lambda: flexarm.Scenario.from_dict({"arm": {"mass_kg": 0.7}}),
+    ],
+)
+def test_scenarios_pickle_and_deepcopy(make):
+    s = make()
+    for t in (pickle.loads(pickle.dumps(s)), copy.deepcopy(s), copy.copy(s)):
+        assert isinstance(t, flexarm.Scenario)
+        assert t == s and t.to_toml() == s.to_toml() and t.file == s.file and t.name == s.name
+    assert flexarm.Scenario.from_dict({"arm": {"mass_kg": 0.8}}) != s
+
+
+def test_simulation_and_analysis_pickle():
+    s = flexarm.Scenario.from_file(ex("fig11-double-lead.toml"))
+    sim = flexarm.simulate(s)
+    back = pickle.loads(pickle.dumps(sim))
+    assert back.metrics == sim.metrics and back.scenario == s
+    assert all(np.array_equal(back.columns[c], sim.columns[c]) for c in sim.columns)
+    assert np.array_equal(back.arm_deg, sim.arm_deg)
+    a = flexarm.analyze(s)
+    b = pickle.loads(pickle.dumps(a))
+    assert dict(b) == dict(a) and b.command_to_tip == a.command_to_tip
+    d = copy.deepcopy(a)
+    assert d.plant == a.plant
+
+
+def test_dask_client_submit_simulate_and_sweep():
+    distributed = pytest.importorskip("dask.distributed")
+    s = flexarm.Scenario.from_file(ex("fig08-quintic-full.toml"))
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        sim = client.submit(flexarm.simulate, s).result()
+        rows = client.submit(flexarm.sweep, s, {"arm.mass_kg": [0.5, 0.6]}).result()
+    assert sim.metrics == flexarm.simulate(s).metrics
+    assert np.array_equal(rows["residual_vibration_deg"],
+                          flexarm.sweep(s, {"arm.mass_kg": [0.5, 0.6]})["residual_vibration_deg"])
+
+
+# --- defect 4: transfer functions named for what they are ---------------------------------------
+
+@pytest.mark.parametrize("name", ["fig11-double-lead.toml", "fig13-pd-forward.toml",
+                                  "fig04-spline-none.toml"])
+def test_command_to_tip_and_servo_are_what_the_simulation_does(name):
+    """python-control's forward_response of command_to_tip/command_to_servo, driven by the
+    simulated command, is the simulated arm tip/servo (an independent integrator)."""
+    control = pytest.importorskip("control")
+    s = flexarm.Scenario.from_file(ex(name))
+    a = flexarm.analyze(s)
+    sim = flexarm.simulate(s)
+    t, u = sim.t_s, np.deg2rad(sim.command_deg)
+    for tf, column in ((a.command_to_tip, "arm_deg"), (a.command_to_servo, "servo_deg")):
+        sys_ = tf.to_control()
+        y = np.rad2deg(control.forced_response(sys_, T=t, U=u).outputs)
+        err = np.max(np.abs(y - sim.columns[column]))
+        assert err < 1e-3, (tf.name, err)  # forward_response holds the input between samples
+    if a["loop"] == "tip_feedback" and name != "fig13-pd-forward.toml":
+        # The old `closed_loop`, L/(1 + L), is not command -> tip when H != 1.
+        T = control.forced_response(a.complementary_sensitivity.to_control(), T=t, U=u).outputs
+        assert np.max(np.abs(np.rad2deg(T) - sim.arm_deg)) > 1.0
+
+
+def test_the_loop_is_built_from_p_c_h():
+    a = flexarm.analyze(flexarm.Scenario.from_file(ex("fig13-pd-forward.toml")))
+    g = a["gain_per_s"]
+    w = np.logspace(-1, 3, 50)
+    L = g * a.forward.frequency_response(w) * a.feedback.frequency_response(w) * \
+        a.plant.frequency_response(w)
+    assert np.allclose(L, a.open_loop.frequency_response(w), rtol=1e-12)
+    S, T = a.sensitivity.frequency_response(w), a.complementary_sensitivity.frequency_response(w)
+    assert np.allclose(S + T, 1.0, rtol=1e-12)
+    Ltf = a.command_to_tip.frequency_response(w)
+    assert np.allclose(Ltf, g * a.forward.frequency_response(w) * a.plant.frequency_response(w)
+                       / (1 + L), rtol=1e-10)
+    sys_ = a.command_to_tip.to_control()
+    assert sys_.name == "command_to_tip"
+    assert sys_.input_labels == ["command_rad"] and sys_.output_labels == ["tip_rad"]
+    assert a.open_loop.num_descending.tolist() == a.open_loop.num[::-1].tolist()
+
+
+def test_servo_position_has_no_compensators():
+    a = flexarm.analyze(flexarm.paper())
+    with pytest.raises(flexarm.Error, match="no compensators"):
+        a.plant
+
+
+# --- defect 5: errors ---------------------------------------------------------------------------
+
+def test_errors_name_the_argument_and_are_flexarm_errors(tmp_path):
+    with pytest.raises(flexarm.Error, match="omega_rad_s"):
+        flexarm.design_shaper("zv", -1.0, 0.01)
+    with pytest.raises(flexarm.Error, match='did you mean "zv'):
+        flexarm.design_shaper("zvv", 7.4, 0.01)
+    with pytest.raises(TypeError, match="omega_rad_s"):
+        flexarm.design_shaper("zv", "7.4", 0.01)
+    with pytest.raises(flexarm.Error, match='did you mean "zoh"'):
+        flexarm.identify(t_s=[0.0, 1.0], command_rad=[0.0, 0.0], servo_rad=[0.0, 0.0], hold="zho")
+    with pytest.raises(TypeError, match="shard"):
+        flexarm.sweep(flexarm.paper(), {"arm.mass_kg": [0.5]}, shard=(0, 2.0))
+    with pytest.raises(flexarm.Error, match="shard"):
+        flexarm.sweep(flexarm.paper(), {"arm.mass_kg": [0.5]}, shard=(-1, 2))
+
+
+def test_missing_files_and_toml_text_passed_as_a_path(tmp_path):
+    missing = tmp_path / "nope.toml"
+    with pytest.raises(FileNotFoundError) as e:
+        flexarm.Scenario.from_file(missing)
+    assert e.value.errno == 2 and e.value.filename == str(missing)
+    with pytest.raises(FileNotFoundError):
+        flexarm.identify(tmp_path / "nope.csv")
+    with pytest.raises(FileNotFoundError, match="from_toml"):
+        flexarm.simulate("[arm]\nmass_kg = 0.6\n")
+    with pytest.raises(IsADirectoryError):
+        flexarm.Scenario.from_file(tmp_path)
+
+
+# --- defect 6: identify from arrays speaks arrays ---------------------------------------------
+
+def _paper_log():
+    sim = flexarm.simulate(flexarm.paper())
+    r = np.deg2rad
+    return dict(t_s=sim.t_s, command_rad=r(sim.corrected_command_deg), servo_rad=r(sim.servo_deg),
+                arm_rad=r(sim.arm_deg))
+
+
+def test_identify_from_arrays_speaks_arrays():
+    log = _paper_log()
+    bad = dict(log, servo_rad=log["servo_rad"].copy())
+    bad["servo_rad"][0] = np.nan
+    with pytest.raises(flexarm.Error, match=r"`servo_rad\[0\]`") as e:
+        flexarm.identify(**bad)
+    assert "row" not in str(e.value) and "_deg" not in str(e.value)
+    with pytest.raises(flexarm.Error, match="arm_rad.*4999 samples.*5001"):
+        flexarm.identify(**dict(log, arm_rad=log["arm_rad"][:-2]))
+    with pytest.raises(TypeError, match="not both"):
+        flexarm.identify(ex("identify") / "x.csv", **log)
+    r = flexarm.identify(**log)
+    assert not any("_deg" in n for n in r["notes"]), r["notes"]
+    assert any("command_rad" in n for n in r["notes"]), r["notes"]
+
+
+def test_identify_returns_the_identified_scenario():
+    log = _paper_log()
+    base = flexarm.Scenario.from_file(ex("fig08-quintic-full.toml"))
+    r = flexarm.identify(**log, base=base)
+    s = r["scenario"]
+    assert isinstance(s, flexarm.Scenario) and s.name.startswith("Identified (")
+    p = flexarm.params(s)
+    assert p["gain_per_s"] == pytest.approx(3.4, rel=1e-4)
+    assert p["omega_a_rad_s"] == pytest.approx(math.sqrt(33.0 / 0.6), rel=1e-4)
+    # The rest is the base's: the quintic with the full correction.
+    assert s.to_dict()["feedforward"] == {"correction": "full"}
+
+
+# --- editing -------------------------------------------------------------------------------------
+
+def test_to_dict_replace_and_eq():
+    s = flexarm.Scenario.from_file(ex("fig08-quintic-full.toml"))
+    d = s.to_dict()
+    assert d["command"] == {"profile": "quintic", "distance_deg": 45.0, "duration_s": 1.75}
+    assert flexarm.Scenario.from_dict(d) == s
+    t = s.replace(**{"arm.mass_kg": 0.5, "feedforward.correction": None})
+    assert t.to_dict()["arm"] == {"mass_kg": 0.5} and "correction" not in t.to_dict()["feedforward"]
+    assert flexarm.params(t)["mass_kg"] == 0.5 and t != s
+    assert s.replace() == s
+    with pytest.raises(flexarm.ScenarioError) as e:
+        s.replace(**{"arm.mass_kg": -1.0})
+    assert e.value.key == "arm.mass_kg"
+    with pytest.raises(flexarm.Error, match="name"):
+        s.replace(**{"name.x": 1})
+    # Equal however written.
+    assert flexarm.Scenario.from_toml("[arm]\nmass_kg = 0.6\n", "a.toml") == \
+        flexarm.Scenario.from_toml("", "a.toml")
+
+
+def test_command_table_from_dict(example):
+    d = {"command": {"profile": "table", "file": "cmd.csv"}}
+    with pytest.raises(flexarm.ScenarioError):
+        flexarm.Scenario.from_dict(d)
+    s = flexarm.Scenario.from_dict(d, base_dir=example("table"))
+    assert s.base_dir == str(example("table"))
+    assert len(flexarm.simulate(s)) > 1
+
+
+# --- numpy-shaped results -----------------------------------------------------------------------
+
+def test_numpy_shaped_results():
+    a = flexarm.analyze(flexarm.Scenario.from_file(ex("fig11-double-lead.toml")))
+    assert a.poles.dtype == np.complex128 and len(a.poles) == len(a["closed_loop_poles"])
+    g = flexarm.analyze(flexarm.Scenario.from_file(ex("fig09-uncompensated.toml")))
+    assert g["critical_gain_per_s"] > 0 and g.critical_gain_per_s == g["critical_gain_per_s"]
+    p = flexarm.analyze(flexarm.paper())
+    assert p["critical_gain_per_s"] is None and p.critical_gain_per_s == math.inf
+    r = flexarm.sweep(flexarm.Scenario.from_file(ex("fig11-double-lead.toml")),
+                      {"simulation.step_s": [0.001, 0.002], "command.distance_deg": [10, 20]})
+    assert r["command.distance_deg"].dtype == np.int64
+    assert r["simulation.step_s"].dtype == np.float64 and r["combination"].dtype == np.int64
+
+
+# --- display, plots, namespace --------------------------------------------------------------------
+
+def test_reprs_are_short_tables():
+    s = flexarm.Scenario.from_file(ex("hw-double-lead-board.toml"))
+    sim, a = flexarm.simulate(s), flexarm.analyze(s)
+    for obj in (s, sim, a):
+        h = obj._repr_html_()
+        assert h.startswith("<table") and len(h) < 1200, len(h)
+        assert len(repr(obj)) < 400
+    assert "sampled" in a._repr_html_() and "feedback" in s._repr_html_()
+
+    class P:
+        def __init__(self):
+            self.out = []
+
+        def text(self, t):
+            self.out.append(t)
+
+    for obj in (s, sim, a):
+        p = P()
+        obj._repr_pretty_(p, False)
+        assert "\n" in p.out[0] and len(p.out[0]) < 800
+
+
+def test_plots(tmp_path):
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    s = flexarm.Scenario.from_file(ex("fig11-double-lead.toml"))
+    figs = {
+        "sim": flexarm.simulate(s).plot(),
+        "bode": flexarm.analyze(s).bode(),
+        "heatmap": flexarm.sweep(s, {"servo.gain_per_s": [2.0, 3.0, 4.0],
+                                     "arm.mass_kg": [0.5, 0.6]}).heatmap(
+            "servo.gain_per_s", "arm.mass_kg", "overshoot_deg"),
+    }
+    for name, fig in figs.items():
+        out = tmp_path / f"{name}.png"
+        fig.savefig(out)
+        assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match="once"):
+        flexarm.sweep(s, {"servo.gain_per_s": [2.0, 3.0], "arm.mass_kg": [0.5, 0.6],
+                          "feedback.lead_s": [0.1, 0.2]}).heatmap(
+            "servo.gain_per_s", "arm.mass_kg", "overshoot_deg")
+
+
+def test_clean_namespace():
+    names = set(dir(flexarm))
+    assert not names & {"Any", "Dict", "Optional", "np", "os", "annotations", "Union"}
+    assert set(flexarm.__all__) <= names
+
+
+def test_help_has_numpy_docstrings():
+    for f in (flexarm.simulate, flexarm.sweep, flexarm.identify, flexarm.design_shaper,
+              flexarm.analyze):
+        assert "Parameters\n    ----------" in f.__doc__ and "Returns" in f.__doc__, f.__name__
