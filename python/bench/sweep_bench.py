@@ -4,8 +4,9 @@
     python python/bench/sweep_bench.py [--steps 100] [--repeat 3] [--cli target/release/flexarm]
 
 The sweep: Fig. 8's quintic with the full correction (5 s at 1 ms, 5001 samples a run) over
-`steps` payload masses x `steps` servo gains (default 100 x 100 = 10^4 runs; the design model
-keeps the paper's Table). Both sides run the library's sweep on all cores (rayon); the CLI also
+`steps` payload masses x `steps` servo gains (default 100 x 100 = 10^4 runs; no
+`design_model.*` keys, so each correction is designed for its own plant: the work per run is
+the same either way). Both sides run the library's sweep on all cores (rayon); the CLI also
 validates every combination first and writes sweep.csv, Python returns numpy columns. Best of
 `repeat` wall-clock times each.
 """

@@ -83,5 +83,12 @@ def heatmap(result: Any, x: str, y: str, value: str, ax: Any = None) -> Any:
         fig = ax.figure
     mesh = ax.pcolormesh(ux, uy, grid, shading="nearest")
     fig.colorbar(mesh, ax=ax, label=value)
+    if "stable" in result and value != "stable":
+        # An unstable loop has no metrics (NaN, drawn blank): mark it.
+        unstable = ~np.asarray(result["stable"], dtype=bool)
+        if unstable.any():
+            ax.scatter(xs[unstable], ys[unstable], marker="x", color="tab:red",
+                       label="unstable (no metrics)")
+            ax.legend(loc="upper right", fontsize="small")
     ax.set(xlabel=x, ylabel=y, title=value)
     return fig

@@ -81,6 +81,20 @@ def test_progress_callback_counts_every_combination(example):
         flexarm.sweep(base, vary, progress=stop)
 
 
+def test_progress_true_needs_tqdm_or_shows_a_bar(example, monkeypatch):
+    base = flexarm.Scenario.from_file(example("fig08-quintic-full.toml"))
+    vary = {"arm.mass_kg": [0.5, 0.6, 0.7]}
+    try:
+        import tqdm  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pip install tqdm"):
+            flexarm.sweep(base, vary, progress=True)
+    else:
+        assert flexarm.sweep(base, vary, progress=True).rows == 3
+    with pytest.raises(TypeError, match="progress"):
+        flexarm.sweep(base, vary, progress="yes")
+
+
 # --- defect 3: pickling ------------------------------------------------------------------------
 
 @pytest.mark.parametrize(
