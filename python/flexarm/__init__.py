@@ -18,7 +18,7 @@ Dask or multiprocessing workers.
 """
 
 from ._flexarm import Error, Scenario, ScenarioError, RESULT_COLUMNS, __version__
-from ._tf import OpenLoop
+from ._tf import OpenLoop, SampledOpenLoop
 from ._core import Simulation, simulate, params, design_shaper, residual_vibration
 from ._analysis import Analysis, analyze
 from ._sweep import SweepResult, sweep, sweep_len
@@ -48,6 +48,7 @@ __all__ = [
     "Simulation",
     "Analysis",
     "OpenLoop",
+    "SampledOpenLoop",
     "SweepResult",
     "paper",
     "simulate",

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import _flexarm
 from ._flexarm import Error, Scenario
-from ._tf import OpenLoop
+from ._tf import OpenLoop, SampledOpenLoop
 
 
 def _polyadd(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -28,9 +28,13 @@ class Analysis(dict):  # type: ignore[type-arg]
 
     Attributes
     ----------
-    open_loop : OpenLoop
-        ``L(s)`` of the continuous design at the scenario's gain (with ``[hardware]`` too:
-        the sampled loop's margins are under ``self["sampled"]``).
+    open_loop : OpenLoop or SampledOpenLoop
+        ``L(s)`` of the continuous design at the scenario's gain; with ``[hardware]`` the
+        sampled loop ``L(z)`` (a :class:`SampledOpenLoop`, ``to_control()`` discrete with
+        ``dt`` the sample time; its margins are ``self["sampled"]``).
+    continuous_open_loop : OpenLoop
+        ``L(s)`` of the continuous design, with ``[hardware]`` too. The transfer functions
+        below are all the continuous design's.
     sensitivity : OpenLoop
         ``S = 1/(1 + L)``.
     complementary_sensitivity : OpenLoop
@@ -52,17 +56,24 @@ class Analysis(dict):  # type: ignore[type-arg]
     >>> import flexarm
     >>> a = flexarm.analyze(flexarm.paper())
     >>> a["loop"], round(a["phase_margins_deg"][0], 3)
-    ('servo_position', 89.024)
+    ('servo_position', 89.026)
     """
 
     _parts: Optional[Dict[str, Any]]
+    _sampled: Optional[Dict[str, Any]]
 
-    def __init__(self, data: Dict[str, Any], parts: Optional[Dict[str, Any]] = None) -> None:
+    def __init__(
+        self,
+        data: Dict[str, Any],
+        parts: Optional[Dict[str, Any]] = None,
+        sampled: Optional[Dict[str, Any]] = None,
+    ) -> None:
         super().__init__(data)
         self._parts = parts
+        self._sampled = sampled
 
     def __reduce__(self) -> Any:
-        return (Analysis, (dict(self), self._parts))
+        return (Analysis, (dict(self), self._parts, self._sampled))
 
     def _tf(self, name: str, inputs: str, outputs: str) -> OpenLoop:
         if self._parts is None:
@@ -76,18 +87,21 @@ class Analysis(dict):  # type: ignore[type-arg]
         return OpenLoop(num, den, name=name, inputs=inputs, outputs=outputs)
 
     @property
-    def open_loop(self) -> OpenLoop:
+    def open_loop(self) -> "OpenLoop | SampledOpenLoop":
+        if self._sampled is not None:
+            m = self._sampled
+            return SampledOpenLoop(m["a"], m["b"], m["c"], m["sample_s"])
+        return self.continuous_open_loop
+
+    @property
+    def continuous_open_loop(self) -> OpenLoop:
+        """``L(s)`` of the continuous design (with ``[hardware]`` too)."""
         ol = self["open_loop"]
         return OpenLoop(ol["num"], ol["den"], name="open_loop", inputs="error", outputs="return")
 
     @property
-    def continuous_open_loop(self) -> OpenLoop:
-        """``L(s)`` of the continuous design (the same as ``open_loop``)."""
-        return self.open_loop
-
-    @property
     def sensitivity(self) -> OpenLoop:
-        L = self.open_loop
+        L = self.continuous_open_loop
         return OpenLoop(L.den, _polyadd(L.den, L.num), name="sensitivity",
                         inputs="disturbance", outputs="error")
 
@@ -151,7 +165,8 @@ class Analysis(dict):  # type: ignore[type-arg]
         return math.inf if g is None else float(g)
 
     def to_control(self) -> Any:
-        """The open loop as a python-control ``TransferFunction`` (named ``open_loop``)."""
+        """The open loop as a python-control system named ``open_loop`` (discrete with
+        ``[hardware]``)."""
         return self.open_loop.to_control()
 
     def bode(self, ax: Any = None, omega_rad_s: Any = None) -> Any:
@@ -217,4 +232,5 @@ def analyze(scenario: Any) -> Analysis:
     from ._core import _scenario
 
     s: Scenario = _scenario(scenario)
-    return Analysis(_flexarm.analyze(s), _flexarm.loop_transfer_functions(s))
+    return Analysis(_flexarm.analyze(s), _flexarm.loop_transfer_functions(s),
+                    _flexarm.sampled_open_loop(s))

@@ -39,7 +39,8 @@ def bode(analysis: Any, ax: Any = None, omega_rad_s: Any = None) -> Any:
     plt = _pyplot()
     L = analysis.open_loop
     if omega_rad_s is None:
-        omega_rad_s = np.logspace(-1, 3, 2000)
+        top = 3.0 if getattr(L, "dt", None) is None else np.log10(np.pi / L.dt * (1 - 1e-9))
+        omega_rad_s = np.logspace(-1, top, 2000)
     w = np.asarray(omega_rad_s, dtype=float)
     h = L.frequency_response(w)
     if ax is None:
@@ -51,11 +52,14 @@ def bode(analysis: Any, ax: Any = None, omega_rad_s: Any = None) -> Any:
     ax_m.axhline(0.0, color="grey", lw=0.7)
     ax_p.semilogx(w, np.degrees(np.unwrap(np.angle(h))), color="tab:blue")
     ax_p.axhline(-180.0, color="grey", lw=0.7)
-    for wc in analysis.get("gain_crossovers_rad_s") or []:
+    sampled = getattr(L, "dt", None) is not None
+    margins = analysis["sampled"] if sampled else analysis
+    for wc in margins.get("gain_crossovers_rad_s") or []:
         ax_m.axvline(wc, color="tab:red", lw=0.8, ls=":")
-    for wp in analysis.get("phase_crossovers_rad_s") or []:
+    for wp in margins.get("phase_crossovers_rad_s") or []:
         ax_p.axvline(wp, color="tab:purple", lw=0.8, ls=":")
-    ax_m.set(ylabel="|L| [dB]", title=f"Open loop ({analysis.get('scheme')})")
+    what = f"sampled loop at {1 / L.dt:g} Hz" if sampled else "continuous design"
+    ax_m.set(ylabel="|L| [dB]", title=f"Open loop ({analysis.get('scheme')}, {what})")
     ax_p.set(xlabel="ω [rad/s]", ylabel="∠L [deg]")
     for a in (ax_m, ax_p):
         a.grid(alpha=0.3, which="both")

@@ -140,3 +140,51 @@ class OpenLoop:
             f"num={np.array2string(self.num, precision=4)}, "
             f"den={np.array2string(self.den, precision=4)} (ascending powers of s))"
         )
+
+
+class SampledOpenLoop:
+    """The sampled loop of a ``[hardware]`` scenario, opened at the drive command.
+
+    ``z[k+1] = A z[k] + B u[k]``, return ``−C z[k]``: ``L(z) = −C (zI − A)⁻¹ B`` with
+    ``z = e^{jωT}``, the loop whose margins ``analyze`` reports under ``sampled`` (the digital
+    controller, its converters and the one-tick delay included).
+
+    Attributes
+    ----------
+    a, b, c : numpy.ndarray
+        ``A`` (n × n), ``B`` (n), ``C`` (n).
+    dt : float
+        The sample time T (s).
+    """
+
+    def __init__(self, a: npt.ArrayLike, b: npt.ArrayLike, c: npt.ArrayLike, dt: float) -> None:
+        self.a = np.asarray(a, dtype=float)
+        self.b = np.asarray(b, dtype=float)
+        self.c = np.asarray(c, dtype=float)
+        self.dt = float(dt)
+        self.name = "open_loop"
+
+    def frequency_response(self, omega_rad_s: Any) -> np.ndarray:
+        """``L(e^{jωT})`` at the angular frequencies ``omega_rad_s`` (rad/s)."""
+        w = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
+        n = self.a.shape[0]
+        out = np.empty(w.shape, dtype=complex)
+        for i, wi in enumerate(w):
+            z = np.exp(1j * wi * self.dt)
+            out[i] = -self.c @ np.linalg.solve(z * np.eye(n) - self.a, self.b)
+        return out
+
+    def to_control(self) -> Any:
+        """A discrete python-control ``StateSpace`` ``ss(A, B, −C, 0, dt=T)``, named."""
+        try:
+            import control
+        except ImportError as e:
+            raise ImportError(
+                "SampledOpenLoop.to_control() needs python-control: pip install control"
+            ) from e
+        return control.ss(self.a, self.b.reshape(-1, 1), -self.c.reshape(1, -1), 0.0,
+                          dt=self.dt, name="open_loop", inputs="drive_command",
+                          outputs="return")
+
+    def __repr__(self) -> str:
+        return f"SampledOpenLoop({self.a.shape[0]} states, dt={self.dt:g} s)"

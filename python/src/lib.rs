@@ -392,6 +392,7 @@ fn _flexarm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_len, m)?)?;
     m.add_function(wrap_pyfunction!(loops::loop_transfer_functions, m)?)?;
+    m.add_function(wrap_pyfunction!(loops::sampled_open_loop, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(identify_csv, m)?)?;
     m.add_function(wrap_pyfunction!(design_shaper, m)?)?;

@@ -47,3 +47,31 @@ pub(crate) fn loop_transfer_functions<'py>(
     d.set_item("gain_per_s", g)?;
     Ok(Some(d))
 }
+
+/// The sampled loop of a `[hardware]` scenario with `[feedback]`, opened at the drive command:
+/// `{"a": rows, "b": column, "c": row, "sample_s": T}` with `L(z) = −C (zI − A)⁻¹ B` (the loop
+/// whose margins `analyze` reports under `sampled`); `None` without `[hardware]`.
+#[pyfunction]
+pub(crate) fn sampled_open_loop<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyScenario>,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let s = &scenario.get().scenario;
+    if s.hardware().is_none() || s.feedback().is_none() || s.modal_beam().is_some() {
+        return Ok(None);
+    }
+    let Some(model) = flexarm::run::loop_model(s) else {
+        return Ok(None);
+    };
+    let open = py.detach(|| model.open_loop()).map_err(|e| py_err(py, e))?;
+    let (a, b, c, t) = open.matrices();
+    let rows: Vec<Vec<f64>> = (0..a.nrows())
+        .map(|i| a.row(i).iter().copied().collect())
+        .collect();
+    let d = PyDict::new(py);
+    d.set_item("a", rows)?;
+    d.set_item("b", b.iter().copied().collect::<Vec<f64>>())?;
+    d.set_item("c", c.iter().copied().collect::<Vec<f64>>())?;
+    d.set_item("sample_s", t)?;
+    Ok(Some(d))
+}

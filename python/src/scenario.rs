@@ -14,7 +14,35 @@ pub(crate) const MAX_TOML_BYTES: u64 = 16 * 1024 * 1024;
 /// The largest log `identify` reads from a file, as the CLI (256 MiB).
 pub(crate) const MAX_TABLE_BYTES: u64 = 256 * 1024 * 1024;
 
-/// A validated scenario: the TOML text it was parsed from and the library's `Scenario`.
+/// A validated scenario (docs/scenario.md) and the TOML text it was parsed from.
+///
+/// Build one with `Scenario.from_file(path)`, `Scenario.from_toml(text)`,
+/// `Scenario.from_dict(d)` or `flexarm.paper()`; edit with `replace(**{"arm.mass_kg": 0.5})`.
+/// Scenarios compare equal when they are the same validated scenario, pickle as their text
+/// (with `copy.deepcopy`, Dask and multiprocessing), and display as a short table.
+///
+/// Attributes
+/// ----------
+/// name : str
+///     The `name` key, else the file's stem.
+/// file : str
+///     The file name used in messages.
+/// base_dir : str or None
+///     Where a command table is read from.
+/// has_feedback, has_hardware : bool
+///     Whether it has `[feedback]` / `[hardware]`.
+///
+/// Raises
+/// ------
+/// flexarm.ScenarioError
+///     An invalid text, with `key`, `line`, `column`, `file`, `reason`, `help`.
+///
+/// Examples
+/// --------
+/// >>> import flexarm
+/// >>> s = flexarm.paper().replace(**{"arm.mass_kg": 0.5})
+/// >>> s.to_dict()
+/// {'arm': {'mass_kg': 0.5}}
 #[pyclass(frozen, module = "flexarm", name = "Scenario")]
 pub(crate) struct PyScenario {
     pub(crate) scenario: Scenario,

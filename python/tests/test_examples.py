@@ -46,13 +46,19 @@ def test_the_paper_notebook_runs():
     assert len(pngs) >= 4, "the notebook draws Figs. 4, 8, the Bode plot and the heatmap"
 
 
-def test_examples_pass_mypy_strict():
-    """The stubs (py.typed, _flexarm.pyi) type the examples under `mypy --strict`."""
+def test_examples_pass_mypy_strict(tmp_path):
+    """The stubs (py.typed, _flexarm.pyi) type the examples under `mypy --strict`. matplotlib,
+    dask and pandas are not followed (their own types are not what is tested, and they take
+    most of mypy's time)."""
     pytest.importorskip("mypy")
-    import flexarm
-
-    o = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental",
-                        "--ignore-missing-imports", str(EXAMPLES / "paper.py"), str(EXAMPLES / "dask_sweep.py")],
+    config = tmp_path / "mypy.ini"
+    config.write_text(
+        "[mypy]\nstrict = True\nignore_missing_imports = True\n"
+        "[mypy-matplotlib.*,dask.*,distributed.*,pandas.*]\nfollow_imports = skip\n"
+    )
+    o = subprocess.run([sys.executable, "-m", "mypy", "--config-file", str(config),
+                        "--no-incremental", "--cache-dir", str(tmp_path / "cache"),
+                        str(EXAMPLES / "paper.py"), str(EXAMPLES / "dask_sweep.py")],
                        capture_output=True, text=True)
     assert o.returncode == 0, o.stdout + o.stderr
-    assert flexarm.__file__
+    assert "Success" in o.stdout

@@ -182,6 +182,45 @@ def test_the_loop_is_built_from_p_c_h():
     assert a.open_loop.num_descending.tolist() == a.open_loop.num[::-1].tolist()
 
 
+@pytest.mark.parametrize("name", ["hw-double-lead-board.toml", "hw-pd-forward-12bit.toml"])
+def test_the_sampled_loop_is_discrete_and_python_control_agrees(name):
+    """On a [hardware] scenario open_loop is the sampled loop L(z) (dt = the sample time):
+    python-control's margins of it equal the library's `sampled` margins."""
+    control = pytest.importorskip("control")
+    a = flexarm.analyze(flexarm.Scenario.from_file(ex(name)))
+    L = a.open_loop
+    assert isinstance(L, flexarm.SampledOpenLoop)
+    sys_ = L.to_control()
+    assert sys_.dt == pytest.approx(1.0 / a["sampled"]["sample_rate_hz"], rel=1e-15)
+    assert sys_.name == "open_loop"
+    assert isinstance(a.continuous_open_loop, flexarm.OpenLoop)
+    assert a.continuous_open_loop.num.tolist() == a["open_loop"]["num"]
+    # python-control evaluates the discrete StateSpace on the unit circle itself; its margins
+    # are taken from that response on a dense grid (an FRD). (Its polynomial method on the
+    # StateSpace directly fails on this loop, which has a pole at z = 1: for the double lead it
+    # reports gm 0.84 at 11.2 rad/s and pm inf.)
+    s = a["sampled"]
+    grid = np.logspace(-1, np.log10(np.pi * s["sample_rate_hz"] * 0.999), 20000)
+    frd = control.frd(control.frequency_response(sys_, grid).complex.ravel(), grid)
+    gm, pm, _, wpc, wgc, _ = control.stability_margins(frd, returnall=True)
+    # Every gain crossover, and its phase margin modulo 360 deg (python-control wraps to
+    # (-180, 180]; the library reports 308.8 deg at the P-D loop's second crossover, 180 deg +
+    # the phase without wrapping).
+    assert wgc == pytest.approx(s["gain_crossovers_rad_s"], rel=1e-6)
+    assert np.allclose(np.mod(pm - np.array(s["phase_margins_deg"]) + 180, 360) - 180, 0,
+                       atol=1e-4)
+    # The phase crossovers below the grid's top (the library also reports pi/T itself).
+    top = grid[-1]
+    lib = [(w, g) for w, g in zip(s["phase_crossovers_rad_s"], s["gain_margins"]) if w < top]
+    assert wpc == pytest.approx([w for w, _ in lib], rel=1e-6)
+    assert gm == pytest.approx([g for _, g in lib], rel=1e-6)
+    wgc = s["gain_crossovers_rad_s"][0]
+    w = np.sort([1.0, 10.0, wgc])  # python-control sorts the frequencies
+    assert np.allclose(L.frequency_response(w), control.frequency_response(sys_, w).complex,
+                       rtol=1e-9)
+    assert abs(abs(L.frequency_response(wgc)[0]) - 1.0) < 1e-6
+
+
 def test_servo_position_has_no_compensators():
     a = flexarm.analyze(flexarm.paper())
     with pytest.raises(flexarm.Error, match="no compensators"):
@@ -358,3 +397,21 @@ def test_help_has_numpy_docstrings():
     for f in (flexarm.simulate, flexarm.sweep, flexarm.identify, flexarm.design_shaper,
               flexarm.analyze):
         assert "Parameters\n    ----------" in f.__doc__ and "Returns" in f.__doc__, f.__name__
+
+
+def test_docstring_examples_run():
+    """The Examples sections of the docstrings are doctests, and they pass."""
+    import doctest
+
+    import flexarm._analysis
+    import flexarm._core
+    import flexarm._tf
+
+    for mod in (flexarm, flexarm._core, flexarm._analysis, flexarm._tf):
+        r = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+        assert r.failed == 0, mod.__name__
+    finder = doctest.DocTestFinder()
+    runner = doctest.DocTestRunner()
+    for t in finder.find(flexarm.Scenario, "Scenario", globs={"flexarm": flexarm}):
+        runner.run(t)
+    assert runner.failures == 0

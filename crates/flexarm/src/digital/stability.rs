@@ -667,6 +667,20 @@ impl DiscreteOpenLoop {
         (finite(v) && finite(dv)).then_some((-v, dv))
     }
 
+    /// The state-space matrices `A`, `B`, `C` and the sample time `T` (s) of the loop opened
+    /// at the drive command: `L(z) = −C (zI − A)⁻¹ B` (e.g. for python-control's
+    /// `ss(A, B, −C, 0, dt=T)`).
+    pub fn matrices(
+        &self,
+    ) -> (
+        &DMatrix<f64>,
+        &nalgebra::DVector<f64>,
+        &nalgebra::RowDVector<f64>,
+        f64,
+    ) {
+        (&self.a, &self.b, &self.c, self.sample_s)
+    }
+
     /// The closed loop `A + B C` (equal to [`LoopModel::matrix`]).
     pub fn closed(&self) -> DMatrix<f64> {
         &self.a + &self.b * &self.c
