@@ -166,7 +166,12 @@ impl PyScenario {
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let restore = py.import("flexarm")?.getattr("_scenario_from_state")?;
-        let dir = self.dir.as_ref().map(|d| d.display().to_string());
+        // Absolute: the worker that unpickles it may run in another directory.
+        let dir = self
+            .dir
+            .as_ref()
+            .map(|d| std::path::absolute(d).unwrap_or_else(|_| d.clone()))
+            .map(|d| d.display().to_string());
         let args = PyTuple::new(
             py,
             [

@@ -4,6 +4,7 @@ import pathlib
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
@@ -27,6 +28,11 @@ def test_dask_sweep_on_a_local_cluster():
     # 3 x 3 x 3 = 27 combinations in 4 shards on 2 worker processes, checked against the whole.
     table = mod.main(["--steps", "3", "--shards", "4", "--workers", "2", "--check"])
     assert len(table["combination"]) == 27
+    # The design model is pinned to the paper's Table: the full correction meets model error
+    # wherever the plant differs from it (unpinned, it would be redesigned for every plant and
+    # leave no residual vibration at all).
+    full = table["feedforward.correction"] == "full"
+    assert np.nanmax(table["residual_vibration_deg"][full]) > 0.5
 
 
 def test_the_paper_notebook_runs():

@@ -114,6 +114,16 @@ def test_scenarios_pickle_and_deepcopy(make):
     assert flexarm.Scenario.from_dict({"arm": {"mass_kg": 0.8}}) != s
 
 
+def test_a_pickled_scenario_reads_its_table_from_any_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(EXAMPLES.parent)
+    s = flexarm.Scenario.from_file("examples/table/table-full.toml")  # a relative directory
+    data = pickle.dumps(s)
+    monkeypatch.chdir(tmp_path)
+    t = pickle.loads(data)
+    assert t == s and os.path.isabs(t.base_dir)
+    assert np.array_equal(flexarm.simulate(t).arm_deg, flexarm.simulate(s).arm_deg)
+
+
 def test_simulation_and_analysis_pickle():
     s = flexarm.Scenario.from_file(ex("fig11-double-lead.toml"))
     sim = flexarm.simulate(s)
