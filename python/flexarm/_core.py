@@ -59,7 +59,7 @@ class Simulation:
         float64, one sample per step from 0 to the duration; with ``[hardware]`` also
         ``motor_deg``, ``tip_measured_deg``, ``accel_measured_deg_s2``,
         ``velocity_estimate_deg_s``, ``drive_command_deg_s`` (``drive_command_deg`` for a
-        position drive), ``fault`` (0 none, 1 stale, 1x non-finite, 2x out of range) and
+        position drive), ``fault`` (int64: 0 none, 1 stale, 1x non-finite, 2x out of range) and
         ``saturated`` (bool).
     columns : dict of str to numpy.ndarray
         All of them in ``response.csv``'s order (``saturated`` last, which the CSV lacks).

@@ -144,7 +144,8 @@ fn simulate<'py>(
             DriveMode::Position => "drive_command_deg",
         };
         columns.set_item(drive, deg(&x.drive_command).into_pyarray(py))?;
-        let faults: Vec<f64> = x.fault.iter().map(|f| fault_code(*f)).collect();
+        // Whole numbers (0, 1, 1x, 2x): an integer column.
+        let faults: Vec<i64> = x.fault.iter().map(|f| fault_code(*f) as i64).collect();
         columns.set_item("fault", faults.into_pyarray(py))?;
         columns.set_item("saturated", x.saturated.clone().into_pyarray(py))?;
     }

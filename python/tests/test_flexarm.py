@@ -49,6 +49,9 @@ def test_simulate_equals_the_cli_bit_for_bit(name, cli, example, tmp_path):
     assert csv_columns == list(theirs), "the same columns in the same order"
     for c in csv_columns:
         a, b = ours.columns[c], as_floats(theirs[c])
+        if c == "fault":  # the fault codes, an integer column
+            assert a.dtype == np.int64 and np.array_equal(a, b), c
+            continue
         assert a.dtype == np.float64 and a.shape == b.shape, c
         # Exact equality, bit for bit (no tolerance): the same engine, the same conversion.
         assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), c
