@@ -64,11 +64,20 @@ class Simulation:
     columns : dict of str to numpy.ndarray
         All of them in ``response.csv``'s order (``saturated`` last, which the CSV lacks).
     metrics : dict
-        The ``metrics.json`` object: ``overshoot_deg``, ``residual_vibration_deg``,
-        ``settling_time_s``, ``velocity_lag_deg``, ``max_tracking_error_deg``,
-        ``peak_command_deg``, ``peak_servo_velocity_deg_s``, ... (``None`` where undefined).
+        The ``metrics.json`` object (docs/metrics.md): ``overshoot_deg``,
+        ``residual_vibration_deg``, ``residual_window_start_s``, ``settling_time_s``,
+        ``reach_time_s``, ``velocity_lag_deg``, ``max_tracking_error_deg``,
+        ``peak_command_deg``, ``peak_servo_velocity_deg_s`` (``None`` where undefined, e.g. a
+        move that never settles; a sweep's column has NaN there).
     scenario : Scenario
         The scenario simulated.
+
+    Examples
+    --------
+    >>> import flexarm
+    >>> sim = flexarm.simulate(flexarm.paper())
+    >>> len(sim), float(sim.t_s[-1]), sorted(sim.metrics)[:3]
+    (5001, 5.0, ['max_tracking_error_deg', 'overshoot_deg', 'peak_command_deg'])
     """
 
     def __init__(

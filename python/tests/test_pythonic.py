@@ -65,6 +65,26 @@ def test_ctrl_c_interrupts_a_sweep_that_is_the_first_array_call(tmp_path):
     assert "PanicException" not in err and "capsule" not in err
 
 
+@pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="setitimer")
+def test_an_alarm_raising_keyboard_interrupt_stops_a_sweep(example):
+    """The issue's signal.alarm form: a SIGALRM handler that raises KeyboardInterrupt, in
+    the process, during a sweep of minutes."""
+    import time
+
+    base = flexarm.Scenario.from_file(example("fig08-quintic-full.toml"))
+    vary = {"arm.mass_kg": {"from": 0.3, "to": 1.2, "steps": 300000}}
+    old = signal.signal(signal.SIGALRM, signal.default_int_handler)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.5)
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            flexarm.sweep(base, vary)
+        assert time.perf_counter() - t0 < 30.0  # the whole sweep takes minutes
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
 def test_progress_callback_counts_every_combination(example):
     base = flexarm.Scenario.from_file(example("fig08-quintic-full.toml"))
     seen = []
