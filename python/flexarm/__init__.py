@@ -19,7 +19,15 @@ Dask or multiprocessing workers.
 
 from ._flexarm import Error, Scenario, ScenarioError, RESULT_COLUMNS, __version__
 from ._tf import OpenLoop, SampledOpenLoop
-from ._core import Simulation, simulate, params, design_shaper, residual_vibration
+from ._core import (
+    Simulation,
+    UnstableLoopWarning,
+    simulate,
+    stability,
+    params,
+    design_shaper,
+    residual_vibration,
+)
 from ._analysis import Analysis, analyze
 from ._sweep import SweepResult, sweep, sweep_len
 from ._identify import identify
@@ -52,6 +60,8 @@ __all__ = [
     "SweepResult",
     "paper",
     "simulate",
+    "stability",
+    "UnstableLoopWarning",
     "analyze",
     "params",
     "sweep",

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numbers
 import os
+import warnings
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -50,6 +51,28 @@ def _shard(shard: Any) -> Optional[Tuple[int, int]]:
     return int(k), int(n)
 
 
+class UnstableLoopWarning(UserWarning):
+    """A sampled-data run of an unstable loop: simulated (bounded by the drive's saturation
+    and the run's duration) so that it can be watched diverging, and flagged."""
+
+
+def stability(scenario: "ScenarioLike") -> Dict[str, Any]:
+    """The stability verdict of the loop a scenario closes (a sweep's ``stable`` column).
+
+    Returns
+    -------
+    dict
+        ``stable`` (bool), ``critical_gain_per_s`` (float or None: none found or not
+        computed) and ``closed_loop_poles`` (complex array; with ``[hardware]`` the sampled
+        loop's, as continuous equivalents ``ln z / T``, and ``stable`` is its spectral radius
+        below 1).
+    """
+    v = _flexarm.stability(_scenario(scenario))
+    v["closed_loop_poles"] = np.array([complex(re, im) for re, im in v["closed_loop_poles"]],
+                                      dtype=complex)
+    return v
+
+
 class Simulation:
     """The simulated response of a scenario, as ``flexarm simulate`` computes it.
 
@@ -81,11 +104,25 @@ class Simulation:
     """
 
     def __init__(
-        self, scenario: Scenario, columns: Dict[str, np.ndarray], metrics: Dict[str, Any]
+        self,
+        scenario: Scenario,
+        columns: Dict[str, np.ndarray],
+        metrics: Dict[str, Any],
+        stable: Optional[bool] = None,
     ) -> None:
         self.scenario = scenario
         self.columns = columns
         self.metrics = metrics
+        self._stable = stable
+
+    @property
+    def stable(self) -> bool:
+        """Whether the simulated loop is stable. ``simulate`` refuses an unstable continuous
+        loop; a sampled-data run (``[hardware]``) of an unstable loop is simulated, bounded
+        by the drive's saturation, flagged here and by an :class:`UnstableLoopWarning`."""
+        if self._stable is None:
+            self._stable = bool(_flexarm.stability(self.scenario)["stable"])
+        return self._stable
 
     def __getattr__(self, name: str) -> np.ndarray:
         cols: Optional[Dict[str, np.ndarray]] = self.__dict__.get("columns")
@@ -129,6 +166,7 @@ class Simulation:
         return {
             "scenario": self.scenario.name,
             "samples": f"{len(self)} ({'sampled-data' if self.sampled else 'continuous'})",
+            "loop": "stable" if self.stable else "UNSTABLE (bounded by saturation)",
             "overshoot": f("overshoot_deg", "deg"),
             "residual vibration": f("residual_vibration_deg", "deg"),
             "settling time": f("settling_time_s", "s"),
@@ -136,9 +174,10 @@ class Simulation:
         }
 
     def __repr__(self) -> str:
+        flag = "" if self.stable else ", UNSTABLE loop"
         return (
             f"Simulation({self.scenario.name!r}, {len(self)} samples, "
-            f"{'sampled-data' if self.sampled else 'continuous'})"
+            f"{'sampled-data' if self.sampled else 'continuous'}{flag})"
         )
 
     def _repr_html_(self) -> str:
@@ -172,7 +211,14 @@ def simulate(scenario: ScenarioLike) -> Simulation:
     flexarm.ScenarioError
         An invalid scenario (``key``, ``line``, ``column``).
     flexarm.Error
-        A run that cannot be done (e.g. an unstable loop, refused with its reason).
+        A run that cannot be done (an unstable continuous loop is refused with its poles
+        and critical gain).
+
+    Warns
+    -----
+    UnstableLoopWarning
+        A sampled-data run (``[hardware]``) of an unstable loop: simulated, bounded by the
+        drive's saturation, and flagged (``Simulation.stable`` is False).
     FileNotFoundError
         A path that does not exist.
 
@@ -185,7 +231,22 @@ def simulate(scenario: ScenarioLike) -> Simulation:
     """
     s = _scenario(scenario)
     columns, metrics = _flexarm.simulate(s)
-    return Simulation(s, columns, metrics)
+    stable = None
+    if s.has_hardware:
+        # The sampled run is done even for an unstable loop (it is bounded): say so.
+        verdict = _flexarm.stability(s)
+        stable = bool(verdict["stable"])
+        if not stable:
+            g = verdict["critical_gain_per_s"]
+            warnings.warn(
+                f"{s.name}: the sampled loop is unstable (spectral radius >= 1"
+                + (f"; critical gain {g:.4g} 1/s" if g is not None else "")
+                + "): the run shows it diverging, bounded by the drive's saturation; its "
+                "metrics are not a response the loop settles to",
+                UnstableLoopWarning,
+                stacklevel=2,
+            )
+    return Simulation(s, columns, metrics, stable)
 
 
 def params(scenario: Optional[ScenarioLike] = None) -> Dict[str, Any]:

@@ -162,6 +162,26 @@ fn analyze<'py>(py: Python<'py>, scenario: &Bound<'py, PyScenario>) -> PyResult<
     json_to_py(py, &to_json(&v)?)
 }
 
+/// The stability verdict of the loop a scenario closes (`flexarm::run::stability`, what a
+/// sweep's `stable` column says): `{"stable", "critical_gain_per_s", "closed_loop_poles"}`
+/// (`[re, im]` pairs; with `[hardware]` the sampled loop's spectral radius decides and the
+/// poles are the continuous equivalents `ln z / T`).
+#[pyfunction]
+fn stability<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyScenario>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = &scenario.get().scenario;
+    let v = py
+        .detach(|| flexarm::run::stability(s))
+        .map_err(|e| py_err(py, e))?;
+    let d = PyDict::new(py);
+    d.set_item("stable", v.stable)?;
+    d.set_item("critical_gain_per_s", v.critical_gain_per_s)?;
+    d.set_item("closed_loop_poles", v.closed_loop_poles)?;
+    Ok(d)
+}
+
 /// The `flexarm params --json` object of a scenario (a dict).
 #[pyfunction]
 fn params<'py>(py: Python<'py>, scenario: &Bound<'py, PyScenario>) -> PyResult<Bound<'py, PyAny>> {
@@ -390,6 +410,7 @@ fn _flexarm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
+    m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_len, m)?)?;
     m.add_function(wrap_pyfunction!(loops::loop_transfer_functions, m)?)?;

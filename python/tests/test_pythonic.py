@@ -370,6 +370,27 @@ def test_numpy_shaped_results():
     assert r["simulation.step_s"].dtype == np.float64 and r["combination"].dtype == np.int64
 
 
+def test_an_unstable_sampled_loop_is_simulated_bounded_and_flagged():
+    s = flexarm.Scenario.from_file(ex("hw-double-lead-board.toml"))
+    fast = s.replace(**{"servo.gain_per_s": 30.0})  # above the sampled loop's critical gain
+    assert not flexarm.analyze(fast)["sampled"]["stable"]
+    with pytest.warns(flexarm.UnstableLoopWarning, match="critical gain 18.45"):
+        sim = flexarm.simulate(fast)
+    assert not sim.stable and "UNSTABLE" in repr(sim) and "UNSTABLE" in sim._repr_html_()
+    assert np.all(np.isfinite(sim.arm_deg)) and sim.saturated.any()
+    assert flexarm.stability(fast)["stable"] is False
+    assert flexarm.stability(fast)["closed_loop_poles"].dtype == np.complex128
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ok = flexarm.simulate(s)
+    assert ok.stable and "UNSTABLE" not in repr(ok)
+    # A continuous unstable loop is refused, with its poles and critical gain.
+    with pytest.raises(flexarm.Error, match="unstable"):
+        flexarm.simulate(ex("fig09-uncompensated.toml"))
+
+
 # --- display, plots, namespace --------------------------------------------------------------------
 
 def test_reprs_are_short_tables():
