@@ -37,6 +37,11 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(Some(&args.scenario))?;
     let source = args.scenario.display().to_string();
+    // The headers name the scenario by its file name only: no build machine's path in firmware.
+    let file_name = args
+        .scenario
+        .file_name()
+        .map_or_else(|| source.clone(), |n| n.to_string_lossy().into_owned());
     let Some(hw) = s.hardware() else {
         bail!(
             "`{source}` has no [hardware] section: export needs the board it runs on (at least \
@@ -54,8 +59,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     )
     .context("the scenario's digital controller cannot be built")?;
     let config = sim.config();
-    let c = FlexarmRtConfig::from_config(config)
-        .context("internal: the controller's profile has no C constant")?;
+    let c = FlexarmRtConfig::from_config(config).map_err(|why| {
+        anyhow::anyhow!(
+            "`{source}`: hardware.sample_rate_hz = {} cannot be exported: {why}",
+            hw.sample_rate_hz
+        )
+    })?;
     // The C form must give back exactly the configuration the simulation runs.
     match c.to_config() {
         Ok((back, _)) if back == *config => {}
@@ -63,7 +72,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let meta = Meta {
         name: s.name().to_string(),
-        source,
+        source: file_name,
         scheme: config.scheme.name(),
         sample_rate_hz: hw.sample_rate_hz,
     };
@@ -155,10 +164,29 @@ fn controller_h(meta: &Meta, c: &FlexarmRtConfig) -> anyhow::Result<String> {
     out.push_str("#include \"flexarm_rt.h\"\n\n");
     let _ = writeln!(
         out,
-        "/* The sample rate (Hz): call flexarm_rt_step this often. */\n#define FLEXARM_CONTROLLER_SAMPLE_RATE_HZ {}\n",
-        c_double(meta.sample_rate_hz)?
+        "#if FLEXARM_RT_ABI_VERSION != {abi}\n#error \"controller.h was exported for FLEXARM_RT_ABI_VERSION {abi}: export it again\"\n#endif\n",
+        abi = flexarm_rt_ffi::FLEXARM_RT_ABI_VERSION
     );
-    out.push_str("static const FlexarmRtConfig FLEXARM_CONTROLLER_CONFIG = {\n");
+    let rate = c.sample_rate_hz;
+    let _ = writeln!(
+        out,
+        "/* The sample rate (Hz): call flexarm_rt_step this often (flexarm_rt_init refuses a\n * sample_s that is not its period). Integers, for #if and timer registers. */\n#define FLEXARM_CONTROLLER_SAMPLE_RATE_HZ {rate}"
+    );
+    if 1_000_000 % rate == 0 {
+        let _ = writeln!(
+            out,
+            "#define FLEXARM_CONTROLLER_PERIOD_US {}\n",
+            1_000_000 / rate
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "/* No FLEXARM_CONTROLLER_PERIOD_US: the period, 1/{rate} s, is no whole number of µs. */\n"
+        );
+    }
+    out.push_str(
+        "/* The configuration, as an initialiser: define the object in one translation unit,\n *   static const FlexarmRtConfig config = FLEXARM_CONTROLLER_CONFIG_INIT;\n * and pass it to FLEXARM_RT_INIT(&controller, &config, &error). */\n#define FLEXARM_CONTROLLER_CONFIG_INIT { \\\n",
+    );
     for (name, value) in c.fields() {
         let text = match value {
             FieldValue::F64(v) => c_double(v)?,
@@ -172,9 +200,9 @@ fn controller_h(meta: &Meta, c: &FlexarmRtConfig) -> anyhow::Result<String> {
                 format!("{{{}}}", rows?.join(", "))
             }
         };
-        let _ = writeln!(out, "    .{name} = {text},");
+        let _ = writeln!(out, "    .{name} = {text}, \\");
     }
-    out.push_str("};\n\n#endif /* FLEXARM_CONTROLLER_H */\n");
+    out.push_str("}\n\n#endif /* FLEXARM_CONTROLLER_H */\n");
     Ok(out)
 }
 

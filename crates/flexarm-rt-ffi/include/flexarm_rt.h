@@ -63,6 +63,12 @@
 // `anti_windup` (custom scheme): conditional integration while saturated.
 #define FLEXARM_RT_ANTI_WINDUP_CLAMP 1
 
+// The version of this C interface: the layout of its structs and the signatures of its
+// functions. It changes whenever either does; [`flexarm_rt_init`] refuses a caller compiled
+// against another version (`FLEXARM_RT_ERROR_ABI_MISMATCH`). Pass it through
+// `FLEXARM_RT_INIT`, which also passes the sizes the caller was compiled with.
+#define FLEXARM_RT_ABI_VERSION 2
+
 // Success.
 #define FLEXARM_RT_OK 0
 
@@ -76,6 +82,11 @@
 // be zeroed before: `static`, or `= {0}`).
 #define FLEXARM_RT_ERROR_NOT_INITIALISED 3
 
+// The caller was compiled against another `flexarm_rt.h`: its `FLEXARM_RT_ABI_VERSION`,
+// `sizeof(FlexarmRtController)` or `sizeof(FlexarmRtConfig)` differs from the library's
+// (`field` is `"abi_version"`, `"ctrl_size"` or `"config_size"`, `value` the caller's number).
+#define FLEXARM_RT_ERROR_ABI_MISMATCH 4
+
 // A field is NaN or infinite.
 #define FLEXARM_RT_ERROR_NON_FINITE 10
 
@@ -85,7 +96,8 @@
 // A field that must not be negative is.
 #define FLEXARM_RT_ERROR_NEGATIVE 12
 
-// A field is outside its valid range (or inconsistent with another, e.g. `dac_max ≤ dac_min`).
+// A field is outside its valid range (or inconsistent with another, e.g. `dac_max ≤ dac_min`,
+// or `sample_s` not the period of `sample_rate_hz`).
 #define FLEXARM_RT_ERROR_OUT_OF_RANGE 13
 
 // The spline's `acceleration_rad_s2` cannot cover `distance_rad` in `duration_s`.
@@ -154,8 +166,13 @@ typedef struct FlexarmRtController {
 // `controller.h` (`flexarm export`) initialises one; fields a scheme does not use are ignored
 // (and may be 0).
 typedef struct FlexarmRtConfig {
-  // Sample period T (s).
+  // Sample period T (s): exactly `1.0 / sample_rate_hz` (the nearest double), else refused.
   double sample_s;
+  // The sample rate the controller was designed for (Hz), an integer for the timer: `init`
+  // refuses a `sample_s` that is not its period. `controller.h` also gives it as the macros
+  // `FLEXARM_CONTROLLER_SAMPLE_RATE_HZ` and (when a whole number of µs)
+  // `FLEXARM_CONTROLLER_PERIOD_US`.
+  uint32_t sample_rate_hz;
   // `FLEXARM_RT_SCHEME_*`.
   uint32_t scheme;
   // `FLEXARM_RT_CORRECTION_*`: the command conditioning.
@@ -253,8 +270,10 @@ typedef struct FlexarmRtError {
   uint32_t row;
   // For a matrix or vector field, the entry's column (else 0).
   uint32_t col;
-  // The value given, where the check has one (else NaN); for `FLEXARM_RT_ERROR_SPLINE_TOO_SLOW`
-  // the least acceleration that covers the distance (rad/s²).
+  // The value of the field at fault (of the entry, for a matrix or vector), or the caller's
+  // number for `FLEXARM_RT_ERROR_ABI_MISMATCH`; NaN only for a pointer error; for
+  // `FLEXARM_RT_ERROR_SPLINE_TOO_SLOW` the least acceleration that covers the distance
+  // (rad/s²).
   double value;
 } FlexarmRtError;
 
@@ -296,27 +315,47 @@ typedef struct FlexarmRtStatus {
 extern "C" {
 #endif // __cplusplus
 
-// Validates `config` and builds the controller in `ctrl` (no allocation). On failure `ctrl`
-// is left uninitialised (a later step reports `FLEXARM_RT_ERROR_NOT_INITIALISED`) and, when
-// `error` is not null, `*error` names the bad field.
+// Validates `config` and builds the controller in `ctrl` (no allocation). Call it through
+// the macro `FLEXARM_RT_INIT(ctrl, config, error)`, which passes `FLEXARM_RT_ABI_VERSION`,
+// `sizeof *ctrl` and `sizeof *config` as the caller's header defines them: a library built
+// from another header is refused (`FLEXARM_RT_ERROR_ABI_MISMATCH`) instead of reading a config
+// of another layout. On failure `ctrl` is left uninitialised (a later step reports
+// `FLEXARM_RT_ERROR_NOT_INITIALISED`) and, when `error` is not null, `*error` names the bad
+// field and, for a scalar field, holds its value.
 //
 // Returns `FLEXARM_RT_OK` or a `FLEXARM_RT_ERROR_*` code.
 //
+// Not to be called while an interrupt may step the same controller (see [`flexarm_rt_step`]).
+//
 // # Safety
-// `ctrl` is null or points to writable storage of a [`FlexarmRtController`] that nothing else
-// uses during the call; `config` is null or points to a readable [`FlexarmRtConfig`]; `error`
-// is null or points to a writable [`FlexarmRtError`].
-int32_t flexarm_rt_init(struct FlexarmRtController *ctrl,
+// `ctrl` is null or points to writable storage of `ctrl_size` bytes that nothing else uses
+// during the call; `config` is null or points to `config_size` readable bytes; `error` is null
+// or points to a writable [`FlexarmRtError`].
+int32_t flexarm_rt_init(uint32_t abi_version,
+                        struct FlexarmRtController *ctrl,
+                        size_t ctrl_size,
                         const struct FlexarmRtConfig *config,
+                        size_t config_size,
                         struct FlexarmRtError *error);
 
 // One tick from the three sensor readings in physical units (hub and deflection angles in
 // rad, tip acceleration in rad/s²) and the A/D frame's sequence number (it must change every
-// tick, see `max_stale_ticks`). Writes the drive command and status to `*out`.
+// tick, see `max_stale_ticks`). Writes the drive command and status to `*out`: write
+// `out->dac_counts` to a 12-bit D/A spanning `[dac_min, dac_max)` (code 2048 is zero on a
+// symmetric range: the converter the simulation models, so a stopped drive does not creep).
 //
 // Returns `FLEXARM_RT_OK`, or `FLEXARM_RT_ERROR_NULL_POINTER`, `…_MISALIGNED`,
 // `…_NOT_INITIALISED` (and then leaves `*out` alone). A bad reading is not an error: it
 // latches a fault and the controller makes a controlled stop (`out->state`, `out->fault`).
+//
+// **From an interrupt**: no function here is reentrant on one controller, and none blocks.
+// Step from the timer interrupt only, and let the interrupt be the only code that touches the
+// controller while it is enabled: it publishes what the main loop wants to see (copy
+// `out->state`, `out->fault` into `volatile` variables; `out` is the interrupt's own), and it
+// performs a reset the main loop asks for through a `volatile` flag, at the start of its next
+// tick (examples/firmware/firmware.c does exactly this). Calling [`flexarm_rt_status`],
+// [`flexarm_rt_reset`] or [`flexarm_rt_init`] from the main loop while the interrupt can fire
+// is a data race: mask the timer interrupt around such a call.
 //
 // # Safety
 // `ctrl` is null or points to a [`FlexarmRtController`] that was zeroed or initialised by
@@ -333,6 +372,12 @@ int32_t flexarm_rt_step(struct FlexarmRtController *ctrl,
 // by the configuration's `*_units_per_count` and `*_zero_counts`; a code above 4095 is an
 // out-of-range fault. Otherwise as [`flexarm_rt_step`].
 //
+// **The rail codes 0 and 4095** are valid codes to the scaling; whether they fault is the
+// range check's (`hub_min_rad` … `acceleration_max_rad_s2`). The ranges `flexarm export`
+// writes sit 1.5 LSB inside full scale, so with an exported configuration a clipped reading
+// faults (`FLEXARM_RT_FAULT_OUT_OF_RANGE_*`): code 4095 (`+2047` LSB) and codes 0 and 1
+// (`−2048`, `−2047` LSB); codes 2 … 4094 (±2046 LSB about 2048) are readings.
+//
 // # Safety
 // As [`flexarm_rt_step`].
 int32_t flexarm_rt_step_counts(struct FlexarmRtController *ctrl,
@@ -342,13 +387,15 @@ int32_t flexarm_rt_step_counts(struct FlexarmRtController *ctrl,
                                uint32_t sequence,
                                struct FlexarmRtOutput *out);
 
-// Restarts the motion at t = 0, clears every filter state and the latched fault.
+// Restarts the motion at t = 0, clears every filter state and the latched fault. From the
+// interrupt that steps, or with it masked (see [`flexarm_rt_step`]).
 //
 // # Safety
 // As `ctrl` of [`flexarm_rt_step`].
 int32_t flexarm_rt_reset(struct FlexarmRtController *ctrl);
 
-// The controller's state and latched fault, written to `*status`.
+// The controller's state and latched fault, written to `*status`. From the interrupt that
+// steps, or with it masked (see [`flexarm_rt_step`]).
 //
 // # Safety
 // As `ctrl` of [`flexarm_rt_step`]; `status` is null or points to a writable
@@ -364,6 +411,10 @@ const char *flexarm_rt_error_name(int32_t code);
 // NUL-terminated string; `"unknown"` for a code that is none.
 const char *flexarm_rt_fault_name(uint32_t fault);
 
+// The `FLEXARM_RT_ABI_VERSION` the library was built with (compare it with the header's, e.g.
+// to report a mismatch before `init`).
+uint32_t flexarm_rt_abi_version(void);
+
 // The library's version (`"0.1.0"`), a static NUL-terminated string.
 const char *flexarm_rt_version(void);
 
@@ -371,8 +422,21 @@ const char *flexarm_rt_version(void);
 // `8 * FLEXARM_RT_CONTROLLER_WORDS`).
 size_t flexarm_rt_controller_size(void);
 
+// The unwinding personality routine, which the host's prebuilt `core` (compiled to unwind)
+// names from its unwind tables. With `panic = "abort"` nothing unwinds, so it is never called;
+// defining it lets a host program link the firmware staticlib without `-Wl,--gc-sections`
+// (which would drop those tables). A firmware build of `core` (`-Zbuild-std=core` with
+// `panic = "abort"`) does not refer to it, and `--gc-sections` drops it.
+void rust_eh_personality(void);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus
 
 #endif  /* FLEXARM_RT_H */
+
+/* Initialise `ctrl` from `config` (see flexarm_rt_init), passing this header's
+ * FLEXARM_RT_ABI_VERSION and struct sizes so that a library built from another header refuses
+ * (FLEXARM_RT_ERROR_ABI_MISMATCH) instead of misreading the config. */
+#define FLEXARM_RT_INIT(ctrl, config, error) \
+  flexarm_rt_init(FLEXARM_RT_ABI_VERSION, (ctrl), sizeof(*(ctrl)), (config), sizeof(*(config)), (error))

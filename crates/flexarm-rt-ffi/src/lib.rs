@@ -91,6 +91,14 @@ pub const FLEXARM_RT_ANTI_WINDUP_NONE: u32 = 0;
 /// `anti_windup` (custom scheme): conditional integration while saturated.
 pub const FLEXARM_RT_ANTI_WINDUP_CLAMP: u32 = 1;
 
+// ---- the ABI guard ----------------------------------------------------------------------------
+
+/// The version of this C interface: the layout of its structs and the signatures of its
+/// functions. It changes whenever either does; [`flexarm_rt_init`] refuses a caller compiled
+/// against another version (`FLEXARM_RT_ERROR_ABI_MISMATCH`). Pass it through
+/// `FLEXARM_RT_INIT`, which also passes the sizes the caller was compiled with.
+pub const FLEXARM_RT_ABI_VERSION: u32 = 2;
+
 // ---- return codes ---------------------------------------------------------------------------
 
 /// Success.
@@ -102,13 +110,18 @@ pub const FLEXARM_RT_ERROR_MISALIGNED: i32 = 2;
 /// The controller storage was not initialised by a successful [`flexarm_rt_init`] (it must
 /// be zeroed before: `static`, or `= {0}`).
 pub const FLEXARM_RT_ERROR_NOT_INITIALISED: i32 = 3;
+/// The caller was compiled against another `flexarm_rt.h`: its `FLEXARM_RT_ABI_VERSION`,
+/// `sizeof(FlexarmRtController)` or `sizeof(FlexarmRtConfig)` differs from the library's
+/// (`field` is `"abi_version"`, `"ctrl_size"` or `"config_size"`, `value` the caller's number).
+pub const FLEXARM_RT_ERROR_ABI_MISMATCH: i32 = 4;
 /// A field is NaN or infinite.
 pub const FLEXARM_RT_ERROR_NON_FINITE: i32 = 10;
 /// A field that must be positive is not.
 pub const FLEXARM_RT_ERROR_NOT_POSITIVE: i32 = 11;
 /// A field that must not be negative is.
 pub const FLEXARM_RT_ERROR_NEGATIVE: i32 = 12;
-/// A field is outside its valid range (or inconsistent with another, e.g. `dac_max ≤ dac_min`).
+/// A field is outside its valid range (or inconsistent with another, e.g. `dac_max ≤ dac_min`,
+/// or `sample_s` not the period of `sample_rate_hz`).
 pub const FLEXARM_RT_ERROR_OUT_OF_RANGE: i32 = 13;
 /// The spline's `acceleration_rad_s2` cannot cover `distance_rad` in `duration_s`.
 pub const FLEXARM_RT_ERROR_SPLINE_TOO_SLOW: i32 = 14;
@@ -155,8 +168,13 @@ pub const FLEXARM_RT_FAULT_OUT_OF_RANGE_ACCELERATION: u32 = 23;
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlexarmRtConfig {
-    /// Sample period T (s).
+    /// Sample period T (s): exactly `1.0 / sample_rate_hz` (the nearest double), else refused.
     pub sample_s: f64,
+    /// The sample rate the controller was designed for (Hz), an integer for the timer: `init`
+    /// refuses a `sample_s` that is not its period. `controller.h` also gives it as the macros
+    /// `FLEXARM_CONTROLLER_SAMPLE_RATE_HZ` and (when a whole number of µs)
+    /// `FLEXARM_CONTROLLER_PERIOD_US`.
+    pub sample_rate_hz: u32,
     /// `FLEXARM_RT_SCHEME_*`.
     pub scheme: u32,
     /// `FLEXARM_RT_CORRECTION_*`: the command conditioning.
@@ -274,8 +292,10 @@ pub struct FlexarmRtError {
     pub row: u32,
     /// For a matrix or vector field, the entry's column (else 0).
     pub col: u32,
-    /// The value given, where the check has one (else NaN); for `FLEXARM_RT_ERROR_SPLINE_TOO_SLOW`
-    /// the least acceleration that covers the distance (rad/s²).
+    /// The value of the field at fault (of the entry, for a matrix or vector), or the caller's
+    /// number for `FLEXARM_RT_ERROR_ABI_MISMATCH`; NaN only for a pointer error; for
+    /// `FLEXARM_RT_ERROR_SPLINE_TOO_SLOW` the least acceleration that covers the distance
+    /// (rad/s²).
     pub value: f64,
 }
 
@@ -361,8 +381,9 @@ unsafe fn controller<'a>(ctrl: *mut FlexarmRtController) -> Result<&'a mut RtCon
 // ---- conversions --------------------------------------------------------------------------------
 
 /// Every field name of [`FlexarmRtConfig`], as the static C strings an error points to.
-const FIELD_NAMES: [&CStr; 44] = [
+const FIELD_NAMES: [&CStr; 45] = [
     c"sample_s",
+    c"sample_rate_hz",
     c"scheme",
     c"correction",
     c"time_constant_s",
@@ -443,6 +464,35 @@ impl ConfigError {
         }
     }
 
+    /// Where the error has no value and names a scalar field, that field's value in `cfg`
+    /// (so that e.g. `dac_max == dac_min` reports the `dac_max` given, not NaN).
+    fn fill_value(&mut self, cfg: &FlexarmRtConfig) {
+        if !self.value.is_nan() {
+            return;
+        }
+        for (name, v) in cfg.fields() {
+            if name.as_bytes() == self.field.to_bytes() {
+                match v {
+                    FieldValue::F64(x) => self.value = x,
+                    FieldValue::Unsigned(n) => self.value = f64::from(n),
+                    FieldValue::Vector(xs) => {
+                        if let Some(x) = xs.get(self.entry.1 as usize) {
+                            self.value = *x;
+                        }
+                    }
+                    FieldValue::Matrix(m) => {
+                        if let Some(x) = m
+                            .get(self.entry.0 as usize)
+                            .and_then(|r| r.get(self.entry.1 as usize))
+                        {
+                            self.value = *x;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// A flexarm-rt error, its parameter name mapped by `rename` to a field of
     /// [`FlexarmRtConfig`].
     fn from_rt(e: flexarm_rt::Error, rename: impl Fn(&'static str) -> &'static str) -> Self {
@@ -485,6 +535,7 @@ impl FlexarmRtConfig {
     /// to `hub_…`, `strain_…`, `accel_…`; the forward compensator's `a`…`d` to `forward_a`…).
     pub fn to_config(&self) -> Result<(RtConfig, RtController), ConfigError> {
         let same = |n: &'static str| n;
+        self.check_sample_rate()?;
         let profile = match self.profile {
             FLEXARM_RT_PROFILE_STEP => Profile::step(self.distance_rad),
             FLEXARM_RT_PROFILE_RAMP => Profile::ramp(self.distance_rad, self.duration_s),
@@ -497,7 +548,19 @@ impl FlexarmRtConfig {
             FLEXARM_RT_PROFILE_SEPTIC => Profile::septic(self.distance_rad, self.duration_s),
             _ => return Err(ConfigError::new(FLEXARM_RT_ERROR_UNKNOWN_VALUE, c"profile")),
         }
-        .map_err(|e| ConfigError::from_rt(e, same))?;
+        .map_err(|e| match e {
+            // So short a duration that the least acceleration overflows: the duration is at
+            // fault, and the error carries it (a finite value), not an infinite acceleration.
+            flexarm_rt::Error::SplineTooSlow { minimum_rad_s2, .. }
+                if !minimum_rad_s2.is_finite() =>
+            {
+                ConfigError {
+                    value: self.duration_s,
+                    ..ConfigError::new(FLEXARM_RT_ERROR_OUT_OF_RANGE, c"duration_s")
+                }
+            }
+            e => ConfigError::from_rt(e, same),
+        })?;
         let correction = match self.correction {
             FLEXARM_RT_CORRECTION_NONE => Correction::None,
             FLEXARM_RT_CORRECTION_SIMPLE => Correction::Simple,
@@ -651,10 +714,35 @@ impl FlexarmRtConfig {
         Ok((config, controller))
     }
 
-    /// The C form of a flexarm-rt configuration (what `flexarm export` writes), or `None` for a
-    /// profile kind this interface has no constant for. [`FlexarmRtConfig::to_config`] of the
-    /// result gives `config` back.
-    pub fn from_config(config: &RtConfig) -> Option<Self> {
+    /// `sample_rate_hz` positive and `sample_s` its period (the double nearest `1/rate`).
+    fn check_sample_rate(&self) -> Result<(), ConfigError> {
+        if self.sample_rate_hz == 0 {
+            return Err(ConfigError {
+                value: 0.0,
+                ..ConfigError::new(FLEXARM_RT_ERROR_NOT_POSITIVE, c"sample_rate_hz")
+            });
+        }
+        if self.sample_s != 1.0 / f64::from(self.sample_rate_hz) {
+            let code = if self.sample_s.is_finite() {
+                FLEXARM_RT_ERROR_OUT_OF_RANGE
+            } else {
+                FLEXARM_RT_ERROR_NON_FINITE
+            };
+            return Err(ConfigError {
+                value: self.sample_s,
+                ..ConfigError::new(code, c"sample_s")
+            });
+        }
+        Ok(())
+    }
+
+    /// The C form of a flexarm-rt configuration (what `flexarm export` writes).
+    /// [`FlexarmRtConfig::to_config`] of the result gives `config` back.
+    ///
+    /// # Errors
+    /// Why it has no C form: a profile kind this interface has no constant for, or a sample
+    /// period that is not the period of a whole number of Hz (`sample_rate_hz` is an integer).
+    pub fn from_config(config: &RtConfig) -> Result<Self, &'static str> {
         let p = &config.profile;
         let profile = match p.kind() {
             ProfileKind::Step => FLEXARM_RT_PROFILE_STEP,
@@ -662,14 +750,24 @@ impl FlexarmRtConfig {
             ProfileKind::QuadraticSpline => FLEXARM_RT_PROFILE_QUADRATIC_SPLINE,
             ProfileKind::Quintic => FLEXARM_RT_PROFILE_QUINTIC,
             ProfileKind::Septic => FLEXARM_RT_PROFILE_SEPTIC,
-            _ => return None,
+            _ => return Err("the profile's kind has no FLEXARM_RT_PROFILE_* constant"),
         };
+        // The nearest whole rate (`as` saturates; NaN gives 0, refused below).
+        let rate = (1.0 / config.sample_s + 0.5) as u64;
+        if !(1..=u64::from(u32::MAX)).contains(&rate) || 1.0 / rate as f64 != config.sample_s {
+            return Err(
+                "the sample rate is not a whole number of Hz (the C interface's sample_rate_hz \
+                 and timer macros are integers)",
+            );
+        }
+        let sample_rate_hz = rate as u32;
         let acceleration_rad_s2 = match p.kind() {
             ProfileKind::QuadraticSpline => p.acceleration_rad_s2(),
             _ => 0.0,
         };
         let mut c = Self {
             sample_s: config.sample_s,
+            sample_rate_hz,
             scheme: FLEXARM_RT_SCHEME_SERVO_POSITION,
             correction: match config.correction {
                 Correction::None => FLEXARM_RT_CORRECTION_NONE,
@@ -763,15 +861,16 @@ impl FlexarmRtConfig {
                 };
             }
         }
-        Some(c)
+        Ok(c)
     }
 
     /// Every field with its value, in declaration order (for writers of C initialisers and
     /// JSON, e.g. `flexarm export`).
-    pub fn fields(&self) -> [(&'static str, FieldValue<'_>); 43] {
+    pub fn fields(&self) -> [(&'static str, FieldValue<'_>); 44] {
         use FieldValue::{Matrix, Unsigned, Vector, F64};
         [
             ("sample_s", F64(self.sample_s)),
+            ("sample_rate_hz", Unsigned(self.sample_rate_hz)),
             ("scheme", Unsigned(self.scheme)),
             ("correction", Unsigned(self.correction)),
             ("time_constant_s", F64(self.time_constant_s)),
@@ -908,23 +1007,46 @@ impl From<Output> for FlexarmRtOutput {
 
 // ---- the C functions ----------------------------------------------------------------------------
 
-/// Validates `config` and builds the controller in `ctrl` (no allocation). On failure `ctrl`
-/// is left uninitialised (a later step reports `FLEXARM_RT_ERROR_NOT_INITIALISED`) and, when
-/// `error` is not null, `*error` names the bad field.
+/// Validates `config` and builds the controller in `ctrl` (no allocation). Call it through
+/// the macro `FLEXARM_RT_INIT(ctrl, config, error)`, which passes `FLEXARM_RT_ABI_VERSION`,
+/// `sizeof *ctrl` and `sizeof *config` as the caller's header defines them: a library built
+/// from another header is refused (`FLEXARM_RT_ERROR_ABI_MISMATCH`) instead of reading a config
+/// of another layout. On failure `ctrl` is left uninitialised (a later step reports
+/// `FLEXARM_RT_ERROR_NOT_INITIALISED`) and, when `error` is not null, `*error` names the bad
+/// field and, for a scalar field, holds its value.
 ///
 /// Returns `FLEXARM_RT_OK` or a `FLEXARM_RT_ERROR_*` code.
 ///
+/// Not to be called while an interrupt may step the same controller (see [`flexarm_rt_step`]).
+///
 /// # Safety
-/// `ctrl` is null or points to writable storage of a [`FlexarmRtController`] that nothing else
-/// uses during the call; `config` is null or points to a readable [`FlexarmRtConfig`]; `error`
-/// is null or points to a writable [`FlexarmRtError`].
+/// `ctrl` is null or points to writable storage of `ctrl_size` bytes that nothing else uses
+/// during the call; `config` is null or points to `config_size` readable bytes; `error` is null
+/// or points to a writable [`FlexarmRtError`].
 #[no_mangle]
 pub unsafe extern "C" fn flexarm_rt_init(
+    abi_version: u32,
     ctrl: *mut FlexarmRtController,
+    ctrl_size: usize,
     config: *const FlexarmRtConfig,
+    config_size: usize,
     error: *mut FlexarmRtError,
 ) -> i32 {
+    let mut cfg_copy: Option<FlexarmRtConfig> = None;
     let result = (|| {
+        let mismatch = |field: &'static CStr, value: f64| ConfigError {
+            value,
+            ..ConfigError::new(FLEXARM_RT_ERROR_ABI_MISMATCH, field)
+        };
+        if abi_version != FLEXARM_RT_ABI_VERSION {
+            return Err(mismatch(c"abi_version", f64::from(abi_version)));
+        }
+        if ctrl_size != size_of::<FlexarmRtController>() {
+            return Err(mismatch(c"ctrl_size", ctrl_size as f64));
+        }
+        if config_size != size_of::<FlexarmRtConfig>() {
+            return Err(mismatch(c"config_size", config_size as f64));
+        }
         if ctrl.is_null() {
             return Err(ConfigError::new(FLEXARM_RT_ERROR_NULL_POINTER, c"ctrl"));
         }
@@ -934,15 +1056,17 @@ pub unsafe extern "C" fn flexarm_rt_init(
         if !(ctrl as usize).is_multiple_of(align_of::<Slot>()) {
             return Err(ConfigError::new(FLEXARM_RT_ERROR_MISALIGNED, c"ctrl"));
         }
-        // SAFETY: `config` is non-null and the caller guarantees it points to a readable
-        // `FlexarmRtConfig`; every bit pattern of its fields (f64, u32, arrays of them) is
-        // valid, and it is copied, not kept. `read_unaligned`: C may pack it anywhere.
-        let cfg = unsafe { config.read_unaligned() };
+        // SAFETY: `config` is non-null and the caller guarantees it points to `config_size`
+        // readable bytes, which is the size of a `FlexarmRtConfig` (checked); every bit pattern
+        // of its fields (f64, u32, arrays of them) is valid, and it is copied, not kept.
+        // `read_unaligned`: C may pack it anywhere.
+        let cfg = cfg_copy.insert(unsafe { config.read_unaligned() });
         let (_, controller) = cfg.to_config()?;
         let slot = ctrl.cast::<Slot>();
         // SAFETY: `slot` is non-null, aligned (checked) and inside the caller's writable
-        // storage, which is large enough (asserted at compile time). The tag is cleared first
-        // and set last, so a failure in between cannot leave a tagged, invalid controller.
+        // storage, which is `ctrl_size` = `size_of::<FlexarmRtController>()` bytes (checked),
+        // large enough (asserted at compile time). The tag is cleared first and set last, so a
+        // failure in between cannot leave a tagged, invalid controller.
         unsafe {
             core::ptr::addr_of_mut!((*slot).magic).write(0);
             core::ptr::addr_of_mut!((*slot).controller).write(controller);
@@ -952,10 +1076,16 @@ pub unsafe extern "C" fn flexarm_rt_init(
     })();
     match result {
         Ok(()) => FLEXARM_RT_OK,
-        Err(e) => {
-            if !ctrl.is_null() && (ctrl as usize).is_multiple_of(align_of::<Slot>()) {
+        Err(mut e) => {
+            if ctrl_size == size_of::<FlexarmRtController>()
+                && !ctrl.is_null()
+                && (ctrl as usize).is_multiple_of(align_of::<Slot>())
+            {
                 // SAFETY: as above: aligned, non-null, writable storage of at least a `u64`.
                 unsafe { core::ptr::addr_of_mut!((*ctrl.cast::<Slot>()).magic).write(0) };
+            }
+            if let Some(cfg) = &cfg_copy {
+                e.fill_value(cfg);
             }
             if !error.is_null() {
                 let out = FlexarmRtError {
@@ -975,11 +1105,22 @@ pub unsafe extern "C" fn flexarm_rt_init(
 
 /// One tick from the three sensor readings in physical units (hub and deflection angles in
 /// rad, tip acceleration in rad/s²) and the A/D frame's sequence number (it must change every
-/// tick, see `max_stale_ticks`). Writes the drive command and status to `*out`.
+/// tick, see `max_stale_ticks`). Writes the drive command and status to `*out`: write
+/// `out->dac_counts` to a 12-bit D/A spanning `[dac_min, dac_max)` (code 2048 is zero on a
+/// symmetric range: the converter the simulation models, so a stopped drive does not creep).
 ///
 /// Returns `FLEXARM_RT_OK`, or `FLEXARM_RT_ERROR_NULL_POINTER`, `…_MISALIGNED`,
 /// `…_NOT_INITIALISED` (and then leaves `*out` alone). A bad reading is not an error: it
 /// latches a fault and the controller makes a controlled stop (`out->state`, `out->fault`).
+///
+/// **From an interrupt**: no function here is reentrant on one controller, and none blocks.
+/// Step from the timer interrupt only, and let the interrupt be the only code that touches the
+/// controller while it is enabled: it publishes what the main loop wants to see (copy
+/// `out->state`, `out->fault` into `volatile` variables; `out` is the interrupt's own), and it
+/// performs a reset the main loop asks for through a `volatile` flag, at the start of its next
+/// tick (examples/firmware/firmware.c does exactly this). Calling [`flexarm_rt_status`],
+/// [`flexarm_rt_reset`] or [`flexarm_rt_init`] from the main loop while the interrupt can fire
+/// is a data race: mask the timer interrupt around such a call.
 ///
 /// # Safety
 /// `ctrl` is null or points to a [`FlexarmRtController`] that was zeroed or initialised by
@@ -1035,6 +1176,12 @@ unsafe fn tick(
 /// by the configuration's `*_units_per_count` and `*_zero_counts`; a code above 4095 is an
 /// out-of-range fault. Otherwise as [`flexarm_rt_step`].
 ///
+/// **The rail codes 0 and 4095** are valid codes to the scaling; whether they fault is the
+/// range check's (`hub_min_rad` … `acceleration_max_rad_s2`). The ranges `flexarm export`
+/// writes sit 1.5 LSB inside full scale, so with an exported configuration a clipped reading
+/// faults (`FLEXARM_RT_FAULT_OUT_OF_RANGE_*`): code 4095 (`+2047` LSB) and codes 0 and 1
+/// (`−2048`, `−2047` LSB); codes 2 … 4094 (±2046 LSB about 2048) are readings.
+///
 /// # Safety
 /// As [`flexarm_rt_step`].
 #[no_mangle]
@@ -1059,7 +1206,8 @@ pub unsafe extern "C" fn flexarm_rt_step_counts(
     }
 }
 
-/// Restarts the motion at t = 0, clears every filter state and the latched fault.
+/// Restarts the motion at t = 0, clears every filter state and the latched fault. From the
+/// interrupt that steps, or with it masked (see [`flexarm_rt_step`]).
 ///
 /// # Safety
 /// As `ctrl` of [`flexarm_rt_step`].
@@ -1075,7 +1223,8 @@ pub unsafe extern "C" fn flexarm_rt_reset(ctrl: *mut FlexarmRtController) -> i32
     }
 }
 
-/// The controller's state and latched fault, written to `*status`.
+/// The controller's state and latched fault, written to `*status`. From the interrupt that
+/// steps, or with it masked (see [`flexarm_rt_step`]).
 ///
 /// # Safety
 /// As `ctrl` of [`flexarm_rt_step`]; `status` is null or points to a writable
@@ -1114,6 +1263,7 @@ pub extern "C" fn flexarm_rt_error_name(code: i32) -> *const c_char {
         FLEXARM_RT_ERROR_NULL_POINTER => c"null_pointer",
         FLEXARM_RT_ERROR_MISALIGNED => c"misaligned",
         FLEXARM_RT_ERROR_NOT_INITIALISED => c"not_initialised",
+        FLEXARM_RT_ERROR_ABI_MISMATCH => c"abi_mismatch",
         FLEXARM_RT_ERROR_NON_FINITE => c"non_finite",
         FLEXARM_RT_ERROR_NOT_POSITIVE => c"not_positive",
         FLEXARM_RT_ERROR_NEGATIVE => c"negative",
@@ -1146,6 +1296,13 @@ pub extern "C" fn flexarm_rt_fault_name(fault: u32) -> *const c_char {
     name.as_ptr()
 }
 
+/// The `FLEXARM_RT_ABI_VERSION` the library was built with (compare it with the header's, e.g.
+/// to report a mismatch before `init`).
+#[no_mangle]
+pub extern "C" fn flexarm_rt_abi_version() -> u32 {
+    FLEXARM_RT_ABI_VERSION
+}
+
 /// The library's version (`"0.1.0"`), a static NUL-terminated string.
 #[no_mangle]
 pub extern "C" fn flexarm_rt_version() -> *const c_char {
@@ -1164,6 +1321,15 @@ const VERSION: &CStr =
 pub extern "C" fn flexarm_rt_controller_size() -> usize {
     size_of::<Slot>()
 }
+
+/// The unwinding personality routine, which the host's prebuilt `core` (compiled to unwind)
+/// names from its unwind tables. With `panic = "abort"` nothing unwinds, so it is never called;
+/// defining it lets a host program link the firmware staticlib without `-Wl,--gc-sections`
+/// (which would drop those tables). A firmware build of `core` (`-Zbuild-std=core` with
+/// `panic = "abort"`) does not refer to it, and `--gc-sections` drops it.
+#[cfg(feature = "panic-handler")]
+#[no_mangle]
+pub extern "C" fn rust_eh_personality() {}
 
 #[cfg(feature = "panic-handler")]
 #[panic_handler]

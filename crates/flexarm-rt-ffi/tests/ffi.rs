@@ -3,5 +3,7 @@
 
 #[path = "ffi/abi.rs"]
 mod abi;
+#[path = "ffi/guard.rs"]
+mod guard;
 #[path = "ffi/header.rs"]
 mod header;

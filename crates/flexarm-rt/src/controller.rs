@@ -242,7 +242,9 @@ pub struct Output {
     pub tip_velocity_rad_s: f64,
     /// The drive command: velocity (rad/s) for tip feedback, position (rad) for servo-position.
     pub drive: f64,
-    /// `drive` quantised to the 12-bit D/A.
+    /// `drive` quantised to the 12-bit D/A over `[dac_min, dac_max)` ([`Dac`]): the code to
+    /// write to the converter, 2048 for zero on a symmetric range; it outputs exactly what the
+    /// sampled-data simulation applies with a 12-bit D/A.
     pub dac_counts: u16,
     /// Whether `drive` was clamped (velocity limit, hub range or D/A range).
     pub saturated: bool,

@@ -81,26 +81,43 @@ impl AdcChannel {
     }
 }
 
-/// A 12-bit D/A converter spanning `[min, max]` in physical units: code `c` outputs
-/// `min + c (max − min)/4095`.
+/// The code of a 12-bit D/A converter that outputs the middle of its range (`(min + max)/2`:
+/// 0 V on a bipolar converter).
+pub const DAC_ZERO_CODE: u16 = 2048;
+
+/// A 12-bit mid-tread D/A converter over `[min, max)` in physical units, the converter the
+/// sampled-data simulation models (`flexarm::sampled::Quantiser` with 12 bits):
+///
+/// ```text
+/// lsb  = (max − min)/4096                        one code's width
+/// mid  = min + 2048·lsb                          (= 0 for a symmetric range: an exact zero)
+/// code = clamp(round((v − mid)/lsb), −2048, 2047) + 2048      (half away from zero)
+/// out  = mid + (code − 2048)·lsb                 code 0 → min, code 4095 → max − lsb
+/// ```
+///
+/// Zero drive on a symmetric range is code 2048, which outputs exactly 0: a stopped drive does
+/// not creep. For a symmetric range `±r` the output is bit for bit the simulation's
+/// `clamp(round(v/q), −2048, 2047)·q` with `q = r/2048` (test `dac_is_the_simulations_quantiser`).
 ///
 /// ```
 /// use flexarm_rt::signal::Dac;
 /// let dac = Dac::try_new(-1.0, 1.0).unwrap();
-/// assert_eq!(dac.quantise(5.0), (4095, true));   // saturates
+/// assert_eq!(dac.quantise(5.0), (4095, true));   // saturates at max − lsb
 /// assert_eq!(dac.quantise(-1.0), (0, false));
-/// assert_eq!(dac.quantise(0.0), (2048, false));  // round(2047.5) = 2048 (half away from zero)
+/// assert_eq!(dac.quantise(0.0), (2048, false));  // an exact zero
+/// assert_eq!(dac.to_physical(2048), 0.0);
+/// assert_eq!(dac.to_physical(4095), 1.0 - 2.0 / 4096.0);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dac {
-    min: f64,
-    max: f64,
-    counts_per_unit: f64,
+    mid: f64,
+    lsb: f64,
 }
 
 impl Dac {
     /// # Errors
-    /// [`Error::NonFinite`] for either bound; [`Error::OutOfRange`] unless `min < max`.
+    /// [`Error::NonFinite`] for either bound or for a span `max − min` that overflows;
+    /// [`Error::OutOfRange`] unless `min < max`.
     pub fn try_new(min: f64, max: f64) -> Result<Self, Error> {
         finite("dac_min", min)?;
         finite("dac_max", max)?;
@@ -110,42 +127,52 @@ impl Dac {
                 expected: "greater than dac_min",
             });
         }
+        // The span, then one code: a power-of-two scaling, exact (no subnormal: the span of two
+        // distinct doubles is at least 2^-1074, and a span under 2^-1062 is refused here).
+        let lsb = finite("dac_max", max - min)? / 4096.0;
+        if lsb < f64::MIN_POSITIVE {
+            return Err(Error::OutOfRange {
+                name: "dac_max",
+                expected: "at least 4096 × 2^-1022 above dac_min",
+            });
+        }
         Ok(Self {
-            min,
-            max,
-            counts_per_unit: MAX_COUNTS as f64 / (max - min),
+            mid: min + 2048.0 * lsb,
+            lsb,
         })
     }
 
     /// The nearest code to `value` and whether it had to be clamped to `0` or `4095`
-    /// (NaN maps to the code nearest 0 in physical units, flagged as saturated).
+    /// (NaN maps to the middle code 2048, flagged as saturated).
     #[inline]
     pub fn quantise(&self, value: f64) -> (u16, bool) {
-        let (v, clamped) = if value.is_nan() {
-            // Not `f64::clamp`: its `min > max` assertion (never true here, `try_new` checked
-            // `min < max`) would link panic and float-formatting code into the tick path (found
-            // by the firmware example's symbol check, crates/flexarm-cli/tests/cli/firmware.rs).
-            (self.min.max(0.0).min(self.max), true)
-        } else if value > self.max {
-            (self.max, true)
-        } else if value < self.min {
-            (self.min, true)
+        if value.is_nan() {
+            return (DAC_ZERO_CODE, true);
+        }
+        let c = libm::round((value - self.mid) / self.lsb);
+        // Not `f64::clamp`: its `min > max` assertion would link panic and float-formatting
+        // code into the tick path (found by the firmware example's symbol check,
+        // crates/flexarm-cli/tests/cli/firmware.rs).
+        let (c, clamped) = if c > 2047.0 {
+            (2047.0, true)
+        } else if c < -2048.0 {
+            (-2048.0, true)
         } else {
-            (value, false)
+            (c, false)
         };
-        let c = libm::round((v - self.min) * self.counts_per_unit);
-        // `as` saturates; c is already within 0 ..= 4095.
-        ((c as u16).min(MAX_COUNTS), clamped)
+        // c + 2048 is an integer in 0 ..= 4095: the conversion is exact.
+        ((c + 2048.0) as u16, clamped)
     }
 
-    /// The physical output of a code.
+    /// The physical output of a code (codes above 4095 read as 4095).
     pub fn to_physical(&self, counts: u16) -> f64 {
-        self.min + counts.min(MAX_COUNTS) as f64 / self.counts_per_unit
+        let c = f64::from(counts.min(MAX_COUNTS)) - f64::from(DAC_ZERO_CODE);
+        self.mid + c * self.lsb
     }
 
     /// One code's width (physical units): the quantisation step.
     pub fn resolution(&self) -> f64 {
-        1.0 / self.counts_per_unit
+        self.lsb
     }
 }
 

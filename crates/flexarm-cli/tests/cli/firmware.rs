@@ -138,17 +138,30 @@ fn exported_headers_compile_with_warnings_as_errors() {
             json["config"]["sample_s"].as_f64().unwrap(),
             1.0 / json["sample_rate_hz"].as_f64().unwrap()
         );
+        // The header names the scenario by file name, never by the (absolute) path it was
+        // exported from, and defines no object (an initialiser macro instead).
+        let root_s = root().canonicalize().unwrap().display().to_string();
+        assert!(!h.contains(&root_s) && !h.contains("/examples/"), "{h}");
+        assert!(h.contains(&format!("({scenario})")), "{h}");
+        assert!(!h.lines().any(|l| l.starts_with("static")), "{h}");
         // plant.h exists where a C program can reproduce the run: not for the P-D forward
         // board, whose backlash and friction make the drive nonlinear.
         let plant = out.join("plant.h").exists();
         assert_eq!(plant, scenario != "hw-pd-forward-12bit.toml", "{scenario}");
         let tu = out.join("tu.c");
+        let rate = json["sample_rate_hz"].as_f64().unwrap();
+        // The integer macros work in `#if` and equal the rate; the initialiser makes a config
+        // whose sample_s is their period.
         std::fs::write(
             &tu,
             format!(
                 "#include <math.h>\n#include \"controller.h\"\n{}\
-                 int main(void) {{ return FLEXARM_CONTROLLER_CONFIG.sample_s > 0.0 ? 0 : 1; }}\n",
-                if plant { "#include \"plant.h\"\n" } else { "" }
+                 #if FLEXARM_CONTROLLER_SAMPLE_RATE_HZ != {rate} || FLEXARM_CONTROLLER_PERIOD_US != {period}\n\
+                 #error the rate macros\n#endif\n\
+                 static const FlexarmRtConfig config = FLEXARM_CONTROLLER_CONFIG_INIT;\n\
+                 int main(void) {{ return config.sample_s == 1.0 / FLEXARM_CONTROLLER_SAMPLE_RATE_HZ ? 0 : 1; }}\n",
+                if plant { "#include \"plant.h\"\n" } else { "" },
+                period = 1e6 / rate,
             ),
         )
         .unwrap();
@@ -258,6 +271,27 @@ fn run_and_compare(lib: &Path, dir: &Path, scenario: &str) {
     );
     let c_csv = dir.join("c.csv");
     std::fs::write(&c_csv, &run.stdout).unwrap();
+
+    // `-Wl,--gc-sections` is not required: linked without it (and without per-function
+    // sections), the program builds and prints the same bytes.
+    let plain = dir.join("firmware-no-gc");
+    let plain_s = plain.display().to_string();
+    let mut args: Vec<&str> = C_FLAGS.to_vec();
+    args.extend([
+        inc.as_str(),
+        inc_out.as_str(),
+        &src,
+        &lib_s,
+        "-lm",
+        "-o",
+        &plain_s,
+    ]);
+    cc(&args, "the firmware example without --gc-sections");
+    let again = Command::new(&plain).output().expect("the firmware runs");
+    assert!(
+        again.status.success() && again.stdout == run.stdout,
+        "{scenario}"
+    );
 
     let sim = dir.join("sim");
     let o = flexarm(&[

@@ -7,21 +7,21 @@ use core::ffi::CStr;
 use flexarm_rt::{Correction, Inputs, Profile, Scheme};
 use flexarm_rt_ffi::*;
 
-fn paper(scheme: Scheme<FLEXARM_RT_FORWARD_ORDER>, profile: Profile) -> FlexarmRtConfig {
+pub(crate) fn paper(scheme: Scheme<FLEXARM_RT_FORWARD_ORDER>, profile: Profile) -> FlexarmRtConfig {
     FlexarmRtConfig::from_config(&RtConfig::paper(scheme, profile, Correction::Full)).unwrap()
 }
 
-fn ramp() -> Profile {
+pub(crate) fn ramp() -> Profile {
     Profile::ramp(0.5, 1.0).unwrap()
 }
 
-fn zeroed() -> Box<FlexarmRtController> {
+pub(crate) fn zeroed() -> Box<FlexarmRtController> {
     Box::new(FlexarmRtController {
         words: [0; FLEXARM_RT_CONTROLLER_WORDS],
     })
 }
 
-fn init(
+pub(crate) fn init(
     ctrl: &mut FlexarmRtController,
     cfg: &FlexarmRtConfig,
 ) -> Result<(), (i32, String, u32, u32)> {
@@ -32,7 +32,7 @@ fn init(
         col: 0,
         value: 0.0,
     };
-    let rc = unsafe { flexarm_rt_init(ctrl, cfg, &mut e) };
+    let rc = unsafe { c_init(ctrl, cfg, &mut e) };
     if rc == FLEXARM_RT_OK {
         return Ok(());
     }
@@ -44,7 +44,25 @@ fn init(
     Err((rc, field, e.row, e.col))
 }
 
-fn c_str(p: *const core::ffi::c_char) -> String {
+/// `FLEXARM_RT_INIT(ctrl, cfg, error)` as the header's macro expands it.
+pub(crate) unsafe fn c_init(
+    ctrl: *mut FlexarmRtController,
+    cfg: *const FlexarmRtConfig,
+    error: *mut FlexarmRtError,
+) -> i32 {
+    unsafe {
+        flexarm_rt_init(
+            FLEXARM_RT_ABI_VERSION,
+            ctrl,
+            size_of::<FlexarmRtController>(),
+            cfg,
+            size_of::<FlexarmRtConfig>(),
+            error,
+        )
+    }
+}
+
+pub(crate) fn c_str(p: *const core::ffi::c_char) -> String {
     unsafe { CStr::from_ptr(p) }.to_str().unwrap().to_string()
 }
 
@@ -71,11 +89,11 @@ fn bad_pointers_and_storage_are_refused() {
             FLEXARM_RT_ERROR_NULL_POINTER
         );
         assert_eq!(
-            flexarm_rt_init(core::ptr::null_mut(), &cfg, core::ptr::null_mut()),
+            c_init(core::ptr::null_mut(), &cfg, core::ptr::null_mut()),
             FLEXARM_RT_ERROR_NULL_POINTER
         );
         assert_eq!(
-            flexarm_rt_init(c.as_mut(), core::ptr::null(), core::ptr::null_mut()),
+            c_init(c.as_mut(), core::ptr::null(), core::ptr::null_mut()),
             FLEXARM_RT_ERROR_NULL_POINTER
         );
         // Storage 4 bytes off its alignment.
@@ -111,6 +129,7 @@ fn spoil(c: &mut FlexarmRtConfig, name: &str) {
                 "forward_c" => c.forward_c[1] = f64::NAN,
                 "feedback" => c.feedback[1] = f64::NAN,
                 "scheme" => c.scheme = 99,
+                "sample_rate_hz" => c.sample_rate_hz = 0,
                 "correction" => c.correction = 99,
                 "profile" => c.profile = 99,
                 "anti_windup" => c.anti_windup = 99,
@@ -214,11 +233,12 @@ fn every_bad_field_is_named() {
                 assert_eq!(code, FLEXARM_RT_ERROR_UNKNOWN_VALUE)
             }
             "shaper_impulses" => assert_eq!(code, FLEXARM_RT_ERROR_OUT_OF_RANGE),
+            "sample_rate_hz" => assert_eq!(code, FLEXARM_RT_ERROR_NOT_POSITIVE),
             _ => assert_eq!(code, FLEXARM_RT_ERROR_NON_FINITE, "{name}"),
         }
         checked += 1;
     }
-    assert_eq!(checked, 42);
+    assert_eq!(checked, 43);
     // A value that is finite but out of range, with the value reported.
     let mut c = paper(Scheme::PAPER_DOUBLE_LEAD, ramp());
     c.lead_s = -0.2;
