@@ -189,6 +189,10 @@ fn controller_h(meta: &Meta, c: &FlexarmRtConfig) -> anyhow::Result<String> {
     );
     for (name, value) in c.fields() {
         let text = match value {
+            // "No limit" by its name, which means FLT_MAX in the f32 build (DBL_MAX overflows).
+            FieldValue::F64(v) if name == "velocity_limit_rad_s" && v == f64::MAX => {
+                "FLEXARM_RT_NO_LIMIT".to_string()
+            }
             FieldValue::F64(v) => c_double(v)?,
             FieldValue::Unsigned(v) => match FlexarmRtConfig::constant_name(name, v) {
                 Some(constant) => constant.to_string(),

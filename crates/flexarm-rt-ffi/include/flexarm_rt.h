@@ -162,12 +162,25 @@ typedef struct FlexarmRtController {
   uint64_t words[FLEXARM_RT_CONTROLLER_WORDS];
 } FlexarmRtController;
 
+#if !defined(FLEXARM_RT_F32)
+// Every real number of the C interface: `double`, or `float` in the `f32` build (the cargo
+// feature `f32`, which the C side must match by defining `FLEXARM_RT_F32` before including
+// `flexarm_rt.h`; a mismatch changes `sizeof(FlexarmRtConfig)`, which `FLEXARM_RT_INIT`
+// passes, so `init` refuses it as `FLEXARM_RT_ERROR_ABI_MISMATCH`).
+typedef double FlexarmRtReal;
+#endif
+
+#if defined(FLEXARM_RT_F32)
+// Every real number of the C interface: `double`, or `float` in the `f32` build.
+typedef float FlexarmRtReal;
+#endif
+
 // Everything the controller needs, flattened to C types (SI units, rad). An exported
 // `controller.h` (`flexarm export`) initialises one; fields a scheme does not use are ignored
 // (and may be 0).
 typedef struct FlexarmRtConfig {
   // Sample period T (s): exactly `1.0 / sample_rate_hz` (the nearest double), else refused.
-  double sample_s;
+  FlexarmRtReal sample_s;
   // The sample rate the controller was designed for (Hz), an integer for the timer: `init`
   // refuses a `sample_s` that is not its period. `controller.h` also gives it as the macros
   // `FLEXARM_CONTROLLER_SAMPLE_RATE_HZ` and (when a whole number of µs)
@@ -178,86 +191,86 @@ typedef struct FlexarmRtConfig {
   // `FLEXARM_RT_CORRECTION_*`: the command conditioning.
   uint32_t correction;
   // Design model: servo time constant τ_d (s).
-  double time_constant_s;
+  FlexarmRtReal time_constant_s;
   // Design model: overall servo gain G (1/s), also the tip loop's gain.
-  double gain_per_s;
+  FlexarmRtReal gain_per_s;
   // Design model: reflected arm mass plus payload m (kg).
-  double mass_kg;
+  FlexarmRtReal mass_kg;
   // Design model: arm spring constant k (N/m).
-  double stiffness_n_per_m;
+  FlexarmRtReal stiffness_n_per_m;
   // Design model: arm damping ratio ζ_a.
-  double damping_ratio;
+  FlexarmRtReal damping_ratio;
   // `FLEXARM_RT_PROFILE_*`: the motion's shape.
   uint32_t profile;
   // The motion's distance (rad).
-  double distance_rad;
+  FlexarmRtReal distance_rad;
   // The motion's duration (s; ignored by a step).
-  double duration_s;
+  FlexarmRtReal duration_s;
   // The spline's acceleration (rad/s²; only `FLEXARM_RT_PROFILE_QUADRATIC_SPLINE`).
-  double acceleration_rad_s2;
+  FlexarmRtReal acceleration_rad_s2;
   // Where the motion starts (rad).
-  double start_rad;
+  FlexarmRtReal start_rad;
   // Double lead: a (s).
-  double lead_s;
+  FlexarmRtReal lead_s;
   // P-D forward: a1 (s).
-  double pd_s;
+  FlexarmRtReal pd_s;
   // P-D forward: a2 (s²).
-  double pd2_s2;
+  FlexarmRtReal pd2_s2;
   // P-D forward: the corner of the jerk differentiator `s/(1 + s/ω_f)` (rad/s).
-  double derivative_filter_rad_s;
+  FlexarmRtReal derivative_filter_rad_s;
   // Custom: the discrete forward compensator's `A` (row-major; pad a lower order with zeros).
-  double forward_a[FLEXARM_RT_FORWARD_ORDER][FLEXARM_RT_FORWARD_ORDER];
+  FlexarmRtReal forward_a[FLEXARM_RT_FORWARD_ORDER][FLEXARM_RT_FORWARD_ORDER];
   // Custom: its `B` (one input).
-  double forward_b[FLEXARM_RT_FORWARD_ORDER];
+  FlexarmRtReal forward_b[FLEXARM_RT_FORWARD_ORDER];
   // Custom: its `C` (one output).
-  double forward_c[FLEXARM_RT_FORWARD_ORDER];
+  FlexarmRtReal forward_c[FLEXARM_RT_FORWARD_ORDER];
   // Custom: its `D`.
-  double forward_d;
+  FlexarmRtReal forward_d;
   // Custom: the feedback `[h₀, h₁, h₂]` of `h₀ y + h₁ ẏ + h₂ ÿ`.
-  double feedback[3];
+  FlexarmRtReal feedback[3];
   // Custom: `FLEXARM_RT_ANTI_WINDUP_*`.
   uint32_t anti_windup;
   // The drive's velocity-command limit `|u| ≤ u_max` (rad/s).
-  double velocity_limit_rad_s;
+  FlexarmRtReal velocity_limit_rad_s;
   // The D/A range's lower end, in the drive command's units (rad/s, or rad in servo-position mode).
-  double dac_min;
+  FlexarmRtReal dac_min;
   // The D/A range's upper end.
-  double dac_max;
+  FlexarmRtReal dac_max;
   // `FLEXARM_RT_VELOCITY_*`: how the tip velocity is estimated.
   uint32_t velocity_estimate;
   // The velocity estimator's corner ω_c (rad/s).
-  double velocity_corner_rad_s;
+  FlexarmRtReal velocity_corner_rad_s;
   // Watchdog: the hub range's lower end (rad).
-  double hub_min_rad;
+  FlexarmRtReal hub_min_rad;
   // Watchdog: the hub range's upper end (rad).
-  double hub_max_rad;
+  FlexarmRtReal hub_max_rad;
   // Watchdog: `|δ| ≤ deflection_max_rad`.
-  double deflection_max_rad;
+  FlexarmRtReal deflection_max_rad;
   // Watchdog: `|ÿ| ≤ acceleration_max_rad_s2`.
-  double acceleration_max_rad_s2;
+  FlexarmRtReal acceleration_max_rad_s2;
   // Watchdog: the most consecutive ticks a frame's sequence number may repeat.
   uint32_t max_stale_ticks;
   // The deceleration of the controlled stop after a fault (rad/s²).
-  double stop_rate_rad_s2;
+  FlexarmRtReal stop_rate_rad_s2;
   // A/D scaling of the potentiometer (rad per count; `value = (code − zero) · scale`).
-  double hub_units_per_count;
+  FlexarmRtReal hub_units_per_count;
   // The potentiometer code that reads 0.
-  double hub_zero_counts;
+  FlexarmRtReal hub_zero_counts;
   // A/D scaling of the strain gauge (rad of deflection per count).
-  double strain_units_per_count;
+  FlexarmRtReal strain_units_per_count;
   // The strain-gauge code that reads 0.
-  double strain_zero_counts;
+  FlexarmRtReal strain_zero_counts;
   // A/D scaling of the accelerometer (rad/s² per count).
-  double accel_units_per_count;
+  FlexarmRtReal accel_units_per_count;
   // The accelerometer code that reads 0.
-  double accel_zero_counts;
+  FlexarmRtReal accel_zero_counts;
   // The input shaper's impulse count: 0 for none (a zeroed config), else 1 to
   // `FLEXARM_RT_SHAPER_IMPULSES`, the first `shaper_impulses` entries of the arrays below.
   uint32_t shaper_impulses;
   // The impulse times (s): the first 0, strictly increasing.
-  double shaper_times_s[FLEXARM_RT_SHAPER_IMPULSES];
+  FlexarmRtReal shaper_times_s[FLEXARM_RT_SHAPER_IMPULSES];
   // The impulse amplitudes, summing to 1 (negative ones allowed).
-  double shaper_amplitudes[FLEXARM_RT_SHAPER_IMPULSES];
+  FlexarmRtReal shaper_amplitudes[FLEXARM_RT_SHAPER_IMPULSES];
 } FlexarmRtConfig;
 
 // Why [`flexarm_rt_init`] refused a configuration.
@@ -274,23 +287,23 @@ typedef struct FlexarmRtError {
   // number for `FLEXARM_RT_ERROR_ABI_MISMATCH`; NaN only for a pointer error; for
   // `FLEXARM_RT_ERROR_SPLINE_TOO_SLOW` the least acceleration that covers the distance
   // (rad/s²).
-  double value;
+  FlexarmRtReal value;
 } FlexarmRtError;
 
 // One tick's result.
 typedef struct FlexarmRtOutput {
   // Sample time t_k = k T (s).
-  double t_s;
+  FlexarmRtReal t_s;
   // The desired motion `y_c(t_k)` (rad).
-  double reference_rad;
+  FlexarmRtReal reference_rad;
   // The conditioned command `y_cor(t_k)` (rad).
-  double conditioned_rad;
+  FlexarmRtReal conditioned_rad;
   // The tip angle `hub + deflection` (rad); the last good value after a fault.
-  double tip_rad;
+  FlexarmRtReal tip_rad;
   // The tip velocity estimate (rad/s); the last good value after a fault.
-  double tip_velocity_rad_s;
+  FlexarmRtReal tip_velocity_rad_s;
   // The drive command: velocity (rad/s) for tip feedback, position (rad) for servo-position.
-  double drive;
+  FlexarmRtReal drive;
   // `drive` quantised to the 12-bit D/A over `[dac_min, dac_max]`.
   uint16_t dac_counts;
   // 1 when `drive` was clamped (velocity limit, hub range or D/A range), else 0.
@@ -310,6 +323,8 @@ typedef struct FlexarmRtStatus {
   // For `FLEXARM_RT_FAULT_STALE`, the consecutive ticks with one sequence number (else 0).
   uint32_t stale_ticks;
 } FlexarmRtStatus;
+
+
 
 #ifdef __cplusplus
 extern "C" {
@@ -362,9 +377,9 @@ int32_t flexarm_rt_init(uint32_t abi_version,
 // [`flexarm_rt_init`] and that nothing else uses during the call; `out` is null or points to a
 // writable [`FlexarmRtOutput`].
 int32_t flexarm_rt_step(struct FlexarmRtController *ctrl,
-                        double hub_rad,
-                        double deflection_rad,
-                        double accel_rad_s2,
+                        FlexarmRtReal hub_rad,
+                        FlexarmRtReal deflection_rad,
+                        FlexarmRtReal accel_rad_s2,
                         uint32_t sequence,
                         struct FlexarmRtOutput *out);
 
@@ -422,21 +437,24 @@ const char *flexarm_rt_version(void);
 // `8 * FLEXARM_RT_CONTROLLER_WORDS`).
 size_t flexarm_rt_controller_size(void);
 
-// The unwinding personality routine, which the host's prebuilt `core` (compiled to unwind)
-// names from its unwind tables. With `panic = "abort"` nothing unwinds, so it is never called;
-// defining it lets a host program link the firmware staticlib without `-Wl,--gc-sections`
-// (which would drop those tables). A firmware build of `core` (`-Zbuild-std=core` with
-// `panic = "abort"`) does not refer to it, and `--gc-sections` drops it.
-void rust_eh_personality(void);
-
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus
 
 #endif  /* FLEXARM_RT_H */
 
+#ifndef FLEXARM_RT_INIT
 /* Initialise `ctrl` from `config` (see flexarm_rt_init), passing this header's
  * FLEXARM_RT_ABI_VERSION and struct sizes so that a library built from another header refuses
  * (FLEXARM_RT_ERROR_ABI_MISMATCH) instead of misreading the config. */
 #define FLEXARM_RT_INIT(ctrl, config, error) \
   flexarm_rt_init(FLEXARM_RT_ABI_VERSION, (ctrl), sizeof(*(ctrl)), (config), sizeof(*(config)), (error))
+
+/* "No limit" for velocity_limit_rad_s in either build: the largest finite FlexarmRtReal
+ * (FLEXARM_RT_NO_LIMIT in src/lib.rs). */
+#if defined(FLEXARM_RT_F32)
+#define FLEXARM_RT_NO_LIMIT 3.40282347e+38f
+#else
+#define FLEXARM_RT_NO_LIMIT 1.7976931348623157e+308
+#endif
+#endif /* FLEXARM_RT_INIT */

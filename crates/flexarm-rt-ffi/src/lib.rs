@@ -91,6 +91,24 @@ pub const FLEXARM_RT_ANTI_WINDUP_NONE: u32 = 0;
 /// `anti_windup` (custom scheme): conditional integration while saturated.
 pub const FLEXARM_RT_ANTI_WINDUP_CLAMP: u32 = 1;
 
+// ---- the scalar type ----------------------------------------------------------------------------
+
+/// Every real number of the C interface: `double`, or `float` in the `f32` build (the cargo
+/// feature `f32`, which the C side must match by defining `FLEXARM_RT_F32` before including
+/// `flexarm_rt.h`; a mismatch changes `sizeof(FlexarmRtConfig)`, which `FLEXARM_RT_INIT`
+/// passes, so `init` refuses it as `FLEXARM_RT_ERROR_ABI_MISMATCH`).
+#[cfg(not(feature = "f32"))]
+pub type FlexarmRtReal = f64;
+/// Every real number of the C interface: `double`, or `float` in the `f32` build.
+#[cfg(feature = "f32")]
+pub type FlexarmRtReal = f32;
+
+const _: () = assert!(size_of::<FlexarmRtReal>() == size_of::<flexarm_rt::Real>());
+
+/// "No limit" for `velocity_limit_rad_s`: the largest finite `FlexarmRtReal` (`DBL_MAX`, or
+/// `FLT_MAX` in the `f32` build), so one spelling serves both builds.
+pub const FLEXARM_RT_NO_LIMIT: FlexarmRtReal = FlexarmRtReal::MAX;
+
 // ---- the ABI guard ----------------------------------------------------------------------------
 
 /// The version of this C interface: the layout of its structs and the signatures of its
@@ -169,7 +187,7 @@ pub const FLEXARM_RT_FAULT_OUT_OF_RANGE_ACCELERATION: u32 = 23;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlexarmRtConfig {
     /// Sample period T (s): exactly `1.0 / sample_rate_hz` (the nearest double), else refused.
-    pub sample_s: f64,
+    pub sample_s: FlexarmRtReal,
     /// The sample rate the controller was designed for (Hz), an integer for the timer: `init`
     /// refuses a `sample_s` that is not its period. `controller.h` also gives it as the macros
     /// `FLEXARM_CONTROLLER_SAMPLE_RATE_HZ` and (when a whole number of µs)
@@ -180,86 +198,86 @@ pub struct FlexarmRtConfig {
     /// `FLEXARM_RT_CORRECTION_*`: the command conditioning.
     pub correction: u32,
     /// Design model: servo time constant τ_d (s).
-    pub time_constant_s: f64,
+    pub time_constant_s: FlexarmRtReal,
     /// Design model: overall servo gain G (1/s), also the tip loop's gain.
-    pub gain_per_s: f64,
+    pub gain_per_s: FlexarmRtReal,
     /// Design model: reflected arm mass plus payload m (kg).
-    pub mass_kg: f64,
+    pub mass_kg: FlexarmRtReal,
     /// Design model: arm spring constant k (N/m).
-    pub stiffness_n_per_m: f64,
+    pub stiffness_n_per_m: FlexarmRtReal,
     /// Design model: arm damping ratio ζ_a.
-    pub damping_ratio: f64,
+    pub damping_ratio: FlexarmRtReal,
     /// `FLEXARM_RT_PROFILE_*`: the motion's shape.
     pub profile: u32,
     /// The motion's distance (rad).
-    pub distance_rad: f64,
+    pub distance_rad: FlexarmRtReal,
     /// The motion's duration (s; ignored by a step).
-    pub duration_s: f64,
+    pub duration_s: FlexarmRtReal,
     /// The spline's acceleration (rad/s²; only `FLEXARM_RT_PROFILE_QUADRATIC_SPLINE`).
-    pub acceleration_rad_s2: f64,
+    pub acceleration_rad_s2: FlexarmRtReal,
     /// Where the motion starts (rad).
-    pub start_rad: f64,
+    pub start_rad: FlexarmRtReal,
     /// Double lead: a (s).
-    pub lead_s: f64,
+    pub lead_s: FlexarmRtReal,
     /// P-D forward: a1 (s).
-    pub pd_s: f64,
+    pub pd_s: FlexarmRtReal,
     /// P-D forward: a2 (s²).
-    pub pd2_s2: f64,
+    pub pd2_s2: FlexarmRtReal,
     /// P-D forward: the corner of the jerk differentiator `s/(1 + s/ω_f)` (rad/s).
-    pub derivative_filter_rad_s: f64,
+    pub derivative_filter_rad_s: FlexarmRtReal,
     /// Custom: the discrete forward compensator's `A` (row-major; pad a lower order with zeros).
-    pub forward_a: [[f64; FLEXARM_RT_FORWARD_ORDER]; FLEXARM_RT_FORWARD_ORDER],
+    pub forward_a: [[FlexarmRtReal; FLEXARM_RT_FORWARD_ORDER]; FLEXARM_RT_FORWARD_ORDER],
     /// Custom: its `B` (one input).
-    pub forward_b: [f64; FLEXARM_RT_FORWARD_ORDER],
+    pub forward_b: [FlexarmRtReal; FLEXARM_RT_FORWARD_ORDER],
     /// Custom: its `C` (one output).
-    pub forward_c: [f64; FLEXARM_RT_FORWARD_ORDER],
+    pub forward_c: [FlexarmRtReal; FLEXARM_RT_FORWARD_ORDER],
     /// Custom: its `D`.
-    pub forward_d: f64,
+    pub forward_d: FlexarmRtReal,
     /// Custom: the feedback `[h₀, h₁, h₂]` of `h₀ y + h₁ ẏ + h₂ ÿ`.
-    pub feedback: [f64; 3],
+    pub feedback: [FlexarmRtReal; 3],
     /// Custom: `FLEXARM_RT_ANTI_WINDUP_*`.
     pub anti_windup: u32,
     /// The drive's velocity-command limit `|u| ≤ u_max` (rad/s).
-    pub velocity_limit_rad_s: f64,
+    pub velocity_limit_rad_s: FlexarmRtReal,
     /// The D/A range's lower end, in the drive command's units (rad/s, or rad in servo-position mode).
-    pub dac_min: f64,
+    pub dac_min: FlexarmRtReal,
     /// The D/A range's upper end.
-    pub dac_max: f64,
+    pub dac_max: FlexarmRtReal,
     /// `FLEXARM_RT_VELOCITY_*`: how the tip velocity is estimated.
     pub velocity_estimate: u32,
     /// The velocity estimator's corner ω_c (rad/s).
-    pub velocity_corner_rad_s: f64,
+    pub velocity_corner_rad_s: FlexarmRtReal,
     /// Watchdog: the hub range's lower end (rad).
-    pub hub_min_rad: f64,
+    pub hub_min_rad: FlexarmRtReal,
     /// Watchdog: the hub range's upper end (rad).
-    pub hub_max_rad: f64,
+    pub hub_max_rad: FlexarmRtReal,
     /// Watchdog: `|δ| ≤ deflection_max_rad`.
-    pub deflection_max_rad: f64,
+    pub deflection_max_rad: FlexarmRtReal,
     /// Watchdog: `|ÿ| ≤ acceleration_max_rad_s2`.
-    pub acceleration_max_rad_s2: f64,
+    pub acceleration_max_rad_s2: FlexarmRtReal,
     /// Watchdog: the most consecutive ticks a frame's sequence number may repeat.
     pub max_stale_ticks: u32,
     /// The deceleration of the controlled stop after a fault (rad/s²).
-    pub stop_rate_rad_s2: f64,
+    pub stop_rate_rad_s2: FlexarmRtReal,
     /// A/D scaling of the potentiometer (rad per count; `value = (code − zero) · scale`).
-    pub hub_units_per_count: f64,
+    pub hub_units_per_count: FlexarmRtReal,
     /// The potentiometer code that reads 0.
-    pub hub_zero_counts: f64,
+    pub hub_zero_counts: FlexarmRtReal,
     /// A/D scaling of the strain gauge (rad of deflection per count).
-    pub strain_units_per_count: f64,
+    pub strain_units_per_count: FlexarmRtReal,
     /// The strain-gauge code that reads 0.
-    pub strain_zero_counts: f64,
+    pub strain_zero_counts: FlexarmRtReal,
     /// A/D scaling of the accelerometer (rad/s² per count).
-    pub accel_units_per_count: f64,
+    pub accel_units_per_count: FlexarmRtReal,
     /// The accelerometer code that reads 0.
-    pub accel_zero_counts: f64,
+    pub accel_zero_counts: FlexarmRtReal,
     /// The input shaper's impulse count: 0 for none (a zeroed config), else 1 to
     /// `FLEXARM_RT_SHAPER_IMPULSES`, the first `shaper_impulses` entries of the arrays below.
     pub shaper_impulses: u32,
     /// The impulse times (s): the first 0, strictly increasing.
-    pub shaper_times_s: [f64; FLEXARM_RT_SHAPER_IMPULSES],
+    pub shaper_times_s: [FlexarmRtReal; FLEXARM_RT_SHAPER_IMPULSES],
     /// The impulse amplitudes, summing to 1 (negative ones allowed).
-    pub shaper_amplitudes: [f64; FLEXARM_RT_SHAPER_IMPULSES],
+    pub shaper_amplitudes: [FlexarmRtReal; FLEXARM_RT_SHAPER_IMPULSES],
 }
 
 /// The most impulses an input shaper has (`flexarm_rt::shaper::MAX_IMPULSES`).
@@ -296,7 +314,7 @@ pub struct FlexarmRtError {
     /// number for `FLEXARM_RT_ERROR_ABI_MISMATCH`; NaN only for a pointer error; for
     /// `FLEXARM_RT_ERROR_SPLINE_TOO_SLOW` the least acceleration that covers the distance
     /// (rad/s²).
-    pub value: f64,
+    pub value: FlexarmRtReal,
 }
 
 /// One tick's result.
@@ -304,17 +322,17 @@ pub struct FlexarmRtError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlexarmRtOutput {
     /// Sample time t_k = k T (s).
-    pub t_s: f64,
+    pub t_s: FlexarmRtReal,
     /// The desired motion `y_c(t_k)` (rad).
-    pub reference_rad: f64,
+    pub reference_rad: FlexarmRtReal,
     /// The conditioned command `y_cor(t_k)` (rad).
-    pub conditioned_rad: f64,
+    pub conditioned_rad: FlexarmRtReal,
     /// The tip angle `hub + deflection` (rad); the last good value after a fault.
-    pub tip_rad: f64,
+    pub tip_rad: FlexarmRtReal,
     /// The tip velocity estimate (rad/s); the last good value after a fault.
-    pub tip_velocity_rad_s: f64,
+    pub tip_velocity_rad_s: FlexarmRtReal,
     /// The drive command: velocity (rad/s) for tip feedback, position (rad) for servo-position.
-    pub drive: f64,
+    pub drive: FlexarmRtReal,
     /// `drive` quantised to the 12-bit D/A over `[dac_min, dac_max]`.
     pub dac_counts: u16,
     /// 1 when `drive` was clamped (velocity limit, hub range or D/A range), else 0.
@@ -451,7 +469,7 @@ pub struct ConfigError {
     /// Row and column of a matrix or vector entry.
     pub entry: (u32, u32),
     /// The value (NaN where there is none).
-    pub value: f64,
+    pub value: FlexarmRtReal,
 }
 
 impl ConfigError {
@@ -460,7 +478,7 @@ impl ConfigError {
             code,
             field,
             entry: (0, 0),
-            value: f64::NAN,
+            value: FlexarmRtReal::NAN,
         }
     }
 
@@ -474,7 +492,7 @@ impl ConfigError {
             if name.as_bytes() == self.field.to_bytes() {
                 match v {
                     FieldValue::F64(x) => self.value = x,
-                    FieldValue::Unsigned(n) => self.value = f64::from(n),
+                    FieldValue::Unsigned(n) => self.value = n as FlexarmRtReal,
                     FieldValue::Vector(xs) => {
                         if let Some(x) = xs.get(self.entry.1 as usize) {
                             self.value = *x;
@@ -633,7 +651,7 @@ impl FlexarmRtConfig {
                 ))
             }
         };
-        let channel = |prefix: &'static str, scale: f64, zero: f64| {
+        let channel = |prefix: &'static str, scale: FlexarmRtReal, zero: FlexarmRtReal| {
             AdcChannel::try_new(scale, zero).map_err(|e| {
                 ConfigError::from_rt(e, |n| match (prefix, n) {
                     ("hub", "units_per_count") => "hub_units_per_count",
@@ -722,7 +740,7 @@ impl FlexarmRtConfig {
                 ..ConfigError::new(FLEXARM_RT_ERROR_NOT_POSITIVE, c"sample_rate_hz")
             });
         }
-        if self.sample_s != 1.0 / f64::from(self.sample_rate_hz) {
+        if self.sample_s != 1.0 / (self.sample_rate_hz as FlexarmRtReal) {
             let code = if self.sample_s.is_finite() {
                 FLEXARM_RT_ERROR_OUT_OF_RANGE
             } else {
@@ -754,7 +772,9 @@ impl FlexarmRtConfig {
         };
         // The nearest whole rate (`as` saturates; NaN gives 0, refused below).
         let rate = (1.0 / config.sample_s + 0.5) as u64;
-        if !(1..=u64::from(u32::MAX)).contains(&rate) || 1.0 / rate as f64 != config.sample_s {
+        if !(1..=u64::from(u32::MAX)).contains(&rate)
+            || 1.0 / rate as FlexarmRtReal != config.sample_s
+        {
             return Err(
                 "the sample rate is not a whole number of Hz (the C interface's sample_rate_hz \
                  and timer macros are integers)",
@@ -957,13 +977,13 @@ impl FlexarmRtConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FieldValue<'a> {
     /// A `double`.
-    F64(f64),
+    F64(FlexarmRtReal),
     /// A `uint32_t` (an enumerated field or a count).
     Unsigned(u32),
     /// A `double[n]`.
-    Vector(&'a [f64]),
+    Vector(&'a [FlexarmRtReal]),
     /// A `double[4][4]`.
-    Matrix(&'a [[f64; FLEXARM_RT_FORWARD_ORDER]; FLEXARM_RT_FORWARD_ORDER]),
+    Matrix(&'a [[FlexarmRtReal; FLEXARM_RT_FORWARD_ORDER]; FLEXARM_RT_FORWARD_ORDER]),
 }
 
 fn fault_code(f: Option<Fault>) -> (u32, u32) {
@@ -1034,18 +1054,18 @@ pub unsafe extern "C" fn flexarm_rt_init(
 ) -> i32 {
     let mut cfg_copy: Option<FlexarmRtConfig> = None;
     let result = (|| {
-        let mismatch = |field: &'static CStr, value: f64| ConfigError {
+        let mismatch = |field: &'static CStr, value: FlexarmRtReal| ConfigError {
             value,
             ..ConfigError::new(FLEXARM_RT_ERROR_ABI_MISMATCH, field)
         };
         if abi_version != FLEXARM_RT_ABI_VERSION {
-            return Err(mismatch(c"abi_version", f64::from(abi_version)));
+            return Err(mismatch(c"abi_version", abi_version as FlexarmRtReal));
         }
         if ctrl_size != size_of::<FlexarmRtController>() {
-            return Err(mismatch(c"ctrl_size", ctrl_size as f64));
+            return Err(mismatch(c"ctrl_size", ctrl_size as FlexarmRtReal));
         }
         if config_size != size_of::<FlexarmRtConfig>() {
-            return Err(mismatch(c"config_size", config_size as f64));
+            return Err(mismatch(c"config_size", config_size as FlexarmRtReal));
         }
         if ctrl.is_null() {
             return Err(ConfigError::new(FLEXARM_RT_ERROR_NULL_POINTER, c"ctrl"));
@@ -1129,9 +1149,9 @@ pub unsafe extern "C" fn flexarm_rt_init(
 #[no_mangle]
 pub unsafe extern "C" fn flexarm_rt_step(
     ctrl: *mut FlexarmRtController,
-    hub_rad: f64,
-    deflection_rad: f64,
-    accel_rad_s2: f64,
+    hub_rad: FlexarmRtReal,
+    deflection_rad: FlexarmRtReal,
+    accel_rad_s2: FlexarmRtReal,
     sequence: u32,
     out: *mut FlexarmRtOutput,
 ) -> i32 {

@@ -39,6 +39,7 @@
 
 use crate::error::{finite, positive, Error};
 use crate::profile::{Derivatives, Profile};
+use crate::real::Real;
 use crate::shaper::{Shaper, MAX_IMPULSES};
 
 /// How the command is conditioned before it is sent to the drive.
@@ -60,15 +61,15 @@ pub enum Correction {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ServoArm {
     /// Servo time constant τ_d (s).
-    pub time_constant_s: f64,
+    pub time_constant_s: Real,
     /// Overall servo gain G (1/s).
-    pub gain_per_s: f64,
+    pub gain_per_s: Real,
     /// Reflected arm mass plus payload m (kg).
-    pub mass_kg: f64,
+    pub mass_kg: Real,
     /// Arm spring constant k (N/m).
-    pub stiffness_n_per_m: f64,
+    pub stiffness_n_per_m: Real,
     /// Arm damping ratio ζ_a (−).
-    pub damping_ratio: f64,
+    pub damping_ratio: Real,
 }
 
 impl ServoArm {
@@ -104,33 +105,33 @@ impl ServoArm {
     }
 
     /// `ω_a = √(k/m)` (rad/s).
-    pub fn omega_a_rad_s(&self) -> f64 {
-        libm::sqrt(self.stiffness_n_per_m / self.mass_kg)
+    pub fn omega_a_rad_s(&self) -> Real {
+        crate::real::sqrt(self.stiffness_n_per_m / self.mass_kg)
     }
 
     /// `ω_d = √(G/τ_d)` (rad/s).
-    pub fn omega_d_rad_s(&self) -> f64 {
-        libm::sqrt(self.gain_per_s / self.time_constant_s)
+    pub fn omega_d_rad_s(&self) -> Real {
+        crate::real::sqrt(self.gain_per_s / self.time_constant_s)
     }
 
     /// `ζ_d = 1/(2√(G τ_d))`.
-    pub fn zeta_d(&self) -> f64 {
-        0.5 / libm::sqrt(self.gain_per_s * self.time_constant_s)
+    pub fn zeta_d(&self) -> Real {
+        0.5 / crate::real::sqrt(self.gain_per_s * self.time_constant_s)
     }
 
     /// The corner of the arm's lead term, `p = ω_a/(2ζ_a)` (rad/s).
-    pub fn lead_corner_rad_s(&self) -> f64 {
+    pub fn lead_corner_rad_s(&self) -> Real {
         self.omega_a_rad_s() / (2.0 * self.damping_ratio)
     }
 
     /// The simple correction's coefficient `m/k = 1/ω_a²` (s²).
-    pub fn simple_coefficient_s2(&self) -> f64 {
+    pub fn simple_coefficient_s2(&self) -> Real {
         self.mass_kg / self.stiffness_n_per_m
     }
 
     /// The coefficients `[n0 … n4]` (ascending powers of s) of
     /// `N(s) = (1 + s/G + (τ_d/G) s²)(1 + (2ζ_a/ω_a) s + s²/ω_a²)`.
-    pub fn inverse_numerator(&self) -> [f64; 5] {
+    pub fn inverse_numerator(&self) -> [Real; 5] {
         let g = self.gain_per_s;
         let s = [1.0, 1.0 / g, self.time_constant_s / g];
         let wa = self.omega_a_rad_s();
@@ -149,15 +150,15 @@ impl ServoArm {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Command {
     /// Sample time `t_k = k T` (s).
-    pub t_s: f64,
+    pub t_s: Real,
     /// The desired motion `y_c` and its derivatives at `t_k⁺` (start offset included in the
     /// position).
     pub reference: Derivatives,
     /// The conditioned command `y_cor(t_k⁺)` (rad).
-    pub conditioned_rad: f64,
+    pub conditioned_rad: Real,
     /// Its time derivative `ẏ_cor(t_k⁺)` (rad/s), analytic: `ẏ_c`, `ẏ_c + (m/k) y⃛_c`, or for the
     /// full correction `p (N(s) y_c − y_cor)` from `(1 + s/p) y_cor = N(s) y_c`.
-    pub conditioned_rate_rad_s: f64,
+    pub conditioned_rate_rad_s: Real,
 }
 
 /// Generates [`Command`]s at a fixed sample period, one per call of [`CommandGenerator::next`].
@@ -173,28 +174,28 @@ pub struct Command {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CommandGenerator {
     profile: Profile,
-    start_rad: f64,
+    start_rad: Real,
     correction: Correction,
-    sample_s: f64,
+    sample_s: Real,
     k: u64,
-    simple: f64,
+    simple: Real,
     /// Taylor coefficients of M(s) = N(s)/(1 + s/p).
-    m: [f64; 8],
+    m: [Real; 8],
     /// N(s) coefficients, for the rate.
-    n: [f64; 5],
+    n: [Real; 5],
     /// R = N(−p).
-    residue: f64,
-    p: f64,
-    phi: f64,
+    residue: Real,
+    p: Real,
+    phi: Real,
     /// The breakpoints and the jump of the particular solution `Σ (−1/p)ʲ y⁽ʲ⁾` at each.
-    breaks: [f64; 4],
-    jumps: [f64; 4],
+    breaks: [Real; 4],
+    jumps: [Real; 4],
     n_breaks: usize,
     /// The input shaper ([`Shaper::NONE`] without one).
     shaper: Shaper,
     /// The lag's free response `e(t_k⁺)`, one per impulse of the shaper (each impulse's
     /// shifted profile has its own).
-    e: [f64; MAX_IMPULSES],
+    e: [Real; MAX_IMPULSES],
 }
 
 impl CommandGenerator {
@@ -206,10 +207,10 @@ impl CommandGenerator {
     /// plant's errors from [`ServoArm::validate`].
     pub fn try_new(
         profile: Profile,
-        start_rad: f64,
+        start_rad: Real,
         correction: Correction,
         plant: &ServoArm,
-        sample_s: f64,
+        sample_s: Real,
     ) -> Result<Self, Error> {
         Self::try_new_shaped(
             profile,
@@ -243,10 +244,10 @@ impl CommandGenerator {
     /// As [`CommandGenerator::try_new`].
     pub fn try_new_shaped(
         profile: Profile,
-        start_rad: f64,
+        start_rad: Real,
         correction: Correction,
         plant: &ServoArm,
-        sample_s: f64,
+        sample_s: Real,
         shaper: Shaper,
     ) -> Result<Self, Error> {
         finite("start_rad", start_rad)?;
@@ -283,7 +284,7 @@ impl CommandGenerator {
             n,
             residue,
             p,
-            phi: libm::exp(-p * sample_s),
+            phi: crate::real::exp(-p * sample_s),
             breaks,
             jumps,
             n_breaks: n_breaks.min(4),
@@ -325,19 +326,19 @@ impl CommandGenerator {
     }
 
     /// The sample period (s).
-    pub fn sample_s(&self) -> f64 {
+    pub fn sample_s(&self) -> Real {
         self.sample_s
     }
 
     /// The coefficients `mᵢ` of `N(s)/(1 + s/p)` and the residue `R = N(−p)`.
-    pub fn full_coefficients(&self) -> ([f64; 8], f64) {
+    pub fn full_coefficients(&self) -> ([Real; 8], Real) {
         (self.m, self.residue)
     }
 
     /// The sample at `t_k` (then advances to `k + 1`). Infallible, allocation-free.
     #[allow(clippy::should_implement_trait)] // an endless generator, not an `Iterator` of items
     pub fn next(&mut self) -> Command {
-        let t = self.k as f64 * self.sample_s;
+        let t = self.k as Real * self.sample_s;
         if self.shaper.is_identity() {
             return self.next_unshaped(t);
         }
@@ -380,11 +381,11 @@ impl CommandGenerator {
     }
 
     /// [`CommandGenerator::next`] without a shaper: one profile evaluation, one lag state.
-    fn next_unshaped(&mut self, t: f64) -> Command {
+    fn next_unshaped(&mut self, t: Real) -> Command {
         let d = self.profile.eval_all(t);
         let (y, rate) = self.conditioned(&d, self.e[0]);
         if self.correction == Correction::Full {
-            let t1 = (self.k.saturating_add(1)) as f64 * self.sample_s;
+            let t1 = (self.k.saturating_add(1)) as Real * self.sample_s;
             self.e[0] = lag_step(
                 self.e[0],
                 t,
@@ -413,7 +414,7 @@ impl CommandGenerator {
 
     /// One (shifted) profile's conditioned command and its rate from its derivatives `d` and
     /// its lag state `e`.
-    fn conditioned(&self, d: &[f64; 8], e: f64) -> (f64, f64) {
+    fn conditioned(&self, d: &[Real; 8], e: Real) -> (Real, Real) {
         match self.correction {
             Correction::None => (d[0], d[1]),
             Correction::Simple => (d[0] + self.simple * d[2], d[1] + self.simple * d[3]),
@@ -433,8 +434,8 @@ impl CommandGenerator {
 
     /// Propagates every impulse's `e` from `t_k⁺` to `t_{k+1}⁺`, splitting at the breakpoints
     /// of its shifted profile in `(t_k, t_{k+1}]`.
-    fn advance(&mut self, t0: f64) {
-        let t1 = (self.k.saturating_add(1)) as f64 * self.sample_s;
+    fn advance(&mut self, t0: Real) {
+        let t1 = (self.k.saturating_add(1)) as Real * self.sample_s;
         for ((tau, _), e) in self.shaper.pairs().zip(self.e.iter_mut()) {
             *e = lag_step(
                 *e,
@@ -455,15 +456,15 @@ impl CommandGenerator {
 /// panic path on the tick (the firmware example's symbol check).
 #[allow(clippy::too_many_arguments)]
 fn lag_step(
-    mut e: f64,
-    t0: f64,
-    t1: f64,
-    breaks: &[f64; 4],
-    jumps: &[f64; 4],
+    mut e: Real,
+    t0: Real,
+    t1: Real,
+    breaks: &[Real; 4],
+    jumps: &[Real; 4],
     n: usize,
-    p: f64,
-    phi: f64,
-) -> f64 {
+    p: Real,
+    phi: Real,
+) -> Real {
     let inside = breaks.iter().take(n).any(|&b| b > t0 && b <= t1);
     if !inside {
         return e * phi;
@@ -471,15 +472,15 @@ fn lag_step(
     let mut tp = t0;
     for (&b, &jump) in breaks.iter().zip(jumps).take(n) {
         if b > t0 && b <= t1 {
-            e = e * libm::exp(-p * (b - tp)) - jump;
+            e = e * crate::real::exp(-p * (b - tp)) - jump;
             tp = b;
         }
     }
-    e * libm::exp(-p * (t1 - tp))
+    e * crate::real::exp(-p * (t1 - tp))
 }
 
 /// The particular solution of the lag for a polynomial piece: `Σ_j (−1/p)ʲ y⁽ʲ⁾`.
-fn particular(d: &[f64; 8], p: f64) -> f64 {
+fn particular(d: &[Real; 8], p: Real) -> Real {
     let mut acc = 0.0;
     for j in (0..8).rev() {
         acc = acc * (-1.0 / p) + d[j];
@@ -491,7 +492,7 @@ fn particular(d: &[f64; 8], p: f64) -> f64 {
 mod tests {
     use super::*;
 
-    const DEG: f64 = core::f64::consts::PI / 180.0;
+    const DEG: Real = crate::real::consts::PI / 180.0;
 
     #[test]
     fn series_and_residue_reassemble_n() {

@@ -37,6 +37,7 @@ use crate::command::{CommandGenerator, Correction, ServoArm};
 use crate::discrete::{Biquad, Method, StateSpace};
 use crate::error::{finite, finite_all, non_negative, positive, Error};
 use crate::profile::Profile;
+use crate::real::Real;
 use crate::saturation::{saturated_step, AntiWindup, Saturation};
 use crate::shaper::Shaper;
 use crate::signal::{
@@ -56,16 +57,16 @@ pub enum Scheme<const N: usize = 2> {
     /// Tip feedback with the double lead `(1 + a s)²` in the feedback path.
     DoubleLead {
         /// The lead time constant a (s); the paper's 0.2.
-        lead_s: f64,
+        lead_s: Real,
     },
     /// P-D on the error in the forward path, P-D² `1 + a2 s²` in the feedback path.
     PdForward {
         /// The P-D coefficient a1 (s); the paper's 0.2.
-        pd_s: f64,
+        pd_s: Real,
         /// The P-D² coefficient a2 (s²); the paper's 0.04.
-        pd2_s2: f64,
+        pd2_s2: Real,
         /// The corner ω_f of the jerk differentiator `s/(1 + s/ω_f)` (rad/s).
-        derivative_filter_rad_s: f64,
+        derivative_filter_rad_s: Real,
     },
     /// A custom forward compensator and polynomial feedback.
     Custom {
@@ -73,7 +74,7 @@ pub enum Scheme<const N: usize = 2> {
         /// is multiplied by G).
         forward: StateSpace<N, 1>,
         /// `[h₀, h₁, h₂]`: the feedback `h₀ y + h₁ ẏ + h₂ ÿ`.
-        feedback: [f64; 3],
+        feedback: [Real; 3],
         /// What the forward compensator's state does during saturation.
         anti_windup: AntiWindup,
     },
@@ -105,13 +106,13 @@ impl<const N: usize> Scheme<N> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Config<const N: usize = 2> {
     /// Sample period T (s).
-    pub sample_s: f64,
+    pub sample_s: Real,
     /// Servo and arm parameters (G is the loop gain of the tip-feedback schemes too).
     pub plant: ServoArm,
     /// The motion to perform.
     pub profile: Profile,
     /// Where the motion starts (rad).
-    pub start_rad: f64,
+    pub start_rad: Real,
     /// Command conditioning. Simple and Full are derived for servo-position feedback.
     pub correction: Correction,
     /// The input shaper the profile passes before the correction ([`Shaper::NONE`]: none).
@@ -119,11 +120,11 @@ pub struct Config<const N: usize = 2> {
     /// The scheme.
     pub scheme: Scheme<N>,
     /// The drive's velocity-command limit `|u| ≤ u_max` (rad/s), the armature current limit.
-    pub velocity_limit_rad_s: f64,
+    pub velocity_limit_rad_s: Real,
     /// The D/A range, in the drive command's units (rad/s, or rad in servo-position mode).
-    pub dac_min: f64,
+    pub dac_min: Real,
     /// Upper end of the D/A range.
-    pub dac_max: f64,
+    pub dac_max: Real,
     /// How the tip velocity is estimated.
     pub velocity: VelocityEstimate,
     /// Valid sensor ranges and the staleness limit.
@@ -131,7 +132,7 @@ pub struct Config<const N: usize = 2> {
     /// A/D scaling of the three channels (for [`Controller::step_counts`]).
     pub scaling: SensorScaling,
     /// The rate at which the velocity command is ramped to zero after a fault (rad/s²).
-    pub stop_rate_rad_s2: f64,
+    pub stop_rate_rad_s2: Real,
 }
 
 impl<const N: usize> Config<N> {
@@ -142,12 +143,12 @@ impl<const N: usize> Config<N> {
     /// of ±π rad (potentiometer), ±0.2 rad (strain gauge), ±50 rad/s² (accelerometer), zero at
     /// code 2048.
     pub fn paper(scheme: Scheme<N>, profile: Profile, correction: Correction) -> Self {
-        let pi = core::f64::consts::PI;
+        let pi = crate::real::consts::PI;
         let (dac_min, dac_max) = match scheme {
             Scheme::ServoPosition => (-pi, pi),
             _ => (-3.0, 3.0),
         };
-        let ch = |full: f64| AdcChannel {
+        let ch = |full: Real| AdcChannel {
             units_per_count: 2.0 * full / 4096.0,
             zero_counts: 2048.0,
         };
@@ -184,11 +185,11 @@ impl<const N: usize> Config<N> {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Inputs {
     /// Hub angle from the potentiometer (rad).
-    pub hub_rad: f64,
+    pub hub_rad: Real,
     /// Tip deflection angle from the strain gauge (rad).
-    pub deflection_rad: f64,
+    pub deflection_rad: Real,
     /// Tip angular acceleration from the accelerometer (rad/s²).
-    pub accel_rad_s2: f64,
+    pub accel_rad_s2: Real,
     /// The A/D frame's sequence number (must change every tick, see [`SensorLimits`]).
     pub sequence: u32,
 }
@@ -231,17 +232,17 @@ impl Status {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Output {
     /// Sample time (s).
-    pub t_s: f64,
+    pub t_s: Real,
     /// The desired motion `y_c(t_k)` (rad).
-    pub reference_rad: f64,
+    pub reference_rad: Real,
     /// The conditioned command `y_cor(t_k)` (rad).
-    pub conditioned_rad: f64,
+    pub conditioned_rad: Real,
     /// The tip angle `y = hub + deflection` (rad); the last good value after a fault.
-    pub tip_rad: f64,
+    pub tip_rad: Real,
     /// The tip velocity estimate (rad/s); the last good value after a fault.
-    pub tip_velocity_rad_s: f64,
+    pub tip_velocity_rad_s: Real,
     /// The drive command: velocity (rad/s) for tip feedback, position (rad) for servo-position.
-    pub drive: f64,
+    pub drive: Real,
     /// `drive` quantised to the 12-bit D/A over `[dac_min, dac_max)` ([`Dac`]): the code to
     /// write to the converter, 2048 for zero on a symmetric range; it outputs exactly what the
     /// sampled-data simulation applies with a 12-bit D/A.
@@ -283,15 +284,15 @@ pub struct Controller<const N: usize = 2> {
     velocity: VelocityEstimator,
     velocity_state: VelocityState,
     jerk: Biquad,
-    jerk_state: [f64; 2],
-    forward_state: [f64; N],
+    jerk_state: [Real; 2],
+    forward_state: [Real; N],
     status: Status,
     /// The last drive command (rad/s or rad).
-    drive: f64,
+    drive: Real,
     /// Servo-position mode: the last command rate (rad/s).
-    rate: f64,
-    tip: f64,
-    tip_velocity: f64,
+    rate: Real,
+    tip: Real,
+    tip_velocity: Real,
 }
 
 impl<const N: usize> Controller<N> {
@@ -502,7 +503,7 @@ impl<const N: usize> Controller<N> {
         }
     }
 
-    fn clamp_position(&self, x: f64) -> (f64, bool) {
+    fn clamp_position(&self, x: Real) -> (Real, bool) {
         let (lo, hi) = (
             self.config.limits.hub_min_rad,
             self.config.limits.hub_max_rad,
@@ -517,7 +518,7 @@ impl<const N: usize> Controller<N> {
     }
 
     /// The normal tick: returns whether the command was clamped.
-    fn control(&mut self, inputs: &Inputs, r: f64, r_rate: f64) -> bool {
+    fn control(&mut self, inputs: &Inputs, r: Real, r_rate: Real) -> bool {
         let y = inputs.hub_rad + inputs.deflection_rad;
         let acc = inputs.accel_rad_s2;
         let v = self.velocity.process(&mut self.velocity_state, y, acc);
@@ -615,7 +616,7 @@ mod tests {
         let cfg: Config<1> = Config::paper(
             Scheme::Custom {
                 forward: ss,
-                feedback: [1.0, f64::NAN, 0.0],
+                feedback: [1.0, Real::NAN, 0.0],
                 anti_windup: AntiWindup::Clamp,
             },
             Profile::step(0.1).unwrap(),

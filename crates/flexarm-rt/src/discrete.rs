@@ -19,6 +19,7 @@
 //! that is the plant model's job, not a compensator's.
 
 use crate::error::{finite, finite_all, finite_matrix, positive, Error};
+use crate::real::Real;
 
 /// A discrete-time state-space system with `N` states and `M` inputs, one output:
 ///
@@ -42,10 +43,10 @@ use crate::error::{finite, finite_all, finite_matrix, positive, Error};
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StateSpace<const N: usize, const M: usize> {
-    a: [[f64; N]; N],
-    b: [[f64; M]; N],
-    c: [f64; N],
-    d: [f64; M],
+    a: [[Real; N]; N],
+    b: [[Real; M]; N],
+    c: [Real; N],
+    d: [Real; M],
 }
 
 impl<const N: usize, const M: usize> StateSpace<N, M> {
@@ -55,10 +56,10 @@ impl<const N: usize, const M: usize> StateSpace<N, M> {
     /// # Errors
     /// [`Error::NonFiniteEntry`] naming the matrix (`"a"`, `"b"`, `"c"`, `"d"`) and the entry.
     pub fn try_new(
-        a: [[f64; N]; N],
-        b: [[f64; M]; N],
-        c: [f64; N],
-        d: [f64; M],
+        a: [[Real; N]; N],
+        b: [[Real; M]; N],
+        c: [Real; N],
+        d: [Real; M],
     ) -> Result<Self, Error> {
         finite_matrix("a", &a)?;
         finite_matrix("b", &b)?;
@@ -68,27 +69,27 @@ impl<const N: usize, const M: usize> StateSpace<N, M> {
     }
 
     /// The state matrix `A` (row-major).
-    pub fn a(&self) -> &[[f64; N]; N] {
+    pub fn a(&self) -> &[[Real; N]; N] {
         &self.a
     }
 
     /// The input matrix `B` (`b[i][m]`: state i, input m).
-    pub fn b(&self) -> &[[f64; M]; N] {
+    pub fn b(&self) -> &[[Real; M]; N] {
         &self.b
     }
 
     /// The output row `C`.
-    pub fn c(&self) -> &[f64; N] {
+    pub fn c(&self) -> &[Real; N] {
         &self.c
     }
 
     /// The feedthrough `D`.
-    pub fn d(&self) -> &[f64; M] {
+    pub fn d(&self) -> &[Real; M] {
         &self.d
     }
 
     /// The output `y = C x + D u` for the current state, without advancing it.
-    pub fn output(&self, x: &[f64; N], u: &[f64; M]) -> f64 {
+    pub fn output(&self, x: &[Real; N], u: &[Real; M]) -> Real {
         let mut y = 0.0;
         for i in 0..N {
             y += self.c[i] * x[i];
@@ -101,7 +102,7 @@ impl<const N: usize, const M: usize> StateSpace<N, M> {
 
     /// The next state `A x + B u`, written to `next` (the current state is left untouched, so a
     /// caller can decide whether to accept it — see anti-windup in [`crate::saturation`]).
-    pub fn next_state(&self, x: &[f64; N], u: &[f64; M], next: &mut [f64; N]) {
+    pub fn next_state(&self, x: &[Real; N], u: &[Real; M], next: &mut [Real; N]) {
         for i in 0..N {
             let mut v = 0.0;
             for j in 0..N {
@@ -115,7 +116,7 @@ impl<const N: usize, const M: usize> StateSpace<N, M> {
     }
 
     /// `C v` for a state-sized vector (used to predict how a state change moves the output).
-    pub fn output_of_state(&self, v: &[f64; N]) -> f64 {
+    pub fn output_of_state(&self, v: &[Real; N]) -> Real {
         let mut y = 0.0;
         for i in 0..N {
             y += self.c[i] * v[i];
@@ -124,7 +125,7 @@ impl<const N: usize, const M: usize> StateSpace<N, M> {
     }
 
     /// One sample: returns `y[k]` and advances the state to `x[k+1]`.
-    pub fn process(&self, x: &mut [f64; N], u: &[f64; M]) -> f64 {
+    pub fn process(&self, x: &mut [Real; N], u: &[Real; M]) -> Real {
         let y = self.output(x, u);
         let mut next = [0.0; N];
         self.next_state(x, u, &mut next);
@@ -157,8 +158,8 @@ impl<const N: usize, const M: usize> StateSpace<N, M> {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Biquad {
-    b: [f64; 3],
-    a: [f64; 2],
+    b: [Real; 3],
+    a: [Real; 2],
 }
 
 impl Biquad {
@@ -172,7 +173,7 @@ impl Biquad {
     ///
     /// # Errors
     /// [`Error::NonFiniteEntry`] for a non-finite coefficient, [`Error::Improper`] for `a0 = 0`.
-    pub fn try_new(b: [f64; 3], a: [f64; 3]) -> Result<Self, Error> {
+    pub fn try_new(b: [Real; 3], a: [Real; 3]) -> Result<Self, Error> {
         finite_all("b", &b)?;
         finite_all("a", &a)?;
         if a[0] == 0.0 {
@@ -189,36 +190,36 @@ impl Biquad {
     }
 
     /// The normalised numerator `[b0, b1, b2]`.
-    pub fn numerator(&self) -> [f64; 3] {
+    pub fn numerator(&self) -> [Real; 3] {
         self.b
     }
 
     /// The normalised denominator `[1, a1, a2]`.
-    pub fn denominator(&self) -> [f64; 3] {
+    pub fn denominator(&self) -> [Real; 3] {
         [1.0, self.a[0], self.a[1]]
     }
 
     /// `H(1) = (b0 + b1 + b2)/(1 + a1 + a2)` (infinite for a pole at z = 1).
-    pub fn dc_gain(&self) -> f64 {
+    pub fn dc_gain(&self) -> Real {
         (self.b[0] + self.b[1] + self.b[2]) / (1.0 + self.a[0] + self.a[1])
     }
 
     /// The largest pole radius `max |z_i|` of `z² + a1 z + a2`. The section is asymptotically
     /// stable iff this is `< 1`.
-    pub fn pole_radius(&self) -> f64 {
+    pub fn pole_radius(&self) -> Real {
         let (a1, a2) = (self.a[0], self.a[1]);
         let disc = a1 * a1 - 4.0 * a2;
         if disc < 0.0 {
-            libm::sqrt(a2)
+            crate::real::sqrt(a2)
         } else {
-            let r = libm::sqrt(disc);
-            libm::fmax(libm::fabs(-a1 + r), libm::fabs(-a1 - r)) * 0.5
+            let r = crate::real::sqrt(disc);
+            crate::real::fmax(crate::real::fabs(-a1 + r), crate::real::fabs(-a1 - r)) * 0.5
         }
     }
 
     /// One sample: returns `y[k]` and advances the state.
     #[inline]
-    pub fn process(&self, s: &mut [f64; 2], x: f64) -> f64 {
+    pub fn process(&self, s: &mut [Real; 2], x: Real) -> Real {
         let y = self.b[0] * x + s[0];
         s[0] = self.b[1] * x - self.a[0] * y + s[1];
         s[1] = self.b[2] * x - self.a[1] * y;
@@ -252,9 +253,9 @@ impl Biquad {
     /// `0 < ω T < π`, or a matching frequency where the design's gain is zero or infinite (or
     /// above the Nyquist frequency).
     pub fn discretize(
-        num: [f64; 3],
-        den: [f64; 3],
-        sample_s: f64,
+        num: [Real; 3],
+        den: [Real; 3],
+        sample_s: Real,
         method: Method,
     ) -> Result<Self, Error> {
         finite_all("num", &num)?;
@@ -282,41 +283,41 @@ pub enum Method {
     /// exactly at `ω`; with `None`, `K = 2/T`.
     Tustin {
         /// The frequency (rad/s) at which the response is matched exactly, if any.
-        prewarp_rad_s: Option<f64>,
+        prewarp_rad_s: Option<Real>,
     },
     /// Matched pole–zero: every finite pole and zero `s_i` maps to `e^{s_i T}`, every zero at
     /// infinity to `z = −1`, and the gain is set so that `|H_d(e^{jωT})| = |H(jω)|` at
     /// `ω = match_rad_s` (0: the DC gains agree, with sign).
     MatchedPoleZero {
         /// The frequency (rad/s) where the gains are made equal; 0 for DC.
-        match_rad_s: f64,
+        match_rad_s: Real,
     },
 }
 
 /// The degree of a polynomial in ascending coefficients, `None` for the zero polynomial.
-fn degree(p: &[f64; 3]) -> Option<usize> {
+fn degree(p: &[Real; 3]) -> Option<usize> {
     (0..3).rev().find(|&i| p[i] != 0.0)
 }
 
 fn tustin(
-    num: [f64; 3],
-    den: [f64; 3],
+    num: [Real; 3],
+    den: [Real; 3],
     dn: usize,
-    t: f64,
-    prewarp: Option<f64>,
+    t: Real,
+    prewarp: Option<Real>,
 ) -> Result<Biquad, Error> {
     let k = match prewarp {
         None => 2.0 / t,
         Some(w) => {
             finite("prewarp_rad_s", w)?;
             let half = 0.5 * w * t;
-            if !(w > 0.0 && half < core::f64::consts::FRAC_PI_2) {
+            if !(w > 0.0 && half < crate::real::consts::FRAC_PI_2) {
                 return Err(Error::OutOfRange {
                     name: "prewarp_rad_s",
                     expected: "in 0 < ω < π/T (below the Nyquist frequency)",
                 });
             }
-            w / libm::tan(half)
+            w / crate::real::tan(half)
         }
     };
     // Multiply N(s) by (z+1)² after s = K (z−1)/(z+1):
@@ -324,7 +325,7 @@ fn tustin(
     //   = z² (c2K² + c1K + c0) + z (2c0 − 2c2K²) + (c2K² − c1K + c0).
     // A first-order design is multiplied by (z+1) only, so that no common factor (z+1) — a
     // hidden mode at z = −1 — is left in the section: c1 K (z−1) + c0 (z+1).
-    let map = |c: [f64; 3]| {
+    let map = |c: [Real; 3]| {
         let k2 = k * k;
         if dn <= 1 {
             [c[1] * k + c[0], c[0] - c[1] * k, 0.0]
@@ -350,8 +351,8 @@ fn tustin(
 /// A complex number, only for evaluating the matched gain.
 #[derive(Clone, Copy)]
 struct C {
-    re: f64,
-    im: f64,
+    re: Real,
+    im: Real,
 }
 
 impl C {
@@ -361,13 +362,13 @@ impl C {
             im: self.re * o.im + self.im * o.re,
         }
     }
-    fn abs(self) -> f64 {
-        libm::hypot(self.re, self.im)
+    fn abs(self) -> Real {
+        crate::real::hypot(self.re, self.im)
     }
 }
 
 /// Evaluates `c0 + c1 x + c2 x²` at a complex `x`.
-fn poly_at(c: &[f64; 3], x: C) -> C {
+fn poly_at(c: &[Real; 3], x: C) -> C {
     let x2 = x.mul(x);
     C {
         re: c[0] + c[1] * x.re + c[2] * x2.re,
@@ -377,26 +378,26 @@ fn poly_at(c: &[f64; 3], x: C) -> C {
 
 /// The monic z-polynomial (as `[1, p1, p2]` for `z² + p1 z + p2`, or `[1, p1, 0]` for `z + p1`)
 /// whose roots are `e^{r T}` for the roots `r` of the s-polynomial `c` of degree `deg`.
-fn map_roots(c: &[f64; 3], deg: usize, t: f64) -> [f64; 3] {
+fn map_roots(c: &[Real; 3], deg: usize, t: Real) -> [Real; 3] {
     match deg {
         0 => [1.0, 0.0, 0.0],
-        1 => [1.0, -libm::exp(-c[0] / c[1] * t), 0.0],
+        1 => [1.0, -crate::real::exp(-c[0] / c[1] * t), 0.0],
         _ => {
             let (a, b, cc) = (c[2], c[1], c[0]);
             let disc = b * b - 4.0 * a * cc;
             if disc < 0.0 {
                 // r = σ ± jω: (z − e^{rT})(z − e^{r̄T}) = z² − 2e^{σT}cos(ωT) z + e^{2σT}.
                 let sigma = -b / (2.0 * a);
-                let omega = libm::sqrt(-disc) / (2.0 * libm::fabs(a));
-                let e = libm::exp(sigma * t);
-                [1.0, -2.0 * e * libm::cos(omega * t), e * e]
+                let omega = crate::real::sqrt(-disc) / (2.0 * crate::real::fabs(a));
+                let e = crate::real::exp(sigma * t);
+                [1.0, -2.0 * e * crate::real::cos(omega * t), e * e]
             } else {
                 // Real roots without cancellation: q = −(b + sign(b)√disc)/2, r1 = q/a, r2 = c/q.
-                let sq = libm::sqrt(disc);
+                let sq = crate::real::sqrt(disc);
                 let q = -0.5 * (b + if b >= 0.0 { sq } else { -sq });
                 let r1 = q / a;
                 let r2 = if q != 0.0 { cc / q } else { 0.0 };
-                let (z1, z2) = (libm::exp(r1 * t), libm::exp(r2 * t));
+                let (z1, z2) = (crate::real::exp(r1 * t), crate::real::exp(r2 * t));
                 [1.0, -(z1 + z2), z1 * z2]
             }
         }
@@ -404,15 +405,15 @@ fn map_roots(c: &[f64; 3], deg: usize, t: f64) -> [f64; 3] {
 }
 
 fn matched(
-    num: [f64; 3],
-    den: [f64; 3],
+    num: [Real; 3],
+    den: [Real; 3],
     nn: usize,
     dn: usize,
-    t: f64,
-    w: f64,
+    t: Real,
+    w: Real,
 ) -> Result<Biquad, Error> {
     finite("match_rad_s", w)?;
-    if !(w >= 0.0 && w * t < core::f64::consts::PI) {
+    if !(w >= 0.0 && w * t < crate::real::consts::PI) {
         return Err(Error::OutOfRange {
             name: "match_rad_s",
             expected: "in 0 ≤ ω < π/T",
@@ -436,8 +437,8 @@ fn matched(
         let s = C { re: 0.0, im: w };
         let (ns, ds) = (poly_at(&num, s), poly_at(&den, s));
         let zi = C {
-            re: libm::cos(w * t),
-            im: -libm::sin(w * t),
+            re: crate::real::cos(w * t),
+            im: -crate::real::sin(w * t),
         };
         let (nz, dz) = (poly_at(&unit.b, zi), poly_at(&unit.denominator(), zi));
         // H(jω)/H_unit(e^{jωT}) = ns·dz / (ds·nz); magnitude, and the sign of its real part.
@@ -480,7 +481,7 @@ fn matched(
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sos<const S: usize> {
     sections: [Biquad; S],
-    gain: f64,
+    gain: Real,
 }
 
 impl<const S: usize> Sos<S> {
@@ -488,7 +489,7 @@ impl<const S: usize> Sos<S> {
     ///
     /// # Errors
     /// [`Error::NonFinite`] for a non-finite `gain`.
-    pub fn try_new(sections: [Biquad; S], gain: f64) -> Result<Self, Error> {
+    pub fn try_new(sections: [Biquad; S], gain: Real) -> Result<Self, Error> {
         finite("gain", gain)?;
         Ok(Self { sections, gain })
     }
@@ -499,7 +500,7 @@ impl<const S: usize> Sos<S> {
     }
 
     /// One sample through all sections; advances the state.
-    pub fn process(&self, s: &mut [[f64; 2]; S], x: f64) -> f64 {
+    pub fn process(&self, s: &mut [[Real; 2]; S], x: Real) -> Real {
         let mut y = x * self.gain;
         for i in 0..S {
             y = self.sections[i].process(&mut s[i], y);
@@ -547,8 +548,8 @@ mod tests {
         )
         .unwrap();
         let zi = C {
-            re: libm::cos(wa * t),
-            im: -libm::sin(wa * t),
+            re: crate::real::cos(wa * t),
+            im: -crate::real::sin(wa * t),
         };
         let hz = poly_at(&f.numerator(), zi).abs() / poly_at(&f.denominator(), zi).abs();
         let hs = 1.0 / (2.0 * z); // |H(jω_a)| = 1/(2ζ)
@@ -582,18 +583,18 @@ mod tests {
         let f =
             Biquad::discretize(num, den, t, Method::MatchedPoleZero { match_rad_s: 10.0 }).unwrap();
         let zi = C {
-            re: libm::cos(10.0 * t),
-            im: -libm::sin(10.0 * t),
+            re: crate::real::cos(10.0 * t),
+            im: -crate::real::sin(10.0 * t),
         };
         let hz = poly_at(&f.numerator(), zi).abs() / poly_at(&f.denominator(), zi).abs();
-        let hs = 10.0 / libm::hypot(1.0, 0.1);
+        let hs = 10.0 / crate::real::hypot(1.0, 0.1);
         assert!((hz - hs).abs() < 1e-9 * hs);
     }
 
     #[test]
     fn errors_name_the_parameter() {
         assert_eq!(
-            Biquad::try_new([1.0, f64::NAN, 0.0], [1.0, 0.0, 0.0]),
+            Biquad::try_new([1.0, Real::NAN, 0.0], [1.0, 0.0, 0.0]),
             Err(Error::NonFiniteEntry {
                 name: "b",
                 row: 0,
@@ -608,7 +609,7 @@ mod tests {
             Err(Error::Improper { name: "num" })
         );
         assert_eq!(
-            StateSpace::<1, 1>::try_new([[f64::INFINITY]], [[0.0]], [0.0], [0.0]),
+            StateSpace::<1, 1>::try_new([[Real::INFINITY]], [[0.0]], [0.0], [0.0]),
             Err(Error::NonFiniteEntry {
                 name: "a",
                 row: 0,

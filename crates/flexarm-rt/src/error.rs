@@ -1,5 +1,6 @@
 //! The one error type of `flexarm-rt`.
 
+use crate::real::Real;
 use core::fmt;
 
 /// Why a controller component could not be built. Returned only by constructors; the per-tick
@@ -17,22 +18,22 @@ pub enum Error {
         /// The parameter's name.
         name: &'static str,
         /// The value given.
-        value: f64,
+        value: Real,
     },
     /// A parameter that must be non-negative is negative.
     Negative {
         /// The parameter's name.
         name: &'static str,
         /// The value given.
-        value: f64,
+        value: Real,
     },
     /// A quadratic spline whose acceleration cannot cover the distance in the duration:
     /// it needs `acceleration ≥ 4·|distance| / duration²`.
     SplineTooSlow {
         /// The acceleration given (rad/s²).
-        acceleration_rad_s2: f64,
+        acceleration_rad_s2: Real,
         /// The least acceleration that covers the distance in the duration (rad/s²).
-        minimum_rad_s2: f64,
+        minimum_rad_s2: Real,
     },
     /// Any other parameter outside its valid range.
     OutOfRange {
@@ -90,7 +91,7 @@ impl fmt::Display for Error {
 impl core::error::Error for Error {}
 
 /// Checks that `value` is finite.
-pub fn finite(name: &'static str, value: f64) -> Result<f64, Error> {
+pub fn finite(name: &'static str, value: Real) -> Result<Real, Error> {
     if value.is_finite() {
         Ok(value)
     } else {
@@ -99,7 +100,7 @@ pub fn finite(name: &'static str, value: f64) -> Result<f64, Error> {
 }
 
 /// Checks that `value` is finite and strictly positive.
-pub fn positive(name: &'static str, value: f64) -> Result<f64, Error> {
+pub fn positive(name: &'static str, value: Real) -> Result<Real, Error> {
     finite(name, value)?;
     if value > 0.0 {
         Ok(value)
@@ -109,7 +110,7 @@ pub fn positive(name: &'static str, value: f64) -> Result<f64, Error> {
 }
 
 /// Checks that `value` is finite and not negative.
-pub fn non_negative(name: &'static str, value: f64) -> Result<f64, Error> {
+pub fn non_negative(name: &'static str, value: Real) -> Result<Real, Error> {
     finite(name, value)?;
     if value >= 0.0 {
         Ok(value)
@@ -119,7 +120,7 @@ pub fn non_negative(name: &'static str, value: f64) -> Result<f64, Error> {
 }
 
 /// Checks that every entry of a vector is finite; the error names the first bad index.
-pub fn finite_all(name: &'static str, values: &[f64]) -> Result<(), Error> {
+pub fn finite_all(name: &'static str, values: &[Real]) -> Result<(), Error> {
     for (col, v) in values.iter().enumerate() {
         if !v.is_finite() {
             return Err(Error::NonFiniteEntry { name, row: 0, col });
@@ -131,7 +132,7 @@ pub fn finite_all(name: &'static str, values: &[f64]) -> Result<(), Error> {
 /// Checks that every entry of a row-major matrix is finite; the error names the first bad entry.
 pub fn finite_matrix<const R: usize, const C: usize>(
     name: &'static str,
-    m: &[[f64; C]; R],
+    m: &[[Real; C]; R],
 ) -> Result<(), Error> {
     for (row, r) in m.iter().enumerate() {
         for (col, v) in r.iter().enumerate() {

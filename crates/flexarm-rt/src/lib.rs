@@ -16,6 +16,7 @@
 //! | [`saturation`] | the velocity limit and anti-windup |
 //! | [`watchdog`] | sensor checks, [`Fault`], the controlled stop |
 //! | [`controller`] | [`Controller`]: one validated [`Config`], one infallible `step` per tick |
+//! | [`real`] | the scalar type [`Real`]: `f64`, or `f32` with the `f32` feature |
 #![no_std]
 #![forbid(unsafe_code)]
 
@@ -24,6 +25,7 @@ pub mod controller;
 pub mod discrete;
 pub mod error;
 pub mod profile;
+pub mod real;
 pub mod saturation;
 pub mod shaper;
 pub mod signal;
@@ -33,5 +35,6 @@ pub use command::{Command, CommandGenerator, Correction, ServoArm};
 pub use controller::{Config, Controller, Inputs, Output, RawInputs, Scheme, Status};
 pub use error::Error;
 pub use profile::{Derivatives, Profile, ProfileKind};
+pub use real::Real;
 pub use shaper::Shaper;
 pub use watchdog::{Channel, Fault};

@@ -18,25 +18,26 @@
 //! | [`Septic`](ProfileKind::Septic) | `D(35s⁴ − 84s⁵ + 70s⁶ − 20s⁷)` | jerk | snap at 0, T |
 
 use crate::error::{finite, positive, Error};
+use crate::real::Real;
 
 /// Position and its first four time derivatives at one instant (rad, rad/s, rad/s², rad/s³, rad/s⁴).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Derivatives {
     /// Position (rad).
-    pub position: f64,
+    pub position: Real,
     /// Velocity (rad/s).
-    pub velocity: f64,
+    pub velocity: Real,
     /// Acceleration (rad/s²).
-    pub acceleration: f64,
+    pub acceleration: Real,
     /// Jerk (rad/s³).
-    pub jerk: f64,
+    pub jerk: Real,
     /// Snap (rad/s⁴).
-    pub snap: f64,
+    pub snap: Real,
 }
 
 impl Derivatives {
     /// The `n`-th derivative (0 = position … 4 = snap); 0 beyond 4.
-    pub fn nth(&self, n: usize) -> f64 {
+    pub fn nth(&self, n: usize) -> Real {
         match n {
             0 => self.position,
             1 => self.velocity,
@@ -103,11 +104,11 @@ impl ProfileKind {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Profile {
     kind: ProfileKind,
-    distance: f64,
-    duration: f64,
+    distance: Real,
+    duration: Real,
     /// Spline only: the acceleration (rad/s²) and the acceleration time t_a (s).
-    accel: f64,
-    t_a: f64,
+    accel: Real,
+    t_a: Real,
 }
 
 impl Profile {
@@ -115,7 +116,7 @@ impl Profile {
     ///
     /// # Errors
     /// [`Error::NonFinite`] for a non-finite distance.
-    pub fn step(distance_rad: f64) -> Result<Self, Error> {
+    pub fn step(distance_rad: Real) -> Result<Self, Error> {
         finite("distance_rad", distance_rad)?;
         Ok(Self {
             kind: ProfileKind::Step,
@@ -130,7 +131,7 @@ impl Profile {
     ///
     /// # Errors
     /// Non-finite values, or a non-positive duration.
-    pub fn ramp(distance_rad: f64, duration_s: f64) -> Result<Self, Error> {
+    pub fn ramp(distance_rad: Real, duration_s: Real) -> Result<Self, Error> {
         Self::polynomial(ProfileKind::Ramp, distance_rad, duration_s)
     }
 
@@ -138,7 +139,7 @@ impl Profile {
     ///
     /// # Errors
     /// Non-finite values, or a non-positive duration.
-    pub fn quintic(distance_rad: f64, duration_s: f64) -> Result<Self, Error> {
+    pub fn quintic(distance_rad: Real, duration_s: Real) -> Result<Self, Error> {
         Self::polynomial(ProfileKind::Quintic, distance_rad, duration_s)
     }
 
@@ -146,16 +147,16 @@ impl Profile {
     ///
     /// # Errors
     /// Non-finite values, or a non-positive duration.
-    pub fn septic(distance_rad: f64, duration_s: f64) -> Result<Self, Error> {
+    pub fn septic(distance_rad: Real, duration_s: Real) -> Result<Self, Error> {
         Self::polynomial(ProfileKind::Septic, distance_rad, duration_s)
     }
 
-    fn polynomial(kind: ProfileKind, distance: f64, duration: f64) -> Result<Self, Error> {
+    fn polynomial(kind: ProfileKind, distance: Real, duration: Real) -> Result<Self, Error> {
         finite("distance_rad", distance)?;
         positive("duration_s", duration)?;
         // The derivatives up to order 7 scale as distance/duration^k: they must be finite (a
         // duration of 1e-300 s made even the position NaN — found by fuzzing the scenarios).
-        let mut scale = libm::fabs(distance);
+        let mut scale = crate::real::fabs(distance);
         for _ in 0..7 {
             scale /= duration;
         }
@@ -185,25 +186,25 @@ impl Profile {
     /// Non-finite values, a non-positive duration or acceleration, or
     /// [`Error::SplineTooSlow`] when the acceleration cannot cover the distance.
     pub fn quadratic_spline(
-        distance_rad: f64,
-        duration_s: f64,
-        acceleration_rad_s2: f64,
+        distance_rad: Real,
+        duration_s: Real,
+        acceleration_rad_s2: Real,
     ) -> Result<Self, Error> {
         finite("distance_rad", distance_rad)?;
         positive("duration_s", duration_s)?;
         positive("acceleration_rad_s2", acceleration_rad_s2)?;
-        let d = libm::fabs(distance_rad);
+        let d = crate::real::fabs(distance_rad);
         let t = duration_s;
         let minimum = 4.0 * d / (t * t);
         // A relative slack of a few ulps lets the exact triangle profile through.
-        if acceleration_rad_s2 < minimum * (1.0 - 4.0 * f64::EPSILON) {
+        if acceleration_rad_s2 < minimum * (1.0 - 4.0 * Real::EPSILON) {
             return Err(Error::SplineTooSlow {
                 acceleration_rad_s2,
                 minimum_rad_s2: minimum,
             });
         }
         let disc = (t * t - 4.0 * d / acceleration_rad_s2).max(0.0);
-        let t_a = 0.5 * (t - libm::sqrt(disc));
+        let t_a = 0.5 * (t - crate::real::sqrt(disc));
         Ok(Self {
             kind: ProfileKind::QuadraticSpline,
             distance: distance_rad,
@@ -219,28 +220,28 @@ impl Profile {
     }
 
     /// The distance moved (rad).
-    pub fn distance_rad(&self) -> f64 {
+    pub fn distance_rad(&self) -> Real {
         self.distance
     }
 
     /// The time at which the motion ends (s); 0 for a step.
-    pub fn duration_s(&self) -> f64 {
+    pub fn duration_s(&self) -> Real {
         self.duration
     }
 
     /// Spline only: the acceleration time t_a (s); 0 for other kinds.
-    pub fn acceleration_time_s(&self) -> f64 {
+    pub fn acceleration_time_s(&self) -> Real {
         self.t_a
     }
 
     /// Spline only: the acceleration magnitude (rad/s²); 0 for other kinds.
-    pub fn acceleration_rad_s2(&self) -> f64 {
+    pub fn acceleration_rad_s2(&self) -> Real {
         self.accel
     }
 
     /// The cruise speed (rad/s) for a ramp or spline; the peak speed for the polynomials;
     /// 0 for a step.
-    pub fn peak_velocity_rad_s(&self) -> f64 {
+    pub fn peak_velocity_rad_s(&self) -> Real {
         let (d, t) = (self.distance, self.duration);
         match self.kind {
             ProfileKind::Step => 0.0,
@@ -253,7 +254,7 @@ impl Profile {
 
     /// The times where some derivative of order ≤ 4 jumps, in increasing order, and how many
     /// there are (at most 4).
-    pub fn breakpoints(&self) -> ([f64; 4], usize) {
+    pub fn breakpoints(&self) -> ([Real; 4], usize) {
         let t = self.duration;
         match self.kind {
             ProfileKind::Step => ([0.0, 0.0, 0.0, 0.0], 1),
@@ -269,12 +270,12 @@ impl Profile {
     }
 
     /// Position and derivatives at `t` (s); the right-hand limit where a derivative jumps.
-    pub fn eval(&self, t_s: f64) -> Derivatives {
+    pub fn eval(&self, t_s: Real) -> Derivatives {
         self.eval_side(t_s, true)
     }
 
     /// Position and derivatives at `t` (s); the left-hand limit where a derivative jumps.
-    pub fn eval_left(&self, t_s: f64) -> Derivatives {
+    pub fn eval_left(&self, t_s: Real) -> Derivatives {
         self.eval_side(t_s, false)
     }
 
@@ -292,16 +293,16 @@ impl Profile {
     /// assert!((p.eval_all(0.3)[5] - 720.0 * 2.0 / 32.0).abs() < 1e-12);
     /// assert_eq!(p.eval_all(0.3)[6], 0.0);
     /// ```
-    pub fn eval_all(&self, t_s: f64) -> [f64; 8] {
+    pub fn eval_all(&self, t_s: Real) -> [Real; 8] {
         self.eval_all_side(t_s, true)
     }
 
     /// As [`Profile::eval_all`], with the left-hand limit where a derivative jumps.
-    pub fn eval_all_left(&self, t_s: f64) -> [f64; 8] {
+    pub fn eval_all_left(&self, t_s: Real) -> [Real; 8] {
         self.eval_all_side(t_s, false)
     }
 
-    fn eval_all_side(&self, t: f64, right: bool) -> [f64; 8] {
+    fn eval_all_side(&self, t: Real, right: bool) -> [Real; 8] {
         let low = self.eval_side(t, right);
         let mut out = [
             low.position,
@@ -339,7 +340,7 @@ impl Profile {
         out
     }
 
-    fn eval_side(&self, t: f64, right: bool) -> Derivatives {
+    fn eval_side(&self, t: Real, right: bool) -> Derivatives {
         let (d, tc) = (self.distance, self.duration);
         // Before the start (or at 0 from the left) the command is at rest at 0.
         let before = if right { t < 0.0 } else { t <= 0.0 };
@@ -399,7 +400,7 @@ impl Profile {
         }
     }
 
-    fn spline(&self, t: f64, right: bool) -> Derivatives {
+    fn spline(&self, t: Real, right: bool) -> Derivatives {
         let sg = sign(self.distance);
         let a = self.accel * sg;
         let (ta, tc) = (self.t_a, self.duration);
@@ -432,7 +433,7 @@ impl Profile {
     }
 }
 
-fn sign(x: f64) -> f64 {
+fn sign(x: Real) -> Real {
     if x < 0.0 {
         -1.0
     } else {
@@ -444,7 +445,7 @@ fn sign(x: f64) -> f64 {
 mod tests {
     use super::*;
 
-    const DEG: f64 = core::f64::consts::PI / 180.0;
+    const DEG: Real = crate::real::consts::PI / 180.0;
 
     fn all() -> [Profile; 5] {
         [
@@ -549,7 +550,7 @@ mod tests {
                 continue;
             }
             for i in 1..40 {
-                let t = p.duration_s() * (i as f64 + 0.37) / 41.0;
+                let t = p.duration_s() * (i as Real + 0.37) / 41.0;
                 let (lo, hi, mid) = (p.eval(t - h), p.eval(t + h), p.eval(t));
                 for order in 0..4usize {
                     let fd = (hi.nth(order) - lo.nth(order)) / (2.0 * h);

@@ -9,6 +9,7 @@
 
 use crate::discrete::StateSpace;
 use crate::error::{positive, Error};
+use crate::real::Real;
 
 /// A symmetric limit `|u| ≤ limit`.
 ///
@@ -21,26 +22,26 @@ use crate::error::{positive, Error};
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Saturation {
-    limit: f64,
+    limit: Real,
 }
 
 impl Saturation {
     /// # Errors
     /// [`Error::NotPositive`]/[`Error::NonFinite`] for `limit` (named `velocity_limit_rad_s`).
-    pub fn try_new(limit: f64) -> Result<Self, Error> {
+    pub fn try_new(limit: Real) -> Result<Self, Error> {
         positive("velocity_limit_rad_s", limit)?;
         Ok(Self { limit })
     }
 
     /// The limit.
-    pub fn limit(&self) -> f64 {
+    pub fn limit(&self) -> Real {
         self.limit
     }
 
     /// The clamped value and whether it was clamped. NaN maps to 0 (flagged): a saturated
     /// output is never outside `[−limit, limit]`.
     #[inline]
-    pub fn apply(&self, u: f64) -> (f64, bool) {
+    pub fn apply(&self, u: Real) -> (Real, bool) {
         if u.is_nan() {
             (0.0, true)
         } else if u > self.limit {
@@ -81,12 +82,12 @@ pub enum AntiWindup {
 /// ```
 pub fn saturated_step<const N: usize>(
     ss: &StateSpace<N, 1>,
-    x: &mut [f64; N],
-    e: f64,
-    gain: f64,
+    x: &mut [Real; N],
+    e: Real,
+    gain: Real,
     sat: &Saturation,
     policy: AntiWindup,
-) -> (f64, bool) {
+) -> (Real, bool) {
     let u = gain * ss.output(x, &[e]);
     let (us, saturated) = sat.apply(u);
     let mut next = [0.0; N];

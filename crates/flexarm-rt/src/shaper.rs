@@ -15,12 +15,13 @@
 //! the same rules.
 
 use crate::error::Error;
+use crate::real::Real;
 
 /// The most impulses a [`Shaper`] holds (as the `flexarm` library's `shaper::MAX_IMPULSES`).
 pub const MAX_IMPULSES: usize = 8;
 
 /// How far the amplitudes may sum from 1 (as the library's `shaper::AMPLITUDE_SUM_TOLERANCE`).
-pub const AMPLITUDE_SUM_TOLERANCE: f64 = 1e-9;
+pub const AMPLITUDE_SUM_TOLERANCE: Real = 1e-9;
 
 /// An impulse sequence: amplitudes `A_i` at times `t_i`, `t_0 = 0 < t_1 < …`, `Σ A_i = 1`.
 ///
@@ -34,8 +35,8 @@ pub const AMPLITUDE_SUM_TOLERANCE: f64 = 1e-9;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shaper {
-    times_s: [f64; MAX_IMPULSES],
-    amplitudes: [f64; MAX_IMPULSES],
+    times_s: [Real; MAX_IMPULSES],
+    amplitudes: [Real; MAX_IMPULSES],
     len: usize,
 }
 
@@ -65,8 +66,8 @@ impl Shaper {
     /// `shaper_amplitudes` (a negative one unless `allow_negative`, a sum other than 1 within
     /// [`AMPLITUDE_SUM_TOLERANCE`]); [`Error::NonFiniteEntry`] for a NaN or infinite entry.
     pub fn try_new(
-        times_s: &[f64],
-        amplitudes: &[f64],
+        times_s: &[Real],
+        amplitudes: &[Real],
         allow_negative: bool,
     ) -> Result<Self, Error> {
         let n = times_s.len();
@@ -112,7 +113,7 @@ impl Shaper {
                 expected: "non-negative (unless negative impulses are allowed)",
             });
         }
-        let sum: f64 = amplitudes.iter().sum();
+        let sum: Real = amplitudes.iter().sum();
         if (sum - 1.0).abs() > AMPLITUDE_SUM_TOLERANCE {
             return Err(Error::OutOfRange {
                 name: "shaper_amplitudes",
@@ -140,17 +141,17 @@ impl Shaper {
     }
 
     /// The impulse times (s).
-    pub fn times_s(&self) -> &[f64] {
+    pub fn times_s(&self) -> &[Real] {
         self.times_s.get(..self.len).unwrap_or(&[])
     }
 
     /// The amplitudes.
-    pub fn amplitudes(&self) -> &[f64] {
+    pub fn amplitudes(&self) -> &[Real] {
         self.amplitudes.get(..self.len).unwrap_or(&[])
     }
 
     /// The time of the last impulse (s): how much the shaper lengthens the move.
-    pub fn duration_s(&self) -> f64 {
+    pub fn duration_s(&self) -> Real {
         self.times_s().last().copied().unwrap_or(0.0)
     }
 
@@ -160,7 +161,7 @@ impl Shaper {
     }
 
     /// The impulses as `(t_i, A_i)`, in storage of fixed size (for the tick path).
-    pub(crate) fn pairs(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+    pub(crate) fn pairs(&self) -> impl Iterator<Item = (Real, Real)> + '_ {
         self.times_s
             .iter()
             .zip(&self.amplitudes)
@@ -197,7 +198,7 @@ mod tests {
             "shaper_times_s"
         );
         assert_eq!(
-            name(Shaper::try_new(&[0.0, f64::NAN], &[0.5, 0.5], false)),
+            name(Shaper::try_new(&[0.0, Real::NAN], &[0.5, 0.5], false)),
             "shaper_times_s"
         );
         assert_eq!(
@@ -205,7 +206,7 @@ mod tests {
             "shaper_amplitudes"
         );
         assert_eq!(
-            name(Shaper::try_new(&[0.0, 1.0], &[0.5, f64::NAN], true)),
+            name(Shaper::try_new(&[0.0, 1.0], &[0.5, Real::NAN], true)),
             "shaper_amplitudes"
         );
         assert!(Shaper::try_new(&[0.0, 1.0], &[1.5, -0.5], true).is_ok());

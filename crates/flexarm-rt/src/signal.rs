@@ -10,6 +10,7 @@
 //! ```
 
 use crate::error::{finite, positive, Error};
+use crate::real::Real;
 
 /// The largest code of a 12-bit converter.
 pub const MAX_COUNTS: u16 = 4095;
@@ -26,8 +27,8 @@ pub const MAX_COUNTS: u16 = 4095;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdcChannel {
-    pub(crate) units_per_count: f64,
-    pub(crate) zero_counts: f64,
+    pub(crate) units_per_count: Real,
+    pub(crate) zero_counts: Real,
 }
 
 impl AdcChannel {
@@ -37,7 +38,7 @@ impl AdcChannel {
     /// # Errors
     /// [`Error::NonFinite`] for either; [`Error::OutOfRange`] for a zero scale or a zero code
     /// outside `0 ..= 4095`.
-    pub fn try_new(units_per_count: f64, zero_counts: f64) -> Result<Self, Error> {
+    pub fn try_new(units_per_count: Real, zero_counts: Real) -> Result<Self, Error> {
         finite("units_per_count", units_per_count)?;
         finite("zero_counts", zero_counts)?;
         if units_per_count == 0.0 {
@@ -46,7 +47,7 @@ impl AdcChannel {
                 expected: "non-zero",
             });
         }
-        if !(0.0..=MAX_COUNTS as f64).contains(&zero_counts) {
+        if !(0.0..=MAX_COUNTS as Real).contains(&zero_counts) {
             return Err(Error::OutOfRange {
                 name: "zero_counts",
                 expected: "in 0 ..= 4095",
@@ -60,17 +61,17 @@ impl AdcChannel {
 
     /// The physical value of a code.
     #[inline]
-    pub fn to_physical(&self, counts: u16) -> f64 {
-        (counts as f64 - self.zero_counts) * self.units_per_count
+    pub fn to_physical(&self, counts: u16) -> Real {
+        (counts as Real - self.zero_counts) * self.units_per_count
     }
 
     /// The scale (physical units per count).
-    pub fn units_per_count(&self) -> f64 {
+    pub fn units_per_count(&self) -> Real {
         self.units_per_count
     }
 
     /// The code that reads as 0.
-    pub fn zero_counts(&self) -> f64 {
+    pub fn zero_counts(&self) -> Real {
         self.zero_counts
     }
 
@@ -110,15 +111,15 @@ pub const DAC_ZERO_CODE: u16 = 2048;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dac {
-    mid: f64,
-    lsb: f64,
+    mid: Real,
+    lsb: Real,
 }
 
 impl Dac {
     /// # Errors
     /// [`Error::NonFinite`] for either bound or for a span `max − min` that overflows;
     /// [`Error::OutOfRange`] unless `min < max`.
-    pub fn try_new(min: f64, max: f64) -> Result<Self, Error> {
+    pub fn try_new(min: Real, max: Real) -> Result<Self, Error> {
         finite("dac_min", min)?;
         finite("dac_max", max)?;
         if min >= max {
@@ -130,7 +131,7 @@ impl Dac {
         // The span, then one code: a power-of-two scaling, exact (no subnormal: the span of two
         // distinct doubles is at least 2^-1074, and a span under 2^-1062 is refused here).
         let lsb = finite("dac_max", max - min)? / 4096.0;
-        if lsb < f64::MIN_POSITIVE {
+        if lsb < Real::MIN_POSITIVE {
             return Err(Error::OutOfRange {
                 name: "dac_max",
                 expected: "at least 4096 × 2^-1022 above dac_min",
@@ -145,11 +146,11 @@ impl Dac {
     /// The nearest code to `value` and whether it had to be clamped to `0` or `4095`
     /// (NaN maps to the middle code 2048, flagged as saturated).
     #[inline]
-    pub fn quantise(&self, value: f64) -> (u16, bool) {
+    pub fn quantise(&self, value: Real) -> (u16, bool) {
         if value.is_nan() {
             return (DAC_ZERO_CODE, true);
         }
-        let c = libm::round((value - self.mid) / self.lsb);
+        let c = crate::real::round((value - self.mid) / self.lsb);
         // Not `f64::clamp`: its `min > max` assertion would link panic and float-formatting
         // code into the tick path (found by the firmware example's symbol check,
         // crates/flexarm-cli/tests/cli/firmware.rs).
@@ -165,13 +166,13 @@ impl Dac {
     }
 
     /// The physical output of a code (codes above 4095 read as 4095).
-    pub fn to_physical(&self, counts: u16) -> f64 {
-        let c = f64::from(counts.min(MAX_COUNTS)) - f64::from(DAC_ZERO_CODE);
+    pub fn to_physical(&self, counts: u16) -> Real {
+        let c = Real::from(counts.min(MAX_COUNTS)) - Real::from(DAC_ZERO_CODE);
         self.mid + c * self.lsb
     }
 
     /// One code's width (physical units): the quantisation step.
-    pub fn resolution(&self) -> f64 {
+    pub fn resolution(&self) -> Real {
         self.lsb
     }
 }
@@ -224,19 +225,19 @@ pub struct SensorScaling {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LeakyIntegrator {
-    phi: f64,
-    beta0: f64,
-    beta1: f64,
-    corner_rad_s: f64,
+    phi: Real,
+    beta0: Real,
+    beta1: Real,
+    corner_rad_s: Real,
 }
 
 /// The state of a [`LeakyIntegrator`]: the output and the previous input.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LeakyState {
     /// The output `v[k]`.
-    pub value: f64,
+    pub value: Real,
     /// The input `w[k]` (used as `w[k−1]` at the next sample).
-    pub last_input: f64,
+    pub last_input: Real,
 }
 
 impl LeakyIntegrator {
@@ -246,17 +247,17 @@ impl LeakyIntegrator {
     /// [`Error::NotPositive`] for either; [`Error::OutOfRange`] for a corner at or above the
     /// Nyquist frequency `π/T` (no sampled filter has a corner there; a huge corner also made
     /// the complementary estimate's `ω_c²` overflow to NaN — found by fuzzing).
-    pub fn try_new(corner_rad_s: f64, sample_s: f64) -> Result<Self, Error> {
+    pub fn try_new(corner_rad_s: Real, sample_s: Real) -> Result<Self, Error> {
         positive("velocity_corner_rad_s", corner_rad_s)?;
         positive("sample_s", sample_s)?;
-        if corner_rad_s * sample_s >= core::f64::consts::PI {
+        if corner_rad_s * sample_s >= crate::real::consts::PI {
             return Err(Error::OutOfRange {
                 name: "velocity_corner_rad_s",
                 expected: "below the Nyquist frequency π/sample_s",
             });
         }
         let x = corner_rad_s * sample_s;
-        let one_minus_phi = -libm::expm1(-x);
+        let one_minus_phi = -crate::real::expm1(-x);
         let phi = 1.0 - one_minus_phi;
         let g0 = one_minus_phi / corner_rad_s;
         // 1 − φ(1 + x) = x²/2 − x³/3 + x⁴/8 − …; use the series for small x to avoid cancellation.
@@ -280,18 +281,18 @@ impl LeakyIntegrator {
     }
 
     /// The corner ω_c (rad/s).
-    pub fn corner_rad_s(&self) -> f64 {
+    pub fn corner_rad_s(&self) -> Real {
         self.corner_rad_s
     }
 
     /// `(φ, β₀, β₁)`.
-    pub fn coefficients(&self) -> (f64, f64, f64) {
+    pub fn coefficients(&self) -> (Real, Real, Real) {
         (self.phi, self.beta0, self.beta1)
     }
 
     /// One sample: takes `w[k]`, returns `v[k]`.
     #[inline]
-    pub fn process(&self, s: &mut LeakyState, w: f64) -> f64 {
+    pub fn process(&self, s: &mut LeakyState, w: Real) -> Real {
         s.value = self.phi * s.value + self.beta0 * s.last_input + self.beta1 * w;
         s.last_input = w;
         s.value
@@ -305,7 +306,7 @@ pub enum VelocityEstimate {
     /// below ω_c (a long cruise at constant speed reads as a decaying velocity).
     Leaky {
         /// The corner ω_c (rad/s).
-        corner_rad_s: f64,
+        corner_rad_s: Real,
     },
     /// A complementary blend with the measured tip position:
     /// `v̂ = (ÿ + ω_c s y)/(s + ω_c)`, realised without differentiating y as
@@ -313,7 +314,7 @@ pub enum VelocityEstimate {
     /// derivative of `y`) `v̂ = ẏ` at every frequency; a bias still gives `b/ω_c`.
     Complementary {
         /// The crossover ω_c (rad/s).
-        corner_rad_s: f64,
+        corner_rad_s: Real,
     },
 }
 
@@ -336,7 +337,7 @@ pub struct VelocityState {
 impl VelocityEstimator {
     /// # Errors
     /// [`Error::NotPositive`] for the corner or the sample period.
-    pub fn try_new(kind: VelocityEstimate, sample_s: f64) -> Result<Self, Error> {
+    pub fn try_new(kind: VelocityEstimate, sample_s: Real) -> Result<Self, Error> {
         let (corner, complementary) = match kind {
             VelocityEstimate::Leaky { corner_rad_s } => (corner_rad_s, false),
             VelocityEstimate::Complementary { corner_rad_s } => (corner_rad_s, true),
@@ -350,7 +351,7 @@ impl VelocityEstimator {
     /// One sample from the tip position `y` (rad) and acceleration `a` (rad/s²); returns `v̂`
     /// (rad/s). The first sample starts the filter at rest (`v̂ = 0`).
     #[inline]
-    pub fn process(&self, s: &mut VelocityState, y: f64, a: f64) -> f64 {
+    pub fn process(&self, s: &mut VelocityState, y: Real, a: Real) -> Real {
         let wc = self.integrator.corner_rad_s;
         if !self.complementary {
             return self.integrator.process(&mut s.integrator, a);
@@ -393,7 +394,7 @@ mod tests {
         let mut s = f.state();
         let mut v = 0.0;
         for k in 0..=300 {
-            v = f.process(&mut s, k as f64 * t);
+            v = f.process(&mut s, k as Real * t);
         }
         let tt = 300.0 * t;
         let exact = tt / wc - (1.0 - (-wc * tt).exp()) / (wc * wc);
@@ -421,9 +422,13 @@ mod tests {
         let mut v = 0.0;
         let mut tt = 0.0;
         for k in 0..40_000 {
-            tt = k as f64 * t;
-            v = e.process(&mut s, libm::sin(tt), -libm::sin(tt));
+            tt = k as Real * t;
+            v = e.process(&mut s, crate::real::sin(tt), -crate::real::sin(tt));
         }
-        assert!((v - libm::cos(tt)).abs() < 1e-6, "{v} vs {}", libm::cos(tt));
+        assert!(
+            (v - crate::real::cos(tt)).abs() < 1e-6,
+            "{v} vs {}",
+            crate::real::cos(tt)
+        );
     }
 }

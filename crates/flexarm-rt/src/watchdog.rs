@@ -6,6 +6,7 @@
 //! velocity command to zero at a configured rate ([`ControlledStop`]).
 
 use crate::error::{finite, positive, Error};
+use crate::real::Real;
 
 /// A sensor channel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,13 +43,13 @@ pub enum Fault {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorLimits {
     /// Hub angle range (rad): `hub_min_rad ≤ x ≤ hub_max_rad`.
-    pub hub_min_rad: f64,
+    pub hub_min_rad: Real,
     /// Upper end of the hub range (rad).
-    pub hub_max_rad: f64,
+    pub hub_max_rad: Real,
     /// `|δ| ≤ deflection_max_rad`.
-    pub deflection_max_rad: f64,
+    pub deflection_max_rad: Real,
     /// `|ÿ| ≤ acceleration_max_rad_s2`.
-    pub acceleration_max_rad_s2: f64,
+    pub acceleration_max_rad_s2: Real,
     /// The most consecutive ticks a sequence number may repeat (0: it must change every tick).
     pub max_stale_ticks: u32,
 }
@@ -112,7 +113,13 @@ impl Watchdog {
     /// assert_eq!(w.check(0.0, 0.0, 0.0, 7), Some(Fault::Stale { ticks: 2 }));
     /// assert_eq!(w.check(0.0, 0.5, 0.0, 8), Some(Fault::OutOfRange { channel: Channel::Deflection }));
     /// ```
-    pub fn check(&mut self, hub: f64, deflection: f64, accel: f64, sequence: u32) -> Option<Fault> {
+    pub fn check(
+        &mut self,
+        hub: Real,
+        deflection: Real,
+        accel: Real,
+        sequence: u32,
+    ) -> Option<Fault> {
         let l = &self.limits;
         let channels = [
             (Channel::Hub, hub),
@@ -129,12 +136,12 @@ impl Watchdog {
                 channel: Channel::Hub,
             });
         }
-        if libm::fabs(deflection) > l.deflection_max_rad {
+        if crate::real::fabs(deflection) > l.deflection_max_rad {
             return Some(Fault::OutOfRange {
                 channel: Channel::Deflection,
             });
         }
-        if libm::fabs(accel) > l.acceleration_max_rad_s2 {
+        if crate::real::fabs(accel) > l.acceleration_max_rad_s2 {
             return Some(Fault::OutOfRange {
                 channel: Channel::Acceleration,
             });
@@ -169,13 +176,13 @@ impl Watchdog {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlledStop {
-    decrement: f64,
+    decrement: Real,
 }
 
 impl ControlledStop {
     /// # Errors
     /// [`Error::NotPositive`] for `stop_rate_rad_s2` or `sample_s`.
-    pub fn try_new(rate_rad_s2: f64, sample_s: f64) -> Result<Self, Error> {
+    pub fn try_new(rate_rad_s2: Real, sample_s: Real) -> Result<Self, Error> {
         positive("stop_rate_rad_s2", rate_rad_s2)?;
         positive("sample_s", sample_s)?;
         Ok(Self {
@@ -185,7 +192,7 @@ impl ControlledStop {
 
     /// One tick of the ramp. A non-finite `v` goes straight to 0.
     #[inline]
-    pub fn step(&self, v: f64) -> f64 {
+    pub fn step(&self, v: Real) -> Real {
         if !v.is_finite() {
             0.0
         } else if v > self.decrement {
@@ -198,7 +205,7 @@ impl ControlledStop {
     }
 
     /// How many ticks the ramp takes from `v` to 0: `⌈|v| / (rate T)⌉` (0 for v = 0).
-    pub fn ticks_to_stop(&self, v: f64) -> u64 {
-        libm::ceil(libm::fabs(v) / self.decrement) as u64
+    pub fn ticks_to_stop(&self, v: Real) -> u64 {
+        crate::real::ceil(crate::real::fabs(v) / self.decrement) as u64
     }
 }

@@ -27,10 +27,20 @@ fn ffi_include() -> PathBuf {
 /// The firmware build of `libflexarm_rt_ffi.a`, built once per test run.
 fn firmware_lib() -> &'static Path {
     static LIB: OnceLock<PathBuf> = OnceLock::new();
-    LIB.get_or_init(|| {
+    LIB.get_or_init(|| build_firmware_lib("firmware", "panic-handler"))
+}
+
+/// The `f32` firmware build (`float` structs, single-precision controller), built once.
+fn firmware_lib_f32() -> &'static Path {
+    static LIB: OnceLock<PathBuf> = OnceLock::new();
+    LIB.get_or_init(|| build_firmware_lib("firmware-f32", "panic-handler,f32"))
+}
+
+fn build_firmware_lib(dir: &str, features: &str) -> PathBuf {
+    {
         let target = match std::env::var_os("CARGO_TARGET_DIR") {
-            Some(d) => PathBuf::from(d).join("firmware"),
-            None => root().join("target/firmware"),
+            Some(d) => PathBuf::from(d).join(dir),
+            None => root().join("target").join(dir),
         };
         let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
         let o = Command::new(cargo)
@@ -45,7 +55,7 @@ fn firmware_lib() -> &'static Path {
                 "--crate-type",
                 "staticlib",
                 "--features",
-                "panic-handler",
+                features,
                 "--config",
                 "profile.release.panic=\"abort\"",
                 "--target-dir",
@@ -59,7 +69,7 @@ fn firmware_lib() -> &'static Path {
             String::from_utf8_lossy(&o.stderr)
         );
         target.join("release/libflexarm_rt_ffi.a")
-    })
+    }
 }
 
 fn export(scenario: &str, out: &Path) {
@@ -324,4 +334,90 @@ fn run_and_compare(lib: &Path, dir: &Path, scenario: &str) {
     let arm = c_head.iter().position(|h| h == "arm_deg").unwrap();
     let last = c_rows.last().unwrap()[arm];
     assert!(last > 40.0, "{scenario}: the arm ends at {last} deg");
+}
+
+/// The tip of the `f32` controller (`--features f32`, C compiled with `-DFLEXARM_RT_F32`) within
+/// this of the `f64` simulation's, on every tick (deg). Measured 2026-12-22: 0.0047 (Fig. 11's
+/// double lead at 1 kHz), 0.0034 (quintic with the full correction), 0 on the 50 Hz board and
+/// the ZVD run (the 12-bit D/A absorbs the single-precision error: the same codes).
+const F32_TIP_BOUND_DEG: f64 = 0.01;
+
+/// The `f32` build against the `f64` simulation on the board examples, tick by tick; and the
+/// f64 header against the f32 library is refused by `FLEXARM_RT_INIT` (the config's size).
+#[test]
+fn the_f32_build_tracks_the_f64_simulation() {
+    let lib = firmware_lib_f32().display().to_string();
+    let dir = tempfile::tempdir().unwrap();
+    for scenario in [
+        "hw-fig11-double-lead.toml",
+        "hw-double-lead-board.toml",
+        "hw-quintic-full-12bit.toml",
+        "hw-quintic-full-zvd-12bit.toml",
+    ] {
+        let d = dir.path().join(scenario);
+        let exported = d.join("export");
+        export(scenario, &exported);
+        let inc = format!("-I{}", ffi_include().display());
+        let inc_out = format!("-I{}", exported.display());
+        let src = root()
+            .join("examples/firmware/firmware.c")
+            .display()
+            .to_string();
+        let exe = d.join("firmware-f32").display().to_string();
+        let mut args: Vec<&str> = C_FLAGS.to_vec();
+        args.extend([
+            "-DFLEXARM_RT_F32",
+            &inc,
+            &inc_out,
+            &src,
+            &lib,
+            "-lm",
+            "-o",
+            &exe,
+        ]);
+        cc(&args, "the f32 firmware example");
+        let run = Command::new(&exe).output().expect("runs");
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let c_csv = d.join("c.csv");
+        std::fs::write(&c_csv, &run.stdout).unwrap();
+        let sim = d.join("sim");
+        let o = flexarm(&[
+            "simulate",
+            &example(scenario),
+            "--out",
+            &sim.display().to_string(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (c_head, c_rows) = read_csv(&c_csv);
+        let (s_head, s_rows) = read_csv(&sim.join("response.csv"));
+        assert_eq!(c_rows.len(), s_rows.len());
+        let ci = c_head.iter().position(|h| h == "arm_deg").unwrap();
+        let si = s_head.iter().position(|h| h == "arm_deg").unwrap();
+        let worst = c_rows
+            .iter()
+            .zip(&s_rows)
+            .map(|(c, s)| (c[ci] - s[si]).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= F32_TIP_BOUND_DEG,
+            "{scenario}: the f32 tip is {worst} deg off"
+        );
+        assert!(c_rows.last().unwrap()[ci] > 40.0, "{scenario}: a real move");
+
+        // The double header with the float library: refused, naming the config's size.
+        if scenario == "hw-fig11-double-lead.toml" {
+            let wrong = d.join("firmware-mixed").display().to_string();
+            let mut args: Vec<&str> = C_FLAGS.to_vec();
+            args.extend([&inc, &inc_out, &src, &lib, "-lm", "-o", &wrong]);
+            cc(&args, "the f64 header against the f32 library");
+            let o = Command::new(&wrong).output().expect("runs");
+            assert_eq!(o.status.code(), Some(1));
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(err.contains("abi_mismatch in field `config_size`"), "{err}");
+        }
+    }
 }

@@ -26,3 +26,24 @@ fn committed_header_is_what_cbindgen_generates() {
         path.display()
     );
 }
+
+#[test]
+fn the_no_limit_macro_is_the_largest_finite_real() {
+    let h =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("include/flexarm_rt.h"))
+            .unwrap();
+    let value = |prefix: &str| -> String {
+        let line = h
+            .lines()
+            .filter(|l| l.starts_with("#define FLEXARM_RT_NO_LIMIT "))
+            .nth(if prefix == "f32" { 0 } else { 1 })
+            .unwrap();
+        line.split_whitespace().nth(2).unwrap().to_string()
+    };
+    assert_eq!(
+        value("f32").trim_end_matches('f').parse::<f32>().unwrap(),
+        f32::MAX
+    );
+    assert_eq!(value("f64").parse::<f64>().unwrap(), f64::MAX);
+    assert_eq!(flexarm_rt_ffi::FLEXARM_RT_NO_LIMIT, f64::MAX);
+}
