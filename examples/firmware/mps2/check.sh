@@ -5,38 +5,48 @@
 # which has the ARM backend, building `core` from rust-web-src: -Zbuild-std=core), links
 # firmware.c with startup.c and mps2.ld by arm-none-eabi-gcc -Wall -Wextra -Werror, runs it on
 # QEMU's MPS2 board for that core, and compares every CSV line with the same program built for
-# the host: byte for byte (the %.17g text, so every double bit for bit). Then it prints, per part
+# the host: byte for byte (the %.17g text, so every double bit for bit; the f32 build against the
+# host's f32 build, equally byte for byte). Then it prints, per part
 # and scenario, the instructions per tick and the stack of init and step (mps2.h), and flash and
 # RAM of the linked image by component (from the linker map).
 #
 # Usage (from the repository root): examples/firmware/mps2/check.sh [OUT_DIR]
+#   PARTS="m4f m4f-f32 m7" (the default) selects the builds.
 # Needs: /usr/bin/rustc and /usr/bin/cargo (rustc-web, cargo-web), rust-web-src,
 # gcc-arm-none-eabi, libnewlib-arm-none-eabi, qemu-system-arm; the host `flexarm` binary
 # ($FLEXARM, default target/debug/flexarm) and the host firmware staticlib ($HOST_LIB, default
-# target/firmware/release/libflexarm_rt_ffi.a), both built by .ci/run before this.
+# target/firmware/release/libflexarm_rt_ffi.a; $HOST_LIB_F32, default target/firmware-f32/…, the
+# f32 build the cargo tests make), all built by .ci/run before this.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../../.." && pwd)"
 cd "$root"
 out="${1:-$root/target/mcu}"
 mkdir -p "$out"
 flexarm="${FLEXARM:-$root/${CARGO_TARGET_DIR:-target}/debug/flexarm}"
-host_lib="${HOST_LIB:-$root/${CARGO_TARGET_DIR:-target}/firmware/release/libflexarm_rt_ffi.a}"
+host_lib_f64="${HOST_LIB:-$root/${CARGO_TARGET_DIR:-target}/firmware/release/libflexarm_rt_ffi.a}"
+host_lib_f32="${HOST_LIB_F32:-$root/${CARGO_TARGET_DIR:-target}/firmware-f32/release/libflexarm_rt_ffi.a}"
 fw="$root/examples/firmware"
 inc="$root/crates/flexarm-rt-ffi/include"
 scenarios=(hw-fig11-double-lead hw-double-lead-board hw-quintic-full-12bit hw-quintic-full-zvd-12bit)
 
-# part  QEMU machine  QEMU cpu  gcc flags  rustc flags
-parts=(
-    "m4f mps2-an386 cortex-m4 -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 | -Ctarget-cpu=cortex-m4"
-    "m7 mps2-an500 cortex-m7 -mcpu=cortex-m7 -mfpu=fpv5-d16 | -Ctarget-cpu=cortex-m7"
+# part  QEMU machine  QEMU cpu  cargo features  gcc flags | rustc flags
+all_parts=(
+    "m4f mps2-an386 cortex-m4 panic-handler -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 | -Ctarget-cpu=cortex-m4"
+    "m4f-f32 mps2-an386 cortex-m4 panic-handler,f32 -DFLEXARM_RT_F32 -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 | -Ctarget-cpu=cortex-m4"
+    "m7 mps2-an500 cortex-m7 panic-handler -mcpu=cortex-m7 -mfpu=fpv5-d16 | -Ctarget-cpu=cortex-m7"
 )
+wanted=" ${PARTS:-m4f m4f-f32 m7} "
+parts=()
+for spec in "${all_parts[@]}"; do
+    case "$wanted" in *" ${spec%% *} "*) parts+=("$spec") ;; esac
+done
 
-build_lib() { # part rustflags → path of the staticlib
-    local part=$1 flags=$2
+build_lib() { # part rustflags features → path of the staticlib
+    local part=$1 flags=$2 features=$3
     # Debian's cargo with its own rustc: its own target directory (not the rustup toolchain's
     # cache); RUSTC_BOOTSTRAP for -Zbuild-std; panic=abort as in the host firmware build.
     RUSTC_BOOTSTRAP=1 RUSTC=/usr/bin/rustc RUSTFLAGS="$flags" /usr/bin/cargo rustc --locked -q \
-        -p flexarm-rt-ffi --release --lib --crate-type staticlib --features panic-handler \
+        -p flexarm-rt-ffi --release --lib --crate-type staticlib --features "$features" \
         --target thumbv7em-none-eabihf -Zbuild-std=core \
         --config 'profile.release.panic="abort"' --target-dir "$out/$part/cargo" >&2
     echo "$out/$part/cargo/thumbv7em-none-eabihf/release/libflexarm_rt_ffi.a"
@@ -93,16 +103,22 @@ PY
 
 status=0
 for spec in "${parts[@]}"; do
-    read -r part machine cpu rest <<<"$spec"
+    read -r part machine cpu features rest <<<"$spec"
     cflags="${rest%%|*}"
     rflags="${rest#*| }"
-    lib=$(build_lib "$part" "$rflags")
+    lib=$(build_lib "$part" "$rflags" "$features")
+    host_lib=$host_lib_f64
+    hflags=()
+    if [[ $features == *f32* ]]; then
+        host_lib=$host_lib_f32
+        hflags=(-DFLEXARM_RT_F32)
+    fi
     for name in "${scenarios[@]}"; do
         d="$out/$part/$name"
         mkdir -p "$d"
         "$flexarm" export "examples/$name.toml" --out "$d/export" >/dev/null
         if [ ! -f "$d/host.csv" ] || [ "$host_lib" -nt "$d/host.csv" ]; then
-            cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 -I"$inc" -I"$d/export" \
+            cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "${hflags[@]}" -I"$inc" -I"$d/export" \
                 "$fw/firmware.c" "$host_lib" -lm -o "$d/host"
             "$d/host" >"$d/host.csv"
         fi
