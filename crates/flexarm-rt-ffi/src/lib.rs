@@ -552,6 +552,15 @@ impl FlexarmRtConfig {
     /// name mapped to this struct's field (the A/D channels' `units_per_count`/`zero_counts`
     /// to `hub_…`, `strain_…`, `accel_…`; the forward compensator's `a`…`d` to `forward_a`…).
     pub fn to_config(&self) -> Result<(RtConfig, RtController), ConfigError> {
+        let config = self.rt_config()?;
+        Ok((config, build_controller(config)?))
+    }
+
+    /// The flexarm-rt configuration, every field checked except what only building the
+    /// controller checks. Not inlined: `flexarm_rt_init` runs it and the build one after the
+    /// other, so their temporaries do not share one stack frame.
+    #[inline(never)]
+    fn rt_config(&self) -> Result<RtConfig, ConfigError> {
         let same = |n: &'static str| n;
         self.check_sample_rate()?;
         let profile = match self.profile {
@@ -722,14 +731,7 @@ impl FlexarmRtConfig {
             scaling,
             stop_rate_rad_s2: self.stop_rate_rad_s2,
         };
-        let controller = RtController::try_new(config).map_err(|e| {
-            ConfigError::from_rt(e, |n| match n {
-                // The jerk differentiator's biquad is built from `derivative_filter_rad_s`.
-                "num" | "den" | "a" | "b" | "prewarp_rad_s" => "derivative_filter_rad_s",
-                other => other,
-            })
-        })?;
-        Ok((config, controller))
+        Ok(config)
     }
 
     /// `sample_rate_hz` positive and `sample_s` its period (the double nearest `1/rate`).
@@ -973,6 +975,32 @@ impl FlexarmRtConfig {
     }
 }
 
+/// The controller of a configuration [`FlexarmRtConfig::rt_config`] made, its errors named by
+/// the C fields. Not inlined (see `rt_config`).
+#[inline(never)]
+fn build_controller(config: RtConfig) -> Result<RtController, ConfigError> {
+    RtController::try_new(config).map_err(|e| {
+        ConfigError::from_rt(e, |n| match n {
+            // The jerk differentiator's biquad is built from `derivative_filter_rad_s`.
+            "num" | "den" | "a" | "b" | "prewarp_rad_s" => "derivative_filter_rad_s",
+            other => other,
+        })
+    })
+}
+
+/// Builds the controller of `cfg` in `*dst`.
+///
+/// # Safety
+/// `dst` is valid for writes of an `RtController` and aligned.
+#[inline(never)]
+unsafe fn init_in_place(dst: *mut RtController, cfg: &FlexarmRtConfig) -> Result<(), ConfigError> {
+    let config = cfg.rt_config()?;
+    let controller = build_controller(config)?;
+    // SAFETY: the caller's guarantee.
+    unsafe { dst.write(controller) };
+    Ok(())
+}
+
 /// A field's value ([`FlexarmRtConfig::fields`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FieldValue<'a> {
@@ -1081,7 +1109,6 @@ pub unsafe extern "C" fn flexarm_rt_init(
         // of its fields (f64, u32, arrays of them) is valid, and it is copied, not kept.
         // `read_unaligned`: C may pack it anywhere.
         let cfg = cfg_copy.insert(unsafe { config.read_unaligned() });
-        let (_, controller) = cfg.to_config()?;
         let slot = ctrl.cast::<Slot>();
         // SAFETY: `slot` is non-null, aligned (checked) and inside the caller's writable
         // storage, which is `ctrl_size` = `size_of::<FlexarmRtController>()` bytes (checked),
@@ -1089,7 +1116,7 @@ pub unsafe extern "C" fn flexarm_rt_init(
         // failure in between cannot leave a tagged, invalid controller.
         unsafe {
             core::ptr::addr_of_mut!((*slot).magic).write(0);
-            core::ptr::addr_of_mut!((*slot).controller).write(controller);
+            init_in_place(core::ptr::addr_of_mut!((*slot).controller), cfg)?;
             core::ptr::addr_of_mut!((*slot).magic).write(MAGIC);
         }
         Ok(())
