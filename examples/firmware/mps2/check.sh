@@ -22,9 +22,11 @@ root="$(cd "$(dirname "$0")/../../.." && pwd)"
 cd "$root"
 out="${1:-$root/target/mcu}"
 mkdir -p "$out"
-flexarm="${FLEXARM:-$root/${CARGO_TARGET_DIR:-target}/debug/flexarm}"
-host_lib_f64="${HOST_LIB:-$root/${CARGO_TARGET_DIR:-target}/firmware/release/libflexarm_rt_ffi.a}"
-host_lib_f32="${HOST_LIB_F32:-$root/${CARGO_TARGET_DIR:-target}/firmware-f32/release/libflexarm_rt_ffi.a}"
+tgt="${CARGO_TARGET_DIR:-target}"
+case "$tgt" in /*) ;; *) tgt="$root/$tgt" ;; esac
+flexarm="${FLEXARM:-$tgt/debug/flexarm}"
+host_lib_f64="${HOST_LIB:-$tgt/firmware/release/libflexarm_rt_ffi.a}"
+host_lib_f32="${HOST_LIB_F32:-$tgt/firmware-f32/release/libflexarm_rt_ffi.a}"
 fw="$root/examples/firmware"
 inc="$root/crates/flexarm-rt-ffi/include"
 scenarios=(hw-fig11-double-lead hw-double-lead-board hw-quintic-full-12bit hw-quintic-full-zvd-12bit)
@@ -117,11 +119,9 @@ for spec in "${parts[@]}"; do
         d="$out/$part/$name"
         mkdir -p "$d"
         "$flexarm" export "examples/$name.toml" --out "$d/export" >/dev/null
-        if [ ! -f "$d/host.csv" ] || [ "$host_lib" -nt "$d/host.csv" ]; then
-            cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "${hflags[@]}" -I"$inc" -I"$d/export" \
-                "$fw/firmware.c" "$host_lib" -lm -o "$d/host"
-            "$d/host" >"$d/host.csv"
-        fi
+        cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "${hflags[@]}" -I"$inc" -I"$d/export" \
+            "$fw/firmware.c" "$host_lib" -lm -o "$d/host"
+        "$d/host" >"$d/host.csv"
         # shellcheck disable=SC2086
         arm-none-eabi-gcc $cflags -mthumb -mfloat-abi=hard -std=c99 -Wall -Wextra -Werror -O2 \
             -ffunction-sections -fdata-sections -DFLEXARM_MPS2 -I"$inc" -I"$d/export" -I"$fw/mps2" \
