@@ -272,7 +272,7 @@ pub fn magnitude_plot(title: &str, a: &Analysis, r: &Responses) -> LinePlot {
     let mut p = LinePlot::new(title, "frequency ω [rad/s]", "magnitude |·|")
         .with_scales(Scale::Log, Scale::Log)
         .with_h_line(RefLine::new(1.0).with_label("|L| = 1"));
-    p = with_factor_series(p, r, "total (M)", |f| &f.magnitude);
+    p = with_factor_series(p, r, "total |L| = G·M", |f| &f.magnitude);
     for c in &a.margins.phase_crossovers {
         p = p.with_marker(
             Marker::new(

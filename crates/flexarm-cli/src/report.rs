@@ -1279,31 +1279,40 @@ pub fn reproduction_page(
             "Verdict",
         ],
     );
+    // Each row's number links to its note, and the note back to the row.
     for (i, c) in rep.claims.iter().enumerate() {
-        t.row(vec![
-            Cell::num((i + 1).to_string()),
-            Cell::text(c.figure.clone()).with_class("nowrap"),
-            Cell::text(c.quantity.clone()),
-            Cell::text(c.paper.clone()),
-            Cell::num(claim_value(c.simulated_value, &c.unit))
-                .with_data(c.id.clone(), exact(c.simulated_value)),
-            Cell::num(
-                c.tolerance
-                    .map_or("—".into(), |x| claim_value(Some(x), &c.unit)),
-            ),
-            verdict_cell(c.agreement),
-        ]);
+        t.row_with_id(
+            format!("claim-{}", html::slug(&c.id)),
+            vec![
+                Cell::num((i + 1).to_string()).with_link(format!("#note-{}", html::slug(&c.id))),
+                Cell::text(c.figure.clone()).with_class("nowrap"),
+                Cell::text(c.quantity.clone()),
+                Cell::text(c.paper.clone()),
+                Cell::num(claim_value(c.simulated_value, &c.unit))
+                    .with_data(c.id.clone(), exact(c.simulated_value)),
+                Cell::num(
+                    c.tolerance
+                        .map_or("—".into(), |x| claim_value(Some(x), &c.unit)),
+                ),
+                verdict_cell(c.agreement),
+            ],
+        );
     }
     sec.push(Block::Table(t));
     sec.push(Block::Heading("Notes".into()));
     sec.push(Block::Notes(
         rep.claims
             .iter()
-            .map(|c| {
+            .enumerate()
+            .map(|(i, c)| {
                 (
                     format!("note-{}", html::slug(&c.id)),
                     c.id.clone(),
                     c.explanation.clone(),
+                    Some((
+                        format!("#claim-{}", html::slug(&c.id)),
+                        format!("row {}:", i + 1),
+                    )),
                 )
             })
             .collect(),

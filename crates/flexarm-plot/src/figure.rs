@@ -151,8 +151,25 @@ pub(crate) fn render_grid<DB: DrawingBackend>(
     for (i, p) in panels.iter().enumerate() {
         left[i % cols] = left[i % cols].max(draw::measure_left(cv, cell(i), p)?);
     }
+    // And their right edges: a panel whose legend sits outside is narrower, so the others in
+    // its column reserve the same width (the Bode diagram's panels share one frequency axis).
+    let mut outside = vec![0.0f64; panels.len()];
+    let mut reserve = vec![0.0f64; cols];
+    if rows > 1 {
+        for (i, p) in panels.iter().enumerate() {
+            outside[i] = draw::outside_legend_width(cv, cell(i), p, Some(left[i % cols]))?;
+            reserve[i % cols] = reserve[i % cols].max(outside[i]);
+        }
+    }
     for (i, p) in panels.iter().enumerate() {
-        draw::draw_panel(cv, cell(i), p, Some(left[i % cols]))?;
+        let extra = reserve[i % cols] - outside[i];
+        if extra > 0.0 {
+            let mut q = p.clone();
+            q.right_reserve += extra / s;
+            draw::draw_panel(cv, cell(i), &q, Some(left[i % cols]))?;
+        } else {
+            draw::draw_panel(cv, cell(i), p, Some(left[i % cols]))?;
+        }
     }
     Ok(())
 }

@@ -3,10 +3,10 @@
 
 use crate::axis::Scale;
 use crate::color::{palette, Color};
-use crate::draw::{self, PBand, PLine, PMarker, PRef, Panel};
+use crate::draw::{self, LegendEntry, LegendKind, PBand, PLine, PMarker, PRef, Panel};
 use crate::error::PlotError;
 use crate::output::Render;
-use crate::style::{LegendPosition, LineStyle, Marker, RefLine};
+use crate::style::{LegendPosition, LineStyle, Marker, MarkerShape, RefLine};
 
 /// One curve: `y` versus `x` with a legend label.
 ///
@@ -176,6 +176,9 @@ pub struct LinePlot {
     pub markers: Vec<Marker>,
     /// Legend placement.
     pub legend: LegendPosition,
+    /// Legend rows after the labelled series: a symbol (shape, colour) and what it marks, so
+    /// the markers of a plot are explained in its legend rather than in a key drawn over data.
+    pub legend_symbols: Vec<(MarkerShape, Color, String)>,
     /// Draw grid lines.
     pub grid: bool,
     /// Image size in pixels (width, height).
@@ -205,6 +208,7 @@ impl LinePlot {
             bands: Vec::new(),
             markers: Vec::new(),
             legend: LegendPosition::Auto,
+            legend_symbols: Vec::new(),
             grid: true,
             size: (crate::DEFAULT_WIDTH, crate::DEFAULT_HEIGHT),
         }
@@ -259,6 +263,17 @@ impl LinePlot {
         self
     }
 
+    /// Add a legend row for a marker symbol (`shape` in `color`) saying what it marks.
+    pub fn with_legend_symbol(
+        mut self,
+        shape: MarkerShape,
+        color: Color,
+        text: impl Into<String>,
+    ) -> Self {
+        self.legend_symbols.push((shape, color, text.into()));
+        self
+    }
+
     /// Set the legend placement.
     pub fn with_legend(mut self, p: LegendPosition) -> Self {
         self.legend = p;
@@ -296,6 +311,13 @@ impl LinePlot {
         p.x.step = self.x_tick_step;
         p.y.step = self.y_tick_step;
         p.legend = self.legend;
+        for (shape, color, text) in &self.legend_symbols {
+            p.legend_extra.push(LegendEntry {
+                label: text.clone(),
+                color: *color,
+                kind: LegendKind::Marker(*shape),
+            });
+        }
         p.grid = self.grid;
         for (i, s) in self.series.iter().enumerate() {
             s.validate("series")?;

@@ -194,7 +194,7 @@ impl RootLocusPlot {
         let mut p = LinePlot::new(title, "Re s [1/s]", "Im s [rad/s]")
             .with_x_range(-1.6 * r, 0.6 * r)
             .with_y_range(-r, r)
-            .with_legend(LegendPosition::Auto);
+            .with_legend(LegendPosition::OutsideRight);
         if let Some((w, h)) = self.size {
             p = p.with_size(w, h);
         }
@@ -233,7 +233,8 @@ impl RootLocusPlot {
                 b.iter().map(|z| z[1]).collect(),
             ));
         }
-        // A key for the symbols (the legend lists lines only), in the upper-left corner.
+        // The symbols are explained in the legend, which sits outside the plot area (framed,
+        // never over a branch).
         let key = [
             (MarkerShape::Cross, Color::BLACK, "open-loop poles (K → 0)"),
             (MarkerShape::Circle, Color::BLACK, "open-loop zeros (K → ∞)"),
@@ -247,13 +248,14 @@ impl RootLocusPlot {
                 Color::RED,
                 "imaginary-axis crossings (critical gains)",
             ),
+            (
+                MarkerShape::Plus,
+                Color::GREY,
+                "where a ζ ray leaves the view",
+            ),
         ];
-        for (n, (shape, color, text)) in key.into_iter().enumerate() {
-            p = p.with_marker(
-                Marker::new(x_lo + 0.06 * r, y_hi * (0.92 - 0.15 * n as f64), text)
-                    .with_shape(shape)
-                    .with_color(color),
-            );
+        for (shape, color, text) in key {
+            p = p.with_legend_symbol(shape, color, text);
         }
         for z in &self.open_loop_poles {
             p = p.with_marker(Marker::new(z[0], z[1], "").with_shape(MarkerShape::Cross));

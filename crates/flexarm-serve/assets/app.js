@@ -150,6 +150,8 @@ const state = {
   inflight: false,
   dirty: false,
   dropped: 0,
+  fieldErrors: new Map(), // key → why the typed text was refused (the design keeps its value)
+  pinned: null, // the design kept for comparison: {doc, answer}
   last: null, // the last answer shown
   lastMs: null,
 };
@@ -162,6 +164,13 @@ function sliderRange(c, value) {
   if (c.scale === "log") {
     lo = Math.max(lim[0], c.def / c.range);
     hi = Math.min(lim[1], c.def * c.range);
+    // The gain's slider spans the loop's critical gains (a quarter below the lowest, four
+    // times above the highest), so every stable interval can be reached by dragging.
+    const crit = c.key === "servo.gain_per_s" ? loopGains(state.last && state.last.answer) : [];
+    if (crit.length) {
+      lo = Math.max(lim[0], Math.min(lo, Math.min(...crit) / 4));
+      hi = Math.min(lim[1], Math.max(hi, Math.max(...crit) * 4));
+    }
     if (value > 0 && value < lo) lo = Math.max(lim[0], value / 3);
     if (value > hi) hi = Math.min(lim[1], value * 3);
   } else {
@@ -188,6 +197,7 @@ function fromSlider(c, pos, [lo, hi]) {
 const controlsEl = document.getElementById("controls");
 const openGroups = new Set(); // the <details> groups the user opened, kept across rebuilds
 function build() {
+  state.fieldErrors.clear();
   for (const fs of controlsEl.querySelectorAll("fieldset")) fs.remove();
   const d = state.doc;
   for (const sec of SECTIONS) {
@@ -242,19 +252,25 @@ function row(c) {
   div.dataset.key = c.key;
   const label = document.createElement("label");
   label.textContent = c.unit ? `${c.label} [${c.unit}]` : c.label;
-  label.title = c.hint ? `${c.hint} (${c.key})` : c.key;
+  label.title = `${accName(c)} (${c.key})`;
   div.appendChild(label);
   return div;
 }
 function errBox(div) {
   const e = document.createElement("div");
   e.className = "err";
+  e.id = `err-${div.dataset.key}`;
+  e.setAttribute("aria-live", "polite");
   div.appendChild(e);
 }
 function choice(c) {
   const div = row(c);
   const sel = document.createElement("select");
   sel.name = c.key;
+  sel.id = `in-${c.key}`;
+  sel.setAttribute("aria-label", accName(c));
+  sel.setAttribute("aria-describedby", `err-${c.key}`);
+  div.querySelector("label").htmlFor = sel.id;
   for (const [v, text] of c.choices) {
     const o = document.createElement("option");
     o.value = String(v);
@@ -279,7 +295,7 @@ function choice(c) {
     const picked = c.choices.find(([v]) => String(v) === sel.value);
     choose(c, picked ? picked[0] : sel.value);
     build();
-    schedule();
+    edited();
   });
   div.appendChild(sel);
   errBox(div);
@@ -336,46 +352,74 @@ function choose(c, v) {
 function slider(c) {
   const div = row(c);
   const value = get(state.doc, c.key) ?? c.def;
-  const range = sliderRange(c, value);
+  let range = sliderRange(c, value);
   const lim = state.limits[c.key];
   const r = document.createElement("input");
   r.type = "range";
   r.name = c.key;
-  r.min = c.scale === "int" ? range[0] : 0;
-  r.max = c.scale === "int" ? range[1] : STEPS;
   r.step = 1;
+  const setRange = () => {
+    r.min = c.scale === "int" ? range[0] : 0;
+    r.max = c.scale === "int" ? range[1] : STEPS;
+    div.dataset.lo = range[0];
+    div.dataset.hi = range[1];
+  };
+  setRange();
   r.value = toSlider(c, value, range);
+  r.setAttribute("aria-label", `${accName(c)}, slider`);
+  // The typed field: text (a number field silently reads "0,6" as 6 or empties on "abc");
+  // what cannot be read is refused with a message beside it and the design keeps its value.
   const n = document.createElement("input");
-  n.type = "number";
+  n.type = "text";
+  n.inputMode = "decimal";
   n.name = c.key + ".value";
-  n.step = "any";
-  if (lim) {
-    n.min = lim[0];
-    n.max = lim[1];
-  }
+  n.id = `in-${c.key}`;
+  n.spellcheck = false;
+  n.autocomplete = "off";
+  n.setAttribute("aria-label", accName(c));
+  n.setAttribute("aria-describedby", `err-${c.key}`);
+  div.querySelector("label").htmlFor = n.id;
   // An optional key that is not set: the field is empty and says what applies instead.
   const unset = c.optional && !has(state.doc, c.key);
-  n.value = unset ? "" : value;
+  n.value = unset ? "" : showNumber(value);
   if (c.optional) n.placeholder = c.optional;
-  n.title = (lim ? `${c.key}: ${lim[0]} … ${lim[1]} ${c.unit ?? ""}` : c.key) + (c.optional ? `; empty: ${c.optional}` : "");
+  n.title = (lim ? `${accName(c)}: ${lim[0]} … ${lim[1]}` : accName(c)) + (c.optional ? `; empty: ${c.optional}` : "");
   r.addEventListener("input", () => {
     const v = fromSlider(c, Number(r.value), range);
-    n.value = v;
+    n.value = showNumber(v);
+    fieldError(c.key, null);
     set(state.doc, c.key, v);
-    schedule();
+    edited();
   });
   n.addEventListener("change", () => {
-    if (n.value === "" && c.optional) {
+    fieldError(c.key, null);
+    if (n.value.trim() === "" && c.optional) {
       del(state.doc, c.key);
-      schedule();
+      edited();
       return;
     }
-    const v = Number(n.value);
-    if (n.value === "" || !Number.isFinite(v)) return;
-    set(state.doc, c.key, c.scale === "int" ? Math.round(v) : v);
-    r.value = toSlider(c, v, range);
-    schedule();
+    const p = parseNumber(n.value, c.scale === "int");
+    if (p.error) {
+      const now = get(state.doc, c.key) ?? (c.optional ? c.optional : c.def);
+      fieldError(c.key, `${c.label}: ${p.error}; the design still uses ${showNumber(now)}`);
+      return;
+    }
+    set(state.doc, c.key, p.value);
+    // A typed value outside the slider's span widens it (and the thumb goes there).
+    range = sliderRange(c, p.value);
+    setRange();
+    r.value = toSlider(c, p.value, range);
+    edited();
   });
+  // After each answer: the span follows the loop (the gain's critical gains).
+  div.rescale = () => {
+    const v = get(state.doc, c.key) ?? c.def;
+    const nr = sliderRange(c, v);
+    if (nr[0] === range[0] && nr[1] === range[1]) return;
+    range = nr;
+    setRange();
+    r.value = toSlider(c, v, range);
+  };
   div.appendChild(r);
   div.appendChild(n);
   errBox(div);
@@ -391,7 +435,11 @@ function listField(c) {
   const t = document.createElement("input");
   t.type = "text";
   t.name = c.key;
+  t.id = `in-${c.key}`;
   t.spellcheck = false;
+  t.setAttribute("aria-label", `${accName(c)}, comma-separated`);
+  t.setAttribute("aria-describedby", `err-${c.key}`);
+  div.querySelector("label").htmlFor = t.id;
   const value = get(state.doc, c.key) ?? c.def;
   t.value = Array.isArray(value) ? value.join(", ") : String(value);
   t.title = `${c.key}: numbers separated by commas`;
@@ -399,7 +447,7 @@ function listField(c) {
     const parts = t.value.split(/[,\s]+/).filter((x) => x !== "");
     const nums = parts.map(Number);
     set(state.doc, c.key, parts.length && nums.every(Number.isFinite) ? nums : t.value);
-    schedule();
+    edited();
   });
   div.appendChild(t);
   errBox(div);
@@ -454,6 +502,8 @@ async function pump() {
 function clearErrors() {
   for (const e of document.querySelectorAll(".ctl .err")) e.textContent = "";
   for (const e of document.querySelectorAll(".ctl.bad")) e.classList.remove("bad");
+  // A field's own refusal (a value it cannot read) stays until the field is edited again.
+  for (const [key, text] of state.fieldErrors) showFieldError(key, text);
   for (const id of ["request-error", "load-error"]) {
     const e = document.getElementById(id);
     e.hidden = true;
@@ -521,8 +571,7 @@ function render(answer, doc) {
   v.innerHTML = "";
   v.append(st.verdict === "stable" ? "STABLE" : "UNSTABLE");
   const sm = document.createElement("small");
-  const cg = st.critical_gain_per_s;
-  sm.textContent = `${st.loop}${cg != null ? ` · critical gain G_L = ${cg.toFixed(4)} 1/s` : ""}${a.simulation_error ? ` · ${a.simulation_error}` : ""}`;
+  sm.textContent = `${st.loop} · ${gainSummary(a)}${a.simulation_error ? ` · ${a.simulation_error}` : ""}`;
   v.append(sm);
   const fig = (id, svg, missing) => {
     const el = document.getElementById(id);
@@ -541,7 +590,12 @@ function render(answer, doc) {
   fig("fig-rootlocus", a.figures.root_locus_svg, `Root locus: ${a.root_locus_note ?? "none"}`);
   metricsTable(a.metrics);
   marginsTable(a);
+  describeFigures(a);
+  figureButtons();
+  compareTable();
   document.getElementById("scenario-name").textContent = a.scenario;
+  const g = document.querySelector('.ctl[data-key="servo.gain_per_s"]');
+  if (g && g.rescale) g.rescale();
 }
 const fmt = (x, d = 4) => (x == null ? "—" : Number(x).toFixed(d));
 function table(id, rows) {
@@ -580,24 +634,40 @@ function marginsTable(a) {
   const st = a.stability;
   const x = a.analysis;
   const poles = st.closed_loop_poles.map(([re, im]) => `${re.toFixed(3)}${im >= 0 ? "+" : "−"}${Math.abs(im).toFixed(3)}j`);
-  const rows = [
-    ["verdict", "verdict", st.verdict, ""],
-    ["critical_gain_per_s", "critical gain G_L", st.critical_gain_per_s == null ? (x ? "none: stable for every larger G" : "—") : fmt(st.critical_gain_per_s), st.critical_gain_per_s == null ? "" : "1/s"],
-  ];
+  const sd = x && x.sampled;
+  // With [hardware] both loops are shown, each labelled: the continuous design and the
+  // sampled loop the board runs (the verdict is the sampled one's).
+  const cont = sd ? " (continuous design)" : "";
+  const rows = [["verdict", "verdict", st.verdict, ""]];
+  const list = (v, d = 3) => (v && v.length ? v.map((y) => fmt(y, d)).join(", ") : "none");
   if (x) {
-    const list = (v, d = 3) => (v && v.length ? v.map((y) => fmt(y, d)).join(", ") : "none");
     rows.push(
-      ["phase_margins_deg", "phase margin(s)", list(x.phase_margins_deg, 2), "deg"],
+      ["stable_gain_intervals_per_s", `stable for${cont}`, intervalsText(x.stable_gain_intervals_per_s), ""],
+      ["critical_gain_per_s", `critical gain G_L${cont}`, x.critical_gain_per_s == null ? "none" : fmt(x.critical_gain_per_s), x.critical_gain_per_s == null ? "" : "1/s"],
+      ["phase_margins_deg", `phase margin(s)${cont}`, list(x.phase_margins_deg, 2), "deg"],
       ["gain_crossovers_rad_s", "at ω_gc", list(x.gain_crossovers_rad_s), "rad/s"],
-      ["gain_margins", "gain margin(s)", list(x.gain_margins), "×"],
+      ["gain_margins", `gain margin(s)${cont}`, list(x.gain_margins), "×"],
       ["phase_crossovers_rad_s", "at ω_pc", list(x.phase_crossovers_rad_s), "rad/s"],
       ["min_delay_margin_s", "delay margin", x.min_delay_margin_s == null ? "∞" : fmt(x.min_delay_margin_s), "s"],
       ["sensitivity_peak", "sensitivity peak Ms", fmt(x.sensitivity_peak, 3), ""],
       ["min_phase_deg", "least phase", `${fmt(x.min_phase_deg, 1)} deg at ${fmt(x.min_phase_rad_s, 2)}`, "rad/s"],
     );
-    if (x.sampled) rows.push(["sampled.spectral_radius", "spectral radius (sampled)", fmt(x.sampled.spectral_radius, 5), ""]);
+    if (sd) {
+      const at = ` (sampled, ${fmt(sd.sample_rate_hz, 0)} Hz)`;
+      rows.push(
+        ["sampled.critical_gain_per_s", `critical gain G_L${at}`, sd.critical_gain_per_s == null ? "none in the scan" : fmt(sd.critical_gain_per_s), sd.critical_gain_per_s == null ? "" : "1/s"],
+        ["sampled.phase_margins_deg", `phase margin(s)${at}`, list(sd.phase_margins_deg, 2), "deg"],
+        ["sampled.gain_crossovers_rad_s", "at ω_gc", list(sd.gain_crossovers_rad_s), "rad/s"],
+        ["sampled.gain_margins", `gain margin(s)${at}`, list(sd.gain_margins), "×"],
+        ["sampled.phase_crossovers_rad_s", "at ω_pc", list(sd.phase_crossovers_rad_s), "rad/s"],
+        ["sampled.spectral_radius", "spectral radius ρ (stable: < 1)", fmt(sd.spectral_radius, 5), ""],
+      );
+    }
   } else {
-    rows.push(["analysis_note", "loop analysis", "needs [feedback]", ""]);
+    rows.push(
+      ["critical_gain_per_s", "critical gain G_L", st.critical_gain_per_s == null ? "—" : fmt(st.critical_gain_per_s), st.critical_gain_per_s == null ? "" : "1/s"],
+      ["analysis_note", "loop analysis", "needs [feedback]", ""],
+    );
   }
   rows.push(["closed_loop_poles", "closed-loop poles", poles.join(", "), "rad/s"]);
   table("margins", rows);
@@ -678,6 +748,8 @@ function wire() {
     e.target.value = "";
   });
   document.getElementById("reset").addEventListener("click", reset);
+  document.getElementById("pin").addEventListener("click", pin);
+  document.getElementById("unpin").addEventListener("click", unpin);
   const fail = (e) => {
     const box = document.getElementById("request-error");
     box.textContent = e.error ?? String(e);
@@ -707,6 +779,9 @@ window.flexarm = {
   scenarioToml,
   responseCsv,
   loadText,
+  loadExample,
+  pin,
+  figurePng,
   document: () => clone(state.doc),
   idle: () => document.body.dataset.state === "idle" && !state.inflight && !state.dirty,
   lastLoad: null,
@@ -715,6 +790,13 @@ window.flexarm = {
 (async function main() {
   wire();
   state.limits = await fetch("/api/limits").then((r) => r.json());
+  await wireExamples();
+  // `?example=ID` starts on a built-in example (the labs link so), else on the server's.
+  const ex = new URLSearchParams(location.search).get("example");
+  if (ex && examples.some((e) => e.id === ex)) {
+    window.flexarm.lastLoad = loadExample(ex);
+    return;
+  }
   const init = await fetch("/api/initial").then((r) => r.json());
   state.doc = init.document;
   build();

@@ -243,10 +243,7 @@ fn time_domain(s: &Scenario) -> Result<TimeDomain, ApiError> {
             Err(e) => unsimulated(s, &e.to_string()),
         }
     } else {
-        unsimulated(
-            s,
-            "the loop is unstable (closed-loop poles in the right half-plane)",
-        )
+        diverging(s, &st.closed_loop_poles)
     };
     let poles = figures::pole_plot("closed-loop poles", &st.closed_loop_poles, st.stable)
         .to_svg()
@@ -266,6 +263,67 @@ fn response_parts(s: &Scenario, r: &SimResult) -> Parts {
     }
 }
 
+/// The most an unstable run may grow (the factor `e^{σt}` of its fastest-growing mode): it is
+/// simulated until then (at most its duration) and drawn diverging, never as a response.
+pub const DIVERGENCE_GROWTH: f64 = 1e4;
+
+/// An unstable loop, simulated for a bounded time — until its fastest-growing mode `e^{σt}`
+/// (σ the largest real part of the closed-loop poles) has grown [`DIVERGENCE_GROWTH`]-fold, at
+/// most the scenario's duration — and drawn diverging under a title that says so; no metrics.
+/// The run layer refuses an unstable loop, so the lumped arm-tip loop is run here by the same
+/// exact engine (`flexarm::engine::Engine` on `TipFeedback::realize`'s closed loop); a loop
+/// through the beam's modes or on the board is drawn as the command alone ([`unsimulated`]).
+fn diverging(s: &Scenario, poles: &[[f64; 2]]) -> Parts {
+    let why = "the loop is unstable (closed-loop poles in the right half-plane)";
+    let sigma = poles.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+    let full = s.simulation().duration_s;
+    let t_end = if sigma > 0.0 && sigma.is_finite() {
+        full.min(DIVERGENCE_GROWTH.ln() / sigma)
+    } else {
+        full
+    };
+    match diverging_run(s, t_end) {
+        Ok(Some(r)) => {
+            let mut plot = figures::response_plot(s, &r);
+            plot.title = format!(
+                "{} — UNSTABLE, diverging: simulated for {t_end:.3} s only (growth e^({sigma:.3}·t/s)); not a response",
+                s.name()
+            );
+            let svg = plot
+                .to_svg()
+                .map_err(|e| ApiError::internal(format!("cannot draw the response: {e}")));
+            (
+                Value::Null,
+                Some(format!(
+                    "{why}: shown diverging for {t_end:.3} s, no metrics"
+                )),
+                svg,
+            )
+        }
+        _ => unsimulated(s, why),
+    }
+}
+
+/// The lumped arm-tip loop of `s` run for `t_end_s` from rest whatever its stability, or
+/// `None` for a loop this does not run (no `[feedback]`, the beam's modes, `[hardware]`).
+fn diverging_run(s: &Scenario, t_end_s: f64) -> Result<Option<SimResult>, flexarm::Error> {
+    let Some(fb) = s.feedback() else {
+        return Ok(None);
+    };
+    if s.modal_beam().is_some() || s.hardware().is_some() {
+        return Ok(None);
+    }
+    let cl = flexarm::feedback::TipFeedback::new(s.plant(), fb.clone())?.realize()?;
+    let command = s.corrected_command()?;
+    let step_s = s.simulation().step_s;
+    let engine = flexarm::engine::Engine::new(&cl.a, &cl.b, &cl.shifts, &command, step_s)?;
+    let n = ((t_end_s / step_s).round() as usize).max(1);
+    let mut out = SimResult::default();
+    engine.run_into(n, &mut out);
+    out.check_finite()?;
+    Ok(Some(out))
+}
+
 fn unsimulated(s: &Scenario, reason: &str) -> Parts {
     let svg = figures::unsimulated_plot(s, reason)
         .to_svg()
@@ -273,9 +331,118 @@ fn unsimulated(s: &Scenario, reason: &str) -> Parts {
     (Value::Null, Some(reason.to_string()), svg)
 }
 
+/// The built-in examples the page's picker offers: `(id, menu title, scenario TOML)` — the
+/// repository's `examples/*.toml` (the paper's Figs. 4–13, the beam, the digital board), the
+/// id being the file's stem, which the page's `?example=ID` loads (docs/labs/ link so).
+pub const EXAMPLES: &[(&str, &str, &str)] = &[
+    (
+        "fig04-spline-none",
+        "Fig. 4 — quadratic spline, no correction",
+        include_str!("../../../examples/fig04-spline-none.toml"),
+    ),
+    (
+        "fig06-spline-simple",
+        "Fig. 6 — quadratic spline, simple correction",
+        include_str!("../../../examples/fig06-spline-simple.toml"),
+    ),
+    (
+        "fig07-quintic-none",
+        "Fig. 7 — quintic, no correction",
+        include_str!("../../../examples/fig07-quintic-none.toml"),
+    ),
+    (
+        "fig07-quintic-simple",
+        "Fig. 7 variant — quintic, simple correction",
+        include_str!("../../../examples/fig07-quintic-simple.toml"),
+    ),
+    (
+        "fig08-quintic-full",
+        "Fig. 8 — quintic, full correction",
+        include_str!("../../../examples/fig08-quintic-full.toml"),
+    ),
+    (
+        "fig08-septic-full",
+        "Fig. 8 variant — septic, full correction",
+        include_str!("../../../examples/fig08-septic-full.toml"),
+    ),
+    (
+        "fig08-quintic-full-model-error",
+        "Fig. 8 variant — full correction, arm 10 % heavier",
+        include_str!("../../../examples/fig08-quintic-full-model-error.toml"),
+    ),
+    (
+        "fig09-uncompensated",
+        "Figs. 9–10 — unity tip feedback, G = 3.4 1/s (unstable)",
+        include_str!("../../../examples/fig09-uncompensated.toml"),
+    ),
+    (
+        "fig10-uncompensated-critical-gain",
+        "Fig. 10 — unity tip feedback, G = 0.12 1/s (below G_L)",
+        include_str!("../../../examples/fig10-uncompensated-critical-gain.toml"),
+    ),
+    (
+        "fig11-double-lead",
+        "Fig. 11 — double lead a = 0.2 s",
+        include_str!("../../../examples/fig11-double-lead.toml"),
+    ),
+    (
+        "fig13-pd-forward",
+        "Fig. 13 — P-D forward + P-D² feedback",
+        include_str!("../../../examples/fig13-pd-forward.toml"),
+    ),
+    (
+        "beam-payload",
+        "Beam with a 0.56 kg payload",
+        include_str!("../../../examples/beam-payload.toml"),
+    ),
+    (
+        "beam-fig11-double-lead",
+        "Beam — Fig. 11's double lead",
+        include_str!("../../../examples/beam-fig11-double-lead.toml"),
+    ),
+    (
+        "hw-fig11-double-lead",
+        "Board — Fig. 11's double lead, 12 bit at 1 kHz",
+        include_str!("../../../examples/hw-fig11-double-lead.toml"),
+    ),
+    (
+        "hw-double-lead-board",
+        "Board — double lead at 50 Hz, one-tick delay",
+        include_str!("../../../examples/hw-double-lead-board.toml"),
+    ),
+    (
+        "hw-pd-forward-12bit",
+        "Board — P-D forward at 200 Hz, backlash and friction",
+        include_str!("../../../examples/hw-pd-forward-12bit.toml"),
+    ),
+    (
+        "hw-quintic-full-12bit",
+        "Board — quintic, full correction, 12-bit D/A at 100 Hz",
+        include_str!("../../../examples/hw-quintic-full-12bit.toml"),
+    ),
+];
+
+/// `GET /api/examples`: `[{id, title, toml}]`, the [`EXAMPLES`] in menu order.
+pub async fn examples_json() -> axum::Json<Value> {
+    axum::Json(Value::Array(
+        EXAMPLES
+            .iter()
+            .map(|(id, title, toml)| json!({"id": id, "title": title, "toml": toml}))
+            .collect(),
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_built_in_example_is_a_valid_scenario() {
+        for (id, title, text) in EXAMPLES {
+            let s = Scenario::from_toml_str(text, &format!("{id}.toml"));
+            assert!(s.is_ok(), "{id} ({title}): {:?}", s.err());
+        }
+    }
 
     #[test]
     fn the_paper_scenario_has_no_loop_analysis_but_says_why() {
@@ -321,7 +488,14 @@ mod tests {
         assert_eq!(d["stability"]["verdict"], "unstable");
         assert!(d["metrics"].is_null());
         let svg = d["figures"]["response_svg"].as_str().unwrap();
-        assert!(svg.contains("NOT SIMULATED"));
+        assert!(
+            svg.contains("UNSTABLE, diverging: simulated for"),
+            "{svg:.300}"
+        );
+        assert!(d["simulation_error"]
+            .as_str()
+            .unwrap()
+            .contains("shown diverging"));
         assert!(d["figures"]["bode_svg"].is_string());
         assert_eq!(d["analysis"]["stable"], false);
         assert!(simulate(&s).unwrap_err().status == StatusCode::UNPROCESSABLE_ENTITY);

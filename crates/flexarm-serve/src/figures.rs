@@ -87,7 +87,13 @@ pub fn response_plot(s: &Scenario, r: &SimResult) -> LinePlot {
 fn with_target(plot: LinePlot, s: &Scenario) -> LinePlot {
     let target = s.command().distance_rad() * DEG_PER_RAD;
     let band = s.metrics().settling_band_rad * DEG_PER_RAD;
-    plot.with_band(Band::around(target, band).with_label(format!("settling band ±{band} deg")))
+    // The band is named in the legend, not by a label on the band (which sat on the traces).
+    plot.with_band(Band::around(target, band))
+        .with_legend_symbol(
+            MarkerShape::Square,
+            Color::GREY,
+            format!("settling band ±{band} deg"),
+        )
         .with_h_line(RefLine::new(target).with_label(format!("target {target} deg")))
 }
 
@@ -150,6 +156,9 @@ fn bode_curve(label: String, r: &flexarm::freq::FrequencyResponse) -> BodeCurve 
 /// figure, its curves thinned to about [`MAX_BODE_POINTS`] points.
 pub fn bode_plot(title: &str, a: &Analysis, r: &Responses) -> BodePlot {
     let mut p = BodePlot::new(title).with_size(WIDTH, 560);
+    // The legend beside the panels, never over a curve; both panels keep one frequency axis
+    // (the figure aligns their right edges).
+    p.legend = LegendPosition::OutsideRight;
     for (i, f) in r.factors.iter().enumerate() {
         p = p.with_curve(
             bode_curve(f.label.clone(), f)
@@ -195,7 +204,8 @@ pub const POLE_VIEW_RATIO: f64 = 30.0;
 
 /// The pole map: every closed-loop pole `[re, im]` (rad/s) as a cross, red in the closed
 /// right half-plane, with the imaginary axis drawn. The view spans the poles within
-/// [`POLE_VIEW_RATIO`] times the slowest one's modulus; any farther are named in the legend.
+/// [`POLE_VIEW_RATIO`] times the slowest one's modulus and every pole in the closed right
+/// half-plane; any other farther pole is named under the axis.
 pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
     let modulus = |p: &[f64; 2]| p[0].hypot(p[1]);
     let slowest = poles
@@ -208,8 +218,10 @@ pub fn pole_plot(title: &str, poles: &[[f64; 2]], stable: bool) -> LinePlot {
     } else {
         f64::INFINITY
     };
-    let (near, far): (Vec<[f64; 2]>, Vec<[f64; 2]>) =
-        poles.iter().partition(|p| modulus(p) <= reach);
+    // A pole in the closed right half-plane is always in the view, however far out.
+    let (near, far): (Vec<[f64; 2]>, Vec<[f64; 2]>) = poles
+        .iter()
+        .partition(|p| modulus(p) <= reach || p[0] >= 0.0);
     let extent = near
         .iter()
         .flat_map(|p| [p[0].abs(), p[1].abs()])

@@ -23,7 +23,7 @@
 //!
 //! | method, path | body | answer |
 //! |---|---|---|
-//! | `GET /` | – | the page (HTML); `/app.js`, `/style.css` its assets |
+//! | `GET /` | – | the page (HTML); `/app.js`, `/teach.js`, `/style.css` its assets |
 //! | `GET /api/initial` | – | `{toml, document}`: the scenario the server was started with |
 //! | `GET /api/limits` | – | every slider key's `[min, max]` from `flexarm::limits` |
 //! | `POST /api/simulate` | scenario | `{t_s, command_deg, corrected_command_deg, servo_deg, arm_deg, metrics}` |
@@ -31,11 +31,13 @@
 //! | `POST /api/design` | scenario | everything one slider move needs: `stability`, `metrics`, `analysis`, `figures` (SVG) |
 //! | `POST /api/toml` | scenario | the scenario as TOML text (`application/toml`), validated |
 //! | `POST /api/parse` | scenario | `{document}`: the scenario as a JSON tree (validated) |
+//! | `GET /api/examples` | – | `[{id, title, toml}]`: the built-in examples (`design::EXAMPLES`) |
 
 pub mod api;
 pub mod design;
 pub mod figures;
 pub mod input;
+pub mod page;
 
 use axum::routing::{get, post};
 use axum::Router;
@@ -108,6 +110,7 @@ pub fn router(state: AppState) -> Router {
         .route("/", get(api::index))
         .route("/app.js", get(api::app_js))
         .route("/style.css", get(api::style_css))
+        .route("/teach.js", get(page::teach_js))
         .route("/favicon.ico", get(api::favicon))
         .route("/api/initial", get(api::initial))
         .route("/api/limits", get(api::limits))
@@ -116,6 +119,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/design", post(api::design))
         .route("/api/toml", post(api::toml))
         .route("/api/parse", post(api::parse))
+        .route("/api/examples", get(design::examples_json))
         .fallback(api::not_found)
         .layer(axum::extract::DefaultBodyLimit::max(body_cap))
         .with_state(state)

@@ -71,6 +71,7 @@ pub struct Cell {
     class: Option<&'static str>,
     data: Option<(String, String)>,
     code: bool,
+    link: Option<String>,
 }
 
 impl Cell {
@@ -101,6 +102,12 @@ impl Cell {
         self
     }
 
+    /// Its text a link to `href` (an anchor on the page: `#note-…`).
+    pub fn with_link(mut self, href: impl Into<String>) -> Self {
+        self.link = Some(href.into());
+        self
+    }
+
     /// With the exact value behind the shown text.
     pub fn with_data(mut self, key: impl Into<String>, value: impl Into<String>) -> Self {
         self.data = Some((key.into(), value.into()));
@@ -121,10 +128,16 @@ impl Cell {
             );
         }
         o.push('>');
+        if let Some(h) = &self.link {
+            let _ = write!(o, "<a href=\"{}\">", escape(h));
+        }
         if self.code {
             let _ = write!(o, "<code>{}</code>", escape(&self.text));
         } else {
             o.push_str(&escape(&self.text));
+        }
+        if self.link.is_some() {
+            o.push_str("</a>");
         }
         o.push_str("</td>");
     }
@@ -135,7 +148,7 @@ impl Cell {
 pub struct Table {
     id: String,
     head: Vec<String>,
-    rows: Vec<Vec<Cell>>,
+    rows: Vec<(Option<String>, Vec<Cell>)>,
 }
 
 impl Table {
@@ -150,7 +163,12 @@ impl Table {
 
     /// Appends a row.
     pub fn row(&mut self, cells: Vec<Cell>) {
-        self.rows.push(cells);
+        self.rows.push((None, cells));
+    }
+
+    /// Appends a row with an anchor id (`<tr id=…>`), which a note links back to.
+    pub fn row_with_id(&mut self, id: impl Into<String>, cells: Vec<Cell>) {
+        self.rows.push((Some(id.into()), cells));
     }
 
     fn render(&self, o: &mut String) {
@@ -163,8 +181,13 @@ impl Table {
             let _ = write!(o, "<th>{}</th>", escape(h));
         }
         o.push_str("</tr></thead><tbody>\n");
-        for r in &self.rows {
-            o.push_str("<tr>");
+        for (id, r) in &self.rows {
+            match id {
+                Some(id) => {
+                    let _ = write!(o, "<tr id=\"{}\">", escape(id));
+                }
+                None => o.push_str("<tr>"),
+            }
             for c in r {
                 c.render(o);
             }
@@ -192,8 +215,9 @@ pub enum Block {
     },
     /// A notice: an amber box (mixed news that the text explains).
     Notice(String),
-    /// A numbered list of notes, each with an anchor id and a code-formatted label.
-    Notes(Vec<(String, String, String)>),
+    /// A numbered list of notes, each with an anchor id, a code-formatted label, its text and
+    /// optionally a link back to the row it explains (`(href, text)`).
+    Notes(Vec<(String, String, String, Option<(String, String)>)>),
     /// An SVG figure (the text of an SVG document, as flexarm-plot renders it) with a caption.
     Figure {
         /// Anchor id.
@@ -295,9 +319,7 @@ impl Page {
                 escape(&s.id),
                 escape(&s.heading)
             );
-            for b in &s.blocks {
-                render_block(&mut o, b);
-            }
+            render_blocks(&mut o, &s.blocks);
             o.push_str("</section>\n");
         }
         let _ = writeln!(
@@ -306,6 +328,30 @@ impl Page {
             env!("CARGO_PKG_VERSION")
         );
         o
+    }
+}
+
+/// The blocks of a section; a sub-heading and the block after it go in one `div.keep`, which
+/// printing never splits (so no heading is left alone at the foot of a page) — unless that
+/// block is a table, which may run over pages (its rows never split).
+fn render_blocks(o: &mut String, blocks: &[Block]) {
+    let mut i = 0;
+    while i < blocks.len() {
+        let next = blocks.get(i + 1);
+        let keep = matches!(blocks[i], Block::Heading(_))
+            && next.is_some_and(|b| !matches!(b, Block::Table(_)));
+        if keep {
+            o.push_str("<div class=\"keep\">\n");
+            render_block(o, &blocks[i]);
+            if let Some(b) = next {
+                render_block(o, b);
+            }
+            o.push_str("</div>\n");
+            i += 2;
+        } else {
+            render_block(o, &blocks[i]);
+            i += 1;
+        }
     }
 }
 
@@ -331,10 +377,13 @@ fn render_block(o: &mut String, b: &Block) {
         }
         Block::Notes(notes) => {
             o.push_str("<ol class=\"notes\">\n");
-            for (id, label, text) in notes {
+            for (id, label, text, back) in notes {
+                let back = back.as_ref().map_or(String::new(), |(href, t)| {
+                    format!("<a href=\"{}\">{}</a> ", escape(href), escape(t))
+                });
                 let _ = writeln!(
                     o,
-                    "<li id=\"{}\"><code>{}</code> — {}</li>",
+                    "<li id=\"{}\">{back}<code>{}</code> — {}</li>",
                     escape(id),
                     escape(label),
                     prose(text)
@@ -360,8 +409,9 @@ fn inline_svg(doc: &str) -> &str {
     doc.get(start..end).unwrap_or(doc)
 }
 
-/// The stylesheet: a readable column on screen; on paper A4 with margins, figures and table
-/// rows never split across pages, the navigation left out.
+/// The stylesheet: a readable column on screen; on paper A4 with margins, figures, table rows
+/// and a heading with its first block never split across pages (a long table runs on, its
+/// header repeated), the navigation left out.
 const CSS: &str = r#"
 :root { --ink: #1b1f24; --muted: #5b6470; --rule: #d5dae0; --bg-alt: #f5f7f9;
         --ok: #0b6e3b; --ok-bg: #e3f4ea; --fail: #a4161a; --fail-bg: #fbe4e4; }
@@ -406,7 +456,10 @@ footer { margin-top: 3em; color: var(--muted); font-size: .85em; border-top: 1px
   nav { display: none; }
   h2 { break-after: avoid; page-break-after: avoid; }
   h3 { break-after: avoid; page-break-after: avoid; }
-  figure, table, tr, .verdict { break-inside: avoid; page-break-inside: avoid; }
+  figure, tr, .verdict, .keep { break-inside: avoid; page-break-inside: avoid; }
+  thead { display: table-header-group; }
+  .table table { width: 100%; }
+  figure svg { max-height: 235mm; }
   figure svg { max-width: 100%; border: none; }
   .table { overflow: visible; }
   a { color: inherit; text-decoration: none; }

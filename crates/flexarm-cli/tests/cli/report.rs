@@ -346,6 +346,51 @@ fn issue15_reproduce_writes_a_report() {
         let note = prose(c["explanation"].as_str().unwrap());
         assert!(html.contains(&note), "no note for {id}");
     }
+    // Each row links to its note and the note back to its row (issue 28).
+    let to_notes = html.matches("<td class=\"num\"><a href=\"#note-").count();
+    let to_rows = html.matches("<a href=\"#claim-").count();
+    assert_eq!((to_notes, to_rows), (rows.len(), rows.len()));
+    for (i, c) in rows.iter().enumerate() {
+        let id = c["id"].as_str().unwrap();
+        let slug: String = id
+            .chars()
+            .map(|ch| {
+                if ch.is_ascii_alphanumeric() {
+                    ch.to_ascii_lowercase()
+                } else {
+                    '-'
+                }
+            })
+            .collect();
+        let slug = slug
+            .split('-')
+            .filter(|p| !p.is_empty())
+            .collect::<Vec<_>>()
+            .join("-");
+        assert!(
+            html.contains(&format!("<tr id=\"claim-{slug}\">"))
+                && html.contains(&format!(
+                    "<li id=\"note-{slug}\"><a href=\"#claim-{slug}\">row {}:</a>",
+                    i + 1
+                )),
+            "row {} ({id}) and its note are not linked",
+            i + 1
+        );
+    }
+    // The README's count of disagreeing claims is the table's.
+    let disagree = rows
+        .iter()
+        .filter(|c| c["agreement"] == "disagrees")
+        .count();
+    let word = [
+        "No", "One", "Two", "Three", "Four", "Five", "Six", "Seven", "Eight",
+    ][disagree];
+    let readme =
+        fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    assert!(
+        readme.contains(&format!("{word} claims disagree with the linear model")),
+        "README.md does not say that {word} claims disagree"
+    );
     let figures = claims["figures"].as_array().unwrap();
     assert_eq!(counts.get("svg").copied(), Some(figures.len()));
     for f in figures {
@@ -637,4 +682,71 @@ fn issue15_reports_open_cleanly_in_headless_chromium() {
     let bytes = fs::read(&pdf).unwrap();
     assert!(bytes.starts_with(b"%PDF-"), "not a PDF");
     assert!(bytes.len() > 20_000, "a {} byte PDF", bytes.len());
+    print_layout(&chromium, tmp.path(), &rep.join("report.html"));
+}
+
+/// The printed reproduce report (issue 28): the claims table starts on page 1 (a long table
+/// runs over pages, it is not pushed whole to page 2), and no page ends with a heading (each
+/// goes with what follows). Read back with poppler's `pdftotext` (poppler-utils; skipped
+/// loudly without it, unless `FLEXARM_REQUIRE_BROWSER=1`).
+fn print_layout(chromium: &Path, tmp: &Path, page: &Path) {
+    let pdftotext = Path::new("/usr/bin/pdftotext");
+    if !pdftotext.is_file() {
+        assert!(
+            std::env::var("FLEXARM_REQUIRE_BROWSER").as_deref() != Ok("1"),
+            "pdftotext is missing (apt-get install -y poppler-utils)"
+        );
+        eprintln!("!!!!!!!! SKIPPED the print layout check: no /usr/bin/pdftotext (poppler-utils) !!!!!!!!");
+        return;
+    }
+    let pdf = tmp.join("reproduce.pdf");
+    let o = std::process::Command::new(chromium)
+        .args(CHROMIUM_FLAGS)
+        .arg(format!(
+            "--user-data-dir={}",
+            tmp.join("profile-pdf2").display()
+        ))
+        .arg("--no-pdf-header-footer")
+        .arg(format!("--print-to-pdf={}", pdf.display()))
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .expect("chromium runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::process::Command::new(pdftotext)
+        .args(["-layout", pdf.to_str().unwrap(), "-"])
+        .output()
+        .expect("pdftotext runs");
+    let text = String::from_utf8_lossy(&text.stdout).to_string();
+    let pages: Vec<&str> = text
+        .split('\u{c}')
+        .filter(|p| !p.trim().is_empty())
+        .collect();
+    assert!(pages.len() > 3, "{} pages", pages.len());
+    assert!(
+        pages[0].contains("Figure") && pages[0].contains("Verdict") && pages[0].contains("Fig. 4"),
+        "the claims table does not start on page 1:\n{}",
+        pages[0]
+    );
+    let html = fs::read_to_string(page).unwrap();
+    let headings: Vec<String> = html
+        .split("<h")
+        .filter_map(|h| {
+            let h = h.strip_prefix('2').or_else(|| h.strip_prefix('3'))?;
+            let t = &h[h.find('>')? + 1..];
+            Some(t[..t.find('<')?].replace("&amp;", "&").trim().to_string())
+        })
+        .collect();
+    for (i, p) in pages.iter().enumerate() {
+        let last = p
+            .lines()
+            .rev()
+            .find(|l| !l.trim().is_empty())
+            .unwrap_or("")
+            .trim();
+        assert!(
+            !headings.iter().any(|h| !h.is_empty() && last == h),
+            "page {} ends with the heading {last:?}",
+            i + 1
+        );
+    }
 }

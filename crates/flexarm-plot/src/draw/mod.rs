@@ -38,6 +38,6 @@ pub(crate) use canvas::{be, Canvas};
 pub(crate) use geom::Rect;
 pub(crate) use layout::measure_left;
 pub(crate) use panel::{LegendEntry, LegendKind, PBand, PCell, PLine, PMarker, PRef, Panel};
-pub(crate) use render::draw_panel;
+pub(crate) use render::{draw_panel, outside_legend_width};
 pub(crate) use text::{HA, VA};
 pub(crate) use theme::{LABEL_FONT, NOTE_FONT, TICK_FONT};

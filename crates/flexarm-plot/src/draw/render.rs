@@ -45,6 +45,27 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(
     Ok(lay.geom.clone())
 }
 
+/// The width (device px) the panel's legend takes outside the plot area at `rect` — its box
+/// and gap when it goes outside (placed there, or an `Auto` legend moved there), else 0: what
+/// the other panels of a column reserve so that their plot areas share the right edge too.
+pub(crate) fn outside_legend_width<DB: DrawingBackend>(
+    cv: &Canvas<'_, DB>,
+    rect: Rect,
+    p: &Panel,
+    left_override: Option<f64>,
+) -> Result<f64, PlotError> {
+    let entries = p.legend_entries();
+    if entries.is_empty() || p.legend == LegendPosition::Hidden {
+        return Ok(0.0);
+    }
+    let (lay, _, _) = lay_out_with_legend(cv, rect, p, &entries, left_override)?;
+    if lay.legend_outside {
+        Ok(super::legend::legend_size(cv, &entries)?.0 + 10.0 * cv.s)
+    } else {
+        Ok(0.0)
+    }
+}
+
 /// The layout, the visible curve pieces and, for a legend inside the plot area, its box.
 ///
 /// An `Auto` legend whose best place would still hide a noticeable part of the data (more than

@@ -47,7 +47,7 @@ fn free_port() -> u16 {
 }
 
 /// The API's answer to `body` (JSON), through a router with the server's own state.
-async fn api(state: &AppState, path: &str, body: &Value) -> (StatusCode, Value) {
+pub(crate) async fn api(state: &AppState, path: &str, body: &Value) -> (StatusCode, Value) {
     let res = flexarm_serve::router(state.clone())
         .oneshot(
             Request::post(path)
@@ -63,7 +63,7 @@ async fn api(state: &AppState, path: &str, body: &Value) -> (StatusCode, Value) 
 }
 
 /// `a == b` with every number compared as an `f64` (JavaScript writes `45.0` as `45`).
-fn same(a: &Value, b: &Value) -> bool {
+pub(crate) fn same(a: &Value, b: &Value) -> bool {
     match (a, b) {
         (Value::Number(x), Value::Number(y)) => x.as_f64() == y.as_f64(),
         (Value::Array(x), Value::Array(y)) => {
@@ -76,7 +76,7 @@ fn same(a: &Value, b: &Value) -> bool {
     }
 }
 
-async fn wait_idle(c: &Client) {
+pub(crate) async fn wait_idle(c: &Client) {
     let start = Instant::now();
     loop {
         let idle = c
@@ -94,13 +94,13 @@ async fn wait_idle(c: &Client) {
     }
 }
 
-async fn page_doc(c: &Client) -> Value {
+pub(crate) async fn page_doc(c: &Client) -> Value {
     c.execute("return window.flexarm.document();", vec![])
         .await
         .unwrap()
 }
 
-async fn text(c: &Client, css: &str) -> String {
+pub(crate) async fn text(c: &Client, css: &str) -> String {
     c.find(Locator::Css(css))
         .await
         .unwrap()
@@ -173,7 +173,7 @@ async fn page_matches_api(c: &Client, state: &AppState) -> Value {
 }
 
 /// `text` as it appears in SVG text (`&`, `<`, `>` escaped).
-fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -189,7 +189,7 @@ async fn root_locus_view(c: &Client) -> Result<String, String> {
         .map_err(|e| e.to_string())
 }
 
-async fn slider(c: &Client, key: &str) -> fantoccini::elements::Element {
+pub(crate) async fn slider(c: &Client, key: &str) -> fantoccini::elements::Element {
     c.find(Locator::Css(&format!(
         ".ctl[data-key=\"{key}\"] input[type=range]"
     )))
@@ -355,7 +355,12 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         .find(Locator::Css("#fig-response svg"))
         .await
         .map_err(|e| format!("no response figure for the unstable design: {e}"))?;
-    assert!(svg.html(false).await.unwrap().contains("NOT SIMULATED"));
+    // Simulated for a bounded time and drawn diverging, flagged in its title.
+    assert!(svg
+        .html(false)
+        .await
+        .unwrap()
+        .contains("UNSTABLE, diverging: simulated for"));
     // Back up to a stable lead.
     a.send_keys(&std::iter::repeat_n(char::from(Key::Right), 300).collect::<String>())
         .await
@@ -390,7 +395,7 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
     wait_idle(c).await;
     let f = c
         .find(Locator::Css(
-            ".ctl[data-key=\"shaper.frequency_hz\"] input[type=number]",
+            ".ctl[data-key=\"shaper.frequency_hz\"] input[type=text]",
         ))
         .await
         .map_err(|e| format!("no shaper frequency control: {e}"))?;
@@ -399,7 +404,7 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         .await
         .map_err(|e| e.to_string())?;
     c.execute(
-        "document.querySelector('.ctl[data-key=\"shaper.frequency_hz\"] input[type=number]').dispatchEvent(new Event('change'));",
+        "document.querySelector('.ctl[data-key=\"shaper.frequency_hz\"] input[type=text]').dispatchEvent(new Event('change'));",
         vec![],
     )
     .await
@@ -486,7 +491,7 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
     );
     let value = c
         .find(Locator::Css(
-            ".ctl[data-key=\"arm.mass_kg\"] input[type=number]",
+            ".ctl[data-key=\"arm.mass_kg\"] input[type=text]",
         ))
         .await
         .unwrap()
@@ -537,5 +542,5 @@ async fn drive(c: &Client, state: &AppState, url: &str) -> Result<(), String> {
         err.contains(want["error"].as_str().unwrap()),
         "{err} vs {want}"
     );
-    Ok(())
+    crate::teach::drive(c, state).await
 }
