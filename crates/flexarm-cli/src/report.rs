@@ -63,6 +63,17 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 /// A number for reading: six significant digits, plain decimals for ordinary magnitudes,
 /// trailing zeros dropped; the exact value is in the cell's `data-value` where it matters.
 fn num(x: f64) -> String {
+    num_digits(x, 6)
+}
+
+/// A metric for reading: four significant digits (a response metric is not known better
+/// than that; the exact value is in the cell's `data-value`).
+fn metric_num(x: f64) -> String {
+    num_digits(x, 4)
+}
+
+/// `x` with `sig` significant digits (module's rules: `num`).
+fn num_digits(x: f64, sig: i32) -> String {
     if !x.is_finite() {
         return if x.is_nan() {
             "—".into()
@@ -77,9 +88,10 @@ fn num(x: f64) -> String {
     }
     let a = x.abs();
     if !(1e-4..1e7).contains(&a) {
-        return format!("{x:.5e}");
+        let p = (sig - 1).max(0) as usize;
+        return format!("{x:.p$e}");
     }
-    let digits = (5 - a.log10().floor() as i32).max(0) as usize;
+    let digits = (sig - 1 - a.log10().floor() as i32).max(0) as usize;
     let s = format!("{x:.digits$}");
     let s = if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -538,7 +550,7 @@ fn metrics_table(id: &str, prefix: &str, m: &Metrics) -> anyhow::Result<Table> {
     if let Some(o) = v.as_object() {
         for (k, x) in ordered(o, &METRIC_ORDER) {
             let shown = match x.as_f64() {
-                Some(f) => num(f),
+                Some(f) => metric_num(f),
                 None if k == "peak_servo_velocity_deg_s" => {
                     "not available (the sampled-data run)".into()
                 }
@@ -1390,4 +1402,19 @@ pub fn reproduction_page(
     }
     page.push(figs);
     Ok(page.render())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{metric_num, num};
+
+    #[test]
+    fn metrics_show_four_significant_digits_other_numbers_six() {
+        assert_eq!(metric_num(1.597_123_4), "1.597");
+        assert_eq!(metric_num(0.030_612_9), "0.03061");
+        assert_eq!(metric_num(18.841_23), "18.84");
+        assert_eq!(metric_num(-2.5e-7), "-2.500e-7");
+        assert_eq!(num(1.597_123_4), "1.59712");
+        assert_eq!(num(68.9e9), "6.89000e10");
+    }
 }

@@ -592,6 +592,7 @@ function render(answer, doc) {
   marginsTable(a);
   describeFigures(a);
   figureButtons();
+  armFollow();
   compareTable();
   document.getElementById("scenario-name").textContent = a.scenario;
   const g = document.querySelector('.ctl[data-key="servo.gain_per_s"]');
@@ -749,6 +750,8 @@ function wire() {
   });
   document.getElementById("reset").addEventListener("click", reset);
   document.getElementById("pin").addEventListener("click", pin);
+  wireArm();
+  document.getElementById("handout").addEventListener("click", () => window.print());
   document.getElementById("unpin").addEventListener("click", unpin);
   const fail = (e) => {
     const box = document.getElementById("request-error");
@@ -782,6 +785,8 @@ window.flexarm = {
   loadExample,
   pin,
   figurePng,
+  armSeek,
+  arm: anim,
   document: () => clone(state.doc),
   idle: () => document.body.dataset.state === "idle" && !state.inflight && !state.dirty,
   lastLoad: null,

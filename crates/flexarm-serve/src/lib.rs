@@ -23,7 +23,7 @@
 //!
 //! | method, path | body | answer |
 //! |---|---|---|
-//! | `GET /` | – | the page (HTML); `/app.js`, `/teach.js`, `/style.css` its assets |
+//! | `GET /` | – | the page (HTML); `/app.js`, `/teach.js`, `/arm.js`, `/style.css` its assets |
 //! | `GET /api/initial` | – | `{toml, document}`: the scenario the server was started with |
 //! | `GET /api/limits` | – | every slider key's `[min, max]` from `flexarm::limits` |
 //! | `POST /api/simulate` | scenario | `{t_s, command_deg, corrected_command_deg, servo_deg, arm_deg, metrics}` |
@@ -111,6 +111,7 @@ pub fn router(state: AppState) -> Router {
         .route("/app.js", get(api::app_js))
         .route("/style.css", get(api::style_css))
         .route("/teach.js", get(page::teach_js))
+        .route("/arm.js", get(page::arm_js))
         .route("/favicon.ico", get(api::favicon))
         .route("/api/initial", get(api::initial))
         .route("/api/limits", get(api::limits))

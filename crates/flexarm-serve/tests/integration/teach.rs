@@ -1,11 +1,11 @@
 //! The page as a student uses it (issue 28), in the same Chromium session as `browser`: the
 //! example picker, the gain slider's span, strict number fields, the design's own name, the
 //! pole map's view, both margins of a sampled loop, the stable gain intervals of a
-//! conditionally stable loop, the legends, the pinned design (A/B), accessible names and text
-//! alternatives, and the page at 400 px. `FLEXARM_SCREENSHOT_DIR=DIR` saves the desktop and
+//! conditionally stable loop, the legends, figure downloads, the pinned design (A/B), the arm
+//! animated, accessible names and text alternatives, and the page at 400 px. `FLEXARM_SCREENSHOT_DIR=DIR` saves the desktop and
 //! 400 px screenshots and every figure there (docs/serve/ is made so).
 
-use crate::browser::{api, page_doc, slider, text, wait_idle};
+use crate::browser::{api, page_doc, same, slider, text, wait_idle};
 use fantoccini::key::Key;
 use fantoccini::{Client, Locator};
 use flexarm_serve::AppState;
@@ -92,7 +92,9 @@ pub(crate) async fn drive(c: &Client, state: &AppState) -> R {
     sampled_and_conditional_margins(c, state).await?;
     legends_and_views(c).await?;
     pin_and_compare(c).await?;
+    arm_animation(c, state).await?;
     accessible_names(c).await?;
+    handout(c).await?;
     narrow_screen(c).await
 }
 
@@ -400,6 +402,63 @@ async fn pin_and_compare(c: &Client) -> R {
     Ok(())
 }
 
+/// The arm animated: opened, it takes the design's simulated hub and tip angles (the API's
+/// `/api/simulate` samples); scrubbing to a time shows that sample and redraws; Play runs.
+async fn arm_animation(c: &Client, state: &AppState) -> R {
+    js(c, "document.querySelector('#arm summary').click();", vec![]).await?;
+    let start = std::time::Instant::now();
+    while js(c, "return !!window.flexarm.arm.data;", vec![]).await? != json!(true) {
+        assert!(start.elapsed().as_secs() < 60, "the animation has no data");
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+    }
+    let (_, sim) = api(state, "/api/simulate", &page_doc(c).await).await;
+    let before = js(
+        c,
+        "return document.getElementById('arm-canvas').toDataURL();",
+        vec![],
+    )
+    .await?;
+    let at = js(c, "return window.flexarm.armSeek(1.0);", vec![]).await?;
+    let i = sim["t_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .rposition(|t| t.as_f64().unwrap() <= 1.0)
+        .unwrap();
+    for k in ["t_s", "servo_deg", "arm_deg"] {
+        assert!(
+            same(&at[k], &sim[k][i]),
+            "{k} at 1 s: {} vs {}",
+            at[k],
+            sim[k][i]
+        );
+    }
+    let after = js(
+        c,
+        "return document.getElementById('arm-canvas').toDataURL();",
+        vec![],
+    )
+    .await?;
+    assert_ne!(before, after, "the arm was not redrawn at t = 1 s");
+    let readout = text(c, "#arm-readout").await;
+    let tip = sim["arm_deg"][i].as_f64().unwrap();
+    assert!(
+        readout.starts_with("t = ") && readout.contains(&format!("tip {tip:.2} deg")),
+        "{readout}"
+    );
+    js(
+        c,
+        "window.flexarm.armSeek(0); document.getElementById('arm-play').click();",
+        vec![],
+    )
+    .await?;
+    tokio::time::sleep(std::time::Duration::from_millis(600)).await;
+    let i = js(c, "return window.flexarm.arm.i;", vec![]).await?;
+    assert!(i.as_u64().unwrap() > 0, "Play did not advance");
+    js(c, "document.getElementById('arm-play').click(); document.querySelector('#arm summary').click();", vec![]).await?;
+    Ok(())
+}
+
 /// Defect 12: every control has an accessible name in words (no raw key), every figure a
 /// text alternative.
 async fn accessible_names(c: &Client) -> R {
@@ -420,6 +479,58 @@ async fn accessible_names(c: &Client) -> R {
     )
     .await?;
     assert_eq!(unnamed, json!([]), "controls or figures without a name");
+    Ok(())
+}
+
+/// The handout: the page printed (WebDriver's Print Page, Chromium's PDF) is the verdict with
+/// the response, then one figure a page (Bode, poles, root locus), then the tables — read back
+/// with poppler's `pdftotext` (poppler-utils; skipped loudly without it unless
+/// `FLEXARM_REQUIRE_BROWSER=1`).
+async fn handout(c: &Client) -> R {
+    let pdf = c
+        .print(fantoccini::wd::PrintConfiguration::default())
+        .await
+        .map_err(|e| e.to_string())?;
+    assert!(pdf.starts_with(b"%PDF-"));
+    let pdftotext = std::path::Path::new("/usr/bin/pdftotext");
+    if !pdftotext.is_file() {
+        assert!(
+            std::env::var("FLEXARM_REQUIRE_BROWSER").as_deref() != Ok("1"),
+            "pdftotext is missing (apt-get install -y poppler-utils)"
+        );
+        eprintln!("!!!!!!!! SKIPPED the handout check: no /usr/bin/pdftotext !!!!!!!!");
+        return Ok(());
+    }
+    let file = std::env::temp_dir().join(format!("flexarm-handout-{}.pdf", std::process::id()));
+    std::fs::write(&file, &pdf).map_err(|e| e.to_string())?;
+    if let Some(dir) = out_dir() {
+        let _ = std::fs::copy(&file, dir.join("handout.pdf"));
+    }
+    let o = std::process::Command::new(pdftotext)
+        .args([file.to_str().unwrap(), "-"])
+        .output()
+        .map_err(|e| e.to_string())?;
+    let _ = std::fs::remove_file(&file);
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    let pages: Vec<&str> = text
+        .split('\u{c}')
+        .filter(|p| !p.trim().is_empty())
+        .collect();
+    let want = [
+        "STABLE",
+        "Bode diagram",
+        "closed-loop poles",
+        "Root locus against G",
+        "Metrics",
+    ];
+    assert_eq!(pages.len(), want.len(), "handout pages: {pages:#?}");
+    for (i, (p, w)) in pages.iter().zip(want).enumerate() {
+        assert!(p.contains(w), "handout page {} has no {w}: {p}", i + 1);
+    }
+    assert!(
+        pages[0].contains("time [s]"),
+        "the response is not on page 1"
+    );
     Ok(())
 }
 
@@ -450,6 +561,15 @@ async fn narrow_screen(c: &Client) -> R {
     if let Some(dir) = out_dir() {
         let png = c.screenshot().await.map_err(|e| e.to_string())?;
         std::fs::write(dir.join("phone-400px.png"), png).map_err(|e| e.to_string())?;
+        js(
+            c,
+            "document.getElementById('verdict').scrollIntoView();",
+            vec![],
+        )
+        .await?;
+        let png = c.screenshot().await.map_err(|e| e.to_string())?;
+        std::fs::write(dir.join("phone-400px-figures.png"), png).map_err(|e| e.to_string())?;
+        js(c, "window.scrollTo(0, 0);", vec![]).await?;
     }
     c.set_window_size(1400, 2300)
         .await
