@@ -247,10 +247,11 @@ async fn design_has_verdict_metrics_and_figures() {
     assert_eq!(status, StatusCode::OK, "{v}");
     assert_eq!(v["stability"]["verdict"], "unstable");
     assert!(v["metrics"].is_null());
+    // Simulated for a bounded time and drawn diverging, flagged (issue 28).
     assert!(v["figures"]["response_svg"]
         .as_str()
         .unwrap()
-        .contains("NOT SIMULATED"));
+        .contains("UNSTABLE, diverging: simulated for"));
 }
 
 #[tokio::test]
