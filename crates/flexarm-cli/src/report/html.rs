@@ -197,6 +197,10 @@ impl Table {
     }
 }
 
+/// One note: its anchor id, a code-formatted label, its text and optionally a link back to
+/// the row it explains (`(href, text)`).
+pub type Note = (String, String, String, Option<(String, String)>);
+
 /// A part of a section.
 #[derive(Clone, Debug)]
 pub enum Block {
@@ -217,7 +221,7 @@ pub enum Block {
     Notice(String),
     /// A numbered list of notes, each with an anchor id, a code-formatted label, its text and
     /// optionally a link back to the row it explains (`(href, text)`).
-    Notes(Vec<(String, String, String, Option<(String, String)>)>),
+    Notes(Vec<Note>),
     /// An SVG figure (the text of an SVG document, as flexarm-plot renders it) with a caption.
     Figure {
         /// Anchor id.
