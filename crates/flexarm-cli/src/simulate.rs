@@ -8,7 +8,7 @@ use flexarm::identify::{Channel, Log};
 use flexarm::scenario::Scenario;
 use flexarm::sim::SimResult;
 use flexarm::DEG_PER_RAD;
-use flexarm_plot::{Band, Figure, LinePlot, RefLine, Series, PALETTE};
+use flexarm_plot::{Band, Color, Figure, LinePlot, MarkerShape, RefLine, Series, PALETTE};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `flexarm simulate`.
@@ -322,7 +322,13 @@ pub fn response_plot(s: &Scenario, r: &SimResult) -> LinePlot {
                 .dashed()
                 .with_color(PALETTE[0]),
         )
-        .with_band(Band::around(target, band).with_label(format!("settling band ±{band} deg")))
+        // The band is named in the legend, not by a label on it (which sat on the traces).
+        .with_band(Band::around(target, band))
+        .with_legend_symbol(
+            MarkerShape::Square,
+            Color::GREY,
+            format!("settling band ±{band} deg"),
+        )
         .with_h_line(RefLine::new(target).with_label(format!("target {target} deg")))
 }
 
