@@ -181,6 +181,51 @@ function gainSummary(a) {
   return cg == null ? "no critical gain" : `critical gain G_L = ${cg.toFixed(4)} 1/s`;
 }
 
+// The margins table: with [hardware] the continuous design's and the sampled loop's, each
+// labelled; the stable gain intervals as `flexarm analyze` prints them.
+function marginsTable(a) {
+  const st = a.stability;
+  const x = a.analysis;
+  const poles = st.closed_loop_poles.map(([re, im]) => `${re.toFixed(3)}${im >= 0 ? "+" : "−"}${Math.abs(im).toFixed(3)}j`);
+  const sd = x && x.sampled;
+  // With [hardware] both loops are shown, each labelled: the continuous design and the
+  // sampled loop the board runs (the verdict is the sampled one's).
+  const cont = sd ? " (continuous design)" : "";
+  const rows = [["verdict", "verdict", st.verdict, ""]];
+  const list = (v, d = 3) => (v && v.length ? v.map((y) => fmt(y, d)).join(", ") : "none");
+  if (x) {
+    rows.push(
+      ["stable_gain_intervals_per_s", `stable for${cont}`, intervalsText(x.stable_gain_intervals_per_s), ""],
+      ["critical_gain_per_s", `critical gain G_L${cont}`, x.critical_gain_per_s == null ? "none" : fmt(x.critical_gain_per_s), x.critical_gain_per_s == null ? "" : "1/s"],
+      ["phase_margins_deg", `phase margin(s)${cont}`, list(x.phase_margins_deg, 2), "deg"],
+      ["gain_crossovers_rad_s", "at ω_gc", list(x.gain_crossovers_rad_s), "rad/s"],
+      ["gain_margins", `gain margin(s)${cont}`, list(x.gain_margins), "×"],
+      ["phase_crossovers_rad_s", "at ω_pc", list(x.phase_crossovers_rad_s), "rad/s"],
+      ["min_delay_margin_s", "delay margin", x.min_delay_margin_s == null ? "∞" : fmt(x.min_delay_margin_s), "s"],
+      ["sensitivity_peak", "sensitivity peak Ms", fmt(x.sensitivity_peak, 3), ""],
+      ["min_phase_deg", "least phase", `${fmt(x.min_phase_deg, 1)} deg at ${fmt(x.min_phase_rad_s, 2)}`, "rad/s"],
+    );
+    if (sd) {
+      const at = ` (sampled, ${fmt(sd.sample_rate_hz, 0)} Hz)`;
+      rows.push(
+        ["sampled.critical_gain_per_s", `critical gain G_L${at}`, sd.critical_gain_per_s == null ? "none in the scan" : fmt(sd.critical_gain_per_s), sd.critical_gain_per_s == null ? "" : "1/s"],
+        ["sampled.phase_margins_deg", `phase margin(s)${at}`, list(sd.phase_margins_deg, 2), "deg"],
+        ["sampled.gain_crossovers_rad_s", "at ω_gc", list(sd.gain_crossovers_rad_s), "rad/s"],
+        ["sampled.gain_margins", `gain margin(s)${at}`, list(sd.gain_margins), "×"],
+        ["sampled.phase_crossovers_rad_s", "at ω_pc", list(sd.phase_crossovers_rad_s), "rad/s"],
+        ["sampled.spectral_radius", "spectral radius ρ (stable: < 1)", fmt(sd.spectral_radius, 5), ""],
+      );
+    }
+  } else {
+    rows.push(
+      ["critical_gain_per_s", "critical gain G_L", st.critical_gain_per_s == null ? "—" : fmt(st.critical_gain_per_s), st.critical_gain_per_s == null ? "" : "1/s"],
+      ["analysis_note", "loop analysis", "needs [feedback]", ""],
+    );
+  }
+  rows.push(["closed_loop_poles", "closed-loop poles", poles.join(", "), "rad/s"]);
+  table("margins", rows);
+}
+
 // ---- text alternatives of the figures ----------------------------------------------------
 function describeFigures(a) {
   const m = a.metrics;

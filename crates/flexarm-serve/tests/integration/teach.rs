@@ -22,12 +22,23 @@ async fn js(c: &Client, script: &str, args: Vec<Value>) -> R<Value> {
 
 /// Loads the built-in example `id` through the picker, as a student does.
 async fn pick(c: &Client, id: &str) -> R {
+    let generation = "return window.flexarm.state.generation;";
+    let before = js(c, generation, vec![]).await?;
     c.find(Locator::Id("example"))
         .await
         .map_err(|e| e.to_string())?
         .select_by_value(id)
         .await
         .map_err(|e| e.to_string())?;
+    // The load has begun (the change event may be dispatched after the click returns).
+    let start = std::time::Instant::now();
+    while js(c, generation, vec![]).await? == before {
+        assert!(
+            start.elapsed().as_secs() < 30,
+            "picking {id} loaded nothing"
+        );
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+    }
     c.execute_async(
         "const done = arguments[arguments.length - 1];\
          (window.flexarm.lastLoad || Promise.resolve(null)).then(done, done);",
