@@ -51,7 +51,7 @@ const SECTIONS = [
     { key: "shaper.type", label: "shaper", choices: [["", "off"], ["zv", "ZV"], ["zvd", "ZVD"], ["zvdd", "ZVDD"], ["mzv", "MZV"], ["ei", "EI"], ["2hump_ei", "2-hump EI"], ["3hump_ei", "3-hump EI"], ["custom", "custom impulses"]], def: "", show: (d) => !Array.isArray(d.shaper) },
     { key: "shaper.point", label: "designed on", choices: [["arm", "the design model's arm"], ["closed_loop", "the loop's slowest pair"], ["given", "a given f, ζ"]], virtual: true, show: (d) => designedShaper(d) },
     { key: "shaper.frequency_hz", label: "f", unit: "Hz", def: 1.18, scale: "log", range: 10, show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
-    { key: "shaper.damping_ratio", label: "ζ", unit: "–", def: 0.01, scale: "lin", lo: 0, hi: 0.5, optional: "= ζ_a", show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
+    { key: "shaper.damping_ratio", label: "ζ", unit: "–", def: 0.01, scale: "lin", lo: 0, hi: 0.5, optional: "same as ζ_a", show: (d) => designedShaper(d) && shaperPoint(d) === "given" },
     { key: "shaper.vibration_tolerance", label: "tolerance V", unit: "–", def: 0.05, scale: "lin", lo: 0.005, hi: 0.3, show: (d) => ["ei", "2hump_ei", "3hump_ei"].includes(shaperType(d)) },
     { key: "shaper.amplitudes", hint: "impulse amplitudes", label: "A_i", unit: "–", list: true, def: [0.5, 0.5], show: (d) => shaperType(d) === "custom" },
     { key: "shaper.times_s", hint: "impulse times", label: "t_i", unit: "s", list: true, def: [0, 0.42], show: (d) => shaperType(d) === "custom" },
@@ -70,8 +70,8 @@ const SECTIONS = [
   { title: "Hardware (digital controller)", controls: [
     { key: "hardware.enabled", label: "board", choices: [["", "off (continuous)"], ["on", "on (sampled)"]], virtual: true },
     { key: "hardware.sample_rate_hz", label: "sample rate", unit: "Hz", def: 1000, scale: "log", range: 100, show: hw },
-    { key: "hardware.adc_bits", label: "A/D bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, optional: "ideal", show: hw },
-    { key: "hardware.dac_bits", label: "D/A bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, optional: "ideal", show: hw },
+    { key: "hardware.adc_bits", label: "A/D bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, optional: "ideal (no quantisation)", show: hw },
+    { key: "hardware.dac_bits", label: "D/A bits", unit: "bit", def: 12, scale: "int", lo: 1, hi: 32, optional: "ideal (no quantisation)", show: hw },
     { key: "hardware.computation_delay_ticks", label: "delay", unit: "ticks", def: 0, scale: "int", lo: 0, hi: 1, show: hw },
     { group: "converter ranges", key: "hardware.hub_range_deg", hint: "potentiometer full scale ±range", label: "hub ±", unit: "deg", def: 180, scale: "log", range: 10, show: hw },
     { group: "converter ranges", key: "hardware.deflection_range_deg", hint: "strain gauge full scale ±range", label: "gauge ±", unit: "deg", def: 10, scale: "log", range: 10, show: hw },
@@ -83,16 +83,16 @@ const SECTIONS = [
     { group: "sensor noise", key: "hardware.accel_noise_deg_s2", label: "accel σ", unit: "deg/s²", def: 0, scale: "lin", lo: 0, hi: 50, show: hw },
     { group: "sensor noise", key: "hardware.accel_bias_deg_s2", hint: "accelerometer bias", label: "bias", unit: "deg/s²", def: 0, scale: "lin", lo: -50, hi: 50, show: hw },
     { group: "sensor noise", key: "hardware.seed", label: "seed", unit: "–", def: 0, scale: "int", lo: 0, hi: 1000, show: hw },
-    { group: "drive", key: "hardware.velocity_limit_deg_s", hint: "the drive's velocity-command limit", label: "v limit", unit: "deg/s", def: 180, scale: "log", range: 10, optional: "none", show: hw },
+    { group: "drive", key: "hardware.velocity_limit_deg_s", hint: "the drive's velocity-command limit", label: "v limit", unit: "deg/s", def: 180, scale: "log", range: 10, optional: "no limit", show: hw },
     { group: "drive", key: "hardware.backlash_deg", label: "backlash", unit: "deg", def: 0, scale: "lin", lo: 0, hi: 2, show: hw },
     { group: "drive", key: "hardware.coulomb_friction_deg_s", hint: "Coulomb (sliding) friction", label: "Coulomb", unit: "deg/s", def: 0, scale: "lin", lo: 0, hi: 10, show: hw },
-    { group: "drive", key: "hardware.static_friction_deg_s", hint: "static (breakaway) friction", label: "breakaway", unit: "deg/s", def: 0, scale: "lin", lo: 0, hi: 20, optional: "= Coulomb", show: hw },
+    { group: "drive", key: "hardware.static_friction_deg_s", hint: "static (breakaway) friction", label: "breakaway", unit: "deg/s", def: 0, scale: "lin", lo: 0, hi: 20, optional: "same as Coulomb", show: hw },
     { group: "drive", key: "hardware.substep_s", label: "substep ≤", unit: "s", def: 1e-5, scale: "log", range: 10, show: hw },
     { group: "controller", key: "hardware.velocity_estimate", label: "tip velocity", choices: [["complementary", "complementary"], ["leaky", "leaky integration"]], def: "complementary", show: hw },
     { group: "controller", key: "hardware.velocity_corner_rad_s", hint: "the tip-velocity estimator's corner", label: "ω_c", unit: "rad/s", def: 0.5, scale: "log", range: 100, show: hw },
     { group: "controller", key: "hardware.derivative_filter_rad_s", hint: "the P-D forward jerk differentiator's corner", label: "ω_f", unit: "rad/s", def: 100, scale: "log", range: 10, show: (d) => hw(d) && scheme(d) === "pd_forward" },
     { group: "controller", key: "hardware.discretization", label: "C(s) discretised", choices: [["tustin", "Tustin"], ["zoh", "ZOH"], ["matched", "matched pole–zero"]], def: "tustin", show: (d) => hw(d) && scheme(d) === "custom" },
-    { group: "controller", key: "hardware.prewarp_rad_s", label: "prewarp", unit: "rad/s", def: 10, scale: "log", range: 100, optional: "none", show: (d) => hw(d) && scheme(d) === "custom" && (get(d, "hardware.discretization") ?? "tustin") === "tustin" },
+    { group: "controller", key: "hardware.prewarp_rad_s", label: "prewarp", unit: "rad/s", def: 10, scale: "log", range: 100, optional: "no prewarp", show: (d) => hw(d) && scheme(d) === "custom" && (get(d, "hardware.discretization") ?? "tustin") === "tustin" },
     { group: "controller", key: "hardware.match_rad_s", label: "match at", unit: "rad/s", def: 0, scale: "lin", lo: 0, hi: 100, show: (d) => hw(d) && scheme(d) === "custom" && get(d, "hardware.discretization") === "matched" },
     { group: "controller", key: "hardware.stop_rate_deg_s2", hint: "the watchdog's controlled-stop deceleration", label: "stop", unit: "deg/s²", def: 573, scale: "log", range: 10, show: hw },
   ] },
@@ -150,6 +150,8 @@ const state = {
   inflight: false,
   dirty: false,
   dropped: 0,
+  fieldErrors: new Map(), // key → why the typed text was refused (the design keeps its value)
+  pinned: null, // the design kept for comparison: {doc, answer}
   last: null, // the last answer shown
   lastMs: null,
 };
@@ -162,6 +164,13 @@ function sliderRange(c, value) {
   if (c.scale === "log") {
     lo = Math.max(lim[0], c.def / c.range);
     hi = Math.min(lim[1], c.def * c.range);
+    // The gain's slider spans the loop's critical gains (a quarter below the lowest, four
+    // times above the highest), so every stable interval can be reached by dragging.
+    const crit = c.key === "servo.gain_per_s" ? loopGains(state.last && state.last.answer) : [];
+    if (crit.length) {
+      lo = Math.max(lim[0], Math.min(lo, Math.min(...crit) / 4));
+      hi = Math.min(lim[1], Math.max(hi, Math.max(...crit) * 4));
+    }
     if (value > 0 && value < lo) lo = Math.max(lim[0], value / 3);
     if (value > hi) hi = Math.min(lim[1], value * 3);
   } else {
@@ -188,6 +197,7 @@ function fromSlider(c, pos, [lo, hi]) {
 const controlsEl = document.getElementById("controls");
 const openGroups = new Set(); // the <details> groups the user opened, kept across rebuilds
 function build() {
+  state.fieldErrors.clear();
   for (const fs of controlsEl.querySelectorAll("fieldset")) fs.remove();
   const d = state.doc;
   for (const sec of SECTIONS) {
@@ -242,19 +252,25 @@ function row(c) {
   div.dataset.key = c.key;
   const label = document.createElement("label");
   label.textContent = c.unit ? `${c.label} [${c.unit}]` : c.label;
-  label.title = c.hint ? `${c.hint} (${c.key})` : c.key;
+  label.title = `${accName(c)} (${c.key})`;
   div.appendChild(label);
   return div;
 }
 function errBox(div) {
   const e = document.createElement("div");
   e.className = "err";
+  e.id = `err-${div.dataset.key}`;
+  e.setAttribute("aria-live", "polite");
   div.appendChild(e);
 }
 function choice(c) {
   const div = row(c);
   const sel = document.createElement("select");
   sel.name = c.key;
+  sel.id = `in-${c.key}`;
+  sel.setAttribute("aria-label", accName(c));
+  sel.setAttribute("aria-describedby", `err-${c.key}`);
+  div.querySelector("label").htmlFor = sel.id;
   for (const [v, text] of c.choices) {
     const o = document.createElement("option");
     o.value = String(v);
@@ -279,7 +295,7 @@ function choice(c) {
     const picked = c.choices.find(([v]) => String(v) === sel.value);
     choose(c, picked ? picked[0] : sel.value);
     build();
-    schedule();
+    edited();
   });
   div.appendChild(sel);
   errBox(div);
@@ -336,46 +352,74 @@ function choose(c, v) {
 function slider(c) {
   const div = row(c);
   const value = get(state.doc, c.key) ?? c.def;
-  const range = sliderRange(c, value);
+  let range = sliderRange(c, value);
   const lim = state.limits[c.key];
   const r = document.createElement("input");
   r.type = "range";
   r.name = c.key;
-  r.min = c.scale === "int" ? range[0] : 0;
-  r.max = c.scale === "int" ? range[1] : STEPS;
   r.step = 1;
+  const setRange = () => {
+    r.min = c.scale === "int" ? range[0] : 0;
+    r.max = c.scale === "int" ? range[1] : STEPS;
+    div.dataset.lo = range[0];
+    div.dataset.hi = range[1];
+  };
+  setRange();
   r.value = toSlider(c, value, range);
+  r.setAttribute("aria-label", `${accName(c)}, slider`);
+  // The typed field: text (a number field silently reads "0,6" as 6 or empties on "abc");
+  // what cannot be read is refused with a message beside it and the design keeps its value.
   const n = document.createElement("input");
-  n.type = "number";
+  n.type = "text";
+  n.inputMode = "decimal";
   n.name = c.key + ".value";
-  n.step = "any";
-  if (lim) {
-    n.min = lim[0];
-    n.max = lim[1];
-  }
+  n.id = `in-${c.key}`;
+  n.spellcheck = false;
+  n.autocomplete = "off";
+  n.setAttribute("aria-label", accName(c));
+  n.setAttribute("aria-describedby", `err-${c.key}`);
+  div.querySelector("label").htmlFor = n.id;
   // An optional key that is not set: the field is empty and says what applies instead.
   const unset = c.optional && !has(state.doc, c.key);
-  n.value = unset ? "" : value;
+  n.value = unset ? "" : showNumber(value);
   if (c.optional) n.placeholder = c.optional;
-  n.title = (lim ? `${c.key}: ${lim[0]} … ${lim[1]} ${c.unit ?? ""}` : c.key) + (c.optional ? `; empty: ${c.optional}` : "");
+  n.title = (lim ? `${accName(c)}: ${lim[0]} … ${lim[1]}` : accName(c)) + (c.optional ? `; empty: ${c.optional}` : "");
   r.addEventListener("input", () => {
     const v = fromSlider(c, Number(r.value), range);
-    n.value = v;
+    n.value = showNumber(v);
+    fieldError(c.key, null);
     set(state.doc, c.key, v);
-    schedule();
+    edited();
   });
   n.addEventListener("change", () => {
-    if (n.value === "" && c.optional) {
+    fieldError(c.key, null);
+    if (n.value.trim() === "" && c.optional) {
       del(state.doc, c.key);
-      schedule();
+      edited();
       return;
     }
-    const v = Number(n.value);
-    if (n.value === "" || !Number.isFinite(v)) return;
-    set(state.doc, c.key, c.scale === "int" ? Math.round(v) : v);
-    r.value = toSlider(c, v, range);
-    schedule();
+    const p = parseNumber(n.value, c.scale === "int");
+    if (p.error) {
+      const now = get(state.doc, c.key) ?? (c.optional ? c.optional : c.def);
+      fieldError(c.key, `${c.label}: ${p.error}; the design still uses ${showNumber(now)}`);
+      return;
+    }
+    set(state.doc, c.key, p.value);
+    // A typed value outside the slider's span widens it (and the thumb goes there).
+    range = sliderRange(c, p.value);
+    setRange();
+    r.value = toSlider(c, p.value, range);
+    edited();
   });
+  // After each answer: the span follows the loop (the gain's critical gains).
+  div.rescale = () => {
+    const v = get(state.doc, c.key) ?? c.def;
+    const nr = sliderRange(c, v);
+    if (nr[0] === range[0] && nr[1] === range[1]) return;
+    range = nr;
+    setRange();
+    r.value = toSlider(c, v, range);
+  };
   div.appendChild(r);
   div.appendChild(n);
   errBox(div);
@@ -391,7 +435,11 @@ function listField(c) {
   const t = document.createElement("input");
   t.type = "text";
   t.name = c.key;
+  t.id = `in-${c.key}`;
   t.spellcheck = false;
+  t.setAttribute("aria-label", `${accName(c)}, comma-separated`);
+  t.setAttribute("aria-describedby", `err-${c.key}`);
+  div.querySelector("label").htmlFor = t.id;
   const value = get(state.doc, c.key) ?? c.def;
   t.value = Array.isArray(value) ? value.join(", ") : String(value);
   t.title = `${c.key}: numbers separated by commas`;
@@ -399,7 +447,7 @@ function listField(c) {
     const parts = t.value.split(/[,\s]+/).filter((x) => x !== "");
     const nums = parts.map(Number);
     set(state.doc, c.key, parts.length && nums.every(Number.isFinite) ? nums : t.value);
-    schedule();
+    edited();
   });
   div.appendChild(t);
   errBox(div);
@@ -454,6 +502,8 @@ async function pump() {
 function clearErrors() {
   for (const e of document.querySelectorAll(".ctl .err")) e.textContent = "";
   for (const e of document.querySelectorAll(".ctl.bad")) e.classList.remove("bad");
+  // A field's own refusal (a value it cannot read) stays until the field is edited again.
+  for (const [key, text] of state.fieldErrors) showFieldError(key, text);
   for (const id of ["request-error", "load-error"]) {
     const e = document.getElementById(id);
     e.hidden = true;
@@ -521,8 +571,7 @@ function render(answer, doc) {
   v.innerHTML = "";
   v.append(st.verdict === "stable" ? "STABLE" : "UNSTABLE");
   const sm = document.createElement("small");
-  const cg = st.critical_gain_per_s;
-  sm.textContent = `${st.loop}${cg != null ? ` · critical gain G_L = ${cg.toFixed(4)} 1/s` : ""}${a.simulation_error ? ` · ${a.simulation_error}` : ""}`;
+  sm.textContent = `${st.loop} · ${gainSummary(a)}${a.simulation_error ? ` · ${a.simulation_error}` : ""}`;
   v.append(sm);
   const fig = (id, svg, missing) => {
     const el = document.getElementById(id);
@@ -541,7 +590,13 @@ function render(answer, doc) {
   fig("fig-rootlocus", a.figures.root_locus_svg, `Root locus: ${a.root_locus_note ?? "none"}`);
   metricsTable(a.metrics);
   marginsTable(a);
+  describeFigures(a);
+  figureButtons();
+  armFollow();
+  compareTable();
   document.getElementById("scenario-name").textContent = a.scenario;
+  const g = document.querySelector('.ctl[data-key="servo.gain_per_s"]');
+  if (g && g.rescale) g.rescale();
 }
 const fmt = (x, d = 4) => (x == null ? "—" : Number(x).toFixed(d));
 function table(id, rows) {
@@ -575,32 +630,6 @@ function metricsTable(m) {
     ["max_tracking_error_deg", "max tracking error", fmt(m.max_tracking_error_deg), "deg"],
     ["peak_servo_velocity_deg_s", "peak servo speed", m.peak_servo_velocity_deg_s == null ? "–" : fmt(m.peak_servo_velocity_deg_s), "deg/s"],
   ]);
-}
-function marginsTable(a) {
-  const st = a.stability;
-  const x = a.analysis;
-  const poles = st.closed_loop_poles.map(([re, im]) => `${re.toFixed(3)}${im >= 0 ? "+" : "−"}${Math.abs(im).toFixed(3)}j`);
-  const rows = [
-    ["verdict", "verdict", st.verdict, ""],
-    ["critical_gain_per_s", "critical gain G_L", st.critical_gain_per_s == null ? (x ? "none: stable for every larger G" : "—") : fmt(st.critical_gain_per_s), st.critical_gain_per_s == null ? "" : "1/s"],
-  ];
-  if (x) {
-    const list = (v, d = 3) => (v && v.length ? v.map((y) => fmt(y, d)).join(", ") : "none");
-    rows.push(
-      ["phase_margins_deg", "phase margin(s)", list(x.phase_margins_deg, 2), "deg"],
-      ["gain_crossovers_rad_s", "at ω_gc", list(x.gain_crossovers_rad_s), "rad/s"],
-      ["gain_margins", "gain margin(s)", list(x.gain_margins), "×"],
-      ["phase_crossovers_rad_s", "at ω_pc", list(x.phase_crossovers_rad_s), "rad/s"],
-      ["min_delay_margin_s", "delay margin", x.min_delay_margin_s == null ? "∞" : fmt(x.min_delay_margin_s), "s"],
-      ["sensitivity_peak", "sensitivity peak Ms", fmt(x.sensitivity_peak, 3), ""],
-      ["min_phase_deg", "least phase", `${fmt(x.min_phase_deg, 1)} deg at ${fmt(x.min_phase_rad_s, 2)}`, "rad/s"],
-    );
-    if (x.sampled) rows.push(["sampled.spectral_radius", "spectral radius (sampled)", fmt(x.sampled.spectral_radius, 5), ""]);
-  } else {
-    rows.push(["analysis_note", "loop analysis", "needs [feedback]", ""]);
-  }
-  rows.push(["closed_loop_poles", "closed-loop poles", poles.join(", "), "rad/s"]);
-  table("margins", rows);
 }
 function status() {
   const s = document.getElementById("status");
@@ -678,6 +707,10 @@ function wire() {
     e.target.value = "";
   });
   document.getElementById("reset").addEventListener("click", reset);
+  document.getElementById("pin").addEventListener("click", pin);
+  wireArm();
+  document.getElementById("handout").addEventListener("click", () => window.print());
+  document.getElementById("unpin").addEventListener("click", unpin);
   const fail = (e) => {
     const box = document.getElementById("request-error");
     box.textContent = e.error ?? String(e);
@@ -707,6 +740,11 @@ window.flexarm = {
   scenarioToml,
   responseCsv,
   loadText,
+  loadExample,
+  pin,
+  figurePng,
+  armSeek,
+  arm: anim,
   document: () => clone(state.doc),
   idle: () => document.body.dataset.state === "idle" && !state.inflight && !state.dirty,
   lastLoad: null,
@@ -715,6 +753,13 @@ window.flexarm = {
 (async function main() {
   wire();
   state.limits = await fetch("/api/limits").then((r) => r.json());
+  await wireExamples();
+  // `?example=ID` starts on a built-in example (the labs link so), else on the server's.
+  const ex = new URLSearchParams(location.search).get("example");
+  if (ex && examples.some((e) => e.id === ex)) {
+    window.flexarm.lastLoad = loadExample(ex);
+    return;
+  }
   const init = await fetch("/api/initial").then((r) => r.json());
   state.doc = init.document;
   build();
