@@ -63,6 +63,12 @@
 // `anti_windup` (custom scheme): conditional integration while saturated.
 #define FLEXARM_RT_ANTI_WINDUP_CLAMP 1
 
+// The version of this C interface: the layout of its structs and the signatures of its
+// functions. It changes whenever either does; [`flexarm_rt_init`] refuses a caller compiled
+// against another version (`FLEXARM_RT_ERROR_ABI_MISMATCH`). Pass it through
+// `FLEXARM_RT_INIT`, which also passes the sizes the caller was compiled with.
+#define FLEXARM_RT_ABI_VERSION 2
+
 // Success.
 #define FLEXARM_RT_OK 0
 
@@ -76,6 +82,11 @@
 // be zeroed before: `static`, or `= {0}`).
 #define FLEXARM_RT_ERROR_NOT_INITIALISED 3
 
+// The caller was compiled against another `flexarm_rt.h`: its `FLEXARM_RT_ABI_VERSION`,
+// `sizeof(FlexarmRtController)` or `sizeof(FlexarmRtConfig)` differs from the library's
+// (`field` is `"abi_version"`, `"ctrl_size"` or `"config_size"`, `value` the caller's number).
+#define FLEXARM_RT_ERROR_ABI_MISMATCH 4
+
 // A field is NaN or infinite.
 #define FLEXARM_RT_ERROR_NON_FINITE 10
 
@@ -85,7 +96,8 @@
 // A field that must not be negative is.
 #define FLEXARM_RT_ERROR_NEGATIVE 12
 
-// A field is outside its valid range (or inconsistent with another, e.g. `dac_max ≤ dac_min`).
+// A field is outside its valid range (or inconsistent with another, e.g. `dac_max ≤ dac_min`,
+// or `sample_s` not the period of `sample_rate_hz`).
 #define FLEXARM_RT_ERROR_OUT_OF_RANGE 13
 
 // The spline's `acceleration_rad_s2` cannot cover `distance_rad` in `duration_s`.
@@ -150,97 +162,115 @@ typedef struct FlexarmRtController {
   uint64_t words[FLEXARM_RT_CONTROLLER_WORDS];
 } FlexarmRtController;
 
+#if !defined(FLEXARM_RT_F32)
+// Every real number of the C interface: `double`, or `float` in the `f32` build (the cargo
+// feature `f32`, which the C side must match by defining `FLEXARM_RT_F32` before including
+// `flexarm_rt.h`; a mismatch changes `sizeof(FlexarmRtConfig)`, which `FLEXARM_RT_INIT`
+// passes, so `init` refuses it as `FLEXARM_RT_ERROR_ABI_MISMATCH`).
+typedef double FlexarmRtReal;
+#endif
+
+#if defined(FLEXARM_RT_F32)
+// Every real number of the C interface: `double`, or `float` in the `f32` build.
+typedef float FlexarmRtReal;
+#endif
+
 // Everything the controller needs, flattened to C types (SI units, rad). An exported
 // `controller.h` (`flexarm export`) initialises one; fields a scheme does not use are ignored
 // (and may be 0).
 typedef struct FlexarmRtConfig {
-  // Sample period T (s).
-  double sample_s;
+  // Sample period T (s): exactly `1.0 / sample_rate_hz` (the nearest double), else refused.
+  FlexarmRtReal sample_s;
+  // The sample rate the controller was designed for (Hz), an integer for the timer: `init`
+  // refuses a `sample_s` that is not its period. `controller.h` also gives it as the macros
+  // `FLEXARM_CONTROLLER_SAMPLE_RATE_HZ` and (when a whole number of µs)
+  // `FLEXARM_CONTROLLER_PERIOD_US`.
+  uint32_t sample_rate_hz;
   // `FLEXARM_RT_SCHEME_*`.
   uint32_t scheme;
   // `FLEXARM_RT_CORRECTION_*`: the command conditioning.
   uint32_t correction;
   // Design model: servo time constant τ_d (s).
-  double time_constant_s;
+  FlexarmRtReal time_constant_s;
   // Design model: overall servo gain G (1/s), also the tip loop's gain.
-  double gain_per_s;
+  FlexarmRtReal gain_per_s;
   // Design model: reflected arm mass plus payload m (kg).
-  double mass_kg;
+  FlexarmRtReal mass_kg;
   // Design model: arm spring constant k (N/m).
-  double stiffness_n_per_m;
+  FlexarmRtReal stiffness_n_per_m;
   // Design model: arm damping ratio ζ_a.
-  double damping_ratio;
+  FlexarmRtReal damping_ratio;
   // `FLEXARM_RT_PROFILE_*`: the motion's shape.
   uint32_t profile;
   // The motion's distance (rad).
-  double distance_rad;
+  FlexarmRtReal distance_rad;
   // The motion's duration (s; ignored by a step).
-  double duration_s;
+  FlexarmRtReal duration_s;
   // The spline's acceleration (rad/s²; only `FLEXARM_RT_PROFILE_QUADRATIC_SPLINE`).
-  double acceleration_rad_s2;
+  FlexarmRtReal acceleration_rad_s2;
   // Where the motion starts (rad).
-  double start_rad;
+  FlexarmRtReal start_rad;
   // Double lead: a (s).
-  double lead_s;
+  FlexarmRtReal lead_s;
   // P-D forward: a1 (s).
-  double pd_s;
+  FlexarmRtReal pd_s;
   // P-D forward: a2 (s²).
-  double pd2_s2;
+  FlexarmRtReal pd2_s2;
   // P-D forward: the corner of the jerk differentiator `s/(1 + s/ω_f)` (rad/s).
-  double derivative_filter_rad_s;
+  FlexarmRtReal derivative_filter_rad_s;
   // Custom: the discrete forward compensator's `A` (row-major; pad a lower order with zeros).
-  double forward_a[FLEXARM_RT_FORWARD_ORDER][FLEXARM_RT_FORWARD_ORDER];
+  FlexarmRtReal forward_a[FLEXARM_RT_FORWARD_ORDER][FLEXARM_RT_FORWARD_ORDER];
   // Custom: its `B` (one input).
-  double forward_b[FLEXARM_RT_FORWARD_ORDER];
+  FlexarmRtReal forward_b[FLEXARM_RT_FORWARD_ORDER];
   // Custom: its `C` (one output).
-  double forward_c[FLEXARM_RT_FORWARD_ORDER];
+  FlexarmRtReal forward_c[FLEXARM_RT_FORWARD_ORDER];
   // Custom: its `D`.
-  double forward_d;
+  FlexarmRtReal forward_d;
   // Custom: the feedback `[h₀, h₁, h₂]` of `h₀ y + h₁ ẏ + h₂ ÿ`.
-  double feedback[3];
+  FlexarmRtReal feedback[3];
   // Custom: `FLEXARM_RT_ANTI_WINDUP_*`.
   uint32_t anti_windup;
   // The drive's velocity-command limit `|u| ≤ u_max` (rad/s).
-  double velocity_limit_rad_s;
+  FlexarmRtReal velocity_limit_rad_s;
   // The D/A range's lower end, in the drive command's units (rad/s, or rad in servo-position mode).
-  double dac_min;
+  FlexarmRtReal dac_min;
   // The D/A range's upper end.
-  double dac_max;
+  FlexarmRtReal dac_max;
   // `FLEXARM_RT_VELOCITY_*`: how the tip velocity is estimated.
   uint32_t velocity_estimate;
   // The velocity estimator's corner ω_c (rad/s).
-  double velocity_corner_rad_s;
+  FlexarmRtReal velocity_corner_rad_s;
   // Watchdog: the hub range's lower end (rad).
-  double hub_min_rad;
+  FlexarmRtReal hub_min_rad;
   // Watchdog: the hub range's upper end (rad).
-  double hub_max_rad;
+  FlexarmRtReal hub_max_rad;
   // Watchdog: `|δ| ≤ deflection_max_rad`.
-  double deflection_max_rad;
+  FlexarmRtReal deflection_max_rad;
   // Watchdog: `|ÿ| ≤ acceleration_max_rad_s2`.
-  double acceleration_max_rad_s2;
+  FlexarmRtReal acceleration_max_rad_s2;
   // Watchdog: the most consecutive ticks a frame's sequence number may repeat.
   uint32_t max_stale_ticks;
   // The deceleration of the controlled stop after a fault (rad/s²).
-  double stop_rate_rad_s2;
+  FlexarmRtReal stop_rate_rad_s2;
   // A/D scaling of the potentiometer (rad per count; `value = (code − zero) · scale`).
-  double hub_units_per_count;
+  FlexarmRtReal hub_units_per_count;
   // The potentiometer code that reads 0.
-  double hub_zero_counts;
+  FlexarmRtReal hub_zero_counts;
   // A/D scaling of the strain gauge (rad of deflection per count).
-  double strain_units_per_count;
+  FlexarmRtReal strain_units_per_count;
   // The strain-gauge code that reads 0.
-  double strain_zero_counts;
+  FlexarmRtReal strain_zero_counts;
   // A/D scaling of the accelerometer (rad/s² per count).
-  double accel_units_per_count;
+  FlexarmRtReal accel_units_per_count;
   // The accelerometer code that reads 0.
-  double accel_zero_counts;
+  FlexarmRtReal accel_zero_counts;
   // The input shaper's impulse count: 0 for none (a zeroed config), else 1 to
   // `FLEXARM_RT_SHAPER_IMPULSES`, the first `shaper_impulses` entries of the arrays below.
   uint32_t shaper_impulses;
   // The impulse times (s): the first 0, strictly increasing.
-  double shaper_times_s[FLEXARM_RT_SHAPER_IMPULSES];
+  FlexarmRtReal shaper_times_s[FLEXARM_RT_SHAPER_IMPULSES];
   // The impulse amplitudes, summing to 1 (negative ones allowed).
-  double shaper_amplitudes[FLEXARM_RT_SHAPER_IMPULSES];
+  FlexarmRtReal shaper_amplitudes[FLEXARM_RT_SHAPER_IMPULSES];
 } FlexarmRtConfig;
 
 // Why [`flexarm_rt_init`] refused a configuration.
@@ -253,25 +283,27 @@ typedef struct FlexarmRtError {
   uint32_t row;
   // For a matrix or vector field, the entry's column (else 0).
   uint32_t col;
-  // The value given, where the check has one (else NaN); for `FLEXARM_RT_ERROR_SPLINE_TOO_SLOW`
-  // the least acceleration that covers the distance (rad/s²).
-  double value;
+  // The value of the field at fault (of the entry, for a matrix or vector), or the caller's
+  // number for `FLEXARM_RT_ERROR_ABI_MISMATCH`; NaN only for a pointer error; for
+  // `FLEXARM_RT_ERROR_SPLINE_TOO_SLOW` the least acceleration that covers the distance
+  // (rad/s²).
+  FlexarmRtReal value;
 } FlexarmRtError;
 
 // One tick's result.
 typedef struct FlexarmRtOutput {
   // Sample time t_k = k T (s).
-  double t_s;
+  FlexarmRtReal t_s;
   // The desired motion `y_c(t_k)` (rad).
-  double reference_rad;
+  FlexarmRtReal reference_rad;
   // The conditioned command `y_cor(t_k)` (rad).
-  double conditioned_rad;
+  FlexarmRtReal conditioned_rad;
   // The tip angle `hub + deflection` (rad); the last good value after a fault.
-  double tip_rad;
+  FlexarmRtReal tip_rad;
   // The tip velocity estimate (rad/s); the last good value after a fault.
-  double tip_velocity_rad_s;
+  FlexarmRtReal tip_velocity_rad_s;
   // The drive command: velocity (rad/s) for tip feedback, position (rad) for servo-position.
-  double drive;
+  FlexarmRtReal drive;
   // `drive` quantised to the 12-bit D/A over `[dac_min, dac_max]`.
   uint16_t dac_counts;
   // 1 when `drive` was clamped (velocity limit, hub range or D/A range), else 0.
@@ -292,46 +324,74 @@ typedef struct FlexarmRtStatus {
   uint32_t stale_ticks;
 } FlexarmRtStatus;
 
+
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
 
-// Validates `config` and builds the controller in `ctrl` (no allocation). On failure `ctrl`
-// is left uninitialised (a later step reports `FLEXARM_RT_ERROR_NOT_INITIALISED`) and, when
-// `error` is not null, `*error` names the bad field.
+// Validates `config` and builds the controller in `ctrl` (no allocation). Call it through
+// the macro `FLEXARM_RT_INIT(ctrl, config, error)`, which passes `FLEXARM_RT_ABI_VERSION`,
+// `sizeof *ctrl` and `sizeof *config` as the caller's header defines them: a library built
+// from another header is refused (`FLEXARM_RT_ERROR_ABI_MISMATCH`) instead of reading a config
+// of another layout. On failure `ctrl` is left uninitialised (a later step reports
+// `FLEXARM_RT_ERROR_NOT_INITIALISED`) and, when `error` is not null, `*error` names the bad
+// field and, for a scalar field, holds its value.
 //
 // Returns `FLEXARM_RT_OK` or a `FLEXARM_RT_ERROR_*` code.
 //
+// Not to be called while an interrupt may step the same controller (see [`flexarm_rt_step`]).
+//
 // # Safety
-// `ctrl` is null or points to writable storage of a [`FlexarmRtController`] that nothing else
-// uses during the call; `config` is null or points to a readable [`FlexarmRtConfig`]; `error`
-// is null or points to a writable [`FlexarmRtError`].
-int32_t flexarm_rt_init(struct FlexarmRtController *ctrl,
+// `ctrl` is null or points to writable storage of `ctrl_size` bytes that nothing else uses
+// during the call; `config` is null or points to `config_size` readable bytes; `error` is null
+// or points to a writable [`FlexarmRtError`].
+int32_t flexarm_rt_init(uint32_t abi_version,
+                        struct FlexarmRtController *ctrl,
+                        size_t ctrl_size,
                         const struct FlexarmRtConfig *config,
+                        size_t config_size,
                         struct FlexarmRtError *error);
 
 // One tick from the three sensor readings in physical units (hub and deflection angles in
 // rad, tip acceleration in rad/s²) and the A/D frame's sequence number (it must change every
-// tick, see `max_stale_ticks`). Writes the drive command and status to `*out`.
+// tick, see `max_stale_ticks`). Writes the drive command and status to `*out`: write
+// `out->dac_counts` to a 12-bit D/A spanning `[dac_min, dac_max)` (code 2048 is zero on a
+// symmetric range: the converter the simulation models, so a stopped drive does not creep).
 //
 // Returns `FLEXARM_RT_OK`, or `FLEXARM_RT_ERROR_NULL_POINTER`, `…_MISALIGNED`,
 // `…_NOT_INITIALISED` (and then leaves `*out` alone). A bad reading is not an error: it
 // latches a fault and the controller makes a controlled stop (`out->state`, `out->fault`).
+//
+// **From an interrupt**: no function here is reentrant on one controller, and none blocks.
+// Step from the timer interrupt only, and let the interrupt be the only code that touches the
+// controller while it is enabled: it publishes what the main loop wants to see (copy
+// `out->state`, `out->fault` into `volatile` variables; `out` is the interrupt's own), and it
+// performs a reset the main loop asks for through a `volatile` flag, at the start of its next
+// tick (examples/firmware/firmware.c does exactly this). Calling [`flexarm_rt_status`],
+// [`flexarm_rt_reset`] or [`flexarm_rt_init`] from the main loop while the interrupt can fire
+// is a data race: mask the timer interrupt around such a call.
 //
 // # Safety
 // `ctrl` is null or points to a [`FlexarmRtController`] that was zeroed or initialised by
 // [`flexarm_rt_init`] and that nothing else uses during the call; `out` is null or points to a
 // writable [`FlexarmRtOutput`].
 int32_t flexarm_rt_step(struct FlexarmRtController *ctrl,
-                        double hub_rad,
-                        double deflection_rad,
-                        double accel_rad_s2,
+                        FlexarmRtReal hub_rad,
+                        FlexarmRtReal deflection_rad,
+                        FlexarmRtReal accel_rad_s2,
                         uint32_t sequence,
                         struct FlexarmRtOutput *out);
 
 // One tick from the raw 12-bit A/D codes (potentiometer, strain gauge, accelerometer), scaled
 // by the configuration's `*_units_per_count` and `*_zero_counts`; a code above 4095 is an
 // out-of-range fault. Otherwise as [`flexarm_rt_step`].
+//
+// **The rail codes 0 and 4095** are valid codes to the scaling; whether they fault is the
+// range check's (`hub_min_rad` … `acceleration_max_rad_s2`). The ranges `flexarm export`
+// writes sit 1.5 LSB inside full scale, so with an exported configuration a clipped reading
+// faults (`FLEXARM_RT_FAULT_OUT_OF_RANGE_*`): code 4095 (`+2047` LSB) and codes 0 and 1
+// (`−2048`, `−2047` LSB); codes 2 … 4094 (±2046 LSB about 2048) are readings.
 //
 // # Safety
 // As [`flexarm_rt_step`].
@@ -342,13 +402,15 @@ int32_t flexarm_rt_step_counts(struct FlexarmRtController *ctrl,
                                uint32_t sequence,
                                struct FlexarmRtOutput *out);
 
-// Restarts the motion at t = 0, clears every filter state and the latched fault.
+// Restarts the motion at t = 0, clears every filter state and the latched fault. From the
+// interrupt that steps, or with it masked (see [`flexarm_rt_step`]).
 //
 // # Safety
 // As `ctrl` of [`flexarm_rt_step`].
 int32_t flexarm_rt_reset(struct FlexarmRtController *ctrl);
 
-// The controller's state and latched fault, written to `*status`.
+// The controller's state and latched fault, written to `*status`. From the interrupt that
+// steps, or with it masked (see [`flexarm_rt_step`]).
 //
 // # Safety
 // As `ctrl` of [`flexarm_rt_step`]; `status` is null or points to a writable
@@ -364,6 +426,10 @@ const char *flexarm_rt_error_name(int32_t code);
 // NUL-terminated string; `"unknown"` for a code that is none.
 const char *flexarm_rt_fault_name(uint32_t fault);
 
+// The `FLEXARM_RT_ABI_VERSION` the library was built with (compare it with the header's, e.g.
+// to report a mismatch before `init`).
+uint32_t flexarm_rt_abi_version(void);
+
 // The library's version (`"0.1.0"`), a static NUL-terminated string.
 const char *flexarm_rt_version(void);
 
@@ -376,3 +442,19 @@ size_t flexarm_rt_controller_size(void);
 #endif  // __cplusplus
 
 #endif  /* FLEXARM_RT_H */
+
+#ifndef FLEXARM_RT_INIT
+/* Initialise `ctrl` from `config` (see flexarm_rt_init), passing this header's
+ * FLEXARM_RT_ABI_VERSION and struct sizes so that a library built from another header refuses
+ * (FLEXARM_RT_ERROR_ABI_MISMATCH) instead of misreading the config. */
+#define FLEXARM_RT_INIT(ctrl, config, error) \
+  flexarm_rt_init(FLEXARM_RT_ABI_VERSION, (ctrl), sizeof(*(ctrl)), (config), sizeof(*(config)), (error))
+
+/* "No limit" for velocity_limit_rad_s in either build: the largest finite FlexarmRtReal
+ * (FLEXARM_RT_NO_LIMIT in src/lib.rs). */
+#if defined(FLEXARM_RT_F32)
+#define FLEXARM_RT_NO_LIMIT 3.40282347e+38f
+#else
+#define FLEXARM_RT_NO_LIMIT 1.7976931348623157e+308
+#endif
+#endif /* FLEXARM_RT_INIT */

@@ -59,8 +59,8 @@ pub async fn method_not_allowed(method: axum::http::Method, uri: axum::http::Uri
     ApiError::new(
         StatusCode::METHOD_NOT_ALLOWED,
         format!(
-            "`{} {}` is not allowed: the API's scenario endpoints take POST, the page and \
-             /api/initial, /api/limits GET",
+            "`{} {}` is not allowed: the API's scenario endpoints take POST; the page, \
+             /api/initial, /api/limits and /api/examples take GET",
             method,
             uri.path()
         ),

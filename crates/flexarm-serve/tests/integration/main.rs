@@ -6,3 +6,4 @@ mod abuse;
 mod api;
 mod browser;
 mod conn;
+mod teach;
