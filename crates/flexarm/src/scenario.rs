@@ -28,6 +28,7 @@
 mod builder;
 mod checks;
 mod hardware;
+pub(crate) mod keys;
 pub(crate) mod reader;
 mod sections;
 mod shaper;
@@ -36,6 +37,7 @@ mod tests;
 
 pub use crate::diagnostic::ScenarioError;
 pub use builder::ScenarioBuilder;
+pub use keys::{Key, KeyValue, Origin};
 pub use sections::MAX_INTERVALS;
 
 use crate::feedback::FeedbackScheme;

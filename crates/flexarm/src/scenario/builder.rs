@@ -32,24 +32,24 @@ use flexarm_rt::Profile;
 #[derive(Clone, Debug, PartialEq)]
 #[must_use = "a builder does nothing until `build` is called"]
 pub struct ScenarioBuilder {
-    name: String,
-    plant: Apparatus,
-    beam: Option<Beam>,
-    beam_modes: Option<BeamModes>,
+    pub(super) name: String,
+    pub(super) plant: Apparatus,
+    pub(super) beam: Option<Beam>,
+    pub(super) beam_modes: Option<BeamModes>,
     /// `None`: the plant.
-    design_model: Option<Apparatus>,
-    command: Profile,
-    table: Option<std::sync::Arc<crate::table::CommandTable>>,
-    correction: Correction,
-    feedback: Option<FeedbackScheme>,
-    hardware: Option<HardwareSettings>,
-    simulation: SimulationSettings,
-    metrics: MetricSettings,
-    shapers: Vec<ShaperSpec>,
+    pub(super) design_model: Option<Apparatus>,
+    pub(super) command: Profile,
+    pub(super) table: Option<std::sync::Arc<crate::table::CommandTable>>,
+    pub(super) correction: Correction,
+    pub(super) feedback: Option<FeedbackScheme>,
+    pub(super) hardware: Option<HardwareSettings>,
+    pub(super) simulation: SimulationSettings,
+    pub(super) metrics: MetricSettings,
+    pub(super) shapers: Vec<ShaperSpec>,
 }
 
 impl ScenarioBuilder {
-    pub(super) fn from_scenario(s: &Scenario) -> Self {
+    pub(crate) fn from_scenario(s: &Scenario) -> Self {
         Self {
             name: s.name.clone(),
             plant: s.plant,

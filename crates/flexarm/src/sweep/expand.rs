@@ -1,19 +1,34 @@
-//! A combination's scenario: the base file's table with the varied keys set, validated.
+//! A combination's scenario: the validated base with the varied keys set on a copy (the typed
+//! path, [`super::typed`]), or — for keys without a typed setter, and for every error's
+//! located message — the base file's table with the varied keys set, parsed and validated.
 
 use super::spec::*;
+use super::typed::{pin_design_model, Typed};
 use crate::scenario::reader::Ctx;
 use crate::scenario::Scenario;
 use crate::Error;
 
-/// A sweep ready to run: the spec and the base scenario's TOML.
+/// A sweep ready to run: the spec, the validated base, and how a combination is made.
 #[derive(Clone, Debug)]
 pub struct Sweep {
     /// The parsed sweep file.
     pub spec: SweepSpec,
-    pub(super) base_table: toml::Table,
-    pub(super) base_file: String,
+    /// The base scenario, validated once (its design model pinned under
+    /// [`DesignModelRule::Nominal`]).
+    base: Scenario,
+    /// The typed path, when every varied key has a typed setter for this base.
+    pub(super) typed: Option<Typed>,
+    /// The base file's text path, for a sweep over a file.
+    text: Option<TextBase>,
+}
+
+/// A base scenario file's TOML table and what its combinations need to parse.
+#[derive(Clone, Debug)]
+pub(super) struct TextBase {
+    table: toml::Table,
+    file: String,
     /// The base's command table, read once: the path as written, as shown, and the text.
-    pub(super) table_file: Option<(String, String, String)>,
+    table_file: Option<(String, String, String)>,
 }
 
 impl Sweep {
@@ -90,12 +105,56 @@ impl Sweep {
             }
             _ => None,
         };
-        Ok(Self {
-            spec,
-            base_table,
-            base_file: base_file.to_string(),
+        let mut table = base_table;
+        if spec.design_model == DesignModelRule::Nominal {
+            pin_design_model(&mut table, &base, &spec.axes);
+        }
+        let typed = if table_file.is_some() {
+            None
+        } else {
+            Typed::for_file(&base, &table, &spec.axes, spec.design_model)
+        };
+        let text = TextBase {
+            table,
+            file: base_file.to_string(),
             table_file,
-        })
+        };
+        Ok(Self::from_parts(spec, base, typed, Some(text)))
+    }
+
+    pub(super) fn from_parts(
+        spec: SweepSpec,
+        base: Scenario,
+        typed: Option<Typed>,
+        text: Option<TextBase>,
+    ) -> Self {
+        Self {
+            spec,
+            base,
+            typed,
+            text,
+        }
+    }
+
+    /// The base scenario, validated (under [`DesignModelRule::Nominal`] its design model is
+    /// every combination's, unless a `design_model.*` key is varied).
+    pub fn base(&self) -> &Scenario {
+        &self.base
+    }
+
+    /// Whether combinations are made on a typed copy of the base (no TOML text per
+    /// combination); otherwise each is parsed from the base file's text with its keys set.
+    pub fn is_typed(&self) -> bool {
+        self.typed.is_some()
+    }
+
+    /// Whether the sweep varies a key of the simulated plant (`servo.*`, `arm.*`): then
+    /// [`SweepSpec::design_model`] decides what the correction is designed for.
+    pub fn varies_plant(&self) -> bool {
+        self.spec
+            .axes
+            .iter()
+            .any(|a| a.key.starts_with("servo.") || a.key.starts_with("arm."))
     }
 
     /// The scenario of combination `i`.
@@ -110,17 +169,38 @@ impl Sweep {
             .map_err(|e| self.locate(e, i, &idx))
     }
 
-    /// The base scenario with axis `a` set to its value `j` for each `(a, j)` of `setting`.
+    /// The base scenario with axis `a` set to its value `j` for each `(a, j)` of `setting`:
+    /// typed when it can be; the text path for the rest and for every error (its messages are
+    /// the parser's, located in the base file and re-located in the sweep file).
     fn scenario_with(&self, setting: &[(usize, usize)], what: &str) -> Result<Scenario, Error> {
-        let mut table = self.base_table.clone();
+        if let Some(t) = &self.typed {
+            match t.scenario(setting) {
+                Ok(s) => return Ok(s),
+                Err(e) if self.text.is_none() => return Err(e),
+                Err(_) => {}
+            }
+        }
+        self.text_scenario_with(setting, what)
+    }
+
+    /// [`Sweep::scenario_with`] through the base file's text only.
+    pub(super) fn text_scenario_with(
+        &self,
+        setting: &[(usize, usize)],
+        what: &str,
+    ) -> Result<Scenario, Error> {
+        let Some(tb) = &self.text else {
+            return Err(Error::invalid("sweep", "a sweep in code has no text path"));
+        };
+        let mut table = tb.table.clone();
         for &(a, j) in setting {
             let axis = &self.spec.axes[a];
             set_path(&mut table, &axis.key, axis.values[j].to_toml());
         }
         let text = toml::to_string(&table)
             .map_err(|e| self.spec.base_error(format!("cannot write {what}: {e}")))?;
-        let label = format!("{} ({what})", self.base_file);
-        match &self.table_file {
+        let label = format!("{} ({what})", tb.file);
+        match &tb.table_file {
             None => Scenario::from_toml_str(&text, &label),
             Some((written, shown, table)) => {
                 let read = |p: &str| -> Result<(String, String), String> {
@@ -214,7 +294,9 @@ impl Sweep {
 
     /// Re-locates a combination's scenario error at the sweep file's value that caused it.
     pub(super) fn locate(&self, e: Error, i: usize, idx: &[usize]) -> Error {
-        let Error::Scenario(se) = &e else { return e };
+        let Error::Scenario(se) = &e else {
+            return self.locate_typed(e, i, idx);
+        };
         let ctx = Ctx {
             src: &self.spec.source,
             file: &self.spec.file,
@@ -268,6 +350,51 @@ impl Sweep {
                 )
                 .into(),
         }
+    }
+}
+
+impl Sweep {
+    /// Locates a typed combination's error (a sweep in code) at the value of the axis whose
+    /// key it names (or shares a section with; else the first axis).
+    fn locate_typed(&self, e: Error, i: usize, idx: &[usize]) -> Error {
+        let named = match &e {
+            Error::InvalidParameter { name, .. } => name.clone(),
+            Error::InvalidScenario { key, .. } => key.clone(),
+            _ => String::new(),
+        };
+        let axes = &self.spec.axes;
+        let a = axes
+            .iter()
+            .position(|a| !named.is_empty() && a.key.ends_with(named.as_str()))
+            .or_else(|| {
+                let section = named.split('.').next().unwrap_or("");
+                axes.iter()
+                    .position(|a| a.key.split('.').next() == Some(section))
+            })
+            .unwrap_or(0);
+        let setting: Vec<String> = axes
+            .iter()
+            .zip(idx)
+            .map(|(a, &j)| format!("{} = {}", a.key, a.values[j].to_cell()))
+            .collect();
+        let ctx = Ctx {
+            src: &self.spec.source,
+            file: &self.spec.file,
+        };
+        let axis = &axes[a];
+        ctx.error(
+            axis.spans[idx[a]].clone(),
+            &format!("vary.{}", axis.key),
+            format!(
+                "combination {} of {} ({}) is not a valid scenario: {e}",
+                i + 1,
+                self.spec.len(),
+                setting.join(", ")
+            ),
+            "this value",
+            None,
+        )
+        .into()
     }
 }
 

@@ -33,9 +33,13 @@ mod shard;
 mod spec;
 #[cfg(test)]
 mod tests;
+mod typed;
+#[cfg(test)]
+mod typed_tests;
 
 pub use expand::Sweep;
 pub use plot::PlotData;
 pub use row::{evaluate, ResultColumn, SweepRow, COMBINATION_COLUMN, RESULT_COLUMNS};
 pub use shard::Shard;
 pub use spec::*;
+pub use typed::{SweepBase, SweepBuilder};

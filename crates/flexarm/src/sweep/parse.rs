@@ -85,6 +85,27 @@ impl SweepSpec {
                 }
             },
         };
+        let design_model = match root.get_key_value("design_model") {
+            None => DesignModelRule::Nominal,
+            Some((_, v)) => match v.get_ref() {
+                DeValue::String(s) if DesignModelRule::parse(s).is_some() => {
+                    DesignModelRule::parse(s).unwrap_or_default()
+                }
+                _ => {
+                    return Err(ctx.error(
+                        v.span(),
+                        "design_model",
+                        format!(
+                            "`design_model` must be one of {}: whether each combination's \
+                             correction is designed for the base's design model or for its own plant",
+                            list(DesignModelRule::NAMES)
+                        ),
+                        "unknown",
+                        None,
+                    ))
+                }
+            },
+        };
         let Some((vk, vary)) = root.get_key_value("vary") else {
             return Err(ctx.error(
                 0..0,
@@ -147,6 +168,7 @@ impl SweepSpec {
         Ok(Self {
             base,
             combine,
+            design_model,
             axes,
             plot,
             source: text.to_string(),
@@ -187,6 +209,34 @@ impl SweepSpec {
             .zip(&self.axes)
             .map(|(j, a)| &a.values[j])
             .collect()
+    }
+
+    /// The sweep file's text (for a sweep made in code, the text a file would have).
+    pub fn text(&self) -> &str {
+        &self.source
+    }
+
+    /// An error located at axis `a` (its first value).
+    pub(super) fn key_error(
+        &self,
+        a: usize,
+        message: String,
+        label: &str,
+        help: Option<String>,
+    ) -> Error {
+        let ctx = Ctx {
+            src: &self.source,
+            file: &self.file,
+        };
+        let axis = &self.axes[a];
+        ctx.error(
+            axis.spans[0].clone(),
+            &format!("vary.{}", axis.key),
+            message,
+            label,
+            help,
+        )
+        .into()
     }
 
     /// An error located at the sweep file's `base` value.

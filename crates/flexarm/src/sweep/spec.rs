@@ -11,6 +11,75 @@ pub enum Combine {
     Zip,
 }
 
+/// Whether a sweep's design model follows the varied plant or stays nominal (`design_model`
+/// in a sweep file). The correction, a shaper's design point and the board's controller are
+/// designed from the design model, so this decides what a sweep over plant keys measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DesignModelRule {
+    /// The base scenario's design model, pinned: every combination is designed for the
+    /// nominal plant, whatever plant it simulates (a robustness study). Varied
+    /// `design_model.*` keys still set it. The default: a sweep over the plant never silently
+    /// redesigns the correction for the true plant.
+    #[default]
+    Nominal,
+    /// What a scenario file means: the design-model keys the base does not set take each
+    /// combination's plant values (the correction is redesigned for every plant).
+    FollowsPlant,
+}
+
+impl DesignModelRule {
+    /// The names accepted in a sweep file.
+    pub const NAMES: &'static [&'static str] = &["nominal", "follows_plant"];
+
+    /// The name as written in a sweep file.
+    pub fn name(self) -> &'static str {
+        match self {
+            DesignModelRule::Nominal => "nominal",
+            DesignModelRule::FollowsPlant => "follows_plant",
+        }
+    }
+
+    /// One line for a sweep's output: what the design model did.
+    pub fn describe(self) -> &'static str {
+        match self {
+            DesignModelRule::Nominal => {
+                "nominal: every combination is designed for the base scenario's design model \
+                 (set `design_model = \"follows_plant\"` in the sweep file to redesign for each plant)"
+            }
+            DesignModelRule::FollowsPlant => {
+                "follows_plant: the design-model keys the base does not set take each \
+                 combination's plant values (the correction is redesigned for every plant)"
+            }
+        }
+    }
+
+    pub(super) fn parse(s: &str) -> Option<Self> {
+        match s {
+            "nominal" => Some(DesignModelRule::Nominal),
+            "follows_plant" => Some(DesignModelRule::FollowsPlant),
+            _ => None,
+        }
+    }
+}
+
+impl From<f64> for SweepValue {
+    fn from(x: f64) -> Self {
+        SweepValue::Number(x)
+    }
+}
+
+impl From<&str> for SweepValue {
+    fn from(s: &str) -> Self {
+        SweepValue::Text(s.to_string())
+    }
+}
+
+impl From<String> for SweepValue {
+    fn from(s: String) -> Self {
+        SweepValue::Text(s)
+    }
+}
+
 /// One value a key takes.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SweepValue {
@@ -118,6 +187,8 @@ pub struct SweepSpec {
     pub base: String,
     /// Grid or zip.
     pub combine: Combine,
+    /// Whether the design model follows the varied plant (`design_model`; default nominal).
+    pub design_model: DesignModelRule,
     /// The varied keys, in file order.
     pub axes: Vec<Axis>,
     /// The optional plot.
@@ -130,5 +201,5 @@ pub struct SweepSpec {
 /// The column names that follow the varied keys in `sweep.csv`, in order.
 pub use crate::limits::MAX_COMBINATIONS;
 
-pub(super) const TOP_KEYS: &[&str] = &["base", "combine", "vary", "plot"];
+pub(super) const TOP_KEYS: &[&str] = &["base", "combine", "design_model", "vary", "plot"];
 pub(super) const RANGE_KEYS: &[&str] = &["from", "to", "steps", "scale"];
