@@ -14,6 +14,10 @@ pub struct Args {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// List the scenario's keys instead (key, value, unit, default or set, what it is), from
+    /// the library's one key table (`Scenario::keys`); with `--json`, an array of objects.
+    #[arg(long)]
+    pub keys: bool,
 }
 
 /// Runs `flexarm params`.
@@ -22,6 +26,9 @@ pub struct Args {
 /// An unreadable or invalid scenario.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let s = load::scenario(args.scenario.as_deref())?;
+    if args.keys {
+        return print_keys(&s, args.json);
+    }
     let report = flexarm::json::params(&s);
     if args.json {
         let bytes = crate::io::json_pretty(&report)?;
@@ -29,6 +36,49 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     } else {
         crate::console::print(&table(&report))?;
     }
+    Ok(())
+}
+
+/// `--keys`: the scenario's keys as a table or a JSON array.
+fn print_keys(s: &flexarm::Scenario, json: bool) -> anyhow::Result<()> {
+    use flexarm::scenario::{KeyValue, Origin};
+    let keys = s.keys();
+    let origin = |o: Origin| match o {
+        Origin::Default => "default",
+        Origin::Set => "set",
+    };
+    if json {
+        let rows: Vec<serde_json::Value> = keys
+            .iter()
+            .map(|k| {
+                let value = match &k.value {
+                    KeyValue::Number(x) => serde_json::json!(x),
+                    KeyValue::Text(t) => serde_json::json!(t),
+                };
+                serde_json::json!({
+                    "key": k.key, "value": value, "unit": k.unit,
+                    "origin": origin(k.origin), "doc": k.doc,
+                })
+            })
+            .collect();
+        let bytes = crate::io::json_pretty(&rows)?;
+        crate::console::print(&String::from_utf8_lossy(&bytes))?;
+        return Ok(());
+    }
+    let width = keys.iter().map(|k| k.key.len()).max().unwrap_or(0);
+    let mut out = String::new();
+    for k in &keys {
+        let value = format!("{} {}", k.value, k.unit);
+        let _ = writeln!(
+            out,
+            "{:width$}  {:<22} {:<8} {}",
+            k.key,
+            value.trim_end(),
+            origin(k.origin),
+            k.doc
+        );
+    }
+    crate::console::print(&out)?;
     Ok(())
 }
 

@@ -156,6 +156,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if plotted {
         crate::outln!("plot: {}", args.out.join(OUTPUT_SET[2]).display());
     }
+    if sweep.varies_plant() {
+        crate::outln!("design model: {}", sweep.spec.design_model.describe());
+    }
     Ok(())
 }
 

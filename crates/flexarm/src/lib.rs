@@ -32,6 +32,20 @@ pub mod table;
 
 pub use error::Error;
 
+// The vocabulary, at the crate root: a scenario, what runs it, and the types it is made of
+// (each stays at its module's path too).
+pub use command::Profile;
+pub use feedback::FeedbackScheme;
+pub use feedforward::Correction;
+pub use freq::Analysis;
+pub use hardware::HardwareSettings;
+pub use metrics::Metrics;
+pub use plant::{Apparatus, Arm, Beam, Servo};
+pub use response::SimResult;
+pub use run::{analyze, simulate, Simulation};
+pub use scenario::{Scenario, ScenarioBuilder};
+pub use sweep::{Shard, Sweep, SweepSpec};
+
 /// Degrees per radian; the only place the conversion factor is written.
 pub const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 /// Radians per degree.

@@ -384,3 +384,33 @@ fn issue13_servo_position_analysis_nichols_and_sampled_sensitivity() {
         &csv[..80]
     );
 }
+
+/// Issue 22: `params --keys` lists the scenario's keys from the library's key table, with
+/// their values in the file's units and whether each is the default.
+#[test]
+fn params_keys_lists_the_scenarios_keys() {
+    let v = json(&flexarm(&[
+        "params",
+        &example("fig08-quintic-full.toml"),
+        "--keys",
+        "--json",
+    ]));
+    let rows = v.as_array().expect("an array");
+    let get = |key: &str| {
+        rows.iter()
+            .find(|r| r["key"] == key)
+            .unwrap_or_else(|| panic!("no `{key}`"))
+    };
+    assert_eq!(get("command.profile")["value"], "quintic");
+    assert_eq!(get("feedforward.correction")["value"], "full");
+    assert_eq!(get("feedforward.correction")["origin"], "set");
+    assert_eq!(get("arm.mass_kg")["unit"], "kg");
+    assert!((get("command.distance_deg")["value"].as_f64().unwrap() - 45.0).abs() < 1e-12);
+    // A quintic has no acceleration key.
+    assert!(rows
+        .iter()
+        .all(|r| r["key"] != "command.acceleration_deg_s2"));
+    let text = stdout(&flexarm(&["params", "--keys"]));
+    assert!(text.contains("servo.gain_per_s"), "{text}");
+    assert!(text.contains("default"), "{text}");
+}

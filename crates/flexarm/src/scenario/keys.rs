@@ -292,10 +292,6 @@ fn default_of(field: Field, s: &Scenario) -> Option<KeyValue> {
         Field::DmArmMass => value_of(Field::ArmMass, s),
         Field::DmArmStiffness => value_of(Field::ArmStiffness, s),
         Field::DmArmDamping => value_of(Field::ArmDamping, s),
-        Field::Profile => text("quadratic_spline"),
-        Field::DistanceDeg => num(45.0),
-        Field::CommandDurationS => num(1.75),
-        Field::AccelerationDegS2 => num(120.0),
         Field::Scheme => None,
         Field::LeadS => num(paper::LEAD_S),
         Field::PdS => num(paper::PD_S),
@@ -332,7 +328,14 @@ impl Scenario {
         KEYS.iter()
             .filter_map(|d| {
                 let value = value_of(d.field, self)?;
-                let origin = if default_of(d.field, self).as_ref() == Some(&value) {
+                // Within 1e-12 relative: degrees converted to radians and back (45 deg, π/4).
+                let same = match (default_of(d.field, self), &value) {
+                    (Some(KeyValue::Number(a)), KeyValue::Number(b)) => {
+                        (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+                    }
+                    (a, b) => a.as_ref() == Some(b),
+                };
+                let origin = if same {
                     Origin::Default
                 } else {
                     Origin::Set
@@ -613,5 +616,40 @@ impl Draft {
             b.metrics.settling_band_rad = band * RAD_PER_DEG;
         }
         self.builder.build()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Writing every key `keys()` lists, with its value, into a file gives the same values back
+    /// (so the table's keys are the parser's, in its units); every key of the table is one the
+    /// parser accepts.
+    #[test]
+    fn keys_round_trip_through_a_scenario_file() {
+        let files = [
+            "[arm]\nmass_kg = 0.9\n[command]\nprofile = \"quintic\"\nduration_s = 2.0\n[feedforward]\ncorrection = \"full\"\n",
+            "[feedback]\nscheme = \"double_lead\"\nlead_s = 0.1\n[metrics]\nsettling_band_deg = 1.0\n",
+            "[feedback]\nscheme = \"pd_forward\"\n[design_model.arm]\nmass_kg = 0.5\n[simulation]\nstep_s = 0.002\n",
+        ];
+        for f in files {
+            let s = Scenario::from_toml_str(f, "k.toml").unwrap();
+            let mut table = toml::Table::new();
+            for k in s.keys() {
+                let v = match &k.value {
+                    KeyValue::Number(x) => toml::Value::Float(*x),
+                    KeyValue::Text(t) => toml::Value::String(t.clone()),
+                };
+                crate::sweep::set_path_for_tests(&mut table, k.key, v);
+            }
+            let text = toml::to_string(&table).unwrap();
+            let back = Scenario::from_toml_str(&text, "k.toml")
+                .unwrap_or_else(|e| panic!("{f}\n{text}\n{e}"));
+            assert_eq!(back.keys(), s.keys(), "{text}");
+        }
+        let paper = Scenario::paper_default();
+        assert!(paper.keys().iter().all(|k| k.origin == Origin::Default));
+        assert_eq!(KEYS.len(), 22);
     }
 }

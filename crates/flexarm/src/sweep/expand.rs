@@ -399,7 +399,7 @@ impl Sweep {
 }
 
 /// Sets `a.b.c = value` in a TOML table, creating tables on the way.
-pub(super) fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) {
+pub(crate) fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) {
     let mut parts: Vec<&str> = path.split('.').collect();
     let last = parts.pop().unwrap_or(path);
     let mut t = table;
