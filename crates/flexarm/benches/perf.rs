@@ -215,5 +215,76 @@ fn sweep(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, step, discretisation, scenario, frequency, sweep);
+/// Issue 22 "near the limit": in one run, a paper scenario's sweep combination (made, validated,
+/// simulated 5 s at 1 ms with its metrics) by the typed path and by the text path, beside 8
+/// simulations of the same 5001 steps in the 8-lane kernel. Per element: one scenario.
+fn near_limit(c: &mut Criterion) {
+    let base = std::fs::read_to_string(
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples/fig06-spline-simple.toml"),
+    )
+    .unwrap();
+    let spec = flexarm::sweep::SweepSpec::from_toml_str(
+        "base = \"fig06\"\n[vary]\n\"arm.mass_kg\" = { from = 0.3, to = 1.2, steps = 10 }\n\"arm.damping_ratio\" = { from = 0.005, to = 0.04, steps = 10 }\n",
+        "bench",
+    )
+    .unwrap();
+    let sw = flexarm::sweep::Sweep::new(spec, &base, "fig06").unwrap();
+    assert!(sw.is_typed());
+    let n = sw.spec.len();
+    let mut g = c.benchmark_group("near_limit");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("typed_combination_with_metrics", |b| {
+        b.iter(|| {
+            for i in 0..n {
+                black_box(sw.evaluate(i).unwrap());
+            }
+        })
+    });
+    g.bench_function("text_combination_with_metrics", |b| {
+        b.iter(|| {
+            for i in 0..n {
+                let s = sw.text_scenario(i).unwrap();
+                black_box(flexarm::sweep::evaluate(i, &s).unwrap());
+            }
+        })
+    });
+    g.bench_function("typed_combination_only", |b| {
+        b.iter(|| {
+            for i in 0..n {
+                black_box(sw.scenario(i).unwrap());
+            }
+        })
+    });
+    let foh = full_state_servo_loop().discretize_foh(0.001).unwrap();
+    let lanes = Lanes4::<2>::new(&vec![foh.clone(); 8]).unwrap();
+    g.throughput(Throughput::Elements(8));
+    g.bench_function("lanes8_5001_steps", |b| {
+        b.iter(|| {
+            lanes.run(
+                [[Lane::ZERO; 2]; 4],
+                5001,
+                |k, ub, ue| {
+                    ub.fill(Lane::splat(k as f64 * 1e-3));
+                    ue.fill(Lane::splat((k + 1) as f64 * 1e-3));
+                },
+                |_, x| {
+                    black_box(x);
+                },
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    step,
+    discretisation,
+    scenario,
+    frequency,
+    sweep,
+    near_limit
+);
 criterion_main!(benches);

@@ -335,11 +335,7 @@ impl Scenario {
                     }
                     (a, b) => a.as_ref() == Some(b),
                 };
-                let origin = if same {
-                    Origin::Default
-                } else {
-                    Origin::Set
-                };
+                let origin = if same { Origin::Default } else { Origin::Set };
                 Some(Key {
                     key: d.key,
                     value,

@@ -183,6 +183,17 @@ impl Sweep {
         self.text_scenario_with(setting, what)
     }
 
+    /// Combination `i` through the base file's text only (what every combination cost before
+    /// typed sweeps): for benchmarks and comparisons.
+    ///
+    /// # Errors
+    /// As [`Sweep::scenario`], unlocated; a sweep made in code has no text path.
+    #[doc(hidden)]
+    pub fn text_scenario(&self, i: usize) -> Result<Scenario, Error> {
+        let setting: Vec<(usize, usize)> = self.spec.indices(i).into_iter().enumerate().collect();
+        self.text_scenario_with(&setting, "sweep combination")
+    }
+
     /// [`Sweep::scenario_with`] through the base file's text only.
     pub(super) fn text_scenario_with(
         &self,

@@ -235,3 +235,61 @@ fn no_crate_has_a_module_cycle() {
         failures.join("\n")
     );
 }
+
+/// The modules of `ARCHITECTURE.md`'s table "Inside `flexarm`", in row order (bottom layer
+/// first): the second column's name in backticks, a trailing `/` dropped.
+fn architecture_rows() -> Vec<String> {
+    let text = std::fs::read_to_string(crates_dir().join("../ARCHITECTURE.md")).unwrap();
+    let start = text
+        .find("### Inside `flexarm`")
+        .expect("ARCHITECTURE.md has the section \"Inside `flexarm`\"");
+    let mut rows = Vec::new();
+    for line in text[start..].lines().skip(1) {
+        if line.starts_with("### ") || line.starts_with("## ") {
+            break;
+        }
+        let cells: Vec<&str> = line.split('|').collect();
+        if cells.len() < 4 {
+            continue;
+        }
+        let cell = cells[2].trim();
+        if let Some(name) = cell.strip_prefix('`').and_then(|c| c.split('`').next()) {
+            rows.push(name.trim_end_matches('/').to_string());
+        }
+    }
+    rows
+}
+
+/// Issue 22: `ARCHITECTURE.md`'s rows are the layer order of `crates/flexarm`: every top-level
+/// module has a row, and a module uses only modules in rows above it.
+#[test]
+fn architecture_rows_are_the_layer_order() {
+    let rows = architecture_rows();
+    let rank = |m: &str| rows.iter().position(|r| r == m);
+    let g = graph(&crates_dir().join("flexarm/src"));
+    let mut problems = Vec::new();
+    for (from, tos) in &g {
+        let Some(rf) = rank(from) else {
+            problems.push(format!("`{from}` has no row in ARCHITECTURE.md"));
+            continue;
+        };
+        for to in tos {
+            if let Some(rt) = rank(to) {
+                if rt >= rf {
+                    problems.push(format!(
+                        "`{from}` uses `{to}`, which is not in a row above it"
+                    ));
+                }
+            }
+        }
+    }
+    for r in &rows {
+        if !g.contains_key(r) {
+            problems.push(format!(
+                "ARCHITECTURE.md names `{r}`, which is no module of crates/flexarm/src"
+            ));
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+    assert!(rows.len() >= 25, "{rows:?}");
+}
