@@ -1,6 +1,6 @@
 //! Times flexarm on the tasks of `bench/compare` and prints one JSON object (seconds per task,
 //! best of many runs). Run by `bench/compare/run`; by hand:
-//! `cargo run --release -p flexarm --example bench_tasks`.
+//! `cargo run --release -p flexarm-kernels --example bench_tasks`.
 
 use flexarm::feedforward::Correction;
 use flexarm::lti::{Continuous, StateSpace};
