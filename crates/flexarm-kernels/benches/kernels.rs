@@ -69,7 +69,6 @@ fn frequency(c: &mut Criterion) {
         });
     }
     g.finish();
-
 }
 
 /// Issue 22 "near the limit": in one run, a paper scenario's sweep combination (made, validated,

@@ -52,4 +52,3 @@ fn the_frequency_response_does_not_allocate() {
     let many = allocation_counter::measure(|| f.eval_into(&omega, &mut re, &mut im).unwrap());
     assert_eq!(few.count_total, many.count_total);
 }
-
