@@ -25,14 +25,22 @@
 //! - **reach_time_s** — the first instant the arm comes within `±band` of the target
 //!   (interpolated as above); `None` if it never does. "45 deg reached in 2.5 s" in the paper.
 //! - **residual_vibration_deg** — half the arm's peak-to-peak, `(max y − min y)/2`, over the
-//!   samples in the window `[w, t_N]`, `w = max(t_N − 1 s, T)`: the last second of the run, or
-//!   all of the run after the command ended if that is shorter. If the run ends before the
+//!   samples in the window `[w, t_N]`, `w = max(t_N − 1 s, T_m)`: the last second of the run, or
+//!   all of the run after the move ended if that is shorter, `T_m` the end of the move (`T`
+//!   plus the shaper's last impulse time, [`crate::run::metrics`]; `T` for bare columns). If the run ends before the
 //!   command does, the window is the last second of the run (`w = max(t_N − 1 s, 0)`), which
 //!   then also contains motion. The window start is reported as `residual_window_start_s`. A
 //!   slow drift towards the target counts too: it is the arm's spread in the window.
+//! - **residual_amplitude_deg** — the exact amplitude of the tip's free ringing at the end of
+//!   the move `t_e` (the profile's end plus the shaper's last impulse), from the loop's state
+//!   there projected on each lightly damped mode (left eigenvectors), summed over those modes
+//!   ([`residual`]). Unlike the window metric it holds no creep and no motion, and it does not
+//!   depend on the run's length. `None` for the sampled-data run.
 //! - **peak_command_deg** — the corrected command's largest value in the direction of the move,
 //!   `sgn·max_k sgn·y_cor,k` (right-hand limits at jumps).
 //! - **max_tracking_error_deg** — `max_k |y_k − y_c,k|`, the arm against the desired motion.
+
+pub mod residual;
 
 use crate::command::{Profile, ProfileKind};
 use crate::response::SimResult;
@@ -51,6 +59,11 @@ pub struct Metrics {
     pub settling_time_s: Option<f64>,
     /// Half the arm's peak-to-peak over the last second of the run, after the command ended (deg).
     pub residual_vibration_deg: f64,
+    /// The exact amplitude of the tip's free ringing at the end of the move, summed over the
+    /// loop's lightly damped modes ([`residual::residual_vibration`]; deg); `None` where the
+    /// run does not carry it (metrics of bare columns, the sampled-data run). Filled by
+    /// [`crate::run::metrics`].
+    pub residual_amplitude_deg: Option<f64>,
     /// Largest corrected command (deg).
     pub peak_command_deg: f64,
     /// Largest |arm − command| (deg).
@@ -124,6 +137,20 @@ pub fn compute(
     settings: &MetricSettings,
     step_s: f64,
 ) -> Result<Metrics, Error> {
+    compute_for_move(result, profile, settings, step_s, profile.duration_s())
+}
+
+/// As [`compute`], for a move that ends at `move_end_s` ([`Accumulator::for_move`]).
+///
+/// # Errors
+/// As [`compute`].
+pub fn compute_for_move(
+    result: &SimResult,
+    profile: &Profile,
+    settings: &MetricSettings,
+    step_s: f64,
+    move_end_s: f64,
+) -> Result<Metrics, Error> {
     let n = result.len();
     if n == 0 {
         return Err(Error::Dimension {
@@ -139,7 +166,7 @@ pub fn compute(
         result.servo_rad(),
         result.arm_rad(),
     );
-    let mut acc = Accumulator::new(profile, settings, step_s, t[n - 1]);
+    let mut acc = Accumulator::for_move(profile, settings, step_s, t[n - 1], move_end_s);
     for k in 0..n {
         acc.push(t[k], command[k], corrected[k], servo[k], arm[k]);
     }
@@ -196,9 +223,23 @@ impl Accumulator {
     /// An empty accumulator for a run of the command `profile`, sampled every `step_s` (s),
     /// whose last sample is at `t_end_s`, with the settling band of `settings`.
     pub fn new(profile: &Profile, settings: &MetricSettings, step_s: f64, t_end_s: f64) -> Self {
+        Self::for_move(profile, settings, step_s, t_end_s, profile.duration_s())
+    }
+
+    /// As [`Accumulator::new`], for a move that ends at `move_end_s` (s) rather than with the
+    /// profile: a shaped command ends at the profile's end plus the shaper's last impulse, and
+    /// the window of `residual_vibration_deg` starts there.
+    pub fn for_move(
+        profile: &Profile,
+        settings: &MetricSettings,
+        step_s: f64,
+        t_end_s: f64,
+        move_end_s: f64,
+    ) -> Self {
         let p = profile;
         let d = p.distance_rad();
         let tc = p.duration_s();
+        let tm = move_end_s.max(tc);
         let lag_mode = if p.kind() == ProfileKind::Step {
             LagMode::Zero
         } else if let Some((t1, t2)) = cruise_interval(p) {
@@ -206,8 +247,8 @@ impl Accumulator {
         } else {
             LagMode::PeakSpeed(0.5 * tc)
         };
-        let window_start = if tc < t_end_s {
-            (t_end_s - 1.0).max(tc)
+        let window_start = if tm < t_end_s {
+            (t_end_s - 1.0).max(tm)
         } else {
             (t_end_s - 1.0).max(0.0)
         };
@@ -314,6 +355,7 @@ impl Accumulator {
             max_tracking_error_deg: self.tracking * DEG_PER_RAD,
             reach_time_s: self.reach,
             residual_window_start_s: self.window_start,
+            residual_amplitude_deg: None,
             peak_servo_velocity_deg_s: None,
         }
     }
@@ -420,6 +462,7 @@ mod tests {
             max_tracking_error_deg: tracking * DEG_PER_RAD,
             reach_time_s: reach,
             residual_window_start_s: w0,
+            residual_amplitude_deg: None,
             peak_servo_velocity_deg_s: None,
         })
     }

@@ -237,17 +237,47 @@ fn simulate_sampled(s: &Scenario, hw: &HardwareSettings) -> Result<SampledResult
 ///
 /// # Errors
 /// As [`metrics::compute`].
+/// The window of `residual_vibration_deg` starts at the end of the shaped move, and
+/// `residual_amplitude_deg` is [`metrics::residual::residual_vibration`] (`None` where that is
+/// unsupported: `[hardware]`, a command that does not come to rest).
+///
+/// # Errors
+/// As [`metrics::compute`]; those of [`metrics::residual::residual_vibration`] other than
+/// [`Error::Unsupported`].
 pub fn metrics(r: &SimResult, s: &Scenario) -> Result<Metrics, Error> {
-    let mut m = metrics::compute(r, &s.command, &s.metrics, s.simulation.step_s)?;
+    let mut m = metrics::compute_for_move(
+        r,
+        &s.command,
+        &s.metrics,
+        s.simulation.step_s,
+        move_end_s(s),
+    )?;
     m.peak_servo_velocity_deg_s = r
         .peak_servo_velocity_rad_s()
         .map(|v| v * crate::DEG_PER_RAD);
+    m.residual_amplitude_deg = match metrics::residual::residual_vibration(s) {
+        Ok(v) => v.map(|v| v.amplitude_rad() * crate::DEG_PER_RAD),
+        Err(Error::Unsupported { .. }) => None,
+        Err(e) => return Err(e),
+    };
     Ok(m)
 }
 
-/// An accumulator of the metrics of a run of `s` whose last sample is at `t_end_s`.
+/// The end of the move (s): the profile's end plus the shaper's last impulse time.
+pub fn move_end_s(s: &Scenario) -> f64 {
+    s.command().duration_s() + s.impulses().duration_s()
+}
+
+/// An accumulator of the metrics of a run of `s` whose last sample is at `t_end_s` (the
+/// window starting at the end of the shaped move).
 pub fn metrics_accumulator(s: &Scenario, t_end_s: f64) -> metrics::Accumulator {
-    metrics::Accumulator::new(&s.command, &s.metrics, s.simulation.step_s, t_end_s)
+    metrics::Accumulator::for_move(
+        &s.command,
+        &s.metrics,
+        s.simulation.step_s,
+        t_end_s,
+        move_end_s(s),
+    )
 }
 
 /// The stability of the loop a scenario runs (module docs): for arm-tip feedback the

@@ -463,7 +463,7 @@ fn least_damped_pair(poles: &[crate::lti::Complex]) -> Option<crate::lti::Comple
 /// b_k e^{σ_k τ} sin ω_k τ (+ c_j e^{p_j τ} for the real poles)`, `τ = t − t[0]`, every pole
 /// of `poles` a basis function except those decayed below 10⁻¹² over the window. A fit of a
 /// known model, not a differentiation of the signal.
-fn modal_amplitudes(
+pub(crate) fn modal_amplitudes(
     t: &[f64],
     e: &[f64],
     poles: &[crate::lti::Complex],
