@@ -1,7 +1,7 @@
 //! `flexarm shaper SCENARIO --out DIR`: the robustness of the scenario's input shaper and of
 //! the paper's corrections on the same plant ([`flexarm::sensitivity`]). Writes
-//! `sensitivity.csv` (the residual in per cent of the unshaped move against ω/ω_design, then
-//! against ζ), `sensitivity.svg/png` (the two panels) and `shaper.json` (duration, bands,
+//! `sensitivity.csv` (the exact residual in per cent of the unshaped move against ω/ω_ref, then
+//! against ζ, and beside it what a 1 s window sees), `sensitivity.svg/png` (the two panels) and `shaper.json` (duration, bands,
 //! impulses, smoothing); prints the same as a table. On an arm-tip feedback scenario also
 //! `loop_modes.csv` and `loop_modes.svg/png`: what the shaper, designed as stated, on the arm and
 //! on the closed loop, leaves of the loop's lightly damped pole pairs
@@ -80,6 +80,9 @@ fn csv(a: &Sensitivity) -> anyhow::Result<String> {
     for m in &a.methods {
         text.push_str(&format!(",{}_pct", m.method.name()));
     }
+    for m in &a.methods {
+        text.push_str(&format!(",{}_window_pct", m.method.name()));
+    }
     text.push('\n');
     let zeta = a.damping_plant;
     for (i, r) in a.ratio.iter().enumerate() {
@@ -87,12 +90,18 @@ fn csv(a: &Sensitivity) -> anyhow::Result<String> {
         for m in &a.methods {
             text.push_str(&format!(",{}", opt_text(m.vs_ratio_pct[i])));
         }
+        for m in &a.methods {
+            text.push_str(&format!(",{}", opt_text(m.window_vs_ratio_pct[i])));
+        }
         text.push('\n');
     }
     for (i, z) in a.damping_ratio.iter().enumerate() {
         text.push_str(&format!("damping,1,{z}"));
         for m in &a.methods {
             text.push_str(&format!(",{}", opt_text(m.vs_damping_pct[i])));
+        }
+        for m in &a.methods {
+            text.push_str(&format!(",{}", opt_text(m.window_vs_damping_pct[i])));
         }
         text.push('\n');
     }
@@ -118,6 +127,7 @@ fn summary(name: &str, a: &Sensitivity) -> serde_json::Value {
                     "band_10pct": m.band_10pct,
                     "band_5pct_width": m.band_5pct.map(|b| b[1] - b[0]),
                     "band_10pct_width": m.band_10pct.map(|b| b[1] - b[0]),
+                    "window_band_5pct": m.window_band_5pct,
                 }),
             )
         })
@@ -130,6 +140,8 @@ fn summary(name: &str, a: &Sensitivity) -> serde_json::Value {
     let shaper = &a.methods[0];
     serde_json::json!({
         "scenario": name,
+        "omega_ref_rad_s": a.reference.omega_rad_s,
+        "omega_ref": reference_text(a),
         "omega_design_rad_s": a.omega_design_rad_s,
         "damping_design": a.damping_design,
         "damping_plant": a.damping_plant,
@@ -138,28 +150,43 @@ fn summary(name: &str, a: &Sensitivity) -> serde_json::Value {
         "band_5pct": shaper.band_5pct,
         "band_10pct": shaper.band_10pct,
         "impulses": a.impulses.iter().map(|(t, amp)| [t, amp]).collect::<Vec<_>>(),
-        "acceleration_deg_s2": a.acceleration_rad_s2 * DEG_PER_RAD,
-        "smoothing_deg": sensitivity::smoothing_rad(&a.impulses, a.acceleration_rad_s2) * DEG_PER_RAD,
+        "acceleration_deg_s2": a.acceleration_rad_s2.map(|x| x * DEG_PER_RAD),
+        "smoothing_deg": a.smoothing_rad().map(|x| x * DEG_PER_RAD),
+        "smoothing": "Klipper's smoothing at the profile's peak acceleration; null for a step (no finite acceleration)",
+        "window_band_5pct": shaper.window_band_5pct,
         "klipper_smoothing_mm": sensitivity::klipper_smoothing_mm(&a.impulses),
         "methods": methods,
         "skipped": skipped,
-        "residual": "per cent of the residual_vibration_deg of the unshaped, uncorrected move on the same plant",
-        "bands": "[low, high] of omega_a/omega_design around 1 where the residual stays below the level; null when it is above at 1",
+        "residual": "per cent of the unshaped, uncorrected move's on the same plant, of the exact amplitude of the free ringing at the end of each move (residual_amplitude_deg); *_window_* of residual_vibration_deg, what a 1 s window at the end of the run sees",
+        "bands": "[low, high] of omega_a/omega_ref around 1 where the residual stays below the level; null when it is above at 1",
     })
 }
 
 fn band_text(b: Option<[f64; 2]>) -> String {
-    b.map_or("none (above at ω = ω_design)".into(), |[lo, hi]| {
+    b.map_or("none (above at ω = ω_ref)".into(), |[lo, hi]| {
         format!("[{lo:.3}, {hi:.3}] width {:.3}", hi - lo)
     })
+}
+
+/// What `ω_ref`, the unit of the ratio axis, is.
+fn reference_text(a: &Sensitivity) -> &'static str {
+    match a.reference.which {
+        "shaper_frequency_hz" => "the shaper's design frequency ([shaper] frequency_hz)",
+        _ => "the design model's arm, sqrt(k/m)",
+    }
 }
 
 fn print(name: &str, a: &Sensitivity) -> anyhow::Result<()> {
     crate::outln!("{name}");
     crate::outln!(
-        "  design model's arm      ω = {:.4} rad/s, ζ = {} (the ratio axis' unit)",
+        "  design model's arm      ω = {:.4} rad/s, ζ = {}",
         a.omega_design_rad_s,
         a.damping_design
+    );
+    crate::outln!(
+        "  ω_ref (the ratio axis)  {:.4} rad/s: {}",
+        a.reference.omega_rad_s,
+        reference_text(a)
     );
     crate::outln!("  impulses (t s, A)       {}", {
         let v: Vec<String> = a
@@ -170,24 +197,32 @@ fn print(name: &str, a: &Sensitivity) -> anyhow::Result<()> {
         v.join(" ")
     });
     crate::outln!("  duration                {:.4} s", a.duration_s());
+    match (a.smoothing_rad(), a.acceleration_rad_s2) {
+        (Some(sm), Some(acc)) => crate::outln!(
+            "  smoothing (Klipper)     {:.4} deg at {:.1} deg/s² ({:.4} mm at Klipper's 5000 mm/s²)",
+            sm * DEG_PER_RAD,
+            acc * DEG_PER_RAD,
+            sensitivity::klipper_smoothing_mm(&a.impulses)
+        ),
+        _ => crate::outln!(
+            "  smoothing (Klipper)     not defined: the profile has no finite acceleration ({:.4} mm at Klipper's 5000 mm/s²)",
+            sensitivity::klipper_smoothing_mm(&a.impulses)
+        ),
+    }
     crate::outln!(
-        "  smoothing (Klipper)     {:.4} deg at {:.1} deg/s² ({:.4} mm at Klipper's 5000 mm/s²)",
-        sensitivity::smoothing_rad(&a.impulses, a.acceleration_rad_s2) * DEG_PER_RAD,
-        a.acceleration_rad_s2 * DEG_PER_RAD,
-        sensitivity::klipper_smoothing_mm(&a.impulses)
-    );
-    crate::outln!(
-        "  {:<32} {:<34} {:<34}",
+        "  {:<32} {:<34} {:<34} {:<34}",
         "method",
-        "band ≤ 5 % (ω/ω_design)",
-        "band ≤ 10 %"
+        "band ≤ 5 % (ω/ω_ref, exact)",
+        "band ≤ 10 % (exact)",
+        "band ≤ 5 % (what a 1 s window sees)"
     );
     for m in &a.methods {
         crate::outln!(
-            "  {:<32} {:<34} {:<34}",
+            "  {:<32} {:<34} {:<34} {:<34}",
             m.label,
             band_text(m.band_5pct),
-            band_text(m.band_10pct)
+            band_text(m.band_10pct),
+            band_text(m.window_band_5pct)
         );
     }
     for (m, why) in &a.skipped {
@@ -211,15 +246,15 @@ fn figure(name: &str, a: &Sensitivity) -> Figure {
     };
     let color = |i: usize| PALETTE[(i + 1) % PALETTE.len()];
     let mut by_ratio = LinePlot::new(
-        "residual against the plant's arm frequency (design model fixed)",
-        "ω_a / ω_design",
+        "exact residual against the plant's arm frequency (design model fixed; dotted: what a 1 s window sees)",
+        format!("ω_a / ω_ref  (ω_ref = {:.4} rad/s, {})", a.reference.omega_rad_s, reference_text(a)),
         "residual [% of unshaped, floored at 0.1]",
     )
     .with_scales(Scale::Linear, Scale::Log)
     .with_x_range(0.5, 2.0)
     .with_y_range(FLOOR_PCT, 1000.0);
     let mut by_damping = LinePlot::new(
-        "residual against the plant's damping ratio (ω_a = ω_design)",
+        "residual against the plant's damping ratio (ω_a = ω_ref)",
         "ζ",
         "residual [% of unshaped, floored at 0.1]",
     )
@@ -231,6 +266,25 @@ fn figure(name: &str, a: &Sensitivity) -> Figure {
         let (x, y) = clip(&a.damping_ratio, &m.vs_damping_pct);
         by_damping =
             by_damping.with_series(Series::new(m.label.clone(), x, y).with_color(color(i)));
+    }
+    for (i, m) in a.methods.iter().enumerate() {
+        let label = format!("{} (1 s window)", m.label);
+        let (x, y) = clip(&a.ratio, &m.window_vs_ratio_pct);
+        if !x.is_empty() {
+            by_ratio = by_ratio.with_series(
+                Series::new(label.clone(), x, y)
+                    .with_color(color(i))
+                    .with_style(LineStyle::Dotted),
+            );
+        }
+        let (x, y) = clip(&a.damping_ratio, &m.window_vs_damping_pct);
+        if !x.is_empty() {
+            by_damping = by_damping.with_series(
+                Series::new(label, x, y)
+                    .with_color(color(i))
+                    .with_style(LineStyle::Dotted),
+            );
+        }
     }
     if let Some([lo, hi]) = a.methods[0].band_5pct {
         let w = hi - lo;

@@ -2,36 +2,39 @@
 //! same plant (`flexarm shaper`): the residual vibration, in per cent of the unshaped,
 //! uncorrected move, when the real arm's frequency or damping differs from the design model's.
 //!
-//! ## What is simulated
-//! Every point is an exact simulation through [`crate::run::simulate`]: the plant's arm
-//! stiffness is scaled by `r²`, so that its natural frequency is `ω_a = r·ω_design`
-//! (`ω_design` the design model's arm, `ω_a = √(k/m)`), or its damping ratio is set to `ζ`;
-//! the design model — and with it the shaper's impulses and the corrections — stays fixed. The
+//! ## What is computed
+//! Every point is the scenario with its plant's arm stiffness scaled by `r²`, so that its
+//! natural frequency is `ω_a = r·ω_ref`, or its damping ratio set to `ζ`; the design model —
+//! and with it the shaper's impulses and the corrections — stays fixed. `ω_ref` ([`reference`])
+//! is the frequency a single designed shaper was given (`[shaper] frequency_hz`), otherwise the
+//! design model's arm `√(k/m)`; `shaper.json` names it (`omega_ref_rad_s`, `omega_ref`). The
 //! residual of a method at a point is
 //! ```text
-//!   R(r) = 100 % · residual_vibration_deg(method on plant(r)) / residual_vibration_deg(none on plant(r))
+//!   R(r) = 100 % · A(method on plant(r)) / A(none on plant(r))
 //! ```
-//! with `residual_vibration_deg` the metric of [`crate::metrics`] (half the arm's peak-to-peak
-//! in the last second of the run), and the reference the same plant driven by the bare
-//! profile (no shaper, no correction). The methods are the scenario as stated (its shaper and
-//! its correction) and, without the shaper, the simple and the full corrections (where the
+//! with `A` the **exact** amplitude of the free ringing at the end of each move
+//! ([`crate::metrics::residual::residual_vibration`]: the state at the end of the move projected
+//! on the loop's lightly damped modes), and the reference the same plant driven by the bare
+//! profile (no shaper, no correction). On the servo-position loop, where the arm's mode is a
+//! pole of the loop and the servo is in series with it, `R(r)` is exactly Singer & Seering's
+//! `V(r·ω_ref, ζ)` of the impulses ([`crate::shaper::Impulses::residual_vibration`]), whatever
+//! the profile and the run length (tested). The methods are the scenario as stated (its shaper
+//! and its correction) and, without the shaper, the simple and the full corrections (where the
 //! profile admits them and the loop is servo-position feedback).
 //!
-//! The metric is the arm's spread in the window, drift included. Where the loop is still
-//! converging in that window — arm-tip feedback with a long velocity lag, e.g. the double lead
-//! of `examples/fig11-double-lead.toml` with a closed-loop ZVD, which reads 137 % at every
-//! ratio — the number measures the delay the shaper adds to the convergence, not the ringing;
-//! lengthen `[simulation] duration_s` until the unshaped run has settled.
-//!
-//! This differs from Singer & Seering's `V(ω, ζ)` ([`crate::shaper::Impulses::residual_vibration`])
-//! in that the loop is the real one: the servo lag, the profile's own spectrum and the metric's
-//! window are in it. For servo-position feedback the servo loop is linear and in series, so the
-//! two agree closely near the design point.
+//! Beside it, [`Measure::Window`]: the same ratio of `residual_vibration_deg` (half the arm's
+//! peak-to-peak over the run's last second) from exact simulations ([`crate::run::simulate`]) —
+//! what a 1 s window on a rig's plot sees. It holds the servo's slow creep towards the target
+//! and depends on the profile and the run's length; where the loop is still converging in
+//! that window (arm-tip feedback with a long velocity lag, e.g. the double lead of
+//! `examples/fig11-double-lead.toml`) it measures the delay the shaper adds to the
+//! convergence, not the ringing.
 //!
 //! ## Bands
 //! The band at level `L` is the interval `[r_lo, r_hi] ∋ 1` of `r` on which `R(r) ≤ L`,
-//! found on the grid and refined by bisection (each step a pair of simulations) to
-//! [`BAND_TOLERANCE`]; `None` when `R(1) > L`, and an end of the grid where the band reaches it.
+//! found on the grid and refined by bisection (each step a pair of exact evaluations, or of
+//! simulations for the window's band) to [`BAND_TOLERANCE`]; `None` when `R(1) > L`, and an end
+//! of the grid where the band reaches it.
 //!
 //! ## Duration and smoothing
 //! The shaper delays the move by its last impulse time. Its smoothing is Klipper's
@@ -56,11 +59,11 @@ use crate::shaper::Impulses;
 use crate::Error;
 use rayon::prelude::*;
 
-/// The grid of `ω_a/ω_design`: 0.5 to 2.0 in steps of 0.01.
+/// The grid of `ω_a/ω_ref`: 0.5 to 2.0 in steps of 0.01.
 pub const RATIO_GRID: (f64, f64, usize) = (0.5, 2.0, 151);
 /// The grid of the plant's damping ratio: 0 to 0.1 in steps of 0.005.
 pub const DAMPING_GRID: (f64, f64, usize) = (0.0, 0.1, 21);
-/// The bands' edges are found to this width of `ω/ω_design`.
+/// The bands' edges are found to this width of `ω/ω_ref`.
 pub const BAND_TOLERANCE: f64 = 1e-4;
 
 /// A method compared.
@@ -85,6 +88,17 @@ impl Method {
     }
 }
 
+/// Which residual a curve or band is of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Measure {
+    /// The exact amplitude of the free ringing at the end of the move
+    /// ([`crate::metrics::residual::residual_vibration`]).
+    Exact,
+    /// Half the arm's peak-to-peak over the run's last second (`residual_vibration_deg`): what
+    /// a 1 s window sees, creep and run length included.
+    Window,
+}
+
 /// One method's residual on both grids, and its bands.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MethodSensitivity {
@@ -92,28 +106,45 @@ pub struct MethodSensitivity {
     pub method: Method,
     /// A label for plots and tables.
     pub label: String,
-    /// The residual (per cent of the unshaped move) at each [`Sensitivity::ratio`]; `None`
-    /// where the plant's loop is unstable (arm-tip feedback on a mistuned arm).
+    /// The exact residual (per cent of the unshaped move's) at each [`Sensitivity::ratio`];
+    /// `None` where the plant's loop is unstable (arm-tip feedback on a mistuned arm).
     pub vs_ratio_pct: Vec<Option<f64>>,
-    /// The residual (per cent) at each [`Sensitivity::damping_ratio`], at `ω_a = ω_design`
-    /// (`None` as above).
+    /// The exact residual (per cent) at each [`Sensitivity::damping_ratio`], at `ω_a = ω_ref`.
     pub vs_damping_pct: Vec<Option<f64>>,
-    /// The band of `ω_a/ω_design` around 1 where the residual stays ≤ 5 %.
+    /// The band of `ω_a/ω_ref` around 1 where the exact residual stays ≤ 5 %.
     pub band_5pct: Option<[f64; 2]>,
     /// The same at 10 %.
     pub band_10pct: Option<[f64; 2]>,
+    /// The window metric's residual (per cent) at each ratio: what a 1 s window sees.
+    pub window_vs_ratio_pct: Vec<Option<f64>>,
+    /// The window metric's residual at each damping ratio.
+    pub window_vs_damping_pct: Vec<Option<f64>>,
+    /// The window metric's 5 % band.
+    pub window_band_5pct: Option<[f64; 2]>,
+}
+
+/// The unit of the ratio axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference {
+    /// `ω_ref` (rad/s).
+    pub omega_rad_s: f64,
+    /// Which frequency it is: `"design_arm"` (the design model's arm, `√(k/m)`) or
+    /// `"shaper_frequency_hz"` (the `[shaper] frequency_hz` the shaper was designed at).
+    pub which: &'static str,
 }
 
 /// The sensitivity of a scenario (module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sensitivity {
-    /// The design model's arm frequency (rad/s), the unit of the ratio axis.
+    /// The unit of the ratio axis (module docs).
+    pub reference: Reference,
+    /// The design model's arm frequency (rad/s).
     pub omega_design_rad_s: f64,
     /// The design model's arm damping ratio.
     pub damping_design: f64,
     /// The plant's arm damping ratio (the first panel's).
     pub damping_plant: f64,
-    /// `ω_a/ω_design` of the first panel.
+    /// `ω_a/ω_ref` of the first panel.
     pub ratio: Vec<f64>,
     /// The plant's damping ratios of the second panel.
     pub damping_ratio: Vec<f64>,
@@ -123,14 +154,22 @@ pub struct Sensitivity {
     pub skipped: Vec<(Method, String)>,
     /// The scenario's impulses (the unit impulse without a shaper).
     pub impulses: Impulses,
-    /// The profile's acceleration (rad/s²) the smoothing is evaluated at.
-    pub acceleration_rad_s2: f64,
+    /// The profile's acceleration (rad/s²) the smoothing is evaluated at; `None` for a step
+    /// (no finite acceleration).
+    pub acceleration_rad_s2: Option<f64>,
 }
 
 impl Sensitivity {
     /// The shaper's duration (s): its last impulse time, what it adds to the move.
     pub fn duration_s(&self) -> f64 {
         self.impulses.duration_s()
+    }
+
+    /// The smoothing at the profile's acceleration (rad); `None` without a finite one.
+    pub fn smoothing_rad(&self) -> Option<f64> {
+        self.acceleration_rad_s2
+            .map(|a| smoothing_rad(&self.impulses, a))
+            .filter(|x| x.is_finite())
     }
 }
 
@@ -181,13 +220,34 @@ fn grid((lo, hi, n): (f64, f64, usize)) -> Vec<f64> {
         .collect()
 }
 
-/// The scenario `s` with the plant's arm at `ratio·ω_design` and damping `zeta`, driven by
+/// The unit of the ratio axis of scenario `s`: the frequency a single designed shaper was
+/// given (`frequency_hz`), otherwise the design model's arm.
+pub fn reference(s: &Scenario) -> Reference {
+    use crate::shaper::DesignPoint;
+    match s.shapers() {
+        [one]
+            if matches!(one.spec.design, DesignPoint::Given { .. })
+                && one.spec.kind != crate::shaper::ShaperKind::Custom =>
+        {
+            Reference {
+                omega_rad_s: one.omega_rad_s,
+                which: "shaper_frequency_hz",
+            }
+        }
+        _ => Reference {
+            omega_rad_s: s.design_model().arm.omega_a_rad_s(),
+            which: "design_arm",
+        },
+    }
+}
+
+/// The scenario `s` with the plant's arm at `ratio·ω_ref` and damping `zeta`, driven by
 /// `method` (the reference: `None`, bare profile), the design model kept.
 fn variant(s: &Scenario, method: Option<Method>, ratio: f64, zeta: f64) -> Result<Scenario, Error> {
     let design = s.design_model();
     let arm = s.plant().arm;
-    // ω_a = √(k/m): the stiffness that puts the plant's arm at ratio·ω_design.
-    let k = design.arm.omega_a_rad_s().powi(2) * ratio * ratio * arm.mass_kg();
+    // ω_a = √(k/m): the stiffness that puts the plant's arm at ratio·ω_ref.
+    let k = reference(s).omega_rad_s.powi(2) * ratio * ratio * arm.mass_kg();
     let plant = Apparatus {
         arm: Arm::new(arm.mass_kg(), k, zeta)?,
         ..s.plant()
@@ -202,21 +262,39 @@ fn variant(s: &Scenario, method: Option<Method>, ratio: f64, zeta: f64) -> Resul
     .build()
 }
 
-fn residual_deg(s: &Scenario) -> Result<f64, Error> {
-    let r = crate::run::simulate(s)?.into_response();
-    Ok(crate::run::metrics(&r, s)?.residual_vibration_deg)
-}
-
-/// The residual of `method` on the plant at `(ratio, zeta)`, per cent of the reference;
-/// `None` when the plant's loop is unstable or marginal there (or the reference has no
-/// vibration to compare with).
-fn residual_pct(s: &Scenario, method: Method, ratio: f64, zeta: f64) -> Result<Option<f64>, Error> {
-    let unstable = |e: &Error| matches!(e, Error::UnstableLoop { .. } | Error::MarginalLoop { .. });
-    let run = |m: Option<Method>| match variant(s, m, ratio, zeta).and_then(|v| residual_deg(&v)) {
-        Ok(r) => Ok(Some(r)),
+/// The residual of one run by `measure`; `None` when the loop is unstable or marginal there.
+fn residual_deg(s: &Scenario, measure: Measure) -> Result<Option<f64>, Error> {
+    let unstable = |e: &Error| {
+        matches!(
+            e,
+            Error::UnstableLoop { .. } | Error::MarginalLoop { .. } | Error::Unsupported { .. }
+        )
+    };
+    let r = match measure {
+        Measure::Exact => crate::metrics::residual::residual_vibration(s)
+            .map(|r| r.map_or(f64::NAN, |r| r.amplitude_rad())),
+        Measure::Window => crate::run::simulate(s)
+            .and_then(|r| Ok(crate::run::metrics(r.response(), s)?.residual_vibration_deg)),
+    };
+    match r {
+        Ok(v) if v.is_finite() => Ok(Some(v)),
+        Ok(_) => Ok(None),
         Err(e) if unstable(&e) => Ok(None),
         Err(e) => Err(e),
-    };
+    }
+}
+
+/// The residual of `method` on the plant at `(ratio, zeta)` by `measure`, per cent of the
+/// reference; `None` when the plant's loop is unstable or marginal there (or the reference has
+/// no vibration to compare with).
+fn residual_pct(
+    s: &Scenario,
+    method: Method,
+    ratio: f64,
+    zeta: f64,
+    measure: Measure,
+) -> Result<Option<f64>, Error> {
+    let run = |m: Option<Method>| residual_deg(&variant(s, m, ratio, zeta)?, measure);
     let (Some(reference), Some(ours)) = (run(None)?, run(Some(method))?) else {
         return Ok(None);
     };
@@ -226,7 +304,7 @@ fn residual_pct(s: &Scenario, method: Method, ratio: f64, zeta: f64) -> Result<O
 /// The band at `level` (per cent) from the residuals `pct` on `ratio` (module docs).
 fn band(
     s: &Scenario,
-    method: Method,
+    (method, measure): (Method, Measure),
     zeta: f64,
     ratio: &[f64],
     pct: &[Option<f64>],
@@ -254,7 +332,7 @@ fn band(
                 let (mut inside, mut outside) = (ratio[i], ratio[j]);
                 while (outside - inside).abs() > BAND_TOLERANCE {
                     let mid = 0.5 * (inside + outside);
-                    if !above(residual_pct(s, method, mid, zeta)?) {
+                    if !above(residual_pct(s, method, mid, zeta, measure)?) {
                         inside = mid;
                     } else {
                         outside = mid;
@@ -266,6 +344,26 @@ fn band(
         }
     };
     Ok(Some([edge(-1)?, edge(1)?]))
+}
+
+/// The curves of `method` by `measure` on both grids.
+fn curves(
+    s: &Scenario,
+    method: Method,
+    measure: Measure,
+    ratio: &[f64],
+    damping_ratio: &[f64],
+) -> Result<(Vec<Option<f64>>, Vec<Option<f64>>), Error> {
+    let zeta_plant = s.plant().arm.damping_ratio();
+    let vs_ratio = ratio
+        .par_iter()
+        .map(|&r| residual_pct(s, method, r, zeta_plant, measure))
+        .collect::<Result<Vec<_>, _>>()?;
+    let vs_damping = damping_ratio
+        .par_iter()
+        .map(|&z| residual_pct(s, method, 1.0, z, measure))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((vs_ratio, vs_damping))
 }
 
 /// The sensitivity of scenario `s` (module docs). The grids' simulations run in parallel.
@@ -294,45 +392,29 @@ pub fn sensitivity(s: &Scenario) -> Result<Sensitivity, Error> {
                 continue;
             }
         }
-        let vs_ratio_pct = ratio
-            .par_iter()
-            .map(|&r| residual_pct(s, method, r, zeta_plant))
-            .collect::<Result<Vec<_>, _>>()?;
-        let vs_damping_pct = damping_ratio
-            .par_iter()
-            .map(|&z| residual_pct(s, method, 1.0, z))
-            .collect::<Result<Vec<_>, _>>()?;
-        let band_5pct = band(s, method, zeta_plant, &ratio, &vs_ratio_pct, 5.0)?;
-        let band_10pct = band(s, method, zeta_plant, &ratio, &vs_ratio_pct, 10.0)?;
-        let label = match method {
-            Method::Scenario if s.shapers().is_empty() => {
-                format!("no shaper, {}", correction_label(s.correction()))
-            }
-            Method::Scenario => {
-                let kinds: Vec<String> = s
-                    .shapers()
-                    .iter()
-                    .map(|sh| sh.spec.kind.name().to_uppercase())
-                    .collect();
-                format!(
-                    "{} shaper, {}",
-                    kinds.join(" * "),
-                    correction_label(s.correction())
-                )
-            }
-            Method::Simple => "simple correction".into(),
-            Method::Full => "full correction".into(),
-        };
+        let (vs_ratio_pct, vs_damping_pct) =
+            curves(s, method, Measure::Exact, &ratio, &damping_ratio)?;
+        let (window_vs_ratio_pct, window_vs_damping_pct) =
+            curves(s, method, Measure::Window, &ratio, &damping_ratio)?;
+        let exact = (method, Measure::Exact);
+        let band_5pct = band(s, exact, zeta_plant, &ratio, &vs_ratio_pct, 5.0)?;
+        let band_10pct = band(s, exact, zeta_plant, &ratio, &vs_ratio_pct, 10.0)?;
+        let window = (method, Measure::Window);
+        let window_band_5pct = band(s, window, zeta_plant, &ratio, &window_vs_ratio_pct, 5.0)?;
         methods.push(MethodSensitivity {
             method,
-            label,
+            label: method_label(s, method),
             vs_ratio_pct,
             vs_damping_pct,
             band_5pct,
             band_10pct,
+            window_vs_ratio_pct,
+            window_vs_damping_pct,
+            window_band_5pct,
         });
     }
     Ok(Sensitivity {
+        reference: reference(s),
         omega_design_rad_s: s.design_model().arm.omega_a_rad_s(),
         damping_design: zeta_design,
         damping_plant: zeta_plant,
@@ -341,8 +423,30 @@ pub fn sensitivity(s: &Scenario) -> Result<Sensitivity, Error> {
         methods,
         skipped,
         impulses: s.impulses(),
-        acceleration_rad_s2: peak_acceleration(s),
+        acceleration_rad_s2: Some(peak_acceleration(s)).filter(|a| a.is_finite()),
     })
+}
+
+fn method_label(s: &Scenario, method: Method) -> String {
+    match method {
+        Method::Scenario if s.shapers().is_empty() => {
+            format!("no shaper, {}", correction_label(s.correction()))
+        }
+        Method::Scenario => {
+            let kinds: Vec<String> = s
+                .shapers()
+                .iter()
+                .map(|sh| sh.spec.kind.name().to_uppercase())
+                .collect();
+            format!(
+                "{} shaper, {}",
+                kinds.join(" * "),
+                correction_label(s.correction())
+            )
+        }
+        Method::Simple => "simple correction".into(),
+        Method::Full => "full correction".into(),
+    }
 }
 
 fn correction_label(c: Correction) -> String {
@@ -705,8 +809,11 @@ mod tests {
             .build()
             .unwrap();
         let z = s.plant().arm.damping_ratio();
-        assert_eq!(residual_pct(&s, Method::Scenario, 0.5, z).unwrap(), None);
-        assert!(residual_pct(&s, Method::Scenario, 1.0, z)
+        assert_eq!(
+            residual_pct(&s, Method::Scenario, 0.5, z, Measure::Window).unwrap(),
+            None
+        );
+        assert!(residual_pct(&s, Method::Scenario, 1.0, z, Measure::Window)
             .unwrap()
             .is_some());
     }
@@ -719,9 +826,108 @@ mod tests {
             .build()
             .unwrap();
         let z = s.plant().arm.damping_ratio();
-        let at1 = residual_pct(&s, Method::Scenario, 1.0, z).unwrap().unwrap();
-        let off = residual_pct(&s, Method::Scenario, 1.3, z).unwrap().unwrap();
+        let at1 = residual_pct(&s, Method::Scenario, 1.0, z, Measure::Exact)
+            .unwrap()
+            .unwrap();
+        let off = residual_pct(&s, Method::Scenario, 1.3, z, Measure::Exact)
+            .unwrap()
+            .unwrap();
         assert!(at1 < 1.0, "{at1}");
         assert!(off > 20.0, "{off}");
+    }
+
+    /// The band of the impulses' own `V(r·ω_ref, ζ)` at `level` (a fraction), by bisection to
+    /// 1e-13 from the design point: the independent reference of the exact bands.
+    fn impulse_band(imp: &Impulses, w: f64, z: f64, level: f64) -> [f64; 2] {
+        let edge = |dir: f64| {
+            let mut inside = 1.0;
+            // Step out on the grid's spacing until the residual is above the level.
+            let mut outside = 1.0;
+            while imp.residual_vibration(w * outside, z) <= level {
+                inside = outside;
+                outside += dir * 0.01;
+            }
+            while (outside - inside).abs() > 1e-13 {
+                let mid = 0.5 * (inside + outside);
+                if imp.residual_vibration(w * mid, z) <= level {
+                    inside = mid;
+                } else {
+                    outside = mid;
+                }
+            }
+            inside
+        };
+        [edge(-1.0), edge(1.0)]
+    }
+
+    /// `flexarm shaper`'s bands are the impulses' exact residual bands, to the bisection's
+    /// resolution, on the servo loop (where the arm's mode is a pole of the loop): ZV, ZVD, ZVDD,
+    /// MZV at ζ = 0 and 0.01, on a quintic and a spline. And the widths at ζ = 0 are the
+    /// literature's: ZV 0.06 and ZVD 0.29 (Singhose, Derezinski & Singer 1996, Table 1; Vaughan,
+    /// Yano & Singhose, J. Sound Vib. 315 (2008) 797–815); ZVDD `(4/π)·asin(0.05^{1/3})` = 0.480
+    /// (its residual is `|cos(πr/2)|³` undamped, Singer & Seering 1990); MZV 0.1035 (no
+    /// published undamped width is known to us: this is its closed form `|Σ A_i e^{2πi r f_i}|`,
+    /// `A ∝ (1 − 1/√2, √2 − 1, 1 − 1/√2)`, `f = (0, 3/8, 3/4)`, bisected in Python 3 by hand:
+    /// [0.95144, 1.05493]).
+    #[test]
+    fn exact_bands_are_the_impulses_bands() {
+        let deg = std::f64::consts::PI / 180.0;
+        for zeta in [0.0, 0.01] {
+            let app = crate::paper::apparatus();
+            let arm = Arm::new(app.arm.mass_kg(), app.arm.stiffness_n_per_m(), zeta).unwrap();
+            let app = Apparatus { arm, ..app };
+            for profile in [
+                crate::command::Profile::quintic(45.0 * deg, 1.75).unwrap(),
+                crate::command::Profile::quadratic_spline(30.0 * deg, 1.2, 120.0 * deg).unwrap(),
+            ] {
+                for kind in [
+                    ShaperKind::Zv,
+                    ShaperKind::Zvd,
+                    ShaperKind::Zvdd,
+                    ShaperKind::Mzv,
+                ] {
+                    let s = Scenario::builder()
+                        .command(profile)
+                        .plant(app)
+                        .shaper(ShaperSpec::new(kind))
+                        .build()
+                        .unwrap();
+                    let w = reference(&s).omega_rad_s;
+                    // The grid's points within 0.7…1.3 (every band here lies inside).
+                    let ratio: Vec<f64> = grid(RATIO_GRID)
+                        .into_iter()
+                        .filter(|r| (0.695..1.305).contains(r))
+                        .collect();
+                    let pct: Vec<Option<f64>> = ratio
+                        .iter()
+                        .map(|&r| {
+                            residual_pct(&s, Method::Scenario, r, zeta, Measure::Exact).unwrap()
+                        })
+                        .collect();
+                    let m = (Method::Scenario, Measure::Exact);
+                    let got = band(&s, m, zeta, &ratio, &pct, 5.0).unwrap().unwrap();
+                    let want = impulse_band(&s.impulses(), w, zeta, 0.05);
+                    for k in 0..2 {
+                        assert!(
+                            (got[k] - want[k]).abs() <= BAND_TOLERANCE,
+                            "{kind:?} ζ={zeta}: {got:?} vs {want:?}"
+                        );
+                    }
+                    if zeta == 0.0 {
+                        let published = match kind {
+                            ShaperKind::Zv => 0.06,
+                            ShaperKind::Zvd => 0.29,
+                            ShaperKind::Zvdd => 4.0 / std::f64::consts::PI * 0.05f64.cbrt().asin(),
+                            _ => 0.1035,
+                        };
+                        let width = got[1] - got[0];
+                        assert!(
+                            (width - published).abs() <= 0.005,
+                            "{kind:?}: width {width} vs {published}"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

@@ -195,7 +195,12 @@ pub fn residual_vibration(s: &Scenario) -> Result<Option<ResidualVibration>, Err
         what: "the loop's state matrix".into(),
         reason: "the eigenvalue iteration did not converge".into(),
     })?;
-    if poles.iter().any(|p| p.re >= 0.0) {
+    // An undamped mode (`Re λ = 0` to rounding, `Im λ ≠ 0`) rings for ever: its amplitude is
+    // defined. A pole in the right half-plane or at 0 leaves no equilibrium.
+    if poles
+        .iter()
+        .any(|p| p.re > 1e-9 * p.norm() || p.norm() <= 1e-12 || (p.re >= 0.0 && p.im == 0.0))
+    {
         return Err(Error::Unsupported {
             what: "the exact residual vibration".into(),
             reason: "the loop is not stable: it has no equilibrium to ring about".into(),
@@ -222,7 +227,7 @@ pub fn residual_vibration(s: &Scenario) -> Result<Option<ResidualVibration>, Err
     let mut modes = Vec::new();
     for &p in &poles {
         let w_n = p.norm();
-        let zeta = -p.re / w_n;
+        let zeta = (-p.re / w_n).max(0.0);
         if p.im <= 1e-9 * w_n.max(1.0) || zeta >= crate::sensitivity::LIGHT_DAMPING {
             continue;
         }
@@ -305,7 +310,7 @@ mod tests {
         let deg = std::f64::consts::PI / 180.0;
         let profiles = [
             Profile::quintic(45.0 * deg, 1.75).unwrap(),
-            Profile::quadratic_spline(45.0 * deg, 1.75, 60.0 * deg).unwrap(),
+            Profile::quadratic_spline(45.0 * deg, 1.75, 120.0 * deg).unwrap(),
             Profile::ramp(30.0 * deg, 1.5).unwrap(),
             Profile::quintic(-10.0 * deg, 0.6).unwrap(),
         ];
