@@ -310,8 +310,9 @@ fn band(
     pct: &[Option<f64>],
     level: f64,
 ) -> Result<Option<[f64; 2]>, Error> {
-    // An unstable point is outside every band.
-    let above = |v: Option<f64>| v.is_none_or(|v| v > level);
+    // An unstable point is outside every band. The level is met to rounding (an EI shaper's
+    // hump touches its tolerance exactly).
+    let above = |v: Option<f64>| v.is_none_or(|v| v > level * (1.0 + 1e-9));
     let i0 = ratio
         .iter()
         .enumerate()

@@ -44,6 +44,8 @@
 
 use crate::Error;
 
+pub mod exact;
+
 /// The most impulses a shaper may have (a `custom` table, or several shapers convolved).
 pub const MAX_IMPULSES: usize = 8;
 
@@ -386,6 +388,47 @@ pub fn design(
     damping_ratio: f64,
     vibration_tolerance: f64,
 ) -> Result<Impulses, Error> {
+    if kind.uses_tolerance() && damping_ratio > 0.0 {
+        check(kind, omega_rad_s, damping_ratio, vibration_tolerance)?;
+        return Ok(exact::solve(kind, omega_rad_s, damping_ratio, vibration_tolerance)?.impulses);
+    }
+    design_k_weighted(kind, omega_rad_s, damping_ratio, vibration_tolerance)
+}
+
+/// Checks a design's inputs (those of [`design`]).
+fn check(
+    kind: ShaperKind,
+    omega_rad_s: f64,
+    damping_ratio: f64,
+    vibration_tolerance: f64,
+) -> Result<(), Error> {
+    design_point(omega_rad_s, damping_ratio)?;
+    if kind.uses_tolerance()
+        && !(vibration_tolerance.is_finite()
+            && vibration_tolerance > 0.0
+            && vibration_tolerance < 1.0)
+    {
+        return Err(Error::invalid(
+            "vibration_tolerance",
+            format!("the vibration tolerance must lie in (0, 1), not {vibration_tolerance}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The closed forms of the module docs for every kind, with the EI family's damped members
+/// K-weighted (the undamped impulses times `K^i`: Klipper's `shaper_defs.py`, the field's
+/// common practice) — not the exact EI shapers of [`design`], which solve their conditions
+/// ([`exact`]). Kept to compare with (`docs/shaping.md`).
+///
+/// # Errors
+/// As [`design`].
+pub fn design_k_weighted(
+    kind: ShaperKind,
+    omega_rad_s: f64,
+    damping_ratio: f64,
+    vibration_tolerance: f64,
+) -> Result<Impulses, Error> {
     design_point(omega_rad_s, damping_ratio)?;
     if kind.uses_tolerance()
         && !(vibration_tolerance.is_finite()
@@ -527,7 +570,7 @@ mod tests {
     const W: f64 = 7.42;
 
     fn check(kind: ShaperKind, z: f64, amps: &[f64], fractions: &[f64]) {
-        let s = design(kind, W, z, 0.05).unwrap();
+        let s = design_k_weighted(kind, W, z, 0.05).unwrap();
         let td = 2.0 * PI / (W * (1.0 - z * z).sqrt());
         let sum: f64 = amps.iter().sum();
         assert_eq!(s.len(), amps.len(), "{kind:?}");
@@ -640,7 +683,7 @@ mod tests {
         }
         let (z, v) = (0.05, 0.05);
         let k = (-z * PI / (1.0 - z * z).sqrt()).exp();
-        let ei = design(ShaperKind::Ei, W, z, v).unwrap();
+        let ei = design_k_weighted(ShaperKind::Ei, W, z, v).unwrap();
         let sum = (1.0 + v) / 4.0 * (1.0 + k * k) + (1.0 - v) / 2.0 * k;
         assert!((ei.residual_vibration(W, z) - k * k * v / sum).abs() < 1e-14);
     }
