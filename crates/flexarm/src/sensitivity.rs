@@ -663,8 +663,28 @@ pub fn loop_modes(s: &Scenario) -> Result<Option<LoopModes>, Error> {
     let with_design = |design: DesignPoint| -> Result<Scenario, Error> {
         s.to_builder().shaper(ShaperSpec { design, ..spec }).build()
     };
-    let arm = with_design(DesignPoint::Arm)?;
-    let closed = with_design(DesignPoint::ClosedLoop)?;
+    // Without a designed [shaper] the comparison's ZV is ours, not the user's: say so, and do
+    // not speak of a `shaper.design` the file does not have.
+    let ours = !matches!(first, Some(sp) if sp.kind != ShaperKind::Custom);
+    let compared = |design: DesignPoint, on: &str| {
+        with_design(design).map_err(|e| {
+            if !ours {
+                return e;
+            }
+            Error::Unsupported {
+                what: format!("the comparison of a ZV shaper designed on {on}"),
+                reason: format!(
+                    "the scenario has no designed [shaper], so `flexarm shaper` compares a ZV on \
+                     the design model's arm and on its closed loop, and that design fails ({}); \
+                     add a [shaper] (type and frequency_hz) to compare your own design",
+                    e.to_string()
+                        .replace("`shaper.design` = \"closed_loop\": ", "")
+                ),
+            }
+        })
+    };
+    let arm = compared(DesignPoint::Arm, "the arm")?;
+    let closed = compared(DesignPoint::ClosedLoop, "the closed loop")?;
     let point = |x: &Scenario| x.shaper().map(|sh| (sh.omega_rad_s, sh.damping_ratio));
     let mut designs = vec![LoopDesign {
         label: if s.shapers().is_empty() {

@@ -55,6 +55,17 @@ pub const DEFAULT_VIBRATION_TOLERANCE: f64 = 0.05;
 /// The tolerance on `Σ A_i = 1` of a custom shaper.
 pub const AMPLITUDE_SUM_TOLERANCE: f64 = 1e-9;
 
+/// The largest `|A_i|` of a custom shaper. The negative shapers of the literature have
+/// `|A_i| ≤ 2` (Singhose, Seering & Singer's unity-magnitude shapers: `±1`); at 100 a shaped
+/// command stays within 100 times the move, and `Σ A_i = 1` is still checked exactly (no
+/// cancellation of huge amplitudes: `[1e300, −1e300, 1]` sums to 1 in floating point).
+pub const MAX_ABS_AMPLITUDE: f64 = 100.0;
+
+/// The latest impulse time of a custom shaper (s). A shaper that long would hold a move back
+/// for hours; the bound keeps a shaped command's breakpoints well inside a run's range
+/// ([`crate::limits::DURATION_S`]).
+pub const MAX_IMPULSE_TIME_S: f64 = 1e4;
+
 /// The shaper families (`[shaper] type = …`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -196,10 +207,29 @@ impl Impulses {
                 ));
             }
         }
+        if let Some(i) = times_s.iter().position(|t| *t > MAX_IMPULSE_TIME_S) {
+            return Err(Error::invalid(
+                "times_s",
+                format!(
+                    "times_s[{i}] = {:?} s is beyond the latest impulse time, {MAX_IMPULSE_TIME_S} s",
+                    times_s[i]
+                ),
+            ));
+        }
         if let Some(i) = amplitudes.iter().position(|a| !a.is_finite()) {
             return Err(Error::invalid(
                 "amplitudes",
                 format!("amplitudes[{i}] is not finite"),
+            ));
+        }
+        if let Some(i) = amplitudes.iter().position(|a| a.abs() > MAX_ABS_AMPLITUDE) {
+            return Err(Error::invalid(
+                "amplitudes",
+                format!(
+                    "amplitudes[{i}] = {:?} is outside [-{MAX_ABS_AMPLITUDE}, {MAX_ABS_AMPLITUDE}]: \
+                     a shaper's impulses are of the order of the move (they sum to 1)",
+                    amplitudes[i]
+                ),
             ));
         }
         if !allow_negative {
@@ -763,6 +793,18 @@ mod tests {
         );
         assert!(Impulses::new(&[0.0, 0.2, 0.4], &[1.0, -0.5, 0.5], true).is_ok());
         assert!(Impulses::new(&[0.0, 0.2], &[0.5, 0.5 + 1e-10], false).is_ok());
+        // Issue 23: huge amplitudes cancel to a sum of 1 in floating point; refused by range.
+        for a in [1e300, 1.7e308, 100.5] {
+            assert_eq!(
+                name(Impulses::new(&[0.0, 0.1, 0.2], &[a, -a, 1.0], true)),
+                "amplitudes"
+            );
+        }
+        assert!(Impulses::new(&[0.0, 0.1, 0.2], &[1.0, -1.0, 1.0], true).is_ok());
+        assert_eq!(
+            name(Impulses::new(&[0.0, 2e4], &[0.5, 0.5], false)),
+            "times_s"
+        );
     }
 
     #[test]

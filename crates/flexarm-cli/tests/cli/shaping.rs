@@ -107,3 +107,37 @@ fn issue_16_shaper_on_a_tip_feedback_loop_writes_loop_modes() {
     let servo = shaper_json("shaping/quintic-zv.toml", &tmp.path().join("zv"));
     assert!(servo.get("loop_modes").is_none());
 }
+
+/// Issue 23: a custom shaper's huge amplitudes cancel to a sum of 1 in floating point
+/// (`[1e300, -1e300, 1]`, `[1.7e308, -1.7e308, 1]`) and used to give responses of 1e301 deg or
+/// an unlocated overflow; they are refused at the key, with its line and column.
+#[test]
+fn issue_23_custom_shaper_amplitudes_have_a_range() {
+    let tmp = tempfile::tempdir().unwrap();
+    for a in ["1e300", "1.7e308"] {
+        let bad = tmp.path().join("bad.toml");
+        fs::write(
+            &bad,
+            format!(
+                "[shaper]\ntype = \"custom\"\nallow_negative = true\ntimes_s = [0.0, 0.1, 0.2]\namplitudes = [{a}, -{a}, 1.0]\n"
+            ),
+        )
+        .unwrap();
+        let out = tmp.path().join("out");
+        let o = flexarm(&[
+            "simulate",
+            bad.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(!o.status.success());
+        let e = stderr(&o);
+        assert!(
+            e.contains("`amplitudes`")
+                && e.contains("bad.toml:5:14")
+                && e.contains(&format!("= {a} is outside [-100, 100]")),
+            "{e}"
+        );
+        assert!(!out.exists() || fs::read_dir(&out).unwrap().next().is_none());
+    }
+}
