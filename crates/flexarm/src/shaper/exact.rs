@@ -21,8 +21,8 @@
 //! steps of [`CONTINUATION_STEP`]. A step that does not converge to [`NEWTON_TOLERANCE`] is
 //! halved; a solution whose amplitudes are not positive, whose times do not increase or whose
 //! humps and nulls do not keep their order ends the family: the design is refused with the
-//! largest damping ratio reached (3-hump EI: its outer humps cannot be held at V_tol beyond
-//! ζ ≈ 0.2).
+//! largest damping ratio reached (3-hump EI at V_tol = 5 %: ζ ≈ 0.276 in this continuation; the
+//! issue that asked for it expected ≈ 0.2, not checked independently).
 
 use super::{Impulses, ShaperKind, MAX_IMPULSES};
 use crate::Error;
@@ -349,7 +349,7 @@ pub fn solve(
                     format!(
                         "the exact {} shaper (V = {v_tol}) exists only up to a damping ratio of \
                          about {zeta:.4}; not at {damping_ratio} (use a shorter family member, \
-                         or type = \"si\")",
+                         or ZVD/ZVDD)",
                         kind.name()
                     ),
                 ))
@@ -405,7 +405,8 @@ mod tests {
     fn band(imp: &Impulses, z: f64, level: f64) -> f64 {
         let edge = |dir: f64| {
             let (mut inside, mut outside) = (1.0, 1.0);
-            while imp.residual_vibration(outside, z) <= level {
+            // Up to ω = 3 (a damped shaper's residual can stay under the level above it).
+            while imp.residual_vibration(outside, z) <= level && outside < 3.0 {
                 inside = outside;
                 outside += dir * 1e-3;
             }
@@ -444,9 +445,9 @@ mod tests {
     #[test]
     fn damped_members_meet_their_conditions() {
         let v_tol = 0.05;
-        for z in [0.02, 0.1, 0.3] {
+        for z in [0.02, 0.1, 0.25, 0.3] {
             for kind in KINDS {
-                if kind == ShaperKind::ThreeHumpEi && z > 0.2 {
+                if (kind == ShaperKind::ThreeHumpEi) != (z == 0.25) && z > 0.2 {
                     continue;
                 }
                 let sol = solve(kind, 1.0, z, v_tol).unwrap();
@@ -495,7 +496,7 @@ mod tests {
 
     /// Beyond its limit the 3-hump EI is refused with the damping it reaches.
     #[test]
-    fn three_hump_ei_ends_near_0_2() {
+    fn three_hump_ei_is_refused_beyond_its_limit() {
         let e = solve(ShaperKind::ThreeHumpEi, 1.0, 0.3, 0.05).unwrap_err();
         match e {
             Error::InvalidParameter { name, reason } => {
