@@ -347,6 +347,9 @@ fn print_metrics(m: &flexarm::metrics::Metrics) -> anyhow::Result<()> {
         m.residual_vibration_deg,
         m.residual_window_start_s
     );
+    if let Some(a) = m.residual_amplitude_deg {
+        crate::outln!("  residual amplitude      {a:.6} deg (exact, at the end of the move)");
+    }
     crate::outln!("  peak command            {:.4} deg", m.peak_command_deg);
     if let Some(v) = m.peak_servo_velocity_deg_s {
         crate::outln!("  peak servo velocity     {v:.4} deg/s");

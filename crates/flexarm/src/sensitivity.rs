@@ -347,6 +347,9 @@ fn band(
     Ok(Some([edge(-1)?, edge(1)?]))
 }
 
+/// A curve: per cent at each grid point, `None` where the loop is unstable.
+type Curve = Vec<Option<f64>>;
+
 /// The curves of `method` by `measure` on both grids.
 fn curves(
     s: &Scenario,
@@ -354,7 +357,7 @@ fn curves(
     measure: Measure,
     ratio: &[f64],
     damping_ratio: &[f64],
-) -> Result<(Vec<Option<f64>>, Vec<Option<f64>>), Error> {
+) -> Result<(Curve, Curve), Error> {
     let zeta_plant = s.plant().arm.damping_ratio();
     let vs_ratio = ratio
         .par_iter()

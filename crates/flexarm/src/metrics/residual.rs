@@ -60,8 +60,11 @@ impl ResidualVibration {
     }
 }
 
-/// The loop a scenario runs, as `(A, b, c)`: `ż = A z + b r`, the tip `y = c z + const`.
-fn loop_system(s: &Scenario) -> Result<(DMatrix<f64>, DVector<f64>, DVector<f64>), Error> {
+/// `(A, b, c)`: `ż = A z + b r`, the tip `y = c z + const`.
+type LoopSystem = (DMatrix<f64>, DVector<f64>, DVector<f64>);
+
+/// The loop a scenario runs ([`LoopSystem`]).
+fn loop_system(s: &Scenario) -> Result<LoopSystem, Error> {
     let unit = |n: usize| {
         let mut c = DVector::zeros(n);
         c[crate::engine::STATE_Y] = 1.0;
