@@ -475,7 +475,7 @@ fn peak_acceleration(s: &Scenario) -> f64 {
 
 /// A closed-loop pole pair is "lightly damped", and shown by [`loop_modes`], below this damping
 /// ratio.
-pub const LIGHT_DAMPING: f64 = 0.3;
+pub const LIGHT_DAMPING: f64 = crate::metrics::residual::LIGHT_DAMPING;
 /// The grid of the plant's loop gain, in units of the nominal `G`: 0.5 to 1.5 in steps of 0.01.
 pub const GAIN_GRID: (f64, f64, usize) = (0.5, 1.5, 101);
 

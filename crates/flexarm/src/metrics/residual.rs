@@ -10,7 +10,7 @@
 //! `Σ_k (c v_k)(w_kᵀ δ) e^{λ_k (t − t_e)}`; a complex pair `λ, λ̄` rings with the amplitude
 //! `2 |c v_k| |w_kᵀ δ|` at `t_e` (the left eigenvector projects the state on the mode). That is
 //! [`ResidualMode::amplitude_rad`], for every pair with damping ratio below
-//! [`crate::sensitivity::LIGHT_DAMPING`]; [`ResidualVibration::amplitude_rad`] is their sum
+//! [`LIGHT_DAMPING`]; [`ResidualVibration::amplitude_rad`] is their sum
 //! (the bound of the tip's ringing about the target at `t_e`).
 //!
 //! With the full correction's lead transient `r = D + κε e^{−p(t − t_e)}` after `t_e`, the
@@ -31,6 +31,9 @@ use crate::lti::Complex;
 use crate::scenario::Scenario;
 use crate::Error;
 use nalgebra::{DMatrix, DVector};
+
+/// A complex pole pair is "lightly damped", and its ringing reported, below this damping ratio.
+pub const LIGHT_DAMPING: f64 = 0.3;
 
 /// One lightly damped mode's ringing after the move.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -71,7 +74,12 @@ fn loop_system(s: &Scenario) -> Result<LoopSystem, Error> {
         c
     };
     if let Some(beam) = s.modal_beam() {
-        if let Some(tip) = crate::run::modal_tip_feedback(s)? {
+        if let Some(scheme) = s.feedback() {
+            let tip = crate::feedback::ModalTipFeedback::new(
+                s.plant().servo,
+                beam.clone(),
+                scheme.clone(),
+            )?;
             let cl = tip.realize()?;
             return Ok((cl.closed.a, cl.closed.b, cl.tip_row));
         }
@@ -231,7 +239,7 @@ pub fn residual_vibration(s: &Scenario) -> Result<Option<ResidualVibration>, Err
     for &p in &poles {
         let w_n = p.norm();
         let zeta = (-p.re / w_n).max(0.0);
-        if p.im <= 1e-9 * w_n.max(1.0) || zeta >= crate::sensitivity::LIGHT_DAMPING {
+        if p.im <= 1e-9 * w_n.max(1.0) || zeta >= LIGHT_DAMPING {
             continue;
         }
         let degenerate = || Error::Degenerate {
