@@ -434,13 +434,14 @@ const PARAM_ORDER: [&str; 31] = [
 ];
 
 /// The order of [`Metrics`]' fields.
-const METRIC_ORDER: [&str; 9] = [
+const METRIC_ORDER: [&str; 10] = [
     "velocity_lag_deg",
     "overshoot_deg",
     "settling_time_s",
     "reach_time_s",
     "residual_vibration_deg",
     "residual_window_start_s",
+    "residual_amplitude_deg",
     "peak_command_deg",
     "max_tracking_error_deg",
     "peak_servo_velocity_deg_s",
@@ -527,6 +528,7 @@ fn metric_label(key: &str) -> &str {
         "peak_servo_velocity_deg_s" => "peak servo (hub) speed",
         "reach_time_s" => "first time within the band",
         "residual_window_start_s" => "start of the residual-vibration window",
+        "residual_amplitude_deg" => "exact residual amplitude at the end of the move",
         other => other,
     }
 }

@@ -217,7 +217,7 @@ fn issue15_report_for_feedforward_feedback_and_hardware_scenarios() {
         let page = data_values(&html);
         let m = metrics_json(&scenario, &tmp.path().join(format!("{stem}-sim")));
         let m = m.as_object().unwrap();
-        assert_eq!(m.len(), 9);
+        assert_eq!(m.len(), 10);
         for (k, v) in m {
             assert_same_number(&page, k, v);
         }
