@@ -37,9 +37,10 @@
 //! Control and Dynamics 19 (1996) 385–391; Klipper's `shaper_defs.py` (D. Butyugin, 2020–2021,
 //! the closed forms above; later Klipper versions replaced the damped EI family by curve fits).
 //!
-//! The EI family is exact for ζ = 0 (residual exactly V at the design frequency for EI and
-//! 3-hump EI, zero for 2-hump EI); for ζ > 0 the K-weighting is Klipper's approximation, with
-//! residual `K^N·V/Σ a_i K^i` at the design point (tested). ZV, ZVD, ZVDD and MZV leave zero
+//! The EI family's closed forms are exact for ζ = 0 (residual exactly V at the design frequency
+//! for EI and 3-hump EI, zero for 2-hump EI). For ζ > 0 [`design`] solves their defining
+//! conditions exactly ([`exact`]); the K-weighting of the table (Klipper's approximation, residual
+//! `K^N·V/Σ a_i K^i` at the design point, tested) is [`design_k_weighted`]. ZV, ZVD, ZVDD and MZV leave zero
 //! residual at the design point for every ζ < 1.
 
 use crate::Error;
