@@ -37,12 +37,15 @@
 //! Control and Dynamics 19 (1996) 385–391; Klipper's `shaper_defs.py` (D. Butyugin, 2020–2021,
 //! the closed forms above; later Klipper versions replaced the damped EI family by curve fits).
 //!
-//! The EI family is exact for ζ = 0 (residual exactly V at the design frequency for EI and
-//! 3-hump EI, zero for 2-hump EI); for ζ > 0 the K-weighting is Klipper's approximation, with
-//! residual `K^N·V/Σ a_i K^i` at the design point (tested). ZV, ZVD, ZVDD and MZV leave zero
+//! The EI family's closed forms are exact for ζ = 0 (residual exactly V at the design frequency
+//! for EI and 3-hump EI, zero for 2-hump EI). For ζ > 0 [`design`] solves their defining
+//! conditions exactly ([`exact`]); the K-weighting of the table (Klipper's approximation, residual
+//! `K^N·V/Σ a_i K^i` at the design point, tested) is [`design_k_weighted`]. ZV, ZVD, ZVDD and MZV leave zero
 //! residual at the design point for every ζ < 1.
 
 use crate::Error;
+
+pub mod exact;
 
 /// The most impulses a shaper may have (a `custom` table, or several shapers convolved).
 pub const MAX_IMPULSES: usize = 8;
@@ -52,6 +55,17 @@ pub const DEFAULT_VIBRATION_TOLERANCE: f64 = 0.05;
 
 /// The tolerance on `Σ A_i = 1` of a custom shaper.
 pub const AMPLITUDE_SUM_TOLERANCE: f64 = 1e-9;
+
+/// The largest `|A_i|` of a custom shaper. The negative shapers of the literature have
+/// `|A_i| ≤ 2` (Singhose, Seering & Singer's unity-magnitude shapers: `±1`); at 100 a shaped
+/// command stays within 100 times the move, and `Σ A_i = 1` is still checked exactly (no
+/// cancellation of huge amplitudes: `[1e300, −1e300, 1]` sums to 1 in floating point).
+pub const MAX_ABS_AMPLITUDE: f64 = 100.0;
+
+/// The latest impulse time of a custom shaper (s). A shaper that long would hold a move back
+/// for hours; the bound keeps a shaped command's breakpoints well inside a run's range
+/// ([`crate::limits::DURATION_S`]).
+pub const MAX_IMPULSE_TIME_S: f64 = 1e4;
 
 /// The shaper families (`[shaper] type = …`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -194,10 +208,29 @@ impl Impulses {
                 ));
             }
         }
+        if let Some(i) = times_s.iter().position(|t| *t > MAX_IMPULSE_TIME_S) {
+            return Err(Error::invalid(
+                "times_s",
+                format!(
+                    "times_s[{i}] = {:?} s is beyond the latest impulse time, {MAX_IMPULSE_TIME_S} s",
+                    times_s[i]
+                ),
+            ));
+        }
         if let Some(i) = amplitudes.iter().position(|a| !a.is_finite()) {
             return Err(Error::invalid(
                 "amplitudes",
                 format!("amplitudes[{i}] is not finite"),
+            ));
+        }
+        if let Some(i) = amplitudes.iter().position(|a| a.abs() > MAX_ABS_AMPLITUDE) {
+            return Err(Error::invalid(
+                "amplitudes",
+                format!(
+                    "amplitudes[{i}] = {:?} is outside [-{MAX_ABS_AMPLITUDE}, {MAX_ABS_AMPLITUDE}]: \
+                     a shaper's impulses are of the order of the move (they sum to 1)",
+                    amplitudes[i]
+                ),
             ));
         }
         if !allow_negative {
@@ -386,6 +419,47 @@ pub fn design(
     damping_ratio: f64,
     vibration_tolerance: f64,
 ) -> Result<Impulses, Error> {
+    if kind.uses_tolerance() && damping_ratio > 0.0 {
+        check(kind, omega_rad_s, damping_ratio, vibration_tolerance)?;
+        return Ok(exact::solve(kind, omega_rad_s, damping_ratio, vibration_tolerance)?.impulses);
+    }
+    design_k_weighted(kind, omega_rad_s, damping_ratio, vibration_tolerance)
+}
+
+/// Checks a design's inputs (those of [`design`]).
+fn check(
+    kind: ShaperKind,
+    omega_rad_s: f64,
+    damping_ratio: f64,
+    vibration_tolerance: f64,
+) -> Result<(), Error> {
+    design_point(omega_rad_s, damping_ratio)?;
+    if kind.uses_tolerance()
+        && !(vibration_tolerance.is_finite()
+            && vibration_tolerance > 0.0
+            && vibration_tolerance < 1.0)
+    {
+        return Err(Error::invalid(
+            "vibration_tolerance",
+            format!("the vibration tolerance must lie in (0, 1), not {vibration_tolerance}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The closed forms of the module docs for every kind, with the EI family's damped members
+/// K-weighted (the undamped impulses times `K^i`: Klipper's `shaper_defs.py`, the field's
+/// common practice) — not the exact EI shapers of [`design`], which solve their conditions
+/// ([`exact`]). Kept to compare with (`docs/shaping.md`).
+///
+/// # Errors
+/// As [`design`].
+pub fn design_k_weighted(
+    kind: ShaperKind,
+    omega_rad_s: f64,
+    damping_ratio: f64,
+    vibration_tolerance: f64,
+) -> Result<Impulses, Error> {
     design_point(omega_rad_s, damping_ratio)?;
     if kind.uses_tolerance()
         && !(vibration_tolerance.is_finite()
@@ -527,7 +601,7 @@ mod tests {
     const W: f64 = 7.42;
 
     fn check(kind: ShaperKind, z: f64, amps: &[f64], fractions: &[f64]) {
-        let s = design(kind, W, z, 0.05).unwrap();
+        let s = design_k_weighted(kind, W, z, 0.05).unwrap();
         let td = 2.0 * PI / (W * (1.0 - z * z).sqrt());
         let sum: f64 = amps.iter().sum();
         assert_eq!(s.len(), amps.len(), "{kind:?}");
@@ -640,7 +714,7 @@ mod tests {
         }
         let (z, v) = (0.05, 0.05);
         let k = (-z * PI / (1.0 - z * z).sqrt()).exp();
-        let ei = design(ShaperKind::Ei, W, z, v).unwrap();
+        let ei = design_k_weighted(ShaperKind::Ei, W, z, v).unwrap();
         let sum = (1.0 + v) / 4.0 * (1.0 + k * k) + (1.0 - v) / 2.0 * k;
         assert!((ei.residual_vibration(W, z) - k * k * v / sum).abs() < 1e-14);
     }
@@ -720,6 +794,18 @@ mod tests {
         );
         assert!(Impulses::new(&[0.0, 0.2, 0.4], &[1.0, -0.5, 0.5], true).is_ok());
         assert!(Impulses::new(&[0.0, 0.2], &[0.5, 0.5 + 1e-10], false).is_ok());
+        // Issue 23: huge amplitudes cancel to a sum of 1 in floating point; refused by range.
+        for a in [1e300, 1.7e308, 100.5] {
+            assert_eq!(
+                name(Impulses::new(&[0.0, 0.1, 0.2], &[a, -a, 1.0], true)),
+                "amplitudes"
+            );
+        }
+        assert!(Impulses::new(&[0.0, 0.1, 0.2], &[1.0, -1.0, 1.0], true).is_ok());
+        assert_eq!(
+            name(Impulses::new(&[0.0, 2e4], &[0.5, 0.5], false)),
+            "times_s"
+        );
     }
 
     #[test]
