@@ -67,7 +67,8 @@ def sweep(
     combine: str = "grid",
     shard: Optional[Tuple[int, int]] = None,
     progress: Optional[Callable[[int, int], Any]] = None,
-) -> Dict[str, npt.NDArray[Any]]: ...
+    design_model: str = "nominal",
+) -> Dict[str, Any]: ...
 def sweep_len(vary: Dict[str, Any], combine: str = "grid") -> int: ...
 def identify(
     t_s: npt.NDArray[np.float64],

@@ -20,13 +20,22 @@ class SweepResult(dict):  # type: ignore[type-arg]
     """
 
     varied: Tuple[str, ...]
+    #: The design-model rule the sweep applied: ``"nominal"`` (every combination designed for
+    #: the base scenario's design model) or ``"follows_plant"`` (redesigned for each plant).
+    design_model: str
 
-    def __init__(self, columns: Dict[str, np.ndarray], varied: Tuple[str, ...]) -> None:
+    def __init__(
+        self,
+        columns: Dict[str, np.ndarray],
+        varied: Tuple[str, ...],
+        design_model: str = "nominal",
+    ) -> None:
         super().__init__(columns)
         self.varied = varied
+        self.design_model = design_model
 
     def __reduce__(self) -> Any:
-        return (SweepResult, (dict(self), self.varied))
+        return (SweepResult, (dict(self), self.varied, self.design_model))
 
     def __len__(self) -> int:
         """The number of keys (columns), as a dict."""
@@ -53,7 +62,10 @@ class SweepResult(dict):  # type: ignore[type-arg]
         return heatmap(self, x, y, value, ax)
 
     def __repr__(self) -> str:
-        return f"SweepResult({self.rows} combinations over {', '.join(self.varied)})"
+        return (
+            f"SweepResult({self.rows} combinations over {', '.join(self.varied)}; "
+            f"design model {self.design_model})"
+        )
 
     def _repr_pretty_(self, p: Any, cycle: bool) -> None:
         p.text(repr(self))
@@ -71,6 +83,7 @@ def sweep(
     combine: str = "grid",
     shard: Optional[Tuple[int, int]] = None,
     progress: ProgressLike = None,
+    design_model: str = "nominal",
 ) -> SweepResult:
     """Runs ``base`` over the values of ``vary`` as ``flexarm sweep`` does.
 
@@ -82,11 +95,16 @@ def sweep(
     base : Scenario, path or dict
     vary : dict
         Dotted scenario key → list of values, or a range ``{"from": a, "to": b, "steps": n}``
-        (``"scale": "log"`` for log spacing), as ``[vary]`` in a sweep file. **Varying a plant
-        key** (``servo.*``, ``arm.*``) changes the design model the correction is computed
-        from too, unless ``design_model.*`` keys are set in the base or varied: pin
-        ``design_model.servo.*``/``design_model.arm.*`` to study a correction designed for a
-        nominal plant (docs/scenario.md, ``[design_model]``).
+        (``"scale": "log"`` for log spacing), as ``[vary]`` in a sweep file.
+    design_model : {"nominal", "follows_plant"}
+        What varying a plant key (``servo.*``, ``arm.*``) does to the model the correction,
+        the shaper's design point and the board's controller are designed from, as a sweep
+        file's ``design_model``. ``"nominal"`` (the default): every combination is designed
+        for the base scenario's design model, so a plant sweep measures robustness.
+        ``"follows_plant"``: the design-model keys the base does not set take each
+        combination's plant values (redesigned for every plant). Varied ``design_model.*``
+        keys set it either way. The rule applied is ``result.design_model``
+        (docs/sweeps.md).
     combine : {"grid", "zip"}
         Every combination (the last key fastest), or the lists side by side.
     shard : (int, int), optional
@@ -119,14 +137,15 @@ def sweep(
         total = _flexarm.sweep_len(vary, combine)
         bar.total = total if k_n is None else len(range(k_n[0], total, k_n[1]))
     try:
-        cols = _flexarm.sweep(s, vary, combine, k_n, callback)
+        cols = _flexarm.sweep(s, vary, combine, k_n, callback, design_model)
     finally:
         if bar is not None:
             bar.close()
     for key, values in vary.items():
         if _all_integers(values):
             cols[key] = cols[key].astype(np.int64)
-    return SweepResult(cols, tuple(vary))
+    rule = str(cols.pop("design_model"))
+    return SweepResult(cols, tuple(vary), rule)
 
 
 def sweep_len(vary: Mapping[str, Any], combine: str = "grid") -> int:

@@ -21,9 +21,12 @@ const CHUNK_PER_THREAD: usize = 32;
 /// Runs a sweep of `base` over `vary` (a dict: dotted scenario key → list of values, or
 /// `{"from": …, "to": …, "steps": …, "scale": "log"}`), as `flexarm sweep` runs a sweep file
 /// with `combine`, on all cores with the GIL released. `shard = (k, n)` runs combinations
-/// k, k+n, … only; `progress(done, total)` is called after each chunk. Returns the columns of `sweep.csv` (varied keys, results, `combination`).
+/// k, k+n, … only; `progress(done, total)` is called after each chunk; `design_model` is the
+/// sweep file's rule (`"nominal"`, the default, or `"follows_plant"`). Returns the columns of
+/// `sweep.csv` (varied keys, results, `combination`) and the rule applied, under the key
+/// `"design_model"` (a str).
 #[pyfunction]
-#[pyo3(signature = (base, vary, combine = "grid", shard = None, progress = None))]
+#[pyo3(signature = (base, vary, combine = "grid", shard = None, progress = None, design_model = "nominal"))]
 pub(crate) fn sweep<'py>(
     py: Python<'py>,
     base: &Bound<'py, PyScenario>,
@@ -31,12 +34,13 @@ pub(crate) fn sweep<'py>(
     combine: &str,
     shard: Option<(usize, usize)>,
     progress: Option<&Bound<'py, PyAny>>,
+    design_model: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let shard = match shard {
         Some((k, n)) => Shard::new(k, n).map_err(|e| py_err(py, e))?,
         None => Shard::WHOLE,
     };
-    let text = sweep_text(vary, combine)?;
+    let text = sweep_text(vary, combine, design_model)?;
     let b = base.get();
     let sweep = py
         .detach(|| {
@@ -49,15 +53,18 @@ pub(crate) fn sweep<'py>(
         })
         .map_err(|e| py_err(py, e))?;
     let rows = run_in_chunks(py, &sweep, shard, progress)?;
-    sweep_columns(py, &sweep, &rows)
+    let out = sweep_columns(py, &sweep, &rows)?;
+    out.set_item("design_model", sweep.spec.design_model.name())?;
+    Ok(out)
 }
 
 /// The text of a sweep file over `vary` (its keys in the dict's order, which is the axes'
 /// order: one `key = value` line each, ranges as inline tables).
-fn sweep_text(vary: &Bound<'_, PyDict>, combine: &str) -> PyResult<String> {
+fn sweep_text(vary: &Bound<'_, PyDict>, combine: &str, design_model: &str) -> PyResult<String> {
     let mut text = format!(
-        "base = \"<base scenario>\"\ncombine = {}\n[vary]\n",
-        toml::Value::String(combine.into())
+        "base = \"<base scenario>\"\ncombine = {}\ndesign_model = {}\n[vary]\n",
+        toml::Value::String(combine.into()),
+        toml::Value::String(design_model.into())
     );
     for (k, v) in vary.iter() {
         let key: String = k
@@ -136,7 +143,7 @@ pub(crate) fn sweep_len(
     vary: &Bound<'_, PyDict>,
     combine: &str,
 ) -> PyResult<usize> {
-    let text = sweep_text(vary, combine)?;
+    let text = sweep_text(vary, combine, "nominal")?;
     let spec = SweepSpec::from_toml_str(&text, "<sweep>").map_err(|e| py_err(py, e))?;
     Ok(spec.len())
 }

@@ -71,7 +71,7 @@ def test_an_alarm_raising_keyboard_interrupt_stops_a_sweep(example):
     the process, during a sweep of minutes."""
     import time
 
-    base = flexarm.Scenario.from_file(example("fig08-quintic-full.toml"))
+    base = flexarm.Scenario.from_file(ex("fig08-quintic-full.toml"))
     vary = {"arm.mass_kg": {"from": 0.3, "to": 1.2, "steps": 300000}}
     old = signal.signal(signal.SIGALRM, signal.default_int_handler)
     try:
@@ -86,7 +86,7 @@ def test_an_alarm_raising_keyboard_interrupt_stops_a_sweep(example):
 
 
 def test_progress_callback_counts_every_combination(example):
-    base = flexarm.Scenario.from_file(example("fig08-quintic-full.toml"))
+    base = flexarm.Scenario.from_file(ex("fig08-quintic-full.toml"))
     seen = []
     vary = {"arm.mass_kg": {"from": 0.4, "to": 1.0, "steps": 300}}
     r = flexarm.sweep(base, vary, progress=lambda done, total: seen.append((done, total)))
@@ -102,7 +102,7 @@ def test_progress_callback_counts_every_combination(example):
 
 
 def test_progress_true_needs_tqdm_or_shows_a_bar(example, monkeypatch):
-    base = flexarm.Scenario.from_file(example("fig08-quintic-full.toml"))
+    base = flexarm.Scenario.from_file(ex("fig08-quintic-full.toml"))
     vary = {"arm.mass_kg": [0.5, 0.6, 0.7]}
     try:
         import tqdm  # noqa: F401
@@ -466,3 +466,23 @@ def test_docstring_examples_run():
     for t in finder.find(flexarm.Scenario, "Scenario", globs={"flexarm": flexarm}):
         runner.run(t)
     assert runner.failures == 0
+
+
+def test_a_plant_sweep_keeps_the_nominal_design_model_by_default_and_says_so():
+    # Issue 27, defect 2: the full correction designed for the paper's 0.6 kg payload, run on a
+    # heavier one. By default ("nominal") the design model stays the base's, so the residual
+    # grows with the model error; "follows_plant" redesigns for each plant (a perfect model).
+    base = flexarm.Scenario.from_file(ex("fig08-quintic-full.toml"))
+    vary = {"arm.mass_kg": [0.6, 0.9]}
+    nominal = flexarm.sweep(base, vary)
+    follows = flexarm.sweep(base, vary, design_model="follows_plant")
+    assert nominal.design_model == "nominal"
+    assert follows.design_model == "follows_plant"
+    assert "design model nominal" in repr(nominal)
+    assert "design_model" not in nominal  # the rule is an attribute, not a column
+    res = "residual_vibration_deg"
+    assert abs(nominal[res][0] - follows[res][0]) < 1e-12  # the nominal plant: the same design
+    assert nominal[res][1] > 10 * follows[res][1]
+    assert pickle.loads(pickle.dumps(nominal)).design_model == "nominal"
+    with pytest.raises(flexarm.Error):
+        flexarm.sweep(base, vary, design_model="follow")
