@@ -204,15 +204,19 @@ def identify(
     accel_rad_s2: Optional[Iterable[float]] = None,
     hold: str = "auto",
     max_iterations: int = 200,
+    allow_poor_fit: bool = False,
 ) -> Dict[str, Any]:
     """Identifies the servo (τ_d, G) and the arm (ω_a, ζ_a) from a measured log, as
     ``flexarm identify`` does: either ``log``, the path of a CSV log in the CLI's format
     (degrees), or arrays in SI units (``t_s``, ``command_rad`` and at least one channel).
     Returns each estimate as ``{"value", "ci95"}`` and the fit per channel under
     ``channels[name]`` (``servo``, ``arm``, ``deflection``, ``accel``) as ``fitted_rad`` and
-    ``rms_residual_rad`` (``_rad_s2`` for ``accel``)."""
+    ``rms_residual_rad`` (``_rad_s2`` for ``accel``). A log that does not identify the plant
+    raises :class:`Error` with the reasons; with ``allow_poor_fit`` the fit is returned, each
+    estimate's ``identified`` false where the log does not determine it (``ci95`` ``None``) and
+    the reasons under ``not_identified``."""
     if log is not None:
-        return _flexarm.identify_csv(os.fspath(log), hold, max_iterations)
+        return _flexarm.identify_csv(os.fspath(log), hold, max_iterations, allow_poor_fit)
     if t_s is None or command_rad is None:
         raise TypeError("identify() needs a CSV path, or t_s and command_rad and a channel")
     channels = {
@@ -231,6 +235,7 @@ def identify(
         channels,
         hold,
         max_iterations,
+        allow_poor_fit,
     )
 
 

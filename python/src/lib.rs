@@ -512,7 +512,7 @@ fn channel_of(name: &str) -> PyResult<Channel> {
 /// the servo received (rad), and `channels` (a dict `servo_rad`/`arm_rad`/`deflection_rad`/
 /// `accel_rad_s2` → array). Returns the estimates (value and 95 % interval) and the fit.
 #[pyfunction]
-#[pyo3(signature = (t_s, command_rad, channels, hold = "auto", max_iterations = 200))]
+#[pyo3(signature = (t_s, command_rad, channels, hold = "auto", max_iterations = 200, allow_poor_fit = false))]
 fn identify<'py>(
     py: Python<'py>,
     t_s: PyReadonlyArray1<'py, f64>,
@@ -520,6 +520,7 @@ fn identify<'py>(
     channels: &Bound<'py, PyDict>,
     hold: &str,
     max_iterations: usize,
+    allow_poor_fit: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut cols = Vec::new();
     for (k, v) in channels.iter() {
@@ -532,6 +533,7 @@ fn identify<'py>(
     let options = Options {
         hold: hold_of(hold)?,
         max_iterations,
+        allow_poor_fit,
     };
     let id = py
         .detach(|| {
@@ -545,17 +547,19 @@ fn identify<'py>(
 /// As [`identify`], from the CSV log file at `path` in the format `flexarm identify` reads
 /// (degrees, as logged; a regular file of at most 256 MiB, as the CLI reads).
 #[pyfunction]
-#[pyo3(signature = (path, hold = "auto", max_iterations = 200))]
+#[pyo3(signature = (path, hold = "auto", max_iterations = 200, allow_poor_fit = false))]
 fn identify_csv<'py>(
     py: Python<'py>,
     path: PathBuf,
     hold: &str,
     max_iterations: usize,
+    allow_poor_fit: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let text = read_capped(&path, MAX_TABLE_BYTES)?;
     let options = Options {
         hold: hold_of(hold)?,
         max_iterations,
+        allow_poor_fit,
     };
     let id = py
         .detach(|| {
@@ -573,6 +577,7 @@ fn estimate<'py>(py: Python<'py>, e: Option<&Estimate>) -> PyResult<Bound<'py, P
     let d = PyDict::new(py);
     d.set_item("value", e.value)?;
     d.set_item("ci95", e.ci95.map(|[lo, hi]| (lo, hi)))?;
+    d.set_item("identified", e.identified)?;
     Ok(d.into_any())
 }
 
@@ -609,6 +614,7 @@ fn identification<'py>(py: Python<'py>, id: &Identification) -> PyResult<Bound<'
     d.set_item("initial", init)?;
     d.set_item("iterations", (id.iterations[0], id.iterations[1]))?;
     d.set_item("termination", format!("{:?}", id.termination))?;
+    d.set_item("not_identified", id.not_identified.clone())?;
     d.set_item("notes", id.notes.clone())?;
     Ok(d)
 }

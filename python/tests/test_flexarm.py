@@ -317,8 +317,14 @@ def test_identify_recovers_the_paper_plant():
 def test_identify_a_csv_log(example, tmp_path):
     logs = sorted((example("identify")).glob("*.csv"))
     assert logs, "examples/identify has a log"
-    r = flexarm.identify(logs[0])
+    # The rig's backlash and friction are model error: the fit is refused (issue 23), and
+    # returned marked with allow_poor_fit.
+    with pytest.raises(flexarm.Error, match="model error"):
+        flexarm.identify(logs[0])
+    r = flexarm.identify(logs[0], allow_poor_fit=True)
     assert r["gain_per_s"]["value"] > 0 and r["samples"] > 8
+    assert r["gain_per_s"]["identified"] is False and r["gain_per_s"]["ci95"] is None
+    assert r["not_identified"]
 
 
 def test_shapers():

@@ -28,6 +28,11 @@ pub struct Args {
     /// jumps where the samples show one (auto).
     #[arg(long, value_enum, default_value = "auto")]
     pub command_hold: HoldArg,
+    /// Write the fit even when the log does not identify the plant: the parameters it does
+    /// not determine are marked `"identified": false`, without intervals (the default refuses
+    /// such a log with the reason, exit 1).
+    #[arg(long)]
+    pub allow_poor_fit: bool,
 }
 
 /// The `--command-hold` values.
@@ -69,6 +74,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         &log,
         Options {
             hold: args.command_hold.into(),
+            allow_poor_fit: args.allow_poor_fit,
             ..Options::default()
         },
     )
@@ -87,8 +93,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         format!(
             "  {name:<22}{}",
             e.map_or("undetermined".to_string(), |e| match e.ci95 {
-                Some([lo, hi]) => format!("{:.6} {unit} (95 %: {lo:.6} … {hi:.6})", e.value),
-                None => format!("{:.6} {unit}", e.value),
+                Some([lo, hi]) if e.identified => {
+                    format!("{:.6} {unit} (95 %: {lo:.6} … {hi:.6})", e.value)
+                }
+                _ => format!("{:.6} {unit} (NOT identified: no interval)", e.value),
             })
         )
     };
@@ -104,6 +112,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         show("natural frequency", hz(id.omega_a_rad_s).as_ref(), "Hz")
     );
     crate::outln!("{}", show("damping ratio", id.damping_ratio.as_ref(), ""));
+    for n in &id.not_identified {
+        crate::outln!("  NOT identified: {n}");
+    }
     for n in &id.notes {
         crate::outln!("  note: {n}");
     }
@@ -122,6 +133,7 @@ fn hz(w: Option<Estimate>) -> Option<Estimate> {
     w.map(|e| Estimate {
         value: e.value / (2.0 * PI),
         ci95: e.ci95.map(|[a, b]| [a / (2.0 * PI), b / (2.0 * PI)]),
+        identified: e.identified,
     })
 }
 
@@ -139,6 +151,7 @@ fn report(id: &Identification) -> Value {
     let mut put = |key: &str, e: Option<Estimate>| {
         m.insert(key.into(), json!(e.map(|e| e.value)));
         m.insert(format!("{key}_ci95"), json!(e.and_then(|e| e.ci95)));
+        m.insert(format!("{key}_identified"), json!(e.map(|e| e.identified)));
     };
     put("time_constant_s", Some(id.time_constant_s));
     put("gain_per_s", Some(id.gain_per_s));
@@ -181,6 +194,8 @@ fn report(id: &Identification) -> Value {
     );
     m.insert("iterations".into(), json!(id.iterations));
     m.insert("termination".into(), json!(format!("{:?}", id.termination)));
+    m.insert("identified".into(), json!(id.not_identified.is_empty()));
+    m.insert("not_identified".into(), json!(id.not_identified));
     m.insert("notes".into(), json!(id.notes));
     Value::Object(m)
 }
@@ -221,6 +236,12 @@ fn identified_toml(
     let mut header = String::from(
         "# Written by `flexarm identify`: the servo and the arm identified from a log.\n",
     );
+    if !id.not_identified.is_empty() {
+        header.push_str(
+            "# NOT an identification (--allow-poor-fit): the log does not determine the \
+             parameters below;\n# identification.json's `not_identified` says why.\n",
+        );
+    }
     if let (Some(w), Some(z)) = (id.omega_a_rad_s, id.damping_ratio) {
         let f_hz = w.value / (2.0 * PI);
         let mut arm = toml::Table::new();

@@ -84,6 +84,14 @@ pub enum Error {
         /// Which values made it overflow, and what to change.
         reason: String,
     },
+    /// A log that does not identify the plant (`identify`): each reason names the parameter or
+    /// channel and what to record instead. `identify::Options::allow_poor_fit` returns the fit
+    /// with the parameters marked unidentified instead.
+    #[error("the log does not identify the plant: {}", .reasons.join("; "))]
+    NotIdentified {
+        /// What is wrong, one entry per finding.
+        reasons: Vec<String>,
+    },
     /// A measured log (CSV) is invalid at one cell. Row and column are 1-based as a
     /// spreadsheet shows them: the header is row 1, the first sample row 2.
     #[error("log row {row}, column {column}{}: {reason}", .column_name.as_ref().map(|n| format!(" (`{n}`)")).unwrap_or_default())]

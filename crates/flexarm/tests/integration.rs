@@ -9,6 +9,7 @@ mod integration {
     mod feedforward;
     mod fuzz_regressions;
     mod identify;
+    mod identify_edges;
     mod issue11;
     mod issue12;
     mod issue12_sampled;

@@ -312,3 +312,92 @@ fn compare_bad_log_is_located_and_writes_nothing() {
         );
     }
 }
+
+/// Issue 23: a log that does not identify the plant — here the hub and tip angles of the
+/// paper's run replaced by noise — is refused: exit 1, the reason and what to record instead,
+/// nothing written. With `--allow-poor-fit` the fit is written, every parameter marked
+/// `"<key>_identified": false` with no interval (`null`, never `[0.0, null]`), and the console
+/// says NOT identified; no output carries `inf`.
+#[test]
+fn identify_refuses_a_poor_fit_and_allow_poor_fit_marks_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut text = String::from("t_s,command_deg,servo_deg,arm_deg\n");
+    let mut g = flexarm::sampled::GaussianNoise::new(3, 0.5);
+    for k in 0..3001 {
+        let t = k as f64 * 1e-3;
+        let u = 45.0 * (t / 1.5).min(1.0);
+        text.push_str(&format!("{t},{u},{},{}\n", g.sample(), g.sample()));
+    }
+    let log = tmp.path().join("noise.csv");
+    std::fs::write(&log, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = flexarm(&[
+        "identify",
+        log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("does not identify") && e.contains("unexplained"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    let o = flexarm(&[
+        "identify",
+        log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--allow-poor-fit",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let console = super::stdout(&o);
+    assert!(console.contains("NOT identified"), "{console}");
+    let raw = std::fs::read_to_string(out.join("identification.json")).unwrap();
+    let j: serde_json::Value = serde_json::from_str(&raw).unwrap();
+    assert_eq!(j["identified"], false);
+    for k in [
+        "time_constant_s",
+        "gain_per_s",
+        "natural_frequency_hz",
+        "damping_ratio",
+    ] {
+        assert_eq!(j[format!("{k}_identified")], false, "{k}: {j}");
+        assert!(j[format!("{k}_ci95")].is_null(), "{k}: {j}");
+        assert!(j[k].as_f64().unwrap().is_finite());
+    }
+    for text in [raw, console] {
+        assert!(!text.contains("inf") && !text.contains("NaN"), "{text}");
+    }
+}
+
+/// Issue 23: a log whose time is in the wrong unit (t × 1e10: τ_d would be 5e7 s) is refused
+/// with a message about the log's time scale — not "time_constant_s must be at most 1000 (got
+/// 3e10)", a value the user never wrote.
+#[test]
+fn identify_names_the_logs_time_scale_not_an_internal_value() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut text = String::from("t_s,command_deg,servo_deg\n");
+    for k in 0..2001 {
+        let t = k as f64 * 1e-3;
+        let u = 45.0 * (t / 1.0).min(1.0);
+        text.push_str(&format!("{},{u},{}\n", t * 1e10, u * 0.99));
+    }
+    let log = tmp.path().join("ms.csv");
+    std::fs::write(&log, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = flexarm(&[
+        "identify",
+        log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("t_s must be in seconds") && !e.contains("(got"),
+        "{e}"
+    );
+    assert!(!out.exists());
+}

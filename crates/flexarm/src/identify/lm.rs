@@ -10,8 +10,9 @@
 //! [`REL_STEP_TOL`] of the parameters, when the gradient vanishes, when no step in
 //! [`MAX_REJECTS`] lowers the cost (the minimum within rounding), or after the iteration limit.
 
+use super::normal::Normal;
 use crate::Error;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// Largest change of one parameter in one step.
 pub(crate) const MAX_STEP: f64 = 1.0;
@@ -49,14 +50,14 @@ impl Termination {
 #[derive(Clone, Debug)]
 pub(crate) struct Minimum {
     pub theta: DVector<f64>,
-    pub residuals: DVector<f64>,
-    pub jacobian: DMatrix<f64>,
+    /// The normal equations at `theta`.
+    pub normal: Normal,
     pub iterations: usize,
     pub termination: Termination,
 }
 
-/// Minimises `‖r(θ)‖²` from `theta`, `eval` giving `(r, J)`; an `eval` error at a trial point is
-/// a rejected step.
+/// Minimises `‖r(θ)‖²` from `theta`, `eval` giving the normal equations (`JᵀJ`, `Jᵀr`,
+/// `‖r‖²`); an `eval` error at a trial point is a rejected step.
 ///
 /// # Errors
 /// `eval`'s error at the starting point.
@@ -66,19 +67,18 @@ pub(crate) fn minimise<F>(
     mut eval: F,
 ) -> Result<Minimum, Error>
 where
-    F: FnMut(&DVector<f64>) -> Result<(DVector<f64>, DMatrix<f64>), Error>,
+    F: FnMut(&DVector<f64>) -> Result<Normal, Error>,
 {
-    let (mut r, mut j) = eval(&theta)?;
+    let mut normal = eval(&theta)?;
     let mut theta = theta;
-    let mut cost = r.norm_squared();
+    let mut cost = normal.cost;
     let mut lambda = 1e-3;
     let mut termination = Termination::MaxIterations;
     let mut iterations = 0;
     'outer: while iterations < max_iterations {
         iterations += 1;
-        let jt = j.transpose();
-        let h = &jt * &j;
-        let g = &jt * &r;
+        let h = normal.jtj.clone();
+        let g = normal.jtr.clone();
         if g.amax() <= 1e-300 || cost == 0.0 {
             termination = Termination::SmallGradient;
             break;
@@ -99,14 +99,13 @@ where
                 delta *= MAX_STEP / big;
             }
             let trial = &theta + &delta;
-            if let Ok((r2, j2)) = eval(&trial) {
-                let c2 = r2.norm_squared();
+            if let Ok(n2) = eval(&trial) {
+                let c2 = n2.cost;
                 if c2.is_finite() && c2 < cost {
                     let reduction = (cost - c2) / cost;
                     let small_step = delta.norm() <= REL_STEP_TOL * (theta.norm() + REL_STEP_TOL);
                     theta = trial;
-                    r = r2;
-                    j = j2;
+                    normal = n2;
                     cost = c2;
                     lambda = (lambda / 3.0).max(1e-12);
                     if reduction < REL_COST_TOL {
@@ -127,8 +126,7 @@ where
     }
     Ok(Minimum {
         theta,
-        residuals: r,
-        jacobian: j,
+        normal,
         iterations,
         termination,
     })
@@ -137,6 +135,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DMatrix;
 
     /// Fits `y = a e^{b t}` to exact data from (2, −1.5), starting at (1, 0): converges to the
     /// truth within 1e-10 (Jacobian analytic).
@@ -154,7 +153,12 @@ mod tests {
                 j[(k, 0)] = (p[1] * t).exp();
                 j[(k, 1)] = p[0] * t * (p[1] * t).exp();
             }
-            Ok((r, j))
+            Ok(Normal {
+                cost: r.norm_squared(),
+                ss: vec![r.norm_squared()],
+                jtj: j.transpose() * &j,
+                jtr: j.transpose() * &r,
+            })
         })
         .unwrap();
         assert!(m.termination.converged(), "{:?}", m.termination);

@@ -82,6 +82,29 @@ pub struct Log {
     rows: Vec<usize>,
 }
 
+/// The lines of `text`, each ended by LF, CRLF or a lone CR (not included).
+fn split_lines(text: &str) -> impl Iterator<Item = &str> {
+    let mut rest = Some(text);
+    std::iter::from_fn(move || {
+        let r = rest?;
+        match r.find(['\n', '\r']) {
+            Some(i) => {
+                let next = if r[i..].starts_with("\r\n") {
+                    i + 2
+                } else {
+                    i + 1
+                };
+                rest = (next < r.len()).then(|| &r[next..]);
+                Some(&r[..i])
+            }
+            None => {
+                rest = None;
+                (!r.is_empty()).then_some(r)
+            }
+        }
+    })
+}
+
 fn err(row: usize, column: usize, name: Option<&str>, reason: impl Into<String>) -> Error {
     Error::Log {
         row,
@@ -113,10 +136,11 @@ impl Log {
     /// a non-number, a NaN or infinity, time not increasing, fewer than [`MIN_SAMPLES`] rows,
     /// a command that never changes, no measured channel.
     pub fn from_csv_str(text: &str) -> Result<Self, Error> {
-        let mut lines = text
-            .lines()
+        // Excel writes a byte-order mark; line ends may be LF, CRLF or (old Mac) CR alone.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let mut lines = split_lines(text)
             .enumerate()
-            .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
+            .map(|(i, l)| (i + 1, l))
             .filter(|(_, l)| !l.trim().is_empty());
         let Some((header_row, header)) = lines.next() else {
             return Err(err(1, 1, None, "the log is empty: expected a header line"));
@@ -191,6 +215,24 @@ impl Log {
         for (row, line) in lines {
             fields.clear();
             fields.extend(line.split(','));
+            if fields.len() > names.len() {
+                let decimal_comma = if line.contains('.') {
+                    ""
+                } else {
+                    " (a decimal comma? fields are separated by commas: write decimals with a \
+                     point)"
+                };
+                return Err(err(
+                    row,
+                    names.len() + 1,
+                    None,
+                    format!(
+                        "the row has {} fields, the header {}{decimal_comma}",
+                        fields.len(),
+                        names.len()
+                    ),
+                ));
+            }
             let cell = |col: usize| -> Result<f64, Error> {
                 let name = Some(names[col].as_str());
                 let Some(raw) = fields.get(col) else {
@@ -406,6 +448,22 @@ impl Log {
             r.corrected_command_rad().to_vec(),
             channels,
         )
+    }
+
+    /// The log with every angle (the command and each channel; the acceleration too) multiplied
+    /// by `factor`: the model is linear in them, so the fit of the scaled log is the fit of this
+    /// one in other units.
+    pub(crate) fn scaled_angles(&self, factor: f64) -> Self {
+        let mut s = self.clone();
+        for x in s.command_rad.iter_mut() {
+            *x *= factor;
+        }
+        for (_, v) in s.channels.iter_mut() {
+            for x in v.iter_mut() {
+                *x *= factor;
+            }
+        }
+        s
     }
 
     /// The number of samples.

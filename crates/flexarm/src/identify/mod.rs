@@ -31,15 +31,24 @@ mod initial;
 mod lm;
 mod log;
 mod model;
+mod normal;
+mod start;
+mod verdict;
 
 pub use initial::{half_power_bandwidth, log_decrement, ModalEstimate};
 pub use lm::Termination;
 pub use log::{Channel, Log, COMMAND_COLUMNS, MIN_SAMPLES};
 pub use model::Hold;
+pub use start::{MOTION_POINTS, SCAN_MAX, SCAN_RATIO, SCAN_SAMPLES, SCAN_ZETAS};
+pub use verdict::{
+    BOUND_MARGIN, GAP_FACTOR, MAX_INTERVAL_FACTOR, MAX_RESIDUAL_CORRELATION, MAX_UNEXPLAINED,
+    ROUNDING_FRACTION,
+};
 
+use crate::error::Number;
 use crate::Error;
 use model::{Active, Physical};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// The two-sided 95 % quantile of the normal distribution.
 pub const Z95: f64 = 1.959_963_984_540_054;
@@ -51,6 +60,10 @@ pub struct Options {
     pub hold: Hold,
     /// The iteration limit of each Levenberg–Marquardt pass.
     pub max_iterations: usize,
+    /// Return a fit the log does not determine, with its parameters marked
+    /// [`Estimate::identified`] `false` and without intervals, instead of
+    /// [`Error::NotIdentified`].
+    pub allow_poor_fit: bool,
 }
 
 impl Default for Options {
@@ -58,18 +71,21 @@ impl Default for Options {
         Self {
             hold: Hold::Auto,
             max_iterations: 200,
+            allow_poor_fit: false,
         }
     }
 }
 
-/// A fitted parameter with its 95 % confidence interval (`None` where the covariance is
-/// singular).
+/// A fitted parameter with its 95 % confidence interval.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
     /// The value.
     pub value: f64,
-    /// `[low, high]` (method in the module docs).
+    /// `[low, high]` (method in the module docs); `None` when not [`Estimate::identified`].
     pub ci95: Option<[f64; 2]>,
+    /// Whether the log determines it (docs/identification.md, "Identified or refused"); only
+    /// `false` with [`Options::allow_poor_fit`], [`Identification::not_identified`] says why.
+    pub identified: bool,
 }
 
 /// The log `log` with the tip accelerometer's channel added: `ÿ` of the servo-position model
@@ -157,6 +173,9 @@ pub struct Identification {
     pub iterations: [usize; 2],
     /// Why the final pass stopped.
     pub termination: Termination,
+    /// Why the fit is not an identification, one entry per finding (empty when every
+    /// parameter is identified; only non-empty with [`Options::allow_poor_fit`]).
+    pub not_identified: Vec<String>,
     /// Remarks for the user (what was ignored, what could not be determined).
     pub notes: Vec<String>,
 }
@@ -186,14 +205,45 @@ pub struct ChannelFit {
 /// ).unwrap();
 /// let id = identify(&log, Options::default()).unwrap();
 /// assert!((id.gain_per_s.value / 3.4 - 1.0).abs() < 1e-4);
+/// assert!(id.gain_per_s.identified);
 /// let w = id.omega_a_rad_s.unwrap().value;
 /// assert!((w / s.plant().arm.omega_a_rad_s() - 1.0).abs() < 1e-4);
 /// ```
 ///
 /// # Errors
-/// [`Error::NonFinite`] or [`Error::InvalidParameter`] when the model cannot be simulated at
-/// the starting values (a log whose time scale puts the rates beyond the plant's limits).
+/// [`Error::NotIdentified`] when the log cannot determine the model or the fit does not
+/// (docs/identification.md, "Identified or refused"), unless [`Options::allow_poor_fit`];
+/// [`Error::Log`] for a gap in the log's time; [`Error::NonFinite`] when the model cannot be
+/// simulated at the starting values.
 pub fn identify(log: &Log, options: Options) -> Result<Identification, Error> {
+    verdict::check_log(log)?;
+    // The model is linear in the angles: fit the log scaled to unit size, so that no weight,
+    // square or Jacobian product under- or overflows whatever the log's units.
+    let scale = log
+        .channels()
+        .iter()
+        .map(|(_, v)| v.as_slice())
+        .chain(std::iter::once(log.command_rad()))
+        .flatten()
+        .fold(0.0f64, |a, x| a.max(x.abs()));
+    let unit = log.scaled_angles(1.0 / scale);
+    let mut id = identify_scaled(&unit, options)?;
+    id.rest_position_rad *= scale;
+    for c in &mut id.channels {
+        c.rms_residual *= scale;
+        for x in &mut c.fitted {
+            *x *= scale;
+        }
+    }
+    if !id.not_identified.is_empty() && !options.allow_poor_fit {
+        return Err(Error::NotIdentified {
+            reasons: id.not_identified,
+        });
+    }
+    Ok(id)
+}
+
+fn identify_scaled(log: &Log, options: Options) -> Result<Identification, Error> {
     let (segs, jumps) = model::segments(log, options.hold);
     let t = log.t_s();
     let n = t.len();
@@ -217,81 +267,42 @@ pub fn identify(log: &Log, options: Options) -> Result<Identification, Error> {
                 .into(),
         );
     }
-
-    // Starting values.
-    let mut start = Physical {
-        offset: log
-            .channel(Channel::Servo)
-            .or(log.channel(Channel::Arm))
-            .map_or(log.command_rad()[0], |x| x[0]),
-        ..Physical::default()
-    };
-    let hub = log.channel(Channel::Servo).or(log.channel(Channel::Arm));
-    let servo0 = hub.and_then(|x| {
-        let shifted: Vec<f64> = x.iter().map(|v| v - start.offset).collect();
-        let s: Vec<(f64, f64)> = segs
-            .iter()
-            .map(|(a, b)| (a - start.offset, b - start.offset))
-            .collect();
-        initial::servo(t, &s, &shifted)
-    });
-    match servo0 {
-        Some((tau, g)) => {
-            start.tau = tau;
-            start.gain = g;
-        }
-        None => notes.push(
-            "no hub or tip angle to start the servo's estimate from: started from the paper's servo"
-                .into(),
-        ),
+    let (start, initial) = start::starting_values(log, &segs, &channels, active, &mut notes)?;
+    let mut not_identified = Vec::new();
+    if let Err(e) = start.apparatus() {
+        // The starting values come from the log, not from the user: say so.
+        return Err(Error::NotIdentified {
+            reasons: vec![format!(
+                "the log's own starting estimates (τ_d = {} s, G = {} 1/s, ω_a = {} rad/s, \
+                 ζ_a = {}) lie outside the model ({e}): the log's time or angle scale is not \
+                 that of a rig in seconds and degrees, or the channels do not respond to the \
+                 command",
+                Number(verdict::round3(start.tau)),
+                Number(verdict::round3(start.gain)),
+                Number(verdict::round3(start.omega)),
+                Number(verdict::round3(start.zeta)),
+            )],
+        });
     }
-    let mut arm0 = None;
-    if active.arm {
-        let d: Option<Vec<f64>> = if let Some(d) = log.channel(Channel::Deflection) {
-            Some(d.to_vec())
-        } else if let (Some(x), Some(y)) = (log.channel(Channel::Servo), log.channel(Channel::Arm))
-        {
-            Some(y.iter().zip(x).map(|(y, x)| y - x).collect())
-        } else if let Some(a) = log.channel(Channel::Accel) {
-            Some(a.to_vec())
-        } else {
-            // Tip angle only: against the servo model at its starting values.
-            let p = model::predict(
-                t,
-                &segs,
-                &[Channel::Servo],
-                start,
-                Active {
-                    arm: false,
-                    offset: true,
-                },
-            )?;
-            log.channel(Channel::Arm)
-                .map(|y| y.iter().zip(&p.values[0]).map(|(y, x)| y - x).collect())
-        };
-        let spectral = d.and_then(|d| initial::arm(t, log.command_rad(), &d));
-        arm0 = scan_arm(log, &channels, start, spectral)?;
-        match arm0 {
-            Some((w, z)) => {
-                start.omega = w;
-                start.zeta = z;
-            }
-            None => notes.push(
-                "no oscillation found for the arm's starting values: started from the paper's arm"
-                    .into(),
-            ),
-        }
-    }
-    let initial = InitialEstimates {
-        time_constant_s: start.tau,
-        gain_per_s: start.gain,
-        omega_a_rad_s: arm0.map(|a| a.0).filter(|_| active.arm),
-        damping_ratio: arm0.map(|a| a.1).filter(|_| active.arm),
-    };
 
-    // Two weighted passes.
+    // Two weighted passes: the first on the motion window (the whole of a short log), the
+    // second on the whole log.
     let measured: Vec<&[f64]> = log.channels().iter().map(|(_, v)| v.as_slice()).collect();
-    let ranges: Vec<f64> = measured
+    let data = normal::Data {
+        t,
+        segs: &segs,
+        channels: &channels,
+        measured: &measured,
+    };
+    let end = start::window(log).end;
+    let first: Vec<&[f64]> = measured.iter().map(|v| &v[..end]).collect();
+    let window = normal::Data {
+        t: &t[..end],
+        segs: &segs[..end - 1],
+        channels: &channels,
+        measured: &first,
+    };
+    let mut weights: Vec<f64> = measured
         .iter()
         .map(|v| {
             let (lo, hi) = v
@@ -299,94 +310,105 @@ pub fn identify(log: &Log, options: Options) -> Result<Identification, Error> {
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
                     (a.min(x), b.max(x))
                 });
-            (hi - lo).max(1e-12)
+            1.0 / (hi - lo)
         })
         .collect();
-    let mut sigma = ranges.clone();
-    let mut theta = DVector::from_vec(start.to_theta(active));
+    let first_weights = weights.clone();
+    let theta0 = DVector::from_vec(start.to_theta(active));
+    let mut theta = theta0.clone();
     let mut iterations = [0; 2];
     let mut last = None;
-    for pass in 0..2 {
-        let eval = |th: &DVector<f64>| -> Result<(DVector<f64>, DMatrix<f64>), Error> {
+    for (pass, d) in [&window, &data].into_iter().enumerate() {
+        let m = lm::minimise(theta.clone(), options.max_iterations, |th| {
             let phys = start.with_theta(active, th.as_slice());
-            let p = model::predict(t, &segs, &channels, phys, active)?;
-            let mut r = DVector::zeros(channels.len() * n);
-            let mut j = p.jacobian;
-            for c in 0..channels.len() {
-                let w = 1.0 / sigma[c];
-                for k in 0..n {
-                    r[c * n + k] = w * (p.values[c][k] - measured[c][k]);
-                }
-                j.rows_mut(c * n, n).scale_mut(w);
-            }
-            Ok((r, j))
-        };
-        let m = lm::minimise(theta.clone(), options.max_iterations, eval)?;
+            normal::accumulate(d, &weights, phys, active, None)
+        })?;
         iterations[pass] = m.iterations;
         theta = m.theta.clone();
-        // Re-weight by the RMS residual of each channel (in its own units).
-        for c in 0..channels.len() {
-            let rms = (m.residuals.rows(c * n, n).norm_squared() / n as f64).sqrt() * sigma[c];
-            sigma[c] = rms.max(1e-10 * ranges[c]);
+        if pass == 0 {
+            // Re-weight by the RMS residual of each channel (in its own units).
+            for c in 0..channels.len() {
+                let rms = (m.normal.ss[c] / end as f64).sqrt() / weights[c];
+                weights[c] = 1.0 / rms.max(1e-10 / first_weights[c]);
+            }
         }
         last = Some(m);
     }
     let m = last.expect("two passes ran");
     let phys = start.with_theta(active, theta.as_slice());
-    let pred = model::predict(t, &segs, &channels, phys, active)?;
+    let mut fitted = Vec::new();
+    normal::accumulate(&data, &weights, phys, active, Some(&mut fitted))?;
 
     // Covariance of θ.
     let np = active.count();
     let dof = (channels.len() * n).saturating_sub(np).max(1) as f64;
-    let s2 = m.residuals.norm_squared() / dof;
-    let jtj = m.jacobian.transpose() * &m.jacobian;
-    let cov = jtj.clone().cholesky().map(|c| c.inverse() * s2);
-    let estimate = |i: usize, value: f64| -> Estimate {
-        let ci95 = cov.as_ref().and_then(|c| {
-            let sd = c[(i, i)].sqrt();
-            sd.is_finite()
-                .then(|| [value * (-Z95 * sd).exp(), value * (Z95 * sd).exp()])
-        });
-        Estimate { value, ci95 }
-    };
-    if cov.is_none() {
-        notes.push("the fit's covariance is singular: no confidence intervals".into());
-    }
+    let s2 = m.normal.cost / dof;
+    let cov = m
+        .normal
+        .jtj
+        .clone()
+        .cholesky()
+        .map(|c| c.inverse() * s2)
+        .filter(|c| c.iter().all(|x| x.is_finite()));
     if !m.termination.converged() {
-        notes.push(format!(
-            "the fit stopped at the iteration limit ({}) before converging",
+        not_identified.push(format!(
+            "the fit stopped at the iteration limit ({}) before converging: the log hardly \
+             determines the model; record a longer move with more channels",
             options.max_iterations
         ));
     }
-    if !jumps.is_empty() {
-        notes.push(format!(
-            "hold auto: {} command jump(s) read at the samples that show them",
-            jumps.len()
-        ));
-    }
-    let channel_fits = channels
+    let channel_fits: Vec<ChannelFit> = channels
         .iter()
         .enumerate()
         .map(|(c, &ch)| {
-            let rms = (pred.values[c]
+            let rms = (fitted[c]
                 .iter()
                 .zip(measured[c])
                 .map(|(a, b)| (a - b).powi(2))
                 .sum::<f64>()
                 / n as f64)
                 .sqrt();
+            if let Some(why) = verdict::channel(ch, measured[c], &fitted[c]) {
+                not_identified.push(why);
+            }
             ChannelFit {
                 channel: ch,
-                fitted: pred.values[c].clone(),
+                fitted: fitted[c].clone(),
                 rms_residual: rms,
             }
         })
         .collect();
+    let fit_ok = not_identified.is_empty();
+    let mut estimate = |i: usize, value: f64| -> Estimate {
+        let sd = cov.as_ref().map(|c| c[(i, i)].sqrt());
+        let why = verdict::parameter(i, value, theta0[i].exp(), sd);
+        let identified = fit_ok && why.is_none();
+        if let Some(w) = why {
+            not_identified.push(w);
+        }
+        Estimate {
+            value,
+            ci95: sd
+                .filter(|_| identified)
+                .map(|sd| [value * (-Z95 * sd).exp(), value * (Z95 * sd).exp()]),
+            identified,
+        }
+    };
+    let time_constant_s = estimate(0, phys.tau);
+    let gain_per_s = estimate(1, phys.gain);
+    let omega_a_rad_s = active.arm.then(|| estimate(2, phys.omega));
+    let damping_ratio = active.arm.then(|| estimate(3, phys.zeta));
+    if !jumps.is_empty() {
+        notes.push(format!(
+            "hold auto: {} command jump(s) read at the samples that show them",
+            jumps.len()
+        ));
+    }
     Ok(Identification {
-        time_constant_s: estimate(0, phys.tau),
-        gain_per_s: estimate(1, phys.gain),
-        omega_a_rad_s: active.arm.then(|| estimate(2, phys.omega)),
-        damping_ratio: active.arm.then(|| estimate(3, phys.zeta)),
+        time_constant_s,
+        gain_per_s,
+        omega_a_rad_s,
+        damping_ratio,
         rest_position_rad: phys.offset,
         hold: options.hold,
         jumps_at_s: jumps.iter().map(|&k| t[k + 1]).collect(),
@@ -395,95 +417,10 @@ pub fn identify(log: &Log, options: Options) -> Result<Identification, Error> {
         initial,
         iterations,
         termination: m.termination,
+        not_identified,
         notes,
     })
 }
-
-/// The arm's starting values: the spectral estimate (peak and decay, [`initial::arm`]) or the
-/// best point of a coarse scan of the output-error cost over `ω_a` (log-spaced, ratio
-/// [`SCAN_RATIO`], from two cycles in the log to a tenth of the Nyquist rate) and `ζ_a` in
-/// [`SCAN_ZETAS`], whichever fits better — the spectrum alone is misled when the command was
-/// designed not to excite the mode (the corrections) and the deflection is mostly
-/// quasi-static. The scan runs on the log decimated to at most [`SCAN_SAMPLES`] samples, read
-/// linearly, with the servo at its starting values.
-fn scan_arm(
-    log: &Log,
-    channels: &[Channel],
-    start: Physical,
-    spectral: Option<(f64, f64)>,
-) -> Result<Option<(f64, f64)>, Error> {
-    let t = log.t_s();
-    let n = t.len();
-    let step = n.div_ceil(SCAN_SAMPLES).max(1);
-    let idx: Vec<usize> = (0..n).step_by(step).collect();
-    let td: Vec<f64> = idx.iter().map(|&k| t[k]).collect();
-    let ud: Vec<f64> = idx.iter().map(|&k| log.command_rad()[k]).collect();
-    let segs: Vec<(f64, f64)> = ud.windows(2).map(|w| (w[0], w[1])).collect();
-    let meas: Vec<Vec<f64>> = log
-        .channels()
-        .iter()
-        .map(|(_, v)| idx.iter().map(|&k| v[k]).collect())
-        .collect();
-    let scale: Vec<f64> = meas
-        .iter()
-        .map(|v| v.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-12))
-        .collect();
-    let fixed = Active {
-        arm: false,
-        offset: false,
-    };
-    let cost = |w: f64, z: f64| -> f64 {
-        let phys = Physical {
-            omega: w,
-            zeta: z,
-            ..start
-        };
-        // The offset is applied by hand: `predict` without the offset active starts at 0.
-        let shifted: Vec<(f64, f64)> = segs
-            .iter()
-            .map(|(a, b)| (a - start.offset, b - start.offset))
-            .collect();
-        match model::predict(&td, &shifted, channels, phys, fixed) {
-            Ok(p) => channels
-                .iter()
-                .enumerate()
-                .map(|(c, ch)| {
-                    let off = if ch.is_position() { start.offset } else { 0.0 };
-                    p.values[c]
-                        .iter()
-                        .zip(&meas[c])
-                        .map(|(a, b)| ((a + off - b) / scale[c]).powi(2))
-                        .sum::<f64>()
-                })
-                .sum(),
-            Err(_) => f64::INFINITY,
-        }
-    };
-    let span = t[n - 1] - t[0];
-    let (w_lo, w_hi) = (
-        2.0 * std::f64::consts::PI * 2.0 / span,
-        std::f64::consts::PI / ((td[1] - td[0]).max(span / n as f64)) / 10.0,
-    );
-    let mut best: Option<(f64, f64, f64)> = spectral.map(|(w, z)| (cost(w, z), w, z));
-    let mut w = w_lo;
-    while w <= w_hi {
-        for z in SCAN_ZETAS {
-            let c = cost(w, z);
-            if best.is_none_or(|b| c < b.0) {
-                best = Some((c, w, z));
-            }
-        }
-        w *= SCAN_RATIO;
-    }
-    Ok(best.filter(|b| b.0.is_finite()).map(|b| (b.1, b.2)))
-}
-
-/// The frequency ratio between points of the arm scan.
-pub const SCAN_RATIO: f64 = 1.05;
-/// The damping ratios of the arm scan.
-pub const SCAN_ZETAS: [f64; 3] = [0.01, 0.05, 0.2];
-/// The most samples the arm scan simulates.
-pub const SCAN_SAMPLES: usize = 400;
 
 #[cfg(test)]
 mod tests;

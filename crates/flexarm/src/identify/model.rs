@@ -199,30 +199,32 @@ impl Default for Physical {
 pub(crate) struct Prediction {
     /// `values[c][k]`: channel `c` (the log's order) at sample `k`.
     pub values: Vec<Vec<f64>>,
-    /// Row `c·n + k` of the Jacobian ∂values/∂θ.
+    /// Row `c·n + k` of the Jacobian ∂values/∂θ (checked in the tests; the fit accumulates
+    /// its normal equations instead, module `normal`).
+    #[cfg_attr(not(test), allow(dead_code))]
     pub jacobian: DMatrix<f64>,
 }
 
-struct Map {
-    h: f64,
-    phi: DMatrix<f64>,
-    g0: DVector<f64>,
-    g1: DVector<f64>,
+pub(crate) struct Map {
+    /// The step (s).
+    pub h: f64,
+    /// Φ.
+    pub phi: DMatrix<f64>,
+    /// The input's weight at the interval's start.
+    pub g0: DVector<f64>,
+    /// The input's weight at its end.
+    pub g1: DVector<f64>,
 }
 
-/// Simulates the model for parameters `phys` with the command `segs`, at the log's sample
-/// times, for the `channels`; with the Jacobian over the `active` parameters.
+/// The stacked system `Ż = M Z + B̄ ũ` of the state and its sensitivities to the `active`
+/// dynamic parameters (module docs), and the row of the tip acceleration `ÿ = a·z`.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for parameters the plant refuses (e.g. a rate above the limit),
-/// [`Error::NonFinite`] when a matrix exponential overflows.
-pub(crate) fn predict(
-    t: &[f64],
-    segs: &[(f64, f64)],
-    channels: &[Channel],
+/// [`Error::InvalidParameter`] for parameters the plant refuses.
+pub(crate) fn system(
     phys: Physical,
     active: Active,
-) -> Result<Prediction, Error> {
+) -> Result<(DMatrix<f64>, DVector<f64>, [f64; 4]), Error> {
     let app = phys.apparatus()?;
     let (a4, b4) = app.servo_loop_matrices();
     let kd = active.dynamic();
@@ -263,7 +265,37 @@ pub(crate) fn predict(
         }
         bb[r0 + 1] = db;
     }
-    let arm_row = app.arm_acceleration_row();
+    Ok((m, bb, app.arm_acceleration_row()))
+}
+
+/// `∂(a)/∂θ_i`, the derivative of the acceleration row by dynamic parameter `i` (the arm's
+/// row of `∂A/∂θ_i`).
+pub(crate) fn accel_row_derivative(i: usize, phys: Physical) -> [f64; 4] {
+    let (w, z) = (phys.omega, phys.zeta);
+    match i {
+        2 => [2.0 * w * w, 2.0 * z * w, -2.0 * w * w, -2.0 * z * w],
+        3 => [0.0, 2.0 * z * w, 0.0, -2.0 * z * w],
+        _ => [0.0; 4],
+    }
+}
+
+/// Simulates the model for parameters `phys` with the command `segs`, at the log's sample
+/// times, for the `channels`; with the Jacobian over the `active` parameters.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for parameters the plant refuses (e.g. a rate above the limit),
+/// [`Error::NonFinite`] when a matrix exponential overflows.
+pub(crate) fn predict(
+    t: &[f64],
+    segs: &[(f64, f64)],
+    channels: &[Channel],
+    phys: Physical,
+    active: Active,
+) -> Result<Prediction, Error> {
+    let (m, bb, arm_row) = system(phys, active)?;
+    let kd = active.dynamic();
+    let nz = 4 * (1 + kd);
+    let (tau, g, w, z) = (phys.tau, phys.gain, phys.omega, phys.zeta);
 
     let n = t.len();
     let np = active.count();
@@ -295,7 +327,7 @@ pub(crate) fn predict(
                     Channel::Arm => s[2],
                     Channel::Deflection => s[2] - s[0],
                     Channel::Accel => {
-                        let dr = d_rows(i).2;
+                        let dr = accel_row_derivative(i, phys);
                         (0..4)
                             .map(|j| arm_row[j] * s[j] + dr[j] * zz[j])
                             .sum::<f64>()
@@ -350,7 +382,7 @@ pub(crate) fn predict(
 }
 
 /// The exact map of `ż = M z + b u` over `h` for `u` linear between its ends (module docs).
-fn foh_map(m: &DMatrix<f64>, b: &DVector<f64>, h: f64) -> Result<Map, Error> {
+pub(crate) fn foh_map(m: &DMatrix<f64>, b: &DVector<f64>, h: f64) -> Result<Map, Error> {
     let nz = m.nrows();
     let mut big = DMatrix::<f64>::zeros(nz + 2, nz + 2);
     for i in 0..nz {

@@ -1,4 +1,5 @@
 use super::model::{self, Active, Physical};
+use super::normal;
 use super::*;
 
 fn csv(rows: &[&str]) -> String {
@@ -177,4 +178,95 @@ fn log_decrement_and_half_power_on_a_free_decay() {
         hp.damping_ratio > 0.5 * z && hp.damping_ratio < 2.0 * z,
         "{hp:?}"
     );
+}
+
+/// The accumulated normal equations (module `normal`, block form of the maps) against the
+/// stored Jacobian of `model::predict` (dense maps): `JᵀW²J`, `JᵀW²e`, `Σ w²e²` and the values
+/// agree to 1e-9 relative, over every channel and parameter and a non-uniform time axis.
+#[test]
+fn accumulated_normal_equations_match_the_stored_jacobian() {
+    let t: Vec<f64> = (0..300)
+        .map(|k| k as f64 * 0.005 + if k > 150 { 0.002 } else { 0.0 })
+        .collect();
+    let u: Vec<f64> = t
+        .iter()
+        .map(|&t| 0.5 * (t / 0.8).min(1.0).powi(2))
+        .collect();
+    let meas: Vec<Vec<f64>> = (0..4)
+        .map(|c| u.iter().map(|x| x * (0.9 + 0.05 * c as f64)).collect())
+        .collect();
+    let log = Log::new(
+        t.clone(),
+        u.clone(),
+        Channel::ALL
+            .iter()
+            .zip(&meas)
+            .map(|(c, v)| (*c, v.clone()))
+            .collect(),
+    )
+    .unwrap();
+    let (segs, _) = model::segments(&log, Hold::Linear);
+    let active = Active {
+        arm: true,
+        offset: true,
+    };
+    let phys = Physical {
+        offset: 0.02,
+        ..Physical::default()
+    };
+    let p = model::predict(&t, &segs, &Channel::ALL, phys, active).unwrap();
+    let weights = [2.0, 0.5, 3.0, 1e-3];
+    let measured: Vec<&[f64]> = meas.iter().map(|v| v.as_slice()).collect();
+    let data = normal::Data {
+        t: &t,
+        segs: &segs,
+        channels: &Channel::ALL,
+        measured: &measured,
+    };
+    let mut values = Vec::new();
+    let nq = normal::accumulate(&data, &weights, phys, active, Some(&mut values)).unwrap();
+    let n = t.len();
+    let mut j = p.jacobian.clone();
+    let mut e = nalgebra::DVector::zeros(4 * n);
+    for c in 0..4 {
+        for k in 0..n {
+            e[c * n + k] = weights[c] * (p.values[c][k] - meas[c][k]);
+            assert!((values[c][k] - p.values[c][k]).abs() <= 1e-9 * p.values[c][k].abs().max(1.0));
+        }
+        j.rows_mut(c * n, n).scale_mut(weights[c]);
+    }
+    let jtj = j.transpose() * &j;
+    let jtr = j.transpose() * &e;
+    assert!((nq.cost / e.norm_squared() - 1.0).abs() < 1e-9);
+    assert!(
+        (&nq.jtj - &jtj).amax() <= 1e-9 * jtj.amax(),
+        "{} vs {}",
+        nq.jtj,
+        jtj
+    );
+    assert!((&nq.jtr - &jtr).amax() <= 1e-9 * jtr.amax());
+}
+
+/// Excel's byte-order mark is accepted; CR-only line ends (old Mac) are read as lines, with rows
+/// counted as an editor shows them; a row with more fields than the header (a decimal comma)
+/// is an error at that row, one column past the header's last.
+#[test]
+fn bom_cr_line_ends_and_extra_fields() {
+    let mut rows = vec!["t_s,command_deg,servo_deg".to_string()];
+    rows.extend(good_rows());
+    let lf = rows.join("\n");
+    let base = Log::from_csv_str(&lf).unwrap();
+    assert_eq!(Log::from_csv_str(&format!("\u{feff}{lf}")).unwrap(), base);
+    assert_eq!(Log::from_csv_str(&rows.join("\r")).unwrap(), base);
+    assert_eq!(Log::from_csv_str(&rows.join("\r\n")).unwrap(), base);
+    let mut bad = rows.clone();
+    bad[5] = "0,04,0,4,0,2".into();
+    for sep in ["\n", "\r", "\r\n"] {
+        let (r, c, m) = located(&bad.join(sep));
+        assert_eq!((r, c), (6, 4), "{m}");
+        assert!(
+            m.contains("6 fields, the header 3") && m.contains("decimal comma"),
+            "{m}"
+        );
+    }
 }

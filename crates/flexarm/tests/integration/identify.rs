@@ -116,25 +116,37 @@ fn noise_free_round_trips_recover_the_plant() {
 }
 
 /// Read linearly across the simple correction's jumps, the paper's spline gives biased
-/// parameters (the issue: about 15 % on ζ_a); `auto` removes the bias.
+/// parameters (the issue: about 15 % on ζ_a); `auto` removes the bias. The biased fit is
+/// refused (issue 23: its residual is model error, not noise — the intervals would not hold);
+/// with `allow_poor_fit` it is returned marked, without intervals.
 #[test]
 fn linear_hold_across_jumps_is_biased_and_auto_is_not() {
     let s = &scenarios()[0];
     let log = log_of(s, 0.0, 0);
-    let zeta = |hold| {
+    let fit = |hold, allow_poor_fit| {
         identify(
             &log,
             Options {
                 hold,
+                allow_poor_fit,
                 ..Options::default()
             },
         )
-        .unwrap()
-        .damping_ratio
-        .unwrap()
-        .value
     };
-    let (lin, auto) = (zeta(Hold::Linear), zeta(Hold::Auto));
+    match fit(Hold::Linear, false).unwrap_err() {
+        flexarm::Error::NotIdentified { reasons } => {
+            assert!(
+                reasons.iter().any(|r| r.contains("model error")),
+                "{reasons:?}"
+            );
+        }
+        e => panic!("{e}"),
+    }
+    let lin = fit(Hold::Linear, true).unwrap().damping_ratio.unwrap();
+    assert!(!lin.identified && lin.ci95.is_none());
+    let auto = fit(Hold::Auto, false).unwrap().damping_ratio.unwrap();
+    assert!(auto.identified);
+    let (lin, auto) = (lin.value, auto.value);
     let truth = s.plant().arm.damping_ratio();
     eprintln!("zeta linear {lin} auto {auto} truth {truth}");
     assert!((lin / truth - 1.0).abs() > 10.0 * (auto / truth - 1.0).abs());
@@ -276,13 +288,30 @@ fn one_percent_noise_coverage_of_100_trials() {
 /// Issue 17: the committed sampled-data log of examples/identify (the paper's apparatus on a
 /// 12-bit board at 500 Hz with hub and strain-gauge noise, 0.1 deg backlash and 0.3 deg/s
 /// Coulomb friction; `examples/identify/rig.toml`) gives ω_a within 1 % of the plant's.
-/// Measured: 1.180659 Hz against 1.180325 Hz (+0.03 %).
+/// Measured: 1.180659 Hz against 1.180325 Hz (+0.03 %). The nonlinear drive is model error for
+/// the other parameters (τ_d +23 %, ζ_a −21 %, their intervals not covering the truth): issue
+/// 23 refuses such a fit (the hub's and tip's residuals are mostly model error, about 50 times
+/// the white noise); `allow_poor_fit` returns it, every parameter marked not identified.
 #[test]
 fn examples_identify_log_gives_omega_a_within_one_percent() {
     let text = include_str!("../../../../examples/identify/log.csv");
     let log = Log::from_csv_str(text).unwrap();
     assert_eq!(log.len(), 3001);
-    let id = identify(&log, Options::default()).unwrap();
+    match identify(&log, Options::default()).unwrap_err() {
+        flexarm::Error::NotIdentified { reasons } => {
+            assert!(
+                reasons.iter().any(|r| r.contains("model error")),
+                "{reasons:?}"
+            );
+        }
+        e => panic!("{e}"),
+    }
+    let opts = Options {
+        allow_poor_fit: true,
+        ..Options::default()
+    };
+    let id = identify(&log, opts).unwrap();
+    assert!(!id.time_constant_s.identified && id.time_constant_s.ci95.is_none());
     let truth = Scenario::paper_default().plant().arm.omega_a_rad_s();
     let w = id.omega_a_rad_s.unwrap().value;
     assert!((w / truth - 1.0).abs() < 0.01, "{w} vs {truth}");
