@@ -101,7 +101,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         )
     };
     crate::outln!(
-        "identified from {} samples ({})",
+        "{} {} samples ({})",
+        if id.not_identified.is_empty() {
+            "identified from"
+        } else {
+            "NOT identified (--allow-poor-fit): fitted to"
+        },
         id.samples,
         channel_list(&id)
     );

@@ -94,12 +94,22 @@ fn identify_servo_only_log_leaves_the_arm_undetermined() {
     }
     std::fs::write(&log, text).unwrap();
     let out = tmp.path().join("B");
-    let o = flexarm(&[
+    // The log is a first-order response (τ_d → 0): the fit runs τ_d to its bound, which issue
+    // 23 refuses; --allow-poor-fit writes it marked.
+    let args = [
         "identify",
         log.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ];
+    let o = flexarm(&args);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("time_constant_s = 1e-6 s lies at its bound"),
+        "{}",
+        stderr(&o)
+    );
+    let o = flexarm(&[&args[..], &["--allow-poor-fit"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     let j: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("identification.json")).unwrap()).unwrap();
@@ -107,6 +117,7 @@ fn identify_servo_only_log_leaves_the_arm_undetermined() {
         j["natural_frequency_hz"].is_null() && j["damping_ratio"].is_null(),
         "{j}"
     );
+    assert_eq!(j["time_constant_s_identified"], false, "{j}");
     assert!(j["gain_per_s"].as_f64().unwrap() > 0.0);
     let notes = j["notes"].to_string();
     assert!(

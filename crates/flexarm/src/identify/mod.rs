@@ -378,9 +378,20 @@ fn identify_scaled(log: &Log, options: Options) -> Result<Identification, Error>
             }
         })
         .collect();
+    if let Some(why) = verdict::sampling(t, phys.tau) {
+        not_identified.push(why);
+    }
     let fit_ok = not_identified.is_empty();
+    // Correlated residuals carry fewer independent samples than they have: widen the
+    // covariance by the AR(1) factor (1 + ρ)/(1 − ρ) of the most correlated channel (ρ its
+    // residual's lag-one autocorrelation; 1 for white noise).
+    let inflation = measured
+        .iter()
+        .zip(&fitted)
+        .map(|(m, f)| verdict::ar1_inflation(m, f))
+        .fold(1.0f64, f64::max);
     let mut estimate = |i: usize, value: f64| -> Estimate {
-        let sd = cov.as_ref().map(|c| c[(i, i)].sqrt());
+        let sd = cov.as_ref().map(|c| (c[(i, i)] * inflation).sqrt());
         let why = verdict::parameter(i, value, theta0[i].exp(), sd);
         let identified = fit_ok && why.is_none();
         if let Some(w) = why {

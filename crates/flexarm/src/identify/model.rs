@@ -216,15 +216,15 @@ pub(crate) struct Map {
     pub g1: DVector<f64>,
 }
 
+/// `(M, B̄, a)`: the stacked system and the acceleration row ([`system`]).
+pub(crate) type Stacked = (DMatrix<f64>, DVector<f64>, [f64; 4]);
+
 /// The stacked system `Ż = M Z + B̄ ũ` of the state and its sensitivities to the `active`
 /// dynamic parameters (module docs), and the row of the tip acceleration `ÿ = a·z`.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for parameters the plant refuses.
-pub(crate) fn system(
-    phys: Physical,
-    active: Active,
-) -> Result<(DMatrix<f64>, DVector<f64>, [f64; 4]), Error> {
+pub(crate) fn system(phys: Physical, active: Active) -> Result<Stacked, Error> {
     let app = phys.apparatus()?;
     let (a4, b4) = app.servo_loop_matrices();
     let kd = active.dynamic();

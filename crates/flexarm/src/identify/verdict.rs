@@ -30,14 +30,12 @@ pub(crate) fn check_log(log: &Log) -> Result<(), Error> {
     let t = log.t_s();
     let n = t.len();
     let span = t[n - 1] - t[0];
-    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    let (k_max, h_max) =
-        steps
-            .iter()
-            .enumerate()
-            .fold((0, 0.0f64), |b, (k, &h)| if h > b.1 { (k, h) } else { b });
-    let mid = steps.len() / 2;
-    let h_med = *steps.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1;
+    let (k_max, h_max) = t
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .enumerate()
+        .fold((0, 0.0f64), |b, (k, h)| if h > b.1 { (k, h) } else { b });
+    let h_med = median_step(t);
     let time_unit = "t_s must be in seconds";
     if span < TIME_CONSTANT_S.min || h_med > TIME_CONSTANT_S.max {
         return Err(Error::NotIdentified {
@@ -84,6 +82,29 @@ pub(crate) fn check_log(log: &Log) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// The median of the log's steps (s).
+pub(crate) fn median_step(t: &[f64]) -> f64 {
+    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let mid = steps.len() / 2;
+    *steps.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1
+}
+
+/// Why a log sampled more coarsely than the fitted servo's time constant does not identify it:
+/// the command between samples — read as the hold says, not measured — then decides the fit.
+pub(crate) fn sampling(t: &[f64], tau: f64) -> Option<String> {
+    let h = median_step(t);
+    (h > tau).then(|| {
+        format!(
+            "the log's median step ({} s) is longer than the fitted servo time constant ({} s): \
+             the command between samples, read as --command-hold says and not measured, decides \
+             the fit; log at least every {} s",
+            Number(round3(h)),
+            Number(round3(tau)),
+            Number(round3(tau))
+        )
+    })
 }
 
 /// What each parameter's verdict says, for the messages.
@@ -162,13 +183,17 @@ pub(crate) fn parameter(i: usize, value: f64, start: f64, sd: Option<f64>) -> Op
         ));
     }
     let factor = (2.0 * super::Z95 * sd).exp();
-    if !(factor <= MAX_INTERVAL_FACTOR) {
+    if factor > MAX_INTERVAL_FACTOR {
+        let width = if factor.is_finite() {
+            format!("spans a factor {}", Number(round3(factor)))
+        } else {
+            "is unbounded (its factor overflows)".to_string()
+        };
         return say(format!(
-            "= {}{} is barely determined: its 95 % interval spans a factor {} (more than \
+            "= {}{} is barely determined: its 95 % interval {width} (more than a factor \
              {MAX_INTERVAL_FACTOR})",
             Number(round3(value)),
             p.unit,
-            Number(round3(factor))
         ));
     }
     None
@@ -234,4 +259,17 @@ pub(crate) fn channel(c: Channel, measured: &[f64], fitted: &[f64]) -> Option<St
         ));
     }
     None
+}
+
+/// The variance inflation `(1 + ρ)/(1 − ρ)` (at least 1) of a residual `measured − fitted`
+/// whose lag-one autocorrelation is ρ: an AR(1) residual of N samples carries as much as
+/// `N (1 − ρ)/(1 + ρ)` independent ones.
+pub(crate) fn ar1_inflation(measured: &[f64], fitted: &[f64]) -> f64 {
+    let e: Vec<f64> = measured.iter().zip(fitted).map(|(m, f)| m - f).collect();
+    let ss: f64 = e.iter().map(|x| x * x).sum();
+    if ss <= 0.0 {
+        return 1.0;
+    }
+    let rho = (e.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / ss).clamp(0.0, 1.0 - 1e-15);
+    (1.0 + rho) / (1.0 - rho)
 }

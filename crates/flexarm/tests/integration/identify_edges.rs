@@ -216,9 +216,14 @@ fn case_log(c: &Case) -> (Log, [f64; 4]) {
     )
 }
 
-/// `Ok(())` when the case is identified within its own intervals' claim (each parameter within
-/// 5 of its standard deviations, read from the 95 % interval, of the truth) or refused; a
-/// description of the confident miss otherwise.
+/// The documented accuracy of a noise-free fit (docs/identification.md: 1e-4 relative): a miss
+/// below it is the method's numerical floor, not a confident wrong answer.
+const NUMERICAL_FLOOR: f64 = 1e-4;
+
+/// `Ok(true)` when the case is identified within its own intervals' claim (each parameter
+/// within 5 of its standard deviations, read from the 95 % interval, of the truth, or within
+/// [`NUMERICAL_FLOOR`]), `Ok(false)` when refused; a description of the confident miss
+/// otherwise.
 fn check_case(c: &Case) -> Result<bool, String> {
     let (log, truth) = case_log(c);
     let id = match identify(&log, Options::default()) {
@@ -232,7 +237,7 @@ fn check_case(c: &Case) -> Result<bool, String> {
             .ok_or(format!("{c:?}: identified without an interval"))?;
         let sd = (hi / lo).ln() / (2.0 * flexarm::identify::Z95);
         let miss = (e.value / t).ln().abs();
-        if miss > 5.0 * sd + 1e-7 {
+        if miss > 5.0 * sd + NUMERICAL_FLOOR {
             return Err(format!(
                 "{c:?}: parameter {i} = {} [{lo}, {hi}] misses the truth {t} by {:.1} σ",
                 e.value,
