@@ -106,6 +106,7 @@ def identify(
     hold: str = "auto",
     max_iterations: int = 200,
     base: Optional[ScenarioLike] = None,
+    allow_poor_fit: bool = False,
 ) -> Dict[str, Any]:
     """Identifies the servo (τ_d, G) and the arm (ω_a, ζ_a) from a measured log.
 
@@ -123,12 +124,17 @@ def identify(
         Of each Levenberg-Marquardt fit.
     base : Scenario, path or dict, optional
         The scenario the identified one is based on (default: the paper's).
+    allow_poor_fit : bool
+        Return a fit the log does not determine instead of raising: each estimate's
+        ``identified`` is then ``False`` where the log does not determine it (``ci95``
+        ``None``), the reasons are under ``not_identified`` and ``scenario`` is ``None``.
 
     Returns
     -------
     dict
         ``time_constant_s``, ``gain_per_s``, ``omega_a_rad_s``, ``damping_ratio`` as
-        ``{"value", "ci95"}`` (``None`` when undetermined), ``channels[name]`` with
+        ``{"value", "ci95", "identified"}`` (``ci95`` ``None`` when undetermined),
+        ``not_identified`` (the reasons, empty for an identified plant), ``channels[name]`` with
         ``fitted_rad`` and ``rms_residual_rad`` (``_rad_s2`` for ``accel``), ``notes``,
         ``initial``, ``iterations``, ``termination``, and ``scenario``: the identified
         :class:`Scenario` (``base`` with ``[servo]`` and ``[arm]`` replaced).
@@ -137,7 +143,9 @@ def identify(
     ------
     flexarm.Error
         A bad log (naming the array and index, or the CSV row and column), a fit that fails,
-        an unknown ``hold``.
+        a log that does not identify the plant (a parameter at a bound or at its start, a
+        residual far above the log's noise, too little excitation: the message says which and
+        what to record instead) unless ``allow_poor_fit``, an unknown ``hold``.
     TypeError
         Both a path and arrays, or neither.
     FileNotFoundError
@@ -152,7 +160,7 @@ def identify(
             raise TypeError(
                 f"identify() takes a CSV path or arrays, not both (got the path and {', '.join(given)})"
             )
-        result = _flexarm.identify_csv(os.fspath(log), hold, max_iterations)
+        result = _flexarm.identify_csv(os.fspath(log), hold, max_iterations, allow_poor_fit)
     else:
         if t_s is None or command_rad is None:
             raise TypeError("identify() needs a CSV path, or t_s and command_rad and a channel")
@@ -164,11 +172,12 @@ def identify(
             )
         t, u, cols = _arrays(t_s, command_rad, channels)
         try:
-            result = _flexarm.identify(t, u, cols, hold, max_iterations)
+            result = _flexarm.identify(t, u, cols, hold, max_iterations, allow_poor_fit)
         except Error as e:
             if isinstance(e, _flexarm.ScenarioError):
                 raise
             raise Error(_speak_arrays(str(e))) from None
         result["notes"] = [_speak_arrays(n) for n in result["notes"]]
-    result["scenario"] = _identified_scenario(result, b)
+    # A scenario from estimates the log does not determine would be a confident wrong answer.
+    result["scenario"] = None if result["not_identified"] else _identified_scenario(result, b)
     return result
