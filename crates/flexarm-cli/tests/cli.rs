@@ -5,6 +5,8 @@ use std::process::{Command, Output};
 
 #[path = "cli/core.rs"]
 mod core;
+#[path = "cli/edges.rs"]
+mod edges;
 #[path = "cli/firmware.rs"]
 mod firmware;
 #[path = "cli/identify.rs"]

@@ -65,91 +65,17 @@ pub async fn initial(State(st): State<AppState>) -> Json<Value> {
 /// `GET /api/limits`: the range of every key the page has a slider for, from
 /// `flexarm::limits`, in the key's unit; and the server's own caps.
 pub async fn limits(State(st): State<AppState>) -> Json<Value> {
-    let r = |x: limits::Range| json!([x.min, x.max]);
-    // A list, not one `json!` object: that many keys exceed the macro's recursion limit.
-    let keys: Vec<(&str, Value)> = vec![
-        ("servo.time_constant_s", r(limits::TIME_CONSTANT_S)),
-        ("servo.gain_per_s", r(limits::GAIN_PER_S)),
-        ("arm.mass_kg", r(limits::MASS_KG)),
-        ("arm.stiffness_n_per_m", r(limits::STIFFNESS_N_PER_M)),
-        ("arm.damping_ratio", r(limits::DAMPING_RATIO)),
-        ("arm.beam.length_m", r(limits::LENGTH_M)),
-        ("arm.beam.width_m", r(limits::LENGTH_M)),
-        ("arm.beam.thickness_m", r(limits::LENGTH_M)),
-        ("arm.beam.youngs_modulus_pa", r(limits::YOUNGS_MODULUS_PA)),
-        ("arm.beam.density_kg_per_m3", r(limits::DENSITY_KG_PER_M3)),
-        ("arm.beam.payload_kg", r(limits::PAYLOAD_KG)),
-        ("command.distance_deg", r(limits::ANGLE_DEG)),
-        ("command.duration_s", r(limits::DURATION_S)),
-        (
-            "command.acceleration_deg_s2",
-            r(limits::ACCELERATION_DEG_S2),
-        ),
-        ("shaper.frequency_hz", r(limits::NATURAL_FREQUENCY_HZ)),
-        ("shaper.damping_ratio", json!([0.0, 0.999])),
-        ("feedback.lead_s", r(limits::COMPENSATOR_TIME_CONSTANT_S)),
-        ("feedback.pd_s", r(limits::COMPENSATOR_TIME_CONSTANT_S)),
-        ("feedback.pd2_s2", r(limits::TIME_CONSTANT_SQUARED_S2)),
-        ("hardware.sample_rate_hz", r(limits::SAMPLE_RATE_HZ)),
-        ("hardware.adc_bits", json!([1, limits::MAX_BITS])),
-        ("hardware.dac_bits", json!([1, limits::MAX_BITS])),
-        ("hardware.computation_delay_ticks", json!([0, 1])),
-        ("hardware.hub_range_deg", r(limits::ANGLE_RANGE_DEG)),
-        ("hardware.deflection_range_deg", r(limits::ANGLE_RANGE_DEG)),
-        (
-            "hardware.accel_range_deg_s2",
-            r(limits::ACCELERATION_DEG_S2),
-        ),
-        (
-            "hardware.dac_velocity_range_deg_s",
-            r(limits::VELOCITY_DEG_S),
-        ),
-        (
-            "hardware.dac_position_range_deg",
-            r(limits::ANGLE_RANGE_DEG),
-        ),
-        // Noise up to its channel's range, a bias within ± the range: the upper bounds
-        // here are the ranges' largest; the parser checks against the scenario's own.
-        (
-            "hardware.hub_noise_deg",
-            json!([0.0, limits::ANGLE_RANGE_DEG.max]),
-        ),
-        (
-            "hardware.deflection_noise_deg",
-            json!([0.0, limits::ANGLE_RANGE_DEG.max]),
-        ),
-        (
-            "hardware.accel_noise_deg_s2",
-            json!([0.0, limits::ACCELERATION_DEG_S2.max]),
-        ),
-        (
-            "hardware.accel_bias_deg_s2",
-            json!([
-                -limits::ACCELERATION_DEG_S2.max,
-                limits::ACCELERATION_DEG_S2.max
-            ]),
-        ),
-        ("hardware.seed", json!([0, i64::MAX])),
-        ("hardware.velocity_limit_deg_s", r(limits::VELOCITY_DEG_S)),
-        ("hardware.backlash_deg", r(limits::BACKLASH_DEG)),
-        ("hardware.coulomb_friction_deg_s", r(limits::FRICTION_DEG_S)),
-        ("hardware.static_friction_deg_s", r(limits::FRICTION_DEG_S)),
-        ("hardware.substep_s", r(limits::SUBSTEP_S)),
-        ("hardware.velocity_corner_rad_s", r(limits::FREQUENCY_RAD_S)),
-        (
-            "hardware.derivative_filter_rad_s",
-            r(limits::FREQUENCY_RAD_S),
-        ),
-        ("hardware.prewarp_rad_s", r(limits::FREQUENCY_RAD_S)),
-        ("hardware.match_rad_s", r(limits::MATCH_RAD_S)),
-        ("hardware.stop_rate_deg_s2", r(limits::ACCELERATION_DEG_S2)),
-        ("shaper.vibration_tolerance", json!([0.0, 1.0])),
-        ("simulation.duration_s", r(limits::DURATION_S)),
-        ("simulation.step_s", r(limits::STEP_S)),
-        ("metrics.settling_band_deg", r(limits::SETTLING_BAND_DEG)),
-    ];
-    let mut m: serde_json::Map<String, Value> =
-        keys.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+    // The one table the parser enforces (`flexarm::limits::KEYS`).
+    let mut m: serde_json::Map<String, Value> = limits::KEYS
+        .iter()
+        .map(|&(k, range)| {
+            let v = match range {
+                limits::KeyRange::Real(x) => json!([x.min, x.max]),
+                limits::KeyRange::Integer(lo, hi) => json!([lo, hi]),
+            };
+            (k.to_string(), v)
+        })
+        .collect();
     m.insert(
         "server".into(),
         json!({

@@ -81,8 +81,9 @@ pub const LENGTH_M: Range = Range::new(1e-6, 1e3);
 pub const YOUNGS_MODULUS_PA: Range = Range::new(1.0, 1e13);
 /// Density (kg/m³): aerogels to beyond osmium.
 pub const DENSITY_KG_PER_M3: Range = Range::new(1e-3, 1e5);
-/// The beam's tip payload (kg).
-pub const PAYLOAD_KG: Range = Range::new(0.0, 1e4);
+/// The beam's tip payload (kg): at most half of [`MASS_KG`]'s bound, so that the payload and
+/// the beam's own reflected mass together can still lie within it.
+pub const PAYLOAD_KG: Range = Range::new(0.0, 5e3);
 /// The payload's rotary inertia about its centre (kg·m², `[arm.beam] payload_inertia_kg_m2`).
 pub const PAYLOAD_INERTIA_KG_M2: Range = Range::new(0.0, 1e4);
 
@@ -114,6 +115,13 @@ pub const COEFFICIENT: Range = Range::new(1e-24, 1e12);
 /// (Cauchy's bound `1 + max |c_i/c_n|`).
 pub const MAX_LEADING_RATIO: f64 = 1e24;
 
+/// The highest degree of a custom compensator's polynomial (`forward_num`, …): 8, nine
+/// coefficients. The loop G·C·H multiplies them with the plant's (degree up to 2 + 2·8 for
+/// eight beam modes); beyond this the products' coefficients span more decades than an f64
+/// resolves and every analysis would be a guess. A compensator that needs more is better
+/// written as a product of the factors it is designed from.
+pub const MAX_COMPENSATOR_DEGREE: usize = 8;
+
 // ---- `[hardware]`.
 
 /// The controller's sample rate (Hz).
@@ -127,9 +135,112 @@ pub const BACKLASH_DEG: Range = Range::new(0.0, 1e4);
 /// The plant substep of a nonlinear drive (s).
 pub const SUBSTEP_S: Range = Range::new(1e-12, 1e3);
 /// A frequency of the controller (rad/s): the velocity corner, the jerk filter, the prewarp
-/// and match frequencies (these must also lie below Nyquist).
-pub const FREQUENCY_RAD_S: Range = Range::new(1e-9, 1e10);
+/// and match frequencies. Each must also lie below the scenario's Nyquist frequency π·f_s;
+/// the bound 3·10⁹ lies below the fastest sample rate's (π·10⁹ rad/s), so that it can be met.
+pub const FREQUENCY_RAD_S: Range = Range::new(1e-9, 3e9);
 /// A friction, as the velocity command it cancels (deg/s); 0: none.
 pub const FRICTION_DEG_S: Range = Range::new(0.0, 1e8);
 /// The matched pole–zero discretisation's match frequency (rad/s); 0: at DC.
-pub const MATCH_RAD_S: Range = Range::new(0.0, 1e10);
+pub const MATCH_RAD_S: Range = Range::new(0.0, FREQUENCY_RAD_S.max);
+
+// ---- `[shaper]`.
+
+/// A designed shaper's damping ratio ζ: a shaper is designed for an underdamped mode, ζ < 1.
+/// Its impulses are spaced by the damped period 2π/(ω√(1−ζ²)), which grows without bound as
+/// ζ → 1; 0.999 keeps it within about 22 undamped periods.
+pub const SHAPER_DAMPING_RATIO: Range = Range::new(0.0, 0.999);
+/// The EI family's vibration tolerance V (a fraction of the unshaped vibration): in (0, 1),
+/// here 10⁻⁶ to 0.999 (below 10⁻⁶ an EI shaper is a ZVD in all but name).
+pub const VIBRATION_TOLERANCE: Range = Range::new(1e-6, 0.999);
+
+// ---- The table of every key's range, by dotted scenario path.
+
+/// The range of a scenario key: a real number or an integer, inclusive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum KeyRange {
+    /// A real number in `min ..= max`.
+    Real(Range),
+    /// An integer in `min ..= max`.
+    Integer(i64, i64),
+}
+
+/// The range of every scenario key a slider or a form may set, by its dotted path, in the
+/// key's unit: the one table that `GET /api/limits` advertises and the scenario parser
+/// enforces (a test walks it: each bound accepted, a step beyond it refused at the key).
+/// Some keys have a further bound that depends on another key, stated where the parser
+/// checks it: a noise or bias at most its channel's range, a controller frequency below
+/// Nyquist, the beam's stiffness from its dimensions.
+pub const KEYS: &[(&str, KeyRange)] = {
+    use KeyRange::{Integer as I, Real as R};
+    &[
+        ("servo.time_constant_s", R(TIME_CONSTANT_S)),
+        ("servo.gain_per_s", R(GAIN_PER_S)),
+        ("arm.mass_kg", R(MASS_KG)),
+        ("arm.stiffness_n_per_m", R(STIFFNESS_N_PER_M)),
+        ("arm.damping_ratio", R(DAMPING_RATIO)),
+        ("arm.beam.length_m", R(LENGTH_M)),
+        ("arm.beam.width_m", R(LENGTH_M)),
+        ("arm.beam.thickness_m", R(LENGTH_M)),
+        ("arm.beam.youngs_modulus_pa", R(YOUNGS_MODULUS_PA)),
+        ("arm.beam.density_kg_per_m3", R(DENSITY_KG_PER_M3)),
+        ("arm.beam.payload_kg", R(PAYLOAD_KG)),
+        ("command.distance_deg", R(ANGLE_DEG)),
+        ("command.duration_s", R(DURATION_S)),
+        ("command.acceleration_deg_s2", R(ACCELERATION_DEG_S2)),
+        ("shaper.frequency_hz", R(NATURAL_FREQUENCY_HZ)),
+        ("shaper.damping_ratio", R(SHAPER_DAMPING_RATIO)),
+        ("shaper.vibration_tolerance", R(VIBRATION_TOLERANCE)),
+        ("feedback.lead_s", R(COMPENSATOR_TIME_CONSTANT_S)),
+        ("feedback.pd_s", R(COMPENSATOR_TIME_CONSTANT_S)),
+        ("feedback.pd2_s2", R(TIME_CONSTANT_SQUARED_S2)),
+        ("hardware.sample_rate_hz", R(SAMPLE_RATE_HZ)),
+        ("hardware.adc_bits", I(1, MAX_BITS as i64)),
+        ("hardware.dac_bits", I(1, MAX_BITS as i64)),
+        ("hardware.computation_delay_ticks", I(0, 1)),
+        ("hardware.hub_range_deg", R(ANGLE_RANGE_DEG)),
+        ("hardware.deflection_range_deg", R(ANGLE_RANGE_DEG)),
+        ("hardware.accel_range_deg_s2", R(ACCELERATION_DEG_S2)),
+        ("hardware.dac_velocity_range_deg_s", R(VELOCITY_DEG_S)),
+        ("hardware.dac_position_range_deg", R(ANGLE_RANGE_DEG)),
+        // Noise up to its channel's range, a bias within ± the range: the bounds here are the
+        // ranges' largest; the parser checks against the scenario's own.
+        (
+            "hardware.hub_noise_deg",
+            R(Range::new(0.0, ANGLE_RANGE_DEG.max)),
+        ),
+        (
+            "hardware.deflection_noise_deg",
+            R(Range::new(0.0, ANGLE_RANGE_DEG.max)),
+        ),
+        (
+            "hardware.accel_noise_deg_s2",
+            R(Range::new(0.0, ACCELERATION_DEG_S2.max)),
+        ),
+        (
+            "hardware.accel_bias_deg_s2",
+            R(Range::new(
+                -ACCELERATION_DEG_S2.max,
+                ACCELERATION_DEG_S2.max,
+            )),
+        ),
+        ("hardware.seed", I(0, i64::MAX)),
+        ("hardware.velocity_limit_deg_s", R(VELOCITY_DEG_S)),
+        ("hardware.backlash_deg", R(BACKLASH_DEG)),
+        ("hardware.coulomb_friction_deg_s", R(FRICTION_DEG_S)),
+        ("hardware.static_friction_deg_s", R(FRICTION_DEG_S)),
+        ("hardware.substep_s", R(SUBSTEP_S)),
+        ("hardware.velocity_corner_rad_s", R(FREQUENCY_RAD_S)),
+        ("hardware.derivative_filter_rad_s", R(FREQUENCY_RAD_S)),
+        ("hardware.prewarp_rad_s", R(FREQUENCY_RAD_S)),
+        ("hardware.match_rad_s", R(MATCH_RAD_S)),
+        ("hardware.stop_rate_deg_s2", R(ACCELERATION_DEG_S2)),
+        ("simulation.duration_s", R(DURATION_S)),
+        ("simulation.step_s", R(STEP_S)),
+        ("metrics.settling_band_deg", R(SETTLING_BAND_DEG)),
+    ]
+};
+
+/// The range of the scenario key `path` (`"shaper.frequency_hz"`), if [`KEYS`] has it.
+pub fn key_range(path: &str) -> Option<KeyRange> {
+    KEYS.iter().find(|(k, _)| *k == path).map(|&(_, r)| r)
+}

@@ -13,6 +13,7 @@ mod integration {
     mod issue12;
     mod issue12_sampled;
     mod layers;
+    mod limits_table;
     mod metrics;
     mod no_alloc;
     mod sampled;

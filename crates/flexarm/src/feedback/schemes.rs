@@ -62,13 +62,15 @@ impl FeedbackScheme {
     /// one above its range ([`COMPENSATOR_TIME_CONSTANT_S`], [`TIME_CONSTANT_SQUARED_S2`]); a
     /// custom compensator with a coefficient outside [`COEFFICIENT`] (named by its list,
     /// `forward_den`), a leading coefficient more than [`MAX_LEADING_RATIO`] below the largest,
-    /// or a zero numerator; a compensator outside the numerically meaningful scale
+    /// a polynomial of degree above [`MAX_COMPENSATOR_DEGREE`], or a zero numerator; a
+    /// compensator outside the numerically meaningful scale
     /// ([`check_scale`]), naming the key at fault.
     ///
     /// [`COMPENSATOR_TIME_CONSTANT_S`]: crate::limits::COMPENSATOR_TIME_CONSTANT_S
     /// [`TIME_CONSTANT_SQUARED_S2`]: crate::limits::TIME_CONSTANT_SQUARED_S2
     /// [`COEFFICIENT`]: crate::limits::COEFFICIENT
     /// [`MAX_LEADING_RATIO`]: crate::limits::MAX_LEADING_RATIO
+    /// [`MAX_COMPENSATOR_DEGREE`]: crate::limits::MAX_COMPENSATOR_DEGREE
     pub fn validate(&self) -> Result<(), Error> {
         use crate::error::{require_in, require_non_negative};
         use crate::limits::{COMPENSATOR_TIME_CONSTANT_S, TIME_CONSTANT_SQUARED_S2};
@@ -178,7 +180,20 @@ impl FeedbackScheme {
 /// they make belong to the numerics; these refuse what no compensator has.
 fn coefficients(name: &str, c: &[f64]) -> Result<(), Error> {
     use crate::error::Number;
-    use crate::limits::{COEFFICIENT, MAX_LEADING_RATIO};
+    use crate::limits::{COEFFICIENT, MAX_COMPENSATOR_DEGREE, MAX_LEADING_RATIO};
+    if c.len() > MAX_COMPENSATOR_DEGREE + 1 {
+        return Err(Error::invalid(
+            name,
+            format!(
+                "must have degree at most {MAX_COMPENSATOR_DEGREE} ({} coefficients, ascending \
+                 powers of s), but it has degree {} ({} coefficients after trailing zeros): give \
+                 a compensator of lower order",
+                MAX_COMPENSATOR_DEGREE + 1,
+                c.len() - 1,
+                c.len()
+            ),
+        ));
+    }
     for (i, &x) in c.iter().enumerate() {
         if x != 0.0 && !COEFFICIENT.contains(x.abs()) {
             return Err(Error::invalid(

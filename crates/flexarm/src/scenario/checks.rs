@@ -271,6 +271,36 @@ pub(crate) fn shaper(
                 })?
         }
     };
+    if let DesignPoint::Given {
+        omega_rad_s,
+        damping_ratio,
+    } = spec.design
+    {
+        // The parser checked the file's values; a builder's are checked here (the frequency
+        // as ω/2π, with a rounding's room at the bounds).
+        let hz = limits::NATURAL_FREQUENCY_HZ;
+        let hz = Range::new(hz.min * (1.0 - 1e-12), hz.max * (1.0 + 1e-12));
+        in_range(
+            "shaper",
+            "frequency_hz",
+            omega_rad_s / std::f64::consts::TAU,
+            hz,
+        )?;
+        in_range(
+            "shaper",
+            "damping_ratio",
+            damping_ratio,
+            limits::SHAPER_DAMPING_RATIO,
+        )?;
+    }
+    if spec.kind.uses_tolerance() {
+        in_range(
+            "shaper",
+            "vibration_tolerance",
+            spec.vibration_tolerance,
+            limits::VIBRATION_TOLERANCE,
+        )?;
+    }
     let impulses = spec.impulses(omega_rad_s, damping_ratio).map_err(|e| {
         let key = match &e {
             Error::InvalidParameter { name, .. } => match name.as_str() {

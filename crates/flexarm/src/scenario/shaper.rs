@@ -8,6 +8,7 @@ use super::reader::{list, Section};
 use super::Shaping;
 use crate::diagnostic::ScenarioError;
 use crate::feedback::FeedbackScheme;
+use crate::limits::{self, Range};
 use crate::plant::Apparatus;
 use crate::shaper::{DesignPoint, Impulses, ShaperKind, ShaperSpec, DEFAULT_VIBRATION_TOLERANCE};
 
@@ -122,8 +123,20 @@ fn shaper(
             }
         }
     }
-    let freq = sec.positive("frequency_hz")?;
-    let zeta = sec.non_negative("damping_ratio")?;
+    // The ranges `/api/limits` advertises (`limits::KEYS`): a tiny frequency made every engine
+    // allocate without bound (the shaper lasting 1/f).
+    let freq = ranged(
+        sec,
+        "frequency_hz",
+        sec.positive("frequency_hz")?,
+        limits::NATURAL_FREQUENCY_HZ,
+    )?;
+    let zeta = ranged(
+        sec,
+        "damping_ratio",
+        sec.non_negative("damping_ratio")?,
+        limits::SHAPER_DAMPING_RATIO,
+    )?;
     let design = match design {
         Some(0) => DesignPoint::Arm,
         Some(_) => DesignPoint::ClosedLoop,
@@ -135,9 +148,13 @@ fn shaper(
         },
         None => DesignPoint::Arm,
     };
-    let vibration_tolerance = sec
-        .positive("vibration_tolerance")?
-        .unwrap_or(DEFAULT_VIBRATION_TOLERANCE);
+    let vibration_tolerance = ranged(
+        sec,
+        "vibration_tolerance",
+        sec.positive("vibration_tolerance")?,
+        limits::VIBRATION_TOLERANCE,
+    )?
+    .unwrap_or(DEFAULT_VIBRATION_TOLERANCE);
     let custom_impulses = if custom {
         let (Some(a), Some(t)) = (sec.number_list("amplitudes")?, sec.number_list("times_s")?)
         else {
@@ -183,4 +200,17 @@ fn shaper(
     checks::shaper(&spec, design_model, feedback)
         .map(Some)
         .map_err(|v| v.locate(sec))
+}
+
+/// `v` (the value of `key`, if given) checked against `range`, located at the value.
+fn ranged(
+    sec: &Section<'_, '_>,
+    key: &'static str,
+    v: Option<f64>,
+    range: Range,
+) -> Result<Option<f64>> {
+    if let Some(x) = v {
+        checks::in_range("shaper", key, x, range).map_err(|e| e.locate(sec))?;
+    }
+    Ok(v)
 }

@@ -1,0 +1,81 @@
+//! Issue 23 §1 and §4 (the edges): inputs that made the commands work without bound or answer
+//! wrongly are refused at parse time, located at the key, with a message that says what is
+//! wrong and what to change; nothing is written.
+
+use super::{flexarm, stderr, stdout};
+use std::path::Path;
+
+/// Every command that reads a scenario, with the arguments after the scenario path.
+const COMMANDS: &[&str] = &[
+    "simulate",
+    "analyze",
+    "bode",
+    "nyquist",
+    "rootlocus",
+    "nichols",
+    "shaper",
+    "report",
+];
+
+/// Runs `command` on `text` (written to `bad.toml`) and asserts one located error naming
+/// `key` at `line`, whose message contains `says`, and no output directory.
+#[track_caller]
+fn assert_refused_by_every_command(text: &str, key: &str, line: usize, says: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("bad.toml");
+    std::fs::write(&file, text).unwrap();
+    for command in COMMANDS {
+        let out = tmp.path().join(format!("out-{command}"));
+        let mut args = vec![*command, file.to_str().unwrap()];
+        if *command != "analyze" {
+            args.extend(["--out", out.to_str().unwrap()]);
+        }
+        let o = flexarm(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{command}: {err}");
+        assert!(
+            err.contains(&format!("bad.toml:{line}:")),
+            "{command}: not located at line {line}:\n{err}"
+        );
+        assert!(err.contains(key), "{command}: `{key}` not named:\n{err}");
+        assert!(
+            err.contains(says),
+            "{command}: does not say `{says}`:\n{err}"
+        );
+        assert!(
+            !Path::new(&out).exists(),
+            "{command}: wrote {}",
+            out.display()
+        );
+        assert!(stdout(&o).is_empty(), "{command}: {}", stdout(&o));
+    }
+}
+
+/// A shaper frequency below `/api/limits`' 10⁻⁶ Hz (1e-309, a subnormal; 5e-324, the
+/// smallest) made simulate, shaper, report and the server allocate without bound.
+#[test]
+fn a_shaper_frequency_below_the_advertised_range_is_refused() {
+    for f in ["1e-309", "5e-324", "1e-7", "2e6"] {
+        let text = format!("[shaper]\ntype = \"zv\"\nfrequency_hz = {f}\n");
+        assert_refused_by_every_command(&text, "shaper.frequency_hz", 3, "must be at");
+    }
+}
+
+/// A custom compensator of 300 or 10 000 coefficients ran analyze and the diagrams for
+/// minutes and ended with a wrong diagnosis ("coefficients far outside the physical range");
+/// simulate refused it for its relative degree. One cap at parse time, for every command.
+#[test]
+fn a_custom_compensator_above_the_degree_cap_is_refused_at_its_key() {
+    for n in [10, 300, 10_000] {
+        let ones = vec!["1.0"; n].join(", ");
+        let text = format!(
+            "[feedback]\nscheme = \"custom\"\nforward_den = [1.0]\nfeedback_num = [{ones}]\n"
+        );
+        assert_refused_by_every_command(
+            &text,
+            "feedback.feedback_num",
+            4,
+            &format!("must have degree at most 8 (9 coefficients, ascending powers of s), but it has degree {}", n - 1),
+        );
+    }
+}
