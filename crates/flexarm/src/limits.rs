@@ -244,3 +244,11 @@ pub const KEYS: &[(&str, KeyRange)] = {
 pub fn key_range(path: &str) -> Option<KeyRange> {
     KEYS.iter().find(|(k, _)| *k == path).map(|&(_, r)| r)
 }
+
+// ---- Command tables.
+
+/// How far a command table's spline may leave the range of its knots, as a multiple of the
+/// knots' span `max y − min y`: 1, i.e. the command stays within `[min − span, max + span]`.
+/// A smooth table overshoots by a few per cent; knots that nearly coincide under a change in
+/// the command (`1, 10` then `1.000000000000001, 20`) made the spline swing to 10⁴³ deg.
+pub const MAX_TABLE_OVERSHOOT: f64 = 1.0;

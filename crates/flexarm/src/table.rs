@@ -30,7 +30,11 @@
 //!
 //! ## The file
 //! A header line, then one row per knot; fields separated by commas (no quoting), blank lines
-//! skipped. Columns `t_s` (s, strictly increasing, the first ≥ 0) and `command_deg` (deg; the
+//! skipped, lines ending in `\n`, `\r\n` or `\r`, a UTF-8 byte-order mark skipped; a row with
+//! more fields than the header is an error (a decimal comma). Times at most 10⁶ s, commands
+//! within ±10⁴ deg ([`crate::limits`]), and the spline may leave the knots' range by at most
+//! [`crate::limits::MAX_TABLE_OVERSHOOT`] times their span (checked exactly per piece,
+//! `bound.rs`). Columns `t_s` (s, strictly increasing, the first ≥ 0) and `command_deg` (deg; the
 //! desired motion, which the scenario's correction and shaper condition as any profile);
 //! without `command_deg`, `corrected_command_deg` (what a servo received: already corrected,
 //! so the scenario must say `correction = "none"` and have no shaper — never corrected twice).
@@ -39,9 +43,15 @@
 //! row and column (1-based, the header is row 1, as a spreadsheet shows them).
 
 use crate::diagnostic::ScenarioError;
+use crate::error::Number;
+use crate::limits;
 use crate::RAD_PER_DEG;
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use std::ops::Range;
+
+mod bound;
+mod csv;
+pub(crate) use csv::with_newlines;
 
 /// The most knots (data rows) a table may have: 100 000 — 100 s at 1 kHz. Building the
 /// spline is O(n); the cap bounds the memory (≈ 100 bytes per knot) and the engine's
@@ -89,6 +99,12 @@ impl TableFault {
     /// As a [`ScenarioError`] in the table's own text `source` named `file`: its line is the
     /// row, its caret under the cell, its key `key` (the scenario key that named the file).
     pub fn into_scenario_error(self, source: &str, file: &str, key: &str) -> ScenarioError {
+        // A first line that is not a header is not shown (an unrelated file's content).
+        let source = if self.row == 1 && self.span.is_empty() {
+            ""
+        } else {
+            source
+        };
         ScenarioError::new(
             source,
             file,
@@ -220,13 +236,7 @@ impl CommandTable {
     /// [`MAX_TABLE_ROWS`] rows, knots so close that the spline overflows.
     pub fn from_csv_str(text: &str) -> Result<Self, TableFault> {
         // (row, byte offset of the line, line) for every non-blank line.
-        let mut offset = 0;
-        let mut lines = text.split('\n').enumerate().filter_map(move |(i, raw)| {
-            let start = offset;
-            offset += raw.len() + 1;
-            let line = raw.trim_end_matches('\r');
-            (!line.trim().is_empty()).then_some((i + 1, start, line))
-        });
+        let mut lines = csv::lines(text).into_iter();
         let fault =
             |row, column, name: Option<&str>, reason: String, span: Range<usize>| TableFault {
                 row,
@@ -261,6 +271,19 @@ impl CommandTable {
             }
         }
         let find = |n: &str| names.iter().position(|h| *h == n);
+        if !csv::plausible_header(&names) {
+            // Not a table (a binary, a document given by mistake): its first line is not
+            // repeated, neither in the message nor under a caret (the span is empty).
+            return Err(fault(
+                header_row,
+                1,
+                None,
+                "the first line is not a CSV header: a command table starts with a line naming \
+                 its columns, `t_s,command_deg`"
+                    .into(),
+                header_at..header_at,
+            ));
+        }
         let Some(t_col) = find(TIME_COLUMN) else {
             return Err(fault(
                 header_row,
@@ -308,6 +331,21 @@ impl CommandTable {
                 cells.push(p..p + f.len());
                 p += f.len() + 1;
             }
+            if cells.len() > names.len() {
+                // A decimal comma (`0,5`) would otherwise shift every later column silently.
+                return Err(fault(
+                    row,
+                    names.len() + 1,
+                    None,
+                    format!(
+                        "the row has {} fields, the header {}: fields are separated by commas, \
+                         so numbers must use a decimal point (`0.5`, not `0,5`)",
+                        cells.len(),
+                        names.len()
+                    ),
+                    cells[names.len()].clone(),
+                ));
+            }
             let cell = |col: usize| -> Result<(f64, Range<usize>), TableFault> {
                 let name = Some(names[col]);
                 let Some(span) = cells.get(col).cloned() else {
@@ -345,6 +383,20 @@ impl CommandTable {
                 Ok((v, span))
             };
             let (tk, ts) = cell(t_col)?;
+            if tk > limits::DURATION_S.max {
+                return Err(fault(
+                    row,
+                    t_col + 1,
+                    Some(TIME_COLUMN),
+                    format!(
+                        "the time {} s lies beyond {} s, the longest command \
+                         (`limits::DURATION_S`)",
+                        Number(tk),
+                        Number(limits::DURATION_S.max)
+                    ),
+                    ts,
+                ));
+            }
             match t.last() {
                 Some(&prev) if tk <= prev => {
                     return Err(fault(
@@ -370,6 +422,21 @@ impl CommandTable {
                 _ => {}
             }
             let (yk, ys) = cell(c_col)?;
+            if !limits::ANGLE_DEG.contains(yk) {
+                return Err(fault(
+                    row,
+                    c_col + 1,
+                    Some(column),
+                    format!(
+                        "the command {} deg lies outside {} … {} deg, the range of a command \
+                         (`limits::ANGLE_DEG`, as `distance_deg`)",
+                        Number(yk),
+                        Number(limits::ANGLE_DEG.min),
+                        Number(limits::ANGLE_DEG.max)
+                    ),
+                    ys,
+                ));
+            }
             if t.is_empty() && yk != 0.0 {
                 return Err(fault(
                     row,
@@ -397,7 +464,7 @@ impl CommandTable {
                 end..end,
             ));
         }
-        Self::from_knots(&t, &y, column).map_err(|i| {
+        let table = Self::from_knots(&t, &y, column).map_err(|i| {
             let (row, ts, _) = at[i.min(at.len() - 1)].clone();
             fault(
                 row,
@@ -409,7 +476,75 @@ impl CommandTable {
                     .into(),
                 ts,
             )
-        })
+        })?;
+        if let Some((i, value)) = table.overshoot() {
+            // The swing is largest next to its cause: of this piece and its neighbours, the
+            // shortest (knots that nearly coincide) is blamed, at its later row.
+            let n = t.len() - 1;
+            let cause = (i.saturating_sub(1)..=(i + 1).min(n - 1))
+                .min_by(|&a, &b| (t[a + 1] - t[a]).total_cmp(&(t[b + 1] - t[b])))
+                .unwrap_or(i);
+            let ((r0, _, _), (r1, _, ys)) = (at[cause].clone(), at[cause + 1].clone());
+            return Err(fault(
+                r1,
+                c_col + 1,
+                Some(column),
+                format!(
+                    "rows {r0} and {r1} (t_s {} and {} s) are too close for the change in the \
+                     command: the spline through the knots reaches {} deg between rows {} and \
+                     {}, beyond the knots' range {} … {} deg by more than {} times its span \
+                     (space the knots further apart or smooth the command)",
+                    Number(t[cause]),
+                    Number(t[cause + 1]),
+                    Number(value / RAD_PER_DEG),
+                    at[i].0,
+                    at[i + 1].0,
+                    Number(table.knot_range().0 / RAD_PER_DEG),
+                    Number(table.knot_range().1 / RAD_PER_DEG),
+                    Number(limits::MAX_TABLE_OVERSHOOT)
+                ),
+                ys,
+            ));
+        }
+        Ok(table)
+    }
+
+    /// The smallest and largest knot value (rad).
+    fn knot_range(&self) -> (f64, f64) {
+        self.knot_y
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &y| {
+                (lo.min(y), hi.max(y))
+            })
+    }
+
+    /// The spline piece (by knot index `i`, between knots `i` and `i + 1`) that leaves the
+    /// knots' range furthest beyond [`limits::MAX_TABLE_OVERSHOOT`] times its span, with a
+    /// value (rad) beyond that bound; `None` when every piece stays within it.
+    fn overshoot(&self) -> Option<(usize, f64)> {
+        let (lo, hi) = self.knot_range();
+        let margin = limits::MAX_TABLE_OVERSHOOT * (hi - lo);
+        let (lo, hi) = (lo - margin, hi + margin);
+        let offset = usize::from(self.knot_t[0] > 0.0);
+        let excess = |v: f64| (v - hi).max(lo - v);
+        let mut worst: Option<(usize, f64)> = None;
+        for i in 0..self.knot_t.len() - 1 {
+            let c = &self.coefficients[i + offset];
+            let h = self.knot_t[i + 1] - self.knot_t[i];
+            // The piece in τ = (t − t_i)/h ∈ [0, 1].
+            let mut a = [0.0; 8];
+            let mut hk = 1.0;
+            for (ak, ck) in a.iter_mut().zip(c) {
+                *ak = ck * hk;
+                hk *= h;
+            }
+            if let bound::Range::Outside { value } = bound::check(&a, lo, hi) {
+                if worst.is_none_or(|(_, w)| excess(value) > excess(w)) {
+                    worst = Some((i, value));
+                }
+            }
+        }
+        worst
     }
 
     /// The spline through knots `t_s` (s, strictly increasing, the first ≥ 0) and `y_rad`
@@ -847,6 +982,31 @@ mod tests {
                 Some("t_s"),
                 "overflow",
             ),
+            // Issue 23: a decimal comma, a value beyond the command range, a file that is no
+            // table, knots that nearly coincide under a change.
+            ("t_s,command_deg\n0,0\n0,5,1\n", 3, 3, None, "decimal point"),
+            (
+                "t_s,command_deg\n0,0\n1,1\n2,1\n3,1\n4,1e5\n",
+                6,
+                2,
+                Some("command_deg"),
+                "outside -10000 … 10000 deg",
+            ),
+            ("t_s,command_deg\n0,0\n1e7,1\n", 3, 1, Some("t_s"), "beyond"),
+            (
+                "root:x:0:0:root:/root:/bin/bash\n",
+                1,
+                1,
+                None,
+                "not a CSV header",
+            ),
+            (
+                "t_s,command_deg\n0,0\n1,10\n1.000000000000001,20\n2,20\n",
+                4,
+                2,
+                Some("command_deg"),
+                "are too close for the change",
+            ),
         ];
         for &(text, row, column, name, words) in cases {
             let f = fault(text);
@@ -867,6 +1027,42 @@ mod tests {
                 "{text:?}"
             );
         }
+    }
+
+    /// Issue 23: Excel's byte-order mark and old-Mac CR-only line ends are read as any table;
+    /// a file that is not a table is refused without repeating its first line.
+    #[test]
+    fn a_bom_and_cr_line_ends_are_read_and_an_unrelated_file_is_not_echoed() {
+        let plain = CommandTable::from_csv_str("t_s,command_deg\n0,0\n0.5,10\n1,10\n").unwrap();
+        for text in [
+            "\u{feff}t_s,command_deg\n0,0\n0.5,10\n1,10\n",
+            "t_s,command_deg\r0,0\r0.5,10\r1,10\r",
+            "\u{feff}t_s,command_deg\r\n0,0\r\n0.5,10\r\n1,10\r\n",
+        ] {
+            assert_eq!(CommandTable::from_csv_str(text).unwrap(), plain, "{text:?}");
+        }
+        // A bad cell of a CR-only file is shown at its row.
+        let text = "t_s,command_deg\r0,0\r0.5,x\r";
+        let f = fault(text);
+        assert_eq!((f.row, f.column), (3, 2));
+        let e = f.into_scenario_error(&with_newlines(text), "cmd.csv", "command.file");
+        assert_eq!(e.line(), 3, "{}", e.rendered());
+        let secret = "root:x:0:0:root:/root:/bin/bash\ndaemon:x:1:1\n";
+        let e = fault(secret).into_scenario_error(secret, "passwd", "command.file");
+        assert!(!e.rendered().contains("root"), "{}", e.rendered());
+        assert!(!e.rendered().contains("bash"), "{}", e.rendered());
+    }
+
+    /// Issue 23: the spline of a valid table stays near its knots; the bound is checked on
+    /// every piece between the samples (a smooth table through a step overshoots a little).
+    #[test]
+    fn a_smooth_table_stays_within_its_knots_range() {
+        let t =
+            CommandTable::from_csv_str("t_s,command_deg\n0,0\n0.5,10\n1,10\n2,-5\n3,0\n").unwrap();
+        let peak = (0..=3000)
+            .map(|j| t.eval_all(j as f64 * 1e-3)[0].abs())
+            .fold(0.0, f64::max);
+        assert!(peak < 2.0 * 15.0 * DEG, "{peak}");
     }
 
     #[test]

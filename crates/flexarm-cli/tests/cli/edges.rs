@@ -79,3 +79,48 @@ fn a_custom_compensator_above_the_degree_cap_is_refused_at_its_key() {
         );
     }
 }
+
+/// A command table whose knots nearly coincide gave a peak command of 3.7e43 deg with exit 0;
+/// a value of 1e5 deg passed although distances are capped at 1e4; a row with a decimal
+/// comma shifted its columns. Each is refused at its own row of the table.
+#[test]
+fn a_bad_command_table_is_refused_at_its_row() {
+    for (csv, row, says) in [
+        (
+            "t_s,command_deg\n0,0\n1,10\n1.000000000000001,20\n2,20\n",
+            4,
+            "are too close for the change in the command",
+        ),
+        (
+            "t_s,command_deg\n0,0\n1,1\n2,1\n3,1\n4,1e5\n",
+            6,
+            "outside -10000 … 10000 deg",
+        ),
+        ("t_s,command_deg\n0,0\n0,5,1\n1,1\n", 3, "decimal point"),
+    ] {
+        let tmp = tempfile::tempdir().unwrap();
+        std::fs::write(tmp.path().join("cmd.csv"), csv).unwrap();
+        let file = tmp.path().join("s.toml");
+        std::fs::write(
+            &file,
+            "[command]\nprofile = \"table\"\nfile = \"cmd.csv\"\n",
+        )
+        .unwrap();
+        let out = tmp.path().join("out");
+        let o = flexarm(&[
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(&format!("cmd.csv:{row}:")),
+            "not at row {row}:\n{err}"
+        );
+        assert!(err.contains(&format!("row {row}")), "{err}");
+        assert!(err.contains(says), "{err}");
+        assert!(!out.exists());
+    }
+}

@@ -606,8 +606,11 @@ fn command_table(
             Some("the path is relative to the scenario file's directory".into()),
         )
     })?;
-    let table = crate::table::CommandTable::from_csv_str(&text)
-        .map_err(|f| f.into_scenario_error(&text, &name, &sec.key_path("file")))?;
+    let table = crate::table::CommandTable::from_csv_str(&text).map_err(|f| {
+        // Lines counted as the table's reader counts them (a CR-only file has rows too).
+        let shown = crate::table::with_newlines(&text);
+        f.into_scenario_error(&shown, &name, &sec.key_path("file"))
+    })?;
     let summary = Profile::septic(table.distance_rad(), table.duration_s())
         .map_err(|e| located(sec, crate::Error::from(e)))?;
     checks::command(&summary).map_err(|v| {
