@@ -12,6 +12,7 @@ mod integration {
     mod issue11;
     mod issue12;
     mod issue12_sampled;
+    mod issue23;
     mod layers;
     mod limits_table;
     mod metrics;

@@ -80,7 +80,7 @@ struct Walker<'a> {
 impl Walker<'_> {
     fn f(&mut self, s: Complex) -> Complex {
         self.evaluations += 1;
-        Complex::new(1.0, 0.0) + self.l.tf.eval(s)
+        Complex::new(1.0, 0.0) + balanced_eval(&self.l.tf, s)
     }
 
     /// Accumulates Δarg F along `path(t)` through the parameter values `ts` (ascending),
@@ -127,6 +127,31 @@ impl Walker<'_> {
             self.total += ratio.arg();
             self.points += 1;
         }
+    }
+}
+
+/// `L(s) = N(s)/D(s)` without overflow far out on the contour. For `|s| ≤ 1`, Horner in `s`;
+/// beyond, each polynomial in `1/s` (`p(s) = sⁿ p̃(1/s)`, `p̃` the reversed coefficients),
+/// whose terms are bounded by the coefficients, times `s^(n−m)`. The closing arc lies at 10³
+/// times the largest root: a loop of degree 20 (eight beam modes with the double lead) there
+/// has `|s|²⁰` beyond f64, so plain Horner gave ∞/∞ and a winding number that was not a
+/// number.
+fn balanced_eval(l: &crate::lti::Tf, s: Complex) -> Complex {
+    if s.norm() <= 1.0 {
+        return l.eval(s);
+    }
+    let r = s.inv();
+    let rev = |c: &[f64]| {
+        c.iter()
+            .fold(Complex::new(0.0, 0.0), |acc, &ci| acc * r + ci)
+    };
+    let (n, d) = (l.num().coeffs(), l.den().coeffs());
+    let ratio = rev(n) / rev(d);
+    let excess = n.len() as i32 - d.len() as i32;
+    if excess >= 0 {
+        ratio * s.powi(excess)
+    } else {
+        ratio * r.powi(-excess)
     }
 }
 
