@@ -3,7 +3,9 @@
 //! - By default a signal stops the run at once, *cleanly*: [`crate::io::abandon_all`] waits for
 //!   a commit that is renaming files (a few renames, so an output set is never half-replaced),
 //!   removes every temporary file, lock file and directory this run created without committing,
-//!   and the process exits with [`crate::EXIT_INTERRUPTED`].
+//!   says what is on disk (nothing; or the directories holding a complete committed set — a
+//!   signal landing just after a commit must not claim the outputs were removed), and the
+//!   process exits with [`crate::EXIT_INTERRUPTED`].
 //! - Inside a [`Graceful`] scope (the sweep's loop) the first signal only sets a flag that the
 //!   loop polls ([`requested`]), so the run can keep what it finished; a second signal stops at
 //!   once as above.
@@ -33,8 +35,8 @@ fn on_signal() {
         return;
     }
     // Held until the process is gone: nothing can stage or commit after the clean-up.
-    let _registry = crate::io::abandon_all();
-    crate::console::eprint_line("flexarm: interrupted; unfinished outputs removed");
+    let (_registry, abandoned) = crate::io::abandon_all();
+    crate::console::eprint_line(&abandoned.message());
     std::process::exit(crate::EXIT_INTERRUPTED);
 }
 

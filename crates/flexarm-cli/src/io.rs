@@ -59,16 +59,56 @@ fn registry() -> MutexGuard<'static, Registry> {
 /// Removes every temporary file, lock file and uncommitted directory of this process, for a
 /// signal handler about to exit. Waits for a commit in its rename phase; the returned guard
 /// keeps every other thread from staging or committing anything afterwards.
-pub fn abandon_all() -> MutexGuard<'static, Registry> {
+pub fn abandon_all() -> (MutexGuard<'static, Registry>, Abandoned) {
     let mut reg = registry();
+    let mut removed = 0;
     for t in reg.temps.drain(..) {
-        let _ = fs::remove_file(t);
+        if fs::remove_file(t).is_ok() {
+            removed += 1;
+        }
     }
     let committed = reg.committed.clone();
     for d in reg.dirs.drain(..) {
         release_held(d, &committed);
     }
-    reg
+    (reg, Abandoned { removed, committed })
+}
+
+/// What [`abandon_all`] found: how many unfinished (temporary) files it removed, and the
+/// directories that already hold this run's committed outputs (complete sets: a commit's
+/// renames finish before the clean-up starts).
+#[derive(Debug)]
+pub struct Abandoned {
+    /// Temporary files removed.
+    pub removed: usize,
+    /// Directories into which this run committed outputs.
+    pub committed: Vec<PathBuf>,
+}
+
+impl Abandoned {
+    /// The line a signal prints: what is on disk, in words.
+    pub fn message(&self) -> String {
+        let dirs = self
+            .committed
+            .iter()
+            .map(|d| format!("`{}`", d.display()))
+            .collect::<Vec<_>>()
+            .join(", ");
+        match (self.committed.is_empty(), self.removed) {
+            (true, 0) => "flexarm: interrupted; nothing was written".into(),
+            (true, _) => {
+                "flexarm: interrupted; unfinished outputs removed, nothing was written".into()
+            }
+            (false, 0) => format!(
+                "flexarm: interrupted after the outputs were written: {dirs} holds the complete \
+                 new set"
+            ),
+            (false, _) => format!(
+                "flexarm: interrupted; the outputs committed to {dirs} are complete and stay, \
+                 unfinished ones were removed"
+            ),
+        }
+    }
 }
 
 /// The directories into which this process committed outputs.
@@ -462,6 +502,7 @@ impl Outputs {
         if let Ok(d) = File::open(dir) {
             let _ = d.sync_all();
         }
+        test_hooks::after_commit();
         // `staged` drops here: files not renamed (after a failed rename) are removed.
         result
     }
@@ -469,6 +510,18 @@ impl Outputs {
 
 /// Hooks for the integration tests, compiled into debug builds only.
 mod test_hooks {
+    /// `FLEXARM_TEST_COMMIT_DELAY_MS=n` sleeps n ms after a commit's renames, so a test can
+    /// send a signal once the complete new set is in place.
+    pub fn after_commit() {
+        #[cfg(debug_assertions)]
+        if let Some(ms) = std::env::var("FLEXARM_TEST_COMMIT_DELAY_MS")
+            .ok()
+            .and_then(|v| v.parse::<u64>().ok())
+        {
+            std::thread::sleep(std::time::Duration::from_millis(ms));
+        }
+    }
+
     /// `FLEXARM_TEST_STAGE_DELAY_MS=n` sleeps n ms after each staged file, so a test can send
     /// a signal while a commit is in its staging phase.
     pub fn after_staging() {

@@ -124,3 +124,50 @@ fn a_bad_command_table_is_refused_at_its_row() {
         assert!(!out.exists());
     }
 }
+
+/// A signal that lands just after the commit (3 of 144 runs of `nichols`) said "unfinished
+/// outputs removed" while the complete new set was in place: the message says what is on disk.
+#[test]
+fn a_signal_after_the_commit_says_the_new_set_is_in_place() {
+    if !cfg!(debug_assertions) {
+        return; // the commit delay hook exists in debug builds only
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let log = tmp.path().join("stderr.txt");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_flexarm"))
+        .args([
+            "nichols",
+            &super::example("fig11-double-lead.toml"),
+            "--out",
+        ])
+        .arg(&out)
+        .env("FLEXARM_TEST_COMMIT_DELAY_MS", "3000")
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    let complete = |d: &Path| {
+        ["nichols.csv", "nichols.svg", "nichols.png"]
+            .iter()
+            .all(|f| d.join(f).exists())
+    };
+    while !complete(&out) {
+        assert!(start.elapsed().as_secs() < 120, "no outputs");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let ok = std::process::Command::new("kill")
+        .args(["-s", "TERM", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok);
+    let status = child.wait().unwrap();
+    let err = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(status.code(), Some(130), "{err}");
+    assert!(!err.contains("removed"), "{err}");
+    assert!(err.contains("holds the complete new set"), "{err}");
+    assert!(complete(&out));
+}
