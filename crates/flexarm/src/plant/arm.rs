@@ -281,15 +281,29 @@ impl Beam {
             self.stiffness_n_per_m(),
         );
         Arm::new(m, k, damping_ratio).map_err(|e| {
+            // The user gave the beam, not m and k: say which derived value is out of its
+            // range and which of the beam's keys move it.
             let reason = match e {
-                Error::InvalidParameter { name, reason } => format!("`{name}` {reason}"),
+                Error::InvalidParameter { name, reason } => match name.as_str() {
+                    "mass_kg" => format!(
+                        "its mass m = m_r + payload {reason}, the range of `arm.mass_kg`: the \
+                         beam's reflected mass m_r ≈ 0.24 ρ·b·h·L grows with \
+                         `density_kg_per_m3`, `width_m`, `thickness_m` and `length_m`; change \
+                         those or `payload_kg`"
+                    ),
+                    "stiffness_n_per_m" => format!(
+                        "its stiffness k = 3EI/L³ = E·b·h³/(4L³) {reason}, the range of \
+                         `arm.stiffness_n_per_m`: a shorter, thicker, wider or stiffer beam \
+                         (`length_m`, `thickness_m`, `width_m`, `youngs_modulus_pa`) raises k"
+                    ),
+                    _ => format!("`{name}` {reason}"),
+                },
                 other => other.to_string(),
             };
             Error::invalid(
                 "beam",
                 format!(
-                    "its dimensions give the arm m = {} kg, k = {} N/m, which is not valid: \
-                     {reason}",
+                    "its dimensions give the arm m = {} kg, k = {} N/m; {reason}",
                     Number(m),
                     Number(k)
                 ),

@@ -54,3 +54,27 @@ fn many_beam_modes_are_analysed_and_the_nyquist_count_matches_the_poles() {
         assert!((a.nyquist.winding_unrounded - a.nyquist.winding_unrounded.round()).abs() < 1e-6);
     }
 }
+
+/// Issue 23 §4: a message about a value the user never wrote (a beam's derived stiffness or
+/// mass) names what the user gave and what to change.
+#[test]
+fn a_beam_whose_derived_arm_is_out_of_range_says_which_keys_move_it() {
+    for (text, says) in [
+        (
+            "[arm.beam]\nyoungs_modulus_pa = 1.0\n",
+            "its stiffness k = 3EI/L³ = E·b·h³/(4L³) must be at least 1e-6",
+        ),
+        (
+            "[arm.beam]\npayload_kg = 5000.0\ndensity_kg_per_m3 = 1e5\nlength_m = 10.0\nwidth_m = 1.0\nthickness_m = 1.0\n",
+            "its mass m = m_r + payload must be at most 10000",
+        ),
+    ] {
+        let e = match Scenario::from_toml_str(text, "beam.toml") {
+            Err(flexarm::Error::Scenario(e)) => e,
+            other => panic!("{text}: {other:?}"),
+        };
+        assert!(e.message().contains(says), "{}", e.message());
+        assert!(e.message().contains("change") || e.message().contains("raises"), "{}", e.message());
+        assert_eq!(e.key(), "arm.beam", "{}", e.rendered());
+    }
+}
