@@ -89,10 +89,11 @@ fn num(x: f64) -> String {
     s.replace('-', "−")
 }
 
-/// The exact value of a number (shortest round trip), as JSON writes it; `null` for none.
+/// The exact value of a number (shortest round trip, with an exponent where that is shorter:
+/// `{v}` printed 1e300 as a 301-digit integer), as JSON writes it; `null` for none.
 fn exact(x: Option<f64>) -> String {
     x.filter(|v| v.is_finite())
-        .map_or("null".into(), |v| format!("{v}"))
+        .map_or("null".into(), |v| flexarm::error::Number(v).to_string())
 }
 
 fn opt_num(x: Option<f64>, none: &str) -> String {

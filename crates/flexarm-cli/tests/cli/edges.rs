@@ -171,3 +171,42 @@ fn a_signal_after_the_commit_says_the_new_set_is_in_place() {
     assert!(err.contains("holds the complete new set"), "{err}");
     assert!(complete(&out));
 }
+
+/// Numbers in report.html's data attributes in their shortest round-trip form (`{v}` printed
+/// 1e300 as a 301-digit integer; a Young's modulus of 1e13 Pa as 14 digits).
+#[test]
+fn report_data_values_are_shortest_round_trip_numbers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("s.toml");
+    std::fs::write(
+        &file,
+        "[arm.beam]\nyoungs_modulus_pa = 1e13\nthickness_m = 1e-4\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = flexarm(&[
+        "report",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let mut n = 0;
+    for part in html.split("data-value=\"").skip(1) {
+        let v = &part[..part.find('"').unwrap()];
+        n += 1;
+        if v == "null" {
+            continue;
+        }
+        let x: f64 = v
+            .parse()
+            .unwrap_or_else(|_| panic!("`{v}` is not a number"));
+        assert_eq!(
+            v,
+            flexarm::error::Number(x).to_string(),
+            "not the shortest form"
+        );
+    }
+    assert!(n > 10, "{n} data values");
+}

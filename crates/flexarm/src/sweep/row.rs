@@ -115,7 +115,10 @@ impl SweepRow {
             .iter()
             .map(|&c| match c {
                 ResultColumn::Stable => self.stable.to_string(),
-                _ => self.get(c).map_or(String::new(), |v| format!("{v}")),
+                // `{v}` would print 1e300 as a 301-digit integer.
+                _ => self
+                    .get(c)
+                    .map_or(String::new(), |v| crate::error::Number(v).to_string()),
             })
             .collect()
     }
@@ -146,4 +149,26 @@ pub fn evaluate(index: usize, scenario: &Scenario) -> Result<SweepRow, Error> {
         stable: e.stable,
         critical_gain_per_s: e.critical_gain_per_s,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 23: numbers in sweep.csv in their shortest round-trip form (1e300 was a 301-digit
+    /// integer).
+    #[test]
+    fn cells_are_shortest_round_trip_numbers() {
+        let row = SweepRow {
+            index: 0,
+            metrics: None,
+            stable: false,
+            critical_gain_per_s: Some(1e300),
+        };
+        let cells = row.cells();
+        assert!(cells.contains(&"1e300".to_string()), "{cells:?}");
+        for c in cells.iter().filter(|c| !c.is_empty() && *c != "false") {
+            assert!(c.len() <= 24, "{c}");
+        }
+    }
 }
