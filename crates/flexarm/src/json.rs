@@ -15,7 +15,9 @@
 //! `complementary_sensitivity_peak_rad_s` (null = the supremum is the limit ω → ∞),
 //! `disk_gain_margin` ([Ms/(Ms+1), Ms/(Ms−1)], null upper end = every larger gain),
 //! `disk_phase_margin_deg`, `bandwidth_rad_s` (null when T(0) = 0), `resonant_peak_db`,
-//! `open_loop` and `closed_loop` (`num`, `den`, ascending powers of s) — all of the continuous
+//! `open_loop` and `closed_loop` (`num`, `den`, ascending powers of s), and `null_means`: for
+//! each of these keys that is `null` here, what the `null` stands for in words (+infinity,
+//! none, not finite) — all of the continuous
 //! design. [`scenario_analysis`] adds, with `[hardware]`, `sampled`: the sampled loop the
 //! scenario runs ([`crate::digital::SampledAnalysis`]): `sample_rate_hz`, `computation_delay`,
 //! `spectral_radius`, `stable`, `decay_rate_per_s`, `lowest_stable_sample_rate_hz`,
@@ -201,6 +203,97 @@ pub fn params(s: &Scenario) -> Report {
 /// The `analyze --json` object of a continuous-time analysis (module docs), `scheme` naming the
 /// feedback scheme.
 pub fn analysis(scheme: &str, a: &Analysis) -> serde_json::Value {
+    let mut v = analysis_numbers(scheme, a);
+    v["null_means"] = null_means(a).into();
+    v
+}
+
+/// What each `null` of [`analysis`] stands for, in words (a `null` is never a bare stand-in
+/// for infinity or "none"): key → meaning, only for the keys that are `null` here.
+fn null_means(a: &Analysis) -> serde_json::Map<String, serde_json::Value> {
+    let g = &a.gain_stability;
+    let r = &a.robustness;
+    let mut n = serde_json::Map::new();
+    let mut say = |key: &str, words: &str| {
+        n.insert(key.into(), words.into());
+    };
+    if g.critical_gain_per_s.is_none() {
+        let why = if g.stable_intervals.is_empty() {
+            "none: no positive gain is stable, so there is no limit of stability"
+        } else {
+            "none: the loop is stable for every larger gain (an unbounded stable interval)"
+        };
+        for key in [
+            "critical_gain_per_s",
+            "critical_omega_rad_s",
+            "magnitude_per_unit_gain_at_critical",
+        ] {
+            say(key, why);
+        }
+    }
+    if g.stable_intervals.iter().any(|iv| iv.hi_per_s.is_none()) {
+        say(
+            "stable_gain_intervals_per_s",
+            "an upper end null is +infinity: stable for every larger gain",
+        );
+    }
+    if r.min_delay_margin_s.is_none() {
+        say(
+            "min_delay_margin_s",
+            "+infinity: no gain crossover, so no delay puts L on -1",
+        );
+    } else {
+        say("delay_margin_note", "no note: the delay margin is finite");
+    }
+    if r.disk_gain_margin.hi.is_none() {
+        say(
+            "disk_gain_margin",
+            "an upper end null is +infinity: every larger gain keeps the disk margin",
+        );
+    }
+    for (key, x, what) in [
+        ("sensitivity_peak", r.sensitivity_peak.value, "|S|"),
+        ("complementary_sensitivity_peak", r.complementary_sensitivity_peak.value, "|T|"),
+    ] {
+        if !x.is_finite() {
+            say(key, &format!("+infinity: {what} is unbounded (L passes through -1)"));
+        }
+    }
+    for (key, x, what) in [
+        ("sensitivity_peak_rad_s", r.sensitivity_peak.omega_rad_s, "|S|"),
+        (
+            "complementary_sensitivity_peak_rad_s",
+            r.complementary_sensitivity_peak.omega_rad_s,
+            "|T|",
+        ),
+    ] {
+        if !x.is_finite() {
+            say(
+                key,
+                &format!(
+                    "+infinity or none: the supremum of {what} is not reached at a finite \
+                     frequency (its limit as the frequency grows, or an unbounded peak)"
+                ),
+            );
+        }
+    }
+    if r.bandwidth_rad_s.is_none() {
+        say(
+            "bandwidth_rad_s",
+            "none: T(0) is 0 or not finite, or |T| never falls 3 dB below it",
+        );
+    }
+    if !r.resonant_peak_db.is_finite() {
+        say(
+            "resonant_peak_db",
+            "not finite: the closed loop has a pole on the axis",
+        );
+    }
+    n
+}
+
+/// The numbers of [`analysis`].
+fn analysis_numbers(scheme: &str, a: &Analysis) -> serde_json::Value {
     let m = &a.margins;
     let g = &a.gain_stability;
     let r = &a.robustness;

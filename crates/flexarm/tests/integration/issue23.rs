@@ -78,3 +78,53 @@ fn a_beam_whose_derived_arm_is_out_of_range_says_which_keys_move_it() {
         assert_eq!(e.key(), "arm.beam", "{}", e.rendered());
     }
 }
+
+/// Issue 23 §4: no JSON `null` of the analysis stands bare for infinity or "none": every key
+/// that is (or holds) `null` is explained in words under `null_means`.
+#[test]
+fn every_null_of_the_analysis_json_is_explained_in_words() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let mut texts: Vec<String> = [
+        "fig11-double-lead.toml",
+        "fig09-uncompensated.toml",
+        "fig13-pd-forward.toml",
+    ]
+    .iter()
+    .map(|f| std::fs::read_to_string(dir.join(f)).unwrap())
+    .collect();
+    // No positive gain is stable (an improper compensator).
+    texts.push(
+        "[feedback]\nscheme = \"custom\"\nforward_num = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n"
+            .into(),
+    );
+    let mut explained = 0;
+    for text in &texts {
+        let s = Scenario::from_toml_str(text, "s.toml").unwrap();
+        let a = flexarm::run::analyze(&s).unwrap();
+        let v = flexarm::json::analysis("x", &a);
+        let notes = v["null_means"].as_object().expect("null_means");
+        for (key, value) in v.as_object().unwrap() {
+            let holds_null = value.is_null()
+                || value.as_array().is_some_and(|a| {
+                    a.iter().any(|x| {
+                        x.is_null() || x.as_array().is_some_and(|y| y.iter().any(|z| z.is_null()))
+                    })
+                });
+            if holds_null {
+                let words = notes.get(key).and_then(|w| w.as_str());
+                assert!(
+                    words.is_some_and(|w| w.len() > 10),
+                    "`{key}` is null without words in:\n{text}"
+                );
+                explained += 1;
+            }
+        }
+        for (key, _) in notes {
+            assert!(
+                v.get(key).is_some(),
+                "a note for a key that is not there: {key}"
+            );
+        }
+    }
+    assert!(explained >= 4, "{explained}");
+}
