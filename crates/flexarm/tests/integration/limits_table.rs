@@ -104,6 +104,9 @@ fn beyond(bound: f64, down: bool) -> f64 {
     }
 }
 
+/// A probe value: its TOML text, and whether it is at or below the lower bound.
+type Probe = (String, bool);
+
 fn parse(text: &str) -> Result<Scenario, flexarm::Error> {
     Scenario::from_toml_str(text, "limits.toml")
 }
@@ -113,7 +116,7 @@ fn every_advertised_range_is_what_the_parser_accepts() {
     let mut failures = Vec::new();
     for &(path, range) in KEYS {
         // (the value as TOML text, whether it is at or below the lower bound)
-        let (inside, outside): (Vec<(String, bool)>, Vec<(String, bool)>) = match range {
+        let (inside, outside): (Vec<Probe>, Vec<Probe>) = match range {
             KeyRange::Real(r) => (
                 vec![(float(r.min), true), (float(r.max), false)],
                 vec![
