@@ -253,14 +253,25 @@ fn null_means(a: &Analysis) -> serde_json::Map<String, serde_json::Value> {
     }
     for (key, x, what) in [
         ("sensitivity_peak", r.sensitivity_peak.value, "|S|"),
-        ("complementary_sensitivity_peak", r.complementary_sensitivity_peak.value, "|T|"),
+        (
+            "complementary_sensitivity_peak",
+            r.complementary_sensitivity_peak.value,
+            "|T|",
+        ),
     ] {
         if !x.is_finite() {
-            say(key, &format!("+infinity: {what} is unbounded (L passes through -1)"));
+            say(
+                key,
+                &format!("+infinity: {what} is unbounded (L passes through -1)"),
+            );
         }
     }
     for (key, x, what) in [
-        ("sensitivity_peak_rad_s", r.sensitivity_peak.omega_rad_s, "|S|"),
+        (
+            "sensitivity_peak_rad_s",
+            r.sensitivity_peak.omega_rad_s,
+            "|S|",
+        ),
         (
             "complementary_sensitivity_peak_rad_s",
             r.complementary_sensitivity_peak.omega_rad_s,
