@@ -20,6 +20,7 @@ pub mod metrics;
 pub mod paper;
 pub mod plant;
 pub mod reproduce;
+pub mod residual;
 pub mod response;
 pub mod run;
 pub mod sampled;

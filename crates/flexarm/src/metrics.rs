@@ -40,8 +40,6 @@
 //!   `sgn·max_k sgn·y_cor,k` (right-hand limits at jumps).
 //! - **max_tracking_error_deg** — `max_k |y_k − y_c,k|`, the arm against the desired motion.
 
-pub mod residual;
-
 use crate::command::{Profile, ProfileKind};
 use crate::response::SimResult;
 use crate::{Error, DEG_PER_RAD};
@@ -60,7 +58,7 @@ pub struct Metrics {
     /// Half the arm's peak-to-peak over the last second of the run, after the command ended (deg).
     pub residual_vibration_deg: f64,
     /// The exact amplitude of the tip's free ringing at the end of the move, summed over the
-    /// loop's lightly damped modes ([`residual::residual_vibration`]; deg); `None` where the
+    /// loop's lightly damped modes ([`crate::residual::residual_vibration`]; deg); `None` where the
     /// run does not carry it (metrics of bare columns, the sampled-data run). Filled by
     /// [`crate::run::metrics`].
     pub residual_amplitude_deg: Option<f64>,

@@ -249,11 +249,11 @@ fn simulate_sampled(s: &Scenario, hw: &HardwareSettings) -> Result<SampledResult
 /// # Errors
 /// As [`metrics::compute`].
 /// The window of `residual_vibration_deg` starts at the end of the shaped move, and
-/// `residual_amplitude_deg` is [`metrics::residual::residual_vibration`] (`None` where that is
+/// `residual_amplitude_deg` is [`crate::residual::residual_vibration`] (`None` where that is
 /// unsupported: `[hardware]`, a command that does not come to rest).
 ///
 /// # Errors
-/// As [`metrics::compute`]; those of [`metrics::residual::residual_vibration`] other than
+/// As [`metrics::compute`]; those of [`crate::residual::residual_vibration`] other than
 /// [`Error::Unsupported`].
 pub fn metrics(r: &SimResult, s: &Scenario) -> Result<Metrics, Error> {
     let mut m = metrics::compute_for_move(
@@ -266,7 +266,7 @@ pub fn metrics(r: &SimResult, s: &Scenario) -> Result<Metrics, Error> {
     m.peak_servo_velocity_deg_s = r
         .peak_servo_velocity_rad_s()
         .map(|v| v * crate::DEG_PER_RAD);
-    m.residual_amplitude_deg = match metrics::residual::residual_vibration(s) {
+    m.residual_amplitude_deg = match crate::residual::residual_vibration(s) {
         Ok(v) => v.map(|v| v.amplitude_rad() * crate::DEG_PER_RAD),
         Err(Error::Unsupported { .. }) => None,
         Err(e) => return Err(e),

@@ -13,7 +13,7 @@
 //!   R(r) = 100 % · A(method on plant(r)) / A(none on plant(r))
 //! ```
 //! with `A` the **exact** amplitude of the free ringing at the end of each move
-//! ([`crate::metrics::residual::residual_vibration`]: the state at the end of the move projected
+//! ([`crate::residual::residual_vibration`]: the state at the end of the move projected
 //! on the loop's lightly damped modes), and the reference the same plant driven by the bare
 //! profile (no shaper, no correction). On the servo-position loop, where the arm's mode is a
 //! pole of the loop and the servo is in series with it, `R(r)` is exactly Singer & Seering's
@@ -92,7 +92,7 @@ impl Method {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Measure {
     /// The exact amplitude of the free ringing at the end of the move
-    /// ([`crate::metrics::residual::residual_vibration`]).
+    /// ([`crate::residual::residual_vibration`]).
     Exact,
     /// Half the arm's peak-to-peak over the run's last second (`residual_vibration_deg`): what
     /// a 1 s window sees, creep and run length included.
@@ -271,7 +271,7 @@ fn residual_deg(s: &Scenario, measure: Measure) -> Result<Option<f64>, Error> {
         )
     };
     let r = match measure {
-        Measure::Exact => crate::metrics::residual::residual_vibration(s)
+        Measure::Exact => crate::residual::residual_vibration(s)
             .map(|r| r.map_or(f64::NAN, |r| r.amplitude_rad())),
         Measure::Window => crate::run::simulate(s)
             .and_then(|r| Ok(crate::run::metrics(r.response(), s)?.residual_vibration_deg)),
@@ -475,7 +475,7 @@ fn peak_acceleration(s: &Scenario) -> f64 {
 
 /// A closed-loop pole pair is "lightly damped", and shown by [`loop_modes`], below this damping
 /// ratio.
-pub const LIGHT_DAMPING: f64 = crate::metrics::residual::LIGHT_DAMPING;
+pub const LIGHT_DAMPING: f64 = crate::residual::LIGHT_DAMPING;
 /// The grid of the plant's loop gain, in units of the nominal `G`: 0.5 to 1.5 in steps of 0.01.
 pub const GAIN_GRID: (f64, f64, usize) = (0.5, 1.5, 101);
 
