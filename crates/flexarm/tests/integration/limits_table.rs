@@ -45,7 +45,9 @@ fn scenario_setting(path: &str, value: &str, small: bool) -> String {
         "feedback.lead_s" => ("", "scheme = \"double_lead\""),
         "feedback.pd_s" | "feedback.pd2_s2" => ("", "scheme = \"pd_forward\""),
         "shaper.frequency_hz" | "shaper.damping_ratio" => ("", "type = \"zv\""),
-        "shaper.vibration_tolerance" => ("", "type = \"ei\""),
+        // Undamped: the exact EI shaper with a tolerance near 1 exists only for ζ near 0
+        // (at V = 0.999 up to ζ ≈ 0.0002, `shaper::exact`); the range itself is the key's.
+        "shaper.vibration_tolerance" => ("", "type = \"ei\"\ndamping_ratio = 0.0"),
         "hardware.sample_rate_hz" if small => (
             "[simulation]\nduration_s = 1e4\nstep_s = 10.0",
             "velocity_corner_rad_s = 1e-3",
