@@ -224,8 +224,13 @@ async fn waiting_for_a_busy_worker_past_the_timeout_is_503() {
     let long = "[feedback]\nscheme = \"pd_forward\"\n[simulation]\nduration_s = 199.0\n";
     let slow = tokio::spawn(call(a.clone(), "/api/design", None, long));
     tokio::time::sleep(Duration::from_millis(50)).await;
-    let (status, _) = call(a.clone(), "/api/design", None, "").await;
+    // The second waits for the worker the first holds. Since runs are cancelled at their
+    // deadline (issue 23), the first gives its worker back at 200 ms, before the second's
+    // deadline (250 ms): a short second run could then still finish in time, so it is long too.
+    // Waiting or running, it is answered 503 at its own deadline.
+    let (status, v) = call(a.clone(), "/api/design", None, long).await;
     assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
+    assert!(v["error"].as_str().unwrap().contains("did not finish"), "{v}");
     let (status, _) = slow.await.unwrap();
     assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
 }
