@@ -717,8 +717,13 @@ pub fn loop_modes(s: &Scenario) -> Result<Option<LoopModes>, Error> {
     }
     let plant = s.plant();
     let g0 = plant.servo.gain_per_s();
+    // A scan gain outside the servo model's range (`limits`: the scan runs 0.5–1.5 × the
+    // scenario's G, which may sit at a bound) is no point of the curve, not an error about a
+    // value the user never wrote.
     let poles_at = |g: f64| -> Result<Option<Vec<crate::lti::Complex>>, Error> {
-        let servo = plant.servo.with_gain(g)?;
+        let Ok(servo) = plant.servo.with_gain(g) else {
+            return Ok(None);
+        };
         let tip = TipFeedback::new(crate::plant::Apparatus { servo, ..plant }, scheme.clone())?;
         let poles = tip.finite_closed_loop_poles()?;
         Ok(

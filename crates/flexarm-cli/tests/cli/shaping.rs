@@ -141,3 +141,31 @@ fn issue_23_custom_shaper_amplitudes_have_a_range() {
         assert!(!out.exists() || fs::read_dir(&out).unwrap().next().is_none());
     }
 }
+
+/// Issue 23 §4: `flexarm shaper` on a tip-feedback loop scans the loop gain over 0.5–1.5 × G.
+/// At the smallest G the model accepts (1e-6 1/s) the lower half of that scan is below the
+/// servo's range; it used to fail the whole command with "gain_per_s must be at least 1e-6
+/// (got 5e-7)", a value the user never wrote. Those scan points are now left out.
+#[test]
+fn issue_23_shaper_at_the_smallest_gain_speaks_of_no_value_the_user_never_wrote() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = tmp.path().join("g.toml");
+    fs::write(
+        &s,
+        "[servo]\ngain_per_s = 1e-6\n[feedback]\nscheme = \"double_lead\"\n[shaper]\ntype = \"zvd\"\n[simulation]\nduration_s = 5.0\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = flexarm(&[
+        "shaper",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(!e.contains("5e-7"), "{e}");
+    let csv = fs::read_to_string(out.join("loop_modes.csv")).unwrap();
+    assert!(csv.lines().count() > 50, "{csv}");
+    assert!(!csv.contains("NaN") && !csv.contains("inf"), "{csv}");
+}

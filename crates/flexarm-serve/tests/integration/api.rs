@@ -230,7 +230,10 @@ async fn waiting_for_a_busy_worker_past_the_timeout_is_503() {
     // Waiting or running, it is answered 503 at its own deadline.
     let (status, v) = call(a.clone(), "/api/design", None, long).await;
     assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
-    assert!(v["error"].as_str().unwrap().contains("did not finish"), "{v}");
+    assert!(
+        v["error"].as_str().unwrap().contains("did not finish"),
+        "{v}"
+    );
     let (status, _) = slow.await.unwrap();
     assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
 }
