@@ -22,6 +22,12 @@ fn check_estimate(e: &Estimate) {
     }
 }
 
+/// The lines of a CSV text as the log reader splits them: `\n`, `\r\n` and a lone `\r` each
+/// end a line (a CR-only file is many rows, not one).
+fn csv_line_count(text: &str) -> usize {
+    text.matches('\n').count() + text.matches('\r').count() - text.matches("\r\n").count() + 1
+}
+
 fuzz_target!(|data: &[u8]| {
     if data.len() < 2 {
         return;
@@ -38,7 +44,7 @@ fuzz_target!(|data: &[u8]| {
                 panic!("not a located log error: {e}");
             };
             assert!(
-                row >= 1 && row <= flexarm_fuzz::line_count(text) + 2 && column >= 1,
+                row >= 1 && row <= csv_line_count(text) + 2 && column >= 1,
                 "{e}"
             );
             return;
